@@ -1,0 +1,23 @@
+"""raster: a CPU tile rasterizer compiled with Numba.
+
+Flat, Gouraud and Phong shading with the Phong and Blinn-Phong reflection
+models, point and directional lights with distance attenuation, computed as
+OpenGL computes them. See README.md for the quick start and the API.
+"""
+
+from . import primitives
+from .camera import Camera
+from .errors import (CameraError, LightError, MaterialError, MeshError, MeshFileError, RasterError,
+                     RasterTypeError, RasterValueError, RenderError, SceneFileError)
+from .image import Frame
+from .light import Light
+from .material import Material
+from .mesh import Mesh, load_mesh
+from .renderer import Renderer, render
+from .scene import Scene
+
+__all__ = [
+    "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "load_mesh", "primitives", "render",
+    "RasterError", "RasterValueError", "RasterTypeError", "MeshError", "MeshFileError", "MaterialError",
+    "LightError", "CameraError", "RenderError", "SceneFileError",
+]

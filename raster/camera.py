@@ -1,0 +1,151 @@
+"""Cameras: `view_from_world` (look-at) and `clip_from_view` (projection).
+
+Both matrices are 4x4 float64 and follow OpenGL: the eye looks down -z in view
+space, `clip_from_view` is gluPerspective (fovy in degrees) or glOrtho, and
+clip space maps the view volume to the cube [-1, 1]^3 after the divide by w.
+"""
+
+import math
+
+import numpy as np
+
+from .errors import CameraError
+from .validate import real, vector
+
+
+def look_at(eye, target, up):
+    """view_from_world as gluLookAt: the eye at the origin looking down -z, up along +y."""
+    forward = target - eye
+    forward = forward / np.linalg.norm(forward)
+    side = np.cross(forward, up)
+    side = side / np.linalg.norm(side)
+    true_up = np.cross(side, forward)
+    view_from_world = np.eye(4)
+    view_from_world[0, :3] = side
+    view_from_world[1, :3] = true_up
+    view_from_world[2, :3] = -forward
+    view_from_world[:3, 3] = -view_from_world[:3, :3] @ eye
+    return view_from_world
+
+
+def perspective(fovy, aspect, near, far):
+    """clip_from_view as gluPerspective (fovy in degrees)."""
+    f = 1.0 / math.tan(math.radians(fovy) / 2.0)
+    clip_from_view = np.zeros((4, 4))
+    clip_from_view[0, 0] = f / aspect
+    clip_from_view[1, 1] = f
+    clip_from_view[2, 2] = (far + near) / (near - far)
+    clip_from_view[2, 3] = 2.0 * far * near / (near - far)
+    clip_from_view[3, 2] = -1.0
+    return clip_from_view
+
+
+def orthographic(left, right, bottom, top, near, far):
+    """clip_from_view as glOrtho (near and far are distances along -z; near may be negative)."""
+    clip_from_view = np.eye(4)
+    clip_from_view[0, 0] = 2.0 / (right - left)
+    clip_from_view[1, 1] = 2.0 / (top - bottom)
+    clip_from_view[2, 2] = -2.0 / (far - near)
+    clip_from_view[0, 3] = -(right + left) / (right - left)
+    clip_from_view[1, 3] = -(top + bottom) / (top - bottom)
+    clip_from_view[2, 3] = -(far + near) / (far - near)
+    return clip_from_view
+
+
+class Camera:
+    """A placed camera with a perspective or orthographic projection.
+
+    Build one with `Camera.perspective(...)` or `Camera.orthographic(...)`.
+    """
+
+    def __init__(self, projection, params, eye, target, up, aspect=None):
+        self.projection = projection
+        self.params = params
+        self.eye = vector("Camera eye", eye, 3, CameraError)
+        self.target = vector("Camera target", target, 3, CameraError)
+        self.up = vector("Camera up", up, 3, CameraError)
+        forward = self.target - self.eye
+        if not np.linalg.norm(forward) > 0:
+            raise CameraError(f"Camera eye and target must differ; both are {self.eye.tolist()}")
+        if not np.linalg.norm(self.up) > 0:
+            raise CameraError("Camera up must be a non-zero vector")
+        cosine = abs(forward @ self.up) / (np.linalg.norm(forward) * np.linalg.norm(self.up))
+        if cosine > 1.0 - 1e-12:
+            raise CameraError(f"Camera up {self.up.tolist()} is parallel to the view direction "
+                              f"{forward.tolist()}; choose an up vector across it")
+        if aspect is not None:
+            aspect = real("Camera aspect", aspect, CameraError)
+            if not aspect > 0:
+                raise CameraError(f"Camera aspect must be > 0 (or None for width/height); got {aspect!r}")
+        self.aspect = aspect
+
+    @classmethod
+    def perspective(cls, fovy=45.0, near=0.1, far=100.0, eye=(0, 0, 3), target=(0, 0, 0), up=(0, 1, 0),
+                    aspect=None):
+        """gluPerspective(fovy, aspect, near, far) from `eye` looking at `target`.
+
+        aspect=None uses the render's width / height.
+        """
+        fovy = real("Camera.perspective fovy", fovy, CameraError)
+        near = real("Camera.perspective near", near, CameraError)
+        far = real("Camera.perspective far", far, CameraError)
+        if not 0.0 < fovy < 180.0:
+            raise CameraError(f"Camera.perspective fovy must be in (0, 180) degrees; got {fovy!r}")
+        if not near > 0:
+            raise CameraError(f"Camera.perspective near must be > 0; got {near!r}")
+        if not near < far:
+            raise CameraError(f"Camera.perspective near must be < far; got near={near!r}, far={far!r}")
+        return cls("perspective", dict(fovy=fovy, near=near, far=far), eye, target, up, aspect)
+
+    @classmethod
+    def orthographic(cls, left=-1.0, right=1.0, bottom=-1.0, top=1.0, near=0.1, far=100.0, eye=(0, 0, 3),
+                     target=(0, 0, 0), up=(0, 1, 0)):
+        """glOrtho(left, right, bottom, top, near, far) from `eye` looking at `target`."""
+        values = {}
+        for key, value in dict(left=left, right=right, bottom=bottom, top=top, near=near, far=far).items():
+            values[key] = real(f"Camera.orthographic {key}", value, CameraError)
+        if values["left"] == values["right"]:
+            raise CameraError(f"Camera.orthographic left and right must differ; both are {values['left']!r}")
+        if values["bottom"] == values["top"]:
+            raise CameraError(f"Camera.orthographic bottom and top must differ; both are {values['bottom']!r}")
+        if not values["near"] < values["far"]:
+            raise CameraError(f"Camera.orthographic near must be < far; got near={near!r}, far={far!r}")
+        return cls("orthographic", values, eye, target, up)
+
+    @property
+    def view_from_world(self):
+        return look_at(self.eye, self.target, self.up)
+
+    @property
+    def near(self):
+        return self.params["near"]
+
+    @property
+    def far(self):
+        return self.params["far"]
+
+    def clip_from_view(self, width, height):
+        """The projection for a render of width x height pixels."""
+        p = self.params
+        if self.projection == "perspective":
+            aspect = self.aspect if self.aspect is not None else width / height
+            return perspective(p["fovy"], aspect, p["near"], p["far"])
+        return orthographic(p["left"], p["right"], p["bottom"], p["top"], p["near"], p["far"])
+
+    def orbited(self, degrees):
+        """This camera with its eye turned by `degrees` about the up axis through the target."""
+        axis = self.up / np.linalg.norm(self.up)
+        offset = self.eye - self.target
+        angle = math.radians(degrees)
+        # Rodrigues' rotation of the eye offset about the up axis
+        rotated = (offset * math.cos(angle) + np.cross(axis, offset) * math.sin(angle)
+                   + axis * (axis @ offset) * (1.0 - math.cos(angle)))
+        camera = Camera.__new__(Camera)
+        camera.__dict__.update(self.__dict__)
+        camera.eye = self.target + rotated
+        return camera
+
+    def __repr__(self):
+        params = ", ".join(f"{k}={v!r}" for k, v in self.params.items())
+        return (f"Camera.{self.projection}({params}, eye={self.eye.tolist()}, target={self.target.tolist()}, "
+                f"up={self.up.tolist()})")

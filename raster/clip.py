@@ -1,0 +1,274 @@
+"""Clip and setup: clip-space triangles to snapped, culled screen triangles.
+
+Inputs: clip (V, 4) float64 from the vertex stage, faces (F, 3) int32,
+face_object (F,) int32, object_modes (O, 3) int32 (column 2: double-sided).
+
+Clipping: a triangle with a vertex outside the near plane (z >= -w), the far
+plane (z <= w) or the guard band (|x|, |y| <= g w, GUARD_PIXELS beyond the
+viewport) is clipped in homogeneous clip space (Sutherland-Hodgman) and the
+polygon cut into a fan. Everything else goes through as it is; a triangle
+wholly outside one frustum plane is rejected.
+
+Setup: perspective divide; viewport transform with row 0 at the top,
+  sx = (x / w * 0.5 + 0.5) * width,   sy = (0.5 - y / w * 0.5) * height
+pixel centres at (i + 0.5, j + 0.5); positions snapped to fixed point with
+SUBPIXEL_BITS fractional bits, X = floor(sx * 256 + 0.5); window depth
+z / w * 0.5 + 0.5. The front face is counter-clockwise in NDC (OpenGL's
+default), which is a negative signed area in the y-down screen. Back faces are
+culled unless the object is double-sided; every kept triangle is stored with
+its vertices reordered to a positive area.
+
+Outputs (slot f for face f when it is not clipped; clipped faces' fans go to
+slots F + offset):
+  tri_xy   (T, 6) int32    X0 Y0 X1 Y1 X2 Y2 in 1/256 px, positive area
+  tri_z    (T, 3) float64  window depth of the three vertices
+  tri_bbox (T, 4) int32    inclusive pixel bounds x0 y0 x1 y1, inside the viewport
+  tri_face (T,)   int32    the face drawn, -1 for a slot that draws nothing
+Per face:
+  face_count   (F,)   int32  raster triangles made (a fan's slots may hold -1)
+  face_clipped (F,)   uint8  1 when the face was clipped (its triangles are in the fan slots)
+  face_back    (F,)   uint8  1 when the face is seen from its back
+  face_bary    (F, 9) float64  perspective-correct barycentrics: row i of the
+               3x3 gives vertex i's weight, up to a common factor, as
+               row . (px, py, 1) at pixel position (px, py); valid on the
+               whole visible part of the face, clipped or not.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+SUBPIXEL_BITS = 8
+SUBPIXEL = 1 << SUBPIXEL_BITS
+# Screen coordinates stay within GUARD_PIXELS + MAX_SIZE = 2^16 px of the origin:
+# 2^24 in fixed point, so a vertex fits int32 and an edge function, a product of
+# two differences of at most 2^25, stays below 2^51 in int64.
+GUARD_PIXELS = 32768
+MAX_SIZE = 32768
+MAX_POLYGON = 12
+
+
+@njit(cache=True, inline="always")
+def _plane_distance(plane, x, y, z, w, gx, gy):
+    """Signed distance of a clip-space point to clip plane `plane`: >= 0 inside."""
+    if plane == 0:
+        return z + w
+    if plane == 1:
+        return w - z
+    if plane == 2:
+        return x + gx * w
+    if plane == 3:
+        return gx * w - x
+    if plane == 4:
+        return y + gy * w
+    return gy * w - y
+
+
+@njit(cache=True, inline="always")
+def _guard(width, height):
+    return 1.0 + 2.0 * GUARD_PIXELS / width, 1.0 + 2.0 * GUARD_PIXELS / height
+
+
+@njit(cache=True)
+def _outcodes(clip, i0, i1, i2, gx, gy):
+    """(needs clipping, wholly outside): clip planes 0-5 as in _plane_distance, frustum planes for rejection."""
+    any_out = False
+    for plane in range(6):
+        outside = 0
+        for i in (i0, i1, i2):
+            if _plane_distance(plane, clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3], gx, gy) < 0.0:
+                outside += 1
+        if outside == 3:
+            return False, True
+        if outside:
+            any_out = True
+    for plane in range(2, 6):
+        outside = 0
+        for i in (i0, i1, i2):
+            if _plane_distance(plane, clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3], 1.0, 1.0) < 0.0:
+                outside += 1
+        if outside == 3:
+            return False, True
+    return any_out, False
+
+
+@njit(cache=True)
+def _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch):
+    """Clip triangle (i0, i1, i2) against the six clip planes into `poly`; returns its vertex count."""
+    for k in range(4):
+        poly[0, k] = clip[i0, k]
+        poly[1, k] = clip[i1, k]
+        poly[2, k] = clip[i2, k]
+    count = 3
+    for plane in range(6):
+        out = 0
+        for a in range(count):
+            da = _plane_distance(plane, poly[a, 0], poly[a, 1], poly[a, 2], poly[a, 3], gx, gy)
+            b = (a + 1) % count
+            db = _plane_distance(plane, poly[b, 0], poly[b, 1], poly[b, 2], poly[b, 3], gx, gy)
+            if da >= 0.0:
+                for k in range(4):
+                    scratch[out, k] = poly[a, k]
+                out += 1
+            if (da >= 0.0) != (db >= 0.0):
+                # Interpolate from the inside vertex to the outside one, so that the two
+                # triangles sharing this edge compute bit-identical points.
+                if da >= 0.0:
+                    t = da / (da - db)
+                    for k in range(4):
+                        scratch[out, k] = poly[a, k] + t * (poly[b, k] - poly[a, k])
+                else:
+                    t = db / (db - da)
+                    for k in range(4):
+                        scratch[out, k] = poly[b, k] + t * (poly[a, k] - poly[b, k])
+                out += 1
+        count = out
+        for a in range(count):
+            for k in range(4):
+                poly[a, k] = scratch[a, k]
+        if count < 3:
+            return 0
+    return count
+
+
+@njit(cache=True, inline="always")
+def _snap(x, y, w, width, height):
+    sx = (x / w * 0.5 + 0.5) * width
+    sy = (0.5 - y / w * 0.5) * height
+    return np.int64(math.floor(sx * SUBPIXEL + 0.5)), np.int64(math.floor(sy * SUBPIXEL + 0.5))
+
+
+@njit(cache=True)
+def _emit(x0, y0, z0, w0, x1, y1, z1, w1, x2, y2, z2, w2, width, height, keep_front, keep_back, face, slot,
+          tri_xy, tri_z, tri_bbox, tri_face):
+    """Project, snap and cull one clip-space triangle into `slot`; returns 1 front, -1 back, 0 dropped."""
+    tri_face[slot] = -1
+    if not (w0 > 0.0 and w1 > 0.0 and w2 > 0.0):
+        return 0
+    X0, Y0 = _snap(x0, y0, w0, width, height)
+    X1, Y1 = _snap(x1, y1, w1, width, height)
+    X2, Y2 = _snap(x2, y2, w2, width, height)
+    area = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0)
+    if area == 0:
+        return 0
+    facing = 1 if area < 0 else -1
+    if (facing == 1 and not keep_front) or (facing == -1 and not keep_back):
+        return 0
+    d0 = z0 / w0 * 0.5 + 0.5
+    d1 = z1 / w1 * 0.5 + 0.5
+    d2 = z2 / w2 * 0.5 + 0.5
+    if area < 0:
+        X1, Y1, X2, Y2 = X2, Y2, X1, Y1
+        d1, d2 = d2, d1
+    half = SUBPIXEL // 2
+    bx0 = max(0, -((half - min(X0, X1, X2)) // SUBPIXEL))
+    by0 = max(0, -((half - min(Y0, Y1, Y2)) // SUBPIXEL))
+    bx1 = min(width - 1, (max(X0, X1, X2) - half) // SUBPIXEL)
+    by1 = min(height - 1, (max(Y0, Y1, Y2) - half) // SUBPIXEL)
+    if bx0 > bx1 or by0 > by1:
+        return 0
+    tri_xy[slot, 0] = X0
+    tri_xy[slot, 1] = Y0
+    tri_xy[slot, 2] = X1
+    tri_xy[slot, 3] = Y1
+    tri_xy[slot, 4] = X2
+    tri_xy[slot, 5] = Y2
+    tri_z[slot, 0] = d0
+    tri_z[slot, 1] = d1
+    tri_z[slot, 2] = d2
+    tri_bbox[slot, 0] = bx0
+    tri_bbox[slot, 1] = by0
+    tri_bbox[slot, 2] = bx1
+    tri_bbox[slot, 3] = by1
+    tri_face[slot] = face
+    return facing
+
+
+@njit(cache=True)
+def _barycentric_planes(clip, i0, i1, i2, width, height, face_bary, f):
+    """Write face f's perspective-correct barycentric planes; returns det (< 0: front face)."""
+    c = np.empty((3, 3))
+    for k, i in enumerate((i0, i1, i2)):
+        w = clip[i, 3]
+        c[k, 0] = (clip[i, 0] * 0.5 + w * 0.5) * width
+        c[k, 1] = (w * 0.5 - clip[i, 1] * 0.5) * height
+        c[k, 2] = w
+    for k in range(3):
+        a = c[(k + 1) % 3]
+        b = c[(k + 2) % 3]
+        face_bary[f, 3 * k + 0] = a[1] * b[2] - a[2] * b[1]
+        face_bary[f, 3 * k + 1] = a[2] * b[0] - a[0] * b[2]
+        face_bary[f, 3 * k + 2] = a[0] * b[1] - a[1] * b[0]
+    return c[0, 0] * face_bary[f, 0] + c[0, 1] * face_bary[f, 1] + c[0, 2] * face_bary[f, 2]
+
+
+@njit(cache=True, parallel=True)
+def _setup_faces(clip, faces, face_object, object_modes, width, height,
+                 tri_xy, tri_z, tri_bbox, tri_face, face_count, face_clipped, face_back, face_bary):
+    """Pass 1: set up every face that needs no clipping; count the fan of every face that does."""
+    gx, gy = _guard(width, height)
+    for f in prange(faces.shape[0]):
+        i0 = faces[f, 0]
+        i1 = faces[f, 1]
+        i2 = faces[f, 2]
+        double_sided = object_modes[face_object[f], 2] != 0
+        face_count[f] = 0
+        face_clipped[f] = 0
+        face_back[f] = 0
+        tri_face[f] = -1
+        needs_clip, rejected = _outcodes(clip, i0, i1, i2, gx, gy)
+        if rejected:
+            continue
+        if needs_clip:
+            det = _barycentric_planes(clip, i0, i1, i2, width, height, face_bary, f)
+            if det == 0.0 or (det > 0.0 and not double_sided):
+                continue
+            poly = np.empty((MAX_POLYGON, 4))
+            scratch = np.empty((MAX_POLYGON, 4))
+            count = _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch)
+            if count >= 3:
+                face_clipped[f] = 1
+                face_back[f] = 1 if det > 0.0 else 0
+                face_count[f] = count - 2
+            continue
+        facing = _emit(clip[i0, 0], clip[i0, 1], clip[i0, 2], clip[i0, 3],
+                       clip[i1, 0], clip[i1, 1], clip[i1, 2], clip[i1, 3],
+                       clip[i2, 0], clip[i2, 1], clip[i2, 2], clip[i2, 3],
+                       width, height, True, double_sided, f, f, tri_xy, tri_z, tri_bbox, tri_face)
+        if facing != 0:
+            face_count[f] = 1
+            face_back[f] = 1 if facing < 0 else 0
+            _barycentric_planes(clip, i0, i1, i2, width, height, face_bary, f)
+
+
+@njit(cache=True)
+def _fan_offsets(face_count, face_clipped, fan_start):
+    """Exclusive prefix sum of the clipped faces' fan sizes; returns the total."""
+    total = 0
+    for f in range(face_count.shape[0]):
+        fan_start[f] = total
+        if face_clipped[f]:
+            total += face_count[f]
+    return total
+
+
+@njit(cache=True, parallel=True)
+def _setup_clipped(clip, faces, width, height, clipped, fan_start, base,
+                   tri_xy, tri_z, tri_bbox, tri_face, face_back):
+    """Pass 2: clip each face in `clipped` and set up its fan in slots base + fan_start[f] + k."""
+    gx, gy = _guard(width, height)
+    for j in prange(clipped.shape[0]):
+        f = clipped[j]
+        i0 = faces[f, 0]
+        i1 = faces[f, 1]
+        i2 = faces[f, 2]
+        poly = np.empty((MAX_POLYGON, 4))
+        scratch = np.empty((MAX_POLYGON, 4))
+        count = _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch)
+        back = face_back[f] != 0
+        for k in range(count - 2):
+            _emit(poly[0, 0], poly[0, 1], poly[0, 2], poly[0, 3],
+                  poly[k + 1, 0], poly[k + 1, 1], poly[k + 1, 2], poly[k + 1, 3],
+                  poly[k + 2, 0], poly[k + 2, 1], poly[k + 2, 2], poly[k + 2, 3],
+                  width, height, not back, back, f, base + fan_start[f] + k, tri_xy, tri_z, tri_bbox, tri_face)

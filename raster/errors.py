@@ -1,0 +1,47 @@
+"""Errors raised by raster.
+
+Every error a user can cause derives from `RasterError`. The concrete classes
+also derive from `ValueError` or `TypeError`, so `except ValueError` catches a
+bad value wherever it came from. Messages name the argument, the offending
+index or value, and what was expected.
+"""
+
+
+class RasterError(Exception):
+    """Base class of every error raster raises for bad input."""
+
+
+class RasterValueError(RasterError, ValueError):
+    """An argument has the right type but a value outside what is accepted."""
+
+
+class RasterTypeError(RasterError, TypeError):
+    """An argument has the wrong type, shape or dtype."""
+
+
+class MeshError(RasterValueError):
+    """A mesh's positions, faces or normals are invalid."""
+
+
+class MaterialError(RasterValueError):
+    """A material's colours, shininess or mode names are invalid."""
+
+
+class LightError(RasterValueError):
+    """A light's position, colours, attenuation or space are invalid."""
+
+
+class CameraError(RasterValueError):
+    """A camera's placement or projection is invalid."""
+
+
+class RenderError(RasterValueError):
+    """A render's size is invalid or its buffers cannot be allocated."""
+
+
+class MeshFileError(RasterValueError):
+    """A mesh file is missing, unreadable, unsupported or holds no triangles."""
+
+
+class SceneFileError(RasterValueError):
+    """A scene file is missing, malformed or holds an invalid value."""

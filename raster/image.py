@@ -1,0 +1,58 @@
+"""Image: the finished frame handed to the user.
+
+`Frame` holds the render's outputs as plain arrays, row 0 at the top:
+  color     (H, W, 3) uint8    round(255 * clamp(colour, 0, 1)), no gamma
+  depth     (H, W)    float32  eye-space distance along the view axis, 0.0 where nothing was drawn
+  object_id (H, W)    int32    index of the object seen (Scene.add's return), -1 for background
+  normals   (H, W, 3) float32  eye-space unit normals (zero for background), or None unless asked for
+The arrays belong to the frame: a later render does not change them.
+"""
+
+import io
+import os
+
+import numpy as np
+
+from .errors import RasterValueError
+
+
+class Frame:
+    """The colour, depth and object-id images of one render."""
+
+    def __init__(self, color, depth, object_id, normals=None):
+        self.color = color
+        self.depth = depth
+        self.object_id = object_id
+        self.normals = normals
+
+    @property
+    def width(self):
+        return self.color.shape[1]
+
+    @property
+    def height(self):
+        return self.color.shape[0]
+
+    def save(self, path):
+        """Write the colour image; the format follows the suffix (.png, .jpg, ... anything imageio writes)."""
+        import imageio.v3 as iio
+
+        path = os.fspath(path)
+        extension = os.path.splitext(path)[1].lower()
+        if not extension:
+            raise RasterValueError(f"Frame.save: {path!r} has no suffix to choose an image format from (.png, .jpg)")
+        try:
+            iio.imwrite(path, self.color, extension=extension)
+        except (ValueError, KeyError, TypeError) as exc:
+            raise RasterValueError(f"Frame.save: cannot write {path!r} as {extension}: {exc}") from None
+
+    def _repr_png_(self):
+        import imageio.v3 as iio
+
+        buffer = io.BytesIO()
+        iio.imwrite(buffer, self.color, extension=".png")
+        return buffer.getvalue()
+
+    def __repr__(self):
+        drawn = int(np.count_nonzero(self.object_id >= 0))
+        return f"<Frame {self.width}x{self.height}, {drawn} pixels drawn>"

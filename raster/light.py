@@ -1,0 +1,47 @@
+"""Lights: point and directional sources of the lighting contract.
+
+position (x, y, z, w): w = 0 is a directional light shining from direction
+(x, y, z) (l = normalize(xyz)); w = 1 is a point light at (x, y, z). Each
+light has ambient, diffuse and specular RGB intensities (I_a, I_d, I_s) and
+distance attenuation (a, b, c): f = min(1, 1 / (a + b d + c d^2)), applied to
+point lights only. `space` says where the position lives: "world" (moved into
+eye space by the view matrix every frame) or "camera" (already in eye space,
+moving with the camera like a headlight).
+"""
+
+from .errors import LightError
+from .validate import choice, rgb, vector
+
+SPACES = ("world", "camera")
+
+
+class Light:
+    """A point (w = 1) or directional (w = 0) light."""
+
+    def __init__(self, position=(1.0, 1.0, 1.0, 0.0), ambient=(0.0, 0.0, 0.0), diffuse=(1.0, 1.0, 1.0),
+                 specular=(1.0, 1.0, 1.0), attenuation=(1.0, 0.0, 0.0), space="world"):
+        self.position = vector("Light.position", position, 4, LightError)
+        w = self.position[3]
+        if w not in (0.0, 1.0):
+            raise LightError(f"Light.position w must be 0 (directional) or 1 (point); got {w!r}")
+        if w == 0.0 and not self.position[:3].any():
+            raise LightError("Light.position: a directional light needs a non-zero direction (x, y, z)")
+        self.ambient = rgb("Light.ambient", ambient, LightError)
+        self.diffuse = rgb("Light.diffuse", diffuse, LightError)
+        self.specular = rgb("Light.specular", specular, LightError)
+        self.attenuation = rgb("Light.attenuation", attenuation, LightError)
+        # With a, b, c >= 0 the denominator a + b d + c d^2 is smallest at d = 0,
+        # where it is a; a = 0 would divide by zero for a point at the light.
+        if self.attenuation[0] <= 0:
+            raise LightError(f"Light.attenuation a must be > 0 so that a + b d + c d^2 never reaches 0; "
+                             f"got {tuple(self.attenuation.tolist())}")
+        self.space = choice("Light.space", space, SPACES, LightError)
+
+    @property
+    def directional(self):
+        return self.position[3] == 0.0
+
+    def __repr__(self):
+        return (f"Light(position={self.position.tolist()}, ambient={self.ambient.tolist()}, "
+                f"diffuse={self.diffuse.tolist()}, specular={self.specular.tolist()}, "
+                f"attenuation={self.attenuation.tolist()}, space={self.space!r})")

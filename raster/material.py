@@ -1,0 +1,75 @@
+"""Materials: reflection coefficients and the choice of shading kernel.
+
+A `Material` carries the Phong coefficients of the lighting contract (ambient,
+diffuse and specular RGB reflectances k_a, k_d, k_s and one shininess), where
+the model is evaluated (`shading`: "flat" per triangle, "gouraud" per vertex,
+"phong" per pixel, or the utility kernels "unlit", "normals", "depth"), and
+which reflection model is used (`model`: "blinn-phong" or "phong").
+"""
+
+import math
+
+import numpy as np
+
+from .errors import MaterialError
+from .validate import choice, real, rgb
+
+SHADINGS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
+MODELS = ("blinn-phong", "phong")
+
+
+class Material:
+    """Surface reflectances and the shading kernel that applies them."""
+
+    def __init__(self, ambient=(0.2, 0.2, 0.2), diffuse=(0.8, 0.8, 0.8), specular=(0.0, 0.0, 0.0),
+                 shininess=32.0, shading="phong", model="blinn-phong", double_sided=False):
+        self.ambient = rgb("Material.ambient", ambient, MaterialError)
+        self.diffuse = rgb("Material.diffuse", diffuse, MaterialError)
+        self.specular = rgb("Material.specular", specular, MaterialError)
+        self.shininess = real("Material.shininess", shininess, MaterialError)
+        if not self.shininess > 0:
+            raise MaterialError(f"Material.shininess must be > 0; got {shininess!r}")
+        self.shading = choice("Material.shading", shading, SHADINGS, MaterialError)
+        self.model = choice("Material.model", model, MODELS, MaterialError)
+        if not isinstance(double_sided, (bool, np.bool_)):
+            raise MaterialError(f"Material.double_sided must be True or False; got {double_sided!r}")
+        self.double_sided = bool(double_sided)
+
+    def __repr__(self):
+        return (f"Material(ambient={self.ambient.tolist()}, diffuse={self.diffuse.tolist()}, "
+                f"specular={self.specular.tolist()}, shininess={self.shininess}, shading={self.shading!r}, "
+                f"model={self.model!r}, double_sided={self.double_sided})")
+
+
+def material_from_trimesh(tm):
+    """The Material a trimesh geometry's file declared (OBJ/MTL Ka, Kd, Ks, Ns), or None."""
+    visual = getattr(tm, "visual", None)
+    source = getattr(visual, "material", None)
+    if source is None or not hasattr(source, "diffuse"):
+        return None
+
+    def colour(attribute):
+        value = getattr(source, attribute, None)
+        if value is None:
+            return None
+        value = np.asarray(value, dtype=np.float64).ravel()[:3]
+        if value.shape != (3,) or not np.all(np.isfinite(value)):
+            return None
+        # trimesh stores MTL colours as 0-255 integers
+        return np.clip(value / 255.0 if value.max() > 1.0 else value, 0.0, None)
+    ambient, diffuse, specular = colour("ambient"), colour("diffuse"), colour("specular")
+    if diffuse is None:
+        return None
+    shininess = getattr(source, "glossiness", None)
+    try:
+        shininess = float(shininess)
+    except (TypeError, ValueError):
+        shininess = 32.0
+    if not (math.isfinite(shininess) and shininess > 0):
+        shininess = 32.0
+    return Material(
+        ambient=ambient if ambient is not None else 0.2 * diffuse,
+        diffuse=diffuse,
+        specular=specular if specular is not None else (0.0, 0.0, 0.0),
+        shininess=shininess,
+    )

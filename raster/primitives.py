@@ -1,0 +1,195 @@
+"""Procedural meshes, centred on the origin, faces counter-clockwise seen from outside.
+
+tetra_sphere is the lecture's sphere (Angel's ShadedSphere examples): a regular
+tetrahedron whose faces are split recursively into four, every new vertex
+pushed out to the unit sphere.
+"""
+
+import math
+
+import numpy as np
+
+from .errors import MeshError
+from .mesh import Mesh, face_normals
+from .validate import choice, positive_int, real
+
+SPHERE_NORMALS = ("true", "face")
+
+
+def _non_negative_int(name, value):
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value == 0:
+        return 0
+    return positive_int(name, value, MeshError)
+
+
+def _split_faces(positions, faces):
+    """Every face gets its own three vertices carrying its geometric normal (a faceted look)."""
+    corners = positions[faces].reshape(-1, 3)
+    normals = np.repeat(face_normals(positions, faces), 3, axis=0)
+    return Mesh(corners, np.arange(len(corners)).reshape(-1, 3), normals)
+
+
+def _subdivide_on_sphere(positions, faces, levels):
+    """Split each face into four `levels` times, new vertices normalised onto the unit sphere.
+
+    Children are (a, ab, ac), (ab, b, bc), (bc, c, ac), (ab, bc, ac), the order of
+    Angel's divideTriangle; shared edge midpoints are computed once, so the mesh
+    stays watertight.
+    """
+    positions = [tuple(p) for p in positions]
+    for _ in range(levels):
+        midpoint_of = {}
+
+        def midpoint(i, j):
+            key = (min(i, j), max(i, j))
+            if key not in midpoint_of:
+                m = np.add(positions[i], positions[j]) * 0.5
+                positions.append(tuple(m / np.linalg.norm(m)))
+                midpoint_of[key] = len(positions) - 1
+            return midpoint_of[key]
+
+        children = []
+        for a, b, c in faces:
+            ab, ac, bc = midpoint(a, b), midpoint(a, c), midpoint(b, c)
+            children += [(a, ab, ac), (ab, b, bc), (bc, c, ac), (ab, bc, ac)]
+        faces = children
+    return np.array(positions, dtype=np.float64), np.array(faces, dtype=np.int64).reshape(-1, 3)
+
+
+def _orient_outward(positions, faces):
+    """Reorder each face so that it is counter-clockwise seen from outside (the origin inside)."""
+    faces = faces.copy()
+    centre = positions[faces].mean(axis=1)
+    inward = np.einsum("ij,ij->i", face_normals(positions, faces), centre) < 0
+    faces[inward] = faces[inward][:, ::-1]
+    return faces
+
+
+def _sphere_normals(name, positions, faces, normals):
+    choice(f"{name} normals", normals, SPHERE_NORMALS, MeshError)
+    if normals == "face":
+        return _split_faces(positions, faces)
+    return Mesh(positions, faces, positions)
+
+
+def tetra_sphere(subdivisions=3, normals="true"):
+    """The lecture's unit sphere: a tetrahedron subdivided `subdivisions` times (4 * 4^n faces).
+
+    normals="true": n = p at every vertex (the sphere's true normals, ShadedSphere1/2).
+    normals="face": every triangle its own normal (a faceted sphere, ShadedSphere3/4).
+    """
+    subdivisions = _non_negative_int("tetra_sphere subdivisions", subdivisions)
+    if subdivisions > 10:
+        raise MeshError(f"tetra_sphere subdivisions must be <= 10 (4 * 4^10 faces); got {subdivisions}")
+    third, r2 = 1.0 / 3.0, math.sqrt(2.0)
+    corners = np.array([
+        (0.0, 0.0, -1.0),
+        (0.0, 2.0 * r2 / 3.0, third),
+        (-math.sqrt(6.0) / 3.0, -r2 / 3.0, third),
+        (math.sqrt(6.0) / 3.0, -r2 / 3.0, third),
+    ])
+    # Angel's tetrahedron(a, b, c, d): faces abc, dcb, adb, acd
+    positions, faces = _subdivide_on_sphere(corners, [(0, 1, 2), (3, 2, 1), (0, 3, 1), (0, 2, 3)], subdivisions)
+    return _sphere_normals("tetra_sphere", positions, _orient_outward(positions, faces), normals)
+
+
+def icosphere(subdivisions=3, normals="true"):
+    """A unit sphere from a subdivided icosahedron (20 * 4^n faces)."""
+    subdivisions = _non_negative_int("icosphere subdivisions", subdivisions)
+    if subdivisions > 9:
+        raise MeshError(f"icosphere subdivisions must be <= 9 (20 * 4^9 faces); got {subdivisions}")
+    t = (1.0 + math.sqrt(5.0)) / 2.0
+    corners = np.array([(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t),
+                        (0, -1, -t), (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)], dtype=float)
+    corners /= np.linalg.norm(corners, axis=1)[:, None]
+    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
+             (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5),
+             (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    positions, faces = _subdivide_on_sphere(corners, faces, subdivisions)
+    return _sphere_normals("icosphere", positions, _orient_outward(positions, faces), normals)
+
+
+def uv_sphere(rings=16, segments=32, normals="true"):
+    """A unit sphere of `rings` latitude bands and `segments` longitude slices."""
+    rings = positive_int("uv_sphere rings", rings, MeshError)
+    segments = positive_int("uv_sphere segments", segments, MeshError)
+    if rings < 2 or segments < 3:
+        raise MeshError(f"uv_sphere needs rings >= 2 and segments >= 3; got {rings}, {segments}")
+    theta = np.linspace(0.0, math.pi, rings + 1)[1:-1]
+    phi = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
+    ring = np.stack([np.outer(np.sin(theta), np.cos(phi)), np.outer(np.cos(theta), np.ones_like(phi)),
+                     -np.outer(np.sin(theta), np.sin(phi))], axis=-1).reshape(-1, 3)
+    positions = np.vstack([(0.0, 1.0, 0.0), ring, (0.0, -1.0, 0.0)])
+    south = len(positions) - 1
+    faces = []
+    for s in range(segments):
+        n = (s + 1) % segments
+        faces.append((0, 1 + s, 1 + n))
+        for r in range(rings - 2):
+            a, b = 1 + r * segments + s, 1 + r * segments + n
+            c, d = a + segments, b + segments
+            faces += [(a, c, d), (a, d, b)]
+        base = 1 + (rings - 2) * segments
+        faces.append((base + s, south, base + n))
+    faces = np.array(faces, dtype=np.int64)
+    return _sphere_normals("uv_sphere", positions, _orient_outward(positions, faces), normals)
+
+
+def box(size=(1.0, 1.0, 1.0)):
+    """An axis-aligned box with sides `size`, each face flat (24 vertices, 12 faces)."""
+    half = np.array([real(f"box size[{i}]", s, MeshError) for i, s in enumerate(size)]) / 2.0
+    if half.shape != (3,) or not np.all(half > 0):
+        raise MeshError(f"box size must be three positive numbers; got {size!r}")
+    positions, faces = [], []
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            u, v = (axis + 1) % 3, (axis + 2) % 3
+            base = len(positions)
+            for du, dv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                p = np.zeros(3)
+                p[axis], p[u], p[v] = sign * half[axis], du * half[u], dv * half[v]
+                positions.append(p)
+            quad = [(base, base + 1, base + 2), (base, base + 2, base + 3)]
+            faces += quad if sign > 0 else [f[::-1] for f in quad]
+    return _split_faces(np.array(positions), np.array(faces, dtype=np.int64))
+
+
+def plane(size=(2.0, 2.0), divisions=(1, 1)):
+    """A flat grid in the xz-plane facing +y, `size` wide, cut into `divisions` quads."""
+    width, depth = (real(f"plane size[{i}]", s, MeshError) for i, s in enumerate(size))
+    nx, nz = (positive_int(f"plane divisions[{i}]", d, MeshError) for i, d in enumerate(divisions))
+    xs = np.linspace(-width / 2, width / 2, nx + 1)
+    zs = np.linspace(-depth / 2, depth / 2, nz + 1)
+    gx, gz = np.meshgrid(xs, zs)
+    positions = np.stack([gx.ravel(), np.zeros(gx.size), gz.ravel()], axis=1)
+    i = np.arange(nz)[:, None] * (nx + 1) + np.arange(nx)[None, :]
+    a, b, c, d = i, i + 1, i + nx + 1, i + nx + 2
+    faces = np.stack([np.stack([a, c, d], -1), np.stack([a, d, b], -1)], axis=2).reshape(-1, 3)
+    return Mesh(positions, faces, np.tile((0.0, 1.0, 0.0), (len(positions), 1)))
+
+
+def torus(major_radius=1.0, minor_radius=0.35, major_segments=48, minor_segments=24):
+    """A torus around the y axis with smooth (true) normals."""
+    big = real("torus major_radius", major_radius, MeshError)
+    small = real("torus minor_radius", minor_radius, MeshError)
+    n_major = positive_int("torus major_segments", major_segments, MeshError)
+    n_minor = positive_int("torus minor_segments", minor_segments, MeshError)
+    if not (0 < small < big) or n_major < 3 or n_minor < 3:
+        raise MeshError("torus needs 0 < minor_radius < major_radius and at least 3 segments each way")
+    u = np.linspace(0, 2 * math.pi, n_major, endpoint=False)[:, None]
+    v = np.linspace(0, 2 * math.pi, n_minor, endpoint=False)[None, :]
+    centre = np.stack([np.cos(u), np.zeros_like(u), np.sin(u)], -1)
+    normal = np.stack([np.cos(u) * np.cos(v), np.sin(v) * np.ones_like(u), np.sin(u) * np.cos(v)], -1)
+    positions = (big * centre + small * normal).reshape(-1, 3)
+    i = np.arange(n_major)[:, None]
+    j = np.arange(n_minor)[None, :]
+    a = i * n_minor + j
+    b = ((i + 1) % n_major) * n_minor + j
+    c = ((i + 1) % n_major) * n_minor + (j + 1) % n_minor
+    d = i * n_minor + (j + 1) % n_minor
+    faces = np.stack([np.stack([a, b, c], -1), np.stack([a, c, d], -1)], axis=2).reshape(-1, 3)
+    normals = normal.reshape(-1, 3)
+    # orient against the true normals: counter-clockwise seen from outside
+    inward = np.einsum("ij,ij->i", face_normals(positions, faces), normals[faces[:, 0]]) < 0
+    faces[inward] = faces[inward][:, ::-1]
+    return Mesh(positions, faces, normals)

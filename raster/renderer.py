@@ -1,0 +1,112 @@
+"""Renderer: runs the pipeline stages over a scene and returns a Frame.
+
+scene (packed by scene.py) -> vertex stage (vertex.py) -> clip and setup
+(clip.py) -> binning (binning.py) -> tile rasterization (rasterize.py) ->
+shading (shading.py) -> framebuffer (framebuffer.py) -> Frame (image.py).
+
+A Renderer is tied to one width x height and keeps its buffers between
+frames: the framebuffer, and scratch arrays sized by the scene that grow when
+a larger scene comes and are reused otherwise. Python only validates and
+orchestrates; every loop runs in a compiled stage.
+"""
+
+import numpy as np
+
+from .binning import CHUNKS, TILE, bin_triangles
+from .clip import _fan_offsets, _setup_clipped, _setup_faces
+from .framebuffer import Framebuffer
+from .image import Frame
+from .rasterize import _raster_tiles
+from .scene import Scene
+from .errors import RasterTypeError
+from .shading import _shade_pass
+from .vertex import _vertex_stage
+
+
+class Renderer:
+    """Renders scenes at width x height, reusing its buffers from frame to frame."""
+
+    def __init__(self, width, height):
+        self.framebuffer = Framebuffer(width, height)
+        self.width = self.framebuffer.width
+        self.height = self.framebuffer.height
+        tiles_x = (self.width + TILE - 1) // TILE
+        tiles = tiles_x * ((self.height + TILE - 1) // TILE)
+        self._counts = np.zeros((CHUNKS, tiles), dtype=np.int32)
+        self._bin_start = np.zeros(tiles + 1, dtype=np.int64)
+        self._bin_tris = np.zeros(1024, dtype=np.int32)
+        self._scratch = {}
+
+    def _buffer(self, name, shape, dtype):
+        """A scratch array of at least shape[0] rows, grown (doubling) when too small; returns a view."""
+        array = self._scratch.get(name)
+        if array is None or array.shape[0] < shape[0]:
+            rows = max(shape[0], 2 * array.shape[0] if array is not None else 0, 1)
+            array = np.empty((rows,) + tuple(shape[1:]), dtype=dtype)
+            self._scratch[name] = array
+        return array[:shape[0]]
+
+    def render(self, scene, normals=False):
+        """Draw `scene`; returns a Frame (color, depth, object_id, and normals when normals=True)."""
+        if not isinstance(scene, Scene):
+            raise RasterTypeError(f"Renderer.render scene must be a raster.Scene; got {type(scene).__name__}")
+        width, height = self.width, self.height
+        geometry = scene.pack_geometry()
+        frame = scene.pack_frame(width, height)
+        vertices = len(geometry["positions"])
+        faces = len(geometry["faces"])
+
+        clip = self._buffer("clip", (vertices, 4), np.float64)
+        eye_pos = self._buffer("eye_pos", (vertices, 3), np.float64)
+        eye_nrm = self._buffer("eye_nrm", (vertices, 3), np.float64)
+        vertex_rgb = self._buffer("vertex_rgb", (vertices, 6), np.float64)
+        _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
+                      frame["clip_from_object"], frame["view_from_object"], frame["normal_from_object"],
+                      frame["materials"], frame["object_modes"], frame["lights"], clip, eye_pos, eye_nrm, vertex_rgb)
+
+        face_count = self._buffer("face_count", (faces,), np.int32)
+        face_clipped = self._buffer("face_clipped", (faces,), np.uint8)
+        face_back = self._buffer("face_back", (faces,), np.uint8)
+        face_bary = self._buffer("face_bary", (faces, 9), np.float64)
+        fan_start = self._buffer("fan_start", (faces,), np.int64)
+        tri_xy = self._buffer("tri_xy", (faces, 6), np.int32)
+        tri_z = self._buffer("tri_z", (faces, 3), np.float64)
+        tri_bbox = self._buffer("tri_bbox", (faces, 4), np.int32)
+        tri_face = self._buffer("tri_face", (faces,), np.int32)
+        _setup_faces(clip, geometry["faces"], geometry["face_object"], frame["object_modes"], width, height,
+                     tri_xy, tri_z, tri_bbox, tri_face, face_count, face_clipped, face_back, face_bary)
+        fans = _fan_offsets(face_count, face_clipped, fan_start)
+        if fans:
+            slots = faces + fans
+            tri_xy = self._grown("tri_xy", tri_xy, slots)
+            tri_z = self._grown("tri_z", tri_z, slots)
+            tri_bbox = self._grown("tri_bbox", tri_bbox, slots)
+            tri_face = self._grown("tri_face", tri_face, slots)
+            clipped = np.flatnonzero(face_clipped).astype(np.int32)
+            _setup_clipped(clip, geometry["faces"], width, height, clipped, fan_start, faces,
+                           tri_xy, tri_z, tri_bbox, tri_face, face_back)
+
+        bin_start, self._bin_tris = bin_triangles(tri_bbox, tri_face, face_count, face_clipped, fan_start, faces,
+                                                  width, height, self._counts, self._bin_start, self._bin_tris)
+        fb = self.framebuffer
+        _raster_tiles(bin_start, self._bin_tris, tri_xy, tri_z, tri_bbox, tri_face, fb.zbuf, fb.vis)
+
+        color, depth, object_id, normal_image = fb.outputs(normals)
+        _shade_pass(fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"], face_back, face_bary,
+                    frame["object_modes"], frame["materials"], frame["lights"], eye_pos, eye_nrm, vertex_rgb,
+                    scene.background, color, depth, object_id, normal_image, normals)
+        return Frame(color, depth, object_id, normal_image if normals else None)
+
+    def _grown(self, name, view, rows):
+        """`view`'s scratch array with room for `rows` rows, keeping the rows already written."""
+        array = self._scratch[name]
+        if array.shape[0] < rows:
+            grown = np.empty((max(rows, 2 * array.shape[0]),) + array.shape[1:], dtype=array.dtype)
+            grown[:view.shape[0]] = view
+            self._scratch[name] = array = grown
+        return array[:rows]
+
+
+def render(scene, width, height, normals=False):
+    """Render `scene` once at width x height; see Renderer.render."""
+    return Renderer(width, height).render(scene, normals=normals)

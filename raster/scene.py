@@ -1,0 +1,161 @@
+"""Scenes: a camera, lights, a background and objects drawn in the order added.
+
+`Scene` is where Python objects become the flat arrays the compiled stages
+read; `pack_geometry` and `pack_frame` are that one boundary.
+
+Packed geometry (cached per scene, rebuilt only when the list of meshes changes):
+  positions      (V, 3) float64   object-space positions of every object's vertices
+  normals        (V, 3) float64   object-space unit normals
+  faces          (F, 3) int32     indices into positions (already offset per object)
+  vertex_object  (V,)   int32     which object each vertex belongs to
+  face_object    (F,)   int32     which object each face belongs to
+Packed per frame:
+  clip_from_object   (O, 4, 4) float64
+  view_from_object   (O, 4, 4) float64
+  normal_from_object (O, 3, 3) float64   inverse transpose of view_from_object's 3x3
+  materials          (O, 10)   float64   k_a rgb, k_d rgb, k_s rgb, shininess
+  object_modes       (O, 3)    int32     shading kernel id, reflection model id, double-sided
+  lights             (L, 16)   float64   eye-space position xyzw, I_a rgb, I_d rgb, I_s rgb, attenuation abc
+"""
+
+import numpy as np
+
+from .camera import Camera
+from .errors import RasterTypeError, RasterValueError
+from .light import Light
+from .material import Material
+from .mesh import MAX_ELEMENTS, Mesh
+from .shading import kernel_id, model_id
+from .validate import matrix4, rgb
+
+
+class SceneObject:
+    """One drawn instance: a mesh, its material and its `world_from_object` transform."""
+
+    def __init__(self, mesh, material, transform):
+        self.mesh = mesh
+        self.material = material
+        self.transform = transform
+
+    @property
+    def transform(self):
+        return self._transform
+
+    @transform.setter
+    def transform(self, value):
+        world_from_object = np.eye(4) if value is None else matrix4("transform", value, RasterValueError)
+        if not np.array_equal(world_from_object[3], (0.0, 0.0, 0.0, 1.0)):
+            raise RasterValueError(f"transform must be affine (last row 0, 0, 0, 1); got {world_from_object[3].tolist()}")
+        if abs(np.linalg.det(world_from_object[:3, :3])) < 1e-300:
+            raise RasterValueError("transform's upper 3x3 is singular: normals cannot be transformed "
+                                   "(a scale of 0 flattens the object)")
+        self._transform = world_from_object
+
+
+class Scene:
+    """What to draw: a camera, lights, a background colour and objects (see `add`)."""
+
+    def __init__(self, camera=None, lights=(), background=(0.0, 0.0, 0.0)):
+        self.camera = Camera.perspective() if camera is None else camera
+        self.lights = list(lights)
+        self.background = background
+        self.objects = []
+        self._geometry = None
+        self._geometry_key = None
+
+    @property
+    def camera(self):
+        return self._camera
+
+    @camera.setter
+    def camera(self, value):
+        if not isinstance(value, Camera):
+            raise RasterTypeError(f"Scene camera must be a raster.Camera; got {type(value).__name__}")
+        self._camera = value
+
+    @property
+    def lights(self):
+        return self._lights
+
+    @lights.setter
+    def lights(self, value):
+        value = list(value)
+        for i, light in enumerate(value):
+            if not isinstance(light, Light):
+                raise RasterTypeError(f"Scene lights[{i}] must be a raster.Light; got {type(light).__name__}")
+        self._lights = value
+
+    @property
+    def background(self):
+        return self._background
+
+    @background.setter
+    def background(self, value):
+        self._background = rgb("Scene background", value, RasterValueError)
+
+    def add(self, mesh, material=None, transform=None):
+        """Add `mesh` drawn with `material` placed by the 4x4 `transform` (world_from_object).
+
+        material=None takes the mesh file's material if it had one, else `Material()`.
+        Returns the object's index, the value `Frame.object_id` reports for its pixels.
+        """
+        if not isinstance(mesh, Mesh):
+            raise RasterTypeError(f"Scene.add mesh must be a raster.Mesh; got {type(mesh).__name__}")
+        if material is None:
+            material = mesh.material if mesh.material is not None else Material()
+        if not isinstance(material, Material):
+            raise RasterTypeError(f"Scene.add material must be a raster.Material; got {type(material).__name__}")
+        total_faces = sum(len(o.mesh.faces) for o in self.objects) + len(mesh.faces)
+        total_vertices = sum(len(o.mesh.positions) for o in self.objects) + len(mesh.positions)
+        if total_faces > MAX_ELEMENTS or total_vertices > MAX_ELEMENTS:
+            raise RasterValueError(f"Scene.add: the scene would hold {total_faces} faces and {total_vertices} "
+                                   f"vertices; at most {MAX_ELEMENTS} of each are supported")
+        self.objects.append(SceneObject(mesh, material, transform))
+        return len(self.objects) - 1
+
+    @property
+    def triangle_count(self):
+        return sum(len(o.mesh.faces) for o in self.objects)
+
+    def pack_geometry(self):
+        """The scene's meshes concatenated into flat arrays (see the module docstring); cached."""
+        key = tuple(id(o.mesh) for o in self.objects)
+        if self._geometry_key != key:
+            meshes = [o.mesh for o in self.objects]
+            vertex_counts = np.array([len(m.positions) for m in meshes], dtype=np.int64)
+            face_counts = np.array([len(m.faces) for m in meshes], dtype=np.int64)
+            vertex_start = np.concatenate([[0], np.cumsum(vertex_counts)])
+            objects = np.arange(len(meshes), dtype=np.int32)
+            self._geometry = dict(
+                positions=np.concatenate([m.positions for m in meshes] + [np.zeros((0, 3))]),
+                normals=np.concatenate([m.normals for m in meshes] + [np.zeros((0, 3))]),
+                faces=np.concatenate([m.faces + np.int32(s) for m, s in zip(meshes, vertex_start)]
+                                     + [np.zeros((0, 3), np.int32)]).astype(np.int32),
+                vertex_object=np.repeat(objects, vertex_counts),
+                face_object=np.repeat(objects, face_counts),
+            )
+            self._geometry_key = key
+        return self._geometry
+
+    def pack_frame(self, width, height):
+        """Per-frame matrices, materials and eye-space lights (see the module docstring)."""
+        view_from_world = self.camera.view_from_world
+        clip_from_view = self.camera.clip_from_view(width, height)
+        count = len(self.objects)
+        world_from_object = np.array([o.transform for o in self.objects]).reshape(count, 4, 4)
+        view_from_object = view_from_world @ world_from_object
+        clip_from_object = clip_from_view @ view_from_object
+        normal_from_object = np.transpose(np.linalg.inv(view_from_object[:, :3, :3]), (0, 2, 1))
+        materials = np.zeros((count, 10))
+        modes = np.zeros((count, 3), dtype=np.int32)
+        for i, o in enumerate(self.objects):
+            m = o.material
+            materials[i] = (*m.ambient, *m.diffuse, *m.specular, m.shininess)
+            modes[i] = (kernel_id(m.shading), model_id(m.model), int(m.double_sided))
+        lights = np.zeros((len(self.lights), 16))
+        for i, light in enumerate(self.lights):
+            position = light.position if light.space == "camera" else view_from_world @ light.position
+            lights[i] = (*position, *light.ambient, *light.diffuse, *light.specular, *light.attenuation)
+        return dict(clip_from_object=clip_from_object, view_from_object=view_from_object,
+                    normal_from_object=normal_from_object, materials=materials, object_modes=modes,
+                    lights=lights)
