@@ -48,54 +48,78 @@ class Renderer:
 
     def render(self, scene, normals=False):
         """Draw `scene`; returns a Frame (color, depth, object_id, and normals when normals=True)."""
+        frame = None
+        for _, stage in self.stages(scene, normals=normals):
+            frame = stage()
+        return frame
+
+    def stages(self, scene, normals=False):
+        """The pipeline for `scene` as [(name, run)], in order; `render` runs them all.
+
+        Each `run()` executes one stage on what the earlier ones left in the
+        renderer's buffers, and may be called again on its own (the benchmark
+        harness times every stage this way). The last returns the Frame.
+        """
         if not isinstance(scene, Scene):
             raise RasterTypeError(f"Renderer.render scene must be a raster.Scene; got {type(scene).__name__}")
+        if not isinstance(normals, (bool, np.bool_)):
+            raise RasterTypeError(f"Renderer.render normals must be True or False; got {normals!r}")
         width, height = self.width, self.height
         geometry = scene.pack_geometry()
         frame = scene.pack_frame(width, height)
         vertices = len(geometry["positions"])
         faces = len(geometry["faces"])
-
-        clip = self._buffer("clip", (vertices, 4), np.float64)
-        eye_pos = self._buffer("eye_pos", (vertices, 3), np.float64)
-        eye_nrm = self._buffer("eye_nrm", (vertices, 3), np.float64)
-        vertex_rgb = self._buffer("vertex_rgb", (vertices, 6), np.float64)
-        _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
-                      frame["clip_from_object"], frame["view_from_object"], frame["normal_from_object"],
-                      frame["materials"], frame["object_modes"], frame["lights"], clip, eye_pos, eye_nrm, vertex_rgb)
-
-        face_count = self._buffer("face_count", (faces,), np.int32)
-        face_clipped = self._buffer("face_clipped", (faces,), np.uint8)
-        face_back = self._buffer("face_back", (faces,), np.uint8)
-        face_bary = self._buffer("face_bary", (faces, 9), np.float64)
-        fan_start = self._buffer("fan_start", (faces,), np.int64)
-        tri_xy = self._buffer("tri_xy", (faces, 6), np.int32)
-        tri_z = self._buffer("tri_z", (faces, 3), np.float64)
-        tri_bbox = self._buffer("tri_bbox", (faces, 4), np.int32)
-        tri_face = self._buffer("tri_face", (faces,), np.int32)
-        _setup_faces(clip, geometry["faces"], geometry["face_object"], frame["object_modes"], width, height,
-                     tri_xy, tri_z, tri_bbox, tri_face, face_count, face_clipped, face_back, face_bary)
-        fans = _fan_offsets(face_count, face_clipped, fan_start)
-        if fans:
-            slots = faces + fans
-            tri_xy = self._grown("tri_xy", tri_xy, slots)
-            tri_z = self._grown("tri_z", tri_z, slots)
-            tri_bbox = self._grown("tri_bbox", tri_bbox, slots)
-            tri_face = self._grown("tri_face", tri_face, slots)
-            clipped = np.flatnonzero(face_clipped).astype(np.int32)
-            _setup_clipped(clip, geometry["faces"], width, height, clipped, fan_start, faces,
-                           tri_xy, tri_z, tri_bbox, tri_face, face_back)
-
-        bin_start, self._bin_tris = bin_triangles(tri_bbox, tri_face, face_count, face_clipped, fan_start, faces,
-                                                  width, height, self._counts, self._bin_start, self._bin_tris)
         fb = self.framebuffer
-        _raster_tiles(bin_start, self._bin_tris, tri_xy, tri_z, tri_bbox, tri_face, fb.zbuf, fb.vis)
+        state = {}
 
-        color, depth, object_id, normal_image = fb.outputs(normals)
-        _shade_pass(fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"], face_back, face_bary,
-                    frame["object_modes"], frame["materials"], frame["lights"], eye_pos, eye_nrm, vertex_rgb,
-                    scene.background, color, depth, object_id, normal_image, normals)
-        return Frame(color, depth, object_id, normal_image if normals else None)
+        def vertex_stage():
+            state["clip"] = clip = self._buffer("clip", (vertices, 4), np.float64)
+            state["eye_pos"] = eye_pos = self._buffer("eye_pos", (vertices, 3), np.float64)
+            state["eye_nrm"] = eye_nrm = self._buffer("eye_nrm", (vertices, 3), np.float64)
+            state["vertex_rgb"] = vertex_rgb = self._buffer("vertex_rgb", (vertices, 6), np.float64)
+            _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
+                          frame["clip_from_object"], frame["view_from_object"], frame["normal_from_object"],
+                          frame["materials"], frame["object_modes"], frame["lights"],
+                          clip, eye_pos, eye_nrm, vertex_rgb)
+
+        def clip_and_setup():
+            for name, columns, dtype in (("face_count", (), np.int32), ("face_clipped", (), np.uint8),
+                                         ("face_back", (), np.uint8), ("face_bary", (9,), np.float64),
+                                         ("fan_start", (), np.int64), ("tri_xy", (6,), np.int32),
+                                         ("tri_z", (3,), np.float64), ("tri_bbox", (4,), np.int32),
+                                         ("tri_face", (), np.int32)):
+                state[name] = self._buffer(name, (faces,) + columns, dtype)
+            _setup_faces(state["clip"], geometry["faces"], geometry["face_object"], frame["object_modes"],
+                         width, height, state["tri_xy"], state["tri_z"], state["tri_bbox"], state["tri_face"],
+                         state["face_count"], state["face_clipped"], state["face_back"], state["face_bary"])
+            fans = _fan_offsets(state["face_count"], state["face_clipped"], state["fan_start"])
+            if fans:
+                for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face"):
+                    state[name] = self._grown(name, state[name], faces + fans)
+                clipped = np.flatnonzero(state["face_clipped"]).astype(np.int32)
+                _setup_clipped(state["clip"], geometry["faces"], width, height, clipped, state["fan_start"], faces,
+                               state["tri_xy"], state["tri_z"], state["tri_bbox"], state["tri_face"],
+                               state["face_back"])
+
+        def binning():
+            state["bin_start"], self._bin_tris = bin_triangles(
+                state["tri_bbox"], state["tri_face"], state["face_count"], state["face_clipped"],
+                state["fan_start"], faces, width, height, self._counts, self._bin_start, self._bin_tris)
+
+        def tile_raster():
+            _raster_tiles(state["bin_start"], self._bin_tris, state["tri_xy"], state["tri_z"], state["tri_bbox"],
+                          state["tri_face"], fb.zbuf, fb.vis)
+
+        def shading():
+            color, depth, object_id, normal_image = fb.outputs(normals)
+            _shade_pass(fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"], state["face_back"],
+                        state["face_bary"], frame["object_modes"], frame["materials"], frame["lights"],
+                        state["eye_pos"], state["eye_nrm"], state["vertex_rgb"], scene.background,
+                        color, depth, object_id, normal_image, normals)
+            return Frame(color, depth, object_id, normal_image if normals else None)
+
+        return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning),
+                ("tile_raster", tile_raster), ("shading", shading)]
 
     def _grown(self, name, view, rows):
         """`view`'s scratch array with room for `rows` rows, keeping the rows already written."""
