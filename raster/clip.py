@@ -188,19 +188,27 @@ def _emit(x0, y0, z0, w0, x1, y1, z1, w1, x2, y2, z2, w2, width, height, keep_fr
 @njit(cache=True)
 def _barycentric_planes(clip, i0, i1, i2, width, height, face_bary, f):
     """Write face f's perspective-correct barycentric planes; returns det (< 0: front face)."""
-    c = np.empty((3, 3))
-    for k, i in enumerate((i0, i1, i2)):
-        w = clip[i, 3]
-        c[k, 0] = (clip[i, 0] * 0.5 + w * 0.5) * width
-        c[k, 1] = (w * 0.5 - clip[i, 1] * 0.5) * height
-        c[k, 2] = w
-    for k in range(3):
-        a = c[(k + 1) % 3]
-        b = c[(k + 2) % 3]
-        face_bary[f, 3 * k + 0] = a[1] * b[2] - a[2] * b[1]
-        face_bary[f, 3 * k + 1] = a[2] * b[0] - a[0] * b[2]
-        face_bary[f, 3 * k + 2] = a[0] * b[1] - a[1] * b[0]
-    return c[0, 0] * face_bary[f, 0] + c[0, 1] * face_bary[f, 1] + c[0, 2] * face_bary[f, 2]
+    # screen-space homogeneous vertices (x w, y w, w) of the three corners
+    ax, ay, aw = _homogeneous_screen(clip, i0, width, height)
+    bx, by, bw = _homogeneous_screen(clip, i1, width, height)
+    cx, cy, cw = _homogeneous_screen(clip, i2, width, height)
+    _cross_into(face_bary, f, 0, bx, by, bw, cx, cy, cw)
+    _cross_into(face_bary, f, 3, cx, cy, cw, ax, ay, aw)
+    _cross_into(face_bary, f, 6, ax, ay, aw, bx, by, bw)
+    return ax * face_bary[f, 0] + ay * face_bary[f, 1] + aw * face_bary[f, 2]
+
+
+@njit(cache=True, inline="always")
+def _homogeneous_screen(clip, i, width, height):
+    w = clip[i, 3]
+    return (clip[i, 0] * 0.5 + w * 0.5) * width, (w * 0.5 - clip[i, 1] * 0.5) * height, w
+
+
+@njit(cache=True, inline="always")
+def _cross_into(out, f, k, ax, ay, aw, bx, by, bw):
+    out[f, k] = ay * bw - aw * by
+    out[f, k + 1] = aw * bx - ax * bw
+    out[f, k + 2] = ax * by - ay * bx
 
 
 @njit(cache=True, parallel=True)

@@ -93,15 +93,13 @@ def _raster_triangle(s, tri_xy, tri_z, tri_bbox, tri_face, x_lo, y_lo, x_hi, y_h
         w1 = float(e1 - c1 + a1 * SUBPIXEL * lo)
         w2 = float(e2 - c2 + a2 * SUBPIXEL * lo)
         z = z0 + (dz1 * w1 + dz2 * w2) / area
-        zrow = zbuf[y]
-        vrow = vis[y]
         for x in range(lo, hi + 1):
             d = z + zx * (x - lo)
             d = min(max(d, 0.0), 1.0)
             df = np.float32(d)
-            if df < zrow[x]:
-                zrow[x] = df
-                vrow[x] = face
+            if df < zbuf[y, x]:
+                zbuf[y, x] = df
+                vis[y, x] = face
 
 
 @njit(cache=True, parallel=True)

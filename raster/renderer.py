@@ -79,8 +79,8 @@ class Renderer:
             state["vertex_rgb"] = vertex_rgb = self._buffer("vertex_rgb", (vertices, 6), np.float64)
             _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
                           frame["clip_from_object"], frame["view_from_object"], frame["normal_from_object"],
-                          frame["materials"], frame["object_modes"], frame["lights"],
-                          clip, eye_pos, eye_nrm, vertex_rgb)
+                          frame["materials"], frame["object_modes"], frame["lights"], frame["ambient"],
+                          frame["products"], clip, eye_pos, eye_nrm, vertex_rgb)
 
         def clip_and_setup():
             for name, columns, dtype in (("face_count", (), np.int32), ("face_clipped", (), np.uint8),
@@ -114,6 +114,7 @@ class Renderer:
             color, depth, object_id, normal_image = fb.outputs(normals)
             _shade_pass(fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"], state["face_back"],
                         state["face_bary"], frame["object_modes"], frame["materials"], frame["lights"],
+                        frame["ambient"], frame["products"],
                         state["eye_pos"], state["eye_nrm"], state["vertex_rgb"], scene.background,
                         color, depth, object_id, normal_image, normals)
             return Frame(color, depth, object_id, normal_image if normals else None)

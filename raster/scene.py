@@ -15,7 +15,10 @@ Packed per frame:
   normal_from_object (O, 3, 3) float64   inverse transpose of view_from_object's 3x3
   materials          (O, 10)   float64   k_a rgb, k_d rgb, k_s rgb, shininess
   object_modes       (O, 3)    int32     shading kernel id, reflection model id, double-sided
-  lights             (L, 16)   float64   eye-space position xyzw, I_a rgb, I_d rgb, I_s rgb, attenuation abc
+  lights             (L, 16)   float64   eye-space position xyzw (a directional light's xyz normalised),
+                                         I_a rgb, I_d rgb, I_s rgb, attenuation abc
+  ambient            (O, 3)    float64   k_a * sum over lights of I_a
+  products           (O, L, 6) float64   k_d * I_d and k_s * I_s per object and light
 """
 
 import numpy as np
@@ -155,7 +158,12 @@ class Scene:
         lights = np.zeros((len(self.lights), 16))
         for i, light in enumerate(self.lights):
             position = light.position if light.space == "camera" else view_from_world @ light.position
+            if light.directional:
+                position = np.append(position[:3] / np.linalg.norm(position[:3]), 0.0)
             lights[i] = (*position, *light.ambient, *light.diffuse, *light.specular, *light.attenuation)
+        ambient = materials[:, 0:3] * lights[:, 4:7].sum(axis=0)
+        products = np.concatenate([materials[:, None, 3:6] * lights[None, :, 7:10],
+                                   materials[:, None, 6:9] * lights[None, :, 10:13]], axis=2)
         return dict(clip_from_object=clip_from_object, view_from_object=view_from_object,
                     normal_from_object=normal_from_object, materials=materials, object_modes=modes,
-                    lights=lights)
+                    lights=lights, ambient=ambient, products=np.ascontiguousarray(products))

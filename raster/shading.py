@@ -15,7 +15,8 @@ new kernel function, one entry in `KERNELS` and one branch in `_shade_pixel`.
 Kernels that light vertices rather than pixels (gouraud) say so in
 `VERTEX_LIT`, and the vertex stage evaluates the model for them.
 
-Arrays read here (layouts in scene.py): materials (O, 10), lights (L, 16),
+Arrays read here (layouts in scene.py): materials (O, 10), lights (L, 16), ambient (O, 3),
+products (O, L, 6),
 eye-space positions and normals (V, 3), per-vertex colours (V, 6): front rgb, back rgb.
 """
 
@@ -47,47 +48,54 @@ def model_id(model):
 def _normalize(x, y, z):
     length = math.sqrt(x * x + y * y + z * z)
     if length > 0.0:
-        return x / length, y / length, z / length
+        inverse = 1.0 / length
+        return x * inverse, y * inverse, z * inverse
     return 0.0, 0.0, 0.0
 
 
-@njit(cache=True)
-def _light(px, py, pz, nx, ny, nz, material, model, lights):
-    """The lighting contract at eye-space point P with unit normal n: returns linear (r, g, b)."""
+@njit(cache=True, inline="always")
+def _light(px, py, pz, nx, ny, nz, o, model, shininess, lights, ambient, products):
+    """The lighting contract at eye-space point P with unit normal n, for object o.
+
+    `ambient` (O, 3) holds k_a * sum of I_a, `products` (O, L, 6) k_d I_d and
+    k_s I_s per light (scene.py); directional lights arrive with a unit
+    direction. Returns linear (r, g, b).
+    """
     vx, vy, vz = _normalize(-px, -py, -pz)
-    shininess = material[9]
-    r = 0.0
-    g = 0.0
-    b = 0.0
+    r = ambient[o, 0]
+    g = ambient[o, 1]
+    b = ambient[o, 2]
     for i in range(lights.shape[0]):
-        light = lights[i]
         f = 1.0
-        if light[3] == 0.0:
-            lx, ly, lz = _normalize(light[0], light[1], light[2])
+        if lights[i, 3] == 0.0:
+            lx = lights[i, 0]
+            ly = lights[i, 1]
+            lz = lights[i, 2]
         else:
-            dx = light[0] - px
-            dy = light[1] - py
-            dz = light[2] - pz
+            dx = lights[i, 0] - px
+            dy = lights[i, 1] - py
+            dz = lights[i, 2] - pz
             d = math.sqrt(dx * dx + dy * dy + dz * dz)
             lx, ly, lz = _normalize(dx, dy, dz)
-            f = min(1.0, 1.0 / (light[13] + light[14] * d + light[15] * d * d))
+            f = min(1.0, 1.0 / (lights[i, 13] + lights[i, 14] * d + lights[i, 15] * d * d))
         ln = lx * nx + ly * ny + lz * nz
-        diffuse = max(ln, 0.0)
-        s = 0.0
-        if ln >= 0.0:
-            if model == BLINN_PHONG:
-                hx, hy, hz = _normalize(lx + vx, ly + vy, lz + vz)
-                base = nx * hx + ny * hy + nz * hz
-            else:
-                rx = 2.0 * ln * nx - lx
-                ry = 2.0 * ln * ny - ly
-                rz = 2.0 * ln * nz - lz
-                base = rx * vx + ry * vy + rz * vz
-            if base > 0.0:
-                s = base ** shininess
-        r += material[0] * light[4] + f * (material[3] * light[7] * diffuse + material[6] * light[10] * s)
-        g += material[1] * light[5] + f * (material[4] * light[8] * diffuse + material[7] * light[11] * s)
-        b += material[2] * light[6] + f * (material[5] * light[9] * diffuse + material[8] * light[12] * s)
+        if ln < 0.0:
+            # no diffuse term, and the contract sets s = 0 where l.n < 0
+            continue
+        if model == BLINN_PHONG:
+            hx = lx + vx
+            hy = ly + vy
+            hz = lz + vz
+            length = math.sqrt(hx * hx + hy * hy + hz * hz)
+            base = (nx * hx + ny * hy + nz * hz) / length if length > 0.0 else 0.0
+        else:
+            base = (2.0 * ln * nx - lx) * vx + (2.0 * ln * ny - ly) * vy + (2.0 * ln * nz - lz) * vz
+        s = math.exp(shininess * math.log(base)) if base > 0.0 else 0.0
+        fd = f * ln
+        fs = f * s
+        r += products[o, i, 0] * fd + products[o, i, 3] * fs
+        g += products[o, i, 1] * fd + products[o, i, 4] * fs
+        b += products[o, i, 2] * fd + products[o, i, 5] * fs
     return r, g, b
 
 
@@ -119,22 +127,22 @@ def _geometric_normal(eye_pos, i0, i1, i2, sign):
     return sign * nx, sign * ny, sign * nz
 
 
-@njit(cache=True)
-def _shade_flat(eye_pos, i0, i1, i2, sign, material, model, lights):
+@njit(cache=True, inline="always")
+def _shade_flat(eye_pos, i0, i1, i2, sign, o, model, shininess, lights, ambient, products):
     third = 1.0 / 3.0
     cx, cy, cz = _interpolate(eye_pos, i0, i1, i2, third, third, third)
     nx, ny, nz = _geometric_normal(eye_pos, i0, i1, i2, sign)
-    return _light(cx, cy, cz, nx, ny, nz, material, model, lights)
+    return _light(cx, cy, cz, nx, ny, nz, o, model, shininess, lights, ambient, products)
 
 
-@njit(cache=True)
-def _shade_phong(eye_pos, eye_nrm, i0, i1, i2, l0, l1, l2, sign, material, model, lights):
+@njit(cache=True, inline="always")
+def _shade_phong(eye_pos, eye_nrm, i0, i1, i2, l0, l1, l2, sign, o, model, shininess, lights, ambient, products):
     px, py, pz = _interpolate(eye_pos, i0, i1, i2, l0, l1, l2)
     nx, ny, nz = _facing_normal(eye_nrm, i0, i1, i2, l0, l1, l2, sign)
-    return _light(px, py, pz, nx, ny, nz, material, model, lights)
+    return _light(px, py, pz, nx, ny, nz, o, model, shininess, lights, ambient, products)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _shade_normals(eye_pos, eye_nrm, i0, i1, i2, l0, l1, l2, sign, smooth):
     if smooth:
         nx, ny, nz = _facing_normal(eye_nrm, i0, i1, i2, l0, l1, l2, sign)
@@ -143,9 +151,9 @@ def _shade_normals(eye_pos, eye_nrm, i0, i1, i2, l0, l1, l2, sign, smooth):
     return 0.5 * nx + 0.5, 0.5 * ny + 0.5, 0.5 * nz + 0.5
 
 
-@njit(cache=True)
-def _shade_pixel(kernel, model, material, lights, eye_pos, eye_nrm, vertex_rgb, i0, i1, i2, l0, l1, l2,
-                 back, window_depth):
+@njit(cache=True, inline="always")
+def _shade_pixel(kernel, model, materials, o, lights, ambient, products, eye_pos, eye_nrm, vertex_rgb,
+                 i0, i1, i2, l0, l1, l2, back, window_depth):
     """Dispatch one visible pixel to its material's kernel; returns linear (r, g, b).
 
     i0..i2 index the face's vertices; l0..l2 are the pixel's perspective-correct
@@ -154,16 +162,17 @@ def _shade_pixel(kernel, model, material, lights, eye_pos, eye_nrm, vertex_rgb, 
     """
     sign = -1.0 if back else 1.0
     if kernel == PHONG:
-        return _shade_phong(eye_pos, eye_nrm, i0, i1, i2, l0, l1, l2, sign, material, model, lights)
+        return _shade_phong(eye_pos, eye_nrm, i0, i1, i2, l0, l1, l2, sign, o, model, materials[o, 9], lights,
+                            ambient, products)
     if kernel == GOURAUD:
         side = 3 * back
         return (l0 * vertex_rgb[i0, side] + l1 * vertex_rgb[i1, side] + l2 * vertex_rgb[i2, side],
                 l0 * vertex_rgb[i0, side + 1] + l1 * vertex_rgb[i1, side + 1] + l2 * vertex_rgb[i2, side + 1],
                 l0 * vertex_rgb[i0, side + 2] + l1 * vertex_rgb[i1, side + 2] + l2 * vertex_rgb[i2, side + 2])
     if kernel == FLAT:
-        return _shade_flat(eye_pos, i0, i1, i2, sign, material, model, lights)
+        return _shade_flat(eye_pos, i0, i1, i2, sign, o, model, materials[o, 9], lights, ambient, products)
     if kernel == UNLIT:
-        return material[3], material[4], material[5]
+        return materials[o, 3], materials[o, 4], materials[o, 5]
     if kernel == NORMALS:
         return _shade_normals(eye_pos, eye_nrm, i0, i1, i2, l0, l1, l2, sign, True)
     return window_depth, window_depth, window_depth
@@ -180,7 +189,8 @@ def _unorm8(value):
 
 
 @njit(cache=True, parallel=True)
-def _shade_pass(vis, zbuf, faces, face_object, face_back, face_bary, object_modes, materials, lights,
+def _shade_pass(vis, zbuf, faces, face_object, face_back, face_bary, object_modes, materials, lights, ambient,
+                products,
                 eye_pos, eye_nrm, vertex_rgb, background, color, depth, object_id, normals, want_normals):
     """Shade every pixel once from the visibility buffer.
 
@@ -223,7 +233,7 @@ def _shade_pass(vis, zbuf, faces, face_object, face_back, face_bary, object_mode
             i2 = faces[f, 2]
             o = face_object[f]
             back = np.int64(face_back[f])
-            r, g, b = _shade_pixel(object_modes[o, 0], object_modes[o, 1], materials[o], lights, eye_pos, eye_nrm,
+            r, g, b = _shade_pixel(object_modes[o, 0], object_modes[o, 1], materials, o, lights, ambient, products, eye_pos, eye_nrm,
                                    vertex_rgb, i0, i1, i2, l0, l1, l2, back, zbuf[y, x])
             color[y, x, 0] = _unorm8(r)
             color[y, x, 1] = _unorm8(g)

@@ -4,7 +4,8 @@ Inputs (scene.py layouts): positions and normals (V, 3) float64 in object
 space, vertex_object (V,) int32, the per-object matrices clip_from_object and
 view_from_object (O, 4, 4), normal_from_object (O, 3, 3) (the inverse
 transpose of the model-view's 3x3, so that normals stay perpendicular under
-non-uniform scale), materials (O, 10), object_modes (O, 3), lights (L, 16).
+non-uniform scale), materials (O, 10), object_modes (O, 3), lights (L, 16),
+ambient (O, 3) and products (O, L, 6).
 
 Outputs, written in place:
   clip       (V, 4) float64  clip-space position
@@ -21,25 +22,26 @@ from .shading import VERTEX_LIT, _light, _normalize
 
 @njit(cache=True, parallel=True)
 def _vertex_stage(positions, normals, vertex_object, clip_from_object, view_from_object, normal_from_object,
-                  materials, object_modes, lights, clip, eye_pos, eye_nrm, vertex_rgb):
+                  materials, object_modes, lights, ambient, products, clip, eye_pos, eye_nrm, vertex_rgb):
     for v in prange(positions.shape[0]):
         o = vertex_object[v]
         x = positions[v, 0]
         y = positions[v, 1]
         z = positions[v, 2]
-        c = clip_from_object[o]
+        # matrices are indexed, not sliced: a slice costs an atomic reference count update
+        c = clip_from_object
         for r in range(4):
-            clip[v, r] = c[r, 0] * x + c[r, 1] * y + c[r, 2] * z + c[r, 3]
-        m = view_from_object[o]
+            clip[v, r] = c[o, r, 0] * x + c[o, r, 1] * y + c[o, r, 2] * z + c[o, r, 3]
+        m = view_from_object
         for r in range(3):
-            eye_pos[v, r] = m[r, 0] * x + m[r, 1] * y + m[r, 2] * z + m[r, 3]
-        n = normal_from_object[o]
+            eye_pos[v, r] = m[o, r, 0] * x + m[o, r, 1] * y + m[o, r, 2] * z + m[o, r, 3]
+        n = normal_from_object
         nx = normals[v, 0]
         ny = normals[v, 1]
         nz = normals[v, 2]
-        ex, ey, ez = _normalize(n[0, 0] * nx + n[0, 1] * ny + n[0, 2] * nz,
-                                n[1, 0] * nx + n[1, 1] * ny + n[1, 2] * nz,
-                                n[2, 0] * nx + n[2, 1] * ny + n[2, 2] * nz)
+        ex, ey, ez = _normalize(n[o, 0, 0] * nx + n[o, 0, 1] * ny + n[o, 0, 2] * nz,
+                                n[o, 1, 0] * nx + n[o, 1, 1] * ny + n[o, 1, 2] * nz,
+                                n[o, 2, 0] * nx + n[o, 2, 1] * ny + n[o, 2, 2] * nz)
         eye_nrm[v, 0] = ex
         eye_nrm[v, 1] = ey
         eye_nrm[v, 2] = ez
@@ -52,12 +54,12 @@ def _vertex_stage(positions, normals, vertex_object, clip_from_object, view_from
             py = eye_pos[v, 1]
             pz = eye_pos[v, 2]
             model = object_modes[o, 1]
-            r, g, b = _light(px, py, pz, ex, ey, ez, materials[o], model, lights)
+            r, g, b = _light(px, py, pz, ex, ey, ez, o, model, materials[o, 9], lights, ambient, products)
             vertex_rgb[v, 0] = r
             vertex_rgb[v, 1] = g
             vertex_rgb[v, 2] = b
             if object_modes[o, 2]:
-                r, g, b = _light(px, py, pz, -ex, -ey, -ez, materials[o], model, lights)
+                r, g, b = _light(px, py, pz, -ex, -ey, -ez, o, model, materials[o, 9], lights, ambient, products)
                 vertex_rgb[v, 3] = r
                 vertex_rgb[v, 4] = g
                 vertex_rgb[v, 5] = b
