@@ -1,0 +1,146 @@
+"""The standard benchmark scenes: each function returns (raster.Scene, width, height).
+
+  sphere     icosphere, 5 subdivisions (20,480 triangles), one directional light, Blinn-Phong per fragment, 1280x720
+  dense      one icosphere of 7 subdivisions (327,680 triangles), 1280x720
+  many       98 objects of 2,304-4,096 triangles (flat, Gouraud and Phong; Phong and Blinn-Phong),
+             4 attenuated point lights, 1920x1080
+  overdraw   20 large overlapping layers drawn back to front, 1280x720
+  sphere_4k  sphere at 3840x2160
+
+small=True gives the same scene built from fewer triangles at a thumbnail size: the same code paths in a
+fraction of the time, for CI's single run of the suite.
+
+The plots sweep `triangle_sweep` (the sphere scene with a UV sphere of about N triangles) and
+`resolution_sweep` (the sphere scene at each size in RESOLUTIONS).
+"""
+
+import math
+
+import numpy as np
+
+from raster import Camera, Light, Material, Scene, primitives
+
+TRIANGLE_COUNTS = (1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000)
+RESOLUTIONS = ((256, 256), (640, 480), (1280, 720), (1920, 1080), (2560, 1440), (3840, 2160))
+FOVY = 45.0
+
+
+def _translate(x, y, z):
+    m = np.eye(4)
+    m[:3, 3] = (x, y, z)
+    return m
+
+
+def _scale(x, y, z):
+    return np.diag([x, y, z, 1.0])
+
+
+def _rotate(axis, degrees):
+    """Rotation about coordinate axis 0, 1 or 2 (x, y, z)."""
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    m = np.eye(4)
+    m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
+    return m
+
+
+def _sphere_scene(mesh, width, height):
+    """A unit sphere seen from 3 units away, filling about 85% of the frame's height."""
+    light = Light(position=(1.0, 1.0, 1.0, 0.0), ambient=(0.1, 0.1, 0.1), diffuse=(1.0, 1.0, 1.0),
+                  specular=(1.0, 1.0, 1.0))
+    scene = Scene(camera=Camera.perspective(FOVY, near=1.0, far=10.0, eye=(0, 0, 3)), lights=[light],
+                  background=(0.1, 0.1, 0.15))
+    scene.add(mesh, Material(ambient=(0.8, 0.3, 0.2), diffuse=(0.8, 0.3, 0.2), specular=(0.6, 0.6, 0.6),
+                             shininess=40.0, shading="phong", model="blinn-phong"))
+    return scene, width, height
+
+
+def sphere(small=False):
+    return _sphere_scene(primitives.icosphere(2 if small else 5), *((160, 90) if small else (1280, 720)))
+
+
+def sphere_4k(small=False):
+    return _sphere_scene(primitives.icosphere(2 if small else 5), *((384, 216) if small else (3840, 2160)))
+
+
+def dense(small=False):
+    return _sphere_scene(primitives.icosphere(4 if small else 7), *((160, 90) if small else (1280, 720)))
+
+
+def many(small=False):
+    """A grid of objects under four point lights, every shading kernel with both reflection models."""
+    if small:
+        meshes = [primitives.tetra_sphere(2), primitives.tetra_sphere(2, normals="face"),
+                  primitives.torus(1.0, 0.35, 12, 8), primitives.uv_sphere(8, 16)]
+        columns, rows, width, height = 3, 2, 192, 108
+    else:
+        # 4,096, 4,096, 2,304 and 2,944 triangles
+        meshes = [primitives.tetra_sphere(5), primitives.tetra_sphere(5, normals="face"),
+                  primitives.torus(1.0, 0.35, 48, 24), primitives.uv_sphere(24, 64)]
+        columns, rows, width, height = 14, 7, 1920, 1080
+    spacing = 2.4
+    aspect = width / height
+    # far enough back for every column to fit across the frame, with a little margin
+    distance = 1.05 * columns * spacing / (2.0 * aspect * math.tan(math.radians(FOVY) / 2.0))
+    half_x, half_y = columns * spacing / 2.0, rows * spacing / 2.0
+    lights = [Light(position=(sx * half_x, sy * half_y, 0.4 * distance, 1.0), ambient=(0.03, 0.03, 0.03),
+                    diffuse=colour, specular=(0.6, 0.6, 0.6), attenuation=(1.0, 0.5 / distance, 0.5 / distance ** 2))
+              for (sx, sy), colour in zip(((-1, 1), (1, 1), (-1, -1), (1, -1)),
+                                          ((1.0, 0.9, 0.8), (0.8, 0.9, 1.0), (0.9, 1.0, 0.8), (1.0, 0.8, 0.9)))]
+    scene = Scene(camera=Camera.perspective(FOVY, near=0.5 * distance, far=1.5 * distance, eye=(0, 0, distance)),
+                  lights=lights, background=(0.05, 0.05, 0.05))
+    rng = np.random.default_rng(4)
+    for i in range(columns * rows):
+        row, column = divmod(i, columns)
+        colour = rng.uniform(0.2, 1.0, 3)
+        material = Material(ambient=colour, diffuse=colour, specular=(0.5, 0.5, 0.5), shininess=float(rng.uniform(8, 64)),
+                            shading=("flat", "gouraud", "phong")[i % 3], model=("blinn-phong", "phong")[(i // 3) % 2])
+        place = _translate((column + 0.5) * spacing - half_x, (row + 0.5) * spacing - half_y, rng.uniform(-1.0, 1.0))
+        scene.add(meshes[i % len(meshes)], material,
+                  place @ _rotate(1, rng.uniform(0, 360)) @ _rotate(0, rng.uniform(0, 360)) @ _scale(0.9, 0.9, 0.9))
+    return scene, width, height
+
+
+def overdraw(small=False):
+    """Layers facing the camera, each covering about 85% x 85% of the frame, drawn farthest first.
+
+    Drawn back to front every layer passes the depth test, so a renderer that shades each fragment it
+    draws shades every pixel of the middle of the frame once per layer.
+    """
+    layers, (width, height) = (4, (160, 90)) if small else (20, (1280, 720))
+    eye = 4.0
+    gap = 0.25
+    scene = Scene(camera=Camera.perspective(FOVY, near=1.0, far=eye + layers * gap + 1.0, eye=(0, 0, eye)),
+                  lights=[Light(position=(0.3, 0.5, 1.0, 0.0), ambient=(0.1, 0.1, 0.1), diffuse=(0.6, 0.6, 0.6),
+                                specular=(0.3, 0.3, 0.3)),
+                          Light(position=(0.0, 0.0, 2.0, 1.0), diffuse=(0.6, 0.6, 0.6), specular=(0.6, 0.6, 0.6),
+                                attenuation=(1.0, 0.1, 0.02))],
+                  background=(0.0, 0.0, 0.0))
+    # a 1 x 1 square grid in the xy-plane facing +z (the plane primitive lies in xz facing +y)
+    square = primitives.plane(size=(1.0, 1.0), divisions=(4, 4))
+    facing_camera = _rotate(0, 90.0)
+    half_y = math.tan(math.radians(FOVY) / 2.0)
+    half_x = half_y * width / height
+    for i in reversed(range(layers)):
+        distance = eye + i * gap
+        hue = 2.0 * math.pi * i / layers
+        colour = 0.55 + 0.4 * np.array([math.cos(hue), math.cos(hue + 2.1), math.cos(hue + 4.2)])
+        shift = 0.15 * distance
+        place = _translate(shift * half_x * math.cos(3 * hue), shift * half_y * math.sin(3 * hue), -i * gap)
+        scene.add(square, Material(ambient=colour, diffuse=colour, specular=(0.4, 0.4, 0.4), shininess=16.0),
+                  place @ _scale(1.7 * half_x * distance, 1.7 * half_y * distance, 1.0) @ facing_camera)
+    return scene, width, height
+
+
+SCENES = {"sphere": sphere, "dense": dense, "many": many, "overdraw": overdraw, "sphere_4k": sphere_4k}
+
+
+def triangle_sweep(count, width=1280, height=720):
+    """The sphere scene with a UV sphere of about `count` triangles: rings r, segments 2r, 4 r (r - 1) faces."""
+    rings = max(2, round((1.0 + math.sqrt(1.0 + count)) / 2.0))
+    return _sphere_scene(primitives.uv_sphere(rings, 2 * rings), width, height)
+
+
+def resolution_sweep(width, height):
+    """The sphere scene (icosphere, 5 subdivisions) at width x height."""
+    return _sphere_scene(primitives.icosphere(5), width, height)
