@@ -1,0 +1,290 @@
+"""A slow, obviously correct reference rasterizer for the engine's contract.
+
+It reads only the Scene's public objects (camera, lights, objects' mesh,
+material and transform, background) and computes everything in float64
+numpy, one triangle at a time over its pixel bounding box:
+
+  vertex stage   eye = view_from_world @ transform @ p, clip = clip_from_view @ eye,
+                 normals by the inverse transpose of the model-view's 3x3
+  clipping       near (z >= -w) and far (z <= w) only, Sutherland-Hodgman in clip space
+  setup          viewport with row 0 at the top, snapped to 1/256 px, signed area < 0 is
+                 the front face, zero area draws nothing
+  coverage       exact integer edge functions at pixel centres, top-left rule
+  depth          window depth linear in screen space from the snapped vertices, float32,
+                 GL_LESS against 1.0, ties keep the earlier triangle
+  shading        perspective-correct barycentrics of the original triangle, found by
+                 solving for the point of the triangle that projects to the pixel centre
+
+The result also says which pixels an exact comparison cannot speak for:
+`ambiguous` (two fragments compete and one's float32 depth sits on a rounding
+boundary) and `clipped` (a clipped triangle was there, whose exact coverage
+depends on the engine's clipped vertex positions).
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+SUBPIXEL = 256
+HALF = SUBPIXEL // 2
+# A float64 depth closer than this to a float32 rounding boundary may round
+# either way under a different (equally valid) order of float operations.
+ROUNDING_SLACK = 1e-12
+
+
+def normalize(v):
+    """Rows of v scaled to unit length; zero rows stay zero."""
+    v = np.asarray(v, dtype=np.float64)
+    length = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+
+
+def to_unorm8(colour):
+    """round(255 * clamp(c, 0, 1)) with halves rounded up."""
+    return np.floor(255.0 * np.clip(colour, 0.0, 1.0) + 0.5).astype(np.uint8)
+
+
+def eye_space_lights(scene):
+    """[(eye-space position xyzw, Light)]: world lights moved by the view matrix, camera lights as given."""
+    view_from_world = scene.camera.view_from_world
+    return [(light.position if light.space == "camera" else view_from_world @ light.position, light)
+            for light in scene.lights]
+
+
+def lighting(points, normals, material, lights):
+    """The reflection model at eye-space points (N, 3) with unit normals (N, 3): linear RGB (N, 3)."""
+    points = np.atleast_2d(points)
+    normals = np.atleast_2d(normals)
+    v = normalize(-points)
+    colour = np.zeros(points.shape)
+    for position, light in lights:
+        if position[3] == 0.0:
+            l = np.broadcast_to(normalize(position[:3]), points.shape)
+            f = np.ones(len(points))
+        else:
+            to_light = position[:3] - points
+            d = np.linalg.norm(to_light, axis=1)
+            l = normalize(to_light)
+            a, b, c = light.attenuation
+            f = np.minimum(1.0, 1.0 / (a + b * d + c * d * d))
+        ln = np.sum(l * normals, axis=1)
+        if material.model == "blinn-phong":
+            base = np.sum(normals * normalize(l + v), axis=1)
+        else:
+            r = 2.0 * ln[:, None] * normals - l
+            base = np.sum(r * v, axis=1)
+        s = np.where(ln < 0.0, 0.0, np.maximum(base, 0.0) ** material.shininess)
+        colour += (material.ambient * light.ambient
+                   + f[:, None] * (material.diffuse * light.diffuse * np.maximum(ln, 0.0)[:, None]
+                                   + material.specular * light.specular * s[:, None]))
+    return colour
+
+
+@dataclass
+class ObjectVertices:
+    """One object's vertices after the vertex stage."""
+    clip: np.ndarray  # (N, 4)
+    eye: np.ndarray  # (N, 3)
+    normals: np.ndarray  # (N, 3) unit, eye space
+
+
+def vertex_stage(scene, width, height):
+    view_from_world = scene.camera.view_from_world
+    clip_from_view = scene.camera.clip_from_view(width, height)
+    result = []
+    for obj in scene.objects:
+        view_from_object = view_from_world @ obj.transform
+        homogeneous = np.column_stack([obj.mesh.positions, np.ones(len(obj.mesh.positions))])
+        eye = homogeneous @ view_from_object.T
+        clip = eye @ clip_from_view.T
+        normal_matrix = np.linalg.inv(view_from_object[:3, :3]).T
+        result.append(ObjectVertices(clip, eye[:, :3], normalize(obj.mesh.normals @ normal_matrix.T)))
+    return result
+
+
+def clip_near_far(polygon):
+    """Sutherland-Hodgman clip of a clip-space polygon (K, 4) against z >= -w and z <= w."""
+    for distance in (lambda p: p[2] + p[3], lambda p: p[3] - p[2]):
+        out = []
+        for a, b in zip(polygon, polygon[1:] + polygon[:1]):
+            da, db = distance(a), distance(b)
+            if da >= 0:
+                out.append(a)
+            if (da >= 0) != (db >= 0):
+                out.append(a + da / (da - db) * (b - a))
+        polygon = out
+        if len(polygon) < 3:
+            return []
+    return polygon
+
+
+@dataclass
+class RasterTriangle:
+    """One drawn triangle's fragments within its pixel bounding box."""
+    obj: int
+    face: int
+    back: bool
+    clipped: bool
+    x0: int
+    y0: int
+    covered: np.ndarray  # (h, w) bool, bounding box rows and columns
+    window_depth: np.ndarray  # (h, w) float64, clamped to [0, 1]
+
+
+def _snap(vertex, width, height):
+    x, y, z, w = vertex
+    sx = (x / w * 0.5 + 0.5) * width
+    sy = (0.5 - y / w * 0.5) * height
+    return math.floor(sx * SUBPIXEL + 0.5), math.floor(sy * SUBPIXEL + 0.5), z / w * 0.5 + 0.5
+
+
+def _edge_function(a, b, px, py):
+    return (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
+
+
+def _is_top_left(a, b):
+    return b[1] < a[1] or (b[1] == a[1] and b[0] > a[0])
+
+
+def _setup(vertices, width, height, double_sided, obj, face, clipped):
+    """Snap, cull and cover one clip-space triangle with w > 0 everywhere; returns a RasterTriangle or None."""
+    assert all(v[3] > 0 for v in vertices), "the reference projects only triangles in front of the eye"
+    p = [_snap(v, width, height) for v in vertices]
+    area = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0])
+    if area == 0:
+        return None
+    back = area > 0
+    if back and not double_sided:
+        return None
+    if area < 0:
+        p = [p[0], p[2], p[1]]
+        area = -area
+    xs = [q[0] for q in p]
+    ys = [q[1] for q in p]
+    # pixels whose centre 256 i + 128 lies within the triangle's extent
+    i0 = max(0, -((HALF - min(xs)) // SUBPIXEL))
+    i1 = min(width - 1, (max(xs) - HALF) // SUBPIXEL)
+    j0 = max(0, -((HALF - min(ys)) // SUBPIXEL))
+    j1 = min(height - 1, (max(ys) - HALF) // SUBPIXEL)
+    if i0 > i1 or j0 > j1:
+        return None
+    px = (np.arange(i0, i1 + 1, dtype=np.int64) * SUBPIXEL + HALF)[None, :]
+    py = (np.arange(j0, j1 + 1, dtype=np.int64) * SUBPIXEL + HALF)[:, None]
+    covered = np.ones((j1 - j0 + 1, i1 - i0 + 1), dtype=bool)
+    weights = []
+    for k in range(3):
+        a, b = p[(k + 1) % 3], p[(k + 2) % 3]  # the edge opposite vertex k
+        e = _edge_function(a, b, px, py)
+        covered &= (e > 0) | ((e == 0) & _is_top_left(a, b))
+        weights.append(e / area)
+    depth = np.clip(sum(weights[k] * p[k][2] for k in range(3)), 0.0, 1.0)
+    return RasterTriangle(obj, face, bool(back), clipped, i0, j0, covered, depth)
+
+
+def raster_triangles(scene, width, height, vertices=None):
+    """Every drawn triangle in draw order (objects as added, faces in order, a clipped face's fan in place)."""
+    vertices = vertex_stage(scene, width, height) if vertices is None else vertices
+    for o, (obj, ov) in enumerate(zip(scene.objects, vertices)):
+        for f, face in enumerate(obj.mesh.faces):
+            corners = [ov.clip[i] for i in face]
+            inside = all(-c[3] <= c[2] <= c[3] for c in corners)
+            polygon = corners if inside else clip_near_far(corners)
+            for k in range(1, len(polygon) - 1):
+                tri = _setup([polygon[0], polygon[k], polygon[k + 1]], width, height,
+                             obj.material.double_sided, o, f, not inside)
+                if tri is not None:
+                    yield tri
+
+
+def perspective_barycentrics(clip, width, height, px, py):
+    """Barycentrics (N, 3) of the point of clip-space triangle `clip` (3, 4) seen at pixel positions px, py.
+
+    The point sum(l_k c_k) projects to (px, py) exactly when sum(l_k h_k) is a
+    multiple of (px, py, 1), h_k being vertex k in homogeneous screen coordinates.
+    """
+    h = np.column_stack([(clip[:, 0] * 0.5 + clip[:, 3] * 0.5) * width,
+                         (clip[:, 3] * 0.5 - clip[:, 1] * 0.5) * height,
+                         clip[:, 3]])
+    rhs = np.vstack([px, py, np.ones_like(px)])
+    solution = np.linalg.solve(h.T, rhs).T
+    return solution / solution.sum(axis=1, keepdims=True)
+
+
+@dataclass
+class ReferenceFrame:
+    color: np.ndarray  # (H, W, 3) uint8
+    linear: np.ndarray  # (H, W, 3) float64, before clamping
+    depth: np.ndarray  # (H, W) float64, -z_eye, 0 for background
+    window_depth: np.ndarray  # (H, W) float32, 1 for background
+    object_id: np.ndarray  # (H, W) int32, -1 for background
+    face_id: np.ndarray  # (H, W) int32, the face within its object, -1 for background
+    normals: np.ndarray  # (H, W, 3) float64, zero for background
+    back: np.ndarray  # (H, W) bool, a back face (double-sided material) is seen
+    ambiguous: np.ndarray  # (H, W) bool
+    clipped: np.ndarray  # (H, W) bool
+
+
+def _fragile(depth):
+    return np.float32(depth + ROUNDING_SLACK) != np.float32(depth - ROUNDING_SLACK)
+
+
+def render(scene, width, height):
+    """Draw `scene` at width x height; returns a ReferenceFrame."""
+    vertices = vertex_stage(scene, width, height)
+    zbuf = np.ones((height, width), dtype=np.float32)
+    object_id = np.full((height, width), -1, dtype=np.int32)
+    face_id = np.full((height, width), -1, dtype=np.int32)
+    back = np.zeros((height, width), dtype=bool)
+    fragments = np.zeros((height, width), dtype=np.int32)
+    fragile = np.zeros((height, width), dtype=bool)
+    clipped = np.zeros((height, width), dtype=bool)
+    for tri in raster_triangles(scene, width, height, vertices):
+        box = (slice(tri.y0, tri.y0 + tri.covered.shape[0]), slice(tri.x0, tri.x0 + tri.covered.shape[1]))
+        depth32 = tri.window_depth.astype(np.float32)
+        wins = tri.covered & (depth32 < zbuf[box])
+        zbuf[box][wins] = depth32[wins]
+        object_id[box][wins] = tri.obj
+        face_id[box][wins] = tri.face
+        back[box][wins] = tri.back
+        fragments[box] += tri.covered
+        fragile[box] |= tri.covered & _fragile(tri.window_depth)
+        if tri.clipped:
+            clipped[box] |= tri.covered
+
+    lights = eye_space_lights(scene)
+    linear = np.zeros((height, width, 3))
+    linear[:] = scene.background
+    depth = np.zeros((height, width))
+    normals = np.zeros((height, width, 3))
+    drawn = np.argwhere(object_id >= 0)
+    keys = np.stack([object_id[tuple(drawn.T)], face_id[tuple(drawn.T)], back[tuple(drawn.T)]], axis=1)
+    for key in np.unique(keys, axis=0):
+        o, f, is_back = int(key[0]), int(key[1]), bool(key[2])
+        rows, cols = drawn[np.all(keys == key, axis=1)].T
+        obj, ov = scene.objects[o], vertices[o]
+        material = obj.material
+        index = obj.mesh.faces[f]
+        sign = -1.0 if is_back else 1.0
+        lam = perspective_barycentrics(ov.clip[index], width, height, cols + 0.5, rows + 0.5)
+        eye = ov.eye[index]
+        points = lam @ eye
+        smooth = sign * normalize(lam @ ov.normals[index])
+        geometric = sign * normalize(np.cross(eye[1] - eye[0], eye[2] - eye[0]))
+        if material.shading == "flat":
+            colour = np.broadcast_to(lighting(eye.mean(axis=0), geometric, material, lights), points.shape)
+        elif material.shading == "gouraud":
+            colour = lam @ lighting(eye, sign * ov.normals[index], material, lights)
+        elif material.shading == "phong":
+            colour = lighting(points, smooth, material, lights)
+        elif material.shading == "unlit":
+            colour = np.broadcast_to(material.diffuse, points.shape)
+        elif material.shading == "normals":
+            colour = 0.5 * smooth + 0.5
+        else:
+            colour = np.repeat(zbuf[rows, cols].astype(np.float64)[:, None], 3, axis=1)
+        linear[rows, cols] = colour
+        depth[rows, cols] = -points[:, 2]
+        normals[rows, cols] = geometric if material.shading == "flat" else smooth
+    return ReferenceFrame(to_unorm8(linear), linear, depth, zbuf, object_id, face_id, normals, back,
+                          fragile & (fragments >= 2), clipped)
