@@ -3,11 +3,12 @@
 Inputs: clip (V, 4) float64 from the vertex stage, faces (F, 3) int32,
 face_object (F,) int32, object_modes (O, 3) int32 (column 2: double-sided).
 
-Clipping: a triangle with a vertex outside the near plane (z >= -w), the far
-plane (z <= w) or the guard band (|x|, |y| <= g w, GUARD_PIXELS beyond the
-viewport) is clipped in homogeneous clip space (Sutherland-Hodgman) and the
-polygon cut into a fan. Everything else goes through as it is; a triangle
-wholly outside one frustum plane is rejected.
+Clipping: every vertex is classified and projected once (_project_vertices).
+A triangle with a vertex outside the near plane (z >= -w), the far plane
+(z <= w) or the guard band (|x|, |y| <= g w, GUARD_PIXELS beyond the viewport)
+is clipped in homogeneous clip space (Sutherland-Hodgman) and the polygon cut
+into a fan. Everything else goes through as it is; a triangle wholly outside
+one frustum plane is rejected.
 
 Setup: perspective divide; viewport transform with row 0 at the top,
   sx = (x / w * 0.5 + 0.5) * width,   sy = (0.5 - y / w * 0.5) * height
@@ -47,6 +48,8 @@ SUBPIXEL = 1 << SUBPIXEL_BITS
 GUARD_PIXELS = 32768
 MAX_SIZE = 32768
 MAX_POLYGON = 12
+# outcode bits of the six clip planes (near, far, guard band)
+CLIP_BITS = 63
 
 
 @njit(cache=True, inline="always")
@@ -70,27 +73,35 @@ def _guard(width, height):
     return 1.0 + 2.0 * GUARD_PIXELS / width, 1.0 + 2.0 * GUARD_PIXELS / height
 
 
-@njit(cache=True)
-def _outcodes(clip, i0, i1, i2, gx, gy):
-    """(needs clipping, wholly outside): clip planes 0-5 as in _plane_distance, frustum planes for rejection."""
-    any_out = False
-    for plane in range(6):
-        outside = 0
-        for i in (i0, i1, i2):
-            if _plane_distance(plane, clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3], gx, gy) < 0.0:
-                outside += 1
-        if outside == 3:
-            return False, True
-        if outside:
-            any_out = True
-    for plane in range(2, 6):
-        outside = 0
-        for i in (i0, i1, i2):
-            if _plane_distance(plane, clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3], 1.0, 1.0) < 0.0:
-                outside += 1
-        if outside == 3:
-            return False, True
-    return any_out, False
+@njit(cache=True, parallel=True)
+def _project_vertices(clip, width, height, outcode, screen, window_z):
+    """Classify and project every vertex once, for the faces that share it.
+
+    outcode (V,) int32: bit k (0-5) set when the vertex is outside clip plane k
+    (a vertex with w <= 0 counts as outside the near plane), bit 6 + k when
+    outside frustum plane 2 + k (x, y = +-w). For a vertex inside all six clip
+    planes, screen (V, 2) int64 gets its snapped X, Y and window_z (V,) float64
+    its window depth.
+    """
+    gx, gy = _guard(width, height)
+    for v in prange(clip.shape[0]):
+        x = clip[v, 0]
+        y = clip[v, 1]
+        z = clip[v, 2]
+        w = clip[v, 3]
+        code = 0 if w > 0.0 else 1
+        for plane in range(6):
+            if _plane_distance(plane, x, y, z, w, gx, gy) < 0.0:
+                code |= 1 << plane
+        for plane in range(2, 6):
+            if _plane_distance(plane, x, y, z, w, 1.0, 1.0) < 0.0:
+                code |= 1 << (plane + 4)
+        outcode[v] = code
+        if code & CLIP_BITS == 0:
+            X, Y = _snap(x, y, w, width, height)
+            screen[v, 0] = X
+            screen[v, 1] = Y
+            window_z[v] = z / w * 0.5 + 0.5
 
 
 @njit(cache=True)
@@ -149,15 +160,21 @@ def _emit(x0, y0, z0, w0, x1, y1, z1, w1, x2, y2, z2, w2, width, height, keep_fr
     X0, Y0 = _snap(x0, y0, w0, width, height)
     X1, Y1 = _snap(x1, y1, w1, width, height)
     X2, Y2 = _snap(x2, y2, w2, width, height)
+    return _emit_snapped(X0, Y0, z0 / w0 * 0.5 + 0.5, X1, Y1, z1 / w1 * 0.5 + 0.5, X2, Y2, z2 / w2 * 0.5 + 0.5,
+                         width, height, keep_front, keep_back, face, slot, tri_xy, tri_z, tri_bbox, tri_face)
+
+
+@njit(cache=True)
+def _emit_snapped(X0, Y0, d0, X1, Y1, d1, X2, Y2, d2, width, height, keep_front, keep_back, face, slot,
+                  tri_xy, tri_z, tri_bbox, tri_face):
+    """Cull a snapped triangle and store it in `slot`; returns 1 front, -1 back, 0 dropped."""
+    tri_face[slot] = -1
     area = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0)
     if area == 0:
         return 0
     facing = 1 if area < 0 else -1
     if (facing == 1 and not keep_front) or (facing == -1 and not keep_back):
         return 0
-    d0 = z0 / w0 * 0.5 + 0.5
-    d1 = z1 / w1 * 0.5 + 0.5
-    d2 = z2 / w2 * 0.5 + 0.5
     if area < 0:
         X1, Y1, X2, Y2 = X2, Y2, X1, Y1
         d1, d2 = d2, d1
@@ -212,9 +229,12 @@ def _cross_into(out, f, k, ax, ay, aw, bx, by, bw):
 
 
 @njit(cache=True, parallel=True)
-def _setup_faces(clip, faces, face_object, object_modes, width, height,
+def _setup_faces(clip, outcode, screen, window_z, faces, face_object, object_modes, width, height,
                  tri_xy, tri_z, tri_bbox, tri_face, face_count, face_clipped, face_back, face_bary):
-    """Pass 1: set up every face that needs no clipping; count the fan of every face that does."""
+    """Pass 1: set up every face that needs no clipping; count the fan of every face that does.
+
+    outcode, screen and window_z come from _project_vertices.
+    """
     gx, gy = _guard(width, height)
     for f in prange(faces.shape[0]):
         i0 = faces[f, 0]
@@ -225,10 +245,13 @@ def _setup_faces(clip, faces, face_object, object_modes, width, height,
         face_clipped[f] = 0
         face_back[f] = 0
         tri_face[f] = -1
-        needs_clip, rejected = _outcodes(clip, i0, i1, i2, gx, gy)
-        if rejected:
+        c0 = outcode[i0]
+        c1 = outcode[i1]
+        c2 = outcode[i2]
+        if c0 & c1 & c2:
+            # wholly outside one plane
             continue
-        if needs_clip:
+        if (c0 | c1 | c2) & CLIP_BITS:
             det = _barycentric_planes(clip, i0, i1, i2, width, height, face_bary, f)
             if det == 0.0 or (det > 0.0 and not double_sided):
                 continue
@@ -240,10 +263,9 @@ def _setup_faces(clip, faces, face_object, object_modes, width, height,
                 face_back[f] = 1 if det > 0.0 else 0
                 face_count[f] = count - 2
             continue
-        facing = _emit(clip[i0, 0], clip[i0, 1], clip[i0, 2], clip[i0, 3],
-                       clip[i1, 0], clip[i1, 1], clip[i1, 2], clip[i1, 3],
-                       clip[i2, 0], clip[i2, 1], clip[i2, 2], clip[i2, 3],
-                       width, height, True, double_sided, f, f, tri_xy, tri_z, tri_bbox, tri_face)
+        facing = _emit_snapped(screen[i0, 0], screen[i0, 1], window_z[i0], screen[i1, 0], screen[i1, 1],
+                               window_z[i1], screen[i2, 0], screen[i2, 1], window_z[i2], width, height, True,
+                               double_sided, f, f, tri_xy, tri_z, tri_bbox, tri_face)
         if facing != 0:
             face_count[f] = 1
             face_back[f] = 1 if facing < 0 else 0

@@ -13,7 +13,7 @@ orchestrates; every loop runs in a compiled stage.
 import numpy as np
 
 from .binning import CHUNKS, TILE, bin_triangles
-from .clip import _fan_offsets, _setup_clipped, _setup_faces
+from .clip import _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
 from .framebuffer import Framebuffer
 from .image import Frame
 from .rasterize import _raster_tiles
@@ -83,13 +83,17 @@ class Renderer:
                           frame["products"], clip, eye_pos, eye_nrm, vertex_rgb)
 
         def clip_and_setup():
+            outcode = self._buffer("outcode", (vertices,), np.int32)
+            screen = self._buffer("screen", (vertices, 2), np.int64)
+            window_z = self._buffer("window_z", (vertices,), np.float64)
+            _project_vertices(state["clip"], width, height, outcode, screen, window_z)
             for name, columns, dtype in (("face_count", (), np.int32), ("face_clipped", (), np.uint8),
                                          ("face_back", (), np.uint8), ("face_bary", (9,), np.float64),
                                          ("fan_start", (), np.int64), ("tri_xy", (6,), np.int32),
                                          ("tri_z", (3,), np.float64), ("tri_bbox", (4,), np.int32),
                                          ("tri_face", (), np.int32)):
                 state[name] = self._buffer(name, (faces,) + columns, dtype)
-            _setup_faces(state["clip"], geometry["faces"], geometry["face_object"], frame["object_modes"],
+            _setup_faces(state["clip"], outcode, screen, window_z, geometry["faces"], geometry["face_object"], frame["object_modes"],
                          width, height, state["tri_xy"], state["tri_z"], state["tri_bbox"], state["tri_face"],
                          state["face_count"], state["face_clipped"], state["face_back"], state["face_bary"])
             fans = _fan_offsets(state["face_count"], state["face_clipped"], state["fan_start"])
