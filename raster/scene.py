@@ -23,22 +23,47 @@ Packed per frame:
 
 import numpy as np
 
-from .camera import Camera
-from .errors import RasterTypeError, RasterValueError
+from .camera import Camera, unit
+from .errors import RasterError, RasterTypeError, RasterValueError
 from .light import Light
 from .material import Material
-from .mesh import MAX_ELEMENTS, Mesh
+from .mesh import MAX_ELEMENTS, MAX_FACES, Mesh
 from .shading import kernel_id, model_id
-from .validate import matrix4, rgb
+from .validate import MAX_TRANSFORMED, MAX_VALUE, matrix4, rgb
+
+# A transform's 3x3 must be invertible well enough for its inverse transpose to
+# carry the normals: condition number and scale (largest singular value) bounds.
+MAX_CONDITION = 1e12
+SCALE_RANGE = (1.0 / MAX_VALUE, MAX_VALUE)
 
 
 class SceneObject:
-    """One drawn instance: a mesh, its material and its `world_from_object` transform."""
+    """One drawn instance: a mesh, its material and its `world_from_object` transform, each checked when set."""
 
     def __init__(self, mesh, material, transform):
         self.mesh = mesh
         self.material = material
         self.transform = transform
+
+    @property
+    def mesh(self):
+        return self._mesh
+
+    @mesh.setter
+    def mesh(self, value):
+        if not isinstance(value, Mesh):
+            raise RasterTypeError(f"Scene object mesh must be a raster.Mesh; got {type(value).__name__}")
+        self._mesh = value
+
+    @property
+    def material(self):
+        return self._material
+
+    @material.setter
+    def material(self, value):
+        if not isinstance(value, Material):
+            raise RasterTypeError(f"Scene object material must be a raster.Material; got {type(value).__name__}")
+        self._material = value
 
     @property
     def transform(self):
@@ -49,9 +74,15 @@ class SceneObject:
         world_from_object = np.eye(4) if value is None else matrix4("transform", value, RasterValueError)
         if not np.array_equal(world_from_object[3], (0.0, 0.0, 0.0, 1.0)):
             raise RasterValueError(f"transform must be affine (last row 0, 0, 0, 1); got {world_from_object[3].tolist()}")
-        if abs(np.linalg.det(world_from_object[:3, :3])) < 1e-300:
-            raise RasterValueError("transform's upper 3x3 is singular: normals cannot be transformed "
-                                   "(a scale of 0 flattens the object)")
+        singular = np.linalg.svd(world_from_object[:3, :3], compute_uv=False)
+        largest, smallest = singular[0], singular[2]
+        if not (smallest > 0 and largest / smallest <= MAX_CONDITION
+                and SCALE_RANGE[0] <= largest <= SCALE_RANGE[1]):
+            raise RasterValueError(
+                f"transform's upper 3x3 must be invertible, with a condition number at most {MAX_CONDITION:g} "
+                f"and a scale in [{SCALE_RANGE[0]:g}, {SCALE_RANGE[1]:g}], so that normals can be transformed "
+                f"(a scale of 0 flattens the object); its singular values are {singular.tolist()}")
+        world_from_object.flags.writeable = False
         self._transform = world_from_object
 
 
@@ -62,7 +93,8 @@ class Scene:
         self.camera = Camera.perspective() if camera is None else camera
         self.lights = list(lights)
         self.background = background
-        self.objects = []
+        self._objects = []
+        self._faces = self._vertices = 0
         self._geometry = None
         self._geometry_key = None
 
@@ -108,13 +140,21 @@ class Scene:
             material = mesh.material if mesh.material is not None else Material()
         if not isinstance(material, Material):
             raise RasterTypeError(f"Scene.add material must be a raster.Material; got {type(material).__name__}")
-        total_faces = sum(len(o.mesh.faces) for o in self.objects) + len(mesh.faces)
-        total_vertices = sum(len(o.mesh.positions) for o in self.objects) + len(mesh.positions)
-        if total_faces > MAX_ELEMENTS or total_vertices > MAX_ELEMENTS:
-            raise RasterValueError(f"Scene.add: the scene would hold {total_faces} faces and {total_vertices} "
-                                   f"vertices; at most {MAX_ELEMENTS} of each are supported")
-        self.objects.append(SceneObject(mesh, material, transform))
-        return len(self.objects) - 1
+        self._faces += len(mesh.faces)
+        self._vertices += len(mesh.positions)
+        try:
+            _check_counts("Scene.add", self._faces, self._vertices)
+            self._objects.append(SceneObject(mesh, material, transform))
+        except RasterError:
+            self._faces -= len(mesh.faces)
+            self._vertices -= len(mesh.positions)
+            raise
+        return len(self._objects) - 1
+
+    @property
+    def objects(self):
+        """The objects in the order added (a tuple: add them with `add`)."""
+        return tuple(self._objects)
 
     @property
     def triangle_count(self):
@@ -125,6 +165,8 @@ class Scene:
         key = tuple(id(o.mesh) for o in self.objects)
         if self._geometry_key != key:
             meshes = [o.mesh for o in self.objects]
+            # again, with the meshes as they are now: an object's mesh may have been replaced since `add`
+            _check_counts("Scene", sum(len(m.faces) for m in meshes), sum(len(m.positions) for m in meshes))
             vertex_counts = np.array([len(m.positions) for m in meshes], dtype=np.int64)
             face_counts = np.array([len(m.faces) for m in meshes], dtype=np.int64)
             vertex_start = np.concatenate([[0], np.cumsum(vertex_counts)])
@@ -133,7 +175,7 @@ class Scene:
                 positions=np.concatenate([m.positions for m in meshes] + [np.zeros((0, 3))]),
                 normals=np.concatenate([m.normals for m in meshes] + [np.zeros((0, 3))]),
                 faces=np.concatenate([m.faces + np.int32(s) for m, s in zip(meshes, vertex_start)]
-                                     + [np.zeros((0, 3), np.int32)]).astype(np.int32),
+                                     + [np.zeros((0, 3), np.int32)]).astype(np.int32, copy=False),
                 vertex_object=np.repeat(objects, vertex_counts),
                 face_object=np.repeat(objects, face_counts),
             )
@@ -148,6 +190,7 @@ class Scene:
         world_from_object = np.array([o.transform for o in self.objects]).reshape(count, 4, 4)
         view_from_object = view_from_world @ world_from_object
         clip_from_object = clip_from_view @ view_from_object
+        self._check_ranges(view_from_world, clip_from_view, view_from_object, clip_from_object)
         normal_from_object = np.transpose(np.linalg.inv(view_from_object[:, :3, :3]), (0, 2, 1))
         materials = np.zeros((count, 10))
         modes = np.zeros((count, 3), dtype=np.int32)
@@ -159,7 +202,7 @@ class Scene:
         for i, light in enumerate(self.lights):
             position = light.position if light.space == "camera" else view_from_world @ light.position
             if light.directional:
-                position = np.append(position[:3] / np.linalg.norm(position[:3]), 0.0)
+                position = np.append(unit(position[:3]), 0.0)
             lights[i] = (*position, *light.ambient, *light.diffuse, *light.specular, *light.attenuation)
         ambient = materials[:, 0:3] * lights[:, 4:7].sum(axis=0)
         products = np.concatenate([materials[:, None, 3:6] * lights[None, :, 7:10],
@@ -167,3 +210,30 @@ class Scene:
         return dict(clip_from_object=clip_from_object, view_from_object=view_from_object,
                     normal_from_object=normal_from_object, materials=materials, object_modes=modes,
                     lights=lights, ambient=ambient, products=np.ascontiguousarray(products))
+
+    def _check_ranges(self, view_from_world, clip_from_view, view_from_object, clip_from_object):
+        """Refuse a frame whose eye- or clip-space coordinates could exceed MAX_TRANSFORMED.
+
+        The bound for each object is exact arithmetic on its matrices and the
+        largest position component of its mesh, so it holds for every vertex.
+        """
+        if not (np.all(np.isfinite(view_from_world)) and np.all(np.isfinite(clip_from_view))):
+            raise RasterValueError(f"Scene camera: its view or projection matrix is not finite; the camera is "
+                                   f"{self.camera!r}")
+        extent = np.array([max(o.mesh.extent, 1.0) for o in self.objects]).reshape(-1, 1)
+        for space, matrices in (("eye", view_from_object[:, :3]), ("clip", clip_from_object)):
+            reach = (np.abs(matrices[:, :, :3]).sum(axis=2) * extent + np.abs(matrices[:, :, 3])).max(axis=1,
+                                                                                                       initial=0.0)
+            far = np.flatnonzero(~(reach <= MAX_TRANSFORMED))
+            if len(far):
+                o = int(far[0])
+                raise RasterValueError(
+                    f"Scene object {o}: its mesh (positions up to {self.objects[o].mesh.extent:g}), transform and "
+                    f"the camera reach coordinates of {reach[o]:g} in {space} space; at most {MAX_TRANSFORMED:g} "
+                    f"are supported (scale the scene or the camera's range down)")
+
+
+def _check_counts(where, faces, vertices):
+    if faces > MAX_FACES or vertices > MAX_ELEMENTS:
+        raise RasterValueError(f"{where}: the scene would hold {faces} faces and {vertices} vertices; at most "
+                               f"{MAX_FACES} faces and {MAX_ELEMENTS} vertices are supported")
