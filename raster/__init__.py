@@ -15,9 +15,11 @@ from .material import Material
 from .mesh import Mesh, load_mesh
 from .renderer import Renderer, render
 from .scene import Scene
+from .scenefile import load_scene
 
 __all__ = [
-    "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "load_mesh", "primitives", "render",
+    "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "load_mesh", "load_scene", "primitives",
+    "render",
     "RasterError", "RasterValueError", "RasterTypeError", "MeshError", "MeshFileError", "MaterialError",
     "LightError", "CameraError", "RenderError", "SceneFileError",
 ]

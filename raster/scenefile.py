@@ -1,0 +1,302 @@
+"""Scene files: a TOML description of a Scene, read with the standard library's tomllib.
+
+`load_scene(path)` returns a `LoadedScene(scene, width, height)`, a named tuple.
+The file mirrors the library API one to one, and every key left out takes the
+API's default (the defaults are not repeated here: only the keys written are
+passed on):
+
+  [render]    width, height (512 each), background        -> Scene(background=...)
+  [camera]    projection = "perspective" | "orthographic"  -> Camera.perspective / Camera.orthographic
+              and that constructor's keyword arguments (fovy, aspect / left, right, bottom, top;
+              near, far, eye, target, up)
+  [[lights]]  Light's keyword arguments (position, ambient, diffuse, specular, attenuation, space)
+  [[objects]] mesh = "file.obj" | { path = "file.obj", normals = "vertex" }     -> load_mesh
+                   | { primitive = "tetra_sphere", subdivisions = 3, ... }      -> raster.primitives
+              transform = 4x4 rows, or any of scale (a number or 3), rotate = [ax, ay, az, degrees],
+              translate = [x, y, z], composed as T * R * S
+              [objects.material] Material's keyword arguments; left out, the mesh file's own
+              material (OBJ/MTL) is used, else Material(). Keys given override the file's material.
+
+Paths are relative to the scene file. Every problem raises SceneFileError with
+one line "FILE: KEY.PATH: reason" (for a TOML syntax error "FILE: line L,
+column C: ..."); an unknown key lists the valid ones. Nothing is returned from
+a file that failed to load.
+"""
+
+import inspect
+import math
+import numbers
+import os
+import re
+import tomllib
+from typing import NamedTuple
+
+import numpy as np
+
+from . import primitives
+from .camera import Camera
+from .errors import RasterError, SceneFileError
+from .framebuffer import check_size
+from .light import Light
+from .material import Material
+from .mesh import NORMAL_MODES, load_mesh
+from .scene import Scene
+
+DEFAULT_SIZE = 512
+PROJECTIONS = {"perspective": Camera.perspective, "orthographic": Camera.orthographic}
+# Every public function defined in raster.primitives makes a mesh; found here so a new one works at once.
+PRIMITIVES = {name: f for name, f in inspect.getmembers(primitives, inspect.isfunction)
+              if f.__module__ == primitives.__name__ and not name.startswith("_")}
+TOP_KEYS = ("render", "camera", "lights", "objects")
+RENDER_KEYS = ("width", "height", "background")
+OBJECT_KEYS = ("mesh", "material", "transform", "scale", "rotate", "translate")
+
+
+class LoadedScene(NamedTuple):
+    """What a scene file describes: the Scene and the size to render it at."""
+    scene: Scene
+    width: int
+    height: int
+
+
+def _parameters(function):
+    return tuple(inspect.signature(function).parameters)
+
+
+def _keys(value):
+    return ", ".join(value)
+
+
+class _Loader:
+    """Reads one scene file; `fail` raises SceneFileError naming the file and a key path."""
+
+    def __init__(self, path):
+        self.path = os.fspath(path)
+        self.folder = os.path.dirname(self.path)
+        self.meshes = {}  # one Mesh per distinct mesh spec, so objects drawing it share its packed arrays
+
+    def fail(self, key, reason):
+        raise SceneFileError(f"{self.path}: {key}: {reason}" if key else f"{self.path}: {reason}")
+
+    def read(self):
+        try:
+            with open(self.path, "rb") as file:
+                data = file.read()
+        except FileNotFoundError:
+            self.fail(None, "no such scene file")
+        except IsADirectoryError:
+            self.fail(None, "is a folder, not a scene file")
+        except OSError as exc:
+            self.fail(None, f"cannot read: {exc.strerror}")
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            line = data[:exc.start].count(b"\n") + 1
+            self.fail(f"line {line}", "not UTF-8 text (TOML files must be UTF-8)")
+        try:
+            return tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            message = str(exc)
+            # Python 3.11's TOMLDecodeError carries the position only in its message.
+            at = re.search(r" \(at line (\d+), column (\d+)\)$", message)
+            if at:
+                self.fail(f"line {at[1]}, column {at[2]}", f"TOML syntax error: {message[:at.start()]}")
+            end = message.endswith(" (at end of document)")
+            line = text.count("\n") + (0 if text.endswith("\n") else 1)
+            self.fail(f"line {line}" + (" (end of file)" if end else ""),
+                      f"TOML syntax error: {message.removesuffix(' (at end of document)')}")
+
+    def table(self, key, value, valid):
+        if not isinstance(value, dict):
+            self.fail(key, f"must be a table; got {_describe(value)}")
+        for name in value:
+            if name not in valid:
+                self.fail(f"{key}.{name}" if key else name, f"unknown key; expected one of {_keys(valid)}")
+        return value
+
+    def tables(self, key, value, header):
+        if not isinstance(value, list) or not all(isinstance(item, dict) for item in value):
+            self.fail(key, f"must be an array of tables (write each as [[{header}]]); got {_describe(value)}")
+        return value
+
+    def call(self, key, function, arguments):
+        """function(**arguments); an error from the API is reported at the key that caused it."""
+        try:
+            return function(**arguments)
+        except (RasterError, TypeError, ValueError) as exc:
+            # Try each argument alone to find the one at fault; a clash between several names the table.
+            for name, value in arguments.items():
+                try:
+                    function(**{name: value})
+                except (RasterError, TypeError, ValueError) as alone:
+                    self.fail(f"{key}.{name}", _reason(alone, name))
+            self.fail(key, str(exc))
+
+    def load(self):
+        document = self.table(None, self.read(), TOP_KEYS)
+        render = self.table("render", document.get("render", {}), RENDER_KEYS)
+        width, height = render.get("width", DEFAULT_SIZE), render.get("height", DEFAULT_SIZE)
+        for name, size in (("width", (width, 1)), ("height", (1, height))):
+            try:
+                check_size(*size)
+            except RasterError as exc:
+                self.fail(f"render.{name}", _reason(exc, name))
+        camera = self.camera(document.get("camera"))
+        lights = [self.call(f"lights[{i}]", Light, self.table(f"lights[{i}]", spec, _parameters(Light)))
+                  for i, spec in enumerate(self.tables("lights", document.get("lights", []), "lights"))]
+        scene = Scene(camera=camera, lights=lights)
+        if "background" in render:
+            try:
+                scene.background = render["background"]
+            except RasterError as exc:
+                self.fail("render.background", _reason(exc, "background"))
+        for i, spec in enumerate(self.tables("objects", document.get("objects", []), "objects")):
+            self.add_object(scene, f"objects[{i}]", spec)
+        return LoadedScene(scene, width, height)
+
+    def camera(self, spec):
+        if spec is None:
+            return Camera.perspective()
+        spec = self.table("camera", spec, ("projection",) + tuple(dict.fromkeys(
+            _parameters(Camera.perspective) + _parameters(Camera.orthographic))))
+        arguments = dict(spec)
+        projection = arguments.pop("projection", "perspective")
+        if projection not in PROJECTIONS:
+            self.fail("camera.projection", f"must be one of {_keys(repr(p) for p in PROJECTIONS)}; "
+                                           f"got {_describe(projection)}")
+        factory = PROJECTIONS[projection]
+        valid = _parameters(factory)
+        for name in arguments:
+            if name not in valid:
+                self.fail(f"camera.{name}", f"not used by projection = {projection!r}; "
+                                            f"expected one of projection, {_keys(valid)}")
+        return self.call("camera", factory, arguments)
+
+    def mesh(self, key, spec):
+        if isinstance(spec, str):
+            spec = {"path": spec}
+        if not isinstance(spec, dict):
+            self.fail(key, f"must be a file path or a table {{ path = ... }} or {{ primitive = ... }}; "
+                           f"got {_describe(spec)}")
+        if ("path" in spec) == ("primitive" in spec):
+            self.fail(key, "needs exactly one of path (a mesh file) or primitive "
+                           f"({_keys(PRIMITIVES)})")
+        cache_key = repr(sorted(spec.items()))
+        if cache_key in self.meshes:
+            return self.meshes[cache_key]
+        if "path" in spec:
+            self.table(key, spec, _parameters(load_mesh))
+            if not isinstance(spec["path"], str):
+                self.fail(f"{key}.path", f"must be a string; got {_describe(spec['path'])}")
+            if spec.get("normals", "vertex") not in NORMAL_MODES:
+                self.fail(f"{key}.normals", f"must be one of {_keys(repr(m) for m in NORMAL_MODES)}; "
+                                            f"got {_describe(spec['normals'])}")
+            try:
+                mesh = load_mesh(**dict(spec, path=os.path.join(self.folder, spec["path"])))
+            except RasterError as exc:
+                self.fail(key, str(exc).removeprefix("load_mesh: "))
+        else:
+            name = spec["primitive"]
+            if name not in PRIMITIVES:
+                self.fail(f"{key}.primitive", f"unknown primitive {_describe(name)}; expected one of "
+                                              f"{_keys(PRIMITIVES)}")
+            function = PRIMITIVES[name]
+            arguments = {k: v for k, v in spec.items() if k != "primitive"}
+            self.table(key, spec, ("primitive",) + _parameters(function))
+            mesh = self.call(key, function, arguments)
+            mesh.name = mesh.name or name
+        self.meshes[cache_key] = mesh
+        return mesh
+
+    def add_object(self, scene, key, spec):
+        spec = self.table(key, spec, OBJECT_KEYS)
+        if "mesh" not in spec:
+            self.fail(key, "needs a mesh (a file path, or a table with path or primitive)")
+        mesh = self.mesh(f"{key}.mesh", spec["mesh"])
+        material = None
+        if "material" in spec:
+            given = self.table(f"{key}.material", spec["material"], _parameters(Material))
+            # A mesh file's material is the starting point; the keys written override it.
+            base = mesh.material
+            inherited = {} if base is None else dict(ambient=base.ambient, diffuse=base.diffuse,
+                                                     specular=base.specular, shininess=base.shininess)
+            self.call(f"{key}.material", Material, given)
+            material = Material(**(inherited | given))
+        transform, transform_key = self.transform(key, spec)
+        try:
+            scene.add(mesh, material, transform)
+        except RasterError as exc:
+            self.fail(transform_key, _reason(exc, "transform"))
+
+    def transform(self, key, spec):
+        """The object's world_from_object matrix and the key to blame if Scene.add rejects it."""
+        parts = [name for name in ("scale", "rotate", "translate") if name in spec]
+        if "transform" in spec:
+            if parts:
+                self.fail(key, f"give either transform or {', '.join(parts)}, not both")
+            matrix = spec["transform"]
+            if (not isinstance(matrix, list) or len(matrix) != 4
+                    or not all(isinstance(row, list) and len(row) == 4 and all(map(_is_number, row))
+                               for row in matrix)):
+                self.fail(f"{key}.transform", f"must be 4 rows of 4 numbers; got {_describe(matrix)}")
+            return matrix, f"{key}.transform"
+        if not parts:
+            return None, key
+        scale = spec.get("scale", 1.0)
+        if _is_number(scale):
+            scale = [scale] * 3
+        scale = self.numbers(f"{key}.scale", scale, 3, "a number or 3 numbers [sx, sy, sz]")
+        rotate = self.numbers(f"{key}.rotate", spec.get("rotate", [0.0, 0.0, 1.0, 0.0]), 4,
+                              "4 numbers [axis x, axis y, axis z, degrees]")
+        translate = self.numbers(f"{key}.translate", spec.get("translate", [0.0, 0.0, 0.0]), 3,
+                                 "3 numbers [x, y, z]")
+        if not np.linalg.norm(rotate[:3]) > 0:
+            self.fail(f"{key}.rotate", f"the axis must be non-zero; got {rotate[:3].tolist()}")
+        matrix = np.eye(4)
+        matrix[:3, :3] = _rotation(rotate[:3], rotate[3]) * scale  # R * S: column j of R scaled by s_j
+        matrix[:3, 3] = translate
+        return matrix, f"{key}.{parts[0]}" if len(parts) == 1 else key
+
+    def numbers(self, key, value, count, expected):
+        if not (isinstance(value, list) and len(value) == count and all(map(_is_number, value))):
+            self.fail(key, f"must be {expected}; got {_describe(value)}")
+        array = np.array(value, dtype=np.float64)
+        if not np.all(np.isfinite(array)):
+            self.fail(key, f"must be finite; got {value}")
+        return array
+
+
+def _is_number(value):
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _describe(value):
+    """A TOML value and its type, for 'got ...' in messages."""
+    if isinstance(value, dict):
+        return "a table"
+    kind = {bool: "boolean", int: "integer", float: "float", str: "string", list: "array"}.get(
+        type(value), type(value).__name__)
+    return f"{value!r} ({kind})"
+
+
+def _reason(error, key):
+    """An API error's message without the API's own name for the argument ('Material.shininess must ...')."""
+    message = str(error)
+    match = re.match(rf"^(?:[\w.]+[ .])?{re.escape(key)}(?:\[\d+\])? (?=must |is |has )", message)
+    return message[match.end():] if match else message
+
+
+def _rotation(axis, degrees):
+    """The 3x3 rotation by `degrees` counter-clockwise about `axis` (right-handed, like glRotate)."""
+    x, y, z = axis / np.linalg.norm(axis)
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    return np.array([
+        [x * x * (1 - c) + c, x * y * (1 - c) - z * s, x * z * (1 - c) + y * s],
+        [y * x * (1 - c) + z * s, y * y * (1 - c) + c, y * z * (1 - c) - x * s],
+        [z * x * (1 - c) - y * s, z * y * (1 - c) + x * s, z * z * (1 - c) + c],
+    ])
+
+
+def load_scene(path):
+    """Read the scene file at `path`; returns LoadedScene(scene, width, height). See the module docstring."""
+    return _Loader(path).load()
