@@ -1,9 +1,10 @@
-"""Command line: `python -m raster demo -o demo.png` (and the `raster` console script)."""
+"""`python -m raster ...` and the `raster` console script (the commands are in cli.py); the demo image."""
 
-import argparse
 import sys
 
 import numpy as np
+
+from .cli import main
 
 
 def shaded_spheres(size=256):
@@ -24,23 +25,6 @@ def shaded_spheres(size=256):
                   Material(ambient=(1, 0, 1), diffuse=(1, 0.8, 0), specular=(1, 1, 1), shininess=20, shading=shading))
         panels.append(renderer.render(scene).color)
     return np.concatenate(panels, axis=1)
-
-
-def main(argv=None):
-    parser = argparse.ArgumentParser(prog="raster", description="CPU rasterizer compiled with Numba")
-    commands = parser.add_subparsers(dest="command", required=True)
-    demo = commands.add_parser("demo", help="render the lecture's four ShadedSphere variants side by side")
-    demo.add_argument("-o", "--output", default="demo.png", help="image file to write (default demo.png)")
-    demo.add_argument("--size", type=int, default=512, help="height of each panel in pixels (default 512)")
-    args = parser.parse_args(argv)
-    if args.command == "demo":
-        import imageio.v3 as iio
-
-        if args.size <= 0:
-            parser.error("--size must be a positive integer")
-        iio.imwrite(args.output, shaded_spheres(args.size))
-        print(f"wrote {args.output}", file=sys.stderr)
-    return 0
 
 
 if __name__ == "__main__":
