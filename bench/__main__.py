@@ -10,7 +10,7 @@ allocates to draw the frame (tracemalloc), per pixel.
 
   python -m bench                              every standard scene, table and bench-results.json
   python -m bench --scenes sphere,many --rounds 31 --json out.json
-  python -m bench --stages                     also each pipeline stage's median time
+  python -m bench --stages                     also the median ms of each pipeline stage
   python -m bench --plot plots/                also PNGs of time against triangles and resolution
 """
 
@@ -42,33 +42,47 @@ def _timed(draw):
     return (time.perf_counter() - start) * 1e3
 
 
-def measure(ours, peer, rounds):
-    """Median ms of `ours` and `peer` (None: ours only) over alternating rounds."""
+def measure(ours, peer, rounds, stages=None):
+    """Median ms of `ours` and `peer` (None: ours only) over rounds that rotate their order.
+
+    `stages` (optional) runs one frame stage by stage and returns each stage's ms; it takes its turn
+    in the same rotation, so the per-stage figures are measured under the same load as the frames.
+    """
     for _ in range(WARMUP):
         ours()
         if peer:
             peer()
-    times = {"ours": [], "peer": []}
+    entries = [("ours", ours)] + ([("peer", peer)] if peer else []) + ([("stages", stages)] if stages else [])
+    times = {"ours": [], "peer": [], "stages": []}
     for r in range(rounds):
-        order = [("ours", ours), ("peer", peer)] if peer else [("ours", ours)]
-        for name, draw in order[::-1] if r % 2 else order:
-            times[name].append(_timed(draw))
-    return {name: statistics.median(t) if t else None for name, t in times.items()}
+        shift = r % len(entries)
+        for name, draw in entries[shift:] + entries[:shift]:
+            if name == "stages":
+                time.sleep(SETTLE)
+                times[name].append(draw())
+            else:
+                times[name].append(_timed(draw))
+    result = {name: statistics.median(times[name]) if times[name] else None for name in ("ours", "peer")}
+    result["samples"] = {name: times[name] for name in ("ours", "peer") if times[name]}
+    # each round's peer / ours: the two frames of a round share the machine's load at that moment
+    result["paired_ratio"] = statistics.median(p / o for p, o in zip(times["peer"], times["ours"])) if peer else None
+    if stages:
+        result["stages"] = {name: statistics.median(t[name] for t in times["stages"]) for name in times["stages"][0]}
+    return result
 
 
-def stage_times(renderer, scene, rounds):
-    """Median ms of each pipeline stage, run in order as a frame runs them ("prepare": Renderer.stages)."""
-    times = {}
-    for _ in range(rounds):
-        time.sleep(SETTLE)
+def staged_frame(renderer, scene):
+    """A frame run stage by stage: returns each stage's ms ("prepare": the Renderer.stages call)."""
+    def run():
         start = time.perf_counter()
         stages = renderer.stages(scene)
-        times.setdefault("prepare", []).append((time.perf_counter() - start) * 1e3)
-        for name, run in stages:
+        times = {"prepare": (time.perf_counter() - start) * 1e3}
+        for name, stage in stages:
             start = time.perf_counter()
-            run()
-            times.setdefault(name, []).append((time.perf_counter() - start) * 1e3)
-    return {name: statistics.median(t) for name, t in times.items()}
+            stage()
+            times[name] = (time.perf_counter() - start) * 1e3
+        return times
+    return run
 
 
 def compare_images(frame, peer_colour, peer_ids):
@@ -104,11 +118,13 @@ def run_scene(name, scene, width, height, peer, rounds, with_stages):
     renderer = Renderer(width, height)
     peer_scene, peer_error = prepare_peer(peer, scene, width, height)
     try:
-        medians = measure(lambda: renderer.render(scene).color, peer_scene.render if peer_scene else None, rounds)
+        medians = measure(lambda: renderer.render(scene).color, peer_scene.render if peer_scene else None, rounds,
+                          staged_frame(renderer, scene) if with_stages else None)
         row = {"scene": name, "triangles": scene.triangle_count, "width": width, "height": height,
                "ours_ms": medians["ours"], "ours_fps": 1e3 / medians["ours"], "peer_ms": medians["peer"],
                "ratio": medians["peer"] / medians["ours"] if peer_scene else None,
-               "bytes_per_pixel": bytes_per_pixel(scene, width, height)}
+               "paired_ratio": medians["paired_ratio"],
+               "bytes_per_pixel": bytes_per_pixel(scene, width, height), "samples_ms": medians["samples"]}
         if peer_error:
             row["peer_error"] = peer_error
             print(f"{name}: {peer_error}", file=sys.stderr)
@@ -118,7 +134,7 @@ def run_scene(name, scene, width, height, peer, rounds, with_stages):
         if peer_scene:
             peer_scene.release()
     if with_stages:
-        row["stages_ms"] = stage_times(renderer, scene, rounds)
+        row["stages_ms"] = medians["stages"]
     return row
 
 
@@ -179,6 +195,7 @@ def plot(sweeps, directory):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter
 
     os.makedirs(directory, exist_ok=True)
     paths = []
@@ -193,6 +210,10 @@ def plot(sweeps, directory):
                 axes.plot(*zip(*xy), style, label="raster" if who == "ours" else "llvmpipe")
         axes.set_xscale("log")
         axes.set_yscale("log")
+        plain = FuncFormatter(lambda value, _: f"{value:g}")
+        for axis in (axes.xaxis, axes.yaxis):
+            axis.set_major_formatter(plain)
+        axes.yaxis.set_minor_formatter(plain)
         axes.set_xlabel(label)
         axes.set_ylabel("ms per frame (median)")
         axes.grid(True, which="both", alpha=0.3)
@@ -209,7 +230,7 @@ def parse_args(argv):
     parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", default=",".join(scenes.SCENES),
                         help=f"comma-separated scenes (default all: {','.join(scenes.SCENES)})")
-    parser.add_argument("--rounds", type=int, default=15, help="timed rounds per scene (default 15)")
+    parser.add_argument("--rounds", type=int, default=21, help="timed rounds per scene (default 21)")
     parser.add_argument("--json", default="bench-results.json", metavar="PATH",
                         help="where to write the results as JSON (default bench-results.json)")
     parser.add_argument("--plot", metavar="DIR", help="also sweep triangles and resolution and write PNG plots to DIR")
@@ -244,6 +265,7 @@ def main(argv=None):
         except PeerUnavailable as exc:
             peer_reason = str(exc)
             print(f"peer unavailable: {peer_reason}; reporting our own figures only", file=sys.stderr)
+    load_before = os.getloadavg()
     rows = []
     for name in args.scenes:
         print(f"{name}: building", file=sys.stderr)
@@ -256,7 +278,9 @@ def main(argv=None):
         "machine": {"cpus": os.cpu_count(), "numba_threads": numba.get_num_threads(),
                     "numba_threading_layer": numba.threading_layer(),
                     "peer": peer.renderer if peer else None, "peer_unavailable": peer_reason,
-                    "peer_threads": os.environ.get("LP_NUM_THREADS") if peer else None},
+                    "peer_threads": os.environ.get("LP_NUM_THREADS") if peer else None,
+                    # other work on the machine makes every figure noisier: 1-minute load average
+                    "load_average_before": load_before[0], "load_average_after": os.getloadavg()[0]},
         "scenes": rows,
     }
     print(f"ours: raster, numba {numba.get_num_threads()} threads ({numba.threading_layer()}); "
