@@ -10,15 +10,27 @@ import math
 import numpy as np
 
 from .errors import CameraError
-from .validate import real, vector
+from .validate import choice, real, show, vector
+
+PROJECTIONS = ("perspective", "orthographic")
+# 1 - cos of the smallest angle accepted between up and the view direction (about 1.4e-6 rad)
+PARALLEL = 1e-12
+
+
+def unit(v):
+    """v / |v|, scaled by its largest component first so that neither 1e30 nor 1e-200 over- or underflows."""
+    return v / np.abs(v).max() / np.linalg.norm(v / np.abs(v).max())
 
 
 def look_at(eye, target, up):
-    """view_from_world as gluLookAt: the eye at the origin looking down -z, up along +y."""
-    forward = target - eye
-    forward = forward / np.linalg.norm(forward)
-    side = np.cross(forward, up)
-    side = side / np.linalg.norm(side)
+    """view_from_world as gluLookAt: the eye at the origin looking down -z, up along +y.
+
+    A camera changed after construction into eye == target gives NaN, which
+    Scene.pack_frame refuses.
+    """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        forward = unit(target - eye)
+        side = unit(np.cross(forward, unit(up)))
     true_up = np.cross(side, forward)
     view_from_world = np.eye(4)
     view_from_world[0, :3] = side
@@ -59,24 +71,23 @@ class Camera:
     """
 
     def __init__(self, projection, params, eye, target, up, aspect=None):
-        self.projection = projection
+        self.projection = choice("Camera projection", projection, PROJECTIONS, CameraError)
         self.params = params
         self.eye = vector("Camera eye", eye, 3, CameraError)
         self.target = vector("Camera target", target, 3, CameraError)
         self.up = vector("Camera up", up, 3, CameraError)
         forward = self.target - self.eye
-        if not np.linalg.norm(forward) > 0:
+        if not forward.any():
             raise CameraError(f"Camera eye and target must differ; both are {self.eye.tolist()}")
-        if not np.linalg.norm(self.up) > 0:
-            raise CameraError("Camera up must be a non-zero vector")
-        cosine = abs(forward @ self.up) / (np.linalg.norm(forward) * np.linalg.norm(self.up))
-        if cosine > 1.0 - 1e-12:
+        if not self.up.any():
+            raise CameraError("Camera up must be a non-zero vector; got [0.0, 0.0, 0.0]")
+        if abs(unit(forward) @ unit(self.up)) > 1.0 - PARALLEL:
             raise CameraError(f"Camera up {self.up.tolist()} is parallel to the view direction "
                               f"{forward.tolist()}; choose an up vector across it")
         if aspect is not None:
             aspect = real("Camera aspect", aspect, CameraError)
             if not aspect > 0:
-                raise CameraError(f"Camera aspect must be > 0 (or None for width/height); got {aspect!r}")
+                raise CameraError(f"Camera aspect must be > 0 (or None for width/height); got {show(aspect)!r}")
         self.aspect = aspect
 
     @classmethod
@@ -109,7 +120,8 @@ class Camera:
         if values["bottom"] == values["top"]:
             raise CameraError(f"Camera.orthographic bottom and top must differ; both are {values['bottom']!r}")
         if not values["near"] < values["far"]:
-            raise CameraError(f"Camera.orthographic near must be < far; got near={near!r}, far={far!r}")
+            raise CameraError(f"Camera.orthographic near must be < far; got near={values['near']!r}, "
+                              f"far={values['far']!r}")
         return cls("orthographic", values, eye, target, up)
 
     @property

@@ -10,32 +10,50 @@ moving with the camera like a headlight).
 """
 
 from .errors import LightError
-from .validate import choice, rgb, vector
+from .validate import checked, choice, rgb, vector
 
 SPACES = ("world", "camera")
 
 
+def _position(value):
+    position = vector("Light.position", value, 4, LightError)
+    w = float(position[3])
+    if w not in (0.0, 1.0):
+        raise LightError(f"Light.position w must be 0 (directional) or 1 (point); got {w!r}")
+    if w == 0.0 and not position[:3].any():
+        raise LightError("Light.position: a directional light needs a non-zero direction (x, y, z); "
+                         f"got {position.tolist()}")
+    return position
+
+
+def _attenuation(value):
+    attenuation = rgb("Light.attenuation", value, LightError)
+    # With a, b, c >= 0 the denominator a + b d + c d^2 is smallest at d = 0,
+    # where it is a; a = 0 would divide by zero for a point at the light.
+    if attenuation[0] <= 0:
+        raise LightError(f"Light.attenuation a must be > 0 so that a + b d + c d^2 never reaches 0; "
+                         f"got {tuple(attenuation.tolist())}")
+    return attenuation
+
+
 class Light:
-    """A point (w = 1) or directional (w = 0) light."""
+    """A point (w = 1) or directional (w = 0) light; every attribute is checked when set."""
+
+    position = checked("position", _position)
+    ambient = checked("ambient", lambda v: rgb("Light.ambient", v, LightError))
+    diffuse = checked("diffuse", lambda v: rgb("Light.diffuse", v, LightError))
+    specular = checked("specular", lambda v: rgb("Light.specular", v, LightError))
+    attenuation = checked("attenuation", _attenuation)
+    space = checked("space", lambda v: choice("Light.space", v, SPACES, LightError))
 
     def __init__(self, position=(1.0, 1.0, 1.0, 0.0), ambient=(0.0, 0.0, 0.0), diffuse=(1.0, 1.0, 1.0),
                  specular=(1.0, 1.0, 1.0), attenuation=(1.0, 0.0, 0.0), space="world"):
-        self.position = vector("Light.position", position, 4, LightError)
-        w = self.position[3]
-        if w not in (0.0, 1.0):
-            raise LightError(f"Light.position w must be 0 (directional) or 1 (point); got {w!r}")
-        if w == 0.0 and not self.position[:3].any():
-            raise LightError("Light.position: a directional light needs a non-zero direction (x, y, z)")
-        self.ambient = rgb("Light.ambient", ambient, LightError)
-        self.diffuse = rgb("Light.diffuse", diffuse, LightError)
-        self.specular = rgb("Light.specular", specular, LightError)
-        self.attenuation = rgb("Light.attenuation", attenuation, LightError)
-        # With a, b, c >= 0 the denominator a + b d + c d^2 is smallest at d = 0,
-        # where it is a; a = 0 would divide by zero for a point at the light.
-        if self.attenuation[0] <= 0:
-            raise LightError(f"Light.attenuation a must be > 0 so that a + b d + c d^2 never reaches 0; "
-                             f"got {tuple(self.attenuation.tolist())}")
-        self.space = choice("Light.space", space, SPACES, LightError)
+        self.position = position
+        self.ambient = ambient
+        self.diffuse = diffuse
+        self.specular = specular
+        self.attenuation = attenuation
+        self.space = space
 
     @property
     def directional(self):

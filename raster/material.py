@@ -11,29 +11,51 @@ import math
 
 import numpy as np
 
-from .errors import MaterialError
-from .validate import choice, real, rgb
+from .errors import MaterialError, RasterTypeError
+from .validate import checked, choice, real, rgb, show
 
 SHADINGS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
 MODELS = ("blinn-phong", "phong")
+# max(n.h, 0) can exceed 1 by a few ulps; raised to a larger power it would overflow to inf.
+MAX_SHININESS = 1e6
+
+
+def _shininess(value):
+    shininess = real("Material.shininess", value, MaterialError)
+    if not 0 < shininess <= MAX_SHININESS:
+        raise MaterialError(f"Material.shininess must be > 0 and at most {MAX_SHININESS:g}; got {show(value)!r}")
+    return shininess
+
+
+def _double_sided(value):
+    if not isinstance(value, (bool, np.bool_)):
+        raise RasterTypeError(f"Material.double_sided must be True or False; got {show(value)!r}")
+    return bool(value)
 
 
 class Material:
-    """Surface reflectances and the shading kernel that applies them."""
+    """Surface reflectances and the shading kernel that applies them.
+
+    Every attribute is checked when set, in the constructor or later.
+    """
+
+    ambient = checked("ambient", lambda v: rgb("Material.ambient", v, MaterialError))
+    diffuse = checked("diffuse", lambda v: rgb("Material.diffuse", v, MaterialError))
+    specular = checked("specular", lambda v: rgb("Material.specular", v, MaterialError))
+    shininess = checked("shininess", _shininess)
+    shading = checked("shading", lambda v: choice("Material.shading", v, SHADINGS, MaterialError))
+    model = checked("model", lambda v: choice("Material.model", v, MODELS, MaterialError))
+    double_sided = checked("double_sided", _double_sided)
 
     def __init__(self, ambient=(0.2, 0.2, 0.2), diffuse=(0.8, 0.8, 0.8), specular=(0.0, 0.0, 0.0),
                  shininess=32.0, shading="phong", model="blinn-phong", double_sided=False):
-        self.ambient = rgb("Material.ambient", ambient, MaterialError)
-        self.diffuse = rgb("Material.diffuse", diffuse, MaterialError)
-        self.specular = rgb("Material.specular", specular, MaterialError)
-        self.shininess = real("Material.shininess", shininess, MaterialError)
-        if not self.shininess > 0:
-            raise MaterialError(f"Material.shininess must be > 0; got {shininess!r}")
-        self.shading = choice("Material.shading", shading, SHADINGS, MaterialError)
-        self.model = choice("Material.model", model, MODELS, MaterialError)
-        if not isinstance(double_sided, (bool, np.bool_)):
-            raise MaterialError(f"Material.double_sided must be True or False; got {double_sided!r}")
-        self.double_sided = bool(double_sided)
+        self.ambient = ambient
+        self.diffuse = diffuse
+        self.specular = specular
+        self.shininess = shininess
+        self.shading = shading
+        self.model = model
+        self.double_sided = double_sided
 
     def __repr__(self):
         return (f"Material(ambient={self.ambient.tolist()}, diffuse={self.diffuse.tolist()}, "
@@ -55,8 +77,8 @@ def material_from_trimesh(tm):
         value = np.asarray(value, dtype=np.float64).ravel()[:3]
         if value.shape != (3,) or not np.all(np.isfinite(value)):
             return None
-        # trimesh stores MTL colours as 0-255 integers
-        return np.clip(value / 255.0 if value.max() > 1.0 else value, 0.0, None)
+        # trimesh stores MTL colours as 0-255 integers; MTL colours are reflectances in [0, 1]
+        return np.clip(value / 255.0 if value.max() > 1.0 else value, 0.0, 1.0)
     ambient, diffuse, specular = colour("ambient"), colour("diffuse"), colour("specular")
     if diffuse is None:
         return None
@@ -65,7 +87,7 @@ def material_from_trimesh(tm):
         shininess = float(shininess)
     except (TypeError, ValueError):
         shininess = 32.0
-    if not (math.isfinite(shininess) and shininess > 0):
+    if not (math.isfinite(shininess) and 0 < shininess <= MAX_SHININESS):
         shininess = 32.0
     return Material(
         ambient=ambient if ambient is not None else 0.2 * diffuse,
