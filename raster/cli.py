@@ -393,9 +393,9 @@ def write_array(path, array):
         np.save(temporary, array)
 
 
-def depth_preview(depth):
+def depth_preview(depth, object_id):
     """16-bit image of a depth map: the nearest surface 65535, the farthest 6553, background 0."""
-    drawn = depth > 0
+    drawn = object_id >= 0  # not depth > 0: an orthographic camera may see surfaces behind its eye
     preview = np.zeros(depth.shape, dtype=np.uint16)
     if drawn.any():
         near, far = float(depth[drawn].min()), float(depth[drawn].max())
@@ -415,7 +415,7 @@ def write_aovs(image, frame, aovs):
     base = os.path.splitext(image)[0]
     if "depth" in aovs:
         write_array(base + ".depth.npy", frame.depth.astype(np.float32))
-        write_image(base + ".depth.png", depth_preview(frame.depth))
+        write_image(base + ".depth.png", depth_preview(frame.depth, frame.object_id))
     if "normal" in aovs:
         write_image(base + ".normal.png", normal_image(frame.normals, frame.object_id))
     if "id" in aovs:
@@ -630,6 +630,7 @@ def render_command(args):
     from tqdm import tqdm
 
     inputs, failures = expand_inputs(args.inputs)
+    given = len(inputs) + len(failures)  # inputs found plus arguments that named none
     jobs, skipped = plan(inputs, args)
     total = sum(len(job.shots) for job in jobs)
     rendered = written = 0
@@ -684,12 +685,14 @@ def render_command(args):
             threads.update(pool.numba_threads.values())
             pool.close(interrupted=False)
     bar.close()
-    if not args.quiet:
+    # A run of one input that failed has said all there is in its error line.
+    if not args.quiet and (rendered or skipped or given > 1):
         elapsed = time.perf_counter() - start
         parts = [f"rendered {rendered} image{'s' if rendered != 1 else ''} in {elapsed:.1f} s"
                  + (f" ({rendered / elapsed:.1f} images/s)" if rendered and elapsed > 0 else "")]
         if threads:
-            parts.append(f"{workers} workers x {'/'.join(map(str, sorted(threads)))} threads")
+            counts = "/".join(map(str, sorted(threads)))
+            parts.append(f"{workers} workers x {counts} thread{'' if threads == {1} else 's'}")
         if skipped:
             parts.append(f"skipped {skipped} existing (--overwrite renders them again)")
         if failures:
@@ -743,10 +746,10 @@ def describe(item, scene, width, height):
         lo, hi = _world_bounds(o.mesh, o.transform)
         low, high = np.minimum(low, lo), np.maximum(high, hi)
         lines.append(f"    [{i}] {o.mesh.name or 'mesh'}: {len(o.mesh.faces)} triangles, {len(o.mesh.positions)} "
-                     f"vertices, bounds {_vector(lo)} .. {_vector(hi)}")
+                     f"vertices, world bounds {_vector(lo)} .. {_vector(hi)}")
         lines.append(f"        material: {_material(o.material)}")
     if scene.objects:
-        lines.append(f"  bounds: {_vector(low)} .. {_vector(high)}")
+        lines.append(f"  world bounds: {_vector(low)} .. {_vector(high)}")
     return lines
 
 

@@ -1,0 +1,489 @@
+"""The command line: raster render / info / demo (output patterns, turntables, AOVs, skipping, exit codes,
+atomic writes, interruption, worker processes) run in-process through raster.cli.main, plus a few real
+processes for what only a process shows (console script, signals, one-line errors)."""
+
+import io
+import os
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import imageio.v2 as iio2
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+import raster
+from raster import cli
+from raster.__main__ import shaded_spheres
+from raster.cli import main
+
+# An off-centre faceted sphere: every turn of the camera changes the image.
+SCENE = """
+[render]
+width = 48
+height = 40
+background = [1.0, 1.0, 1.0]
+
+[camera]
+fovy = 50.0
+eye = [0.0, 0.5, 3.0]
+
+[[lights]]
+position = [1.0, 1.0, 1.0, 0.0]
+ambient = [0.2, 0.2, 0.2]
+space = "camera"
+
+[[objects]]
+mesh = { primitive = "tetra_sphere", subdivisions = 1, normals = "face" }
+translate = [0.5, 0.0, 0.0]
+[objects.material]
+diffuse = [1.0, 0.5, 0.2]
+specular = [0.5, 0.5, 0.5]
+"""
+
+# A unit octahedron with a red MTL material, as OBJ text.
+OCTAHEDRON = """mtllib red.mtl
+usemtl red
+v 1 0 0
+v -1 0 0
+v 0 1 0
+v 0 -1 0
+v 0 0 1
+v 0 0 -1
+f 1 3 5
+f 3 2 5
+f 2 4 5
+f 4 1 5
+f 3 1 6
+f 2 3 6
+f 4 2 6
+f 1 4 6
+"""
+
+
+def scene_file(folder, name="ball", text=SCENE):
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.toml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def run(capsys, *argv):
+    """main(argv) -> (exit status, stdout, stderr)."""
+    status = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def api_render(path, degrees=0.0, **size):
+    scene, width, height = raster.load_scene(path)
+    if degrees:
+        scene.camera = scene.camera.orbited(degrees)
+    return raster.Renderer(size.get("width", width), size.get("height", height)).render(scene, normals=True)
+
+
+def leftovers(folder):
+    """Temporary files an interrupted or failed write might have left."""
+    return [p.name for p in pathlib.Path(folder).rglob("*") if ".tmp" in p.name]
+
+
+# ---------------------------------------------------------------- outputs and patterns
+
+def test_one_scene_to_name_png_in_the_current_folder(tmp_path, capsys, monkeypatch):
+    scene = scene_file(tmp_path / "scenes")
+    monkeypatch.chdir(tmp_path)
+    status, _, err = run(capsys, "render", scene)
+    assert status == 0, err
+    assert np.array_equal(iio.imread(tmp_path / "ball.png"), api_render(scene).color)
+    assert "rendered 1 image" in err and leftovers(tmp_path) == []
+
+
+def test_pattern_with_name_and_frame(tmp_path, capsys):
+    first, second = scene_file(tmp_path, "first"), scene_file(tmp_path, "second")
+    status, _, err = run(capsys, "render", first, second, "--frames", "2",
+                         "-o", tmp_path / "out" / "{name}-{frame:03d}.png")
+    assert status == 0, err
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "first-000.png", "first-001.png", "second-000.png", "second-001.png"]
+
+
+def test_width_height_override_and_jpeg(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", scene, "--width", "30", "--height", "20", "-o", tmp_path / "x.jpg")
+    assert status == 0, err
+    with open(tmp_path / "x.jpg", "rb") as file:
+        assert file.read(3) == b"\xff\xd8\xff"  # a JPEG, chosen by the suffix
+    assert iio.imread(tmp_path / "x.jpg").shape == (20, 30, 3)
+
+
+def test_folder_and_glob_inputs(tmp_path, capsys):
+    scene_file(tmp_path / "set", "a")
+    scene_file(tmp_path / "set", "b")
+    status, _, err = run(capsys, "render", tmp_path / "set", "-o", tmp_path / "folder" / "{name}.png")
+    assert status == 0, err
+    assert sorted(p.name for p in (tmp_path / "folder").iterdir()) == ["a.png", "b.png"]
+    status, _, err = run(capsys, "render", str(tmp_path / "set" / "*.toml"), "-o", tmp_path / "glob" / "{name}.png")
+    assert status == 0, err
+    assert sorted(p.name for p in (tmp_path / "glob").iterdir()) == ["a.png", "b.png"]
+
+
+# ---------------------------------------------------------------- turntables
+
+def test_turntable_as_numbered_images(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", scene, "--frames", "4", "--orbit", "360",
+                         "-o", tmp_path / "t_{frame:04d}.png")
+    assert status == 0, err
+    frames = [iio.imread(tmp_path / f"t_{k:04d}.png") for k in range(4)]
+    for k, image in enumerate(frames):  # a full turn in four equal steps, the first unturned
+        assert np.array_equal(image, api_render(scene, 90.0 * k).color)
+    assert all(not np.array_equal(frames[0], image) for image in frames[1:])
+
+
+def test_orbit_angles():
+    assert cli.orbit_angles(4, 360.0) == [0.0, 90.0, 180.0, 270.0]  # a loop does not repeat frame 0
+    assert cli.orbit_angles(3, 90.0) == [0.0, 45.0, 90.0]  # an arc ends where asked
+    assert cli.orbit_angles(1, 30.0) == [30.0]
+
+
+def test_turntable_as_animated_gif(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", scene, "--frames", "3", "-o", tmp_path / "{name}.gif")
+    assert status == 0, err
+    frames = iio.imread(tmp_path / "ball.gif", index=None)
+    assert frames.shape == (3, 40, 48, 3)
+    assert not np.array_equal(frames[0], frames[1])
+
+
+def test_turntable_as_mp4_with_an_odd_size(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", scene, "--frames", "5", "--width", "33", "--height", "21",
+                         "-o", tmp_path / "spin.mp4")
+    assert status == 0, err
+    reader = iio2.get_reader(tmp_path / "spin.mp4", "FFMPEG")
+    assert reader.count_frames() == 5
+    assert reader.get_meta_data()["size"] == (34, 22)  # padded to the even size H.264 needs
+
+
+# ---------------------------------------------------------------- AOVs
+
+def test_aovs_beside_each_image(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", scene, "--aov", "depth,normal,id", "-o", tmp_path / "out" / "{name}.png")
+    assert status == 0, err
+    expected = api_render(scene)
+    out = tmp_path / "out"
+    depth = np.load(out / "ball.depth.npy")
+    assert depth.dtype == np.float32 and np.array_equal(depth, expected.depth)
+    drawn = expected.object_id >= 0
+    assert np.all(depth[~drawn] == 0) and np.all(depth[drawn] > 0)
+    preview = iio.imread(out / "ball.depth.png")
+    assert preview.dtype == np.uint16 and preview.max() == 65535
+    assert np.all(preview[~drawn] == 0) and np.all(preview[drawn] > 0)
+    nearest = np.unravel_index(np.argmin(np.where(drawn, depth, np.inf)), depth.shape)
+    assert preview[nearest] == 65535
+    ids = np.load(out / "ball.id.npy")
+    assert ids.dtype == np.int32 and np.array_equal(ids, expected.object_id)
+    normals = iio.imread(out / "ball.normal.png").astype(float) / 255.0 * 2.0 - 1.0
+    assert np.allclose(normals[drawn], expected.normals[drawn], atol=1.5 / 255 * 2)
+    assert np.all(iio.imread(out / "ball.normal.png")[~drawn] == 0)
+
+
+# ---------------------------------------------------------------- skipping, resuming, overwriting
+
+def test_existing_outputs_are_skipped_unless_overwrite(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    target = tmp_path / "ball.png"
+    assert run(capsys, "render", scene, "-o", target)[0] == 0
+    target.write_bytes(b"marker")  # a skipped file is not touched
+    status, _, err = run(capsys, "render", scene, "-o", target)
+    assert status == 0 and target.read_bytes() == b"marker" and "skipped 1" in err
+    status, _, err = run(capsys, "render", scene, "-o", target, "--overwrite")
+    assert status == 0 and np.array_equal(iio.imread(target), api_render(scene).color)
+
+
+def test_a_rerun_renders_only_the_missing_frames(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    pattern = tmp_path / "f{frame}.png"
+    assert run(capsys, "render", scene, "--frames", "3", "-o", pattern)[0] == 0
+    (tmp_path / "f0.png").write_bytes(b"marker")
+    (tmp_path / "f1.png").unlink()
+    status, _, err = run(capsys, "render", scene, "--frames", "3", "-o", pattern)
+    assert status == 0 and "rendered 1 image" in err and "skipped 2" in err
+    assert (tmp_path / "f0.png").read_bytes() == b"marker"
+    assert np.array_equal(iio.imread(tmp_path / "f1.png"), api_render(scene, 120.0).color)
+
+
+def test_a_missing_aov_renders_the_frame_again(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    argv = ("render", scene, "--aov", "id", "-o", tmp_path / "ball.png")
+    assert run(capsys, *argv)[0] == 0
+    (tmp_path / "ball.id.npy").unlink()
+    status, _, err = run(capsys, *argv)
+    assert status == 0 and "rendered 1 image" in err and (tmp_path / "ball.id.npy").exists()
+
+
+# ---------------------------------------------------------------- failures and exit codes
+
+def test_one_failing_input_is_reported_and_the_others_render(tmp_path, capsys):
+    good = scene_file(tmp_path, "good")
+    bad = scene_file(tmp_path, "bad", "[render]\nwidth = 0\n")
+    missing = tmp_path / "missing.toml"
+    status, _, err = run(capsys, "render", bad, good, missing, "-o", tmp_path / "{name}.png")
+    assert status == 1
+    assert (tmp_path / "good.png").exists() and not (tmp_path / "bad.png").exists()
+    assert f"{bad}: render.width: " in err and f"{missing}: no such file" in err
+    assert "2 inputs failed" in err
+
+
+def test_a_scene_with_a_missing_mesh_writes_nothing(tmp_path, capsys):
+    scene = scene_file(tmp_path, "lost", '[[objects]]\nmesh = "gone.obj"\n')
+    status, _, err = run(capsys, "render", scene, "--aov", "depth", "-o", tmp_path / "{name}.png")
+    assert status == 1 and f"{scene}: objects[0].mesh: no such file" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lost.toml"]
+    assert len(err.strip().splitlines()) == 1  # a single failed input: just its error line
+
+
+@pytest.mark.parametrize("argv, reason", [
+    (["--frames", "0"], "--frames: expected a positive integer"),
+    (["--aov", "depth,albedo"], "--aov"),
+    (["--bogus"], "unrecognized arguments: --bogus"),
+    (["-o", "{name}.bmp"], "cannot write .bmp"),
+    (["-o", "{name}"], "without a suffix"),
+    (["-o", "{scene}.png"], "unknown field {scene}"),
+    (["-o", "{frame:q}.png"], "Unknown format code"),
+    (["-o", "{name.png"], "literal braces"),
+    (["--frames", "3", "-o", "one.png"], "put {frame} in the pattern"),
+    (["--frames", "3", "-o", "{name}_{frame}.gif"], "{frame} has no value"),
+    (["--aov", "depth", "-o", "{name}.gif"], "--aov writes images beside each frame"),
+])
+def test_usage_errors_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, monkeypatch, argv, reason):
+    scene = scene_file(tmp_path / "in")
+    monkeypatch.chdir(tmp_path)
+    status, _, err = run(capsys, "render", scene, *argv)
+    assert status == 2
+    assert len(err.strip().splitlines()) == 1 and reason in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in"]
+
+
+def test_two_inputs_writing_one_file_is_a_usage_error(tmp_path, capsys, monkeypatch):
+    first, second = scene_file(tmp_path / "a", "x"), scene_file(tmp_path / "b", "x")
+    monkeypatch.chdir(tmp_path)
+    status, _, err = run(capsys, "render", first, second)  # both would write x.png
+    assert status == 2 and f"{first} and {second} would both write x.png" in err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "x.png").exists()
+    status, _, err = run(capsys, "render", first, scene_file(tmp_path, "y"), "-o", "same.png")
+    assert status == 2 and "put {name} in the pattern" in err and not (tmp_path / "same.png").exists()
+
+
+def test_an_unwritable_output_folder_fails_that_input(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    (tmp_path / "file").write_text("a file, not a folder")
+    status, _, err = run(capsys, "render", scene, "-o", tmp_path / "file" / "{name}.png")
+    assert status == 1 and f"{scene}: cannot write" in err and len(err.strip().splitlines()) == 1
+
+
+# ---------------------------------------------------------------- atomic writes and interruption
+
+def test_a_write_that_fails_midway_leaves_no_file(tmp_path, capsys, monkeypatch):
+    scene = scene_file(tmp_path)
+    real_imwrite = iio.imwrite
+
+    def half_then_fail(path, image, **kwargs):
+        real_imwrite(path, image, **kwargs)
+        with open(path, "r+b") as file:
+            file.truncate(10)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(iio, "imwrite", half_then_fail)
+    status, _, err = run(capsys, "render", scene, "-o", tmp_path / "out" / "ball.png")
+    assert status == 1 and "No space left on device" in err
+    assert list((tmp_path / "out").iterdir()) == []
+
+
+def test_an_interrupted_batch_keeps_finished_images_and_resumes(tmp_path, capsys, monkeypatch):
+    scene = scene_file(tmp_path)
+    real_render = raster.Renderer.render
+    calls = []
+
+    def interrupt_on_third(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real_render(self, *args, **kwargs)
+
+    monkeypatch.setattr(raster.Renderer, "render", interrupt_on_third)
+    argv = ("render", scene, "--frames", "4", "-o", tmp_path / "out" / "f{frame}.png")
+    status, _, err = run(capsys, *argv)
+    assert status == 130 and "interrupted" in err and "resume" in err
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["f0.png", "f1.png"]
+    assert iio.imread(tmp_path / "out" / "f1.png").shape == (40, 48, 3)
+    monkeypatch.setattr(raster.Renderer, "render", real_render)
+    status, _, err = run(capsys, *argv)
+    assert status == 0 and "rendered 2 images" in err and "skipped 2" in err
+
+
+def test_an_interrupted_animation_leaves_no_file(tmp_path, capsys, monkeypatch):
+    scene = scene_file(tmp_path)
+    real_render = raster.Renderer.render
+    calls = []
+
+    def interrupt_on_second(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real_render(self, *args, **kwargs)
+
+    monkeypatch.setattr(raster.Renderer, "render", interrupt_on_second)
+    status, _, _ = run(capsys, "render", scene, "--frames", "3", "-o", tmp_path / "out" / "spin.mp4")
+    assert status == 130 and list((tmp_path / "out").iterdir()) == []
+
+
+def test_sigterm_stops_cleanly(tmp_path):
+    scene = scene_file(tmp_path)
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, "-m", "raster", "render", str(scene), "--frames", "5000",
+                                "-o", str(out / "f{frame:04d}.png")], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120  # a cold Numba cache compiles first
+    while len(list(out.glob("f*.png"))) < 3 and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.02)
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 143, err
+    assert "Traceback" not in err and "interrupted" in err
+    images = sorted(out.glob("f*.png"))
+    assert 3 <= len(images) < 5000 and leftovers(out) == []
+    for path in images:  # every file there is a whole image
+        assert iio.imread(path).shape == (40, 48, 3)
+
+
+# ---------------------------------------------------------------- worker processes
+
+def test_jobs_render_in_worker_processes_with_the_cores_split(tmp_path, capsys):
+    scenes = [scene_file(tmp_path, name) for name in ("a", "b", "c")]
+    broken = scene_file(tmp_path, "broken", "[camera]\nfovy = 500\n")
+    status, _, err = run(capsys, "render", *scenes, broken, "--jobs", "2", "--frames", "2",
+                         "-o", tmp_path / "out" / "{name}_{frame}.png")
+    assert status == 1 and f"{broken}: camera.fovy: " in err
+    for path in scenes:
+        for frame, degrees in ((0, 0.0), (1, 180.0)):
+            image = iio.imread(tmp_path / "out" / f"{path.stem}_{frame}.png")
+            assert np.array_equal(image, api_render(path, degrees).color)
+    threads = max(1, len(os.sched_getaffinity(0)) // 2)
+    assert f"2 workers x {threads} thread" in err  # NUMBA_NUM_THREADS as each worker reports it
+    assert leftovers(tmp_path) == []
+
+
+# ---------------------------------------------------------------- mesh files as inputs
+
+def test_a_mesh_file_gets_a_framing_camera_and_its_material(tmp_path, capsys):
+    (tmp_path / "octahedron.obj").write_text(OCTAHEDRON)
+    (tmp_path / "red.mtl").write_text("newmtl red\nKa 0.2 0 0\nKd 0.9 0.1 0.1\nKs 0 0 0\nNs 10\n")
+    status, _, err = run(capsys, "render", tmp_path / "octahedron.obj", "--width", "64", "--height", "64",
+                         "--aov", "id", "-o", tmp_path / "{name}.png")
+    assert status == 0, err
+    image = iio.imread(tmp_path / "octahedron.png").astype(int)
+    drawn = np.load(tmp_path / "octahedron.id.npy") >= 0
+    rows, columns = np.nonzero(drawn)
+    # the bounding sphere (radius 1) fills the view, and the octahedron's corners lie on it
+    assert max(np.ptp(rows), np.ptp(columns)) > 0.6 * 64
+    assert abs(rows.mean() - 31.5) < 8 and abs(columns.mean() - 31.5) < 8
+    red = image[drawn]
+    assert np.all(red[:, 0] > red[:, 1]) and np.all(red[:, 0] > red[:, 2])  # Kd from the MTL
+
+
+def test_a_mesh_file_without_material_is_neutral_grey(tmp_path, capsys):
+    import trimesh
+
+    trimesh.creation.box(extents=(1.0, 2.0, 0.5)).export(tmp_path / "brick.stl")
+    status, _, err = run(capsys, "render", tmp_path / "brick.stl", "--width", "48", "--height", "48",
+                         "-o", tmp_path / "brick.png")
+    assert status == 0, err
+    image = iio.imread(tmp_path / "brick.png").astype(int)
+    drawn = np.any(image < 250, axis=2)
+    assert drawn.mean() > 0.1
+    assert np.all(np.abs(image[drawn] - image[drawn].mean(axis=1, keepdims=True)) <= 1)
+
+
+def test_an_unreadable_mesh_file_is_reported(tmp_path, capsys):
+    (tmp_path / "junk.ply").write_text("not a mesh")
+    status, _, err = run(capsys, "render", tmp_path / "junk.ply", "-o", tmp_path / "{name}.png")
+    assert status == 1 and err.startswith(f"raster render: {tmp_path / 'junk.ply'}: ")
+    assert not (tmp_path / "junk.png").exists()
+
+
+# ---------------------------------------------------------------- info, demo, progress
+
+def test_info_describes_a_scene_and_a_mesh(tmp_path, capsys):
+    (tmp_path / "octahedron.obj").write_text(OCTAHEDRON)
+    scene = scene_file(tmp_path)
+    status, out, err = run(capsys, "info", scene, tmp_path / "octahedron.obj")
+    assert status == 0, err
+    assert f"{scene}: scene file, 48x40" in out
+    assert "objects: 1, 16 triangles" in out and "lights: 1" in out
+    assert "directional from (1, 1, 1), camera space" in out
+    assert "material: phong shading, blinn-phong" in out and "diffuse (1, 0.5, 0.2)" in out
+    assert "world bounds: (-0.316497, -0.816497, -1) .. (1.3165, " in out  # moved by translate
+    assert "octahedron: 8 triangles, 6 vertices, world bounds (-1, -1, -1) .. (1, 1, 1)" in out
+    assert not list(tmp_path.glob("*.png"))
+
+
+def test_info_reports_a_broken_file(tmp_path, capsys):
+    broken = scene_file(tmp_path, "broken", "[[objects]]\nmesh = { primitive = 'box', colour = 1 }\n")
+    status, out, err = run(capsys, "info", broken)
+    assert status == 1 and out == ""
+    assert err.strip() == (f"raster info: {broken}: objects[0].mesh.colour: unknown key; "
+                           f"expected one of primitive, size")
+
+
+def test_demo_still_works(tmp_path, capsys):
+    status, _, err = run(capsys, "demo", "-o", tmp_path / "demo.png", "--size", "16")
+    assert status == 0, err
+    assert np.array_equal(iio.imread(tmp_path / "demo.png"), shaded_spheres(16))
+
+
+def test_progress_bar_on_a_terminal(tmp_path, capsys, monkeypatch):
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    terminal = Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    scene = scene_file(tmp_path)
+    assert main(["render", str(scene), "--frames", "3", "-o", str(tmp_path / "f{frame}.png")]) == 0
+    shown = terminal.getvalue()
+    assert "3/3" in shown and "img/s" in shown
+    assert shown.rstrip().splitlines()[-1].startswith("raster render: rendered 3 images")
+
+
+def test_quiet_prints_nothing_when_all_is_well(tmp_path, capsys):
+    status, out, err = run(capsys, "render", scene_file(tmp_path), "--quiet", "-o", tmp_path / "a.png")
+    assert status == 0 and out == "" and err == ""
+
+
+# ---------------------------------------------------------------- real processes
+
+def test_user_errors_are_one_line_without_traceback_unless_debug(tmp_path):
+    broken = scene_file(tmp_path, "broken", "[render]\nwidth = \n")
+    command = [sys.executable, "-m", "raster", "render", str(broken), "-o", str(tmp_path / "{name}.png")]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 1
+    assert result.stderr.strip() == f"raster render: {broken}: line 2, column 9: TOML syntax error: Invalid value"
+    debug = subprocess.run(command + ["--debug"], capture_output=True, text=True, timeout=120)
+    assert debug.returncode == 1 and "Traceback" in debug.stderr
+    assert list(tmp_path.glob("*.png")) == []
+
+
+@pytest.mark.skipif(shutil.which("raster") is None, reason="the package is not installed (pip install -e .)")
+def test_the_console_script(tmp_path):
+    result = subprocess.run(["raster", "render", str(scene_file(tmp_path)), "--quiet", "-o",
+                             str(tmp_path / "x.png")], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert iio.imread(tmp_path / "x.png").shape == (40, 48, 3)
+    usage = subprocess.run(["raster", "render"], capture_output=True, text=True, timeout=120)
+    assert usage.returncode == 2 and len(usage.stderr.strip().splitlines()) == 1
