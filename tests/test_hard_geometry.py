@@ -1,0 +1,368 @@
+"""Geometry that is legal but hard: rendered correctly, without error.
+
+Coverage is checked against an analytic answer: each triangle is clipped to
+near <= -z <= far in eye space (exact, in float64), projected, and a pixel
+centre is expected drawn when it lies more than MARGIN px inside the projected
+polygon and undrawn when more than MARGIN px outside; only centres within
+MARGIN of an edge (where the 1/256 px snapping decides) are not compared.
+Depth is checked against the ray-plane intersection at the pixel centre.
+Where a scene needs no guard-band clipping the engine is also compared with
+the reference rasterizer (tests/reference.py) pixel for pixel.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import raster
+import reference
+from raster import Camera, Light, Material, Mesh, Renderer, Scene
+
+WIDTH, HEIGHT = 96, 64
+FOVY = 60.0
+# Snapping moves a vertex by at most 1/512 px per axis; 0.01 px leaves room for that.
+MARGIN = 0.01
+DEPTH_RTOL = 1e-5  # depth is stored float32
+UNLIT = Material(shading="unlit", diffuse=(0.4, 0.6, 0.8), double_sided=True)
+
+
+def eye_camera(near, far, fovy=FOVY):
+    """The eye at the origin looking down -z with +y up: eye space is world space."""
+    return Camera.perspective(fovy, near=near, far=far, eye=(0, 0, 0), target=(0, 0, -1), up=(0, 1, 0))
+
+
+def clip_to_depth_range(polygon, near, far):
+    """Sutherland-Hodgman clip of an eye-space polygon to near <= -z <= far."""
+    for distance in (lambda p: -p[2] - near, lambda p: far + p[2]):
+        out = []
+        for a, b in zip(polygon, polygon[1:] + polygon[:1]):
+            da, db = distance(a), distance(b)
+            if da >= 0:
+                out.append(a)
+            if (da >= 0) != (db >= 0):
+                out.append(a + da / (da - db) * (b - a))
+        polygon = out
+        if len(polygon) < 3:
+            return []
+    return polygon
+
+
+def pixel_centres(width, height):
+    ys, xs = np.mgrid[0:height, 0:width] + 0.5
+    return xs, ys
+
+
+def analytic_coverage(triangle, near, far, width=WIDTH, height=HEIGHT, fovy=FOVY):
+    """(inside, unsure) (H, W) masks of an eye-space triangle under eye_camera, either winding."""
+    inside = np.zeros((height, width), dtype=bool)
+    unsure = np.zeros((height, width), dtype=bool)
+    polygon = clip_to_depth_range([np.asarray(p, dtype=float) for p in triangle], near, far)
+    if not polygon:
+        return inside, unsure
+    f = 1.0 / math.tan(math.radians(fovy) / 2.0)
+    aspect = width / height
+    points = np.array([((f / aspect * p[0] / -p[2]) * 0.5 * width + 0.5 * width,
+                        (0.5 - f * p[1] / -p[2] * 0.5) * height) for p in polygon])
+    return polygon_coverage(points, width, height)
+
+
+def polygon_coverage(points, width, height):
+    """(inside, unsure) masks of a convex screen-space polygon (K, 2), either winding."""
+    xs, ys = pixel_centres(width, height)
+    signed_area = np.sum(points[:, 0] * np.roll(points[:, 1], -1) - np.roll(points[:, 0], -1) * points[:, 1])
+    if signed_area == 0:
+        return np.zeros(xs.shape, dtype=bool), np.zeros(xs.shape, dtype=bool)
+    distance = np.full(xs.shape, np.inf)
+    for a, b in zip(points, np.roll(points, -1, axis=0)):
+        edge = b - a
+        length = math.hypot(*edge)
+        if length > 0:
+            distance = np.minimum(distance, np.sign(signed_area) * (edge[0] * (ys - a[1]) - edge[1] * (xs - a[0]))
+                                  / length)
+    return distance > MARGIN, np.abs(distance) <= MARGIN
+
+
+def analytic_depth(triangle, width=WIDTH, height=HEIGHT, fovy=FOVY):
+    """-z of the triangle's plane along each pixel centre's ray (eye_camera)."""
+    p0, p1, p2 = (np.asarray(p, dtype=float) for p in triangle)
+    normal = np.cross(p1 - p0, p2 - p0)
+    xs, ys = pixel_centres(width, height)
+    tan = math.tan(math.radians(fovy) / 2.0)
+    rays = np.stack([(xs / width * 2 - 1) * tan * width / height, (1 - ys / height * 2) * tan, -np.ones(xs.shape)], -1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (normal @ p0) / (rays @ normal)
+
+
+def render_triangles(triangles, near, far, material=UNLIT, width=WIDTH, height=HEIGHT):
+    scene = Scene(camera=eye_camera(near, far))
+    for triangle in triangles:
+        scene.add(Mesh(np.asarray(triangle, dtype=float), [[0, 1, 2]]), material)
+    return scene, Renderer(width, height).render(scene)
+
+
+def analytic_frame(triangles, near, far):
+    """(object id, unsure, depth) (H, W): the nearest triangle covering each pixel centre, -1 for none."""
+    ids = np.full((HEIGHT, WIDTH), -1)
+    unsure = np.zeros((HEIGHT, WIDTH), dtype=bool)
+    depth = np.full((HEIGHT, WIDTH), np.inf)
+    for k, triangle in enumerate(triangles):
+        inside, edge = analytic_coverage(triangle, near, far)
+        d = analytic_depth(triangle)
+        # a depth tie between two triangles is the depth test's to decide, not ours
+        unsure |= edge | (inside & np.isclose(d, depth, rtol=1e-6))
+        nearer = inside & (d < depth)
+        ids[nearer] = k
+        depth[nearer] = d[nearer]
+    return ids, unsure, depth
+
+
+def assert_matches_analytic(triangles, near, far, min_drawn=1):
+    """Render the triangles, one object each; check coverage, ids and depth against the analytic answer."""
+    scene, frame = render_triangles(triangles, near, far)
+    ids, unsure, depth = analytic_frame([np.asarray(t, dtype=float) for t in triangles], near, far)
+    wrong = (frame.object_id != ids) & ~unsure
+    assert not wrong.any(), f"{wrong.sum()} pixels differ from the analytic answer, e.g. {np.argwhere(wrong)[:3]}"
+    drawn = ids >= 0
+    assert drawn.sum() >= min_drawn
+    sure = drawn & ~unsure
+    assert np.allclose(frame.depth[sure], depth[sure], rtol=DEPTH_RTOL, atol=0)
+    seen = frame.object_id >= 0
+    assert np.all((frame.depth[seen] >= near * (1 - DEPTH_RTOL)) & (frame.depth[seen] <= far * (1 + DEPTH_RTOL)))
+    assert (frame.color[seen] == (102, 153, 204)).all()
+    return int(drawn.sum())
+
+
+# ---- the near plane and the eye plane ----
+
+@pytest.mark.parametrize("triangle", [
+    # a floor from 5 behind the eye to 20 in front: crosses the near plane and the eye plane
+    [(-20, -1, 5), (20, -1, 5), (0, -1, -20)],
+    # one vertex behind the eye, two in front
+    [(-1, -1, -2), (1, -1, -2), (0, 1, 3)],
+    # two vertices behind, one in front, high above and to the side
+    [(-3, 2, 4), (3, 2, 4), (0.5, -0.5, -2)],
+], ids=["floor", "one-behind", "two-behind"])
+def test_triangles_crossing_the_near_plane(triangle):
+    assert_matches_analytic([triangle], near=0.5, far=50.0, min_drawn=200)
+
+
+@pytest.mark.parametrize("triangle", [
+    [(-1, -1, 0), (1, -1, -2), (0, 1, -2)],  # one vertex on the eye plane (w = 0), off-axis
+    [(-1, -1, 0), (1, -1, 0), (0, 1, -2)],  # two vertices with w = 0
+    [(0.5, -1, 0), (-2, 1, 0), (1, 1, -3)],
+], ids=["one-w0", "two-w0", "two-w0-skew"])
+def test_vertices_exactly_on_the_eye_plane(triangle):
+    assert_matches_analytic([triangle], near=0.1, far=20.0, min_drawn=200)
+
+
+def test_a_triangle_through_the_eye_draws_nothing():
+    # its plane contains the eye, so it projects to a line; a vertex at the eye itself has w = 0 and x = y = 0
+    _, frame = render_triangles([[(0, 0, 0), (1, -1, -2), (0, 1, -2)], [(0, 0, 2), (0, 0, -5), (1, 1, -3)]],
+                                near=0.1, far=20.0)
+    assert (frame.object_id == -1).all()
+
+
+@pytest.mark.parametrize("triangle", [
+    [(-1, -1, 2), (1, -1, 2), (0, 1, 2)],  # the mirror image of a triangle in front: projects onto the screen
+    [(-1e6, -1e6, 1), (1e6, -1e6, 1), (0, 1e6, 1)],  # huge, just behind the eye
+    [(-1, -1, 0.0), (1, -1, 1e-9), (0, 1, 3)],  # touching the eye plane from behind
+])
+def test_triangles_entirely_behind_the_camera_draw_nothing(triangle):
+    _, frame = render_triangles([triangle], near=0.1, far=20.0)
+    assert (frame.object_id == -1).all()
+
+
+# ---- extreme coordinates ----
+
+SOLID = [[(-1.0, -1.2, -3.0), (1.5, -0.8, -4.0), (0.2, 1.1, -2.5)], [(-2.0, 0.5, -5.0), (0.5, 0.1, -2.2), (-0.3, 1.6, -4.4)]]
+
+
+@pytest.mark.parametrize("scale", [1e7, 1e-7])
+def test_coordinates_from_1e_minus_7_to_1e7(scale):
+    """Two overlapping triangles and the camera's range, all scaled: coverage, occlusion and depth hold."""
+    triangles = [np.array(t) * scale for t in SOLID]
+    assert assert_matches_analytic(triangles, near=0.5 * scale, far=10.0 * scale, min_drawn=800)
+
+
+def test_a_floor_1e7_wide_seen_from_one_unit_above():
+    # clip-space coordinates of 1e7 and more: the guard band and the far plane cut it to the horizon
+    floor = [(-1e7, -1.0, 1e7), (1e7, -1.0, 1e7), (0.0, -1.0, -1e7)]
+    drawn = assert_matches_analytic([floor], near=0.1, far=1e3, min_drawn=WIDTH * HEIGHT // 3)
+    assert drawn <= WIDTH * HEIGHT // 2  # nothing above the horizon
+
+
+@pytest.mark.parametrize("triangle, expected", [
+    # covering the whole viewport, corners a million viewport widths out
+    ([(-1e7, -1e7, -5), (1e7, -1e7, -5), (0, 1e7, -5)], "all"),
+    # the lower edge crosses the viewport: y = 0.1 x + 0.3 on the plane z = -5
+    ([(-1e7, -1e6 + 0.3, -5), (1e7, 1e6 + 0.3, -5), (0, 1e7, -5)], "part"),
+    # a slanted huge triangle crossing the near plane, one corner far behind
+    ([(-1e7, -2, 1e7), (1e7, 3, -1e7), (0, 1e7, -1e7)], "part"),
+])
+def test_triangles_much_larger_than_the_viewport(triangle, expected):
+    drawn = assert_matches_analytic([triangle], near=0.1, far=1e8, min_drawn=100)
+    assert (drawn == WIDTH * HEIGHT) == (expected == "all")
+
+
+# ---- slivers and shared vertices ----
+
+def test_slivers_match_the_reference(assert_matches_reference):
+    """Needles 0.002-0.5 px wide and 5-60 px long at random angles, each its own object at its own depth."""
+    rng = np.random.default_rng(7)
+    width, height = 80, 64
+    camera = Camera.orthographic(0, width, 0, height, 0.5, 100.0, eye=(0, 0, 10), target=(0, 0, 0))
+    scene = Scene(camera=camera)
+    for k in range(60):
+        start = rng.uniform((5, 5), (width - 5, height - 5))
+        angle = rng.uniform(0, 2 * math.pi)
+        direction = np.array([math.cos(angle), math.sin(angle)])
+        end = start + direction * rng.uniform(5, 60)
+        thickness = 10 ** rng.uniform(-2.7, -0.3)
+        tip = (start + end) / 2 + thickness * np.array([-direction[1], direction[0]])
+        z = -k * 0.5  # ortho camera units are pixels; depth order fixed by k
+        scene.add(Mesh([(*start, z), (*end, z), (*tip, z)], [[0, 1, 2]]), UNLIT)
+    frame = Renderer(width, height).render(scene)
+    assert_matches_reference(frame, reference.render(scene, width, height))
+
+
+def fan(count, radius, centre=(0.0, 0.0)):
+    """A disk of `count` triangles around one centre vertex (index 0), counter-clockwise seen from +z."""
+    angles = np.linspace(0, 2 * math.pi, count, endpoint=False) + 0.123
+    rim = np.column_stack([centre[0] + radius * np.cos(angles), centre[1] + radius * np.sin(angles),
+                           np.zeros(count)])
+    positions = np.vstack([(centre[0], centre[1], 0.0), rim])
+    k = np.arange(count)
+    return positions, np.column_stack([np.zeros(count, dtype=int), 1 + k, 1 + (k + 1) % count])
+
+
+def test_a_vertex_shared_by_thousands_of_faces():
+    """4,000 faces around one vertex, slivers 0.04 px wide at the rim: a closed disk, each pixel drawn once."""
+    width = height = 64
+    count = 4000
+    # orthographic, 1 unit = 1 px, centre off the pixel grid
+    camera = Camera.orthographic(0, width, 0, height, 0.5, 10.0, eye=(0, 0, 5), target=(0, 0, 0))
+    positions, faces = fan(count, 28.0, centre=(31.7, 32.3))
+    mesh = Mesh(positions, faces)
+    assert np.allclose(mesh.normals, (0, 0, 1))  # every face's normal, averaged over 4,000 of them
+    light = Light(position=(0, 0, 1, 0), ambient=(0.1, 0.1, 0.1), diffuse=(1, 1, 1), specular=(0, 0, 0))
+    renderer = Renderer(width, height)
+    scene = Scene(camera=camera, lights=[light])
+    scene.add(mesh, Material(ambient=(1, 1, 1), diffuse=(0.5, 0.25, 0.0), shading="phong"))
+    frame = renderer.render(scene)
+    # the polygon on screen: y flips (row 0 at the top)
+    rim = np.column_stack([positions[1:, 0], height - positions[1:, 1]])
+    inside, unsure = polygon_coverage(rim, width, height)
+    drawn = frame.object_id == 0
+    assert not ((drawn != inside) & ~unsure).any() and inside.sum() > 2000
+    # lit head-on: k_a I_a + k_d I_d (l.n = 1) = (0.6, 0.35, 0.1)
+    assert (frame.color[drawn] == (153, 89, 26)).all()
+    # each pixel once: faces k = 0..3 (mod 4) drawn in separate passes, as separate objects; adjacent faces,
+    # the only ones sharing an edge, are never in the same pass
+    times_drawn = np.zeros((height, width), dtype=int)
+    for residue in range(4):
+        part = Scene(camera=camera)
+        part.add(Mesh(positions, faces[residue::4]), UNLIT)
+        times_drawn += renderer.render(part).object_id == 0
+    assert times_drawn.max() == 1
+    assert np.array_equal(times_drawn == 1, drawn)
+
+
+# ---- non-manifold and inconsistently wound meshes ----
+
+def test_non_manifold_meshes_are_drawn_as_given(assert_matches_reference):
+    # three pages on one spine (an edge shared by three faces), a bow tie (two faces sharing only a vertex),
+    # and a face listed twice
+    positions = [(0, -1, 0), (0, 1, 0), (1.2, 0, 0.3), (-1.1, 0.2, 0.4), (0.2, 0.1, -1.2),
+                 (1.5, 1.5, 0), (2.5, 1.0, 0), (2.5, 2.0, 0), (0.5, 1.0, 0), (0.5, 2.0, 0)]
+    faces = [[0, 2, 1], [0, 1, 3], [0, 4, 1], [5, 6, 7], [5, 9, 8], [5, 6, 7]]
+    scene = Scene(camera=Camera.perspective(50, 0.5, 20, eye=(0.5, 0.4, 4.0), target=(0.5, 0.3, 0)),
+                  lights=[Light((0.3, 0.5, 1.0, 0.0))])
+    scene.add(Mesh(positions, faces), Material(shading="phong", double_sided=True))
+    width, height = 90, 70
+    frame = Renderer(width, height).render(scene)
+    assert_matches_reference(frame, reference.render(scene, width, height))
+
+
+def test_inconsistently_wound_meshes_are_drawn_as_given():
+    """A square of one counter-clockwise and one clockwise triangle: culling keeps one, double-sided both."""
+    width = height = 40
+    camera = Camera.orthographic(0, width, 0, height, 0.5, 10.0, eye=(0, 0, 5), target=(0, 0, 0))
+    corners = [(8.3, 8.3, 0), (31.7, 8.3, 0), (31.7, 31.7, 0), (8.3, 31.7, 0)]
+    lit = Light(position=(0, 0, 1, 0), ambient=(0, 0, 0))
+    images = {}
+    for double_sided in (False, True):
+        scene = Scene(camera=camera, lights=[lit])
+        # (0, 1, 2) counter-clockwise seen from the camera; (0, 2, 3) listed clockwise
+        scene.add(Mesh(corners, [[0, 1, 2], [0, 3, 2]]),
+                  Material(ambient=(0, 0, 0), diffuse=(0.6, 0.6, 0.6), shading="flat", double_sided=double_sided))
+        images[double_sided] = Renderer(width, height).render(scene)
+    xs, ys = pixel_centres(width, height)
+    y_up = height - ys
+    square = (xs > 8.3) & (xs < 31.7) & (y_up > 8.3) & (y_up < 31.7)
+    below_diagonal = y_up < xs  # the counter-clockwise half, under the diagonal from (8.3, 8.3) to (31.7, 31.7)
+    near_diagonal = np.abs(y_up - xs) < 0.01
+    single, double = images[False].object_id == 0, images[True].object_id == 0
+    assert np.array_equal(single[~near_diagonal], (square & below_diagonal)[~near_diagonal])
+    assert np.array_equal(double, square)
+    # both sides face the light: the back face's normal is flipped toward the viewer
+    assert (images[True].color[double] == 153).all()
+
+
+# ---- many objects, huge meshes ----
+
+def test_ten_thousand_objects_of_one_triangle():
+    """A 100 x 100 grid of one-triangle objects, each in its own 4 x 4 px cell, at a depth of its own."""
+    width = height = 400
+    camera = Camera.orthographic(0, width, 0, height, 0.5, 100.0, eye=(0, 0, 50), target=(0, 0, 0))
+    scene = Scene(camera=camera, lights=[Light((0.2, 0.3, 1.0, 0.0))])
+    material = Material(ambient=(0, 0, 0), diffuse=(0.8, 0.8, 0.8), shading="flat")
+    corners = np.array([(0.3, 0.4, 0), (3.6, 0.6, 0), (1.5, 3.7, 0)])
+    triangle = Mesh(corners, [[0, 1, 2]])
+    for k in range(10_000):
+        row, col = divmod(k, 100)
+        transform = np.eye(4)
+        transform[:3, 3] = (4 * col, 4 * row, -k * 1e-3)
+        assert scene.add(triangle, material, transform) == k
+    frame = Renderer(width, height).render(scene)
+    # one unit is one pixel, so every cell holds the same pixels of its triangle: object k's cell is
+    # rows 396 - 4 row .. 399 - 4 row (row 0 of the image at the top), columns 4 col .. 4 col + 3
+    inside, unsure = polygon_coverage(np.column_stack([corners[:, 0], 4 - corners[:, 1]]), 4, 4)
+    assert not unsure.any() and inside.sum() >= 4
+    ids = np.arange(10_000).reshape(100, 100)[::-1]  # image rows run down, object rows up
+    expected = np.where(np.tile(inside, (100, 100)), np.kron(ids, np.ones((4, 4), dtype=int)), -1)
+    assert np.array_equal(frame.object_id, expected)
+    # flat, lit at l.n = 1 / |(0.2, 0.3, 1)|: 0.8 * 0.9407 = 0.7526 -> 192
+    assert (frame.color[expected >= 0] == 192).all()
+    assert np.allclose(frame.depth[expected >= 0], 50 + np.kron(ids, np.ones((4, 4)))[expected >= 0] * 1e-3)
+
+
+def grid_mesh(quads_per_side):
+    """The square [-1, 1]^2 at z = 0 as 2 n^2 triangles on (n + 1)^2 shared vertices, facing +z."""
+    n = quads_per_side
+    xs = np.linspace(-1.0, 1.0, n + 1)
+    gx, gy = np.meshgrid(xs, xs)
+    positions = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
+    i = (np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
+    faces = np.concatenate([np.column_stack([i, i + 1, i + n + 2]), np.column_stack([i, i + n + 2, i + n + 1])])
+    return Mesh(positions, faces, np.broadcast_to((0.0, 0.0, 1.0), positions.shape))
+
+
+@pytest.mark.slow
+def test_a_mesh_of_ten_million_triangles():
+    """10,008,338 triangles (2237^2 quads), 5 million vertices: about 10 s and 3.5 GB here."""
+    mesh = grid_mesh(2237)
+    assert len(mesh.faces) >= 10_000_000
+    width = height = 256
+    camera = Camera.orthographic(-1.25, 1.25, -1.25, 1.25, 0.1, 10.0, eye=(0, 0, 3), target=(0, 0, 0))
+    scene = Scene(camera=camera, lights=[Light((0, 0, 1, 0))], background=(0, 0, 1))
+    scene.add(mesh, Material(ambient=(0.2, 0.2, 0.2), diffuse=(0.8, 0.4, 0.0), shading="phong"))
+    frame = Renderer(width, height).render(scene)
+    # pixel centres with |x|, |y| < 1 are on the square, the others are not (none is within 0.1 px of its edge)
+    centres = (np.arange(width) + 0.5) / width * 2.5 - 1.25
+    inside = np.abs(centres)[:, None] < 1
+    inside = inside & inside.T
+    assert np.array_equal(frame.object_id == 0, inside)
+    # every covered pixel lit head-on: k_d I_d = (0.8, 0.4, 0) (the light has no ambient)
+    assert (frame.color[inside] == (204, 102, 0)).all() and (frame.color[~inside] == (0, 0, 255)).all()
+    assert np.allclose(frame.depth[inside], 3.0)
