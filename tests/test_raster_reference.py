@@ -223,3 +223,25 @@ def test_pixel_grid_soup_matches_reference(seed, assert_matches_reference):
         scene.add(mesh, random_material(rng, shading=shading, double_sided=True))
     frame = raster.Renderer(width, height).render(scene, normals=True)
     assert_matches_reference(frame, reference.render(scene, width, height))
+
+
+@pytest.mark.parametrize("shininess", [0.05, 0.5, 1.0, 3.3, 20.0, 200.0, 5000.0, 1e6])
+def test_specular_exponents_match_reference(shininess, assert_matches_reference):
+    """Specular only (the pixel is 255 s itself), the highlight filling the view, from tiny to huge shininess.
+
+    A point light at the eye over a plane facing it: at angle t off the axis,
+    n.h = cos t, so s falls to 1/100 at t = sqrt(2 ln 100 / shininess) (when
+    that is small); the field of view is set to span about that (at most 100 deg).
+    """
+    width = height = 48
+    spread = min(math.sqrt(2 * math.log(100) / shininess), 1.0)
+    camera = raster.Camera.perspective(math.degrees(2 * math.atan(1.2 * spread)), 0.5, 4.0, eye=(0, 0, 1),
+                                       target=(0, 0, 0), up=(0, 1, 0))
+    for model in MODELS:
+        scene = raster.Scene(camera=camera, lights=[raster.Light((0, 0, 1, 1), ambient=(0, 0, 0), diffuse=(0, 0, 0))])
+        scene.add(primitives.plane((4, 4), (2, 2)), raster.Material(ambient=(0, 0, 0), diffuse=(0, 0, 0),
+                  specular=(1, 1, 1), shininess=shininess, model=model), rotation((1, 0, 0), 90))
+        ref = reference.render(scene, width, height)
+        s = ref.linear[..., 0]
+        assert np.all(ref.object_id == 0) and s.max() > 0.9 and (spread == 1.0 or s.min() < 0.2)
+        assert_matches_reference(raster.Renderer(width, height).render(scene, normals=True), ref)
