@@ -283,8 +283,8 @@ def main(argv=None):
                     "load_average_before": load_before[0], "load_average_after": os.getloadavg()[0]},
         "scenes": rows,
     }
-    print(f"ours: raster, numba {numba.get_num_threads()} threads ({numba.threading_layer()}); "
-          f"peer: {peer.renderer + ', LP_NUM_THREADS=' + os.environ['LP_NUM_THREADS'] if peer else 'none'}; "
+    peer_label = f"{peer.renderer}, LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}" if peer else f"none ({peer_reason})"
+    print(f"ours: raster, numba {numba.get_num_threads()} threads ({numba.threading_layer()}); peer: {peer_label}; "
           f"medians of {args.rounds} alternating rounds")
     print(format_table(rows))
     if args.stages:

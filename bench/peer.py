@@ -11,10 +11,10 @@ the object is double-sided, round(255 clamp(c, 0, 1)) with no gamma. One frame i
 glReadPixels into a numpy array; the static buffers are uploaded once by `Peer.prepare`, as a warm
 Renderer keeps its buffers.
 
-Each run of consecutive objects with the same kernel and culling is one draw call with a program
-compiled for that kernel and the scene's light count: a single program branching on the kernel per
-fragment would make llvmpipe, which runs fragments in SIMD lanes under masks, pay for kernels the
-object does not use.
+Every object is one draw call, its record bound as a uniform block, by a program compiled for its
+kernel and the scene's light count: values uniform over a draw let llvmpipe load them once per SIMD
+batch. (A single program that indexed a storage buffer by a per-vertex object id and branched on the
+kernel per fragment drew the standard scenes 2-5x slower.)
 """
 
 import os
