@@ -353,6 +353,36 @@ def plan(inputs, args):
 
 # ---------------------------------------------------------------- writing
 
+class _Interrupts:
+    """SIGINT / SIGTERM as an exception, held back while a file is written so that no write is cut halfway
+    (an exception inside an image writer also leaves it to complain from its finaliser)."""
+
+    def __init__(self):
+        self.depth = 0
+        self.pending = None
+        self.exception = KeyboardInterrupt  # called with the signal number; a worker raises SystemExit
+
+    def handler(self, signum, _frame):
+        if self.depth:
+            self.pending = signum
+        else:
+            raise self.exception(signum)
+
+    @contextlib.contextmanager
+    def held(self):
+        self.depth += 1
+        try:
+            yield
+        finally:
+            self.depth -= 1
+            if self.depth == 0 and self.pending is not None:
+                signum, self.pending = self.pending, None
+                raise self.exception(signum)
+
+
+_interrupts = _Interrupts()
+
+
 def _file_mode():
     """The permissions a new file gets here (mkstemp's are 0600; an image should get the umask's)."""
     mask = os.umask(0)
@@ -372,9 +402,10 @@ def atomic_output(path):
     try:
         os.chmod(temporary, _file_mode())
         yield temporary
-        os.replace(temporary, path)
+        with _interrupts.held():
+            os.replace(temporary, path)
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
+        with _interrupts.held(), contextlib.suppress(FileNotFoundError):
             os.remove(temporary)
         raise
 
@@ -382,14 +413,14 @@ def atomic_output(path):
 def write_image(path, pixels):
     import imageio.v3 as iio
 
-    with atomic_output(path) as temporary:
+    with atomic_output(path) as temporary, _interrupts.held():
         extension = os.path.splitext(path)[1].lower()
         options = {"quality": 95} if extension in (".jpg", ".jpeg") else {}
         iio.imwrite(temporary, pixels, extension=extension, **options)
 
 
 def write_array(path, array):
-    with atomic_output(path) as temporary:
+    with atomic_output(path) as temporary, _interrupts.held():
         np.save(temporary, array)
 
 
@@ -440,11 +471,16 @@ class _Animation:
 
     def add(self, pixels):
         if self.encoder is not None:
-            self.encoder.send(np.ascontiguousarray(pixels))
+            with _interrupts.held():
+                self.encoder.send(np.ascontiguousarray(pixels))
         else:
             self.frames.append(pixels)
 
     def close(self):
+        with _interrupts.held():
+            self._finish()
+
+    def _finish(self):
         if self.encoder is not None:
             self.encoder.close()
             # imageio-ffmpeg does not raise when ffmpeg fails; an empty file is how that shows.
@@ -513,21 +549,18 @@ def error_message(exc, path, debug):
     return message if message.startswith(path) else f"{path}: {message}"
 
 
-def _raise_interrupted(signum, _frame):
-    raise KeyboardInterrupt(signum)
-
-
 def _worker_main(worker, tasks, events):
     """A worker process: render the jobs the parent sends until it sends None."""
     import numba
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group; the parent decides
 
-    def stop(_signum, _frame):
+    def stop(signum):
         events.cancel_join_thread()  # exit at once, even if the parent no longer reads
-        raise SystemExit(EXIT_SIGNAL[signal.SIGTERM])  # unwinds through atomic_output's cleanup
+        return SystemExit(EXIT_SIGNAL[signum])  # unwinds through atomic_output's cleanup, quietly
 
-    signal.signal(signal.SIGTERM, stop)
+    _interrupts.exception = stop
+    signal.signal(signal.SIGTERM, _interrupts.handler)
     events.put(("ready", worker, numba.config.NUMBA_NUM_THREADS))
     while (task := tasks.get()) is not None:
         index, job = task
@@ -633,7 +666,7 @@ def render_command(args):
     given = len(inputs) + len(failures)  # inputs found plus arguments that named none
     jobs, skipped = plan(inputs, args)
     total = sum(len(job.shots) for job in jobs)
-    rendered = written = 0
+    rendered = 0
     start = time.perf_counter()
     bar = tqdm(total=total, unit="img", desc="raster render", file=sys.stderr, dynamic_ncols=True,
                disable=True if args.quiet else None)  # None: shown on a terminal only
@@ -646,11 +679,6 @@ def render_command(args):
     for message in failures:
         report(message)
 
-    def on_image():
-        nonlocal written
-        written += 1
-        bar.update(1)
-
     def on_result(_index, result):
         nonlocal rendered
         rendered += result.rendered
@@ -662,25 +690,26 @@ def render_command(args):
     pool = None
     threads = set()  # NUMBA_NUM_THREADS as the workers report it
     # SIGTERM unwinds like Ctrl-C, through the cleanup of temporary files.
-    previous = signal.signal(signal.SIGTERM, _raise_interrupted)
+    previous = {signum: signal.signal(signum, _interrupts.handler) for signum in (signal.SIGINT, signal.SIGTERM)}
     try:
         if workers > 1:
             pool = _Pool(workers, max(1, _cores() // workers))
-            pool.run(jobs, on_image, on_result)
+            pool.run(jobs, lambda: bar.update(1), on_result)
         else:
             for index, job in enumerate(jobs):
-                on_result(index, run_job(job, on_image))
+                on_result(index, run_job(job, lambda: bar.update(1)))
     except KeyboardInterrupt as exc:
         if pool is not None:
             pool.close(interrupted=True)
             pool = None
         bar.close()
         signum = exc.args[0] if exc.args else signal.SIGINT
-        print(f"raster render: interrupted; the {written} images written are complete and no partial file is "
-              f"left: rerun the same command to resume", file=sys.stderr)
+        print("raster render: interrupted; every file written is whole and no partial file is left: "
+              "rerun the same command to resume", file=sys.stderr)
         return EXIT_SIGNAL.get(signum, EXIT_SIGNAL[signal.SIGINT])
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
         if pool is not None:
             threads.update(pool.numba_threads.values())
             pool.close(interrupted=False)

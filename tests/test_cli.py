@@ -344,20 +344,28 @@ def test_an_interrupted_animation_leaves_no_file(tmp_path, capsys, monkeypatch):
     assert status == 130 and list((tmp_path / "out").iterdir()) == []
 
 
-def test_sigterm_stops_cleanly(tmp_path):
-    scene = scene_file(tmp_path)
+@pytest.mark.parametrize("jobs, signum", [(1, signal.SIGTERM), (2, signal.SIGTERM), (2, signal.SIGINT)],
+                         ids=["sigterm", "sigterm-jobs", "ctrl-c-jobs"])
+def test_an_interrupted_process_stops_cleanly(tmp_path, jobs, signum):
+    scenes = [str(scene_file(tmp_path, name)) for name in ("a", "b")]
     out = tmp_path / "out"
-    process = subprocess.Popen([sys.executable, "-m", "raster", "render", str(scene), "--frames", "5000",
-                                "-o", str(out / "f{frame:04d}.png")], stderr=subprocess.PIPE, text=True)
+    # A session of its own, so that SIGINT can go to the whole process group as a terminal's Ctrl-C does.
+    process = subprocess.Popen([sys.executable, "-m", "raster", "render", *scenes, "--frames", "5000", "--jobs",
+                                str(jobs), "-o", str(out / "{name}{frame:04d}.png")], stderr=subprocess.PIPE,
+                               text=True, start_new_session=True)
     deadline = time.monotonic() + 120  # a cold Numba cache compiles first
-    while len(list(out.glob("f*.png"))) < 3 and time.monotonic() < deadline and process.poll() is None:
-        time.sleep(0.02)
-    process.send_signal(signal.SIGTERM)
+    while len(list(out.glob("[!.]*.png"))) < 3 and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.02)  # (temporary files start with a dot)
+    if signum == signal.SIGINT:
+        os.killpg(process.pid, signal.SIGINT)
+    else:
+        process.send_signal(signum)
     _, err = process.communicate(timeout=60)
-    assert process.returncode == 143, err
-    assert "Traceback" not in err and "interrupted" in err
-    images = sorted(out.glob("f*.png"))
-    assert 3 <= len(images) < 5000 and leftovers(out) == []
+    assert process.returncode == {signal.SIGINT: 130, signal.SIGTERM: 143}[signum], err
+    assert "Traceback" not in err and "interrupted" in err and len(err.strip().splitlines()) == 1
+    assert leftovers(out) == []
+    images = sorted(out.glob("*.png"))
+    assert 3 <= len(images) < 10000
     for path in images:  # every file there is a whole image
         assert iio.imread(path).shape == (40, 48, 3)
 
