@@ -13,6 +13,7 @@ succeeds and the process is killed later, when the pages are first written.
 
 import numpy as np
 
+from .binning import CHUNKS, TILE
 from .clip import MAX_SIZE
 from .errors import RenderError
 from .validate import positive_int
@@ -21,6 +22,34 @@ BUFFER_BYTES_PER_PIXEL = 4 + 4  # zbuf, vis
 OUTPUT_BYTES_PER_PIXEL = 3 + 4 + 4  # color, depth, object_id
 BYTES_PER_PIXEL = BUFFER_BYTES_PER_PIXEL + OUTPUT_BYTES_PER_PIXEL
 NORMALS_BYTES_PER_PIXEL = 12
+
+
+def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=1, normals=False, clipped=0,
+                 fan_triangles=0):
+    """An upper bound on the bytes one render allocates: a fresh Renderer's first frame of a scene not yet packed.
+
+    Derived from the arrays the stages allocate (renderer.py, scene.py):
+      per pixel     19 (zbuf 4, vis 4, color 3, depth 4, object_id 4), + 12 for the normals image
+      per tile      264: per-chunk bin counts 64 x int32, bin start int64
+      per vertex    208: packed positions, normals 2 x 24, object 4; clip 32, eye position 24,
+                    eye normal 24, vertex colours 48, outcode 4, snapped xy 16, window z 8
+      per face      170: packed indices 12, object 4; count 4, clipped 1, back 1, barycentric
+                    planes 72, fan start 8, raster triangle xy 24, z 24, bbox 16, face 4
+      per bin entry 4: one int32 per (raster triangle, 64 x 64 tile its bounding box overlaps)
+      per object    1,000 (matrices, material, modes), + 100 per light
+      clipping      when `clipped` faces are cut into `fan_triangles` triangles, the raster
+                    triangle arrays (68 bytes a row) grow to max(2F, F + fans) rows, one old
+                    array (24F) still alive while it is copied; 12 per clipped face for its index
+    plus 1 MiB for everything of fixed size. The meshes themselves (48 V + 12 F) are the
+    caller's and not counted.
+    """
+    tiles = -(-width // TILE) * -(-height // TILE)
+    total = ((BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if normals else 0)) * width * height + (4 * CHUNKS + 8) * tiles
+             + 208 * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects + 100 * objects * lights
+             + 2**20)
+    if fan_triangles:
+        total += 68 * max(faces, fan_triangles) + 24 * faces + 12 * clipped
+    return total
 
 
 def available_memory():

@@ -1,0 +1,227 @@
+"""Determinism and the memory a render needs.
+
+Determinism: a frame is bit-identical across renders, renderers, thread counts
+set at run time, and processes started with different NUMBA_NUM_THREADS.
+
+Memory: tracemalloc sees every numpy allocation; the peak a render adds beyond
+its inputs must stay under raster.framebuffer.render_bytes, the formula the
+README states, and not far under it either (a stale formula fails both ways).
+"""
+
+import hashlib
+import math
+import os
+import subprocess
+import sys
+import tracemalloc
+from pathlib import Path
+
+import numba
+import numpy as np
+import pytest
+
+import reference
+from raster import Camera, Light, Material, Mesh, Renderer, Scene, primitives
+from raster.clip import GUARD_PIXELS
+from raster.framebuffer import render_bytes
+
+HERE = Path(__file__).parent
+
+
+def busy_scene():
+    """Every shading kernel and both models, point and directional lights, near-plane clipping, depth ties."""
+    camera = Camera.perspective(70.0, 0.3, 30.0, eye=(0.2, 0.5, 2.2), target=(0, 0, -1))
+    lights = [Light((1, 2, 3, 0), ambient=(0.05, 0.05, 0.05)),
+              Light((-1, 1, 1, 1), diffuse=(0.6, 0.5, 0.4), specular=(1, 1, 1), attenuation=(1, 0.2, 0.05)),
+              Light((0, 0, 0, 1), diffuse=(0.2, 0.2, 0.3), space="camera")]
+    scene = Scene(camera=camera, lights=lights, background=(0.1, 0.1, 0.2))
+    kernels = [("phong", "blinn-phong"), ("phong", "phong"), ("gouraud", "blinn-phong"), ("flat", "phong"),
+               ("unlit", "phong"), ("normals", "phong"), ("depth", "phong")]
+    for k, (shading, model) in enumerate(kernels):
+        transform = np.eye(4)
+        transform[:3, 3] = (1.1 * (k % 4) - 1.6, 0.9 * (k // 4) - 0.4, -1.0 - 0.3 * k)
+        scene.add(primitives.icosphere(2), Material(diffuse=(0.7, 0.4, 0.2), specular=(0.5, 0.5, 0.5),
+                                                    shininess=20.0, shading=shading, model=model,
+                                                    double_sided=k % 2 == 1), transform)
+    # a floor through the eye (clipped by the near plane), and a coplanar twin to tie on depth
+    floor = primitives.plane((40.0, 40.0), (8, 8))
+    scene.add(floor, Material(shading="phong", diffuse=(0.3, 0.6, 0.3)))
+    drop = np.eye(4)
+    drop[1, 3] = -0.8
+    scene.add(floor, Material(shading="flat", diffuse=(0.6, 0.3, 0.3)), drop)
+    scene.add(floor, Material(shading="gouraud", diffuse=(0.2, 0.2, 0.6)), drop)
+    return scene
+
+
+def digest(frame):
+    """sha256 of every output array's bytes."""
+    h = hashlib.sha256()
+    for array in (frame.color, frame.depth, frame.object_id, frame.normals):
+        h.update(np.ascontiguousarray(array).tobytes())
+    return h.hexdigest()
+
+
+SIZE = (203, 141)  # not a multiple of the 64 px tile
+
+
+def test_a_frame_is_identical_across_renders_and_renderers():
+    scene = busy_scene()
+    renderer = Renderer(*SIZE)
+    first = renderer.render(scene, normals=True)
+    assert (first.object_id >= 0).mean() > 0.5 and len(np.unique(first.object_id)) >= 9
+    assert digest(renderer.render(scene, normals=True)) == digest(first)
+    assert digest(Renderer(*SIZE).render(busy_scene(), normals=True)) == digest(first)
+    # a renderer that drew a larger scene in between (scratch arrays grown, holding old data) too
+    bigger = Scene(camera=scene.camera)
+    bigger.add(primitives.icosphere(5))
+    renderer.render(bigger)
+    assert digest(renderer.render(scene, normals=True)) == digest(first)
+
+
+def test_a_frame_is_identical_across_thread_counts():
+    scene = busy_scene()
+    previous = numba.get_num_threads()
+    try:
+        digests = set()
+        for threads in range(1, numba.config.NUMBA_NUM_THREADS + 1):
+            numba.set_num_threads(threads)
+            digests.add(digest(Renderer(*SIZE).render(scene, normals=True)))
+    finally:
+        numba.set_num_threads(previous)
+    assert len(digests) == 1
+
+
+SUBPROCESS = """
+import sys
+sys.path.insert(0, {tests!r})
+import numba
+import test_limits
+from raster import Renderer
+frame = Renderer(*test_limits.SIZE).render(test_limits.busy_scene(), normals=True)
+print(numba.config.NUMBA_NUM_THREADS, test_limits.digest(frame))
+"""
+
+
+def test_a_frame_is_identical_across_numba_num_threads():
+    expected = digest(Renderer(*SIZE).render(busy_scene(), normals=True))
+    for threads in ("1", "3"):
+        env = dict(os.environ, NUMBA_NUM_THREADS=threads)
+        out = subprocess.run([sys.executable, "-c", SUBPROCESS.format(tests=str(HERE))], env=env, check=True,
+                             capture_output=True, text=True, timeout=300).stdout.split()
+        assert out == [threads, expected]
+
+
+# ---- memory ----
+
+def grid_mesh(quads_per_side):
+    """The square [-1, 1]^2 at z = 0 as 2 n^2 triangles on (n + 1)^2 shared vertices."""
+    n = quads_per_side
+    xs = np.linspace(-1.0, 1.0, n + 1)
+    gx, gy = np.meshgrid(xs, xs)
+    positions = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
+    i = (np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
+    faces = np.concatenate([np.column_stack([i, i + 1, i + n + 2]), np.column_stack([i, i + n + 2, i + n + 1])])
+    return Mesh(positions, faces, np.broadcast_to((0.0, 0.0, 1.0), positions.shape))
+
+
+def measured_peak(make_scene, width, height, normals):
+    """Bytes a fresh Renderer's first render of a fresh scene allocates at its peak, beyond the scene itself."""
+    # the first call of each compiled stage in a process loads it, allocating tens of MB once: not render memory
+    Renderer(64, 64).render(make_scene(), normals=normals)
+    scene = make_scene()
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        Renderer(width, height).render(scene, normals=normals)
+        return tracemalloc.get_traced_memory()[1] - before
+    finally:
+        tracemalloc.stop()
+
+
+def bin_entries_bound(screen, faces, width, height):
+    """An upper bound on the (triangle, tile) bin entries: tiles touched by each face's pixel extent, widened by 1.
+
+    `screen` must be the projected vertices of faces that need no clipping.
+    """
+    corners = screen[faces]
+    low = np.floor(corners.min(axis=1) - 1.5).astype(np.int64)
+    high = np.ceil(corners.max(axis=1) + 0.5).astype(np.int64)
+    size = np.array([width, height])
+    visible = np.all((high >= 0) & (low <= size - 1), axis=1)
+    low, high = np.clip(low, 0, size - 1), np.clip(high, 0, size - 1)
+    tiles = high // 64 - low // 64 + 1
+    return int(np.prod(tiles, axis=1)[visible].sum())
+
+
+def test_peak_memory_of_a_large_render_stays_under_the_formula():
+    """1920 x 1080, a mesh of a million triangles on half a million vertices (about 320 MB)."""
+    width, height = 1920, 1080
+    mesh = grid_mesh(707)
+    camera = Camera.orthographic(-1.8, 1.8, -1.01, 1.01, 0.1, 10.0, eye=(0, 0, 3), target=(0, 0, 0))
+
+    def make_scene():
+        scene = Scene(camera=camera, lights=[Light((0, 0, 1, 0))])
+        scene.add(mesh, Material(shading="phong"))
+        return scene
+
+    # the orthographic camera maps x in [-1.8, 1.8] and y in [-1.01, 1.01] onto the frame
+    screen = np.column_stack([(mesh.positions[:, 0] + 1.8) / 3.6 * width,
+                              (1.01 - mesh.positions[:, 1]) / 2.02 * height])
+    entries = bin_entries_bound(screen, mesh.faces, width, height)
+    assert len(mesh.faces) <= entries <= 1.2 * len(mesh.faces)
+    bound = render_bytes(width, height, len(mesh.positions), len(mesh.faces), entries)
+    peak = measured_peak(make_scene, width, height, normals=False)
+    assert 0.9 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
+
+
+def test_peak_memory_of_a_clipped_render_with_normals_stays_under_the_formula():
+    """A floor through the near plane and past the guard band: the clipping terms of the formula."""
+    width, height = 640, 480
+    mesh = grid_mesh(300)
+    camera = Camera.perspective(60, 0.5, 10.0, eye=(0, -1.2, 0.3), target=(0, 0, 0), up=(0, 0, 1))
+
+    def make_scene():
+        scene = Scene(camera=camera, lights=[Light((0, 0, 1, 0))])
+        scene.add(mesh, Material(shading="phong", double_sided=True))
+        return scene
+
+    clip = reference.vertex_stage(make_scene(), width, height)[0].clip
+    x, y, z, w = clip.T
+    guard_x, guard_y = 1 + 2 * GUARD_PIXELS / width, 1 + 2 * GUARD_PIXELS / height
+    # faces with a corner beyond near, far or the guard band are clipped, unless all three corners are beyond
+    # one plane of the view volume, which rejects them
+    beyond_clip = [z < -w, z > w, x < -guard_x * w, x > guard_x * w, y < -guard_y * w, y > guard_y * w]
+    beyond_view = [z < -w, z > w, x < -w, x > w, y < -w, y > w]
+    needs_clipping = np.any([plane[mesh.faces].any(axis=1) for plane in beyond_clip], axis=0)
+    rejected = np.any([plane[mesh.faces].all(axis=1) for plane in beyond_view], axis=0)
+    clipped = int((needs_clipping & ~rejected).sum())
+    assert clipped > 100
+    # a triangle cut by the six clip planes has at most 9 corners: a fan of at most 7, each in every tile at worst
+    in_front = w > 0
+    screen = np.column_stack([(x / np.where(in_front, w, 1) * 0.5 + 0.5) * width,
+                              (0.5 - y / np.where(in_front, w, 1) * 0.5) * height])
+    tiles = math.ceil(width / 64) * math.ceil(height / 64)
+    entries = bin_entries_bound(screen, mesh.faces[~needs_clipping & ~rejected], width, height) + 7 * clipped * tiles
+    bound = render_bytes(width, height, len(mesh.positions), len(mesh.faces), entries, normals=True,
+                         clipped=clipped, fan_triangles=7 * clipped)
+    peak = measured_peak(make_scene, width, height, normals=True)
+    assert 0.8 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
+
+
+def test_many_objects_and_lights_stay_under_the_formula():
+    width = height = 400
+    camera = Camera.orthographic(0, width, 0, height, 0.5, 100.0, eye=(0, 0, 50), target=(0, 0, 0))
+    triangle = Mesh([(0.3, 0.4, 0), (3.6, 0.6, 0), (1.5, 3.7, 0)], [[0, 1, 2]])
+
+    def make_scene():
+        scene = Scene(camera=camera, lights=[Light((0.2, 0.3, 1.0, 0.0))] * 8)
+        for k in range(5000):
+            transform = np.eye(4)
+            transform[:3, 3] = (4 * (k % 100), 4 * (k // 100), 0)
+            scene.add(triangle, Material(shading="flat"), transform)
+        return scene
+
+    # each triangle lies within one tile: 4 px cells never straddle a 64 px tile boundary
+    bound = render_bytes(width, height, 3 * 5000, 5000, 5000, objects=5000, lights=8)
+    peak = measured_peak(make_scene, width, height, normals=False)
+    assert 0.6 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
