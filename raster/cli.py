@@ -8,8 +8,8 @@
 INPUT is a scene file (.toml), a folder of scene files, a glob of them, or a
 mesh file trimesh reads (it gets a framing camera, a key and a fill light).
 -o is a file or a pattern with {name} (the input's stem) and {frame} (e.g.
-{frame:04d}); the default is {name}.png, or {name}_{frame:04d}.png for several
-frames. .png and .jpg write one image per frame; .gif and .mp4 collect every
+{frame:04d}), or a folder; the default is {name}.png, or {name}_{frame:04d}.png
+for several frames. .png and .jpg write one image per frame; .gif and .mp4 collect every
 frame of an input into one animation. --frames N turns the camera by --orbit
 degrees (360 unless given) about its up axis over the N frames, numbered
 from 0. --aov writes, beside each image IMAGE.png: IMAGE.depth.npy (float32,
@@ -100,7 +100,7 @@ def build_parser():
                                  description="Render scene files (.toml), folders or globs of them, or mesh files.")
     render.add_argument("inputs", nargs="+", metavar="INPUT", help="scene file, folder, glob or mesh file")
     render.add_argument("-o", "--output", metavar="OUT",
-                        help="file or pattern with {name} and {frame}, e.g. out/{name}_{frame:04d}.png "
+                        help="file, folder, or pattern with {name} and {frame}, e.g. out/{name}_{frame:04d}.png "
                              "(default {name}.png); .gif or .mp4 write an animation")
     render.add_argument("--width", type=_positive_int, help="image width (default: the scene's, 512 for a mesh)")
     render.add_argument("--height", type=_positive_int, help="image height (default: the scene's, 512 for a mesh)")
@@ -318,7 +318,10 @@ def _check_pattern(pattern, frames, aovs):
 def plan(inputs, args):
     """(jobs, images skipped because they exist); UsageError when two outputs would be the same file."""
     frames = args.frames
-    pattern = args.output or ("{name}.png" if frames == 1 else "{name}_{frame:04d}.png")
+    default = "{name}.png" if frames == 1 else "{name}_{frame:04d}.png"
+    pattern = args.output or default
+    if pattern.endswith(("/", os.sep)) or os.path.isdir(pattern):  # -o renders/: the default names in there
+        pattern = os.path.join(pattern, default)
     suffix = _check_pattern(pattern, frames, args.aov)
     angles = orbit_angles(frames, args.orbit if args.orbit is not None else 360.0 if frames > 1 else 0.0)
     writers = {}  # every output file -> the input writing it

@@ -112,6 +112,13 @@ def test_pattern_with_name_and_frame(tmp_path, capsys):
         "first-000.png", "first-001.png", "second-000.png", "second-001.png"]
 
 
+def test_output_folder_takes_the_default_names(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", scene, "--frames", "2", "-o", f"{tmp_path / 'renders'}/")
+    assert status == 0, err
+    assert sorted(p.name for p in (tmp_path / "renders").iterdir()) == ["ball_0000.png", "ball_0001.png"]
+
+
 def test_width_height_override_and_jpeg(tmp_path, capsys):
     scene = scene_file(tmp_path)
     status, _, err = run(capsys, "render", scene, "--width", "30", "--height", "20", "-o", tmp_path / "x.jpg")
