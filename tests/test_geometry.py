@@ -168,23 +168,34 @@ def front_facing(corners):
 EYE_CAMERA = dict(eye=(0, 0, 0), target=(0, 0, -1), up=(0, 1, 0))
 
 
+@pytest.mark.parametrize("side", ["front", "back-double-sided", "back-culled"])
 @pytest.mark.parametrize("corners", [
     [(-2, -1, -3), (2, -1.5, -3), (0.5, 0.8, 3)],  # one vertex behind the eye
     [(-1, -1, -2), (1.5, -1, -2), (0.3, 1, 0)],  # one vertex exactly at w = 0 (in the eye's plane)
     [(-3, -1, 2), (3, -1.2, 2.5), (0.2, 0.5, -4)],  # two vertices behind the eye
 ], ids=["vertex-behind-eye", "vertex-at-w0", "two-behind-eye"])
-def test_near_plane_clipping_against_ray_casting(corners):
+def test_near_plane_clipping_against_ray_casting(corners, side):
+    """A triangle crossing the eye's plane, wound to face the eye or away from it."""
     width, height, fovy, near, far = 64, 48, 90.0, 0.5, 50.0
     corners = front_facing(corners)
+    if side != "front":
+        corners = corners[::-1]
     camera = raster.Camera.perspective(fovy, near, far, **EYE_CAMERA)
     scene = raster.Scene(camera=camera)
-    scene.add(raster.Mesh(corners, [(0, 1, 2)]), raster.Material(shading="unlit"))
-    frame = raster.Renderer(width, height).render(scene)
+    scene.add(raster.Mesh(corners, [(0, 1, 2)]), raster.Material(shading="unlit", double_sided=side != "back-culled"))
+    frame = raster.Renderer(width, height).render(scene, normals=True)
+    if side == "back-culled":
+        assert np.all(frame.object_id == -1)
+        return
     expected, t = ray_cast_triangle(corners, width, height, fovy, near, far)
     assert expected.sum() > 100
     assert_coverage_near(frame.object_id == 0, expected)
     both = expected & (frame.object_id == 0)
     np.testing.assert_allclose(frame.depth[both], t[both], rtol=DEPTH_RTOL)
+    # the normal shown faces the eye either way (a back face's is flipped)
+    p0, p1, p2 = corners
+    facing = unit_rows(np.cross(p1 - p0, p2 - p0)) * (1 if side == "front" else -1)
+    np.testing.assert_allclose(frame.normals[both], np.broadcast_to(facing, (both.sum(), 3)), atol=NORMAL_ATOL)
 
 
 @pytest.mark.parametrize("double_sided", [False, True])

@@ -158,11 +158,15 @@ def test_no_specular_when_light_is_below_the_surface(shading, model):
 @pytest.mark.parametrize("shading", LIT_SHADINGS)
 @pytest.mark.parametrize("attenuation,f", [((1.0, 0.5, 0.5), 0.5), ((0.25, 0.0, 0.0), 1.0), ((0.5, 0.0, 1.5), 0.5)])
 def test_point_light_attenuation_at_distance_one(shading, attenuation, f):
-    """f = min(1, 1 / (a + b d + c d^2)) with d = 1; (0.25, 0, 0) would give 4, clamped to 1."""
-    light = raster.Light((0, 0, 1, 1), ambient=(0.5, 0.5, 0.5), diffuse=(1, 1, 1), specular=(0, 0, 0),
+    """f = min(1, 1 / (a + b d + c d^2)) with d = 1; (0.25, 0, 0) would give 4, clamped to 1.
+
+    l = v = n, so l.n = 1 and s = 1: both diffuse and specular are scaled by f.
+    """
+    light = raster.Light((0, 0, 1, 1), ambient=(0.5, 0.5, 0.5), diffuse=(1, 1, 1), specular=(1, 1, 1),
                          attenuation=attenuation)
-    colour = render(material(shading, ambient=(0.2, 0.2, 0.2), diffuse=(0.7, 0.55, 0.3)), [light])
-    expected = unorm(0.1 + f * np.array([0.7, 0.55, 0.3]))
+    m = material(shading, ambient=(0.2, 0.2, 0.2), diffuse=(0.7, 0.55, 0.3), specular=(0.12, 0.2, 0.31))
+    colour = render(m, [light])
+    expected = unorm(0.1 + f * (np.array([0.7, 0.55, 0.3]) + np.array([0.12, 0.2, 0.31])))
     pixel = colour[CENTRE]
     assert np.array_equal(pixel, expected), (pixel, expected)
 
@@ -204,6 +208,16 @@ def test_lights_sum(shading):
                 + k_a * [0.2, 0.1, 0.1] + 0.5 * k_d * [0.4, 0.4, 0.2]         # point at d = 1, f = 1/2
                 + k_d * [0.2, 0.3, 0.4] / math.sqrt(2))                       # directional, l.n = cos 45 deg
     assert np.array_equal(colour[CENTRE], unorm(expected)), (colour[CENTRE], expected)
+
+
+@pytest.mark.parametrize("shading", LIT_SHADINGS)
+def test_no_lights_is_black(shading):
+    """The colour is a sum over lights: with none, lit kernels give black, not the background."""
+    scene = raster.Scene(camera=camera(), lights=[], background=(0.3, 0.6, 0.9))
+    scene.add(big_triangle() if shading == "flat" else fan_quad(),
+              material(shading, ambient=(1, 1, 1), diffuse=(1, 1, 1), specular=(1, 1, 1)))
+    frame = raster.Renderer(SIZE, SIZE).render(scene)
+    assert np.all(frame.object_id == 0) and np.all(frame.color == 0)
 
 
 def test_sum_is_clamped_to_white():
