@@ -124,18 +124,20 @@ def test_normal_matrix_under_non_uniform_scale(shading):
         assert np.abs(frame.color[compare] - expected).max() <= 1
 
 
-def test_ground_plane_behind_the_camera_renders_to_the_horizon():
-    """A 200 x 200 ground plane of two triangles around an eye 1 above it, looking along the horizon.
+@pytest.mark.parametrize("size,near,far", [(200.0, 0.1, 1000.0), (2e5, 1e-3, 1e6)])
+def test_ground_plane_behind_the_camera_renders_to_the_horizon(size, near, far):
+    """A size x size ground plane of two triangles around an eye 1 above it, looking along the horizon.
 
-    The plane's far edge is 100 away: 1/100 below the horizon, which at this
-    fovy and size falls 0.42 px below the middle row's top edge, so rows 24..47
-    are wholly drawn and rows 0..23 not at all. Each pixel's depth is the ray's
-    distance to the ground along the view axis.
+    The plane's far edge is size / 2 away, at most 1/100 below the horizon,
+    which at this fovy and image size is at most 0.42 px below the middle row's
+    top edge: rows 24..47 are wholly drawn and rows 0..23 not at all. (The
+    larger plane also reaches far beyond the guard band.) Each pixel's depth is
+    the distance along the view axis at which its ray meets the ground.
     """
     width, height, fovy = 64, 48, 60.0
-    camera = raster.Camera.perspective(fovy, 0.1, 1000.0, eye=(0, 1, 0), target=(0, 1, -1), up=(0, 1, 0))
+    camera = raster.Camera.perspective(fovy, near, far, eye=(0, 1, 0), target=(0, 1, -1), up=(0, 1, 0))
     scene = raster.Scene(camera=camera)
-    scene.add(primitives.plane((200, 200), (1, 1)), raster.Material(shading="unlit"))
+    scene.add(primitives.plane((size, size), (1, 1)), raster.Material(shading="unlit"))
     frame = raster.Renderer(width, height).render(scene)
     drawn = frame.object_id == 0
     assert drawn[24:].all() and not drawn[:24].any(), \

@@ -129,6 +129,17 @@ def test_random_soup_matches_reference(seed, camera, assert_matches_reference):
     assert compared > 0.2 * width * height
 
 
+@pytest.mark.parametrize("width,height", [(1, 1), (1, 70), (65, 1), (2, 3), (64, 64), (129, 65)])
+def test_odd_image_sizes_match_reference(width, height, assert_matches_reference):
+    """Single rows and columns, tile-sized and one pixel past a tile: the edges of the tile grid."""
+    rng = np.random.default_rng(width * 1000 + height)
+    scene = raster.Scene(camera=perspective_camera(), lights=random_lights(rng))
+    for _ in range(3):
+        scene.add(random_soup(rng, 60), random_material(rng, double_sided=True), random_transform(rng))
+    assert_matches_reference(raster.Renderer(width, height).render(scene, normals=True),
+                             reference.render(scene, width, height))
+
+
 def structured_scene(camera, shading, model, double_sided=False, plane_tilt=80):
     """Closed meshes that interpenetrate, a plane behind them and a box, all drawn with one kernel.
 
