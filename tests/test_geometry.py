@@ -367,3 +367,23 @@ def test_equal_depth_faces_of_one_object_keep_the_first(first):
     expected[4:12, 8:22] = 204
     expected[4:12, 8:16] = 255 if first == "A" else 204
     np.testing.assert_array_equal(blue, expected)
+
+
+@pytest.mark.parametrize("clipped_first", [True, False])
+def test_equal_depth_order_holds_for_clipped_faces(clipped_first):
+    """A quad reaching far past the guard band (so clipped, drawn as a fan) and a small one at the same depth.
+
+    Clipping keeps z = -1 and w = 1 exactly, so the depths tie and the first-added object wins everywhere.
+    """
+    width, height = 32, 24
+    huge = quad(-1e5, 1e5, -1e5, 1e5, -1.0)
+    small = screen_rect((8, 16), (4, 12), -1.0, height)
+    scene = raster.Scene(camera=pixel_camera(width, height))
+    for mesh in ((huge, small) if clipped_first else (small, huge)):
+        scene.add(mesh, raster.Material(shading="unlit"))
+    ids = raster.Renderer(width, height).render(scene).object_id
+    expected = np.zeros((height, width), dtype=int)
+    if not clipped_first:
+        expected[:] = 1
+        expected[4:12, 8:16] = 0
+    np.testing.assert_array_equal(ids, expected)

@@ -34,7 +34,20 @@ def orthographic_camera():
                                       up=(0.1, 1, 0))
 
 
-CAMERAS = {"perspective": perspective_camera, "orthographic": orthographic_camera}
+def mirrored_orthographic_camera():
+    """left > right mirrors the image, turning counter-clockwise faces clockwise on screen (culled)."""
+    return raster.Camera.orthographic(2.4, -2.4, -1.8, 1.8, 0.5, 20.0, eye=(0.3, -0.2, 4.0), target=(0, 0, 0),
+                                      up=(0, 1, 0))
+
+
+def wide_aspect_camera():
+    """An explicit aspect that is not the image's, and an up vector not perpendicular to the view."""
+    return raster.Camera.perspective(50.0, 0.5, 20.0, eye=(0.3, 0.4, 4.0), target=(0, 0, 0), up=(1, 1, 0.3),
+                                     aspect=2.5)
+
+
+CAMERAS = {"perspective": perspective_camera, "orthographic": orthographic_camera,
+           "mirrored-orthographic": mirrored_orthographic_camera, "wide-aspect": wide_aspect_camera}
 
 
 def rotation(axis, degrees):
