@@ -132,13 +132,16 @@ def random_transform(rng):
 @pytest.mark.parametrize("camera", sorted(CAMERAS))
 @pytest.mark.parametrize("seed", range(4))
 def test_random_soup_matches_reference(seed, camera, assert_matches_reference):
+    """Three objects of 40 mixed triangles, random kernels, models, sidedness, lights and transforms."""
     rng = np.random.default_rng(seed)
     width, height = SIZES[seed % len(SIZES)]
     scene = raster.Scene(camera=CAMERAS[camera](), lights=random_lights(rng), background=rng.uniform(0, 1, 3))
     for _ in range(3):
         scene.add(random_soup(rng, 40), random_material(rng), random_transform(rng))
     frame = raster.Renderer(width, height).render(scene, normals=True)
-    compared = assert_matches_reference(frame, reference.render(scene, width, height))
+    ref = reference.render(scene, width, height)
+    assert not ref.clipped.any()
+    compared = assert_matches_reference(frame, ref)
     assert compared > 0.2 * width * height
 
 
