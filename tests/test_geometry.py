@@ -387,3 +387,22 @@ def test_equal_depth_order_holds_for_clipped_faces(clipped_first):
         expected[:] = 1
         expected[4:12, 8:16] = 0
     np.testing.assert_array_equal(ids, expected)
+
+
+def test_near_and_far_planes_exactly():
+    """Orthographic near 1, far 3: a quad on the near plane has window depth 0 and is drawn; one on the far
+    plane has window depth 1, which fails GL_LESS against the cleared 1.0, so it is not."""
+    width, height = 16, 16
+    camera = raster.Camera.orthographic(0, width, 0, height, 1, 3, **EYE_CAMERA)
+    scene = raster.Scene(camera=camera, background=(0.5, 0.5, 0.5))
+    scene.add(screen_rect((0, 8), (0, 16), -1.0, height), raster.Material(shading="depth"))
+    scene.add(screen_rect((8, 16), (0, 16), -3.0, height), raster.Material(shading="depth"))
+    frame = raster.Renderer(width, height).render(scene)
+    assert np.all(frame.object_id[:, :8] == 0) and np.all(frame.object_id[:, 8:] == -1)
+    assert np.all(frame.color[:, :8] == 0) and np.all(frame.depth[:, :8] == 1.0)
+
+
+def test_empty_scene_is_background():
+    frame = raster.Renderer(10, 7).render(raster.Scene(background=(0.2, 0.4, 2.0)), normals=True)
+    assert np.all(frame.color == (51, 102, 255)) and np.all(frame.object_id == -1)
+    assert np.all(frame.depth == 0) and np.all(frame.normals == 0)
