@@ -21,9 +21,11 @@ import numpy as np
 import pytest
 
 import reference
+import raster
 from raster import Camera, Light, Material, Mesh, Renderer, Scene, primitives
 from raster.clip import GUARD_PIXELS
 from raster.framebuffer import render_bytes
+from test_hard_geometry import grid_mesh
 
 HERE = Path(__file__).parent
 
@@ -112,17 +114,6 @@ def test_a_frame_is_identical_across_numba_num_threads():
 
 
 # ---- memory ----
-
-def grid_mesh(quads_per_side):
-    """The square [-1, 1]^2 at z = 0 as 2 n^2 triangles on (n + 1)^2 shared vertices."""
-    n = quads_per_side
-    xs = np.linspace(-1.0, 1.0, n + 1)
-    gx, gy = np.meshgrid(xs, xs)
-    positions = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
-    i = (np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
-    faces = np.concatenate([np.column_stack([i, i + 1, i + n + 2]), np.column_stack([i, i + n + 2, i + n + 1])])
-    return Mesh(positions, faces, np.broadcast_to((0.0, 0.0, 1.0), positions.shape))
-
 
 def measured_peak(make_scene, width, height, normals):
     """Bytes a fresh Renderer's first render of a fresh scene allocates at its peak, beyond the scene itself."""
@@ -225,3 +216,15 @@ def test_many_objects_and_lights_stay_under_the_formula():
     bound = render_bytes(width, height, 3 * 5000, 5000, 5000, objects=5000, lights=8)
     peak = measured_peak(make_scene, width, height, normals=False)
     assert 0.6 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
+
+
+@pytest.mark.xfail(strict=True, reason="Renderer.stages does not check render_bytes against the available memory "
+                                       "before packing the scene (reported to the engine's owner)")
+def test_a_scene_larger_than_memory_is_refused_before_it_is_packed(monkeypatch):
+    # the frame is small (64 x 64: 80 kB), the scene's scratch arrays are not (a million faces: about 300 MB)
+    renderer = Renderer(64, 64)
+    scene = Scene(camera=Camera.orthographic(-1, 1, -1, 1, 0.1, 10, eye=(0, 0, 3), target=(0, 0, 0)))
+    scene.add(grid_mesh(707))
+    monkeypatch.setattr(raster.framebuffer, "available_memory", lambda: 50 * 2**20)
+    with pytest.raises(raster.RenderError, match=r"needs [0-9,]+ bytes, but only 52,428,800 bytes"):
+        renderer.render(scene)
