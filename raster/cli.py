@@ -399,17 +399,21 @@ def atomic_output(path):
     folder = os.path.dirname(path) or "."
     os.makedirs(folder, exist_ok=True)
     stem, suffix = os.path.splitext(os.path.basename(path))
-    # The real suffix stays last, so writers choose the format from it; the dot hides the file.
-    handle, temporary = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".tmp{suffix}", dir=folder)
-    os.close(handle)
+    temporary = None
     try:
-        os.chmod(temporary, _file_mode())
+        # Held, so that an interrupt cannot fall between creating the file and knowing its name.
+        with _interrupts.held():
+            # The real suffix stays last, so writers choose the format from it; the dot hides the file.
+            handle, temporary = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".tmp{suffix}", dir=folder)
+            os.close(handle)
+            os.chmod(temporary, _file_mode())
         yield temporary
         with _interrupts.held():
             os.replace(temporary, path)
     except BaseException:
-        with _interrupts.held(), contextlib.suppress(FileNotFoundError):
-            os.remove(temporary)
+        if temporary is not None:
+            with _interrupts.held(), contextlib.suppress(FileNotFoundError):
+                os.remove(temporary)
         raise
 
 
