@@ -242,8 +242,7 @@ def mesh_scene(mesh, width, height):
 
 @dataclass
 class Shot:
-    frame: int
-    degrees: float
+    degrees: float  # the camera's turn about its up axis
     image: str  # the image file, or the animation's for a .gif / .mp4
 
 
@@ -330,10 +329,10 @@ def plan(inputs, args):
         if suffix in VIDEO_SUFFIXES:
             video = pattern.format(name=item.name)
             outputs = [[video]]
-            shots = [Shot(k, angle, video) for k, angle in enumerate(angles)]
+            shots = [Shot(angle, video) for angle in angles]
         else:
             video = None
-            shots = [Shot(k, angle, pattern.format(name=item.name, frame=k)) for k, angle in enumerate(angles)]
+            shots = [Shot(angle, pattern.format(name=item.name, frame=k)) for k, angle in enumerate(angles)]
             outputs = [[shot.image] + aov_paths(shot.image, args.aov) for shot in shots]
         for path in (path for group in outputs for path in group):
             key = os.path.normcase(os.path.abspath(path))

@@ -161,7 +161,7 @@ class _Loader:
             _parameters(Camera.perspective) + _parameters(Camera.orthographic))))
         arguments = dict(spec)
         projection = arguments.pop("projection", "perspective")
-        if projection not in PROJECTIONS:
+        if not isinstance(projection, str) or projection not in PROJECTIONS:
             self.fail("camera.projection", f"must be one of {_keys(repr(p) for p in PROJECTIONS)}; "
                                            f"got {_describe(projection)}")
         factory = PROJECTIONS[projection]
@@ -197,7 +197,7 @@ class _Loader:
                 self.fail(key, str(exc).removeprefix("load_mesh: "))
         else:
             name = spec["primitive"]
-            if name not in PRIMITIVES:
+            if not isinstance(name, str) or name not in PRIMITIVES:
                 self.fail(f"{key}.primitive", f"unknown primitive {_describe(name)}; expected one of "
                                               f"{_keys(PRIMITIVES)}")
             function = PRIMITIVES[name]

@@ -237,6 +237,8 @@ SCENE_ERRORS = [
     ("[lights]\nposition = [1, 1, 1, 0]\n", "lights", "[[lights]]"),
     ('[camera]\nfovy = "wide"\n', "camera.fovy", "real number"),
     ('[camera]\nprojection = "fisheye"\n', "camera.projection", "'perspective', 'orthographic'"),
+    ("[camera]\nprojection = [1]\n", "camera.projection", "got [1] (array)"),
+    ("[[objects]]\nmesh = { primitive = [1] }\n", "objects[0].mesh.primitive", "unknown primitive [1] (array)"),
     ("[[objects]]\nmesh = 3\n", "objects[0].mesh", "must be a file path or a table"),
     ("[[objects]]\nmesh = { path = 3 }\n", "objects[0].mesh.path", "must be a string"),
     ('[[objects]]\nmesh = { path = "a.obj", normals = "smooth" }\n', "objects[0].mesh.normals", "'vertex', 'face'"),
