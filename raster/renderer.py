@@ -10,17 +10,26 @@ a larger scene comes and are reused otherwise. Python only validates and
 orchestrates; every loop runs in a compiled stage.
 """
 
+import numba
 import numpy as np
 
 from .binning import CHUNKS, TILE, bin_triangles
 from .clip import _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
-from .framebuffer import Framebuffer
+from .framebuffer import Framebuffer, check_memory, render_bytes
 from .image import Frame
 from .rasterize import _raster_tiles
 from .scene import Scene
 from .errors import RasterTypeError
 from .shading import _shade_pass
 from .vertex import _vertex_stage
+
+
+# Iterations handed to a thread at a time. Work is scheduled dynamically, so a
+# core taken by another process delays one chunk, not half the frame; every
+# iteration writes only its own outputs, so the image does not depend on it.
+VERTEX_CHUNK = 2048
+FACE_CHUNK = 4096
+ITEM_CHUNK = 1  # tiles, row blocks, bin chunks, clipped faces
 
 
 class Renderer:
@@ -36,6 +45,7 @@ class Renderer:
         self._bin_start = np.zeros(tiles + 1, dtype=np.int64)
         self._bin_tris = np.zeros(1024, dtype=np.int32)
         self._scratch = {}
+        self._checked = (0, 0)
 
     def _buffer(self, name, shape, dtype):
         """A scratch array of at least shape[0] rows, grown (doubling) when too small; returns a view."""
@@ -65,6 +75,7 @@ class Renderer:
         if not isinstance(normals, (bool, np.bool_)):
             raise RasterTypeError(f"Renderer.render normals must be True or False; got {normals!r}")
         width, height = self.width, self.height
+        self._check_memory(scene, normals)
         geometry = scene.pack_geometry()
         frame = scene.pack_frame(width, height)
         vertices = len(geometry["positions"])
@@ -77,54 +88,76 @@ class Renderer:
             state["eye_pos"] = eye_pos = self._buffer("eye_pos", (vertices, 3), np.float64)
             state["eye_nrm"] = eye_nrm = self._buffer("eye_nrm", (vertices, 3), np.float64)
             state["vertex_rgb"] = vertex_rgb = self._buffer("vertex_rgb", (vertices, 6), np.float64)
-            _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
-                          frame["clip_from_object"], frame["view_from_object"], frame["normal_from_object"],
-                          frame["materials"], frame["object_modes"], frame["lights"], frame["ambient"],
-                          frame["products"], clip, eye_pos, eye_nrm, vertex_rgb)
+            with numba.parallel_chunksize(VERTEX_CHUNK):
+                _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
+                              frame["clip_from_object"], frame["view_from_object"], frame["normal_from_object"],
+                              frame["materials"], frame["object_modes"], frame["lights"], frame["ambient"],
+                              frame["products"], clip, eye_pos, eye_nrm, vertex_rgb)
 
         def clip_and_setup():
             outcode = self._buffer("outcode", (vertices,), np.int32)
             screen = self._buffer("screen", (vertices, 2), np.int64)
             window_z = self._buffer("window_z", (vertices,), np.float64)
-            _project_vertices(state["clip"], width, height, outcode, screen, window_z)
+            with numba.parallel_chunksize(VERTEX_CHUNK):
+                _project_vertices(state["clip"], width, height, outcode, screen, window_z)
             for name, columns, dtype in (("face_count", (), np.int32), ("face_clipped", (), np.uint8),
                                          ("face_back", (), np.uint8), ("face_bary", (9,), np.float64),
                                          ("fan_start", (), np.int64), ("tri_xy", (6,), np.int32),
                                          ("tri_z", (3,), np.float64), ("tri_bbox", (4,), np.int32),
                                          ("tri_face", (), np.int32)):
                 state[name] = self._buffer(name, (faces,) + columns, dtype)
-            _setup_faces(state["clip"], outcode, screen, window_z, geometry["faces"], geometry["face_object"], frame["object_modes"],
-                         width, height, state["tri_xy"], state["tri_z"], state["tri_bbox"], state["tri_face"],
-                         state["face_count"], state["face_clipped"], state["face_back"], state["face_bary"])
+            with numba.parallel_chunksize(FACE_CHUNK):
+                _setup_faces(state["clip"], outcode, screen, window_z, geometry["faces"], geometry["face_object"],
+                             frame["object_modes"], width, height, state["tri_xy"], state["tri_z"], state["tri_bbox"],
+                             state["tri_face"], state["face_count"], state["face_clipped"], state["face_back"],
+                             state["face_bary"])
             fans = _fan_offsets(state["face_count"], state["face_clipped"], state["fan_start"])
             if fans:
                 for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face"):
                     state[name] = self._grown(name, state[name], faces + fans)
                 clipped = np.flatnonzero(state["face_clipped"]).astype(np.int32)
-                _setup_clipped(state["clip"], geometry["faces"], width, height, clipped, state["fan_start"], faces,
-                               state["tri_xy"], state["tri_z"], state["tri_bbox"], state["tri_face"],
-                               state["face_back"])
+                with numba.parallel_chunksize(ITEM_CHUNK):
+                    _setup_clipped(state["clip"], geometry["faces"], width, height, clipped, state["fan_start"],
+                                   faces, state["tri_xy"], state["tri_z"], state["tri_bbox"], state["tri_face"],
+                                   state["face_back"])
 
         def binning():
-            state["bin_start"], self._bin_tris = bin_triangles(
-                state["tri_bbox"], state["tri_face"], state["face_count"], state["face_clipped"],
-                state["fan_start"], faces, width, height, self._counts, self._bin_start, self._bin_tris)
+            with numba.parallel_chunksize(ITEM_CHUNK):
+                state["bin_start"], self._bin_tris = bin_triangles(
+                    state["tri_bbox"], state["tri_face"], state["face_count"], state["face_clipped"],
+                    state["fan_start"], faces, width, height, self._counts, self._bin_start, self._bin_tris)
 
         def tile_raster():
-            _raster_tiles(state["bin_start"], self._bin_tris, state["tri_xy"], state["tri_z"], state["tri_bbox"],
-                          state["tri_face"], fb.zbuf, fb.vis)
+            with numba.parallel_chunksize(ITEM_CHUNK):
+                _raster_tiles(state["bin_start"], self._bin_tris, state["tri_xy"], state["tri_z"],
+                              state["tri_bbox"], state["tri_face"], fb.zbuf, fb.vis)
 
         def shading():
             color, depth, object_id, normal_image = fb.outputs(normals)
-            _shade_pass(fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"], state["face_back"],
-                        state["face_bary"], frame["object_modes"], frame["materials"], frame["lights"],
-                        frame["ambient"], frame["products"],
-                        state["eye_pos"], state["eye_nrm"], state["vertex_rgb"], scene.background,
-                        color, depth, object_id, normal_image, normals)
+            with numba.parallel_chunksize(ITEM_CHUNK):
+                _shade_pass(fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"], state["face_back"],
+                            state["face_bary"], frame["object_modes"], frame["materials"], frame["lights"],
+                            frame["ambient"], frame["products"], state["eye_pos"], state["eye_nrm"],
+                            state["vertex_rgb"], scene.background, color, depth, object_id, normal_image, normals)
             return Frame(color, depth, object_id, normal_image if normals else None)
 
         return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning),
                 ("tile_raster", tile_raster), ("shading", shading)]
+
+    def _check_memory(self, scene, normals):
+        """Refuse, before packing or allocating anything, a scene whose buffers would not fit in memory.
+
+        Checked only when the scene is larger than what this renderer last drew,
+        since its buffers are reused otherwise.
+        """
+        vertices = sum(len(o.mesh.positions) for o in scene.objects)
+        faces = scene.triangle_count
+        if vertices <= self._checked[0] and faces <= self._checked[1]:
+            return
+        needed = render_bytes(self.width, self.height, vertices, faces, faces, objects=len(scene.objects),
+                              lights=len(scene.lights), normals=normals)
+        check_memory(needed, f"a {self.width}x{self.height} render of {faces:,} faces and {vertices:,} vertices")
+        self._checked = (vertices, faces)
 
     def _grown(self, name, view, rows):
         """`view`'s scratch array with room for `rows` rows, keeping the rows already written."""

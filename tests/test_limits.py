@@ -218,8 +218,6 @@ def test_many_objects_and_lights_stay_under_the_formula():
     assert 0.6 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
 
 
-@pytest.mark.xfail(strict=True, reason="Renderer.stages does not check render_bytes against the available memory "
-                                       "before packing the scene (reported to the engine's owner)")
 def test_a_scene_larger_than_memory_is_refused_before_it_is_packed(monkeypatch):
     # the frame is small (64 x 64: 80 kB), the scene's scratch arrays are not (a million faces: about 300 MB)
     renderer = Renderer(64, 64)
