@@ -4,6 +4,8 @@ import textwrap
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import raster
 from raster import Camera, Light, Material, SceneFileError, load_scene
@@ -326,3 +328,37 @@ def test_material_and_light_defaults_are_the_apis(tmp_path):
     assert (material.shininess, material.shading, material.model) == (default.shininess, default.shading,
                                                                        default.model)
     assert np.array_equal(scene.lights[0].attenuation, Light().attenuation)
+
+
+VALUES = ["1", "0", "-1", "1.5", "1e400", "nan", "-inf", '"x"', '"face"', '"phong"', '"world"', "true", "[]", "[1]",
+          "[1, 2, 3]", "[1, 2, 3, 4]", "[0, 0, 0]", '[1, "a", 3]', "[[1, 0], [0, 1]]", "{}", "{ a = 1 }",
+          "1979-05-27"]
+BRACED_SPHERE = SPHERE.replace("{", "{{").replace("}", "}}")
+PLACES = {  # a TOML template with {key} = {value} where the value goes
+    "[render]\n{key} = {value}\n": ["width", "height", "background"],
+    '[camera]\nprojection = "orthographic"\n{key} = {value}\n': ["left", "right", "bottom", "top", "near", "far",
+                                                                  "eye", "target", "up"],
+    "[camera]\n{key} = {value}\n": ["projection", "fovy", "aspect", "near", "far", "eye"],
+    "[[lights]]\n{key} = {value}\n": ["position", "ambient", "diffuse", "specular", "attenuation", "space"],
+    "[[objects]]\n" + BRACED_SPHERE + "{key} = {value}\n": ["transform", "scale", "rotate", "translate"],
+    "[[objects]]\n{key} = {value}\n": ["mesh"],
+    "[[objects]]\n" + BRACED_SPHERE + "[objects.material]\n{key} = {value}\n": [
+        "ambient", "diffuse", "specular", "shininess", "shading", "model", "double_sided"],
+    '[[objects]]\nmesh = {{ primitive = "uv_sphere", {key} = {value} }}\n': ["rings", "segments", "normals"],
+    '[[objects]]\nmesh = {{ primitive = "torus", {key} = {value} }}\n': [
+        "major_radius", "minor_radius", "major_segments"],
+    '[[objects]]\nmesh = {{ primitive = "plane", {key} = {value} }}\n': ["size", "divisions"],
+    '[[objects]]\nmesh = {{ path = "m.obj", {key} = {value} }}\n': ["normals"],
+}
+
+
+@given(st.sampled_from([(template, key) for template, keys in PLACES.items() for key in keys]),
+       st.sampled_from(VALUES))
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+def test_any_value_for_any_key_loads_or_fails_with_one_line(tmp_path, place, value):
+    template, key = place
+    path = write(tmp_path, template.format(key=key, value=value))
+    try:
+        load_scene(path)
+    except SceneFileError as exc:  # and nothing else: no TypeError, KeyError, ... from a bad value
+        assert str(exc).startswith(f"{path}: ") and "\n" not in str(exc)
