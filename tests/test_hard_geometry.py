@@ -41,7 +41,9 @@ def clip_to_depth_range(polygon, near, far):
             if da >= 0:
                 out.append(a)
             if (da >= 0) != (db >= 0):
-                out.append(a + da / (da - db) * (b - a))
+                # from the inside corner: from the outside one, 1e30 - 1e30 would cancel to 0
+                inside, outside, d_in, d_out = (a, b, da, db) if da >= 0 else (b, a, db, da)
+                out.append(inside + d_in / (d_in - d_out) * (outside - inside))
         polygon = out
         if len(polygon) < 3:
             return []
@@ -366,3 +368,14 @@ def test_a_mesh_of_ten_million_triangles():
     # every covered pixel lit head-on: k_d I_d = (0.8, 0.4, 0) (the light has no ambient)
     assert (frame.color[inside] == (204, 102, 0)).all() and (frame.color[~inside] == (0, 0, 255)).all()
     assert np.allclose(frame.depth[inside], 3.0)
+
+
+@pytest.mark.xfail(strict=True, reason="engine: a guard-band intersection on an edge between two vertices 1e18 or "
+                                       "more apart in x, 1e-3 from the eye, lands far off its plane (cancellation), "
+                                       "and the fan is dropped; reported to the engine's owner")
+@pytest.mark.parametrize("size, far", [(1e18, 1e19), (1e30, 10.0)])
+def test_a_triangle_1e18_wide_next_to_the_eye(size, far):
+    # its bottom edge, 1e-3 in front of the eye, runs from x = -size to +size: x / w reaches 1e21 and more;
+    # it covers the whole view (the depth of every pixel is under 2.5, well resolved however far is)
+    assert_matches_analytic([[(-size, -1, -1e-3), (size, -1, -1e-3), (0, size, -size)]], near=1e-4, far=far,
+                            min_drawn=WIDTH * HEIGHT)
