@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
-from .errors import MeshError
+from .errors import MeshError, RasterTypeError
 from .mesh import Mesh, face_normals
-from .validate import choice, positive_int, real
+from .validate import choice, positive_int, real, vector
 
 SPHERE_NORMALS = ("true", "face")
 
@@ -137,8 +137,8 @@ def uv_sphere(rings=16, segments=32, normals="true"):
 
 def box(size=(1.0, 1.0, 1.0)):
     """An axis-aligned box with sides `size`, each face flat (24 vertices, 12 faces)."""
-    half = np.array([real(f"box size[{i}]", s, MeshError) for i, s in enumerate(size)]) / 2.0
-    if half.shape != (3,) or not np.all(half > 0):
+    half = vector("box size", size, 3, MeshError) / 2.0
+    if not np.all(half > 0):
         raise MeshError(f"box size must be three positive numbers; got {size!r}")
     positions, faces = [], []
     for axis in range(3):
@@ -156,7 +156,11 @@ def box(size=(1.0, 1.0, 1.0)):
 
 def plane(size=(2.0, 2.0), divisions=(1, 1)):
     """A flat grid in the xz-plane facing +y, `size` wide, cut into `divisions` quads."""
-    width, depth = (real(f"plane size[{i}]", s, MeshError) for i, s in enumerate(size))
+    width, depth = vector("plane size", size, 2, MeshError)
+    if not (width > 0 and depth > 0):
+        raise MeshError(f"plane size must be two positive numbers; got {size!r}")
+    if isinstance(divisions, (str, bytes)) or not hasattr(divisions, "__len__") or len(divisions) != 2:
+        raise RasterTypeError(f"plane divisions must be two positive integers; got {divisions!r}")
     nx, nz = (positive_int(f"plane divisions[{i}]", d, MeshError) for i, d in enumerate(divisions))
     xs = np.linspace(-width / 2, width / 2, nx + 1)
     zs = np.linspace(-depth / 2, depth / 2, nz + 1)
