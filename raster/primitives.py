@@ -136,7 +136,7 @@ def uv_sphere(rings=16, segments=32, normals="true"):
 
 
 def box(size=(1.0, 1.0, 1.0)):
-    """An axis-aligned box with sides `size`, each face flat (24 vertices, 12 faces)."""
+    """An axis-aligned box with sides `size`, each face flat (12 triangles, each with its own 3 vertices)."""
     half = vector("box size", size, 3, MeshError) / 2.0
     if not np.all(half > 0):
         raise MeshError(f"box size must be three positive numbers; got {size!r}")
