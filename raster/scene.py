@@ -91,7 +91,7 @@ class Scene:
 
     def __init__(self, camera=None, lights=(), background=(0.0, 0.0, 0.0)):
         self.camera = Camera.perspective() if camera is None else camera
-        self.lights = list(lights)
+        self.lights = lights
         self.background = background
         self._objects = []
         self._faces = self._vertices = 0
@@ -110,11 +110,16 @@ class Scene:
 
     @property
     def lights(self):
+        """The lights (a tuple: assign a new sequence to change them, so that each is checked)."""
         return self._lights
 
     @lights.setter
     def lights(self, value):
-        value = list(value)
+        try:
+            value = tuple(value)
+        except TypeError:
+            raise RasterTypeError(f"Scene lights must be a sequence of raster.Light; got {type(value).__name__}") \
+                from None
         for i, light in enumerate(value):
             if not isinstance(light, Light):
                 raise RasterTypeError(f"Scene lights[{i}] must be a raster.Light; got {type(light).__name__}")

@@ -373,6 +373,10 @@ def test_scene_arguments():
         Scene(camera={})
     with raises(RasterTypeError, r"Scene lights\[1\] must be a raster.Light; got tuple"):
         Scene(lights=[Light(), (1, 1, 1, 0)])
+    with raises(RasterTypeError, r"Scene lights must be a sequence of raster.Light; got Light"):
+        Scene(lights=Light())
+    with pytest.raises(AttributeError):
+        Scene(lights=[Light()]).lights.append("lamp")
     with raises(RasterValueError, r"Scene background must be three non-negative numbers"):
         Scene(background=(0, 0, -1))
     scene = Scene()
