@@ -6,7 +6,9 @@ draw + glReadPixels into numpy, bench/peer.py), the order alternating from round
 table gives the medians and the ratio peer_ms / our_ms. The peer's images double as a check: the
 share of pixels where the object seen differs (coverage), and the largest and 99.9th percentile
 colour difference over the pixels either image draws. B/px is the peak memory a fresh Renderer
-allocates to draw the frame (tracemalloc), per pixel.
+allocates to draw the frame (tracemalloc), per pixel. The JSON holds the table's rows and also every
+round's times, the median of the per-round ratios (paired_ratio), the stage medians (--stages), the
+sweeps (--plot) and the load average before and after: other work on the machine shows in every figure.
 
   python -m bench                              every standard scene, table and bench-results.json
   python -m bench --scenes sphere,many --rounds 31 --json out.json
@@ -95,6 +97,7 @@ def compare_images(frame, peer_colour, peer_ids):
 
 
 def bytes_per_pixel(scene, width, height):
+    """Peak bytes allocated while a fresh Renderer draws one frame, per pixel."""
     tracemalloc.start()
     try:
         Renderer(width, height).render(scene)
