@@ -11,6 +11,8 @@ anything is allocated: on Linux an allocation larger than that usually
 succeeds and the process is killed later, when the pages are first written.
 """
 
+import sys
+
 import numpy as np
 
 from .binning import CHUNKS, TILE
@@ -82,11 +84,23 @@ def check_size(width, height):
     return width, height
 
 
+# Output sets kept for reuse: two serve `frame = renderer.render(scene)` in a loop,
+# where the previous frame is still alive while the next one renders.
+POOL_SIZE = 2
+
+
+def _unreferenced(arrays):
+    """True when the pool's list entry is the only holder of every array in `arrays`."""
+    # getrefcount sees the tuple's reference, the argument's, and nothing else for a free array
+    return all(sys.getrefcount(arrays[k]) <= 2 for k in range(len(arrays)))
+
+
 class Framebuffer:
     """The depth and visibility buffers of a width x height render."""
 
     def __init__(self, width, height):
         self.width, self.height = check_size(width, height)
+        self._pool = []
         pixels = self.width * self.height
         # the outputs of the first frame are counted too: a renderer that cannot produce one is of no use
         check_memory(pixels * BYTES_PER_PIXEL, f"a {self.width}x{self.height} render")
@@ -98,7 +112,21 @@ class Framebuffer:
                               f"buffers, which could not be allocated") from None
 
     def outputs(self, want_normals):
-        """Fresh output arrays for one frame: color, depth, object_id, normals (or a 1x1 placeholder)."""
+        """Output arrays for one frame: color, depth, object_id, normals (or a 1x1 placeholder).
+
+        A set of arrays an earlier Frame handed out is reused once nothing but this
+        pool refers to any of them (the Frame and every view of its arrays are
+        gone), so a returned Frame never changes and a render loop allocates and
+        page-faults nothing. Otherwise a fresh set is made.
+        """
+        for outputs in self._pool:
+            if (outputs[3].ndim == 3 and outputs[3].shape[0] > 1) == want_normals and _unreferenced(outputs):
+                return outputs
+        outputs = self._allocate(want_normals)
+        self._pool = self._pool[-(POOL_SIZE - 1):] + [outputs]
+        return outputs
+
+    def _allocate(self, want_normals):
         shape = (self.height, self.width)
         needed = self.width * self.height * (OUTPUT_BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if want_normals else 0))
         what = f"a {self.width}x{self.height} frame's output images"

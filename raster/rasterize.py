@@ -17,7 +17,9 @@ functions directly, so pixels outside the triangle are never visited.
 
 Depth: window depth interpolated linearly in screen space from the snapped
 vertices, clamped to [0, 1]; the test is GL_LESS, so on equal depth the
-first-drawn triangle stays. Each tile is cleared and drawn by one thread.
+first-drawn triangle stays. Each tile is cleared and drawn by one thread; a
+tile no triangle was binned to is left as it is (the shading pass knows it is
+empty from the bins).
 """
 
 import numpy as np
@@ -108,6 +110,9 @@ def _raster_tiles(bin_start, bin_tris, tri_xy, tri_z, tri_bbox, tri_face, zbuf, 
     tiles_x = (width + TILE - 1) >> TILE_SHIFT
     tiles = bin_start.shape[0] - 1
     for t in prange(tiles):
+        if bin_start[t] == bin_start[t + 1]:
+            # nothing to draw; the shading pass fills empty tiles with background unread
+            continue
         x_lo = (t % tiles_x) * TILE
         y_lo = (t // tiles_x) * TILE
         x_hi = min(x_lo + TILE, width) - 1

@@ -135,7 +135,7 @@ class Renderer:
         def shading():
             color, depth, object_id, normal_image = fb.outputs(normals)
             with numba.parallel_chunksize(ITEM_CHUNK):
-                _shade_pass(fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"], state["face_back"],
+                _shade_pass(state["bin_start"], fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"], state["face_back"],
                             state["face_bary"], frame["object_modes"], frame["materials"], frame["lights"],
                             frame["ambient"], frame["products"], state["eye_pos"], state["eye_nrm"],
                             state["vertex_rgb"], scene.background, color, depth, object_id, normal_image, normals)

@@ -29,9 +29,11 @@ from llvmlite import ir
 from numba import njit, prange, types
 from numba.extending import intrinsic
 
+from .binning import TILE, TILE_SHIFT
+
 SQRT2 = math.sqrt(2.0)
 LN2 = math.log(2.0)
-# Pixels shaded per parallel work item; each item owns its scratch batch
+# Rows shaded per parallel work item (a divisor of TILE); each item owns its scratch batch
 ROW_BLOCK = 8
 
 # Reflection models
@@ -269,8 +271,9 @@ def _flush(n, columns, y, px, py, pz, nx, ny, nz, o, object_modes, materials, li
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def _shade_pass(vis, zbuf, faces, face_object, face_back, face_bary, object_modes, materials, lights, ambient,
-                products, eye_pos, eye_nrm, vertex_rgb, background, color, depth, object_id, normals, want_normals):
+def _shade_pass(bin_start, vis, zbuf, faces, face_object, face_back, face_bary, object_modes, materials, lights,
+                ambient, products, eye_pos, eye_nrm, vertex_rgb, background, color, depth, object_id, normals,
+                want_normals):
     """Shade every pixel once from the visibility buffer.
 
     vis (H, W) int32 face ids (-1: background) and zbuf (H, W) float32 from the
@@ -280,10 +283,14 @@ def _shade_pass(vis, zbuf, faces, face_object, face_back, face_bary, object_mode
     background) and, when want_normals, normals (H, W, 3) float32 (eye-space,
     zero for background).
 
-    Each row is resolved pixel by pixel; consecutive pixels of one object whose
-    kernel is lit per pixel are gathered into a batch and lit together.
+    Work goes by blocks of ROW_BLOCK rows. A row's span in a tile no triangle
+    was binned to (binning.py) is background throughout: the rasterizer did not
+    even clear it. Elsewhere each pixel is resolved in turn; consecutive pixels
+    of one object whose kernel is lit per pixel are gathered into a batch and
+    lit together.
     """
     height, width = vis.shape
+    tiles_x = (width + TILE - 1) >> TILE_SHIFT
     bg0 = _unorm8(background[0])
     bg1 = _unorm8(background[1])
     bg2 = _unorm8(background[2])
@@ -302,8 +309,10 @@ def _shade_pass(vis, zbuf, faces, face_object, face_back, face_bary, object_mode
             cy = y + 0.5
             n = 0
             batch_object = -1
+            tile_row = (y >> TILE_SHIFT) * tiles_x
             for x in range(width):
-                f = vis[y, x]
+                t = tile_row + (x >> TILE_SHIFT)
+                f = -1 if bin_start[t] == bin_start[t + 1] else vis[y, x]
                 if f < 0:
                     color[y, x, 0] = bg0
                     color[y, x, 1] = bg1
