@@ -84,7 +84,9 @@ def materials(draw):
 def lights(draw):
     if draw(st.booleans()):
         direction = draw(vectors(-1, 1))
-        assume(any(direction))
+        # the reference normalises by |xyz| directly, which underflows to 0 for a tiny direction (say 1e-200);
+        # the engine does not (test_validation checks that)
+        assume(max(map(abs, direction)) > 1e-3)
         position = (*direction, 0.0)
     else:
         position = (*draw(vectors(-6, 6)), 1.0)
@@ -117,9 +119,22 @@ def transforms(draw):
     return m
 
 
+class ReproducibleScene(Scene):
+    """A Scene whose repr is the code that builds it, so that a falsifying example can be run again."""
+
+    def __repr__(self):
+        lines = [f"scene = Scene(camera={self.camera!r}, lights={list(self.lights)!r}, "
+                 f"background={self.background.tolist()!r})"]
+        for item in self.objects:
+            lines.append(f"scene.add(Mesh({item.mesh.positions.tolist()!r}, {item.mesh.faces.tolist()!r}), "
+                         f"{item.material!r}, {item.transform.tolist()!r})")
+        return "\n".join(lines)
+
+
 @st.composite
 def scenes(draw):
-    scene = Scene(camera=draw(cameras()), lights=draw(st.lists(lights(), max_size=3)), background=draw(colours))
+    scene = ReproducibleScene(camera=draw(cameras()), lights=draw(st.lists(lights(), max_size=3)),
+                              background=draw(colours))
     for _ in range(draw(st.integers(1, 3))):
         positions, faces = draw(soups())
         scene.add(Mesh(positions, faces), draw(materials()), draw(st.none() | transforms()))
@@ -215,6 +230,12 @@ def test_a_closed_fan_draws_each_pixel_at_most_once(fan, camera, size):
         scene.add(Mesh(positions, selected), material)
         return renderer.render(scene).object_id == 0
 
+    # seen edge-on, a fan folds onto a line and snapping may turn some of its triangles over, so that they
+    # overlap: the property holds for a fan whose snapped triangles all face one way
+    whole = Scene(camera=camera)
+    whole.add(Mesh(positions, faces), material)
+    facing = {triangle.back for triangle in reference.raster_triangles(whole, width, height)}
+    assume(len(facing) <= 1)
     times = sum(coverage(faces[k:k + 1]).astype(int) for k in range(len(faces)))
     event("drawn" if times.any() else "off screen")
     assert times.max() <= 1, f"{int((times > 1).sum())} pixels drawn twice"
