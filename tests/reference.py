@@ -36,6 +36,9 @@ ROUNDING_SLACK = 1e-12
 def normalize(v):
     """Rows of v scaled to unit length; zero rows stay zero."""
     v = np.asarray(v, dtype=np.float64)
+    # scaled by the largest component first, so that tiny vectors (1e-188) do not underflow to zero
+    largest = np.max(np.abs(v), axis=-1, keepdims=True)
+    v = np.divide(v, largest, out=np.zeros_like(v), where=largest > 0)
     length = np.linalg.norm(v, axis=-1, keepdims=True)
     return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
 
