@@ -29,7 +29,7 @@ from .vertex import _vertex_stage
 # iteration writes only its own outputs, so the image does not depend on it.
 VERTEX_CHUNK = 2048
 FACE_CHUNK = 4096
-ITEM_CHUNK = 1  # tiles, row blocks, bin chunks, clipped faces
+ITEM_CHUNK = 1  # vertex blocks, tiles, row blocks, bin chunks, clipped faces
 
 
 class Renderer:
@@ -88,7 +88,7 @@ class Renderer:
             state["eye_pos"] = eye_pos = self._buffer("eye_pos", (vertices, 3), np.float64)
             state["eye_nrm"] = eye_nrm = self._buffer("eye_nrm", (vertices, 3), np.float64)
             state["vertex_rgb"] = vertex_rgb = self._buffer("vertex_rgb", (vertices, 6), np.float64)
-            with numba.parallel_chunksize(VERTEX_CHUNK):
+            with numba.parallel_chunksize(ITEM_CHUNK):
                 _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
                               frame["clip_from_object"], frame["view_from_object"], frame["normal_from_object"],
                               frame["materials"], frame["object_modes"], frame["lights"], frame["ambient"],

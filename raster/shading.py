@@ -142,25 +142,6 @@ def _light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, lights, i, model, shininess
     return f * ln, f * s
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _light(px, py, pz, nx, ny, nz, o, model, shininess, lights, ambient, products):
-    """The lighting contract at one eye-space point P with unit normal n, for object o.
-
-    `ambient` (O, 3) holds k_a * sum of I_a, `products` (O, L, 6) k_d I_d and
-    k_s I_s per light (scene.py). Returns linear (r, g, b).
-    """
-    vx, vy, vz = _normalize(-px, -py, -pz)
-    r = ambient[o, 0]
-    g = ambient[o, 1]
-    b = ambient[o, 2]
-    for i in range(lights.shape[0]):
-        fd, fs = _light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, lights, i, model, shininess)
-        r += products[o, i, 0] * fd + products[o, i, 3] * fs
-        g += products[o, i, 1] * fd + products[o, i, 4] * fs
-        b += products[o, i, 2] * fd + products[o, i, 5] * fs
-    return r, g, b
-
-
 @njit(cache=True, error_model="numpy")
 def _light_batch(n, px, py, pz, nx, ny, nz, o, model, shininess, lights, ambient, products, out_r, out_g, out_b):
     """The lighting contract for n pixels of object o at once: out_* receive linear r, g, b.
