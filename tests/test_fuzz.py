@@ -84,9 +84,7 @@ def materials(draw):
 def lights(draw):
     if draw(st.booleans()):
         direction = draw(vectors(-1, 1))
-        # the reference normalises by |xyz| directly, which underflows to 0 for a tiny direction (say 1e-200);
-        # the engine does not (test_validation checks that)
-        assume(max(map(abs, direction)) > 1e-3)
+        assume(any(direction))
         position = (*direction, 0.0)
     else:
         position = (*draw(vectors(-6, 6)), 1.0)
