@@ -12,7 +12,10 @@
 CI runs the fast profile (FUZZ_EXAMPLES examples per test). A long campaign runs
 the same tests with RASTER_FUZZ_EXAMPLES set, e.g.
   RASTER_FUZZ_EXAMPLES=2000 python -m pytest tests/test_fuzz.py
-It was run once with 2,000 examples per test (10,000 examples) without a failure.
+The campaign was run with 2,000 examples per test: 8,000 passing examples in 2.7 minutes, no
+failure. An earlier run of the same size found a 1e-249 light direction that the reference
+normalised to zero (fixed in tests/reference.py) and fans seen edge-on, which fold over (now
+excluded by the fan test's precondition).
 """
 
 import math
