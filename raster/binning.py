@@ -88,6 +88,9 @@ def bin_triangles(tri_bbox, tri_face, face_count, face_clipped, fan_start, base,
     _bin_count(tri_bbox, tri_face, face_count, face_clipped, fan_start, base, tiles_x, tiles, counts)
     total = _bin_offsets(counts, bin_start)
     if len(bin_tris) < total:
+        from .framebuffer import check_memory  # framebuffer.py imports this module's tile constants
+
+        check_memory(4 * total, f"binning {total:,} (triangle, tile) pairs")
         bin_tris = np.empty(max(total, 2 * len(bin_tris)), dtype=np.int32)
     _bin_fill(tri_bbox, tri_face, face_count, face_clipped, fan_start, base, tiles_x, counts, bin_tris)
     return bin_start, bin_tris

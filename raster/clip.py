@@ -104,6 +104,28 @@ def _project_vertices(clip, width, height, outcode, screen, window_z):
             window_z[v] = z / w * 0.5 + 0.5
 
 
+@njit(cache=True, inline="always")
+def _onto_plane(plane, points, i, gx, gy):
+    """Set the coordinate that clip plane `plane` constrains so that point i lies exactly on it.
+
+    Between vertices many orders of magnitude apart the interpolated point can
+    land far off the plane (cancellation); the plane's own equation is exact.
+    """
+    w = points[i, 3]
+    if plane == 0:
+        points[i, 2] = -w
+    elif plane == 1:
+        points[i, 2] = w
+    elif plane == 2:
+        points[i, 0] = -gx * w
+    elif plane == 3:
+        points[i, 0] = gx * w
+    elif plane == 4:
+        points[i, 1] = -gy * w
+    else:
+        points[i, 1] = gy * w
+
+
 @njit(cache=True)
 def _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch):
     """Clip triangle (i0, i1, i2) against the six clip planes into `poly`; returns its vertex count."""
@@ -123,9 +145,10 @@ def _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch):
                     scratch[out, k] = poly[a, k]
                 out += 1
             if (da >= 0.0) != (db >= 0.0):
-                # Interpolate from the inside vertex to the outside one, so that the two
-                # triangles sharing this edge compute bit-identical points.
-                if da >= 0.0:
+                # Interpolate from the end nearer the plane (the inside one on a tie): accurate
+                # when the ends are orders of magnitude apart, and the same choice from either
+                # direction, so the two triangles sharing this edge compute bit-identical points.
+                if abs(da) < abs(db) or (abs(da) == abs(db) and da >= 0.0):
                     t = da / (da - db)
                     for k in range(4):
                         scratch[out, k] = poly[a, k] + t * (poly[b, k] - poly[a, k])
@@ -133,6 +156,7 @@ def _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch):
                     t = db / (db - da)
                     for k in range(4):
                         scratch[out, k] = poly[b, k] + t * (poly[a, k] - poly[b, k])
+                _onto_plane(plane, scratch, out, gx, gy)
                 out += 1
         count = out
         for a in range(count):

@@ -32,7 +32,7 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
 
     Derived from the arrays the stages allocate (renderer.py, scene.py):
       per pixel     19 (zbuf 4, vis 4, color 3, depth 4, object_id 4), + 12 for the normals image
-      per tile      264: per-chunk bin counts 64 x int32, bin start int64
+      per tile      520: per-chunk bin counts 64 x int64, bin start int64
       per vertex    208: packed positions, normals 2 x 24, object 4; clip 32, eye position 24,
                     eye normal 24, vertex colours 48, outcode 4, snapped xy 16, window z 8
       per face      170: packed indices 12, object 4; count 4, clipped 1, back 1, barycentric
@@ -46,7 +46,7 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     caller's and not counted.
     """
     tiles = -(-width // TILE) * -(-height // TILE)
-    total = ((BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if normals else 0)) * width * height + (4 * CHUNKS + 8) * tiles
+    total = ((BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if normals else 0)) * width * height + (8 * CHUNKS + 8) * tiles
              + 208 * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects + 100 * objects * lights
              + 2**20)
     if fan_triangles:

@@ -41,7 +41,7 @@ class Renderer:
         self.height = self.framebuffer.height
         tiles_x = (self.width + TILE - 1) // TILE
         tiles = tiles_x * ((self.height + TILE - 1) // TILE)
-        self._counts = np.zeros((CHUNKS, tiles), dtype=np.int32)
+        self._counts = np.zeros((CHUNKS, tiles), dtype=np.int64)
         self._bin_start = np.zeros(tiles + 1, dtype=np.int64)
         self._bin_tris = np.zeros(1024, dtype=np.int32)
         self._scratch = {}

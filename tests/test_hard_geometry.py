@@ -370,9 +370,6 @@ def test_a_mesh_of_ten_million_triangles():
     assert np.allclose(frame.depth[inside], 3.0)
 
 
-@pytest.mark.xfail(strict=True, reason="engine: a guard-band intersection on an edge between two vertices 1e18 or "
-                                       "more apart in x, 1e-3 from the eye, lands far off its plane (cancellation), "
-                                       "and the fan is dropped; reported to the engine's owner")
 @pytest.mark.parametrize("size, far", [(1e18, 1e19), (1e30, 10.0)])
 def test_a_triangle_1e18_wide_next_to_the_eye(size, far):
     # its bottom edge, 1e-3 in front of the eye, runs from x = -size to +size: x / w reaches 1e21 and more;
