@@ -32,7 +32,10 @@ from raster import Camera, CameraError, Light, Material, Mesh, RasterError, Rend
 from raster.material import MODELS, SHADINGS
 
 FUZZ_EXAMPLES = int(os.environ.get("RASTER_FUZZ_EXAMPLES", "40"))
-FUZZ = settings(max_examples=FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# CI's fast profile draws the same examples every run, so that a red build always reproduces;
+# a campaign (RASTER_FUZZ_EXAMPLES set) explores new ones each time.
+FUZZ = settings(max_examples=FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+                derandomize="RASTER_FUZZ_EXAMPLES" not in os.environ)
 DEPTH_RTOL = 1e-5
 
 
