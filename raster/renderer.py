@@ -15,11 +15,11 @@ import numpy as np
 
 from .binning import CHUNKS, TILE, bin_triangles
 from .clip import _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
+from .errors import RasterTypeError
 from .framebuffer import Framebuffer, check_memory, render_bytes
 from .image import Frame
 from .rasterize import _raster_tiles
 from .scene import Scene
-from .errors import RasterTypeError
 from .shading import _shade_pass
 from .vertex import _vertex_stage
 
@@ -77,7 +77,7 @@ class Renderer:
         width, height = self.width, self.height
         self._check_memory(scene, normals)
         geometry = scene.pack_geometry()
-        frame = scene.pack_frame(width, height)
+        per_frame = scene.pack_frame(width, height)
         vertices = len(geometry["positions"])
         faces = len(geometry["faces"])
         fb = self.framebuffer
@@ -90,9 +90,10 @@ class Renderer:
             state["vertex_rgb"] = vertex_rgb = self._buffer("vertex_rgb", (vertices, 6), np.float64)
             with numba.parallel_chunksize(ITEM_CHUNK):
                 _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
-                              frame["clip_from_object"], frame["view_from_object"], frame["normal_from_object"],
-                              frame["materials"], frame["object_modes"], frame["lights"], frame["ambient"],
-                              frame["products"], clip, eye_pos, eye_nrm, vertex_rgb)
+                              per_frame["clip_from_object"], per_frame["view_from_object"],
+                              per_frame["normal_from_object"], per_frame["materials"], per_frame["object_modes"],
+                              per_frame["lights"], per_frame["ambient"], per_frame["products"],
+                              clip, eye_pos, eye_nrm, vertex_rgb)
 
         def clip_and_setup():
             outcode = self._buffer("outcode", (vertices,), np.int32)
@@ -108,9 +109,9 @@ class Renderer:
                 state[name] = self._buffer(name, (faces,) + columns, dtype)
             with numba.parallel_chunksize(FACE_CHUNK):
                 _setup_faces(state["clip"], outcode, screen, window_z, geometry["faces"], geometry["face_object"],
-                             frame["object_modes"], width, height, state["tri_xy"], state["tri_z"], state["tri_bbox"],
-                             state["tri_face"], state["face_count"], state["face_clipped"], state["face_back"],
-                             state["face_bary"])
+                             per_frame["object_modes"], width, height, state["tri_xy"], state["tri_z"],
+                             state["tri_bbox"], state["tri_face"], state["face_count"], state["face_clipped"],
+                             state["face_back"], state["face_bary"])
             fans = _fan_offsets(state["face_count"], state["face_clipped"], state["fan_start"])
             if fans:
                 for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face"):
@@ -135,10 +136,11 @@ class Renderer:
         def shading():
             color, depth, object_id, normal_image = fb.outputs(normals)
             with numba.parallel_chunksize(ITEM_CHUNK):
-                _shade_pass(state["bin_start"], fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"], state["face_back"],
-                            state["face_bary"], frame["object_modes"], frame["materials"], frame["lights"],
-                            frame["ambient"], frame["products"], state["eye_pos"], state["eye_nrm"],
-                            state["vertex_rgb"], scene.background, color, depth, object_id, normal_image, normals)
+                _shade_pass(state["bin_start"], fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"],
+                            state["face_back"], state["face_bary"], per_frame["object_modes"], per_frame["materials"],
+                            per_frame["lights"], per_frame["ambient"], per_frame["products"], state["eye_pos"],
+                            state["eye_nrm"], state["vertex_rgb"], scene.background, color, depth, object_id,
+                            normal_image, normals)
             return Frame(color, depth, object_id, normal_image if normals else None)
 
         return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning),
