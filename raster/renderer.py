@@ -10,6 +10,10 @@ a larger scene comes and are reused otherwise. Python only validates and
 orchestrates; every loop runs in a compiled stage.
 """
 
+import contextlib
+import os
+import threading
+
 import numba
 import numpy as np
 
@@ -22,6 +26,24 @@ from .rasterize import _raster_tiles
 from .scene import Scene
 from .shading import _shade_pass
 from .vertex import _vertex_stage
+
+
+# Numba's threading layer, unless the user chose one: "forksafe" (TBB where it is
+# installed, else workqueue). GNU OpenMP, what Numba picks otherwise, kills a child
+# forked after a render at its first parallel loop (multiprocessing pools and data
+# loader workers fork), and under load every short loop waits for a pre-empted worker.
+if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
+    numba.config.THREADING_LAYER = "forksafe"
+# The workqueue layer must not be entered by two threads at once: raster's parallel
+# loops take turns, so renders from several Python threads are safe (each uses every core).
+_PARALLEL_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _parallel(chunk):
+    """Run one compiled parallel loop: alone in the process, `chunk` iterations handed out at a time."""
+    with _PARALLEL_LOCK, numba.parallel_chunksize(chunk):
+        yield
 
 
 # Iterations handed to a thread at a time. Work is scheduled dynamically, so a
@@ -88,7 +110,7 @@ class Renderer:
             state["eye_pos"] = eye_pos = self._buffer("eye_pos", (vertices, 3), np.float64)
             state["eye_nrm"] = eye_nrm = self._buffer("eye_nrm", (vertices, 3), np.float64)
             state["vertex_rgb"] = vertex_rgb = self._buffer("vertex_rgb", (vertices, 6), np.float64)
-            with numba.parallel_chunksize(ITEM_CHUNK):
+            with _parallel(ITEM_CHUNK):
                 _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
                               per_frame["clip_from_object"], per_frame["view_from_object"],
                               per_frame["normal_from_object"], per_frame["materials"], per_frame["object_modes"],
@@ -99,7 +121,7 @@ class Renderer:
             outcode = self._buffer("outcode", (vertices,), np.int32)
             screen = self._buffer("screen", (vertices, 2), np.int64)
             window_z = self._buffer("window_z", (vertices,), np.float64)
-            with numba.parallel_chunksize(VERTEX_CHUNK):
+            with _parallel(VERTEX_CHUNK):
                 _project_vertices(state["clip"], width, height, outcode, screen, window_z)
             for name, columns, dtype in (("face_count", (), np.int32), ("face_clipped", (), np.uint8),
                                          ("face_back", (), np.uint8), ("face_bary", (9,), np.float64),
@@ -107,7 +129,7 @@ class Renderer:
                                          ("tri_z", (3,), np.float64), ("tri_bbox", (4,), np.int32),
                                          ("tri_face", (), np.int32)):
                 state[name] = self._buffer(name, (faces,) + columns, dtype)
-            with numba.parallel_chunksize(FACE_CHUNK):
+            with _parallel(FACE_CHUNK):
                 _setup_faces(state["clip"], outcode, screen, window_z, geometry["faces"], geometry["face_object"],
                              per_frame["object_modes"], width, height, state["tri_xy"], state["tri_z"],
                              state["tri_bbox"], state["tri_face"], state["face_count"], state["face_clipped"],
@@ -117,25 +139,25 @@ class Renderer:
                 for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face"):
                     state[name] = self._grown(name, state[name], faces + fans)
                 clipped = np.flatnonzero(state["face_clipped"]).astype(np.int32)
-                with numba.parallel_chunksize(ITEM_CHUNK):
+                with _parallel(ITEM_CHUNK):
                     _setup_clipped(state["clip"], geometry["faces"], width, height, clipped, state["fan_start"],
                                    faces, state["tri_xy"], state["tri_z"], state["tri_bbox"], state["tri_face"],
                                    state["face_back"])
 
         def binning():
-            with numba.parallel_chunksize(ITEM_CHUNK):
+            with _parallel(ITEM_CHUNK):
                 state["bin_start"], self._bin_tris = bin_triangles(
                     state["tri_bbox"], state["tri_face"], state["face_count"], state["face_clipped"],
                     state["fan_start"], faces, width, height, self._counts, self._bin_start, self._bin_tris)
 
         def tile_raster():
-            with numba.parallel_chunksize(ITEM_CHUNK):
+            with _parallel(ITEM_CHUNK):
                 _raster_tiles(state["bin_start"], self._bin_tris, state["tri_xy"], state["tri_z"],
                               state["tri_bbox"], state["tri_face"], fb.zbuf, fb.vis)
 
         def shading():
             color, depth, object_id, normal_image = fb.outputs(normals)
-            with numba.parallel_chunksize(ITEM_CHUNK):
+            with _parallel(ITEM_CHUNK):
                 _shade_pass(state["bin_start"], fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"],
                             state["face_back"], state["face_bary"], per_frame["object_modes"], per_frame["materials"],
                             per_frame["lights"], per_frame["ambient"], per_frame["products"], state["eye_pos"],
