@@ -15,7 +15,6 @@ import math
 import numpy as np
 import pytest
 
-import raster
 import reference
 from raster import Camera, Light, Material, Mesh, Renderer, Scene
 
