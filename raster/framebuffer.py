@@ -1,10 +1,12 @@
 """Framebuffer: the per-pixel buffers a Renderer owns and reuses every frame.
 
-  zbuf (H, W) float32  window depth of the nearest fragment (cleared to 1.0 per tile)
+  zbuf (H, W) float32  window depth of the nearest fragment (cleared to 1.0 in every
+                       tile a triangle is binned to; empty tiles are left as they are)
   vis  (H, W) int32    visibility buffer: the face seen at each pixel, -1 for none
-Each frame's outputs (color uint8 x 3, depth float32, object_id int32) are
-allocated fresh so a returned Frame never changes. Together that is
-BYTES_PER_PIXEL bytes per pixel, plus 12 for the optional normals image.
+Each frame's outputs (color uint8 x 3, depth float32, object_id int32) come from
+a small pool: a set is reused only once no Frame or view refers to it, so a
+returned Frame never changes. Together that is BYTES_PER_PIXEL bytes per pixel,
+plus 12 for the optional normals image.
 
 The sizes are checked against the memory the system has available before
 anything is allocated: on Linux an allocation larger than that usually
