@@ -310,9 +310,14 @@ def _shade_pass(bin_start, vis, zbuf, faces, face_object, face_back, face_bary, 
                 r1 = face_bary[f, 3] * cx + face_bary[f, 4] * cy + face_bary[f, 5]
                 r2 = face_bary[f, 6] * cx + face_bary[f, 7] * cy + face_bary[f, 8]
                 inverse = 1.0 / (r0 + r1 + r2)
-                l0 = r0 * inverse
-                l1 = r1 * inverse
-                l2 = r2 * inverse
+                if abs(inverse) < math.inf:
+                    l0 = r0 * inverse
+                    l1 = r1 * inverse
+                    l2 = r2 * inverse
+                else:
+                    # a face degenerate in 3-D (collinear corners) that snapping still gave a
+                    # pixel has no barycentrics: it is shaded at its centroid
+                    l0 = l1 = l2 = 1.0 / 3.0
                 i0 = faces[f, 0]
                 i1 = faces[f, 1]
                 i2 = faces[f, 2]

@@ -375,3 +375,25 @@ def test_a_triangle_1e18_wide_next_to_the_eye(size, far):
     # it covers the whole view (the depth of every pixel is under 2.5, well resolved however far is)
     assert_matches_analytic([[(-size, -1, -1e-3), (size, -1, -1e-3), (0, size, -size)]], near=1e-4, far=far,
                             min_drawn=WIDTH * HEIGHT)
+
+
+def test_a_collinear_face_that_snapping_gives_a_pixel_shades_finitely():
+    # found by the fuzz campaign: three collinear corners whose snapped projection has area, so one pixel
+    # is covered, but whose barycentric planes are rounding noise (their sum is 0 at that pixel)
+    corners = np.array([[-5.849234022996445, -5.849234022996445, 9.41976439440976],
+                        [-5.849234022996445, -5.849234022996445, 0.0],
+                        [-5.849234022996445, -5.849234022996445, -5.849234022996445]])
+    transform = np.array([[0.9999460358078219, -1.149354977475831, 0.0, 0.0],
+                          [-1.1691806273135699, -0.6072601032552236, -1.2364978040730588, 0.0],
+                          [0.9196702894854917, 0.47766706179261653, -1.5719647516794082, 0.0],
+                          [0.0, 0.0, 0.0, 1.0]])
+    scene = Scene(camera=Camera.perspective(fovy=112.141653825251, target=(-0.542919237923066, 0.0, 0.0)),
+                  lights=[Light()])
+    scene.add(Mesh(corners, [[0, 2, 1]]), Material(), transform)
+    frame = Renderer(9, 38).render(scene, normals=True)
+    drawn = frame.object_id == 0
+    assert drawn.sum() <= 1
+    assert np.all(np.isfinite(frame.depth)) and np.all(np.isfinite(frame.normals))
+    # shaded at the face's centroid: its depth lies between the corners' depths
+    eye = (scene.camera.view_from_world @ transform @ np.column_stack([corners, np.ones(3)]).T)[2]
+    assert np.all((-eye.max() <= frame.depth[drawn]) & (frame.depth[drawn] <= -eye.min()))
