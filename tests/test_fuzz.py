@@ -15,7 +15,9 @@ the same tests with RASTER_FUZZ_EXAMPLES set, e.g.
 The campaign was run with 2,000 examples per test: 8,000 passing examples in 2.7 minutes, no
 failure. An earlier run of the same size found a 1e-249 light direction that the reference
 normalised to zero (fixed in tests/reference.py) and fans seen edge-on, which fold over (now
-excluded by the fan test's precondition).
+excluded by the fan test's precondition). A later run of 400 per test found a collinear face
+that snapping gave a pixel and whose depth came out NaN (now shaded at its centroid, with a
+regression test in test_hard_geometry.py); after the fix, 1,600 examples passed.
 """
 
 import math
