@@ -17,7 +17,8 @@ failure. An earlier run of the same size found a 1e-249 light direction that the
 normalised to zero (fixed in tests/reference.py) and fans seen edge-on, which fold over (now
 excluded by the fan test's precondition). A later run of 400 per test found a collinear face
 that snapping gave a pixel and whose depth came out NaN (now shaded at its centroid, with a
-regression test in test_hard_geometry.py); after the fix, 1,600 examples passed.
+regression test in test_hard_geometry.py); after the fix, 1,600 and then 8,000 examples
+(2,000 per test, 2 minutes) passed.
 """
 
 import math
