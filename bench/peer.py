@@ -21,7 +21,8 @@ import os
 
 import numpy as np
 
-from raster.shading import KERNELS, MODELS
+from raster.lighting import MODELS, POINT
+from raster.shading import KERNELS
 
 # Vertex layout: object-space position, normal (a flat object's vertices carry the face's
 # unnormalised geometric normal instead) and the face centroid (read by flat objects only).
@@ -219,33 +220,38 @@ class Peer:
 
 
 def _object_records(frame):
-    """The Object blocks: one OBJECT_BYTES std140 record per object."""
-    count = len(frame["materials"])
+    """The Object blocks: one OBJECT_BYTES std140 record per object, from a layout.FrameData."""
+    transforms, materials = frame.transforms, frame.materials
+    count = len(materials.kernel)
     records = np.zeros((count, OBJECT_BYTES // 4), dtype=np.float32)
     # GLSL matrices are column-major: store each transposed
-    records[:, 0:16] = frame["clip_from_object"].transpose(0, 2, 1).reshape(count, 16)
-    records[:, 16:32] = frame["view_from_object"].transpose(0, 2, 1).reshape(count, 16)
+    records[:, 0:16] = transforms.clip_from_object.transpose(0, 2, 1).reshape(count, 16)
+    records[:, 16:32] = transforms.view_from_object.transpose(0, 2, 1).reshape(count, 16)
     normal = np.zeros((count, 4, 4))
-    normal[:, :3, :3] = frame["normal_from_object"]
+    normal[:, :3, :3] = transforms.normal_from_object
     records[:, 32:48] = normal.transpose(0, 2, 1).reshape(count, 16)
-    materials = frame["materials"]
-    records[:, 48:51] = materials[:, 0:3]
-    records[:, 51] = materials[:, 9]
-    records[:, 52:55] = materials[:, 3:6]
-    records[:, 56:59] = materials[:, 6:9]
-    records[:, 59] = np.where(np.linalg.det(frame["view_from_object"][:, :3, :3]) < 0, -1.0, 1.0)
+    records[:, 48:51] = materials.ambient
+    records[:, 51] = materials.shininess
+    records[:, 52:55] = materials.diffuse
+    records[:, 56:59] = materials.specular
+    records[:, 59] = np.where(np.linalg.det(transforms.view_from_object[:, :3, :3]) < 0, -1.0, 1.0)
     mode = records[:, 60:64].view(np.int32)
-    mode[:, 0:3] = frame["object_modes"]
+    mode[:, 0] = materials.kernel
+    mode[:, 1] = materials.model
+    mode[:, 2] = materials.double_sided
     mode[:, 3] = np.arange(count)
     return records
 
 
 def _light_records(lights):
-    """The Lights block: position, ambient, diffuse, specular, attenuation as vec4s (one unused if none)."""
-    records = np.zeros((max(len(lights), 1), 20), dtype=np.float32)
-    records[:len(lights), 0:4] = lights[:, 0:4]
-    for k in range(4):
-        records[:len(lights), 4 + 4 * k:7 + 4 * k] = lights[:, 4 + 3 * k:7 + 3 * k]
+    """The Lights block from a layout.Lights: position (w = 0 directional, 1 point), ambient, diffuse,
+    specular, attenuation as vec4s (one unused record if there are no lights)."""
+    count = len(lights.kind)
+    records = np.zeros((max(count, 1), 20), dtype=np.float32)
+    records[:count, 0:3] = lights.position
+    records[:count, 3] = lights.kind == POINT
+    for k, values in enumerate((lights.ambient, lights.diffuse, lights.specular, lights.attenuation)):
+        records[:count, 4 + 4 * k:7 + 4 * k] = values
     return records
 
 
@@ -255,7 +261,7 @@ def _vertices(scene, frame):
     base = first = 0
     for o, item in enumerate(scene.objects):
         mesh = item.mesh
-        if frame["object_modes"][o, 0] == KERNELS["flat"]:
+        if frame.materials.kernel[o] == KERNELS["flat"]:
             # three vertices of its own per face, carrying the face's geometric normal and centroid
             corners = mesh.positions[mesh.faces]
             positions = corners.reshape(-1, 3)
@@ -288,7 +294,7 @@ class PeerScene:
         frame = scene.pack_frame(width, height)
         vertices, indices, spans = _vertices(scene, frame)
         self._objects = ctx.buffer(_object_records(frame).tobytes())
-        self._lights = ctx.buffer(_light_records(frame["lights"]).tobytes())
+        self._lights = ctx.buffer(_light_records(frame.lights).tobytes())
         self.fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((width, height), components=4)],
                                    depth_attachment=ctx.depth_renderbuffer((width, height)))
         self.background = tuple(float(c) for c in scene.background)
@@ -299,14 +305,14 @@ class PeerScene:
             return
         vbo, ibo = ctx.buffer(vertices.tobytes()), ctx.buffer(indices.tobytes())
         vaos = {}
-        lights = len(frame["lights"])
-        modes = frame["object_modes"]
+        lights = len(frame.lights.kind)
+        materials = frame.materials
         # one draw per object, its uniform block bound at its record
         for o, (first, count) in enumerate(spans):
             if count == 0:
                 continue
-            flags = moderngl.DEPTH_TEST | (0 if modes[o, 2] else moderngl.CULL_FACE)
-            for draws, program in ((self.draws, peer.program(int(modes[o, 0]), lights)),
+            flags = moderngl.DEPTH_TEST | (0 if materials.double_sided[o] else moderngl.CULL_FACE)
+            for draws, program in ((self.draws, peer.program(int(materials.kernel[o]), lights)),
                                    (self.id_draws, peer.id_program())):
                 if program.glo not in vaos:
                     vaos[program.glo] = self._vertex_array(program, vbo, ibo)

@@ -1,15 +1,13 @@
 """Binning: sort the set-up triangles into TILE x TILE pixel tiles, in draw order.
 
-Inputs (clip.py layouts): tri_bbox (T, 4), tri_face (T,), face_count and
-face_clipped (F,), fan_start (F,), and the fan base slot F. Triangles are
-visited in face order, a clipped face's fan in place of the face, so every bin
-lists its triangles in the order the objects and faces were added.
+Input: the Setup (layout.py: tri_bbox, tri_face and the per-face fan
+bookkeeping). Triangles are visited in face order, a clipped face's fan in
+place of the face, so every bin lists its triangles in the order the objects
+and faces were added.
 
-Outputs: bin_start (tiles + 1,) int64 and bin_tris (entries,) int32, tile t
-holding bin_tris[bin_start[t]:bin_start[t + 1]]; tiles are numbered row-major,
-tiles_x = ceil(width / TILE) per row.
+Output: layout.Bins; tiles are numbered row-major, ceil(width / TILE) per row.
 
-Faces are split into CHUNKS contiguous chunks binned in parallel, each with
+Faces are split into BIN_CHUNKS contiguous chunks binned in parallel, each with
 its own counts; chunk c's entries land after chunk c - 1's in every bin, so the
 result does not depend on the number of threads.
 """
@@ -17,35 +15,42 @@ result does not depend on the number of threads.
 import numpy as np
 from numba import njit, prange
 
-TILE_SHIFT = 6
-TILE = 1 << TILE_SHIFT  # 64 x 64 pixels, as llvmpipe
-CHUNKS = 64
+from .framebuffer import check_memory
+from .layout import Bins
+from .limits import BIN_CHUNKS, TILE, TILE_SHIFT
 
 
 @njit(cache=True, inline="always")
-def _face_triangles(f, face_count, face_clipped, fan_start, base):
+def _face_triangles(f, setup):
     """The first raster-triangle slot of face f and how many follow."""
-    if face_clipped[f]:
-        return base + fan_start[f], face_count[f]
-    return f, face_count[f]
+    if setup.face_clipped[f]:
+        return setup.face_count.shape[0] + setup.fan_start[f], setup.face_count[f]
+    return f, setup.face_count[f]
+
+
+@njit(cache=True)
+def _count_chunk(c, setup, tiles_x, tiles, counts):
+    """Count chunk c's (triangle, tile) pairs per tile into counts[c]."""
+    faces = setup.face_count.shape[0]
+    tri_bbox = setup.tri_bbox
+    per_chunk = (faces + BIN_CHUNKS - 1) // BIN_CHUNKS
+    row = counts[c]
+    for t in range(tiles):
+        row[t] = 0
+    for f in range(c * per_chunk, min(faces, (c + 1) * per_chunk)):
+        first, n = _face_triangles(f, setup)
+        for s in range(first, first + n):
+            if setup.tri_face[s] < 0:
+                continue
+            for ty in range(tri_bbox[s, 1] >> TILE_SHIFT, (tri_bbox[s, 3] >> TILE_SHIFT) + 1):
+                for tx in range(tri_bbox[s, 0] >> TILE_SHIFT, (tri_bbox[s, 2] >> TILE_SHIFT) + 1):
+                    row[ty * tiles_x + tx] += 1
 
 
 @njit(cache=True, parallel=True)
-def _bin_count(tri_bbox, tri_face, face_count, face_clipped, fan_start, base, tiles_x, tiles, counts):
-    faces = face_count.shape[0]
-    per_chunk = (faces + CHUNKS - 1) // CHUNKS
-    for c in prange(CHUNKS):
-        row = counts[c]
-        for t in range(tiles):
-            row[t] = 0
-        for f in range(c * per_chunk, min(faces, (c + 1) * per_chunk)):
-            first, n = _face_triangles(f, face_count, face_clipped, fan_start, base)
-            for s in range(first, first + n):
-                if tri_face[s] < 0:
-                    continue
-                for ty in range(tri_bbox[s, 1] >> TILE_SHIFT, (tri_bbox[s, 3] >> TILE_SHIFT) + 1):
-                    for tx in range(tri_bbox[s, 0] >> TILE_SHIFT, (tri_bbox[s, 2] >> TILE_SHIFT) + 1):
-                        row[ty * tiles_x + tx] += 1
+def _bin_count(setup, tiles_x, tiles, counts):
+    for c in prange(BIN_CHUNKS):
+        _count_chunk(c, setup, tiles_x, tiles, counts)
 
 
 @njit(cache=True)
@@ -54,7 +59,7 @@ def _bin_offsets(counts, bin_start):
     total = 0
     for t in range(counts.shape[1]):
         bin_start[t] = total
-        for c in range(CHUNKS):
+        for c in range(BIN_CHUNKS):
             n = counts[c, t]
             counts[c, t] = total
             total += n
@@ -62,35 +67,43 @@ def _bin_offsets(counts, bin_start):
     return total
 
 
+@njit(cache=True)
+def _fill_chunk(c, setup, tiles_x, counts, bin_tris):
+    """Write chunk c's triangles into their bins at the write positions counts[c]."""
+    faces = setup.face_count.shape[0]
+    tri_bbox = setup.tri_bbox
+    per_chunk = (faces + BIN_CHUNKS - 1) // BIN_CHUNKS
+    cursor = counts[c]
+    for f in range(c * per_chunk, min(faces, (c + 1) * per_chunk)):
+        first, n = _face_triangles(f, setup)
+        for s in range(first, first + n):
+            if setup.tri_face[s] < 0:
+                continue
+            for ty in range(tri_bbox[s, 1] >> TILE_SHIFT, (tri_bbox[s, 3] >> TILE_SHIFT) + 1):
+                for tx in range(tri_bbox[s, 0] >> TILE_SHIFT, (tri_bbox[s, 2] >> TILE_SHIFT) + 1):
+                    t = ty * tiles_x + tx
+                    bin_tris[cursor[t]] = s
+                    cursor[t] += 1
+
+
 @njit(cache=True, parallel=True)
-def _bin_fill(tri_bbox, tri_face, face_count, face_clipped, fan_start, base, tiles_x, counts, bin_tris):
-    faces = face_count.shape[0]
-    per_chunk = (faces + CHUNKS - 1) // CHUNKS
-    for c in prange(CHUNKS):
-        cursor = counts[c]
-        for f in range(c * per_chunk, min(faces, (c + 1) * per_chunk)):
-            first, n = _face_triangles(f, face_count, face_clipped, fan_start, base)
-            for s in range(first, first + n):
-                if tri_face[s] < 0:
-                    continue
-                for ty in range(tri_bbox[s, 1] >> TILE_SHIFT, (tri_bbox[s, 3] >> TILE_SHIFT) + 1):
-                    for tx in range(tri_bbox[s, 0] >> TILE_SHIFT, (tri_bbox[s, 2] >> TILE_SHIFT) + 1):
-                        t = ty * tiles_x + tx
-                        bin_tris[cursor[t]] = s
-                        cursor[t] += 1
+def _bin_fill(setup, tiles_x, counts, bin_tris):
+    for c in prange(BIN_CHUNKS):
+        _fill_chunk(c, setup, tiles_x, counts, bin_tris)
 
 
-def bin_triangles(tri_bbox, tri_face, face_count, face_clipped, fan_start, base, width, height, counts, bin_start,
-                  bin_tris):
-    """Bin every drawn triangle; returns (bin_start, bin_tris), bin_tris grown when too small."""
+def bin_triangles(setup, width, height, counts, bins):
+    """Bin every drawn triangle of `setup`; returns the Bins, their tris grown when too small.
+
+    counts (BIN_CHUNKS, tiles) int64 is scratch; `bins` the previous frame's, reused.
+    """
     tiles_x = (width + TILE - 1) >> TILE_SHIFT
     tiles = tiles_x * ((height + TILE - 1) >> TILE_SHIFT)
-    _bin_count(tri_bbox, tri_face, face_count, face_clipped, fan_start, base, tiles_x, tiles, counts)
-    total = _bin_offsets(counts, bin_start)
-    if len(bin_tris) < total:
-        from .framebuffer import check_memory  # framebuffer.py imports this module's tile constants
-
+    _bin_count(setup, tiles_x, tiles, counts)
+    total = _bin_offsets(counts, bins.start)
+    tris = bins.tris
+    if len(tris) < total:
         check_memory(4 * total, f"binning {total:,} (triangle, tile) pairs")
-        bin_tris = np.empty(max(total, 2 * len(bin_tris)), dtype=np.int32)
-    _bin_fill(tri_bbox, tri_face, face_count, face_clipped, fan_start, base, tiles_x, counts, bin_tris)
-    return bin_start, bin_tris
+        tris = np.empty(max(total, 2 * len(tris)), dtype=np.int32)
+    _bin_fill(setup, tiles_x, counts, tris)
+    return Bins(bins.start, tris)

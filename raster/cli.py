@@ -770,7 +770,7 @@ def describe(item, scene, width, height):
              + f", eye {_vector(camera.eye)}, target {_vector(camera.target)}, up {_vector(camera.up)}",
              f"  lights: {len(scene.lights)}"]
     for i, light in enumerate(scene.lights):
-        where = (f"directional from {_vector(light.position[:3])}" if light.directional
+        where = (f"directional from {_vector(light.position[:3])}" if light.kind == "directional"
                  else f"point at {_vector(light.position[:3])}, attenuation {_vector(light.attenuation)}")
         lines.append(f"    [{i}] {where}, {light.space} space; ambient {_vector(light.ambient)}, "
                      f"diffuse {_vector(light.diffuse)}, specular {_vector(light.specular)}")

@@ -1,7 +1,7 @@
 """Clip and setup: clip-space triangles to snapped, culled screen triangles.
 
-Inputs: clip (V, 4) float64 from the vertex stage, faces (F, 3) int32,
-face_object (F,) int32, object_modes (O, 3) int32 (column 2: double-sided).
+Inputs: clip (V, 4) float64 from the vertex stage (layout.Vertices), the
+Geometry's faces and face_object, and Materials.double_sided per object.
 
 Clipping: every vertex is classified and projected once (_project_vertices).
 A triangle with a vertex outside the near plane (z >= -w), the far plane
@@ -19,20 +19,9 @@ default), which is a negative signed area in the y-down screen. Back faces are
 culled unless the object is double-sided; every kept triangle is stored with
 its vertices reordered to a positive area.
 
-Outputs (slot f for face f when it is not clipped; clipped faces' fans go to
-slots F + offset):
-  tri_xy   (T, 6) int32    X0 Y0 X1 Y1 X2 Y2 in 1/256 px, positive area
-  tri_z    (T, 3) float64  window depth of the three vertices
-  tri_bbox (T, 4) int32    inclusive pixel bounds x0 y0 x1 y1, inside the viewport
-  tri_face (T,)   int32    the face drawn, -1 for a slot that draws nothing
-Per face:
-  face_count   (F,)   int32  raster triangles made (a fan's slots may hold -1)
-  face_clipped (F,)   uint8  1 when the face was clipped (its triangles are in the fan slots)
-  face_back    (F,)   uint8  1 when the face is seen from its back
-  face_bary    (F, 9) float64  perspective-correct barycentrics: row i of the
-               3x3 gives vertex i's weight, up to a common factor, as
-               row . (px, py, 1) at pixel position (px, py); valid on the
-               whole visible part of the face, clipped or not.
+Outputs: layout.Projected (per vertex) and layout.Setup (per raster
+triangle and per face; its barycentric planes are valid on the whole visible
+part of a face, clipped or not).
 """
 
 import math
@@ -40,14 +29,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-SUBPIXEL_BITS = 8
-SUBPIXEL = 1 << SUBPIXEL_BITS
-# Screen coordinates stay within GUARD_PIXELS + MAX_SIZE = 2^16 px of the origin:
-# 2^24 in fixed point, so a vertex fits int32 and an edge function, a product of
-# two differences of at most 2^25, stays below 2^51 in int64.
-GUARD_PIXELS = 32768
-MAX_SIZE = 32768
-MAX_POLYGON = 12
+from .limits import GUARD_PIXELS, MAX_POLYGON, SUBPIXEL
 # outcode bits of the six clip planes (near, far, guard band)
 CLIP_BITS = 63
 
@@ -73,35 +55,40 @@ def _guard(width, height):
     return 1.0 + 2.0 * GUARD_PIXELS / width, 1.0 + 2.0 * GUARD_PIXELS / height
 
 
+@njit(cache=True)
+def _project_vertex(v, clip, width, height, projected):
+    """Classify vertex v against the clip planes and, inside them all, project it (one work item)."""
+    gx, gy = _guard(width, height)
+    x = clip[v, 0]
+    y = clip[v, 1]
+    z = clip[v, 2]
+    w = clip[v, 3]
+    code = 0 if w > 0.0 else 1
+    for plane in range(6):
+        if _plane_distance(plane, x, y, z, w, gx, gy) < 0.0:
+            code |= 1 << plane
+    for plane in range(2, 6):
+        if _plane_distance(plane, x, y, z, w, 1.0, 1.0) < 0.0:
+            code |= 1 << (plane + 4)
+    projected.outcode[v] = code
+    if code & CLIP_BITS == 0:
+        X, Y = _snap(x, y, w, width, height)
+        projected.screen[v, 0] = X
+        projected.screen[v, 1] = Y
+        projected.window_z[v] = z / w * 0.5 + 0.5
+
+
 @njit(cache=True, parallel=True)
-def _project_vertices(clip, width, height, outcode, screen, window_z):
+def _project_vertices(clip, width, height, projected):
     """Classify and project every vertex once, for the faces that share it.
 
-    outcode (V,) int32: bit k (0-5) set when the vertex is outside clip plane k
-    (a vertex with w <= 0 counts as outside the near plane), bit 6 + k when
-    outside frustum plane 2 + k (x, y = +-w). For a vertex inside all six clip
-    planes, screen (V, 2) int64 gets its snapped X, Y and window_z (V,) float64
-    its window depth.
+    outcode bit k (0-5) is set when the vertex is outside clip plane k (a vertex
+    with w <= 0 counts as outside the near plane), bit 6 + k when outside
+    frustum plane 2 + k (x, y = +-w). A vertex inside all six clip planes gets
+    its snapped screen X, Y and its window depth.
     """
-    gx, gy = _guard(width, height)
     for v in prange(clip.shape[0]):
-        x = clip[v, 0]
-        y = clip[v, 1]
-        z = clip[v, 2]
-        w = clip[v, 3]
-        code = 0 if w > 0.0 else 1
-        for plane in range(6):
-            if _plane_distance(plane, x, y, z, w, gx, gy) < 0.0:
-                code |= 1 << plane
-        for plane in range(2, 6):
-            if _plane_distance(plane, x, y, z, w, 1.0, 1.0) < 0.0:
-                code |= 1 << (plane + 4)
-        outcode[v] = code
-        if code & CLIP_BITS == 0:
-            X, Y = _snap(x, y, w, width, height)
-            screen[v, 0] = X
-            screen[v, 1] = Y
-            window_z[v] = z / w * 0.5 + 0.5
+        _project_vertex(v, clip, width, height, projected)
 
 
 @njit(cache=True, inline="always")
@@ -175,23 +162,29 @@ def _snap(x, y, w, width, height):
 
 
 @njit(cache=True)
-def _emit(x0, y0, z0, w0, x1, y1, z1, w1, x2, y2, z2, w2, width, height, keep_front, keep_back, face, slot,
-          tri_xy, tri_z, tri_bbox, tri_face):
-    """Project, snap and cull one clip-space triangle into `slot`; returns 1 front, -1 back, 0 dropped."""
-    tri_face[slot] = -1
-    if not (w0 > 0.0 and w1 > 0.0 and w2 > 0.0):
+def _emit(poly, a, b, c, width, height, back, face, slot, setup):
+    """Project, snap and cull the triangle of polygon corners a, b, c into `slot`.
+
+    Keeps only the side `back` says the face was seen from; returns 1 front, -1 back, 0 dropped.
+    """
+    setup.tri_face[slot] = -1
+    if not (poly[a, 3] > 0.0 and poly[b, 3] > 0.0 and poly[c, 3] > 0.0):
         return 0
-    X0, Y0 = _snap(x0, y0, w0, width, height)
-    X1, Y1 = _snap(x1, y1, w1, width, height)
-    X2, Y2 = _snap(x2, y2, w2, width, height)
-    return _emit_snapped(X0, Y0, z0 / w0 * 0.5 + 0.5, X1, Y1, z1 / w1 * 0.5 + 0.5, X2, Y2, z2 / w2 * 0.5 + 0.5,
-                         width, height, keep_front, keep_back, face, slot, tri_xy, tri_z, tri_bbox, tri_face)
+    X0, Y0 = _snap(poly[a, 0], poly[a, 1], poly[a, 3], width, height)
+    X1, Y1 = _snap(poly[b, 0], poly[b, 1], poly[b, 3], width, height)
+    X2, Y2 = _snap(poly[c, 0], poly[c, 1], poly[c, 3], width, height)
+    depths = (poly[a, 2] / poly[a, 3] * 0.5 + 0.5, poly[b, 2] / poly[b, 3] * 0.5 + 0.5,
+              poly[c, 2] / poly[c, 3] * 0.5 + 0.5)
+    return _emit_snapped((X0, X1, X2), (Y0, Y1, Y2), depths, width, height, not back, back, face, slot, setup)
 
 
 @njit(cache=True)
-def _emit_snapped(X0, Y0, d0, X1, Y1, d1, X2, Y2, d2, width, height, keep_front, keep_back, face, slot,
-                  tri_xy, tri_z, tri_bbox, tri_face):
-    """Cull a snapped triangle and store it in `slot`; returns 1 front, -1 back, 0 dropped."""
+def _emit_snapped(xs, ys, depths, width, height, keep_front, keep_back, face, slot, setup):
+    """Cull a snapped triangle (xs, ys in 1/SUBPIXEL px) and store it in `slot`; returns 1 front, -1 back, 0 dropped."""
+    X0, X1, X2 = xs
+    Y0, Y1, Y2 = ys
+    d0, d1, d2 = depths
+    tri_xy, tri_z, tri_bbox, tri_face = setup.tri_xy, setup.tri_z, setup.tri_bbox, setup.tri_face
     tri_face[slot] = -1
     area = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0)
     if area == 0:
@@ -234,9 +227,9 @@ def _barycentric_planes(clip, i0, i1, i2, width, height, face_bary, f):
     bx, by, bw = _homogeneous_screen(clip, i1, width, height)
     cx, cy, cw = _homogeneous_screen(clip, i2, width, height)
     _cross_into(face_bary, f, 0, bx, by, bw, cx, cy, cw)
-    _cross_into(face_bary, f, 3, cx, cy, cw, ax, ay, aw)
-    _cross_into(face_bary, f, 6, ax, ay, aw, bx, by, bw)
-    return ax * face_bary[f, 0] + ay * face_bary[f, 1] + aw * face_bary[f, 2]
+    _cross_into(face_bary, f, 1, cx, cy, cw, ax, ay, aw)
+    _cross_into(face_bary, f, 2, ax, ay, aw, bx, by, bw)
+    return ax * face_bary[f, 0, 0] + ay * face_bary[f, 0, 1] + aw * face_bary[f, 0, 2]
 
 
 @njit(cache=True, inline="always")
@@ -247,58 +240,61 @@ def _homogeneous_screen(clip, i, width, height):
 
 @njit(cache=True, inline="always")
 def _cross_into(out, f, k, ax, ay, aw, bx, by, bw):
-    out[f, k] = ay * bw - aw * by
-    out[f, k + 1] = aw * bx - ax * bw
-    out[f, k + 2] = ax * by - ay * bx
-
-
-@njit(cache=True, parallel=True)
-def _setup_faces(clip, outcode, screen, window_z, faces, face_object, object_modes, width, height,
-                 tri_xy, tri_z, tri_bbox, tri_face, face_count, face_clipped, face_back, face_bary):
-    """Pass 1: set up every face that needs no clipping; count the fan of every face that does.
-
-    outcode, screen and window_z come from _project_vertices.
-    """
-    gx, gy = _guard(width, height)
-    for f in prange(faces.shape[0]):
-        i0 = faces[f, 0]
-        i1 = faces[f, 1]
-        i2 = faces[f, 2]
-        double_sided = object_modes[face_object[f], 2] != 0
-        face_count[f] = 0
-        face_clipped[f] = 0
-        face_back[f] = 0
-        tri_face[f] = -1
-        c0 = outcode[i0]
-        c1 = outcode[i1]
-        c2 = outcode[i2]
-        if c0 & c1 & c2:
-            # wholly outside one plane
-            continue
-        if (c0 | c1 | c2) & CLIP_BITS:
-            det = _barycentric_planes(clip, i0, i1, i2, width, height, face_bary, f)
-            if det == 0.0 or (det > 0.0 and not double_sided):
-                continue
-            poly = np.empty((MAX_POLYGON, 4))
-            scratch = np.empty((MAX_POLYGON, 4))
-            count = _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch)
-            if count >= 3:
-                face_clipped[f] = 1
-                face_back[f] = 1 if det > 0.0 else 0
-                face_count[f] = count - 2
-            continue
-        facing = _emit_snapped(screen[i0, 0], screen[i0, 1], window_z[i0], screen[i1, 0], screen[i1, 1],
-                               window_z[i1], screen[i2, 0], screen[i2, 1], window_z[i2], width, height, True,
-                               double_sided, f, f, tri_xy, tri_z, tri_bbox, tri_face)
-        if facing != 0:
-            face_count[f] = 1
-            face_back[f] = 1 if facing < 0 else 0
-            _barycentric_planes(clip, i0, i1, i2, width, height, face_bary, f)
+    out[f, k, 0] = ay * bw - aw * by
+    out[f, k, 1] = aw * bx - ax * bw
+    out[f, k, 2] = ax * by - ay * bx
 
 
 @njit(cache=True)
-def _fan_offsets(face_count, face_clipped, fan_start):
-    """Exclusive prefix sum of the clipped faces' fan sizes; returns the total."""
+def _setup_face(f, clip, projected, geometry, double_sided_object, width, height, setup):
+    """Set up face f if it needs no clipping; else count its fan (one work item of _setup_faces)."""
+    outcode, screen, window_z = projected
+    i0 = geometry.faces[f, 0]
+    i1 = geometry.faces[f, 1]
+    i2 = geometry.faces[f, 2]
+    double_sided = double_sided_object[geometry.face_object[f]]
+    setup.face_count[f] = 0
+    setup.face_clipped[f] = 0
+    setup.face_back[f] = 0
+    setup.tri_face[f] = -1
+    c0 = outcode[i0]
+    c1 = outcode[i1]
+    c2 = outcode[i2]
+    if c0 & c1 & c2:
+        # wholly outside one plane
+        return
+    if (c0 | c1 | c2) & CLIP_BITS:
+        det = _barycentric_planes(clip, i0, i1, i2, width, height, setup.face_bary, f)
+        if det == 0.0 or (det > 0.0 and not double_sided):
+            return
+        gx, gy = _guard(width, height)
+        poly = np.empty((MAX_POLYGON, 4))
+        scratch = np.empty((MAX_POLYGON, 4))
+        count = _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch)
+        if count >= 3:
+            setup.face_clipped[f] = 1
+            setup.face_back[f] = 1 if det > 0.0 else 0
+            setup.face_count[f] = count - 2
+        return
+    facing = _emit_snapped((screen[i0, 0], screen[i1, 0], screen[i2, 0]), (screen[i0, 1], screen[i1, 1], screen[i2, 1]),
+                           (window_z[i0], window_z[i1], window_z[i2]), width, height, True, double_sided, f, f, setup)
+    if facing != 0:
+        setup.face_count[f] = 1
+        setup.face_back[f] = 1 if facing < 0 else 0
+        _barycentric_planes(clip, i0, i1, i2, width, height, setup.face_bary, f)
+
+
+@njit(cache=True, parallel=True)
+def _setup_faces(clip, projected, geometry, double_sided_object, width, height, setup):
+    """Pass 1: set up every face that needs no clipping; count the fan of every face that does."""
+    for f in prange(geometry.faces.shape[0]):
+        _setup_face(f, clip, projected, geometry, double_sided_object, width, height, setup)
+
+
+@njit(cache=True)
+def _fan_offsets(setup):
+    """Exclusive prefix sum of the clipped faces' fan sizes into setup.fan_start; returns the total."""
+    face_count, face_clipped, fan_start = setup.face_count, setup.face_clipped, setup.fan_start
     total = 0
     for f in range(face_count.shape[0]):
         fan_start[f] = total
@@ -307,22 +303,20 @@ def _fan_offsets(face_count, face_clipped, fan_start):
     return total
 
 
-@njit(cache=True, parallel=True)
-def _setup_clipped(clip, faces, width, height, clipped, fan_start, base,
-                   tri_xy, tri_z, tri_bbox, tri_face, face_back):
-    """Pass 2: clip each face in `clipped` and set up its fan in slots base + fan_start[f] + k."""
+@njit(cache=True)
+def _setup_fan(f, clip, faces, width, height, setup):
+    """Clip face f and set up its fan in slots F + fan_start[f] + k (one work item of _setup_clipped)."""
     gx, gy = _guard(width, height)
+    poly = np.empty((MAX_POLYGON, 4))
+    scratch = np.empty((MAX_POLYGON, 4))
+    count = _clip_polygon(clip, faces[f, 0], faces[f, 1], faces[f, 2], gx, gy, poly, scratch)
+    back = setup.face_back[f] != 0
+    for k in range(count - 2):
+        _emit(poly, 0, k + 1, k + 2, width, height, back, f, faces.shape[0] + setup.fan_start[f] + k, setup)
+
+
+@njit(cache=True, parallel=True)
+def _setup_clipped(clip, faces, width, height, clipped, setup):
+    """Pass 2: clip each face in `clipped` and set up its fan."""
     for j in prange(clipped.shape[0]):
-        f = clipped[j]
-        i0 = faces[f, 0]
-        i1 = faces[f, 1]
-        i2 = faces[f, 2]
-        poly = np.empty((MAX_POLYGON, 4))
-        scratch = np.empty((MAX_POLYGON, 4))
-        count = _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch)
-        back = face_back[f] != 0
-        for k in range(count - 2):
-            _emit(poly[0, 0], poly[0, 1], poly[0, 2], poly[0, 3],
-                  poly[k + 1, 0], poly[k + 1, 1], poly[k + 1, 2], poly[k + 1, 3],
-                  poly[k + 2, 0], poly[k + 2, 1], poly[k + 2, 2], poly[k + 2, 3],
-                  width, height, not back, back, f, base + fan_start[f] + k, tri_xy, tri_z, tri_bbox, tri_face)
+        _setup_fan(clipped[j], clip, faces, width, height, setup)

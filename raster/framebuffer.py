@@ -17,9 +17,9 @@ import sys
 
 import numpy as np
 
-from .binning import CHUNKS, TILE
-from .clip import MAX_SIZE
 from .errors import RenderError
+from .layout import Outputs
+from .limits import BIN_CHUNKS, MAX_SIZE, TILE
 from .validate import positive_int
 
 BUFFER_BYTES_PER_PIXEL = 4 + 4  # zbuf, vis
@@ -48,7 +48,7 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     caller's and not counted.
     """
     tiles = -(-width // TILE) * -(-height // TILE)
-    total = ((BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if normals else 0)) * width * height + (8 * CHUNKS + 8) * tiles
+    total = ((BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if normals else 0)) * width * height + (8 * BIN_CHUNKS + 8) * tiles
              + 208 * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects + 100 * objects * lights
              + 2**20)
     if fan_triangles:
@@ -114,7 +114,7 @@ class Framebuffer:
                               f"buffers, which could not be allocated") from None
 
     def outputs(self, want_normals):
-        """Output arrays for one frame: color, depth, object_id, normals (or a 1x1 placeholder).
+        """layout.Outputs for one frame (normals an empty placeholder unless want_normals).
 
         A set of arrays an earlier Frame handed out is reused once nothing but this
         pool refers to any of them (the Frame and every view of its arrays are
@@ -122,7 +122,7 @@ class Framebuffer:
         page-faults nothing. Otherwise a fresh set is made.
         """
         for outputs in self._pool:
-            if (outputs[3].ndim == 3 and outputs[3].shape[0] > 1) == want_normals and _unreferenced(outputs):
+            if (outputs.normals.size > 0) == want_normals and _unreferenced(outputs):
                 return outputs
         outputs = self._allocate(want_normals)
         self._pool = self._pool[-(POOL_SIZE - 1):] + [outputs]
@@ -137,7 +137,7 @@ class Framebuffer:
             color = np.empty(shape + (3,), dtype=np.uint8)
             depth = np.empty(shape, dtype=np.float32)
             object_id = np.empty(shape, dtype=np.int32)
-            normals = np.empty(shape + (3,) if want_normals else (1, 1, 3), dtype=np.float32)
+            normals = np.empty(shape + (3,) if want_normals else (0, 0, 3), dtype=np.float32)
         except MemoryError:
             raise RenderError(f"{what} need {needed:,} bytes, which could not be allocated") from None
-        return color, depth, object_id, normals
+        return Outputs(color, depth, object_id, normals)

@@ -56,8 +56,9 @@ class Light:
         self.space = space
 
     @property
-    def directional(self):
-        return self.position[3] == 0.0
+    def kind(self):
+        """The light's kind, a name of lighting.LIGHT_KINDS: "directional" (w = 0) or "point" (w = 1)."""
+        return "directional" if self.position[3] == 0.0 else "point"
 
     def __repr__(self):
         return (f"Light(position={self.position.tolist()}, ambient={self.ambient.tolist()}, "

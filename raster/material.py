@@ -12,12 +12,14 @@ import math
 import numpy as np
 
 from .errors import MaterialError, RasterTypeError
+from .lighting import MODELS as MODEL_IDS
+from .limits import MAX_SHININESS
+from .shading import KERNELS
 from .validate import checked, choice, real, rgb, show
 
-SHADINGS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
-MODELS = ("blinn-phong", "phong")
-# max(n.h, 0) can exceed 1 by a few ulps; raised to a larger power it would overflow to inf.
-MAX_SHININESS = 1e6
+# the names of shading.py's kernel table and lighting.py's reflection models
+SHADINGS = tuple(KERNELS)
+MODELS = tuple(MODEL_IDS)
 
 
 def _shininess(value):

@@ -13,16 +13,9 @@ import os
 
 import numpy as np
 
-from .clip import MAX_POLYGON
 from .errors import MeshError, MeshFileError, RasterTypeError
-from .validate import MAX_VALUE, bounded, choice, real_array, show
-
-# Vertices are addressed with int32 inside the kernels, and a face's id is
-# stored per pixel in an int32 visibility buffer.
-MAX_ELEMENTS = 2**31 - 1
-# A clipped face becomes a fan of up to MAX_POLYGON - 2 raster triangles, stored
-# after the F per-face slots and addressed with int32 in the bins: F + 10 F slots.
-MAX_FACES = MAX_ELEMENTS // (MAX_POLYGON - 1)
+from .limits import MAX_ELEMENTS, MAX_FACES, MAX_VALUE
+from .validate import bounded, choice, real_array, show
 
 NORMAL_MODES = ("vertex", "face")
 

@@ -1,7 +1,7 @@
 """Tile rasterization: binned triangles into the depth and visibility buffers.
 
-Inputs: the binned triangles (binning.py) and their setup (clip.py: tri_xy in
-1/256 px with positive signed area, tri_z window depths, tri_bbox, tri_face).
+Inputs (layout.py): the Bins and the Setup's raster triangles (tri_xy in
+1/SUBPIXEL px with positive signed area, tri_z window depths, tri_bbox, tri_face).
 
 Outputs, written in place, (H, W) row-major, row 0 at the top:
   zbuf (float32) window depth in [0, 1] of the nearest fragment, 1.0 where none
@@ -25,8 +25,7 @@ empty from the bins).
 import numpy as np
 from numba import njit, prange
 
-from .binning import TILE, TILE_SHIFT
-from .clip import SUBPIXEL
+from .limits import SUBPIXEL, TILE, TILE_SHIFT
 
 
 @njit(cache=True, inline="always")
@@ -55,8 +54,9 @@ def _span_limit(value, step, lo, hi):
 
 
 @njit(cache=True)
-def _raster_triangle(s, tri_xy, tri_z, tri_bbox, tri_face, x_lo, y_lo, x_hi, y_hi, zbuf, vis):
+def _raster_triangle(s, setup, x_lo, y_lo, x_hi, y_hi, zbuf, vis):
     """Draw raster triangle s inside the pixel rectangle [x_lo, x_hi] x [y_lo, y_hi]."""
+    tri_xy, tri_z, tri_bbox = setup.tri_xy, setup.tri_z, setup.tri_bbox
     x0 = max(x_lo, tri_bbox[s, 0])
     y0 = max(y_lo, tri_bbox[s, 1])
     x1 = min(x_hi, tri_bbox[s, 2])
@@ -78,7 +78,7 @@ def _raster_triangle(s, tri_xy, tri_z, tri_bbox, tri_face, x_lo, y_lo, x_hi, y_h
     dz2 = tri_z[s, 2] - z0
     # depth per pixel step in x, from the barycentric weights of vertices 1 and 2
     zx = (dz1 * a1 + dz2 * a2) * SUBPIXEL / area
-    face = tri_face[s]
+    face = setup.tri_face[s]
     half = SUBPIXEL // 2
     for y in range(y0, y1 + 1):
         py = np.int64(y) * SUBPIXEL + half
@@ -104,22 +104,27 @@ def _raster_triangle(s, tri_xy, tri_z, tri_bbox, tri_face, x_lo, y_lo, x_hi, y_h
                 vis[y, x] = face
 
 
-@njit(cache=True, parallel=True)
-def _raster_tiles(bin_start, bin_tris, tri_xy, tri_z, tri_bbox, tri_face, zbuf, vis):
+@njit(cache=True)
+def _raster_tile(t, bins, setup, zbuf, vis):
+    """Clear tile t and draw its binned triangles in order (one work item of _raster_tiles)."""
+    if bins.start[t] == bins.start[t + 1]:
+        # nothing to draw; the shading pass fills empty tiles with background unread
+        return
     height, width = zbuf.shape
     tiles_x = (width + TILE - 1) >> TILE_SHIFT
-    tiles = bin_start.shape[0] - 1
-    for t in prange(tiles):
-        if bin_start[t] == bin_start[t + 1]:
-            # nothing to draw; the shading pass fills empty tiles with background unread
-            continue
-        x_lo = (t % tiles_x) * TILE
-        y_lo = (t // tiles_x) * TILE
-        x_hi = min(x_lo + TILE, width) - 1
-        y_hi = min(y_lo + TILE, height) - 1
-        for y in range(y_lo, y_hi + 1):
-            for x in range(x_lo, x_hi + 1):
-                zbuf[y, x] = 1.0
-                vis[y, x] = -1
-        for e in range(bin_start[t], bin_start[t + 1]):
-            _raster_triangle(bin_tris[e], tri_xy, tri_z, tri_bbox, tri_face, x_lo, y_lo, x_hi, y_hi, zbuf, vis)
+    x_lo = (t % tiles_x) * TILE
+    y_lo = (t // tiles_x) * TILE
+    x_hi = min(x_lo + TILE, width) - 1
+    y_hi = min(y_lo + TILE, height) - 1
+    for y in range(y_lo, y_hi + 1):
+        for x in range(x_lo, x_hi + 1):
+            zbuf[y, x] = 1.0
+            vis[y, x] = -1
+    for e in range(bins.start[t], bins.start[t + 1]):
+        _raster_triangle(bins.tris[e], setup, x_lo, y_lo, x_hi, y_hi, zbuf, vis)
+
+
+@njit(cache=True, parallel=True)
+def _raster_tiles(bins, setup, zbuf, vis):
+    for t in prange(bins.start.shape[0] - 1):
+        _raster_tile(t, bins, setup, zbuf, vis)

@@ -17,11 +17,13 @@ import threading
 import numba
 import numpy as np
 
-from .binning import CHUNKS, TILE, bin_triangles
+from .binning import bin_triangles
 from .clip import _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
 from .errors import RasterTypeError
 from .framebuffer import Framebuffer, check_memory, render_bytes
 from .image import Frame
+from .layout import Bins, Projected, Setup, Vertices
+from .limits import BIN_CHUNKS, TILE
 from .rasterize import _raster_tiles
 from .scene import Scene
 from .shading import _shade_pass
@@ -63,9 +65,8 @@ class Renderer:
         self.height = self.framebuffer.height
         tiles_x = (self.width + TILE - 1) // TILE
         tiles = tiles_x * ((self.height + TILE - 1) // TILE)
-        self._counts = np.zeros((CHUNKS, tiles), dtype=np.int64)
-        self._bin_start = np.zeros(tiles + 1, dtype=np.int64)
-        self._bin_tris = np.zeros(1024, dtype=np.int32)
+        self._counts = np.zeros((BIN_CHUNKS, tiles), dtype=np.int64)
+        self._bins = Bins(np.zeros(tiles + 1, dtype=np.int64), np.zeros(1024, dtype=np.int32))
         self._scratch = {}
         self._checked = (0, 0)
 
@@ -77,6 +78,11 @@ class Renderer:
             array = np.empty((rows,) + tuple(shape[1:]), dtype=dtype)
             self._scratch[name] = array
         return array[:shape[0]]
+
+    def _buffers(self, cls, rows, **columns):
+        """A `cls` of scratch arrays named after its fields, each `rows` long: columns[field] = (shape, dtype)."""
+        return cls(**{name: self._buffer(f"{cls.__name__}.{name}", (rows,) + shape, dtype)
+                      for name, (shape, dtype) in columns.items()})
 
     def render(self, scene, normals=False):
         """Draw `scene`; returns a Frame (color, depth, object_id, and normals when normals=True)."""
@@ -99,71 +105,55 @@ class Renderer:
         width, height = self.width, self.height
         self._check_memory(scene, normals)
         geometry = scene.pack_geometry()
-        per_frame = scene.pack_frame(width, height)
-        vertices = len(geometry["positions"])
-        faces = len(geometry["faces"])
+        transforms, materials, lights = scene.pack_frame(width, height)
+        vertex_count = len(geometry.positions)
+        face_count = len(geometry.faces)
         fb = self.framebuffer
         state = {}
 
         def vertex_stage():
-            state["clip"] = clip = self._buffer("clip", (vertices, 4), np.float64)
-            state["eye_pos"] = eye_pos = self._buffer("eye_pos", (vertices, 3), np.float64)
-            state["eye_nrm"] = eye_nrm = self._buffer("eye_nrm", (vertices, 3), np.float64)
-            state["vertex_rgb"] = vertex_rgb = self._buffer("vertex_rgb", (vertices, 6), np.float64)
+            state["vertices"] = vertices = self._buffers(
+                Vertices, vertex_count, clip=((4,), np.float64), eye_position=((3,), np.float64),
+                eye_normal=((3,), np.float64), lit=((2, 3), np.float64))
             with _parallel(ITEM_CHUNK):
-                _vertex_stage(geometry["positions"], geometry["normals"], geometry["vertex_object"],
-                              per_frame["clip_from_object"], per_frame["view_from_object"],
-                              per_frame["normal_from_object"], per_frame["materials"], per_frame["object_modes"],
-                              per_frame["lights"], per_frame["ambient"], per_frame["products"],
-                              clip, eye_pos, eye_nrm, vertex_rgb)
+                _vertex_stage(geometry, transforms, materials, lights, vertices)
 
         def clip_and_setup():
-            outcode = self._buffer("outcode", (vertices,), np.int32)
-            screen = self._buffer("screen", (vertices, 2), np.int64)
-            window_z = self._buffer("window_z", (vertices,), np.float64)
+            clip = state["vertices"].clip
+            projected = self._buffers(Projected, vertex_count, outcode=((), np.int32), screen=((2,), np.int64),
+                                      window_z=((), np.float64))
             with _parallel(VERTEX_CHUNK):
-                _project_vertices(state["clip"], width, height, outcode, screen, window_z)
-            for name, columns, dtype in (("face_count", (), np.int32), ("face_clipped", (), np.uint8),
-                                         ("face_back", (), np.uint8), ("face_bary", (9,), np.float64),
-                                         ("fan_start", (), np.int64), ("tri_xy", (6,), np.int32),
-                                         ("tri_z", (3,), np.float64), ("tri_bbox", (4,), np.int32),
-                                         ("tri_face", (), np.int32)):
-                state[name] = self._buffer(name, (faces,) + columns, dtype)
+                _project_vertices(clip, width, height, projected)
+            state["setup"] = setup = self._buffers(
+                Setup, face_count, tri_xy=((6,), np.int32), tri_z=((3,), np.float64), tri_bbox=((4,), np.int32),
+                tri_face=((), np.int32), face_count=((), np.int32), face_clipped=((), np.uint8),
+                face_back=((), np.uint8), face_bary=((3, 3), np.float64), fan_start=((), np.int64))
             with _parallel(FACE_CHUNK):
-                _setup_faces(state["clip"], outcode, screen, window_z, geometry["faces"], geometry["face_object"],
-                             per_frame["object_modes"], width, height, state["tri_xy"], state["tri_z"],
-                             state["tri_bbox"], state["tri_face"], state["face_count"], state["face_clipped"],
-                             state["face_back"], state["face_bary"])
-            fans = _fan_offsets(state["face_count"], state["face_clipped"], state["fan_start"])
+                _setup_faces(clip, projected, geometry, materials.double_sided, width, height, setup)
+            fans = _fan_offsets(setup)
             if fans:
-                for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face"):
-                    state[name] = self._grown(name, state[name], faces + fans)
-                clipped = np.flatnonzero(state["face_clipped"]).astype(np.int32)
+                # the raster-triangle arrays grow to hold the fans after the F per-face slots
+                state["setup"] = setup = setup._replace(**{
+                    name: self._grown(f"Setup.{name}", getattr(setup, name), face_count + fans)
+                    for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face")})
+                clipped = np.flatnonzero(setup.face_clipped).astype(np.int32)
                 with _parallel(ITEM_CHUNK):
-                    _setup_clipped(state["clip"], geometry["faces"], width, height, clipped, state["fan_start"],
-                                   faces, state["tri_xy"], state["tri_z"], state["tri_bbox"], state["tri_face"],
-                                   state["face_back"])
+                    _setup_clipped(clip, geometry.faces, width, height, clipped, setup)
 
         def binning():
             with _parallel(ITEM_CHUNK):
-                state["bin_start"], self._bin_tris = bin_triangles(
-                    state["tri_bbox"], state["tri_face"], state["face_count"], state["face_clipped"],
-                    state["fan_start"], faces, width, height, self._counts, self._bin_start, self._bin_tris)
+                state["bins"] = self._bins = bin_triangles(state["setup"], width, height, self._counts, self._bins)
 
         def tile_raster():
             with _parallel(ITEM_CHUNK):
-                _raster_tiles(state["bin_start"], self._bin_tris, state["tri_xy"], state["tri_z"],
-                              state["tri_bbox"], state["tri_face"], fb.zbuf, fb.vis)
+                _raster_tiles(state["bins"], state["setup"], fb.zbuf, fb.vis)
 
         def shading():
-            color, depth, object_id, normal_image = fb.outputs(normals)
+            outputs = fb.outputs(normals)
             with _parallel(ITEM_CHUNK):
-                _shade_pass(state["bin_start"], fb.vis, fb.zbuf, geometry["faces"], geometry["face_object"],
-                            state["face_back"], state["face_bary"], per_frame["object_modes"], per_frame["materials"],
-                            per_frame["lights"], per_frame["ambient"], per_frame["products"], state["eye_pos"],
-                            state["eye_nrm"], state["vertex_rgb"], scene.background, color, depth, object_id,
-                            normal_image, normals)
-            return Frame(color, depth, object_id, normal_image if normals else None)
+                _shade_pass(state["bins"], scene.background, fb.zbuf, fb.vis, geometry, materials, state["vertices"],
+                            state["setup"], outputs, lights)
+            return Frame(outputs.color, outputs.depth, outputs.object_id, outputs.normals if normals else None)
 
         return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning),
                 ("tile_raster", tile_raster), ("shading", shading)]

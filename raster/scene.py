@@ -1,40 +1,25 @@
 """Scenes: a camera, lights, a background and objects drawn in the order added.
 
-`Scene` is where Python objects become the flat arrays the compiled stages
-read; `pack_geometry` and `pack_frame` are that one boundary.
-
-Packed geometry (cached per scene, rebuilt only when the list of meshes changes):
-  positions      (V, 3) float64   object-space positions of every object's vertices
-  normals        (V, 3) float64   object-space unit normals
-  faces          (F, 3) int32     indices into positions (already offset per object)
-  vertex_object  (V,)   int32     which object each vertex belongs to
-  face_object    (F,)   int32     which object each face belongs to
-Packed per frame:
-  clip_from_object   (O, 4, 4) float64
-  view_from_object   (O, 4, 4) float64
-  normal_from_object (O, 3, 3) float64   inverse transpose of view_from_object's 3x3
-  materials          (O, 10)   float64   k_a rgb, k_d rgb, k_s rgb, shininess
-  object_modes       (O, 3)    int32     shading kernel id, reflection model id, double-sided
-  lights             (L, 16)   float64   eye-space position xyzw (a directional light's xyz normalised),
-                                         I_a rgb, I_d rgb, I_s rgb, attenuation abc
-  ambient            (O, 3)    float64   k_a * sum over lights of I_a
-  products           (O, L, 6) float64   k_d * I_d and k_s * I_s per object and light
+`Scene` is where Python objects become the arrays the compiled stages read;
+`pack_geometry` (a layout.Geometry, cached and rebuilt only when an object's
+mesh changes) and `pack_frame` (a layout.FrameData: matrices, materials and
+eye-space lights of one frame) are that one boundary. What they pack is
+checked as packed: nothing reaches compiled code that was not validated in
+the form it is in there.
 """
 
 import numpy as np
 
 from .camera import Camera, unit
 from .errors import RasterError, RasterTypeError, RasterValueError
+from .layout import FrameData, Geometry, Lights, Materials, Transforms
 from .light import Light
+from .lighting import LIGHT_KINDS, MODELS
+from .limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, SCALE_RANGE
 from .material import Material
-from .mesh import MAX_ELEMENTS, MAX_FACES, Mesh
-from .shading import kernel_id, model_id
-from .validate import MAX_TRANSFORMED, MAX_VALUE, matrix4, rgb
-
-# A transform's 3x3 must be invertible well enough for its inverse transpose to
-# carry the normals: condition number and scale (largest singular value) bounds.
-MAX_CONDITION = 1e12
-SCALE_RANGE = (1.0 / MAX_VALUE, MAX_VALUE)
+from .mesh import Mesh
+from .shading import KERNELS
+from .validate import matrix4, rgb
 
 
 class SceneObject:
@@ -96,7 +81,7 @@ class Scene:
         self._objects = []
         self._faces = self._vertices = 0
         self._geometry = None
-        self._geometry_key = None
+        self._packed_meshes = ()  # the meshes self._geometry was packed from, held so that none is freed
 
     @property
     def camera(self):
@@ -166,17 +151,17 @@ class Scene:
         return sum(len(o.mesh.faces) for o in self.objects)
 
     def pack_geometry(self):
-        """The scene's meshes concatenated into flat arrays (see the module docstring); cached."""
-        key = tuple(id(o.mesh) for o in self.objects)
-        if self._geometry_key != key:
-            meshes = [o.mesh for o in self.objects]
+        """The scene's meshes concatenated into a layout.Geometry; cached until an object's mesh changes."""
+        meshes = tuple(o.mesh for o in self.objects)
+        if (self._geometry is None or len(meshes) != len(self._packed_meshes)
+                or any(a is not b for a, b in zip(meshes, self._packed_meshes))):
             # again, with the meshes as they are now: an object's mesh may have been replaced since `add`
             _check_counts("Scene", sum(len(m.faces) for m in meshes), sum(len(m.positions) for m in meshes))
             vertex_counts = np.array([len(m.positions) for m in meshes], dtype=np.int64)
             face_counts = np.array([len(m.faces) for m in meshes], dtype=np.int64)
             vertex_start = np.concatenate([[0], np.cumsum(vertex_counts)])
             objects = np.arange(len(meshes), dtype=np.int32)
-            self._geometry = dict(
+            self._geometry = Geometry(
                 positions=np.concatenate([m.positions for m in meshes] + [np.zeros((0, 3))]),
                 normals=np.concatenate([m.normals for m in meshes] + [np.zeros((0, 3))]),
                 faces=np.concatenate([m.faces + np.int32(s) for m, s in zip(meshes, vertex_start)]
@@ -184,11 +169,11 @@ class Scene:
                 vertex_object=np.repeat(objects, vertex_counts),
                 face_object=np.repeat(objects, face_counts),
             )
-            self._geometry_key = key
+            self._packed_meshes = meshes
         return self._geometry
 
     def pack_frame(self, width, height):
-        """Per-frame matrices, materials and eye-space lights (see the module docstring)."""
+        """This frame's matrices, materials and eye-space lights, as a layout.FrameData."""
         view_from_world = self.camera.view_from_world
         clip_from_view = self.camera.clip_from_view(width, height)
         count = len(self.objects)
@@ -197,24 +182,36 @@ class Scene:
         clip_from_object = clip_from_view @ view_from_object
         self._check_ranges(view_from_world, clip_from_view, view_from_object, clip_from_object)
         normal_from_object = np.transpose(np.linalg.inv(view_from_object[:, :3, :3]), (0, 2, 1))
-        materials = np.zeros((count, 10))
-        modes = np.zeros((count, 3), dtype=np.int32)
-        for i, o in enumerate(self.objects):
-            m = o.material
-            materials[i] = (*m.ambient, *m.diffuse, *m.specular, m.shininess)
-            modes[i] = (kernel_id(m.shading), model_id(m.model), int(m.double_sided))
-        lights = np.zeros((len(self.lights), 16))
-        for i, light in enumerate(self.lights):
+        lights = self.lights
+        positions = np.zeros((len(lights), 3))
+        for i, light in enumerate(lights):
             position = light.position if light.space == "camera" else view_from_world @ light.position
-            if light.directional:
-                position = np.append(unit(position[:3]), 0.0)
-            lights[i] = (*position, *light.ambient, *light.diffuse, *light.specular, *light.attenuation)
-        ambient = materials[:, 0:3] * lights[:, 4:7].sum(axis=0)
-        products = np.concatenate([materials[:, None, 3:6] * lights[None, :, 7:10],
-                                   materials[:, None, 6:9] * lights[None, :, 10:13]], axis=2)
-        return dict(clip_from_object=clip_from_object, view_from_object=view_from_object,
-                    normal_from_object=normal_from_object, materials=materials, object_modes=modes,
-                    lights=lights, ambient=ambient, products=np.ascontiguousarray(products))
+            positions[i] = unit(position[:3]) if light.kind == "directional" else position[:3]
+        packed_lights = Lights(
+            kind=np.array([LIGHT_KINDS[light.kind] for light in lights], dtype=np.int32),
+            position=positions,
+            ambient=np.array([light.ambient for light in lights]).reshape(-1, 3),
+            diffuse=np.array([light.diffuse for light in lights]).reshape(-1, 3),
+            specular=np.array([light.specular for light in lights]).reshape(-1, 3),
+            attenuation=np.array([light.attenuation for light in lights]).reshape(-1, 3),
+        )
+        materials = [o.material for o in self.objects]
+        ambient = np.array([m.ambient for m in materials]).reshape(count, 3)
+        diffuse = np.array([m.diffuse for m in materials]).reshape(count, 3)
+        specular = np.array([m.specular for m in materials]).reshape(count, 3)
+        packed_materials = Materials(
+            ambient=ambient, diffuse=diffuse, specular=specular,
+            shininess=np.array([m.shininess for m in materials], dtype=np.float64),
+            kernel=np.array([KERNELS[m.shading] for m in materials], dtype=np.int32),
+            model=np.array([MODELS[m.model] for m in materials], dtype=np.int32),
+            double_sided=np.array([m.double_sided for m in materials], dtype=np.bool_),
+            lit_ambient=ambient * packed_lights.ambient.sum(axis=0),
+            lit_diffuse=diffuse[:, None, :] * packed_lights.diffuse[None, :, :],
+            lit_specular=specular[:, None, :] * packed_lights.specular[None, :, :],
+        )
+        transforms = Transforms(clip_from_object=clip_from_object, view_from_object=view_from_object,
+                                normal_from_object=normal_from_object)
+        return FrameData(transforms, packed_materials, packed_lights)
 
     def _check_ranges(self, view_from_world, clip_from_view, view_from_object, clip_from_object):
         """Refuse a frame whose eye- or clip-space coordinates could exceed MAX_TRANSFORMED.

@@ -6,11 +6,8 @@ converted to the type the renderer stores. Nothing compiled runs before these
 checks have passed: a bad index reaching a Numba kernel would corrupt memory
 rather than raise.
 
-Magnitudes are bounded as well as finite, so that no product the pipeline forms
-can overflow to inf (and inf - inf or 0 * inf to NaN, a silently wrong pixel):
-input coordinates and colours are at most MAX_VALUE in absolute value, and
-coordinates after the object, view and projection transforms at most
-MAX_TRANSFORMED (scene.py checks that per render).
+Magnitudes are bounded as well as finite (limits.MAX_VALUE), so that no
+product the pipeline forms can overflow to inf.
 """
 
 import math
@@ -19,9 +16,7 @@ import numbers
 import numpy as np
 
 from .errors import RasterTypeError
-
-MAX_VALUE = 1e30
-MAX_TRANSFORMED = 1e60
+from .limits import MAX_VALUE
 
 
 def show(value):

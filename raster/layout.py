@@ -1,0 +1,115 @@
+"""Layout: the named data that flows between the pipeline's stages.
+
+Each stage takes and fills these NamedTuples of arrays (they pass into
+compiled code as they are), so a stage's signature says what it reads and
+writes, and the shapes and dtypes below are the one statement of every layout.
+V vertices, F faces, O objects, L lights, T raster-triangle slots (F, plus a
+fan of slots for every clipped face), H x W pixels. Eye space is OpenGL's: the
+eye at the origin looking down -z.
+
+Two faults of Numba's parallel loops (0.68) shape how kernels use these: a
+tuple of tuples cannot be used in a prange body (it fails to compile), so the
+tuples here are flat; and an array of a tuple argument written in a prange body
+(`t.x[i] = v`, or after `x, y = t` before the loop) silently keeps the old
+values. So every parallel kernel is a driver, `for i in prange(n): _item(i,
+...)`, whose work item function receives the tuples whole.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class Geometry(NamedTuple):
+    """The scene's meshes concatenated (Scene.pack_geometry), rebuilt only when its meshes change."""
+    positions: np.ndarray      # (V, 3) float64  object-space positions
+    normals: np.ndarray        # (V, 3) float64  object-space unit normals
+    faces: np.ndarray          # (F, 3) int32    indices into positions, offset per object
+    vertex_object: np.ndarray  # (V,)   int32    the object each vertex belongs to
+    face_object: np.ndarray    # (F,)   int32    the object each face belongs to
+
+
+class Transforms(NamedTuple):
+    """One frame's matrices per object."""
+    clip_from_object: np.ndarray    # (O, 4, 4) float64
+    view_from_object: np.ndarray    # (O, 4, 4) float64
+    normal_from_object: np.ndarray  # (O, 3, 3) float64  inverse transpose of view_from_object's 3x3
+
+
+class Materials(NamedTuple):
+    """One row per object: its Material, names replaced by the ids of shading.py's and lighting.py's
+    tables, and its reflectances multiplied by this frame's lights' intensities."""
+    ambient: np.ndarray       # (O, 3)    float64  k_a
+    diffuse: np.ndarray       # (O, 3)    float64  k_d
+    specular: np.ndarray      # (O, 3)    float64  k_s
+    shininess: np.ndarray     # (O,)      float64
+    kernel: np.ndarray        # (O,)      int32    shading kernel id (shading.KERNELS)
+    model: np.ndarray         # (O,)      int32    reflection model id (lighting.MODELS)
+    double_sided: np.ndarray  # (O,)      bool
+    lit_ambient: np.ndarray   # (O, 3)    float64  k_a * (sum over lights of I_a)
+    lit_diffuse: np.ndarray   # (O, L, 3) float64  k_d * I_d per light
+    lit_specular: np.ndarray  # (O, L, 3) float64  k_s * I_s per light
+
+
+class Lights(NamedTuple):
+    """One row per light, in eye space for this frame."""
+    kind: np.ndarray         # (L,)   int32    light kind id (lighting.LIGHT_KINDS)
+    position: np.ndarray     # (L, 3) float64  a point light's position; a directional light's unit direction
+    ambient: np.ndarray      # (L, 3) float64  I_a
+    diffuse: np.ndarray      # (L, 3) float64  I_d
+    specular: np.ndarray     # (L, 3) float64  I_s
+    attenuation: np.ndarray  # (L, 3) float64  a, b, c of f = min(1, 1 / (a + b d + c d^2)); point lights only
+
+
+class FrameData(NamedTuple):
+    """Everything of one frame but the geometry (Scene.pack_frame); its parts pass into kernels one by one."""
+    transforms: Transforms
+    materials: Materials
+    lights: Lights
+
+
+class Vertices(NamedTuple):
+    """The vertex stage's output (vertex.py)."""
+    clip: np.ndarray          # (V, 4)    float64  clip-space position
+    eye_position: np.ndarray  # (V, 3)    float64
+    eye_normal: np.ndarray    # (V, 3)    float64  unit
+    lit: np.ndarray           # (V, 2, 3) float64  linear colour of the front [0] and back [1] side, for
+    #                                              vertex-lit kernels (shading.VERTEX_LIT); else untouched
+
+
+class Projected(NamedTuple):
+    """Every vertex classified against the clip planes and, when inside them all, projected (clip.py)."""
+    outcode: np.ndarray   # (V,)   int32    bit k: outside clip plane k; bit 6 + k: outside frustum side 2 + k
+    screen: np.ndarray    # (V, 2) int64    snapped X, Y in 1/SUBPIXEL px
+    window_z: np.ndarray  # (V,)   float64  window depth z / w * 0.5 + 0.5
+
+
+class Setup(NamedTuple):
+    """The set-up raster triangles and per-face data (clip.py): slot f for an unclipped face f,
+    slots F + fan_start[f] + k for the fan of a clipped one."""
+    tri_xy: np.ndarray        # (T, 6)    int32    X0 Y0 X1 Y1 X2 Y2 in 1/SUBPIXEL px, positive area
+    tri_z: np.ndarray         # (T, 3)    float64  window depth of the three vertices
+    tri_bbox: np.ndarray      # (T, 4)    int32    inclusive pixel bounds x0 y0 x1 y1, inside the viewport
+    tri_face: np.ndarray      # (T,)      int32    the face drawn, -1 for a slot that draws nothing
+    face_count: np.ndarray    # (F,)      int32    raster triangles made (a fan's slots may hold -1)
+    face_clipped: np.ndarray  # (F,)      uint8    1 when clipped: its triangles are in the fan slots
+    face_back: np.ndarray     # (F,)      uint8    1 when seen from its back
+    face_bary: np.ndarray     # (F, 3, 3) float64  perspective-correct barycentric planes: vertex i's
+    #                           weight, up to a factor common to the three, is face_bary[f, i] . (x, y, 1)
+    #                           at pixel position (x, y), anywhere on the face's visible part
+    fan_start: np.ndarray     # (F,)      int64    a clipped face's first fan slot, counted from F
+
+
+class Bins(NamedTuple):
+    """Triangles per TILE x TILE tile, row-major tiles, each bin in draw order (binning.py)."""
+    start: np.ndarray  # (tiles + 1,) int64  tile t holds tris[start[t]:start[t + 1]]
+    tris: np.ndarray   # (>= start[-1],) int32  raster-triangle slots
+
+
+class Outputs(NamedTuple):
+    """One frame's output images, row 0 at the top (framebuffer.py's pool; image.Frame hands them out)."""
+    color: np.ndarray      # (H, W, 3) uint8    round(255 clamp(c, 0, 1))
+    depth: np.ndarray      # (H, W)    float32  eye-space distance along the view axis, 0 for background
+    object_id: np.ndarray  # (H, W)    int32    -1 for background
+    normals: np.ndarray    # (H, W, 3) float32  eye-space unit normals, 0 for background; (0, 0, 3) when
+    #                                           the frame was not asked for normals

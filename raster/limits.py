@@ -1,0 +1,47 @@
+"""Limits: every size, range and fixed-point constant the pipeline relies on, each with its reason.
+
+Every stage reads its limits from here, so that no stage imports another for a
+constant (and a compiled kernel, which freezes globals at compile time, sees
+the same value as the Python code that validated its input).
+"""
+
+# Tiles: binning sorts triangles into TILE x TILE pixel tiles, as llvmpipe does;
+# a tile is the unit of parallel work of the tile raster and the shading.
+TILE_SHIFT = 6
+TILE = 1 << TILE_SHIFT
+# Binning splits the faces into this many contiguous chunks, binned in parallel and
+# merged in chunk order, so that the bins do not depend on the number of threads.
+BIN_CHUNKS = 64
+
+# Fixed point: screen positions are snapped to 1/256 px (8 sub-pixel bits, as in GL
+# implementations), so that edge functions are exact integers.
+SUBPIXEL_BITS = 8
+SUBPIXEL = 1 << SUBPIXEL_BITS
+# Screen coordinates stay within GUARD_PIXELS + MAX_SIZE = 2^16 px of the origin:
+# 2^24 in fixed point, so a vertex fits int32 and an edge function, a product of two
+# differences of at most 2^25, stays below 2^51 in int64.
+GUARD_PIXELS = 32768
+MAX_SIZE = 32768
+# A triangle clipped by the six clip planes (near, far, four guard-band sides) is a
+# polygon of at most 3 + 6 vertices; 12 leaves room for ties at the planes.
+MAX_POLYGON = 12
+
+# Vertices are addressed with int32 inside the kernels, and a face's id is stored
+# per pixel in an int32 visibility buffer.
+MAX_ELEMENTS = 2**31 - 1
+# A clipped face becomes a fan of up to MAX_POLYGON - 2 raster triangles, stored
+# after the F per-face slots and addressed with int32 in the bins: F + 10 F slots.
+MAX_FACES = MAX_ELEMENTS // (MAX_POLYGON - 1)
+
+# Magnitudes are bounded as well as finite, so that no product the pipeline forms
+# can overflow to inf (and inf - inf or 0 * inf to NaN, a silently wrong pixel):
+# input coordinates and colours at most MAX_VALUE, coordinates after the object,
+# view and projection transforms at most MAX_TRANSFORMED (checked per frame).
+MAX_VALUE = 1e30
+MAX_TRANSFORMED = 1e60
+# A transform's 3x3 must be invertible well enough for its inverse transpose to
+# carry the normals: condition number and scale (largest singular value) bounds.
+MAX_CONDITION = 1e12
+SCALE_RANGE = (1.0 / MAX_VALUE, MAX_VALUE)
+# max(n.h, 0) can exceed 1 by a few ulps; raised to a larger power it would overflow to inf.
+MAX_SHININESS = 1e6
