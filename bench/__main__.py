@@ -27,13 +27,14 @@ import tracemalloc
 import numpy as np
 
 from raster import Renderer
+from raster.parallel import num_threads
 
 from . import scenes
 from .peer import Peer, PeerUnavailable
 
 WARMUP = 2
-# Numba's OpenMP workers spin for a moment after each parallel loop; a short pause before every timed
-# frame keeps them from competing with the frame that follows, ours or the peer's.
+# llvmpipe's threads spin for a moment after a frame; a short pause before every timed frame keeps them
+# from competing with the frame that follows, ours or the peer's.
 SETTLE = 0.005
 
 
@@ -258,8 +259,6 @@ def parse_args(argv):
 
 def main(argv=None):
     args = parse_args(argv)
-    import numba
-
     peer, peer_reason = None, "--no-peer"
     if not args.no_peer:
         try:
@@ -278,8 +277,7 @@ def main(argv=None):
     result = {
         "command": " ".join(["python -m bench"] + (sys.argv[1:] if argv is None else list(argv))),
         "rounds": args.rounds,
-        "machine": {"cpus": os.cpu_count(), "numba_threads": numba.get_num_threads(),
-                    "numba_threading_layer": numba.threading_layer(),
+        "machine": {"cpus": os.cpu_count(), "raster_threads": num_threads(),
                     "peer": peer.renderer if peer else None, "peer_unavailable": peer_reason,
                     "peer_threads": os.environ.get("LP_NUM_THREADS") if peer else None,
                     # other work on the machine makes every figure noisier: 1-minute load average
@@ -287,7 +285,7 @@ def main(argv=None):
         "scenes": rows,
     }
     peer_label = f"{peer.renderer}, LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}" if peer else f"none ({peer_reason})"
-    print(f"ours: raster, numba {numba.get_num_threads()} threads ({numba.threading_layer()}); peer: {peer_label}; "
+    print(f"ours: raster, {num_threads()} threads; peer: {peer_label}; "
           f"medians of {args.rounds} alternating rounds")
     print(format_table(rows))
     if args.stages:

@@ -12,6 +12,7 @@ benchmarked too where moderngl and EGL are available. No test asserts a time.
 import functools
 import json
 
+import numpy as np
 import pytest
 
 from raster import Renderer
@@ -20,7 +21,7 @@ from . import scenes
 from .__main__ import main, plot
 from .peer import Peer, PeerUnavailable
 
-STAGES = ("vertex", "clip_setup", "binning", "tile_raster", "shading")
+STAGES = ("vertex", "clip_setup", "binning", "tiles")
 
 
 @functools.lru_cache(maxsize=None)
@@ -43,13 +44,27 @@ def peer():
         pytest.skip(f"peer unavailable: {exc}")
 
 
+@functools.lru_cache(maxsize=None)
+def expected(name, small):
+    """The scene's frame from a fresh renderer: what every timed frame must reproduce."""
+    scene, width, height = standard(name, small)
+    return Renderer(width, height).render(scene)
+
+
+def assert_draws_the_scene(color, name, small):
+    reference = expected(name, small)
+    assert (reference.object_id >= 0).mean() > 0.05, f"{name} draws almost nothing: timing it proves little"
+    assert np.array_equal(color, reference.color)
+
+
 @pytest.mark.parametrize("name", scenes.SCENES)
 def test_frame(benchmark, name):
     scene, width, height = _scene(benchmark, name)
     renderer = Renderer(width, height)
     renderer.render(scene)  # warm: compiled code loaded, buffers sized
     benchmark.group = "frame"
-    benchmark(lambda: renderer.render(scene).color)
+    color = benchmark(lambda: renderer.render(scene).color)
+    assert_draws_the_scene(color, name, benchmark.disabled)
 
 
 @pytest.mark.parametrize("stage", STAGES)
@@ -62,6 +77,11 @@ def test_stage(benchmark, name, stage):
         run()
     benchmark.group = f"stages of {name}"
     benchmark(dict(stages)[stage])
+    # a stage run again on its own leaves what the later stages need: the frame is still right
+    frame = None
+    for _, run in stages[[n for n, _ in stages].index(stage):]:
+        frame = run()
+    assert_draws_the_scene(frame.color, name, benchmark.disabled)
 
 
 @pytest.mark.parametrize("name", scenes.SCENES)
@@ -71,7 +91,11 @@ def test_peer_frame(benchmark, peer, name):
     try:
         peer_scene.render()  # warm: llvmpipe compiles its shaders on the first draw
         benchmark.group = "peer frame"
-        benchmark(peer_scene.render)
+        color = benchmark(peer_scene.render)
+        ours = expected(name, benchmark.disabled).color
+        assert color.shape == ours.shape
+        # the same picture: colours within a few levels on all but silhouette pixels
+        assert np.mean(np.abs(color.astype(int) - ours.astype(int)).max(axis=2) > 2) < 0.01
     finally:
         peer_scene.release()
 

@@ -13,44 +13,46 @@ result does not depend on the number of threads.
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .framebuffer import check_memory
 from .layout import Bins
 from .limits import BIN_CHUNKS, TILE, TILE_SHIFT
-
-
-@njit(cache=True, inline="always")
-def _face_triangles(f, setup):
-    """The first raster-triangle slot of face f and how many follow."""
-    if setup.face_clipped[f]:
-        return setup.face_count.shape[0] + setup.fan_start[f], setup.face_count[f]
-    return f, setup.face_count[f]
+from .parallel import next_item, run
 
 
 @njit(cache=True)
-def _count_chunk(c, setup, tiles_x, tiles, counts):
-    """Count chunk c's (triangle, tile) pairs per tile into counts[c]."""
-    faces = setup.face_count.shape[0]
-    tri_bbox = setup.tri_bbox
+def _walk_chunk(c, setup, tiles_x, cursor, bin_tris, fill):
+    """Visit chunk c's (triangle, tile) pairs in order: count them into cursor (per tile), or, when
+    `fill`, write each triangle at its tile's cursor in bin_tris and advance it."""
+    # the arrays are taken out of their tuple once (see clip._project_vertices)
+    face_count, face_clipped, fan_start = setup.face_count, setup.face_clipped, setup.fan_start
+    tri_bbox, tri_face = setup.tri_bbox, setup.tri_face
+    faces = face_count.shape[0]
     per_chunk = (faces + BIN_CHUNKS - 1) // BIN_CHUNKS
-    row = counts[c]
-    for t in range(tiles):
-        row[t] = 0
     for f in range(c * per_chunk, min(faces, (c + 1) * per_chunk)):
-        first, n = _face_triangles(f, setup)
-        for s in range(first, first + n):
-            if setup.tri_face[s] < 0:
+        first = faces + fan_start[f] if face_clipped[f] else f
+        for s in range(first, first + face_count[f]):
+            if tri_face[s] < 0:
                 continue
             for ty in range(tri_bbox[s, 1] >> TILE_SHIFT, (tri_bbox[s, 3] >> TILE_SHIFT) + 1):
                 for tx in range(tri_bbox[s, 0] >> TILE_SHIFT, (tri_bbox[s, 2] >> TILE_SHIFT) + 1):
-                    row[ty * tiles_x + tx] += 1
+                    t = ty * tiles_x + tx
+                    if fill:
+                        bin_tris[cursor[t]] = s
+                    cursor[t] += 1
 
 
-@njit(cache=True, parallel=True)
-def _bin_count(setup, tiles_x, tiles, counts):
-    for c in prange(BIN_CHUNKS):
-        _count_chunk(c, setup, tiles_x, tiles, counts)
+@njit(cache=True, nogil=True)
+def _bin_chunks(counter, setup, tiles_x, counts, bin_tris, fill):
+    """Every chunk walked (_walk_chunk), taken in turn from `counter` by each thread; counts[c] is chunk c's."""
+    while True:
+        c = next_item(counter)
+        if c >= BIN_CHUNKS:
+            break
+        if not fill:
+            counts[c, :] = 0
+        _walk_chunk(c, setup, tiles_x, counts[c], bin_tris, fill)
 
 
 @njit(cache=True)
@@ -67,43 +69,17 @@ def _bin_offsets(counts, bin_start):
     return total
 
 
-@njit(cache=True)
-def _fill_chunk(c, setup, tiles_x, counts, bin_tris):
-    """Write chunk c's triangles into their bins at the write positions counts[c]."""
-    faces = setup.face_count.shape[0]
-    tri_bbox = setup.tri_bbox
-    per_chunk = (faces + BIN_CHUNKS - 1) // BIN_CHUNKS
-    cursor = counts[c]
-    for f in range(c * per_chunk, min(faces, (c + 1) * per_chunk)):
-        first, n = _face_triangles(f, setup)
-        for s in range(first, first + n):
-            if setup.tri_face[s] < 0:
-                continue
-            for ty in range(tri_bbox[s, 1] >> TILE_SHIFT, (tri_bbox[s, 3] >> TILE_SHIFT) + 1):
-                for tx in range(tri_bbox[s, 0] >> TILE_SHIFT, (tri_bbox[s, 2] >> TILE_SHIFT) + 1):
-                    t = ty * tiles_x + tx
-                    bin_tris[cursor[t]] = s
-                    cursor[t] += 1
-
-
-@njit(cache=True, parallel=True)
-def _bin_fill(setup, tiles_x, counts, bin_tris):
-    for c in prange(BIN_CHUNKS):
-        _fill_chunk(c, setup, tiles_x, counts, bin_tris)
-
-
 def bin_triangles(setup, width, height, counts, bins):
     """Bin every drawn triangle of `setup`; returns the Bins, their tris grown when too small.
 
     counts (BIN_CHUNKS, tiles) int64 is scratch; `bins` the previous frame's, reused.
     """
     tiles_x = (width + TILE - 1) >> TILE_SHIFT
-    tiles = tiles_x * ((height + TILE - 1) >> TILE_SHIFT)
-    _bin_count(setup, tiles_x, tiles, counts)
-    total = _bin_offsets(counts, bins.start)
     tris = bins.tris
+    run(_bin_chunks, BIN_CHUNKS, setup, tiles_x, counts, tris, False)
+    total = _bin_offsets(counts, bins.start)
     if len(tris) < total:
         check_memory(4 * total, f"binning {total:,} (triangle, tile) pairs")
         tris = np.empty(max(total, 2 * len(tris)), dtype=np.int32)
-    _bin_fill(setup, tiles_x, counts, tris)
+    run(_bin_chunks, BIN_CHUNKS, setup, tiles_x, counts, tris, True)
     return Bins(bins.start, tris)

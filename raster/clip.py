@@ -27,9 +27,15 @@ part of a face, clipped or not).
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .limits import GUARD_PIXELS, MAX_POLYGON, SUBPIXEL
+from .parallel import next_item
+
+# Vertices and faces per work item: small enough that a busy core delays little, large
+# enough that taking an item costs nothing
+VERTEX_CHUNK = 2048
+FACE_CHUNK = 4096
 # outcode bits of the six clip planes (near, far, guard band)
 CLIP_BITS = 63
 
@@ -55,14 +61,9 @@ def _guard(width, height):
     return 1.0 + 2.0 * GUARD_PIXELS / width, 1.0 + 2.0 * GUARD_PIXELS / height
 
 
-@njit(cache=True)
-def _project_vertex(v, clip, width, height, projected):
-    """Classify vertex v against the clip planes and, inside them all, project it (one work item)."""
-    gx, gy = _guard(width, height)
-    x = clip[v, 0]
-    y = clip[v, 1]
-    z = clip[v, 2]
-    w = clip[v, 3]
+@njit(cache=True, inline="always")
+def _outcode(x, y, z, w, gx, gy):
+    """The clip-plane and frustum-side bits of a clip-space point (see _project_vertices)."""
     code = 0 if w > 0.0 else 1
     for plane in range(6):
         if _plane_distance(plane, x, y, z, w, gx, gy) < 0.0:
@@ -70,16 +71,11 @@ def _project_vertex(v, clip, width, height, projected):
     for plane in range(2, 6):
         if _plane_distance(plane, x, y, z, w, 1.0, 1.0) < 0.0:
             code |= 1 << (plane + 4)
-    projected.outcode[v] = code
-    if code & CLIP_BITS == 0:
-        X, Y = _snap(x, y, w, width, height)
-        projected.screen[v, 0] = X
-        projected.screen[v, 1] = Y
-        projected.window_z[v] = z / w * 0.5 + 0.5
+    return code
 
 
-@njit(cache=True, parallel=True)
-def _project_vertices(clip, width, height, projected):
+@njit(cache=True, nogil=True)
+def _project_vertices(counter, clip, width, height, projected):
     """Classify and project every vertex once, for the faces that share it.
 
     outcode bit k (0-5) is set when the vertex is outside clip plane k (a vertex
@@ -87,8 +83,27 @@ def _project_vertices(clip, width, height, projected):
     frustum plane 2 + k (x, y = +-w). A vertex inside all six clip planes gets
     its snapped screen X, Y and its window depth.
     """
-    for v in prange(clip.shape[0]):
-        _project_vertex(v, clip, width, height, projected)
+    # the arrays are taken out of their tuple once: in a loop, a helper given arrays
+    # with branches in it costs reference-count updates per call (see layout.py)
+    outcode, screen, window_z = projected.outcode, projected.screen, projected.window_z
+    gx, gy = _guard(width, height)
+    count = clip.shape[0]
+    while True:
+        first = next_item(counter) * VERTEX_CHUNK
+        if first >= count:
+            break
+        for v in range(first, min(count, first + VERTEX_CHUNK)):
+            x = clip[v, 0]
+            y = clip[v, 1]
+            z = clip[v, 2]
+            w = clip[v, 3]
+            code = _outcode(x, y, z, w, gx, gy)
+            outcode[v] = code
+            if code & CLIP_BITS == 0:
+                X, Y = _snap(x, y, w, width, height)
+                screen[v, 0] = X
+                screen[v, 1] = Y
+                window_z[v] = z / w * 0.5 + 0.5
 
 
 @njit(cache=True, inline="always")
@@ -161,37 +176,21 @@ def _snap(x, y, w, width, height):
     return np.int64(math.floor(sx * SUBPIXEL + 0.5)), np.int64(math.floor(sy * SUBPIXEL + 0.5))
 
 
-@njit(cache=True)
-def _emit(poly, a, b, c, width, height, back, face, slot, setup):
-    """Project, snap and cull the triangle of polygon corners a, b, c into `slot`.
+@njit(cache=True, inline="always")
+def _snapped(xs, ys, depths, width, height, keep_front, keep_back):
+    """Cull a snapped triangle (xs, ys in 1/SUBPIXEL px): (facing, xy, z, bbox), facing 1 front, -1 back, 0 dropped.
 
-    Keeps only the side `back` says the face was seen from; returns 1 front, -1 back, 0 dropped.
+    A kept triangle comes back with its vertices reordered to a positive area:
+    xy = (X0, Y0, X1, Y1, X2, Y2), z its window depths, bbox its inclusive pixel
+    bounds (x0, y0, x1, y1) inside the viewport.
     """
-    setup.tri_face[slot] = -1
-    if not (poly[a, 3] > 0.0 and poly[b, 3] > 0.0 and poly[c, 3] > 0.0):
-        return 0
-    X0, Y0 = _snap(poly[a, 0], poly[a, 1], poly[a, 3], width, height)
-    X1, Y1 = _snap(poly[b, 0], poly[b, 1], poly[b, 3], width, height)
-    X2, Y2 = _snap(poly[c, 0], poly[c, 1], poly[c, 3], width, height)
-    depths = (poly[a, 2] / poly[a, 3] * 0.5 + 0.5, poly[b, 2] / poly[b, 3] * 0.5 + 0.5,
-              poly[c, 2] / poly[c, 3] * 0.5 + 0.5)
-    return _emit_snapped((X0, X1, X2), (Y0, Y1, Y2), depths, width, height, not back, back, face, slot, setup)
-
-
-@njit(cache=True)
-def _emit_snapped(xs, ys, depths, width, height, keep_front, keep_back, face, slot, setup):
-    """Cull a snapped triangle (xs, ys in 1/SUBPIXEL px) and store it in `slot`; returns 1 front, -1 back, 0 dropped."""
     X0, X1, X2 = xs
     Y0, Y1, Y2 = ys
     d0, d1, d2 = depths
-    tri_xy, tri_z, tri_bbox, tri_face = setup.tri_xy, setup.tri_z, setup.tri_bbox, setup.tri_face
-    tri_face[slot] = -1
     area = (X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0)
-    if area == 0:
-        return 0
-    facing = 1 if area < 0 else -1
+    facing = 0 if area == 0 else (1 if area < 0 else -1)
     if (facing == 1 and not keep_front) or (facing == -1 and not keep_back):
-        return 0
+        facing = 0
     if area < 0:
         X1, Y1, X2, Y2 = X2, Y2, X1, Y1
         d1, d2 = d2, d1
@@ -201,35 +200,37 @@ def _emit_snapped(xs, ys, depths, width, height, keep_front, keep_back, face, sl
     bx1 = min(width - 1, (max(X0, X1, X2) - half) // SUBPIXEL)
     by1 = min(height - 1, (max(Y0, Y1, Y2) - half) // SUBPIXEL)
     if bx0 > bx1 or by0 > by1:
-        return 0
-    tri_xy[slot, 0] = X0
-    tri_xy[slot, 1] = Y0
-    tri_xy[slot, 2] = X1
-    tri_xy[slot, 3] = Y1
-    tri_xy[slot, 4] = X2
-    tri_xy[slot, 5] = Y2
-    tri_z[slot, 0] = d0
-    tri_z[slot, 1] = d1
-    tri_z[slot, 2] = d2
-    tri_bbox[slot, 0] = bx0
-    tri_bbox[slot, 1] = by0
-    tri_bbox[slot, 2] = bx1
-    tri_bbox[slot, 3] = by1
+        facing = 0
+    return facing, (X0, Y0, X1, Y1, X2, Y2), (d0, d1, d2), (bx0, by0, bx1, by1)
+
+
+@njit(cache=True, inline="always")
+def _store_triangle(slot, face, xy, z, bbox, tri_xy, tri_z, tri_bbox, tri_face):
+    """Write one raster triangle (as _snapped returns it) into its slot."""
+    for k in range(6):
+        tri_xy[slot, k] = xy[k]
+    for k in range(3):
+        tri_z[slot, k] = z[k]
+    for k in range(4):
+        tri_bbox[slot, k] = bbox[k]
     tri_face[slot] = face
-    return facing
 
 
-@njit(cache=True)
-def _barycentric_planes(clip, i0, i1, i2, width, height, face_bary, f):
-    """Write face f's perspective-correct barycentric planes; returns det (< 0: front face)."""
-    # screen-space homogeneous vertices (x w, y w, w) of the three corners
+@njit(cache=True, inline="always")
+def _barycentric_planes(clip, i0, i1, i2, width, height):
+    """Face (i0, i1, i2)'s perspective-correct barycentric planes, 3 x 3, and det (< 0: a front face).
+
+    Row k gives vertex k's weight, up to a factor common to the three, as
+    row . (x, y, 1) at pixel position (x, y): the cross products of the other
+    two corners in homogeneous screen coordinates (x w, y w, w).
+    """
     ax, ay, aw = _homogeneous_screen(clip, i0, width, height)
     bx, by, bw = _homogeneous_screen(clip, i1, width, height)
     cx, cy, cw = _homogeneous_screen(clip, i2, width, height)
-    _cross_into(face_bary, f, 0, bx, by, bw, cx, cy, cw)
-    _cross_into(face_bary, f, 1, cx, cy, cw, ax, ay, aw)
-    _cross_into(face_bary, f, 2, ax, ay, aw, bx, by, bw)
-    return ax * face_bary[f, 0, 0] + ay * face_bary[f, 0, 1] + aw * face_bary[f, 0, 2]
+    row0 = _cross(bx, by, bw, cx, cy, cw)
+    row1 = _cross(cx, cy, cw, ax, ay, aw)
+    row2 = _cross(ax, ay, aw, bx, by, bw)
+    return (row0, row1, row2), ax * row0[0] + ay * row0[1] + aw * row0[2]
 
 
 @njit(cache=True, inline="always")
@@ -239,56 +240,64 @@ def _homogeneous_screen(clip, i, width, height):
 
 
 @njit(cache=True, inline="always")
-def _cross_into(out, f, k, ax, ay, aw, bx, by, bw):
-    out[f, k, 0] = ay * bw - aw * by
-    out[f, k, 1] = aw * bx - ax * bw
-    out[f, k, 2] = ax * by - ay * bx
+def _cross(ax, ay, aw, bx, by, bw):
+    return ay * bw - aw * by, aw * bx - ax * bw, ax * by - ay * bx
 
 
-@njit(cache=True)
-def _setup_face(f, clip, projected, geometry, double_sided_object, width, height, setup):
-    """Set up face f if it needs no clipping; else count its fan (one work item of _setup_faces)."""
-    outcode, screen, window_z = projected
-    i0 = geometry.faces[f, 0]
-    i1 = geometry.faces[f, 1]
-    i2 = geometry.faces[f, 2]
-    double_sided = double_sided_object[geometry.face_object[f]]
-    setup.face_count[f] = 0
-    setup.face_clipped[f] = 0
-    setup.face_back[f] = 0
-    setup.tri_face[f] = -1
-    c0 = outcode[i0]
-    c1 = outcode[i1]
-    c2 = outcode[i2]
-    if c0 & c1 & c2:
-        # wholly outside one plane
-        return
-    if (c0 | c1 | c2) & CLIP_BITS:
-        det = _barycentric_planes(clip, i0, i1, i2, width, height, setup.face_bary, f)
-        if det == 0.0 or (det > 0.0 and not double_sided):
-            return
-        gx, gy = _guard(width, height)
-        poly = np.empty((MAX_POLYGON, 4))
-        scratch = np.empty((MAX_POLYGON, 4))
-        count = _clip_polygon(clip, i0, i1, i2, gx, gy, poly, scratch)
-        if count >= 3:
-            setup.face_clipped[f] = 1
-            setup.face_back[f] = 1 if det > 0.0 else 0
-            setup.face_count[f] = count - 2
-        return
-    facing = _emit_snapped((screen[i0, 0], screen[i1, 0], screen[i2, 0]), (screen[i0, 1], screen[i1, 1], screen[i2, 1]),
-                           (window_z[i0], window_z[i1], window_z[i2]), width, height, True, double_sided, f, f, setup)
-    if facing != 0:
-        setup.face_count[f] = 1
-        setup.face_back[f] = 1 if facing < 0 else 0
-        _barycentric_planes(clip, i0, i1, i2, width, height, setup.face_bary, f)
+@njit(cache=True, inline="always")
+def _store_planes(face_bary, f, planes):
+    for i in range(3):
+        for k in range(3):
+            face_bary[f, i, k] = planes[i][k]
 
 
-@njit(cache=True, parallel=True)
-def _setup_faces(clip, projected, geometry, double_sided_object, width, height, setup):
-    """Pass 1: set up every face that needs no clipping; count the fan of every face that does."""
-    for f in prange(geometry.faces.shape[0]):
-        _setup_face(f, clip, projected, geometry, double_sided_object, width, height, setup)
+@njit(cache=True, nogil=True)
+def _setup_faces(counter, clip, projected, geometry, double_sided_object, width, height, setup):
+    """Pass 1: set up every face that needs no clipping; mark every face that does (face_clipped = 1)."""
+    # the arrays are taken out of their tuples once (see _project_vertices)
+    outcode, screen, window_z = projected.outcode, projected.screen, projected.window_z
+    faces, face_object = geometry.faces, geometry.face_object
+    tri_xy, tri_z, tri_bbox, tri_face = setup.tri_xy, setup.tri_z, setup.tri_bbox, setup.tri_face
+    face_count, face_clipped, face_back, face_bary = (setup.face_count, setup.face_clipped, setup.face_back,
+                                                      setup.face_bary)
+    count = faces.shape[0]
+    while True:
+        first = next_item(counter) * FACE_CHUNK
+        if first >= count:
+            break
+        for f in range(first, min(count, first + FACE_CHUNK)):
+            i0 = faces[f, 0]
+            i1 = faces[f, 1]
+            i2 = faces[f, 2]
+            double_sided = double_sided_object[face_object[f]]
+            face_count[f] = 0
+            face_clipped[f] = 0
+            face_back[f] = 0
+            tri_face[f] = -1
+            c0 = outcode[i0]
+            c1 = outcode[i1]
+            c2 = outcode[i2]
+            if c0 & c1 & c2:
+                # wholly outside one plane
+                continue
+            if (c0 | c1 | c2) & CLIP_BITS:
+                # cut later by _count_fans and _setup_clipped, which only a frame that needs them compiles
+                planes, det = _barycentric_planes(clip, i0, i1, i2, width, height)
+                _store_planes(face_bary, f, planes)
+                if det != 0.0 and (det < 0.0 or double_sided):
+                    face_clipped[f] = 1
+                    face_back[f] = 1 if det > 0.0 else 0
+                continue
+            facing, xy, z, bbox = _snapped((screen[i0, 0], screen[i1, 0], screen[i2, 0]),
+                                           (screen[i0, 1], screen[i1, 1], screen[i2, 1]),
+                                           (window_z[i0], window_z[i1], window_z[i2]), width, height, True,
+                                           double_sided)
+            if facing != 0:
+                _store_triangle(f, f, xy, z, bbox, tri_xy, tri_z, tri_bbox, tri_face)
+                face_count[f] = 1
+                face_back[f] = 1 if facing < 0 else 0
+                planes, _ = _barycentric_planes(clip, i0, i1, i2, width, height)
+                _store_planes(face_bary, f, planes)
 
 
 @njit(cache=True)
@@ -303,20 +312,50 @@ def _fan_offsets(setup):
     return total
 
 
+@njit(cache=True, nogil=True)
+def _count_fans(counter, clip, faces, width, height, clipped, setup):
+    """Pass 2, only for a frame with faces to clip: clip each face in `clipped` and count its fan."""
+    gx, gy = _guard(width, height)
+    poly = np.empty((MAX_POLYGON, 4))
+    scratch = np.empty((MAX_POLYGON, 4))
+    while True:
+        j = next_item(counter)
+        if j >= clipped.shape[0]:
+            break
+        f = clipped[j]
+        count = _clip_polygon(clip, faces[f, 0], faces[f, 1], faces[f, 2], gx, gy, poly, scratch)
+        setup.face_count[f] = max(count - 2, 0)
+
+
 @njit(cache=True)
 def _setup_fan(f, clip, faces, width, height, setup):
-    """Clip face f and set up its fan in slots F + fan_start[f] + k (one work item of _setup_clipped)."""
+    """Clip face f and set up its fan in slots F + fan_start[f] + k."""
     gx, gy = _guard(width, height)
     poly = np.empty((MAX_POLYGON, 4))
     scratch = np.empty((MAX_POLYGON, 4))
     count = _clip_polygon(clip, faces[f, 0], faces[f, 1], faces[f, 2], gx, gy, poly, scratch)
     back = setup.face_back[f] != 0
     for k in range(count - 2):
-        _emit(poly, 0, k + 1, k + 2, width, height, back, f, faces.shape[0] + setup.fan_start[f] + k, setup)
+        slot = faces.shape[0] + setup.fan_start[f] + k
+        setup.tri_face[slot] = -1
+        a, b, c = 0, k + 1, k + 2
+        if not (poly[a, 3] > 0.0 and poly[b, 3] > 0.0 and poly[c, 3] > 0.0):
+            continue
+        X0, Y0 = _snap(poly[a, 0], poly[a, 1], poly[a, 3], width, height)
+        X1, Y1 = _snap(poly[b, 0], poly[b, 1], poly[b, 3], width, height)
+        X2, Y2 = _snap(poly[c, 0], poly[c, 1], poly[c, 3], width, height)
+        depths = (poly[a, 2] / poly[a, 3] * 0.5 + 0.5, poly[b, 2] / poly[b, 3] * 0.5 + 0.5,
+                  poly[c, 2] / poly[c, 3] * 0.5 + 0.5)
+        facing, xy, z, bbox = _snapped((X0, X1, X2), (Y0, Y1, Y2), depths, width, height, not back, back)
+        if facing != 0:
+            _store_triangle(slot, f, xy, z, bbox, setup.tri_xy, setup.tri_z, setup.tri_bbox, setup.tri_face)
 
 
-@njit(cache=True, parallel=True)
-def _setup_clipped(clip, faces, width, height, clipped, setup):
-    """Pass 2: clip each face in `clipped` and set up its fan."""
-    for j in prange(clipped.shape[0]):
+@njit(cache=True, nogil=True)
+def _setup_clipped(counter, clip, faces, width, height, clipped, setup):
+    """Pass 3: clip each face in `clipped` again (one work item each) and set up its fan."""
+    while True:
+        j = next_item(counter)
+        if j >= clipped.shape[0]:
+            break
         _setup_fan(clipped[j], clip, faces, width, height, setup)

@@ -1,12 +1,10 @@
-"""Framebuffer: the per-pixel buffers a Renderer owns and reuses every frame.
+"""Framebuffer: the per-pixel output images a Renderer owns and reuses frame after frame.
 
-  zbuf (H, W) float32  window depth of the nearest fragment (cleared to 1.0 in every
-                       tile a triangle is binned to; empty tiles are left as they are)
-  vis  (H, W) int32    visibility buffer: the face seen at each pixel, -1 for none
-Each frame's outputs (color uint8 x 3, depth float32, object_id int32) come from
-a small pool: a set is reused only once no Frame or view refers to it, so a
-returned Frame never changes. Together that is BYTES_PER_PIXEL bytes per pixel,
-plus 12 for the optional normals image.
+Each frame's outputs (layout.Outputs: color uint8 x 3, depth float32,
+object_id int32) come from a small pool: a set is reused only once no Frame or
+view refers to it, so a returned Frame never changes. That is BYTES_PER_PIXEL
+bytes per pixel, plus 12 for the optional normals image. Depth and visibility
+buffers are a band's of tiles (tiles.py), one per thread.
 
 The sizes are checked against the memory the system has available before
 anything is allocated: on Linux an allocation larger than that usually
@@ -20,12 +18,15 @@ import numpy as np
 from .errors import RenderError
 from .layout import Outputs
 from .limits import BIN_CHUNKS, MAX_SIZE, TILE
+from .parallel import num_threads
 from .validate import positive_int
 
-BUFFER_BYTES_PER_PIXEL = 4 + 4  # zbuf, vis
-OUTPUT_BYTES_PER_PIXEL = 3 + 4 + 4  # color, depth, object_id
-BYTES_PER_PIXEL = BUFFER_BYTES_PER_PIXEL + OUTPUT_BYTES_PER_PIXEL
+BYTES_PER_PIXEL = 3 + 4 + 4  # color, depth, object_id
 NORMALS_BYTES_PER_PIXEL = 12
+# a thread's scratch: zbuf and vis of a band, TILE rows (per pixel of its width), and a lighting batch of 512
+# pixels (9 float64 and a column each)
+BAND_BYTES_PER_COLUMN = TILE * (4 + 4)
+BATCH_BYTES = 512 * (9 * 8 + 8)
 
 
 def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=1, normals=False, clipped=0,
@@ -33,7 +34,9 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     """An upper bound on the bytes one render allocates: a fresh Renderer's first frame of a scene not yet packed.
 
     Derived from the arrays the stages allocate (renderer.py, scene.py):
-      per pixel     19 (zbuf 4, vis 4, color 3, depth 4, object_id 4), + 12 for the normals image
+      per pixel     11 (color 3, depth 4, object_id 4), + 12 for the normals image
+      per thread    512 W + 40,960 + T / 64: a band's depth and visibility buffers (64 W float32 and
+                    int32), a lighting batch, a flag per tile across
       per tile      520: per-chunk bin counts 64 x int64, bin start int64
       per vertex    208: packed positions, normals 2 x 24, object 4; clip 32, eye position 24,
                     eye normal 24, vertex colours 48, outcode 4, snapped xy 16, window z 8
@@ -50,7 +53,7 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     tiles = -(-width // TILE) * -(-height // TILE)
     total = ((BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if normals else 0)) * width * height + (8 * BIN_CHUNKS + 8) * tiles
              + 208 * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects + 100 * objects * lights
-             + 2**20)
+             + (BAND_BYTES_PER_COLUMN * width + BATCH_BYTES + -(-width // TILE)) * num_threads() + 2**20)
     if fan_triangles:
         total += 68 * max(faces, fan_triangles) + 24 * faces + 12 * clipped
     return total
@@ -98,20 +101,13 @@ def _unreferenced(arrays):
 
 
 class Framebuffer:
-    """The depth and visibility buffers of a width x height render."""
+    """The output images of a width x height render, pooled."""
 
     def __init__(self, width, height):
         self.width, self.height = check_size(width, height)
         self._pool = []
-        pixels = self.width * self.height
-        # the outputs of the first frame are counted too: a renderer that cannot produce one is of no use
-        check_memory(pixels * BYTES_PER_PIXEL, f"a {self.width}x{self.height} render")
-        try:
-            self.zbuf = np.empty((self.height, self.width), dtype=np.float32)
-            self.vis = np.empty((self.height, self.width), dtype=np.int32)
-        except MemoryError:
-            raise RenderError(f"a {self.width}x{self.height} render needs {pixels * BYTES_PER_PIXEL:,} bytes of "
-                              f"buffers, which could not be allocated") from None
+        # a renderer that cannot hold one frame's outputs is of no use: refuse it now
+        check_memory(self.width * self.height * BYTES_PER_PIXEL, f"a {self.width}x{self.height} render")
 
     def outputs(self, want_normals):
         """layout.Outputs for one frame (normals an empty placeholder unless want_normals).
@@ -130,7 +126,7 @@ class Framebuffer:
 
     def _allocate(self, want_normals):
         shape = (self.height, self.width)
-        needed = self.width * self.height * (OUTPUT_BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if want_normals else 0))
+        needed = self.width * self.height * (BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if want_normals else 0))
         what = f"a {self.width}x{self.height} frame's output images"
         check_memory(needed, what)
         try:

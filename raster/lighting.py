@@ -90,21 +90,26 @@ def pow01(base, exponent):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def light_terms(px, py, pz, nx, ny, nz, vx, vy, vz, lights, i, model, shininess):
-    """Light i's (f max(l.n, 0), f s) at eye-space point P with unit normal n and view vector v."""
+def light_terms(point, normal, view, kind, light, attenuation, model, shininess):
+    """One light's (f max(l.n, 0), f s) at an eye-space point with a unit normal and view vector.
+
+    All 3-tuples of floats: a light of `kind` at `light` (a point light's
+    position, a directional light's unit direction) with (a, b, c) attenuation.
+    """
+    px, py, pz = point
+    nx, ny, nz = normal
+    vx, vy, vz = view
     f = 1.0
-    if lights.kind[i] == DIRECTIONAL:
-        lx = lights.position[i, 0]
-        ly = lights.position[i, 1]
-        lz = lights.position[i, 2]
+    if kind == DIRECTIONAL:
+        lx, ly, lz = light
     else:  # POINT
-        dx = lights.position[i, 0] - px
-        dy = lights.position[i, 1] - py
-        dz = lights.position[i, 2] - pz
+        dx = light[0] - px
+        dy = light[1] - py
+        dz = light[2] - pz
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
         lx, ly, lz = normalize(dx, dy, dz)
-        a = lights.attenuation
-        f = min(1.0, 1.0 / (a[i, 0] + a[i, 1] * d + a[i, 2] * d * d))
+        a, b, c = attenuation
+        f = min(1.0, 1.0 / (a + b * d + c * d * d))
     ln = lx * nx + ly * ny + lz * nz
     if model == BLINN_PHONG_MODEL:
         hx = lx + vx
@@ -134,7 +139,7 @@ class Batch(NamedTuple):
     b: np.ndarray
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def new_batch(size):
     return Batch(np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
                  np.empty(size), np.empty(size), np.empty(size))
@@ -155,6 +160,10 @@ def light_batch(n, batch, o, materials, lights):
         out_g[j] = materials.lit_ambient[o, 1]
         out_b[j] = materials.lit_ambient[o, 2]
     for i in range(lights.kind.shape[0]):
+        # the light's values as scalars: a helper given arrays costs reference-count updates per point
+        kind = lights.kind[i]
+        light = (lights.position[i, 0], lights.position[i, 1], lights.position[i, 2])
+        attenuation = (lights.attenuation[i, 0], lights.attenuation[i, 1], lights.attenuation[i, 2])
         kd_r = materials.lit_diffuse[o, i, 0]
         kd_g = materials.lit_diffuse[o, i, 1]
         kd_b = materials.lit_diffuse[o, i, 2]
@@ -162,8 +171,9 @@ def light_batch(n, batch, o, materials, lights):
         ks_g = materials.lit_specular[o, i, 1]
         ks_b = materials.lit_specular[o, i, 2]
         for j in range(n):
-            vx, vy, vz = normalize(-px[j], -py[j], -pz[j])
-            fd, fs = light_terms(px[j], py[j], pz[j], nx[j], ny[j], nz[j], vx, vy, vz, lights, i, model, shininess)
+            view = normalize(-px[j], -py[j], -pz[j])
+            fd, fs = light_terms((px[j], py[j], pz[j]), (nx[j], ny[j], nz[j]), view, kind, light, attenuation, model,
+                                 shininess)
             out_r[j] += kd_r * fd + ks_r * fs
             out_g[j] += kd_g * fd + ks_g * fs
             out_b[j] += kd_b * fd + ks_b * fs

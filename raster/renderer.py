@@ -1,59 +1,35 @@
 """Renderer: runs the pipeline stages over a scene and returns a Frame.
 
 scene (packed by scene.py) -> vertex stage (vertex.py) -> clip and setup
-(clip.py) -> binning (binning.py) -> tile rasterization (rasterize.py) ->
-shading (shading.py) -> framebuffer (framebuffer.py) -> Frame (image.py).
+(clip.py) -> binning (binning.py) -> tiles (tiles.py: tile rasterization,
+rasterize.py, and shading, shading.py, one tile at a time) -> framebuffer
+(framebuffer.py) -> Frame (image.py).
 
 A Renderer is tied to one width x height and keeps its buffers between
-frames: the framebuffer, and scratch arrays sized by the scene that grow when
+frames: the output pool, and scratch arrays sized by the scene that grow when
 a larger scene comes and are reused otherwise. Python only validates and
-orchestrates; every loop runs in a compiled stage.
+orchestrates; every loop runs in a compiled stage, on every core
+(parallel.py).
 """
 
-import contextlib
-import os
-import threading
-
-import numba
 import numpy as np
 
 from .binning import bin_triangles
-from .clip import _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
+from .clip import FACE_CHUNK, VERTEX_CHUNK, _count_fans, _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
 from .errors import RasterTypeError
 from .framebuffer import Framebuffer, check_memory, render_bytes
 from .image import Frame
 from .layout import Bins, Projected, Setup, Vertices
 from .limits import BIN_CHUNKS, TILE
-from .rasterize import _raster_tiles
+from .parallel import num_threads, run
 from .scene import Scene
-from .shading import _shade_pass
-from .vertex import _vertex_stage
+from .shading import VERTEX_LIT
+from .tiles import _tile_stage, band_scratch
+from .vertex import VERTEX_BLOCK, _light_vertices, _vertex_stage
 
 
-# Numba's threading layer, unless the user chose one: "forksafe" (TBB where it is
-# installed, else workqueue). GNU OpenMP, what Numba picks otherwise, kills a child
-# forked after a render at its first parallel loop (multiprocessing pools and data
-# loader workers fork), and under load every short loop waits for a pre-empted worker.
-if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
-    numba.config.THREADING_LAYER = "forksafe"
-# The workqueue layer must not be entered by two threads at once: raster's parallel
-# loops take turns, so renders from several Python threads are safe (each uses every core).
-_PARALLEL_LOCK = threading.Lock()
-
-
-@contextlib.contextmanager
-def _parallel(chunk):
-    """Run one compiled parallel loop: alone in the process, `chunk` iterations handed out at a time."""
-    with _PARALLEL_LOCK, numba.parallel_chunksize(chunk):
-        yield
-
-
-# Iterations handed to a thread at a time. Work is scheduled dynamically, so a
-# core taken by another process delays one chunk, not half the frame; every
-# iteration writes only its own outputs, so the image does not depend on it.
-VERTEX_CHUNK = 2048
-FACE_CHUNK = 4096
-ITEM_CHUNK = 1  # vertex blocks, tiles, row blocks, bin chunks, clipped faces
+def _items(count, per_item):
+    return -(-count // per_item)
 
 
 class Renderer:
@@ -68,6 +44,7 @@ class Renderer:
         self._counts = np.zeros((BIN_CHUNKS, tiles), dtype=np.int64)
         self._bins = Bins(np.zeros(tiles + 1, dtype=np.int64), np.zeros(1024, dtype=np.int32))
         self._scratch = {}
+        self._bands = None  # tiles.BandScratch, made for the number of threads of the first frame
         self._checked = (0, 0)
 
     def _buffer(self, name, shape, dtype):
@@ -96,7 +73,8 @@ class Renderer:
 
         Each `run()` executes one stage on what the earlier ones left in the
         renderer's buffers, and may be called again on its own (the benchmark
-        harness times every stage this way). The last returns the Frame.
+        harness times every stage this way). The last, "tiles", rasterizes and
+        shades tile by tile and returns the Frame.
         """
         if not isinstance(scene, Scene):
             raise RasterTypeError(f"Renderer.render scene must be a raster.Scene; got {type(scene).__name__}")
@@ -108,55 +86,55 @@ class Renderer:
         transforms, materials, lights = scene.pack_frame(width, height)
         vertex_count = len(geometry.positions)
         face_count = len(geometry.faces)
-        fb = self.framebuffer
         state = {}
 
         def vertex_stage():
             state["vertices"] = vertices = self._buffers(
                 Vertices, vertex_count, clip=((4,), np.float64), eye_position=((3,), np.float64),
                 eye_normal=((3,), np.float64), lit=((2, 3), np.float64))
-            with _parallel(ITEM_CHUNK):
-                _vertex_stage(geometry, transforms, materials, lights, vertices)
+            blocks = _items(vertex_count, VERTEX_BLOCK)
+            run(_vertex_stage, blocks, geometry, transforms, vertices)
+            if np.isin(materials.kernel, VERTEX_LIT).any():
+                run(_light_vertices, blocks, geometry, materials, lights, vertices)
 
         def clip_and_setup():
             clip = state["vertices"].clip
             projected = self._buffers(Projected, vertex_count, outcode=((), np.int32), screen=((2,), np.int64),
                                       window_z=((), np.float64))
-            with _parallel(VERTEX_CHUNK):
-                _project_vertices(clip, width, height, projected)
+            run(_project_vertices, _items(vertex_count, VERTEX_CHUNK), clip, width, height, projected)
             state["setup"] = setup = self._buffers(
                 Setup, face_count, tri_xy=((6,), np.int32), tri_z=((3,), np.float64), tri_bbox=((4,), np.int32),
                 tri_face=((), np.int32), face_count=((), np.int32), face_clipped=((), np.uint8),
                 face_back=((), np.uint8), face_bary=((3, 3), np.float64), fan_start=((), np.int64))
-            with _parallel(FACE_CHUNK):
-                _setup_faces(clip, projected, geometry, materials.double_sided, width, height, setup)
-            fans = _fan_offsets(setup)
-            if fans:
+            run(_setup_faces, _items(face_count, FACE_CHUNK), clip, projected, geometry, materials.double_sided,
+                width, height, setup)
+            clipped = np.flatnonzero(setup.face_clipped).astype(np.int32)
+            if len(clipped):
+                # only a frame with faces to clip compiles and runs the clipper
+                run(_count_fans, len(clipped), clip, geometry.faces, width, height, clipped, setup)
+                fans = _fan_offsets(setup)
                 # the raster-triangle arrays grow to hold the fans after the F per-face slots
                 state["setup"] = setup = setup._replace(**{
                     name: self._grown(f"Setup.{name}", getattr(setup, name), face_count + fans)
                     for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face")})
-                clipped = np.flatnonzero(setup.face_clipped).astype(np.int32)
-                with _parallel(ITEM_CHUNK):
-                    _setup_clipped(clip, geometry.faces, width, height, clipped, setup)
+                run(_setup_clipped, len(clipped), clip, geometry.faces, width, height, clipped, setup)
 
         def binning():
-            with _parallel(ITEM_CHUNK):
-                state["bins"] = self._bins = bin_triangles(state["setup"], width, height, self._counts, self._bins)
+            state["bins"] = self._bins = bin_triangles(state["setup"], width, height, self._counts, self._bins)
 
-        def tile_raster():
-            with _parallel(ITEM_CHUNK):
-                _raster_tiles(state["bins"], state["setup"], fb.zbuf, fb.vis)
-
-        def shading():
-            outputs = fb.outputs(normals)
-            with _parallel(ITEM_CHUNK):
-                _shade_pass(state["bins"], scene.background, fb.zbuf, fb.vis, geometry, materials, state["vertices"],
-                            state["setup"], outputs, lights)
+        def tiles():
+            bins = state["bins"]
+            outputs = self.framebuffer.outputs(normals)
+            bands = -(-height // TILE)
+            threads = min(num_threads(), bands)
+            if self._bands is None or len(self._bands.zbuf) < threads:
+                self._bands = band_scratch(threads, width)
+            self._bands.slot[0] = 0
+            run(_tile_stage, bands, bins, scene.background, geometry, materials, lights, state["vertices"],
+                state["setup"], outputs, self._bands)
             return Frame(outputs.color, outputs.depth, outputs.object_id, outputs.normals if normals else None)
 
-        return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning),
-                ("tile_raster", tile_raster), ("shading", shading)]
+        return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning), ("tiles", tiles)]
 
     def _check_memory(self, scene, normals):
         """Refuse, before packing or allocating anything, a scene whose buffers would not fit in memory.

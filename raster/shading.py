@@ -1,4 +1,4 @@
-"""Shading: the shading-kernel table, and every visible pixel shaded once.
+"""Shading: the shading-kernel table, and every visible pixel of a band shaded once.
 
 The kernel table: a material's `shading` names a row of KERNEL_TABLE; its
 index is the kernel id packed per object (layout.Materials.kernel). Each row
@@ -9,23 +9,23 @@ says where the kernel's colour comes from:
 A new kernel is a row in KERNEL_TABLE, its id named below the table, and its
 branch.
 
-Inputs (layout.py): the Bins, the tile rasterizer's zbuf and vis, the
-Geometry, this frame's Materials and Lights, the Vertices from the vertex
-stage and the Setup's per-face data (face_back, face_bary). Output:
-layout.Outputs.
+Inputs (layout.py): a tile's zbuf and vis from the tile rasterizer
+(rasterize.py), the Geometry, this frame's Materials and Lights, the Vertices
+from the vertex stage and the Setup's per-face data (face_back, face_bary).
+Output: the tile's pixels of layout.Outputs.
 """
 
 import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .lighting import light_batch, new_batch, normalize
 from .limits import TILE, TILE_SHIFT
 
-# Rows shaded per parallel work item (a divisor of TILE); each item owns its scratch batch
-ROW_BLOCK = 8
+# Pixels lit together at most: a batch's arrays (9 x 8 bytes a pixel) stay in the L1/L2 cache
+BATCH = 512
 
 
 class Kernel(NamedTuple):
@@ -48,69 +48,42 @@ VERTEX_LIT = tuple(i for i, kernel in enumerate(KERNEL_TABLE) if kernel.lit == "
 PIXEL_LIT = tuple(i for i, kernel in enumerate(KERNEL_TABLE) if kernel.lit == "pixel")
 
 
+# Per-pixel helpers take and return floats only: in the pixel loop, a helper given arrays costs
+# reference-count updates per call. The loop reads the face's corners and hands them over.
+
 @njit(cache=True, inline="always", error_model="numpy")
-def _interpolate(values, corners, weights):
-    """The (V, 3) `values` of a face's corners (i0, i1, i2) weighted by barycentrics (l0, l1, l2)."""
-    i0, i1, i2 = corners
+def _blend(weights, a, b, c):
+    """Corner values a, b, c (3-tuples) weighted by barycentrics (l0, l1, l2)."""
     l0, l1, l2 = weights
-    return (l0 * values[i0, 0] + l1 * values[i1, 0] + l2 * values[i2, 0],
-            l0 * values[i0, 1] + l1 * values[i1, 1] + l2 * values[i2, 1],
-            l0 * values[i0, 2] + l1 * values[i1, 2] + l2 * values[i2, 2])
+    return (l0 * a[0] + l1 * b[0] + l2 * c[0],
+            l0 * a[1] + l1 * b[1] + l2 * c[1],
+            l0 * a[2] + l1 * b[2] + l2 * c[2])
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _facing_normal(values, corners, weights, sign):
+def _smooth_normal(weights, a, b, c, sign):
     """The interpolated, renormalised vertex normal, flipped for a back face."""
-    nx, ny, nz = _interpolate(values, corners, weights)
+    nx, ny, nz = _blend(weights, a, b, c)
     nx, ny, nz = normalize(nx, ny, nz)
     return sign * nx, sign * ny, sign * nz
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _geometric_normal(eye_position, corners, sign):
+def _face_normal(p0, p1, p2, sign):
     """The triangle's eye-space normal: toward the viewer on its front side, flipped for a back face."""
-    i0, i1, i2 = corners
-    p = eye_position
-    ax = p[i1, 0] - p[i0, 0]
-    ay = p[i1, 1] - p[i0, 1]
-    az = p[i1, 2] - p[i0, 2]
-    bx = p[i2, 0] - p[i0, 0]
-    by = p[i2, 1] - p[i0, 1]
-    bz = p[i2, 2] - p[i0, 2]
+    ax = p1[0] - p0[0]
+    ay = p1[1] - p0[1]
+    az = p1[2] - p0[2]
+    bx = p2[0] - p0[0]
+    by = p2[1] - p0[1]
+    bz = p2[2] - p0[2]
     nx, ny, nz = normalize(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
     return sign * nx, sign * ny, sign * nz
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _surface(kernel, vertices, corners, weights, sign):
-    """The point and normal a per-pixel-lit kernel lights at this pixel."""
-    if kernel == FLAT:
-        third = 1.0 / 3.0
-        px, py, pz = _interpolate(vertices.eye_position, corners, (third, third, third))
-        nx, ny, nz = _geometric_normal(vertices.eye_position, corners, sign)
-    else:  # PHONG
-        px, py, pz = _interpolate(vertices.eye_position, corners, weights)
-        nx, ny, nz = _facing_normal(vertices.eye_normal, corners, weights, sign)
-    return px, py, pz, nx, ny, nz
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _direct_colour(kernel, materials, o, vertices, corners, weights, back, window_depth):
-    """The linear (r, g, b) of a pixel whose kernel is not lit per pixel."""
-    if kernel == GOURAUD:
-        i0, i1, i2 = corners
-        l0, l1, l2 = weights
-        lit = vertices.lit
-        return (l0 * lit[i0, back, 0] + l1 * lit[i1, back, 0] + l2 * lit[i2, back, 0],
-                l0 * lit[i0, back, 1] + l1 * lit[i1, back, 1] + l2 * lit[i2, back, 1],
-                l0 * lit[i0, back, 2] + l1 * lit[i1, back, 2] + l2 * lit[i2, back, 2])
-    if kernel == UNLIT:
-        return materials.diffuse[o, 0], materials.diffuse[o, 1], materials.diffuse[o, 2]
-    if kernel == NORMALS:
-        nx, ny, nz = _facing_normal(vertices.eye_normal, corners, weights, -1.0 if back else 1.0)
-        return 0.5 * nx + 0.5, 0.5 * ny + 0.5, 0.5 * nz + 0.5
-    # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from KERNELS)
-    return window_depth, window_depth, window_depth
+@njit(cache=True, inline="always")
+def _row(values, i):
+    return values[i, 0], values[i, 1], values[i, 2]
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -123,42 +96,60 @@ def _unorm8(value):
     return int(value * 255.0 + 0.5)
 
 
-@njit(cache=True, error_model="numpy")
-def _flush(n, batch, columns, y, o, materials, lights, color):
-    """Light the batch's n pixels of object o, at `columns` of row y, and write their colours."""
+class BandBuffers(NamedTuple):
+    """One thread's scratch for a band (a row of tiles): its depth and visibility buffers, which of its
+    tiles are empty (rasterize._raster_band fills all three), and a batch's pixel columns."""
+    zbuf: np.ndarray    # (TILE, W) float32
+    vis: np.ndarray     # (TILE, W) int32
+    empty: np.ndarray   # (tiles across,) bool: nothing was binned to the tile; zbuf and vis are stale there
+    column: np.ndarray  # (BATCH,) int64
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _flush(n, batch, column, y, o, materials, lights, color):
+    """Light the batch's n pixels of object o, at `column` of row y, and write their colours."""
     if n == 0:
         return
     light_batch(n, batch, o, materials, lights)
     for j in range(n):
-        x = columns[j]
+        x = column[j]
         color[y, x, 0] = _unorm8(batch.r[j])
         color[y, x, 1] = _unorm8(batch.g[j])
         color[y, x, 2] = _unorm8(batch.b[j])
 
 
 @njit(cache=True, error_model="numpy")
-def _shade_rows(block, bins, background, zbuf, vis, geometry, materials, vertices, setup, outputs, lights):
-    """Shade rows block * ROW_BLOCK onwards: one parallel work item of _shade_pass."""
-    height, width = vis.shape
-    tiles_x = (width + TILE - 1) >> TILE_SHIFT
+def _shade_band(band, buffers, batch, background, geometry, materials, lights, vertices, setup, outputs):
+    """Shade band `band` from its rasterized buffers into `outputs`, row by row: each pixel once.
+
+    Rows are written left to right across the image, as memory is laid out
+    (tile by tile, the same writes took three times as long here). Pixels of
+    one object whose kernel is lit per pixel are gathered into `batch` (up to
+    BATCH at a time, within a row) and lit together.
+    """
     color, depth, object_id, normals = outputs
+    height, width = depth.shape
     want_normals = normals.size > 0
-    faces = geometry.faces
-    eye_position = vertices.eye_position
-    plane = setup.face_bary
+    y0 = band * TILE
+    # the arrays are taken out of their tuples once (see the per-pixel helpers)
+    faces, face_object = geometry.faces, geometry.face_object
+    eye_position, eye_normal, lit = vertices.eye_position, vertices.eye_normal, vertices.lit
+    plane, face_back = setup.face_bary, setup.face_back
+    kernels, diffuse = materials.kernel, materials.diffuse
+    zbuf, vis, empty, column = buffers.zbuf, buffers.vis, buffers.empty, buffers.column
+    px, py, pz, bnx, bny, bnz = batch.px, batch.py, batch.pz, batch.nx, batch.ny, batch.nz
     bg0 = _unorm8(background[0])
     bg1 = _unorm8(background[1])
     bg2 = _unorm8(background[2])
-    batch = new_batch(width)
-    columns = np.empty(width, dtype=np.int64)
-    for y in range(block * ROW_BLOCK, min(height, (block + 1) * ROW_BLOCK)):
+    third = 1.0 / 3.0
+    for ty in range(min(TILE, height - y0)):
+        y = y0 + ty
         cy = y + 0.5
-        n = 0
-        batch_object = -1
-        tile_row = (y >> TILE_SHIFT) * tiles_x
+        # not plain 0 and -1: a literal reaching light_batch would compile it a second time for that constant
+        n = np.int64(0)
+        batch_object = np.int64(-1)
         for x in range(width):
-            t = tile_row + (x >> TILE_SHIFT)
-            f = -1 if bins.start[t] == bins.start[t + 1] else vis[y, x]
+            f = -1 if empty[x >> TILE_SHIFT] else vis[ty, x]
             if f < 0:
                 color[y, x, 0] = bg0
                 color[y, x, 1] = bg1
@@ -176,63 +167,59 @@ def _shade_rows(block, bins, background, zbuf, vis, geometry, materials, vertice
             r2 = plane[f, 2, 0] * cx + plane[f, 2, 1] * cy + plane[f, 2, 2]
             inverse = 1.0 / (r0 + r1 + r2)
             if abs(inverse) < math.inf:
-                l0 = r0 * inverse
-                l1 = r1 * inverse
-                l2 = r2 * inverse
+                weights = (r0 * inverse, r1 * inverse, r2 * inverse)
             else:
                 # a face degenerate in 3-D (collinear corners) that snapping still gave a
                 # pixel has no barycentrics: it is shaded at its centroid
-                l0 = l1 = l2 = 1.0 / 3.0
-            corners = (faces[f, 0], faces[f, 1], faces[f, 2])
-            weights = (l0, l1, l2)
-            i0, i1, i2 = corners
-            o = geometry.face_object[f]
-            kernel = materials.kernel[o]
-            back = np.int64(setup.face_back[f])
+                weights = (third, third, third)
+            i0 = faces[f, 0]
+            i1 = faces[f, 1]
+            i2 = faces[f, 2]
+            p0 = _row(eye_position, i0)
+            p1 = _row(eye_position, i1)
+            p2 = _row(eye_position, i2)
+            o = face_object[f]
+            kernel = kernels[o]
+            back = np.int64(face_back[f])
             sign = -1.0 if back else 1.0
-            depth[y, x] = -(l0 * eye_position[i0, 2] + l1 * eye_position[i1, 2] + l2 * eye_position[i2, 2])
+            depth[y, x] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
             object_id[y, x] = o
+            normal = (0.0, 0.0, 0.0)
+            if kernel == FLAT:
+                normal = _face_normal(p0, p1, p2, sign)
+            elif want_normals or kernel == PHONG or kernel == NORMALS:
+                normal = _smooth_normal(weights, _row(eye_normal, i0), _row(eye_normal, i1), _row(eye_normal, i2),
+                                        sign)
             if want_normals:
-                if kernel == FLAT:
-                    nx, ny, nz = _geometric_normal(eye_position, corners, sign)
-                else:
-                    nx, ny, nz = _facing_normal(vertices.eye_normal, corners, weights, sign)
-                normals[y, x, 0] = nx
-                normals[y, x, 1] = ny
-                normals[y, x, 2] = nz
+                normals[y, x, 0] = normal[0]
+                normals[y, x, 1] = normal[1]
+                normals[y, x, 2] = normal[2]
             pixel_lit = False
             for k in PIXEL_LIT:
                 pixel_lit = pixel_lit or kernel == k
-            if not pixel_lit:
-                r, g, b = _direct_colour(kernel, materials, o, vertices, corners, weights, back, zbuf[y, x])
-                color[y, x, 0] = _unorm8(r)
-                color[y, x, 1] = _unorm8(g)
-                color[y, x, 2] = _unorm8(b)
+            if pixel_lit:
+                if o != batch_object or n == BATCH:
+                    _flush(n, batch, column, y, batch_object, materials, lights, color)
+                    n = 0
+                    batch_object = o
+                # flat: once per triangle in effect, at its centroid; phong: at the pixel
+                point = _blend((third, third, third) if kernel == FLAT else weights, p0, p1, p2)
+                px[n], py[n], pz[n] = point
+                bnx[n], bny[n], bnz[n] = normal
+                column[n] = x
+                n += 1
                 continue
-            if o != batch_object:
-                _flush(n, batch, columns, y, batch_object, materials, lights, color)
-                n = 0
-                batch_object = o
-            px, py, pz, nx, ny, nz = _surface(kernel, vertices, corners, weights, sign)
-            batch.px[n] = px
-            batch.py[n] = py
-            batch.pz[n] = pz
-            batch.nx[n] = nx
-            batch.ny[n] = ny
-            batch.nz[n] = nz
-            columns[n] = x
-            n += 1
-        _flush(n, batch, columns, y, batch_object, materials, lights, color)
-
-
-@njit(cache=True, parallel=True)
-def _shade_pass(bins, background, zbuf, vis, geometry, materials, vertices, setup, outputs, lights):
-    """Shade every pixel once from the visibility buffer into `outputs` (normals too unless it is empty).
-
-    Work goes by blocks of ROW_BLOCK rows. A row's span in a tile no triangle was binned to is background throughout:
-    the rasterizer did not even clear it. Elsewhere each pixel is resolved in
-    turn; consecutive pixels of one object whose kernel is lit per pixel are
-    gathered into a batch and lit together.
-    """
-    for block in prange((vis.shape[0] + ROW_BLOCK - 1) // ROW_BLOCK):
-        _shade_rows(block, bins, background, zbuf, vis, geometry, materials, vertices, setup, outputs, lights)
+            if kernel == GOURAUD:
+                r, g, b = _blend(weights, (lit[i0, back, 0], lit[i0, back, 1], lit[i0, back, 2]),
+                                 (lit[i1, back, 0], lit[i1, back, 1], lit[i1, back, 2]),
+                                 (lit[i2, back, 0], lit[i2, back, 1], lit[i2, back, 2]))
+            elif kernel == UNLIT:
+                r, g, b = diffuse[o, 0], diffuse[o, 1], diffuse[o, 2]
+            elif kernel == NORMALS:
+                r, g, b = 0.5 * normal[0] + 0.5, 0.5 * normal[1] + 0.5, 0.5 * normal[2] + 0.5
+            else:  # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from KERNELS)
+                r = g = b = zbuf[ty, x]
+            color[y, x, 0] = _unorm8(r)
+            color[y, x, 1] = _unorm8(g)
+            color[y, x, 2] = _unorm8(b)
+        _flush(n, batch, column, y, batch_object, materials, lights, color)

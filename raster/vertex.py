@@ -11,9 +11,10 @@ Output, written in place: layout.Vertices (clip, eye_position, eye_normal and,
 for vertices of a kernel in shading.VERTEX_LIT, the lit colour of both sides).
 """
 
-from numba import njit, prange
+from numba import njit
 
 from .lighting import light_batch, new_batch, normalize
+from .parallel import next_item
 from .shading import VERTEX_LIT
 
 # Vertices per parallel work item; a run of one object within it is lit as a batch
@@ -46,8 +47,8 @@ def _light_run(first, n, o, materials, lights, vertices, batch):
 
 
 @njit(cache=True, error_model="numpy")
-def _vertex_block(block, geometry, transforms, materials, lights, vertices):
-    """Transform vertices block * VERTEX_BLOCK onwards (one parallel work item) and light the vertex-lit ones."""
+def _vertex_block(block, geometry, transforms, vertices):
+    """Transform vertices block * VERTEX_BLOCK onwards (one work item)."""
     positions = geometry.positions
     normals = geometry.normals
     first = block * VERTEX_BLOCK
@@ -74,8 +75,13 @@ def _vertex_block(block, geometry, transforms, materials, lights, vertices):
         vertices.eye_normal[v, 0] = ex
         vertices.eye_normal[v, 1] = ey
         vertices.eye_normal[v, 2] = ez
-    # light the block's vertex-lit vertices, one run of a single object at a time
-    batch = new_batch(0)
+
+
+@njit(cache=True, error_model="numpy")
+def _light_block(block, geometry, materials, lights, vertices, batch):
+    """Light the vertex-lit vertices of block `block`, one run of a single object at a time."""
+    first = block * VERTEX_BLOCK
+    last = min(geometry.positions.shape[0], first + VERTEX_BLOCK)
     v = first
     while v < last:
         o = geometry.vertex_object[v]
@@ -86,13 +92,29 @@ def _vertex_block(block, geometry, transforms, materials, lights, vertices):
         for k in VERTEX_LIT:
             lit = lit or materials.kernel[o] == k
         if lit:
-            if batch.px.shape[0] == 0:
-                batch = new_batch(VERTEX_BLOCK)
             _light_run(v, end - v, o, materials, lights, vertices, batch)
         v = end
 
 
-@njit(cache=True, parallel=True)
-def _vertex_stage(geometry, transforms, materials, lights, vertices):
-    for block in prange((geometry.positions.shape[0] + VERTEX_BLOCK - 1) // VERTEX_BLOCK):
-        _vertex_block(block, geometry, transforms, materials, lights, vertices)
+@njit(cache=True, nogil=True)
+def _vertex_stage(counter, geometry, transforms, vertices):
+    """Every vertex block transformed, taken in turn from `counter` by each thread (parallel.run)."""
+    blocks = (geometry.positions.shape[0] + VERTEX_BLOCK - 1) // VERTEX_BLOCK
+    while True:
+        block = next_item(counter)
+        if block >= blocks:
+            break
+        _vertex_block(block, geometry, transforms, vertices)
+
+
+@njit(cache=True, nogil=True)
+def _light_vertices(counter, geometry, materials, lights, vertices):
+    """Every vertex block's vertex-lit vertices lit; run only for a frame with vertex-lit objects, so that a
+    scene without them never compiles it."""
+    blocks = (geometry.positions.shape[0] + VERTEX_BLOCK - 1) // VERTEX_BLOCK
+    batch = new_batch(VERTEX_BLOCK)
+    while True:
+        block = next_item(counter)
+        if block >= blocks:
+            break
+        _light_block(block, geometry, materials, lights, vertices, batch)

@@ -3,17 +3,7 @@
 import numpy as np
 import pytest
 
-# 8-bit colour: engine and reference evaluate the same formulas in a different
-# float order, so a value on a rounding half may land one level either way.
-COLOUR_TOL = 1
-# depth is stored float32 (relative precision 6e-8)
-DEPTH_RTOL = 1e-5
-DEPTH_ATOL = 1e-6
-# normals image: float32 unit vectors
-NORMAL_ATOL = 1e-5
-# Pixels the reference flags as undecidable by an exact comparison must stay
-# rare, or the mask could hide a real disagreement.
-MAX_AMBIGUOUS_FRACTION = 1e-3
+from tolerances import COLOUR_TOL, DEPTH_ATOL, DEPTH_RTOL, MAX_AMBIGUOUS_FRACTION, NORMAL_ATOL
 
 
 def id_boundary(ids):

@@ -26,11 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tolerances import ROUNDING_SLACK
+
 SUBPIXEL = 256
 HALF = SUBPIXEL // 2
-# A float64 depth closer than this to a float32 rounding boundary may round
-# either way under a different (equally valid) order of float operations.
-ROUNDING_SLACK = 1e-12
 
 
 def normalize(v):
@@ -106,20 +105,30 @@ def vertex_stage(scene, width, height):
     return result
 
 
-def clip_near_far(polygon):
-    """Sutherland-Hodgman clip of a clip-space polygon (K, 4) against z >= -w and z <= w."""
-    for distance in (lambda p: p[2] + p[3], lambda p: p[3] - p[2]):
+def clip_polygon(polygon, distances):
+    """Sutherland-Hodgman clip of a polygon (a list of points) by planes given as signed distances (>= 0 inside).
+
+    Each crossing is interpolated from the corner inside the plane: from the
+    outside one, 1e30 - 1e30 would cancel to 0 for a corner far beyond it.
+    """
+    for distance in distances:
         out = []
         for a, b in zip(polygon, polygon[1:] + polygon[:1]):
             da, db = distance(a), distance(b)
             if da >= 0:
                 out.append(a)
             if (da >= 0) != (db >= 0):
-                out.append(a + da / (da - db) * (b - a))
+                inside, outside, d_in, d_out = (a, b, da, db) if da >= 0 else (b, a, db, da)
+                out.append(inside + d_in / (d_in - d_out) * (outside - inside))
         polygon = out
         if len(polygon) < 3:
             return []
     return polygon
+
+
+def clip_near_far(polygon):
+    """Clip a clip-space polygon (points (4,)) against the near (z >= -w) and far (z <= w) planes."""
+    return clip_polygon(polygon, (lambda p: p[2] + p[3], lambda p: p[3] - p[2]))
 
 
 @dataclass

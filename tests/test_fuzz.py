@@ -30,16 +30,16 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import reference
-from conftest import MAX_AMBIGUOUS_FRACTION, compare_to_reference
+from conftest import compare_to_reference
 from raster import Camera, CameraError, Light, Material, Mesh, RasterError, Renderer, Scene
 from raster.material import MODELS, SHADINGS
+from tolerances import DEPTH_ATOL, DEPTH_RTOL, MAX_AMBIGUOUS_FRACTION, NORMAL_ATOL
 
 FUZZ_EXAMPLES = int(os.environ.get("RASTER_FUZZ_EXAMPLES", "40"))
 # CI's fast profile draws the same examples every run, so that a red build always reproduces;
 # a campaign (RASTER_FUZZ_EXAMPLES set) explores new ones each time.
 FUZZ = settings(max_examples=FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow],
                 derandomize="RASTER_FUZZ_EXAMPLES" not in os.environ)
-DEPTH_RTOL = 1e-5
 
 
 def unorm8(value):
@@ -187,9 +187,9 @@ def test_depth_and_colours_stay_in_range(scene, size):
     assert (frame.depth[background] == 0).all() and (frame.normals[background] == 0).all()
     drawn = ~background
     depth = frame.depth[drawn]
-    assert np.all(depth >= camera.near - DEPTH_RTOL * abs(camera.near) - 1e-6)
-    assert np.all(depth <= camera.far + DEPTH_RTOL * abs(camera.far) + 1e-6)
-    assert np.allclose(np.linalg.norm(frame.normals[drawn], axis=1), 1.0, atol=1e-5)
+    assert np.all(depth >= camera.near - DEPTH_RTOL * abs(camera.near) - DEPTH_ATOL)
+    assert np.all(depth <= camera.far + DEPTH_RTOL * abs(camera.far) + DEPTH_ATOL)
+    assert np.allclose(np.linalg.norm(frame.normals[drawn], axis=1), 1.0, atol=NORMAL_ATOL)
     ambient_light = sum((light.ambient for light in scene.lights), np.zeros(3))
     for o, item in enumerate(scene.objects):
         pixels = frame.color[ids == o].astype(int)
@@ -330,5 +330,5 @@ def test_arbitrary_arguments_raise_only_documented_errors(call):
     assert set(np.unique(frame.object_id)) <= {-1, 0}
     drawn = frame.object_id == 0
     assert np.all(np.isfinite(frame.depth)) and np.all(np.isfinite(frame.normals))
-    assert np.allclose(np.linalg.norm(frame.normals[drawn], axis=1), 1.0, atol=1e-5)
+    assert np.allclose(np.linalg.norm(frame.normals[drawn], axis=1), 1.0, atol=NORMAL_ATOL)
     assert (frame.depth[~drawn] == 0).all()

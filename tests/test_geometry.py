@@ -14,13 +14,10 @@ from scipy import ndimage
 
 import raster
 from raster import primitives
+from tolerances import DEPTH_RTOL, NORMAL_ATOL
 
-# Normals image against the analytic normal: float32 output
-NORMAL_ATOL = 1e-5
 # icosphere(3) facets: interpolated normals against the smooth surface's at the same point
 TESSELLATION_DEGREES = 1.5
-# Depth against ray casting: float32 output
-DEPTH_RTOL = 1e-5
 
 
 def ray_directions(width, height, fovy, aspect=None):

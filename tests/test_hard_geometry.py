@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 
 import reference
+from tolerances import DEPTH_RTOL
 from raster import Camera, Light, Material, Mesh, Renderer, Scene
 
 WIDTH, HEIGHT = 96, 64
 FOVY = 60.0
 # Snapping moves a vertex by at most 1/512 px per axis; 0.01 px leaves room for that.
 MARGIN = 0.01
-DEPTH_RTOL = 1e-5  # depth is stored float32
 UNLIT = Material(shading="unlit", diffuse=(0.4, 0.6, 0.8), double_sided=True)
 
 
@@ -32,21 +32,8 @@ def eye_camera(near, far, fovy=FOVY):
 
 
 def clip_to_depth_range(polygon, near, far):
-    """Sutherland-Hodgman clip of an eye-space polygon to near <= -z <= far."""
-    for distance in (lambda p: -p[2] - near, lambda p: far + p[2]):
-        out = []
-        for a, b in zip(polygon, polygon[1:] + polygon[:1]):
-            da, db = distance(a), distance(b)
-            if da >= 0:
-                out.append(a)
-            if (da >= 0) != (db >= 0):
-                # from the inside corner: from the outside one, 1e30 - 1e30 would cancel to 0
-                inside, outside, d_in, d_out = (a, b, da, db) if da >= 0 else (b, a, db, da)
-                out.append(inside + d_in / (d_in - d_out) * (outside - inside))
-        polygon = out
-        if len(polygon) < 3:
-            return []
-    return polygon
+    """Clip an eye-space polygon to near <= -z <= far."""
+    return reference.clip_polygon(polygon, (lambda p: -p[2] - near, lambda p: far + p[2]))
 
 
 def pixel_centres(width, height):

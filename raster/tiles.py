@@ -1,0 +1,53 @@
+"""Tiles: each band of TILE x TILE tiles rasterized and shaded in one pass, while its buffers are in cache.
+
+Inputs (layout.py): the Bins, the Setup, the Geometry, this frame's Materials
+and Lights, the Vertices, the background colour (3,) float64, and a
+BandScratch. Output: every pixel of layout.Outputs. A band (a row of tiles) is
+a work item: its tiles are drawn by the tile rasterizer (rasterize.py) into
+the thread's own band buffers, whose visible pixels the shading (shading.py)
+then shades once each, row by row. A band belongs to one thread, so the image
+does not depend on the number of threads.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .lighting import new_batch
+from .limits import TILE
+from .parallel import next_item
+from .rasterize import _raster_band
+from .shading import BATCH, BandBuffers, _shade_band
+
+
+class BandScratch(NamedTuple):
+    """The band buffers of every thread; a thread takes its slot from `slot` when it starts."""
+    zbuf: np.ndarray    # (T, TILE, W) float32
+    vis: np.ndarray     # (T, TILE, W) int32
+    empty: np.ndarray   # (T, tiles across) bool
+    column: np.ndarray  # (T, BATCH) int64
+    slot: np.ndarray    # (1,) int64, zeroed before each frame
+
+
+def band_scratch(threads, width):
+    tiles_x = -(-width // TILE)
+    return BandScratch(np.empty((threads, TILE, width), dtype=np.float32),
+                       np.empty((threads, TILE, width), dtype=np.int32),
+                       np.empty((threads, tiles_x), dtype=np.bool_), np.empty((threads, BATCH), dtype=np.int64),
+                       np.zeros(1, dtype=np.int64))
+
+
+@njit(cache=True, nogil=True)
+def _tile_stage(counter, bins, background, geometry, materials, lights, vertices, setup, outputs, scratch):
+    """Every band, taken in turn from `counter` by each thread (parallel.run)."""
+    slot = next_item(scratch.slot)
+    buffers = BandBuffers(scratch.zbuf[slot], scratch.vis[slot], scratch.empty[slot], scratch.column[slot])
+    batch = new_batch(BATCH)
+    bands = (bins.start.shape[0] - 1) // scratch.empty.shape[1]
+    while True:
+        band = next_item(counter)
+        if band >= bands:
+            break
+        _raster_band(band, bins, setup, buffers.zbuf, buffers.vis, buffers.empty)
+        _shade_band(band, buffers, batch, background, geometry, materials, lights, vertices, setup, outputs)

@@ -1,0 +1,117 @@
+"""The pipeline's structure: one kernel table, explicit light kinds, named data, no import circles.
+
+These check the promises the code's layout makes to whoever extends it: a new
+kernel or light kind is one id and one branch; every stage is fed named data;
+a packed scene is never stale.
+"""
+
+import ast
+import pathlib
+
+import numpy as np
+import pytest
+
+import raster
+from raster import Camera, Light, Material, Renderer, Scene, primitives
+from raster.lighting import LIGHT_KINDS, MODELS
+from raster.material import MODELS as MATERIAL_MODELS, SHADINGS
+from raster.shading import KERNEL_TABLE, KERNELS, PIXEL_LIT, VERTEX_LIT
+
+PACKAGE = pathlib.Path(raster.__file__).parent
+# "no kernel over about 10 arguments" (the review of issue 8)
+MAX_KERNEL_ARGUMENTS = 11
+
+
+def _lit_sphere_scene(shading):
+    scene = Scene(camera=Camera.perspective(40.0, eye=(0, 0, 3.5)), background=(0.1, 0.2, 0.3),
+                  lights=[Light(position=(1, 1, 1, 0), ambient=(0.2, 0.2, 0.2)),
+                          Light(position=(-2, 0.5, 2, 1), diffuse=(0.5, 0.3, 0.2), attenuation=(1, 0.2, 0))])
+    scene.add(primitives.icosphere(2), Material(ambient=(0.3, 0.1, 0.1), diffuse=(0.8, 0.5, 0.2),
+                                                specular=(0.7, 0.7, 0.7), shininess=30.0, shading=shading))
+    return scene
+
+
+def test_every_name_list_is_derived_from_the_one_kernel_table():
+    assert SHADINGS == tuple(kernel.name for kernel in KERNEL_TABLE) == tuple(KERNELS)
+    assert sorted(KERNELS.values()) == list(range(len(KERNEL_TABLE)))
+    assert set(VERTEX_LIT) | set(PIXEL_LIT) <= set(KERNELS.values())
+    assert not set(VERTEX_LIT) & set(PIXEL_LIT)
+    assert MATERIAL_MODELS == tuple(MODELS)
+
+
+def test_every_kernel_of_the_table_has_a_branch_of_its_own():
+    # a kernel without a branch would fall through to another's: no two kernels may draw the same image
+    images = {}
+    for name in KERNELS:
+        images[name] = Renderer(48, 48).render(_lit_sphere_scene(name)).color
+        assert (images[name] != images[name][0, 0]).any(), f"{name} draws a flat image"
+    for a in KERNELS:
+        for b in KERNELS:
+            if a < b:
+                assert not np.array_equal(images[a], images[b]), f"kernels {a} and {b} draw the same image"
+
+
+def test_light_kinds_are_named_and_packed_as_ids():
+    directional = Light(position=(0, 0, 2, 0))
+    point = Light(position=(0, 0, 2, 1))
+    assert (directional.kind, point.kind) == ("directional", "point")
+    scene = _lit_sphere_scene("phong")
+    scene.lights = [directional, point]
+    lights = scene.pack_frame(32, 32).lights
+    assert lights.kind.tolist() == [LIGHT_KINDS["directional"], LIGHT_KINDS["point"]]
+    np.testing.assert_allclose(lights.position[0], [0, 0, 1])  # a direction, normalised
+
+
+def test_a_replaced_mesh_is_drawn_even_when_python_reuses_its_id():
+    # the packed-geometry cache once keyed on id(mesh): a freed mesh's id came back and the old one was drawn
+    scene = _lit_sphere_scene("unlit")
+    renderer = Renderer(40, 40)
+    renderer.render(scene)
+    for k in range(30):
+        scene.objects[0].mesh = primitives.box() if k % 2 else primitives.icosphere(1)
+        scene.objects[0].mesh = primitives.icosphere(k % 3) if k % 2 else primitives.box(size=(1.5, 0.5, 1))
+        expected = Scene(camera=scene.camera, lights=scene.lights, background=scene.background)
+        expected.add(scene.objects[0].mesh, scene.objects[0].material)
+        assert np.array_equal(renderer.render(scene).object_id, Renderer(40, 40).render(expected).object_id), k
+        assert len(scene.pack_geometry().positions) == len(scene.objects[0].mesh.positions)
+
+
+def _modules():
+    return {path.stem: ast.parse(path.read_text()) for path in PACKAGE.glob("*.py")}
+
+
+def _local_imports(tree):
+    """The raster modules a module imports (relative imports), at module level or inside functions."""
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            if node.module:
+                names.add(node.module.split(".")[0])
+            else:
+                names.update(alias.name for alias in node.names)
+    return names
+
+
+def test_no_module_of_raster_imports_itself_through_another():
+    graph = {name: _local_imports(tree) - {name} for name, tree in _modules().items()}
+    state = {}
+
+    def visit(name, path):
+        if state.get(name) == "open":
+            pytest.fail(f"import circle: {' -> '.join(path + [name])}")
+        if state.get(name) != "done":
+            state[name] = "open"
+            for other in sorted(graph.get(name, ())):
+                visit(other, path + [name])
+            state[name] = "done"
+    for name in sorted(graph):
+        visit(name, [])
+
+
+def test_no_compiled_function_takes_more_than_about_ten_arguments():
+    for module, tree in _modules().items():
+        for node in ast.walk(tree):
+            if isinstance(node, ast.FunctionDef) and any(
+                    "njit" in ast.unparse(decorator) for decorator in node.decorator_list):
+                count = len(node.args.args)
+                assert count <= MAX_KERNEL_ARGUMENTS, f"{module}.{node.name} takes {count} arguments"

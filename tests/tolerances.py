@@ -1,0 +1,17 @@
+"""The tolerances every comparison in tests/ uses, each with its reason (one place, as stumpy's config)."""
+
+# 8-bit colour: engine and reference evaluate the same formulas in a different
+# float order, so a value on a rounding half may land one level either way.
+COLOUR_TOL = 1
+# depth is stored float32 (relative precision 6e-8); the engine interpolates it
+# in a different order than the reference
+DEPTH_RTOL = 1e-5
+DEPTH_ATOL = 1e-6
+# normals image: float32 unit vectors
+NORMAL_ATOL = 1e-5
+# Pixels the reference flags as undecidable by an exact comparison must stay
+# rare, or the mask could hide a real disagreement.
+MAX_AMBIGUOUS_FRACTION = 1e-3
+# A float64 depth closer than this to a float32 rounding boundary may round
+# either way under a different (equally valid) order of float operations.
+ROUNDING_SLACK = 1e-12
