@@ -5,6 +5,7 @@ models, point and directional lights with distance attenuation, computed as
 OpenGL computes them. See README.md for the quick start and the API.
 """
 
+from ._version import __version__
 from . import primitives
 from .camera import Camera
 from .errors import (CameraError, LightError, MaterialError, MeshError, MeshFileError, RasterError,

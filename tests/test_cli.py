@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 import raster
-from raster import cli
-from raster.__main__ import shaded_spheres
+from raster import jobs
+from raster.demo import shaded_spheres
 from raster.cli import main
 
 # An off-centre faceted sphere: every turn of the camera changes the image.
@@ -153,9 +153,9 @@ def test_turntable_as_numbered_images(tmp_path, capsys):
 
 
 def test_orbit_angles():
-    assert cli.orbit_angles(4, 360.0) == [0.0, 90.0, 180.0, 270.0]  # a loop does not repeat frame 0
-    assert cli.orbit_angles(3, 90.0) == [0.0, 45.0, 90.0]  # an arc ends where asked
-    assert cli.orbit_angles(1, 30.0) == [30.0]
+    assert jobs.orbit_angles(4, 360.0) == [0.0, 90.0, 180.0, 270.0]  # a loop does not repeat frame 0
+    assert jobs.orbit_angles(3, 90.0) == [0.0, 45.0, 90.0]  # an arc ends where asked
+    assert jobs.orbit_angles(1, 30.0) == [30.0]
 
 
 def test_turntable_as_animated_gif(tmp_path, capsys):
@@ -394,6 +394,37 @@ def test_jobs_render_in_worker_processes_with_the_cores_split(tmp_path, capsys):
     assert leftovers(tmp_path) == []
 
 
+def test_a_users_numba_num_threads_caps_each_worker(tmp_path):
+    # Each worker takes its share of the cores with numba.set_num_threads, never more threads than Numba
+    # launched: with NUMBA_NUM_THREADS=1 set by the user, eight cores split two ways still give 1 each.
+    scenes = [str(scene_file(tmp_path, name)) for name in ("a", "b")]
+    program = ("import sys, raster.cli as cli; cli.cores = lambda: 8; "
+               "sys.exit(cli.main(sys.argv[1:]))")
+    result = subprocess.run([sys.executable, "-c", program, "render", *scenes, "--jobs", "2",
+                             "-o", str(tmp_path / "{name}.png")], capture_output=True, text=True, timeout=300,
+                            env=dict(os.environ, NUMBA_NUM_THREADS="1"))
+    assert result.returncode == 0, result.stderr
+    assert "2 workers x 1 thread" in result.stderr
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == ["a.png", "b.png"]
+
+
+def test_no_module_imports_main():
+    # raster.__main__ imports the command line; the demo lives in raster.demo, so nothing imports it back.
+    import ast
+
+    folder = pathlib.Path(raster.__file__).parent
+    for path in folder.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                names = [f"{'.' * node.level}{node.module or ''}"] + [f"{'.' * node.level}{alias.name}"
+                                                                        for alias in node.names if not node.module]
+            elif isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            else:
+                continue
+            assert not {".__main__", "raster.__main__"} & set(names), f"{path.name} imports raster.__main__"
+
+
 # ---------------------------------------------------------------- mesh files as inputs
 
 def test_a_mesh_file_gets_a_framing_camera_and_its_material(tmp_path, capsys):
@@ -460,6 +491,17 @@ def test_demo_still_works(tmp_path, capsys):
     status, _, err = run(capsys, "demo", "-o", tmp_path / "demo.png", "--size", "16")
     assert status == 0, err
     assert np.array_equal(iio.imread(tmp_path / "demo.png"), shaded_spheres(16))
+
+
+def test_version(capsys):
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as exit:
+        main(["--version"])
+    out, _ = capsys.readouterr()
+    assert exit.value.code == 0
+    assert out.startswith(f"raster {raster.__version__} (Python ")
+    assert raster.__version__ == version("raster")  # the package metadata and the module agree
 
 
 def test_progress_bar_on_a_terminal(tmp_path, capsys, monkeypatch):

@@ -1,0 +1,404 @@
+"""Batch rendering for the command line: inputs, job planning, and the worker processes that run the jobs.
+
+- `expand_inputs(arguments)` -> ([Input], [failure message]): scene files, folders and globs of them, mesh
+  files; each input once, in order. `load_input(Input)` -> (Scene, width, height); a mesh file gets the
+  scene of `mesh_scene`.
+- `plan(inputs, args)` -> ([Job], images skipped because they exist): a Job is one input with the Shots
+  (camera turn in degrees, output path) still to render. Output patterns are checked here, and two inputs
+  writing one file are refused (UsageError) before anything renders.
+- `run_job(job, on_image)` renders a job and writes its files through output.py; it returns a Result
+  (images written, a one-line error or None) and never raises for a bad input.
+- `Pool(count, threads)` runs jobs in `count` spawned worker processes of `threads` Numba threads each,
+  reporting each image and each Result to the parent as they happen.
+"""
+
+import contextlib
+import glob
+import math
+import multiprocessing
+import os
+import queue
+import signal
+import string
+import traceback
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import RasterError
+from .output import EXIT_SIGNAL, Animation, aov_paths, atomic_output, interrupts, write_aovs, write_image
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+VIDEO_SUFFIXES = (".gif", ".mp4")
+SCENE_SUFFIX = ".toml"
+MESH_SIZE = 512
+MESH_FOVY = 30.0
+
+
+class UsageError(Exception):
+    """A command line that cannot be carried out; nothing is rendered."""
+
+
+# ---------------------------------------------------------------- inputs
+
+@dataclass
+class Input:
+    path: str
+    kind: str  # "scene" or "mesh"
+
+    @property
+    def name(self):
+        return os.path.splitext(os.path.basename(self.path))[0]
+
+
+def expand_inputs(arguments):
+    """The inputs the arguments name, in order, each once; and one failure message per argument naming nothing."""
+    inputs, failures, seen = [], [], set()
+
+    def add(path):
+        key = os.path.realpath(path)
+        if key not in seen:
+            seen.add(key)
+            inputs.append(Input(path, "scene" if path.lower().endswith(SCENE_SUFFIX) else "mesh"))
+
+    for argument in arguments:
+        if os.path.isdir(argument):
+            found = sorted(glob.glob(os.path.join(glob.escape(argument), "*" + SCENE_SUFFIX)))
+            if not found:
+                failures.append(f"{argument}: the folder holds no scene files (*{SCENE_SUFFIX})")
+            for path in found:
+                add(path)
+        elif os.path.exists(argument):
+            add(argument)
+        elif glob.has_magic(argument):
+            found = sorted(path for path in glob.glob(argument) if os.path.isfile(path))
+            if not found:
+                failures.append(f"{argument}: no file matches")
+            for path in found:
+                add(path)
+        else:
+            failures.append(f"{argument}: no such file or folder")
+    return inputs, failures
+
+
+def load_input(item, width=None, height=None):
+    """(scene, width, height) for an Input; width and height override the scene file's size."""
+    from .mesh import load_mesh
+    from .scenefile import load_scene
+
+    if item.kind == "scene":
+        scene, scene_width, scene_height = load_scene(item.path)
+        return scene, width or scene_width, height or scene_height
+    width, height = width or MESH_SIZE, height or MESH_SIZE
+    return mesh_scene(load_mesh(item.path), width, height), width, height
+
+
+def mesh_scene(mesh, width, height):
+    """A Scene showing `mesh`: its bounding sphere fills the view, a key light and a camera-space fill light.
+
+    The mesh's own material (OBJ/MTL) is used if it has one, else a neutral grey; drawn
+    double-sided, since meshes from files are often open or inconsistently wound.
+    """
+    from .camera import Camera
+    from .light import Light
+    from .material import Material
+    from .scene import Scene
+
+    centre = mesh.bounds.mean(axis=0)
+    radius = float(np.max(np.linalg.norm(mesh.positions - centre, axis=1))) or 1.0
+    half_height = math.radians(MESH_FOVY) / 2.0
+    half_width = math.atan(math.tan(half_height) * width / height)
+    distance = radius / math.sin(min(half_height, half_width))  # the sphere touches the narrower sides
+    up = np.array([0.0, 1.0, 0.0])
+    toward_eye = np.array([0.5, 0.35, 1.0]) / np.linalg.norm([0.5, 0.35, 1.0])  # a three-quarter view from above
+    right = np.cross(up, toward_eye)
+    camera = Camera.perspective(fovy=MESH_FOVY, near=(distance - radius) * 0.9, far=(distance + radius) * 1.1,
+                                eye=centre + distance * toward_eye, target=centre, up=up)
+    key = Light(position=(*(toward_eye + 0.9 * up - 0.6 * right), 0.0), ambient=(0.15, 0.15, 0.15),
+                diffuse=(0.85, 0.85, 0.85), specular=(0.6, 0.6, 0.6), space="world")
+    fill = Light(position=(0.5, -0.2, 1.0, 0.0), ambient=(0.0, 0.0, 0.0), diffuse=(0.35, 0.35, 0.35),
+                 specular=(0.0, 0.0, 0.0), space="camera")
+    source = mesh.material or Material(ambient=(0.2, 0.2, 0.2), diffuse=(0.75, 0.75, 0.75),
+                                       specular=(0.25, 0.25, 0.25), shininess=32.0)
+    material = Material(ambient=source.ambient, diffuse=source.diffuse, specular=source.specular,
+                        shininess=source.shininess, shading=source.shading, model=source.model, double_sided=True)
+    scene = Scene(camera=camera, lights=[key, fill], background=(1.0, 1.0, 1.0))
+    scene.add(mesh, material)
+    return scene
+
+
+# ---------------------------------------------------------------- planning
+
+@dataclass
+class Shot:
+    degrees: float  # the camera's turn about its up axis
+    image: str  # the image file, or the animation's for a .gif / .mp4
+
+
+@dataclass
+class Job:
+    """One input and the frames still to render for it."""
+    item: Input
+    shots: list
+    video: str = None  # the .gif / .mp4 collecting every shot, or None for one image per shot
+    width: int = None
+    height: int = None
+    aovs: tuple = ()
+    fps: float = 24.0
+    debug: bool = False
+
+
+@dataclass
+class Result:
+    rendered: int = 0
+    error: str = None
+    details: str = None  # the traceback, with --debug
+
+
+def orbit_angles(frames, degrees):
+    """The camera's turn for each frame: a whole number of turns is cut into `frames` equal steps
+    (a loop that does not repeat its first frame); any other arc runs from 0 to `degrees`."""
+    if frames == 1:
+        return [degrees]
+    if degrees % 360.0 == 0.0:
+        return [degrees * k / frames for k in range(frames)]
+    return [degrees * k / (frames - 1) for k in range(frames)]
+
+
+def _check_pattern(pattern, frames, aovs):
+    """The output suffix of a valid -o pattern; UsageError for one that cannot work."""
+    fields = set()
+    try:
+        for _, name, _, _ in string.Formatter().parse(pattern):
+            if name is not None:
+                fields.add(name)
+    except ValueError as exc:
+        raise UsageError(f"-o {pattern!r}: {exc} (write {{{{ and }}}} for literal braces)") from None
+    unknown = sorted(fields - {"name", "frame"})
+    if unknown:
+        raise UsageError(f"-o {pattern!r}: unknown field {{{unknown[0]}}}; the fields are {{name}} and {{frame}}")
+    try:
+        sample = pattern.format(name="scene", frame=0)
+    except (ValueError, IndexError) as exc:
+        raise UsageError(f"-o {pattern!r}: {exc}") from None
+    suffix = os.path.splitext(sample)[1].lower()
+    if suffix not in IMAGE_SUFFIXES + VIDEO_SUFFIXES:
+        raise UsageError(f"-o {pattern!r}: cannot write {suffix or 'a file without a suffix'}; "
+                         f"use .png or .jpg, or .gif or .mp4 for an animation")
+    if suffix in VIDEO_SUFFIXES:
+        if "frame" in fields:
+            raise UsageError(f"-o {pattern!r}: a {suffix} holds every frame, so {{frame}} has no value to take")
+        if aovs:
+            raise UsageError(f"--aov writes images beside each frame, which a {suffix} does not have; "
+                             f"write numbered frames, e.g. -o {{name}}_{{frame:04d}}.png")
+    elif frames > 1 and "frame" not in fields:
+        raise UsageError(f"-o {pattern!r}: --frames {frames} would write every frame to one file; put {{frame}} "
+                         f"in the pattern (e.g. {{name}}_{{frame:04d}}.png) or write a .gif or .mp4")
+    return suffix
+
+
+def plan(inputs, args):
+    """(jobs, images skipped because they exist); UsageError when two outputs would be the same file."""
+    frames = args.frames
+    default = "{name}.png" if frames == 1 else "{name}_{frame:04d}.png"
+    pattern = args.output or default
+    if pattern.endswith(("/", os.sep)) or os.path.isdir(pattern):  # -o renders/: the default names in there
+        pattern = os.path.join(pattern, default)
+    suffix = _check_pattern(pattern, frames, args.aov)
+    angles = orbit_angles(frames, args.orbit if args.orbit is not None else 360.0 if frames > 1 else 0.0)
+    writers = {}  # every output file -> the input writing it
+    jobs, skipped = [], 0
+    for item in inputs:
+        if suffix in VIDEO_SUFFIXES:
+            video = pattern.format(name=item.name)
+            outputs = [[video]]
+            shots = [Shot(angle, video) for angle in angles]
+        else:
+            video = None
+            shots = [Shot(angle, pattern.format(name=item.name, frame=k)) for k, angle in enumerate(angles)]
+            outputs = [[shot.image] + aov_paths(shot.image, args.aov) for shot in shots]
+        for path in (path for group in outputs for path in group):
+            key = os.path.normcase(os.path.abspath(path))
+            if key in writers:
+                other = writers[key]
+                clash = (f"{other} and {item.path} would both write {path}; put {{name}} in the pattern"
+                         if other != item.path else f"{item.path} would write {path} twice")
+                raise UsageError(f"-o {pattern!r}: {clash}")
+            writers[key] = item.path
+        # An animation is written whole or not at all; numbered images one by one, so a rerun resumes.
+        todo = [shot for shot, group in zip(shots, outputs)
+                if args.overwrite or not all(os.path.exists(path) for path in group)]
+        if video is not None and todo:
+            todo = shots
+        skipped += len(shots) - len(todo)
+        if todo:
+            jobs.append(Job(item, todo, video, args.width, args.height, args.aov, args.fps, args.debug))
+    return jobs, skipped
+
+
+# ---------------------------------------------------------------- rendering
+
+def run_job(job, on_image):
+    """Render every shot of `job`, calling on_image() after each; returns a Result (errors are caught)."""
+    from .renderer import Renderer
+
+    result = Result()
+    writing = None
+    try:
+        scene, width, height = load_input(job.item, job.width, job.height)
+        renderer = Renderer(width, height)
+        camera = scene.camera
+        animation = None
+        with contextlib.ExitStack() as stack:
+            if job.video is not None:
+                writing = job.video
+                temporary = stack.enter_context(atomic_output(job.video))
+                animation = Animation(temporary, job.fps, width, height)
+                stack.callback(animation.abandon)  # stop ffmpeg before the temporary file is removed
+            for shot in job.shots:
+                # Unturned frames keep the scene's own camera: orbited(0) could round the eye.
+                scene.camera = camera.orbited(shot.degrees) if shot.degrees else camera
+                frame = renderer.render(scene, normals="normal" in job.aovs)
+                if animation is not None:
+                    animation.add(frame.color)
+                else:
+                    writing = shot.image
+                    write_aovs(shot.image, frame, job.aovs)
+                    write_image(shot.image, frame.color)
+                    result.rendered += 1
+                on_image()
+            if animation is not None:
+                animation.close()
+                result.rendered = len(job.shots)
+    except OSError as exc:
+        target = exc.filename if exc.filename else writing
+        result.error = f"{job.item.path}: cannot write {target}: {exc.strerror or exc}"
+        result.details = traceback.format_exc() if job.debug else None
+    except Exception as exc:
+        result.error = error_message(exc, job.item.path, job.debug)
+        result.details = traceback.format_exc() if job.debug else None
+    return result
+
+
+def error_message(exc, path, debug):
+    """One line about `exc`, starting with the file it is about."""
+    if not isinstance(exc, RasterError):  # a bug, not the user's input: say so
+        return (f"{path}: internal error: {type(exc).__name__}: {exc}"
+                + ("" if debug else " (rerun with --debug for the traceback)"))
+    message = str(exc).removeprefix("load_mesh: ")
+    return message if message.startswith(path) else f"{path}: {message}"
+
+
+def _initialize_worker(threads, events):
+    """Set up a worker process before its first job: signals, and its share of the cores."""
+    import numba
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group; the parent decides
+
+    def stop(signum):
+        events.cancel_join_thread()  # exit at once, even if the parent no longer reads
+        return SystemExit(EXIT_SIGNAL[signum])  # unwinds through atomic_output's cleanup, quietly
+
+    interrupts.exception = stop
+    signal.signal(signal.SIGTERM, interrupts.handler)
+    # At most NUMBA_NUM_THREADS, the threads Numba launches: a user's cap in the environment holds.
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    return numba.get_num_threads()
+
+
+def _worker_main(worker, threads, tasks, events):
+    """A worker process: render the jobs the parent sends until it sends None."""
+    events.put(("ready", worker, _initialize_worker(threads, events)))
+    while (task := tasks.get()) is not None:
+        index, job = task
+        result = run_job(job, lambda: events.put(("image", worker, index)))
+        events.put(("done", worker, index, result))
+
+
+class Pool:
+    """`count` spawned worker processes of `threads` Numba threads each; jobs handed out one at a time.
+
+    Not concurrent.futures.ProcessPoolExecutor: when one of its workers dies (killed, out of memory, a
+    crash in compiled code) it breaks the whole pool and fails every pending job. Here the job that
+    worker held fails alone, with its exit code, a new worker takes its place and the others go on.
+    """
+
+    def __init__(self, count, threads):
+        self.context = multiprocessing.get_context("spawn")  # fork would copy Numba's running thread pool
+        self.events = self.context.Queue()
+        self.threads = threads
+        self.workers = {}  # worker number -> [process, task queue, job index or None]
+        self.numba_threads = {}  # worker number -> numba.get_num_threads() as it reported
+        self.started = 0
+        for _ in range(count):
+            self.spawn()
+
+    def spawn(self):
+        number, self.started = self.started, self.started + 1
+        tasks = self.context.Queue()
+        process = self.context.Process(target=_worker_main, args=(number, self.threads, tasks, self.events),
+                                       daemon=True)
+        process.start()
+        self.workers[number] = [process, tasks, None]
+
+    def run(self, jobs, on_image, on_result):
+        pending = list(range(len(jobs)))[::-1]
+        idle, done = [], 0
+        failed_starts = 0
+        while done < len(jobs):
+            while idle and pending:
+                number = idle.pop()
+                index = pending.pop()
+                self.workers[number][2] = index
+                self.workers[number][1].put((index, jobs[index]))
+            try:
+                event = self.events.get(timeout=0.2)
+            except queue.Empty:
+                for number, (process, _, index) in list(self.workers.items()):
+                    if process.is_alive():
+                        continue
+                    del self.workers[number]
+                    if number in idle:
+                        idle.remove(number)
+                    if index is not None:
+                        done += 1
+                        on_result(index, Result(error=f"{jobs[index].item.path}: the worker process rendering it "
+                                                      f"died (exit code {process.exitcode})"))
+                    else:
+                        failed_starts += 1
+                    if failed_starts > len(jobs):
+                        raise RasterError(f"worker processes exit as they start (exit code {process.exitcode})")
+                    if done < len(jobs):
+                        self.spawn()
+                continue
+            kind, number = event[0], event[1]
+            if kind == "ready":
+                self.numba_threads[number] = event[2]
+                idle.append(number)
+            elif kind == "image":
+                on_image()
+            elif kind == "done":
+                done += 1
+                self.workers[number][2] = None
+                idle.append(number)
+                on_result(event[2], event[3])
+
+    def close(self, interrupted):
+        for process, tasks, _ in self.workers.values():
+            if interrupted:
+                process.terminate()
+            else:
+                tasks.put(None)
+        for process, _, _ in self.workers.values():
+            process.join(timeout=10)
+            if process.is_alive():
+                process.kill()
+                process.join()
+
+
+def cores():
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
