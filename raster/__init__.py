@@ -6,17 +6,22 @@ OpenGL computes them. See README.md for the quick start and the API.
 """
 
 from ._version import __version__
-from . import primitives
-from .camera import Camera
-from .errors import (CameraError, LightError, MaterialError, MeshError, MeshFileError, RasterError,
-                     RasterTypeError, RasterValueError, RenderError, SceneFileError)
-from .image import Frame
-from .light import Light
-from .material import Material
-from .mesh import Mesh, load_mesh
-from .renderer import Renderer, render
-from .scene import Scene
-from .scenefile import load_scene
+from . import _numba_cache
+
+# Every module that defines a compiled kernel is imported here, so that all of them cache in raster's own
+# folder (see _numba_cache.py).
+with _numba_cache.kernels():
+    from . import primitives
+    from .camera import Camera
+    from .errors import (CameraError, LightError, MaterialError, MeshError, MeshFileError, RasterError,
+                         RasterTypeError, RasterValueError, RenderError, SceneFileError)
+    from .image import Frame
+    from .light import Light
+    from .material import Material
+    from .mesh import Mesh, load_mesh
+    from .renderer import Renderer, render
+    from .scene import Scene
+    from .scenefile import load_scene
 
 __all__ = [
     "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "load_mesh", "load_scene", "primitives",

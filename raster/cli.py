@@ -40,6 +40,7 @@ import traceback
 
 import numpy as np
 
+from . import _numba_cache
 from ._version import __version__
 from .errors import RasterError
 from .jobs import IMAGE_SUFFIXES, Pool, UsageError, cores, expand_inputs, error_message, load_input, plan, run_job
@@ -180,18 +181,26 @@ def render_command(args):
             failures.append(result.error)
             report(result.error, result.details)
 
+    def on_notice(text):  # raster's first compile says so, once, past the progress bar
+        nonlocal noticed
+        if not (args.quiet or noticed):
+            noticed = True
+            bar.write(text, file=sys.stderr)
+
+    noticed = False
     workers = min(args.jobs, len(jobs))
     pool = None
-    threads = set()  # NUMBA_NUM_THREADS as the workers report it
+    threads = set()  # numba.get_num_threads() as the workers report it
     # SIGTERM unwinds like Ctrl-C, through the cleanup of temporary files.
     previous = {signum: signal.signal(signum, interrupts.handler) for signum in (signal.SIGINT, signal.SIGTERM)}
     try:
-        if workers > 1:
-            pool = Pool(workers, max(1, cores() // workers))
-            pool.run(jobs, lambda: bar.update(1), on_result)
-        else:
-            for index, job in enumerate(jobs):
-                on_result(index, run_job(job, lambda: bar.update(1)))
+        with _numba_cache.notices(on_notice):
+            if workers > 1:
+                pool = Pool(workers, max(1, cores() // workers))
+                pool.run(jobs, lambda: bar.update(1), on_result, on_notice)
+            else:
+                for index, job in enumerate(jobs):
+                    on_result(index, run_job(job, lambda: bar.update(1)))
     except KeyboardInterrupt as exc:
         if pool is not None:
             pool.close(interrupted=True)

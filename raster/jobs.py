@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _numba_cache
 from .errors import RasterError
 from .output import EXIT_SIGNAL, Animation, aov_paths, atomic_output, interrupts, write_aovs, write_image
 
@@ -309,10 +310,11 @@ def _initialize_worker(threads, events):
 def _worker_main(worker, threads, tasks, events):
     """A worker process: render the jobs the parent sends until it sends None."""
     events.put(("ready", worker, _initialize_worker(threads, events)))
-    while (task := tasks.get()) is not None:
-        index, job = task
-        result = run_job(job, lambda: events.put(("image", worker, index)))
-        events.put(("done", worker, index, result))
+    with _numba_cache.notices(lambda text: events.put(("notice", worker, text))):
+        while (task := tasks.get()) is not None:
+            index, job = task
+            result = run_job(job, lambda: events.put(("image", worker, index)))
+            events.put(("done", worker, index, result))
 
 
 class Pool:
@@ -341,7 +343,9 @@ class Pool:
         process.start()
         self.workers[number] = [process, tasks, None]
 
-    def run(self, jobs, on_image, on_result):
+    def run(self, jobs, on_image, on_result, on_notice):
+        """Run every job: on_image() after each image, on_result(index, Result) after each job and
+        on_notice(text) for a worker's compile notice."""
         pending = list(range(len(jobs)))[::-1]
         idle, done = [], 0
         failed_starts = 0
@@ -377,6 +381,8 @@ class Pool:
                 idle.append(number)
             elif kind == "image":
                 on_image()
+            elif kind == "notice":
+                on_notice(event[2])
             elif kind == "done":
                 done += 1
                 self.workers[number][2] = None

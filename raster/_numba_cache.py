@@ -1,0 +1,197 @@
+"""Where Numba keeps raster's compiled kernels, and a notice on stderr while it compiles them.
+
+Numba's `cache=True` writes each kernel's machine code beside its source file
+(site-packages/raster/__pycache__/*.nbi, *.nbc): pip's uninstall does not know
+those files and leaves the folder behind, and Numba reuses them until that one
+file changes, though a kernel inlines helpers and constants from other files.
+So, unless NUMBA_CACHE_DIR (or numba.config.CACHE_DIR) is set, raster caches
+its kernels in a folder of its own,
+
+    $XDG_CACHE_HOME/raster/VERSION-KEY    (~/.cache/raster/..., ~/Library/Caches/raster/... on macOS,
+                                          %LOCALAPPDATA%\\raster\\... on Windows)
+
+where KEY hashes every source file of the package and Numba's version: after
+any edit, or another version, the kernels compile afresh into a new folder and
+no stale kernel can run. A new folder prunes the least recently used ones
+beyond KEEP. If that folder cannot be written, a per-user folder under the
+temporary directory is used instead.
+
+Numba reads numba.config.CACHE_DIR when a function is decorated, not when it
+compiles (checked against numba/core/caching.py: the cache locator, and so
+the folder, is fixed by `@njit(cache=True)`), so raster/__init__.py imports the
+modules that define kernels inside `kernels()`, which sets it for the block and
+restores it after: the caller's own cached functions stay where Numba puts them.
+
+The first time a raster kernel compiles in a process (Numba's "numba:compile"
+event, sent only on a cache miss), one notice says so on stderr, or wherever
+`notices(write)` sends it.
+"""
+
+import contextlib
+import hashlib
+import os
+import re
+import shutil
+import sys
+import tempfile
+
+import numba
+from numba.core import event
+
+from ._version import __version__
+
+PACKAGE = os.path.dirname(os.path.abspath(__file__))
+KEEP = 8  # cache folders kept (about 1.5 MB each): one per raster version or source tree used lately
+# The first render of a fresh install on the 2-core development machine (README, Quick start)
+COLD_COMPILE_SECONDS = 25
+_FOLDER_NAME = re.compile(r"^[0-9A-Za-z.+!_-]+-[0-9a-f]{16}$")
+
+
+def source_key(package=PACKAGE):
+    """A hash of every .py file in the folder `package` (names and contents) and of Numba's version."""
+    digest = hashlib.sha256(f"numba {numba.__version__}\n".encode())
+    for folder, subfolders, files in os.walk(package):
+        subfolders[:] = sorted(name for name in subfolders if name != "__pycache__")
+        for name in sorted(files):
+            if name.endswith(".py"):
+                path = os.path.join(folder, name)
+                with open(path, "rb") as file:
+                    content = file.read()
+                relative = os.path.relpath(path, package).replace(os.sep, "/")
+                digest.update(f"{relative}\n{len(content)}\n".encode())
+                digest.update(content)
+    return digest.hexdigest()[:16]
+
+
+def cache_root():
+    """The per-user folder holding raster's cache folders."""
+    if sys.platform == "win32":
+        base = os.environ.get("LOCALAPPDATA") or os.path.expanduser(r"~\AppData\Local")
+    elif sys.platform == "darwin":
+        base = os.path.expanduser("~/Library/Caches")
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache")
+    return os.path.join(base, "raster")
+
+
+def _writable(folder):
+    try:
+        os.makedirs(folder, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+        return True
+    except OSError:
+        return False
+
+
+def _prune(root, keep):
+    """Remove raster cache folders in `root` beyond the `keep` most recently used."""
+    try:
+        entries = [entry for entry in os.scandir(root)
+                   if _FOLDER_NAME.match(entry.name) and entry.is_dir(follow_symlinks=False)]
+        entries.sort(key=lambda entry: entry.stat(follow_symlinks=False).st_mtime, reverse=True)
+    except OSError:
+        return
+    for entry in entries[keep:]:
+        shutil.rmtree(entry.path, ignore_errors=True)  # another process may be using it: it recompiles
+
+
+def cache_folder():
+    """raster's own cache folder for this version and source, made if needed; marked as just used."""
+    name = f"{__version__}-{source_key()}"
+    for root in (cache_root(), os.path.join(tempfile.gettempdir(), f"raster-cache-{_user()}")):
+        folder = os.path.join(root, name)
+        fresh = not os.path.isdir(folder)
+        if _writable(folder):
+            with contextlib.suppress(OSError):
+                os.utime(folder)  # its mtime says when it was last used, for _prune
+            if fresh:
+                _prune(root, KEEP)
+            return folder
+    return None
+
+
+def _user():
+    try:
+        return str(os.getuid())
+    except AttributeError:  # Windows
+        return os.environ.get("USERNAME", "user")
+
+
+# The folder this process's kernels are cached in, when raster chose it (None when the user did).
+folder = None
+
+
+@contextlib.contextmanager
+def kernels():
+    """Inside the block, functions decorated with @njit(cache=True) are cached in raster's folder."""
+    global folder
+    if os.environ.get("NUMBA_CACHE_DIR") or numba.config.CACHE_DIR:
+        yield  # the user's choice
+        return
+    folder = cache_folder()
+    if folder is None:
+        yield
+        return
+    numba.config.CACHE_DIR = folder
+    try:
+        yield
+    finally:
+        numba.config.CACHE_DIR = ""
+
+
+# ---------------------------------------------------------------- the notice
+
+def _stderr(text):
+    print(text, file=sys.stderr, flush=True)
+
+
+_write = _stderr
+_noticed = False
+
+
+@contextlib.contextmanager
+def notices(write):
+    """Inside the block, the compile notice goes to write(text); write=None drops it."""
+    global _write
+    previous, _write = _write, write
+    try:
+        yield
+    finally:
+        _write = previous
+
+
+def _has_index(path):
+    try:
+        return any(name.endswith(".nbi") for name in os.listdir(path))
+    except OSError:
+        return False
+
+
+def notice(cold):
+    """What the notice says: a cold cache compiles everything, a warm one only what is new."""
+    where = f" (kept in {folder})" if folder else ""
+    if cold:
+        return (f"raster: compiling the renderer for this machine, once per install: about "
+                f"{COLD_COMPILE_SECONDS} s on 2 cores{where}")
+    return f"raster: compiling kernels this render needs for the first time, once per install{where}"
+
+
+class _FirstCompile(event.Listener):
+    """Sends the notice when a raster kernel first compiles in this process."""
+
+    def on_start(self, ev):
+        global _noticed
+        dispatcher = ev.data["dispatcher"]
+        function = getattr(dispatcher, "py_func", None)
+        if _noticed or not getattr(function, "__module__", "").startswith("raster."):
+            return
+        _noticed = True
+        if _write is not None:
+            path = dispatcher.stats.cache_path  # None for a kernel without cache=True
+            _write(notice(cold=not (path and _has_index(path))))
+
+    def on_end(self, ev):
+        pass
+
+
+event.register("numba:compile", _FirstCompile())

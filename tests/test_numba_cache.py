@@ -1,0 +1,127 @@
+"""raster's Numba cache folder: keyed on every source file, used by every kernel, and the compile notice.
+
+The real install and uninstall, and a cold first render, are in test_install.py.
+"""
+
+import os
+import shutil
+import sys
+import types
+
+import numba
+import pytest
+
+import raster
+from raster import _numba_cache, cli
+
+
+def copy_of_the_package(tmp_path):
+    package = tmp_path / "raster"
+    shutil.copytree(os.path.dirname(raster.__file__), package, ignore=shutil.ignore_patterns("__pycache__"))
+    return package
+
+
+def test_the_key_changes_when_any_source_file_changes(tmp_path):
+    package = copy_of_the_package(tmp_path)
+    key = _numba_cache.source_key(package)
+    assert key == _numba_cache.source_key(os.path.dirname(raster.__file__))  # contents, not where they are
+    # A helper another file's kernel inlines, a module without kernels, a new file: each is a new key.
+    keys = {key}
+    for name in ("shading.py", "validate.py", "new_module.py"):
+        with open(package / name, "a") as file:
+            file.write("\n# edited\n")
+        keys.add(_numba_cache.source_key(package))
+    assert len(keys) == 4
+    (package / "__pycache__").mkdir()
+    (package / "__pycache__" / "x.py").write_text("not source")  # compiled files are not part of the key
+    assert _numba_cache.source_key(package) in keys
+
+
+def raster_kernels():
+    """Every compiled function defined in raster's modules."""
+    for name, module in sorted(sys.modules.items()):
+        if name == "raster" or name.startswith("raster."):
+            for value in vars(module).values():
+                if isinstance(value, numba.core.registry.CPUDispatcher) and value.__module__ == name:
+                    yield value
+
+
+@pytest.mark.skipif(bool(os.environ.get("NUMBA_CACHE_DIR")), reason="NUMBA_CACHE_DIR chooses the folder")
+def test_every_kernel_caches_in_rasters_folder_keyed_on_the_source():
+    import pkgutil
+
+    for module in pkgutil.iter_modules(raster.__path__):  # a module imported late would miss the folder
+        __import__(f"raster.{module.name}")
+    folder = _numba_cache.folder
+    assert os.path.basename(folder) == f"{raster.__version__}-{_numba_cache.source_key()}"
+    assert folder.startswith(_numba_cache.cache_root()) or folder.startswith(os.path.realpath("/tmp"))
+    kernels = list(raster_kernels())
+    assert len(kernels) > 10
+    for kernel in kernels:
+        assert kernel.stats.cache_path is not None, f"{kernel.__name__} is not cached"
+        assert os.path.commonpath([kernel.stats.cache_path, folder]) == folder, kernel.__name__
+    assert numba.config.CACHE_DIR == ""  # the caller's own functions cache where Numba puts them
+
+
+def test_old_folders_are_pruned_beyond_the_most_recently_used(tmp_path):
+    root = tmp_path / "raster"
+    for age in range(12):
+        folder = root / f"0.0.{age}-{age:016x}"
+        folder.mkdir(parents=True)
+        os.utime(folder, (1e9 - age, 1e9 - age))
+    (root / "notes").mkdir()  # not a cache folder: left alone
+    _numba_cache._prune(str(root), 8)
+    assert sorted(p.name for p in root.iterdir()) == sorted([f"0.0.{age}-{age:016x}" for age in range(8)] + ["notes"])
+
+
+def test_an_unwritable_cache_root_falls_back_to_the_temporary_folder(tmp_path, monkeypatch):
+    blocked = tmp_path / "file"
+    blocked.write_text("a file where the folder should be")
+    monkeypatch.setattr(_numba_cache, "cache_root", lambda: str(blocked / "raster"))
+    monkeypatch.setattr(_numba_cache.tempfile, "tempdir", str(tmp_path))
+    folder = _numba_cache.cache_folder()
+    assert os.path.dirname(os.path.dirname(folder)) == str(tmp_path) and os.path.isdir(folder)
+
+
+def compile_a_raster_function(module="raster._test_kernel"):
+    """Compile a new function as if it were one of raster's kernels; returns its result."""
+    namespace = {}
+    exec("def twice(x):\n    return 2 * x\n", namespace)
+    function = types.FunctionType(namespace["twice"].__code__, {"__name__": module}, "twice")
+    return numba.njit(function)(21)
+
+
+def test_the_first_compile_of_a_raster_kernel_is_announced_once(monkeypatch):
+    monkeypatch.setattr(_numba_cache, "_noticed", False)
+    said = []
+    with _numba_cache.notices(said.append):
+        assert compile_a_raster_function("not_raster.module") == 42  # somebody else's function: silent
+        assert said == []
+        compile_a_raster_function()
+        compile_a_raster_function()
+    assert len(said) == 1
+    assert said[0].startswith("raster: compiling") and "once per install" in said[0]
+
+
+def test_the_notice_says_how_long_a_cold_compile_takes():
+    cold, warm = _numba_cache.notice(cold=True), _numba_cache.notice(cold=False)
+    assert f"about {_numba_cache.COLD_COMPILE_SECONDS} s" in cold and " s " not in warm
+
+
+def test_the_command_line_shows_the_notice_once_unless_quiet(tmp_path, capsys, monkeypatch):
+    scene = tmp_path / "ball.toml"
+    scene.write_text("[render]\nwidth = 16\nheight = 16\n[[objects]]\nmesh = { primitive = 'box' }\n")
+    real_render = raster.Renderer.render
+
+    def compiling_render(self, *args, **kwargs):
+        compile_a_raster_function()
+        return real_render(self, *args, **kwargs)
+
+    monkeypatch.setattr(raster.Renderer, "render", compiling_render)
+    for quiet in (False, True):
+        monkeypatch.setattr(_numba_cache, "_noticed", False)
+        status = cli.main(["render", str(scene), "--frames", "2", "-o", str(tmp_path / "f{frame}.png"),
+                           "--overwrite"] + (["--quiet"] if quiet else []))
+        _, err = capsys.readouterr()
+        assert status == 0
+        assert err.count("raster: compiling") == (0 if quiet else 1), err
