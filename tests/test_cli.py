@@ -369,7 +369,8 @@ def test_an_interrupted_process_stops_cleanly(tmp_path, jobs, signum):
         process.send_signal(signum)
     _, err = process.communicate(timeout=60)
     assert process.returncode == {signal.SIGINT: 130, signal.SIGTERM: 143}[signum], err
-    assert "Traceback" not in err and "interrupted" in err and len(err.strip().splitlines()) == 1
+    lines = [line for line in err.strip().splitlines() if not line.startswith("raster: compiling")]  # a cold cache
+    assert "Traceback" not in err and "interrupted" in err and len(lines) == 1, err
     assert leftovers(out) == []
     images = sorted(out.glob("*.png"))
     assert 3 <= len(images) < 10000
