@@ -124,6 +124,76 @@ class Camera:
                               f"far={values['far']!r}")
         return cls("orthographic", values, eye, target, up)
 
+    @classmethod
+    def framing(cls, bounds_or_mesh, fovy=30.0, direction=(0.5, 0.35, 1.0), aspect=None, up=(0, 1, 0)):
+        """A perspective camera whose view holds the bounding sphere of `bounds_or_mesh`.
+
+        bounds_or_mesh: a raster.Mesh, its `bounds` (2, 3), or any (N, 3) points (world space).
+        The sphere is centred on the middle of their bounding box and reaches the farthest point.
+        direction: where the eye is seen from that centre (it looks back along -direction); the
+        default is a three-quarter view from the front, right and above. The eye is placed where the
+        sphere just touches the narrower sides of the view: those of a view `aspect` (width / height)
+        wide, or, with aspect=None (the render's width / height), of a square one, so a portrait
+        render should pass its aspect. near and far enclose the sphere with 10% to spare.
+
+        Placed near the coordinate limit (10^30), the eye goes no farther than that limit allows
+        and fovy is widened to hold the sphere; CameraError if no camera within it can.
+        """
+        from .errors import RasterTypeError
+        from .mesh import Mesh
+        from .validate import MAX_VALUE, bounded, real_array
+
+        name = "Camera.framing"
+        if isinstance(bounds_or_mesh, Mesh):
+            points = bounds_or_mesh.positions
+            if len(points) == 0:
+                raise CameraError(f"{name}: the mesh has no vertices to frame")
+        else:
+            points = real_array(f"{name} bounds_or_mesh", bounds_or_mesh,
+                                "a raster.Mesh, its bounds (2, 3) or (N, 3) points")
+            if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
+                raise RasterTypeError(f"{name} bounds_or_mesh must be a raster.Mesh, its bounds (2, 3) or "
+                                      f"(N, 3) points with N >= 1; got shape {points.shape}")
+            points = np.asarray(points, dtype=np.float64)
+            bounded(f"{name} bounds_or_mesh", points, CameraError)
+        fovy = real(f"{name} fovy", fovy, CameraError)
+        if not 0.0 < fovy < 180.0:
+            raise CameraError(f"{name} fovy must be in (0, 180) degrees; got {fovy!r}")
+        toward_eye = vector(f"{name} direction", direction, 3, CameraError)
+        if not toward_eye.any():
+            raise CameraError(f"{name} direction must be a non-zero vector; got [0.0, 0.0, 0.0]")
+        toward_eye = unit(toward_eye)
+        if aspect is not None:
+            aspect = real(f"{name} aspect", aspect, CameraError)
+            if not aspect > 0:
+                raise CameraError(f"{name} aspect must be > 0 (or None for width/height); got {aspect!r}")
+
+        # Bounding sphere; a point, or points closer than 1e-6 of their distance from the origin, get a
+        # radius the eye can stand off at without centre + distance rounding back to the centre.
+        centre = (points.min(axis=0) + points.max(axis=0)) / 2.0
+        radius = float(np.sqrt(((points - centre) ** 2).sum(axis=1).max()))
+        radius = max(radius, 1e-6 * float(np.abs(centre).max())) or 1.0
+
+        # The sphere touches the narrower sides: sin(half angle) = radius / distance
+        fit_aspect = 1.0 if aspect is None else aspect
+        half_height = math.radians(fovy) / 2.0
+        half_narrow = min(half_height, math.atan(math.tan(half_height) * fit_aspect))
+        distance = radius / math.sin(half_narrow)
+
+        # Keep the eye inside the coordinate limit; widen the view to make up for a shorter distance
+        room = min((MAX_VALUE - c * math.copysign(1.0, u)) / abs(u) for c, u in zip(centre, toward_eye) if u)
+        room *= 1.0 - 1e-9  # rounding of centre + distance * direction
+        if distance > room:
+            if not radius < room:
+                raise CameraError(f"{name}: a sphere of radius {radius:g} about {centre.tolist()} cannot be "
+                                  f"seen whole from a camera within +-{MAX_VALUE:g}; scale the scene down")
+            distance = room
+            half_narrow = math.asin(radius / distance)
+            half_height = half_narrow if fit_aspect >= 1.0 else math.atan(math.tan(half_narrow) / fit_aspect)
+            fovy = math.degrees(2.0 * half_height)
+        return cls.perspective(fovy=fovy, near=(distance - radius) * 0.9, far=(distance + radius) * 1.1,
+                               eye=centre + distance * toward_eye, target=centre, up=up, aspect=aspect)
+
     @property
     def view_from_world(self):
         return look_at(self.eye, self.target, self.up)

@@ -14,7 +14,6 @@
 
 import contextlib
 import glob
-import math
 import multiprocessing
 import os
 import queue
@@ -105,16 +104,10 @@ def mesh_scene(mesh, width, height):
     from .material import Material
     from .scene import Scene
 
-    centre = mesh.bounds.mean(axis=0)
-    radius = float(np.max(np.linalg.norm(mesh.positions - centre, axis=1))) or 1.0
-    half_height = math.radians(MESH_FOVY) / 2.0
-    half_width = math.atan(math.tan(half_height) * width / height)
-    distance = radius / math.sin(min(half_height, half_width))  # the sphere touches the narrower sides
-    up = np.array([0.0, 1.0, 0.0])
     toward_eye = np.array([0.5, 0.35, 1.0]) / np.linalg.norm([0.5, 0.35, 1.0])  # a three-quarter view from above
+    camera = Camera.framing(mesh, fovy=MESH_FOVY, direction=toward_eye, aspect=width / height)
+    up = np.array([0.0, 1.0, 0.0])
     right = np.cross(up, toward_eye)
-    camera = Camera.perspective(fovy=MESH_FOVY, near=(distance - radius) * 0.9, far=(distance + radius) * 1.1,
-                                eye=centre + distance * toward_eye, target=centre, up=up)
     key = Light(position=(*(toward_eye + 0.9 * up - 0.6 * right), 0.0), ambient=(0.15, 0.15, 0.15),
                 diffuse=(0.85, 0.85, 0.85), specular=(0.6, 0.6, 0.6), space="world")
     fill = Light(position=(0.5, -0.2, 1.0, 0.0), ambient=(0.0, 0.0, 0.0), diffuse=(0.35, 0.35, 0.35),

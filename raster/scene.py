@@ -161,6 +161,22 @@ class Scene:
         """The objects in the order added (a tuple: add them with `add`)."""
         return tuple(self._objects)
 
+    def frame(self, fovy=30.0, direction=(0.5, 0.35, 1.0), aspect=None, up=(0, 1, 0)):
+        """Point the camera at everything added so far: `Camera.framing` of the objects' world-space
+        vertices (each placed by its transform). Sets `scene.camera` and returns it."""
+        from .errors import CameraError
+
+        points = [o.mesh.positions @ o.transform[:3, :3].T + o.transform[:3, 3] for o in self.objects]
+        points = np.concatenate(points) if points else np.zeros((0, 3))
+        if len(points) == 0:
+            raise CameraError("Scene.frame: the scene has no vertices to frame; add objects first")
+        far = np.flatnonzero(~(np.abs(points) <= MAX_VALUE).all(axis=1))
+        if len(far):
+            raise CameraError(f"Scene.frame: world-space vertex {points[far[0]].tolist()} is beyond the "
+                              f"coordinate limit {MAX_VALUE:g} a camera can be placed in; scale the scene down")
+        self.camera = Camera.framing(points, fovy=fovy, direction=direction, aspect=aspect, up=up)
+        return self.camera
+
     @property
     def triangle_count(self):
         return sum(len(o.mesh.faces) for o in self.objects)
