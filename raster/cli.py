@@ -169,7 +169,8 @@ def render_command(args):
     def report(message, details=None):
         if details:
             bar.write(details.rstrip(), file=sys.stderr)
-        bar.write(f"raster render: {message}", file=sys.stderr)
+        for line in message.splitlines():  # a scene file reports each of its errors on a line
+            bar.write(f"raster render: {line}", file=sys.stderr)
 
     for message in failures:
         report(message)
@@ -296,7 +297,8 @@ def info_command(args):
             if args.debug:
                 traceback.print_exc()
             failures.append(item.path)
-            print(f"raster info: {error_message(exc, item.path, args.debug)}", file=sys.stderr)
+            for line in error_message(exc, item.path, args.debug).splitlines():
+                print(f"raster info: {line}", file=sys.stderr)
             continue
         print("\n".join(describe(item, scene, width, height)))
     return EXIT_FAILED if failures else EXIT_OK

@@ -17,12 +17,17 @@ passed on):
               [objects.material] Material's keyword arguments; left out, the mesh file's own
               material (OBJ/MTL) is used, else Material(). Keys given override the file's material.
 
-Paths are relative to the scene file. Every problem raises SceneFileError with
-one line "FILE: KEY.PATH: reason" (for a TOML syntax error "FILE: line L,
-column C: ..."); an unknown key lists the valid ones. Nothing is returned from
+Paths are relative to the scene file. Every error in the file is reported, as a
+compiler does, each on its own line "FILE: KEY.PATH: reason", in one
+SceneFileError whose `errors` attribute holds the lines; an unknown key lists
+the valid ones. A part in error (a light, an object's mesh, material or
+transform) is left out and the rest is still checked; a mesh that failed is
+reported where it is first used. A TOML syntax error ("FILE: line L, column C:
+...") stops the reading, and so do MAX_ERRORS errors. Nothing is returned from
 a file that failed to load.
 """
 
+import contextlib
 import inspect
 import math
 import numbers
@@ -39,7 +44,7 @@ from .errors import RasterError, SceneFileError
 from .framebuffer import check_size
 from .light import Light
 from .material import Material
-from .mesh import NORMAL_MODES, load_mesh
+from .mesh import NORMAL_MODES, Mesh, load_mesh
 from .scene import Scene
 
 DEFAULT_SIZE = 512
@@ -50,6 +55,7 @@ PRIMITIVES = {name: f for name, f in inspect.getmembers(primitives, inspect.isfu
 TOP_KEYS = ("render", "camera", "lights", "objects")
 RENDER_KEYS = ("width", "height", "background")
 OBJECT_KEYS = ("mesh", "material", "transform", "scale", "rotate", "translate")
+MAX_ERRORS = 20  # reported from one file; a file with more is likely not a scene file at all
 
 
 class LoadedScene(NamedTuple):
@@ -57,6 +63,10 @@ class LoadedScene(NamedTuple):
     scene: Scene
     width: int
     height: int
+
+
+# Stands in for an object's mesh that failed to load, so that the rest of the object is still checked
+_NO_MESH = Mesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int32))
 
 
 def _parameters(function):
@@ -67,16 +77,43 @@ def _keys(value):
     return ", ".join(value)
 
 
+class _Failed(Exception):
+    """Leaves one part of the file once its error is recorded; the other parts are still checked."""
+
+
 class _Loader:
-    """Reads one scene file; `fail` raises SceneFileError naming the file and a key path."""
+    """Reads one scene file, checking every part of it; `load` raises SceneFileError listing every error."""
 
     def __init__(self, path):
         self.path = os.fspath(path)
         self.folder = os.path.dirname(self.path)
         self.meshes = {}  # one Mesh per distinct mesh spec, so objects drawing it share its packed arrays
+        self.errors = []
+
+    def note(self, key, reason):
+        """Record an error at `key` (a key path, or None for the whole file) and go on checking."""
+        self.errors.append(f"{self.path}: {key}: {reason}" if key else f"{self.path}: {reason}")
+        if len(self.errors) == MAX_ERRORS:
+            raise self.error(f"{self.path}: stopped after {MAX_ERRORS} errors") from None
 
     def fail(self, key, reason):
-        raise SceneFileError(f"{self.path}: {key}: {reason}" if key else f"{self.path}: {reason}")
+        """Record an error and leave the part of the file it is in."""
+        self.note(key, reason)
+        raise _Failed
+
+    @contextlib.contextmanager
+    def part(self):
+        """A part of the file checked on its own (a table, a light, an object's mesh ...)."""
+        try:
+            yield
+        except _Failed:
+            pass
+
+    def error(self, *more):
+        lines = self.errors + list(more)
+        error = SceneFileError("\n".join(lines))
+        error.errors = tuple(lines)
+        return error
 
     def read(self):
         try:
@@ -107,12 +144,13 @@ class _Loader:
                       f"TOML syntax error: {message.removesuffix(' (at end of document)')}")
 
     def table(self, key, value, valid):
+        """`value`, which must be a table, without its unknown keys (each of which is an error)."""
         if not isinstance(value, dict):
             self.fail(key, f"must be a table; got {_describe(value)}")
         for name in value:
             if name not in valid:
-                self.fail(f"{key}.{name}" if key else name, f"unknown key; expected one of {_keys(valid)}")
-        return value
+                self.note(f"{key}.{name}" if key else name, f"unknown key; expected one of {_keys(valid)}")
+        return {name: item for name, item in value.items() if name in valid}
 
     def tables(self, key, value, header):
         if not isinstance(value, list) or not all(isinstance(item, dict) for item in value):
@@ -124,42 +162,60 @@ class _Loader:
         try:
             return function(**arguments)
         except (RasterError, TypeError, ValueError) as exc:
-            # Try each argument alone to find the one at fault; a clash between several names the table.
+            # Try each argument alone to find those at fault; a clash between several names the table.
+            alone_failed = False
             for name, value in arguments.items():
                 try:
                     function(**{name: value})
                 except (RasterError, TypeError, ValueError) as alone:
-                    self.fail(f"{key}.{name}", _reason(alone, name))
-            self.fail(key, str(exc))
+                    self.note(f"{key}.{name}", _reason(alone, name))
+                    alone_failed = True
+            if not alone_failed:
+                self.note(key, str(exc))
+            raise _Failed from None
 
     def load(self):
-        document = self.table(None, self.read(), TOP_KEYS)
-        render = self.table("render", document.get("render", {}), RENDER_KEYS)
+        try:
+            document = self.table(None, self.read(), TOP_KEYS)
+        except _Failed:
+            raise self.error() from None
+        render = {}
+        with self.part():
+            render = self.table("render", document.get("render", {}), RENDER_KEYS)
         width, height = render.get("width", DEFAULT_SIZE), render.get("height", DEFAULT_SIZE)
         for name, size in (("width", (width, 1)), ("height", (1, height))):
             try:
                 check_size(*size)
             except RasterError as exc:
-                self.fail(f"render.{name}", _reason(exc, name))
-        camera = self.camera(document.get("camera"))
-        lights = [self.call(f"lights[{i}]", Light, self.table(f"lights[{i}]", spec, _parameters(Light)))
-                  for i, spec in enumerate(self.tables("lights", document.get("lights", []), "lights"))]
-        scene = Scene(camera=camera, lights=lights)
+                self.note(f"render.{name}", _reason(exc, name))
+        scene = Scene()
         if "background" in render:
             try:
                 scene.background = render["background"]
             except RasterError as exc:
-                self.fail("render.background", _reason(exc, "background"))
-        for i, spec in enumerate(self.tables("objects", document.get("objects", []), "objects")):
-            self.add_object(scene, f"objects[{i}]", spec)
+                self.note("render.background", _reason(exc, "background"))
+        with self.part():
+            scene.camera = self.camera(document.get("camera"))
+        lights = []
+        with self.part():
+            for i, spec in enumerate(self.tables("lights", document.get("lights", []), "lights")):
+                with self.part():
+                    lights.append(self.call(f"lights[{i}]", Light,
+                                            self.table(f"lights[{i}]", spec, _parameters(Light))))
+        scene.lights = lights
+        with self.part():
+            for i, spec in enumerate(self.tables("objects", document.get("objects", []), "objects")):
+                with self.part():
+                    self.add_object(scene, f"objects[{i}]", spec)
+        if self.errors:
+            raise self.error()
         return LoadedScene(scene, width, height)
 
     def camera(self, spec):
         if spec is None:
             return Camera.perspective()
-        spec = self.table("camera", spec, ("projection",) + tuple(dict.fromkeys(
+        arguments = self.table("camera", spec, ("projection",) + tuple(dict.fromkeys(
             _parameters(Camera.perspective) + _parameters(Camera.orthographic))))
-        arguments = dict(spec)
         projection = arguments.pop("projection", "perspective")
         if not isinstance(projection, str) or projection not in PROJECTIONS:
             self.fail("camera.projection", f"must be one of {_keys(repr(p) for p in PROJECTIONS)}; "
@@ -168,9 +224,9 @@ class _Loader:
         valid = _parameters(factory)
         for name in arguments:
             if name not in valid:
-                self.fail(f"camera.{name}", f"not used by projection = {projection!r}; "
+                self.note(f"camera.{name}", f"not used by projection = {projection!r}; "
                                             f"expected one of projection, {_keys(valid)}")
-        return self.call("camera", factory, arguments)
+        return self.call("camera", factory, {name: value for name, value in arguments.items() if name in valid})
 
     def mesh(self, key, spec):
         if isinstance(spec, str):
@@ -183,9 +239,12 @@ class _Loader:
                            f"({_keys(PRIMITIVES)})")
         cache_key = repr(sorted(spec.items()))
         if cache_key in self.meshes:
+            if self.meshes[cache_key] is None:
+                raise _Failed  # reported where it was first used
             return self.meshes[cache_key]
+        self.meshes[cache_key] = None
         if "path" in spec:
-            self.table(key, spec, _parameters(load_mesh))
+            spec = self.table(key, spec, _parameters(load_mesh))
             if not isinstance(spec["path"], str):
                 self.fail(f"{key}.path", f"must be a string; got {_describe(spec['path'])}")
             if spec.get("normals", "vertex") not in NORMAL_MODES:
@@ -201,30 +260,33 @@ class _Loader:
                 self.fail(f"{key}.primitive", f"unknown primitive {_describe(name)}; expected one of "
                                               f"{_keys(PRIMITIVES)}")
             function = PRIMITIVES[name]
-            arguments = {k: v for k, v in spec.items() if k != "primitive"}
-            self.table(key, spec, ("primitive",) + _parameters(function))
-            mesh = self.call(key, function, arguments)
+            spec = self.table(key, spec, ("primitive",) + _parameters(function))
+            mesh = self.call(key, function, {k: v for k, v in spec.items() if k != "primitive"})
             mesh.name = mesh.name or name
         self.meshes[cache_key] = mesh
         return mesh
 
     def add_object(self, scene, key, spec):
+        """Check an object's mesh, material and transform, each on its own, and add it to `scene`."""
         spec = self.table(key, spec, OBJECT_KEYS)
-        if "mesh" not in spec:
-            self.fail(key, "needs a mesh (a file path, or a table with path or primitive)")
-        mesh = self.mesh(f"{key}.mesh", spec["mesh"])
-        material = None
+        mesh = material = None
+        with self.part():
+            if "mesh" not in spec:
+                self.fail(key, "needs a mesh (a file path, or a table with path or primitive)")
+            mesh = self.mesh(f"{key}.mesh", spec["mesh"])
         if "material" in spec:
-            given = self.table(f"{key}.material", spec["material"], _parameters(Material))
-            # A mesh file's material is the starting point; the keys written override it.
-            base = mesh.material
-            inherited = {} if base is None else dict(ambient=base.ambient, diffuse=base.diffuse,
-                                                     specular=base.specular, shininess=base.shininess)
-            self.call(f"{key}.material", Material, given)
-            material = Material(**(inherited | given))
+            with self.part():
+                given = self.table(f"{key}.material", spec["material"], _parameters(Material))
+                # A mesh file's material is the starting point; the keys written override it.
+                base = mesh.material if mesh is not None else None
+                inherited = {} if base is None else dict(ambient=base.ambient, diffuse=base.diffuse,
+                                                         specular=base.specular, shininess=base.shininess)
+                self.call(f"{key}.material", Material, given)
+                material = Material(**(inherited | given))
         transform, transform_key = self.transform(key, spec)
         try:
-            scene.add(mesh, material, transform)
+            # A mesh in error is stood in for by an empty one, so that the transform is still checked.
+            scene.add(mesh if mesh is not None else _NO_MESH, material, transform)
         except RasterError as exc:
             self.fail(transform_key, _reason(exc, "transform"))
 
@@ -242,14 +304,19 @@ class _Loader:
             return matrix, f"{key}.transform"
         if not parts:
             return None, key
-        scale = spec.get("scale", 1.0)
-        if _is_number(scale):
-            scale = [scale] * 3
-        scale = self.numbers(f"{key}.scale", scale, 3, "a number or 3 numbers [sx, sy, sz]")
-        rotate = self.numbers(f"{key}.rotate", spec.get("rotate", [0.0, 0.0, 1.0, 0.0]), 4,
-                              "4 numbers [axis x, axis y, axis z, degrees]")
-        translate = self.numbers(f"{key}.translate", spec.get("translate", [0.0, 0.0, 0.0]), 3,
-                                 "3 numbers [x, y, z]")
+        values = {}
+        for name, default, count, expected in (("scale", 1.0, 3, "a number or 3 numbers [sx, sy, sz]"),
+                                               ("rotate", [0.0, 0.0, 1.0, 0.0], 4,
+                                                "4 numbers [axis x, axis y, axis z, degrees]"),
+                                               ("translate", [0.0, 0.0, 0.0], 3, "3 numbers [x, y, z]")):
+            value = spec.get(name, default)
+            if name == "scale" and _is_number(value):
+                value = [value] * 3
+            with self.part():
+                values[name] = self.numbers(f"{key}.{name}", value, count, expected)
+        if len(values) < 3:
+            raise _Failed
+        scale, rotate, translate = values["scale"], values["rotate"], values["translate"]
         if not np.linalg.norm(rotate[:3]) > 0:
             self.fail(f"{key}.rotate", f"the axis must be non-zero; got {rotate[:3].tolist()}")
         matrix = np.eye(4)

@@ -1,4 +1,4 @@
-"""raster.load_scene: TOML scene files mirror the API, and every mistake is one line naming file and key."""
+"""raster.load_scene: TOML scene files mirror the API, and every mistake is a line naming file and key."""
 
 import textwrap
 
@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import raster
+import raster.cli
 from raster import Camera, Light, Material, SceneFileError, load_scene
 
 SPHERE = 'mesh = { primitive = "tetra_sphere", subdivisions = 1 }\n'
@@ -33,15 +34,20 @@ def write(folder, text, name="scene.toml"):
     return path
 
 
-def failure(folder, text):
-    """The message load_scene raises for `text`; it must be one line starting with the file's path."""
+def failures(folder, text):
+    """The errors load_scene reports for `text`, each a line starting with the file's path, without it."""
     path = write(folder, text)
     with pytest.raises(SceneFileError) as caught:
         load_scene(path)
-    message = str(caught.value)
-    assert "\n" not in message
-    assert message.startswith(f"{path}: ")
-    return message.removeprefix(f"{path}: ")
+    lines = str(caught.value).split("\n")
+    assert list(caught.value.errors) == lines
+    assert all(line.startswith(f"{path}: ") for line in lines), lines
+    return [line.removeprefix(f"{path}: ") for line in lines]
+
+
+def failure(folder, text):
+    """The first error load_scene reports for `text` (see failures)."""
+    return failures(folder, text)[0]
 
 
 def test_load_scene_is_exported():
@@ -284,6 +290,84 @@ def test_errors_name_the_file_the_key_and_the_reason(tmp_path, text, key, reason
     assert reason in message.removeprefix(f"{key}: "), message
 
 
+def test_every_error_in_a_file_is_reported_each_on_its_line(tmp_path):
+    errors = failures(tmp_path, f"""
+        colour = 3
+
+        [render]
+        width = 0
+        background = [1, 1]
+
+        [camera]
+        fovy = 500
+        near = -1
+
+        [[lights]]
+        space = "object"
+
+        [[lights]]
+
+        [[lights]]
+        position = [1, 1, 1, 0.5]
+        diffuse = "white"
+
+        [[objects]]
+        mesh = "missing.obj"
+        scale = [1, 0, 1]
+        [objects.material]
+        shininess = -1
+
+        [[objects]]
+        {SPHERE}
+        [objects.material]
+        shine = 3
+        diffuse = [1, 2]
+
+        [[objects]]
+        mesh = "missing.obj"
+
+        [[objects]]
+        {SPHERE}
+        rotate = [0, 0, 0, 45]
+        translate = [0, "up", 0]
+        """)
+    keys = [error.split(": ")[0] for error in errors]
+    assert keys == ["colour", "render.width", "render.background", "camera.fovy", "camera.near", "lights[0].space",
+                    "lights[2].position", "lights[2].diffuse", "objects[0].mesh", "objects[0].material.shininess",
+                    "objects[0].scale", "objects[1].material.shine", "objects[1].material.diffuse",
+                    "objects[3].translate"], errors
+    # objects[2] uses the missing mesh again: said once, at its first use; objects[3].rotate is not checked
+    # once its translate is wrong (the rotation is made from all three)
+    assert "missing.obj" in errors[8] and "no such file" in errors[8]
+    assert errors[10].startswith("objects[0].scale: ") and "scale of 0" in errors[10]
+
+
+def test_a_file_with_very_many_errors_stops_at_the_cap(tmp_path):
+    errors = failures(tmp_path, "[[lights]]\nspace = 1\n" * 30)
+    cap = raster.scenefile.MAX_ERRORS
+    assert len(errors) == cap + 1
+    assert errors[:cap] == [f"lights[{i}].space: must be one of 'world', 'camera'; got 1" for i in range(cap)]
+    assert errors[cap] == f"stopped after {cap} errors"
+
+
+def test_a_syntax_error_is_the_only_error(tmp_path):
+    assert failures(tmp_path, "[render]\nwidth = 0\n[camera\n") == [
+        "line 3, column 8: TOML syntax error: Expected ']' at the end of a table declaration"]
+
+
+def test_the_command_line_prints_each_error_on_its_line(tmp_path, capsys):
+    path = write(tmp_path, "[render]\nwidth = 0\n[camera]\nfovy = 500\n")
+    status = raster.cli.main(["info", str(path)])
+    _, err = capsys.readouterr()
+    assert status == 1
+    assert err.splitlines() == [f"raster info: {path}: render.width: must be a positive integer; got 0",
+                                f"raster info: {path}: camera.fovy: must be in (0, 180) degrees; got 500.0"]
+    status = raster.cli.main(["render", str(path), "-o", str(tmp_path / "x.png")])
+    _, err = capsys.readouterr()
+    assert status == 1 and [line.split(": ")[2] for line in err.splitlines()] == ["render.width", "camera.fovy"]
+    assert not (tmp_path / "x.png").exists()
+
+
 def test_an_api_error_reads_as_the_key_then_the_reason(tmp_path):
     spheres = f"[[objects]]\n{SPHERE}" * 2
     message = failure(tmp_path, f"{spheres}[[objects]]\n{SPHERE}[objects.material]\nshininess = -1\n")
@@ -361,4 +445,5 @@ def test_any_value_for_any_key_loads_or_fails_with_one_line(tmp_path, place, val
     try:
         load_scene(path)
     except SceneFileError as exc:  # and nothing else: no TypeError, KeyError, ... from a bad value
-        assert str(exc).startswith(f"{path}: ") and "\n" not in str(exc)
+        assert all(line.startswith(f"{path}: ") for line in str(exc).split("\n"))
+        assert len(exc.errors) == 1 or ("m.obj" in template and len(exc.errors) == 2)  # m.obj does not exist
