@@ -43,7 +43,7 @@ from ._version import __version__
 PACKAGE = os.path.dirname(os.path.abspath(__file__))
 KEEP = 8  # cache folders kept (about 1.5 MB each): one per raster version or source tree used lately
 # The first render of a fresh install on the 2-core development machine (README, Quick start)
-COLD_COMPILE_SECONDS = 25
+COLD_COMPILE_SECONDS = 20
 _FOLDER_NAME = re.compile(r"^[0-9A-Za-z.+!_-]+-[0-9a-f]{16}$")
 
 

@@ -48,4 +48,4 @@ def test_the_readme_says_what_pyproject_says():
     assert f"Python {minimum} or newer" in README
     assert PYPROJECT["project"]["license"] == "MIT" and (REPOSITORY / "LICENSE").read_text().startswith("MIT License")
     assert "MIT licence" in README
-    assert PYPROJECT["project"]["dynamic"] == ["version"] and raster.__version__ in README
+    assert PYPROJECT["project"]["dynamic"] == ["version"] and "raster --version" in README
