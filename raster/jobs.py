@@ -9,7 +9,7 @@
 - `run_job(job, on_image)` renders a job and writes its files through output.py; it returns a Result
   (images written, a one-line error or None) and never raises for a bad input.
 - `Pool(count, threads)` runs jobs in `count` spawned worker processes of `threads` Numba threads each,
-  reporting each image and each Result to the parent as they happen.
+  reporting each image, each Result and a worker's compile notice to the parent as they happen.
 """
 
 import contextlib

@@ -6,6 +6,7 @@ The real install and uninstall, and a cold first render, are in test_install.py.
 import os
 import shutil
 import sys
+import tempfile
 import types
 
 import numba
@@ -54,7 +55,8 @@ def test_every_kernel_caches_in_rasters_folder_keyed_on_the_source():
         __import__(f"raster.{module.name}")
     folder = _numba_cache.folder
     assert os.path.basename(folder) == f"{raster.__version__}-{_numba_cache.source_key()}"
-    assert folder.startswith(_numba_cache.cache_root()) or folder.startswith(os.path.realpath("/tmp"))
+    fallback = os.path.join(tempfile.gettempdir(), f"raster-cache-{_numba_cache._user()}")
+    assert os.path.dirname(folder) in (_numba_cache.cache_root(), fallback)
     kernels = list(raster_kernels())
     assert len(kernels) > 10
     for kernel in kernels:
@@ -125,3 +127,23 @@ def test_the_command_line_shows_the_notice_once_unless_quiet(tmp_path, capsys, m
         _, err = capsys.readouterr()
         assert status == 0
         assert err.count("raster: compiling") == (0 if quiet else 1), err
+
+
+@pytest.mark.skipif(bool(os.environ.get("NUMBA_CACHE_DIR")), reason="NUMBA_CACHE_DIR chooses the folder")
+def test_worker_processes_that_compile_show_the_notice_once(tmp_path, capsys, monkeypatch):
+    # The workers find this process's cache less one small kernel, so each compiles it; the parent says it once.
+    scenes = []
+    for name in ("a", "b"):
+        scenes.append(tmp_path / f"{name}.toml")
+        scenes[-1].write_text("[render]\nwidth = 16\nheight = 16\n[[objects]]\nmesh = { primitive = 'box' }\n")
+    raster.render(raster.load_scene(scenes[0]).scene, 16, 16)  # what the workers need is in this cache now
+    cache = tmp_path / "cache" / "raster" / os.path.basename(_numba_cache.folder)
+    shutil.copytree(_numba_cache.folder, cache)
+    (missing,) = cache.glob("*/clip._fan_offsets-*.nbi")
+    missing.unlink()
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))  # what the spawned workers will read
+    status = cli.main(["render", *map(str, scenes), "--jobs", "2", "-o", str(tmp_path / "{name}.png")])
+    _, err = capsys.readouterr()
+    assert status == 0, err
+    assert err.count("raster: compiling kernels this render needs for the first time") == 1, err
+    assert missing.exists()  # compiled and saved again
