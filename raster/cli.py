@@ -151,7 +151,6 @@ def main(argv=None):
         return EXIT_FAILED
 
 
-
 # ---------------------------------------------------------------- render
 
 def render_command(args):
