@@ -186,9 +186,13 @@ class _FirstCompile(event.Listener):
         if _noticed or not getattr(function, "__module__", "").startswith("raster."):
             return
         _noticed = True
-        if _write is not None:
+        if _write is None:
+            return
+        try:
             path = dispatcher.stats.cache_path  # None for a kernel without cache=True
             _write(notice(cold=not (path and _has_index(path))))
+        except Exception:  # a closed or broken stderr: the notice must not stop the compile
+            pass
 
     def on_end(self, ev):
         pass

@@ -147,3 +147,13 @@ def test_worker_processes_that_compile_show_the_notice_once(tmp_path, capsys, mo
     assert status == 0, err
     assert err.count("raster: compiling kernels this render needs for the first time") == 1, err
     assert missing.exists()  # compiled and saved again
+
+
+def test_a_notice_that_cannot_be_written_does_not_stop_the_compile(monkeypatch):
+    monkeypatch.setattr(_numba_cache, "_noticed", False)
+
+    def broken(text):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    with _numba_cache.notices(broken):
+        assert compile_a_raster_function() == 42
