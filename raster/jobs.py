@@ -7,7 +7,7 @@
   (camera turn in degrees, output path) still to render. Output patterns are checked here, and two inputs
   writing one file are refused (UsageError) before anything renders.
 - `run_job(job, on_image)` renders a job and writes its files through output.py; it returns a Result
-  (images written, a one-line error or None) and never raises for a bad input.
+  (images written, the error, a line per error, or None) and never raises for a bad input.
 - `Pool(count, threads)` runs jobs in `count` spawned worker processes of `threads` Numba threads each,
   reporting each image, each Result and a worker's compile notice to the parent as they happen.
 """
