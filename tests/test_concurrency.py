@@ -2,8 +2,7 @@
 
 Dataset builders fork (multiprocessing pools, data-loader workers) after the
 parent has rendered, and services render from threads. Each case runs in a
-fresh interpreter, since Numba fixes its threading layer at the first parallel
-loop of a process.
+fresh interpreter, so that its worker threads start with it.
 """
 
 import subprocess
