@@ -139,14 +139,17 @@ def test_worker_processes_that_compile_show_the_notice_once(tmp_path, capsys, mo
     raster.render(raster.load_scene(scenes[0]).scene, 16, 16)  # what the workers need is in this cache now
     cache = tmp_path / "cache" / "raster" / os.path.basename(_numba_cache.folder)
     shutil.copytree(_numba_cache.folder, cache)
-    (missing,) = cache.glob("*/binning._bin_offsets-*.nbi")
-    missing.unlink()
+    # one index per source tree that shares this key (a clone of the same commit shares it)
+    missing = list(cache.glob("*/binning._bin_offsets-*.nbi"))
+    assert missing
+    for index in missing:
+        index.unlink()
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))  # what the spawned workers will read
     status = cli.main(["render", *map(str, scenes), "--jobs", "2", "-o", str(tmp_path / "{name}.png")])
     _, err = capsys.readouterr()
     assert status == 0, err
     assert err.count("raster: compiling kernels this render needs for the first time") == 1, err
-    assert missing.exists()  # compiled and saved again
+    assert any(index.exists() for index in missing)  # compiled and saved again
 
 
 def test_a_notice_that_cannot_be_written_does_not_stop_the_compile(monkeypatch):
