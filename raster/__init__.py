@@ -2,24 +2,27 @@
 
 Flat, Gouraud and Phong shading with the Phong and Blinn-Phong reflection
 models, point and directional lights with distance attenuation, computed as
-OpenGL computes them. See README.md for the quick start and the API.
+OpenGL computes them; meshes from files with their parts, materials, textures
+and vertex colours (load_asset). See README.md for the quick start and the API.
 """
 
 from . import primitives
+from .asset import AssetPart, load_asset, load_mesh
 from .camera import Camera
-from .errors import (CameraError, LightError, MaterialError, MeshError, MeshFileError, RasterError,
-                     RasterTypeError, RasterValueError, RenderError, SceneFileError)
+from .errors import (AssetWarning, CameraError, LightError, MaterialError, MeshError, MeshFileError, RasterError,
+                     RasterTypeError, RasterValueError, RenderError, SceneFileError, TextureError)
 from .image import Frame
 from .light import Light
 from .material import Material
-from .mesh import Mesh, load_mesh
+from .mesh import Mesh
 from .renderer import Renderer, render
 from .scene import Scene
 from .scenefile import load_scene
+from .texture import Texture
 
 __all__ = [
-    "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "load_mesh", "load_scene", "primitives",
-    "render",
+    "AssetPart", "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "Texture", "load_asset",
+    "load_mesh", "load_scene", "primitives", "render",
     "RasterError", "RasterValueError", "RasterTypeError", "MeshError", "MeshFileError", "MaterialError",
-    "LightError", "CameraError", "RenderError", "SceneFileError",
+    "LightError", "CameraError", "RenderError", "SceneFileError", "TextureError", "AssetWarning",
 ]

@@ -1,8 +1,19 @@
 """Cameras: `view_from_world` (look-at) and `clip_from_view` (projection).
 
 Both matrices are 4x4 float64 and follow OpenGL: the eye looks down -z in view
-space, `clip_from_view` is gluPerspective (fovy in degrees) or glOrtho, and
-clip space maps the view volume to the cube [-1, 1]^3 after the divide by w.
+space, `clip_from_view` is gluPerspective (fovy in degrees), glOrtho or
+glFrustum (an off-axis perspective, which pinhole intrinsics with an off-centre
+principal point need), and clip space maps the view volume to the cube
+[-1, 1]^3 after the divide by w.
+
+Poses and intrinsics, as datasets store them:
+  world_from_camera  4x4 rigid transform whose columns are the camera's axes and position in
+                     world space. OpenGL convention (pyrender's camera node pose): x right, y up,
+                     looking down -z. OpenCV convention: x right, y down, looking down +z; the two
+                     differ by diag(1, -1, -1, 1) on the right.
+  K (intrinsics)     [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] in pixels, OpenCV convention: a point
+                     (X, Y, Z) in OpenCV camera axes lands at u = fx X / Z + cx (columns, right),
+                     v = fy Y / Z + cy (rows, down), the centre of the top-left pixel at (0, 0).
 """
 
 import math
@@ -10,11 +21,17 @@ import math
 import numpy as np
 
 from .errors import CameraError
-from .validate import choice, real, show, vector
+from .validate import choice, matrix4, positive_int, real, show, vector
 
-PROJECTIONS = ("perspective", "orthographic")
+PROJECTIONS = ("perspective", "orthographic", "frustum")
+CONVENTIONS = ("opencv", "opengl")
 # 1 - cos of the smallest angle accepted between up and the view direction (about 1.4e-6 rad)
 PARALLEL = 1e-12
+# How far a pose's 3x3 may be from a rotation (R^T R - I, elementwise) and its last row from
+# (0, 0, 0, 1): poses stored in float32 are off by about 1e-7
+RIGID_TOLERANCE = 1e-5
+# OpenCV camera axes (x right, y down, z forward) in OpenGL's (x right, y up, z backward), and back
+OPENCV_FROM_OPENGL = np.diag([1.0, -1.0, -1.0, 1.0])
 
 
 def unit(v):
@@ -64,10 +81,56 @@ def orthographic(left, right, bottom, top, near, far):
     return clip_from_view
 
 
+def frustum(left, right, bottom, top, near, far):
+    """clip_from_view as glFrustum: the near plane's window [left, right] x [bottom, top] at distance near."""
+    clip_from_view = np.zeros((4, 4))
+    clip_from_view[0, 0] = 2.0 * near / (right - left)
+    clip_from_view[1, 1] = 2.0 * near / (top - bottom)
+    clip_from_view[0, 2] = (right + left) / (right - left)
+    clip_from_view[1, 2] = (top + bottom) / (top - bottom)
+    clip_from_view[2, 2] = (far + near) / (near - far)
+    clip_from_view[2, 3] = 2.0 * far * near / (near - far)
+    clip_from_view[3, 2] = -1.0
+    return clip_from_view
+
+
+def _near_far(name, near, far):
+    near, far = real(f"{name} near", near, CameraError), real(f"{name} far", far, CameraError)
+    if not near > 0:
+        raise CameraError(f"{name} near must be > 0; got {near!r}")
+    if not near < far:
+        raise CameraError(f"{name} near must be < far; got near={near!r}, far={far!r}")
+    return near, far
+
+
+def _rigid(name, value):
+    """A world_from_camera pose checked to be a rotation and a translation, as a float64 4x4."""
+    pose = matrix4(name, value, CameraError)
+    if np.abs(pose[3] - (0.0, 0.0, 0.0, 1.0)).max() > RIGID_TOLERANCE:
+        raise CameraError(f"{name} must be a rigid transform with last row (0, 0, 0, 1); got {pose[3].tolist()}")
+    rotation = pose[:3, :3]
+    if np.abs(rotation.T @ rotation - np.eye(3)).max() > RIGID_TOLERANCE or np.linalg.det(rotation) < 0:
+        singular = np.linalg.svd(rotation, compute_uv=False)
+        raise CameraError(f"{name} must be a rigid transform (a rotation and a translation): its 3x3 has "
+                          f"singular values {np.round(singular, 9).tolist()} and determinant "
+                          f"{np.linalg.det(rotation):.9g}, where a rotation has 1, 1, 1 and +1 "
+                          f"(no scale, shear or mirror)")
+    return pose
+
+
+def _placement(pose):
+    """(eye, target, up) that look_at turns back into the OpenGL pose `pose`."""
+    eye = pose[:3, 3]
+    # the target as far out as the eye is large, so that target - eye keeps the direction's precision
+    target = eye - pose[:3, 2] * max(1.0, float(np.abs(eye).max()))
+    return eye, target, pose[:3, 1]
+
+
 class Camera:
     """A placed camera with a perspective or orthographic projection.
 
-    Build one with `Camera.perspective(...)` or `Camera.orthographic(...)`.
+    Build one with `Camera.perspective(...)`, `Camera.orthographic(...)`, `Camera.frustum(...)`,
+    `Camera.from_pose(world_from_camera, ...)` or `Camera.from_intrinsics(fx, fy, cx, cy, ...)`.
     """
 
     def __init__(self, projection, params, eye, target, up, aspect=None):
@@ -124,6 +187,91 @@ class Camera:
                               f"far={values['far']!r}")
         return cls("orthographic", values, eye, target, up)
 
+    @classmethod
+    def frustum(cls, left=-0.1, right=0.1, bottom=-0.1, top=0.1, near=0.1, far=100.0, eye=(0, 0, 3),
+                target=(0, 0, 0), up=(0, 1, 0)):
+        """glFrustum(left, right, bottom, top, near, far) from `eye` looking at `target`: an off-axis perspective.
+
+        The window [left, right] x [bottom, top] is on the near plane, in view-space units.
+        """
+        near, far = _near_far("Camera.frustum", near, far)
+        values = {}
+        for key, value in dict(left=left, right=right, bottom=bottom, top=top).items():
+            values[key] = real(f"Camera.frustum {key}", value, CameraError)
+        if not values["left"] < values["right"]:
+            raise CameraError(f"Camera.frustum left must be < right; got left={values['left']!r}, "
+                              f"right={values['right']!r}")
+        if not values["bottom"] < values["top"]:
+            raise CameraError(f"Camera.frustum bottom must be < top; got bottom={values['bottom']!r}, "
+                              f"top={values['top']!r}")
+        return cls("frustum", dict(values, near=near, far=far), eye, target, up)
+
+    @classmethod
+    def from_pose(cls, world_from_camera, fovy=45.0, near=0.1, far=100.0, aspect=None):
+        """A perspective camera placed by a 4x4 pose (OpenGL convention: looking down -z, y up).
+
+        world_from_camera is a rigid transform, as pyrender's camera node pose; fovy in
+        degrees and aspect (None: the render's width / height) as Camera.perspective.
+        """
+        pose = _rigid("Camera.from_pose world_from_camera", world_from_camera)
+        return cls.perspective(fovy, near, far, *_placement(pose), aspect=aspect)
+
+    @classmethod
+    def from_intrinsics(cls, fx, fy, cx, cy, width, height, near=0.1, far=100.0, world_from_camera=None,
+                        convention="opencv"):
+        """A pinhole camera from intrinsics in pixels (OpenCV's K, see the module docstring).
+
+        width x height is the image the intrinsics are for (render at that size, or the
+        picture is scaled to the render's). world_from_camera (identity when None) is the
+        camera's pose, its axes in `convention`: "opencv" (x right, y down, z forward) or
+        "opengl" (x right, y up, looking down -z). An off-centre principal point gives an
+        off-axis (glFrustum) projection.
+        """
+        name = "Camera.from_intrinsics"
+        convention = choice(f"{name} convention", convention, CONVENTIONS, CameraError)
+        focal = {}
+        for key, value in dict(fx=fx, fy=fy).items():
+            focal[key] = real(f"{name} {key}", value, CameraError)
+            if not focal[key] > 0:
+                raise CameraError(f"{name} {key} must be > 0 (pixels); got {focal[key]!r}")
+        cx, cy = real(f"{name} cx", cx, CameraError), real(f"{name} cy", cy, CameraError)
+        width = positive_int(f"{name} width", width, CameraError)
+        height = positive_int(f"{name} height", height, CameraError)
+        near, far = _near_far(name, near, far)
+        pose = np.eye(4) if world_from_camera is None else _rigid(f"{name} world_from_camera", world_from_camera)
+        if convention == "opencv":
+            pose = pose @ OPENCV_FROM_OPENGL
+        # the near-plane window whose pixel (i, j) has its centre where K puts u = i, v = j
+        left = -near * (cx + 0.5) / focal["fx"]
+        right = near * (width - cx - 0.5) / focal["fx"]
+        top = near * (cy + 0.5) / focal["fy"]
+        bottom = -near * (height - cy - 0.5) / focal["fy"]
+        return cls.frustum(left, right, bottom, top, near, far, *_placement(pose))
+
+    @property
+    def world_from_camera(self):
+        """The camera's 4x4 pose in OpenGL convention (x right, y up, looking down -z); its inverse is view_from_world.
+
+        The OpenCV pose (x right, y down, z forward) is world_from_camera @ diag(1, -1, -1, 1).
+        """
+        view_from_world = self.view_from_world
+        pose = np.eye(4)
+        pose[:3, :3] = view_from_world[:3, :3].T
+        pose[:3, 3] = self.eye
+        return pose
+
+    def intrinsics(self, width, height):
+        """The 3x3 K (OpenCV convention, pixels) of this camera rendering width x height pixels."""
+        width = positive_int("Camera.intrinsics width", width, CameraError)
+        height = positive_int("Camera.intrinsics height", height, CameraError)
+        if self.projection == "orthographic":
+            raise CameraError("Camera.intrinsics: an orthographic camera has no pinhole intrinsics")
+        clip_from_view = self.clip_from_view(width, height)
+        return np.array([
+            [clip_from_view[0, 0] * width / 2.0, 0.0, (1.0 - clip_from_view[0, 2]) * width / 2.0 - 0.5],
+            [0.0, clip_from_view[1, 1] * height / 2.0, (1.0 + clip_from_view[1, 2]) * height / 2.0 - 0.5],
+            [0.0, 0.0, 1.0]])
+
     @property
     def view_from_world(self):
         return look_at(self.eye, self.target, self.up)
@@ -142,6 +290,8 @@ class Camera:
         if self.projection == "perspective":
             aspect = self.aspect if self.aspect is not None else width / height
             return perspective(p["fovy"], aspect, p["near"], p["far"])
+        if self.projection == "frustum":
+            return frustum(p["left"], p["right"], p["bottom"], p["top"], p["near"], p["far"])
         return orthographic(p["left"], p["right"], p["bottom"], p["top"], p["near"], p["far"])
 
     def orbited(self, degrees):

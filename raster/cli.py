@@ -194,7 +194,7 @@ def expand_inputs(arguments):
 
 def load_input(item, width=None, height=None):
     """(scene, width, height) for an Input; width and height override the scene file's size."""
-    from .mesh import load_mesh
+    from .asset import load_mesh
     from .scenefile import load_scene
 
     if item.kind == "scene":

@@ -1,10 +1,12 @@
-"""Errors raised by raster.
+"""Errors raised by raster, and the warning for what a mesh file holds that is not drawn.
 
 Every error a user can cause derives from `RasterError`. The concrete classes
 also derive from `ValueError` or `TypeError`, so `except ValueError` catches a
 bad value wherever it came from. Messages name the argument, the offending
 index or value, and what was expected.
 """
+
+import warnings
 
 
 class RasterError(Exception):
@@ -43,5 +45,20 @@ class MeshFileError(RasterValueError):
     """A mesh file is missing, unreadable, unsupported or holds no triangles."""
 
 
+class TextureError(RasterValueError):
+    """A texture's file is missing or not an image, or its values, size, filter or wrap are invalid."""
+
+
 class SceneFileError(RasterValueError):
     """A scene file is missing, malformed or holds an invalid value."""
+
+
+class AssetWarning(UserWarning):
+    """Something a mesh file (or trimesh) holds is dropped or approximated: said once per file."""
+
+
+def warn_dropped(where, notes):
+    """One AssetWarning listing `notes` (each once, in order), if there are any."""
+    if notes:
+        warnings.warn(f"{where}: not drawn as given: {'; '.join(dict.fromkeys(notes))}", AssetWarning,
+                      stacklevel=3)

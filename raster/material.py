@@ -4,14 +4,20 @@ A `Material` carries the Phong coefficients of the lighting contract (ambient,
 diffuse and specular RGB reflectances k_a, k_d, k_s and one shininess), where
 the model is evaluated (`shading`: "flat" per triangle, "gouraud" per vertex,
 "phong" per pixel, or the utility kernels "unlit", "normals", "depth"), and
-which reflection model is used (`model`: "blinn-phong" or "phong").
+which reflection model is used (`model`: "blinn-phong" or "phong"), and an
+optional `diffuse_texture` (a raster.Texture) whose texel colour multiplies k_a
+and k_d at each point (k_s untouched), as a vertex colour does.
+
+`material_from_trimesh` maps what a mesh file declared (an OBJ/MTL material, a
+glTF metallic-roughness material) to a Material.
 """
 
 import math
 
 import numpy as np
 
-from .errors import MaterialError, RasterTypeError
+from .errors import MaterialError, RasterError, RasterTypeError
+from .texture import Texture
 from .validate import checked, choice, real, rgb, show
 
 SHADINGS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
@@ -25,6 +31,15 @@ def _shininess(value):
     if not 0 < shininess <= MAX_SHININESS:
         raise MaterialError(f"Material.shininess must be > 0 and at most {MAX_SHININESS:g}; got {show(value)!r}")
     return shininess
+
+
+def _diffuse_texture(value):
+    if value is None or isinstance(value, Texture):
+        return value
+    try:
+        return Texture(value)
+    except RasterError as exc:
+        raise type(exc)(f"Material.diffuse_texture: {exc}") from None
 
 
 def _double_sided(value):
@@ -46,9 +61,11 @@ class Material:
     shading = checked("shading", lambda v: choice("Material.shading", v, SHADINGS, MaterialError))
     model = checked("model", lambda v: choice("Material.model", v, MODELS, MaterialError))
     double_sided = checked("double_sided", _double_sided)
+    diffuse_texture = checked("diffuse_texture", _diffuse_texture)
 
     def __init__(self, ambient=(0.2, 0.2, 0.2), diffuse=(0.8, 0.8, 0.8), specular=(0.0, 0.0, 0.0),
-                 shininess=32.0, shading="phong", model="blinn-phong", double_sided=False):
+                 shininess=32.0, shading="phong", model="blinn-phong", double_sided=False, diffuse_texture=None):
+        """diffuse_texture: a Texture, or what Texture() takes (an image array or file path), or None."""
         self.ambient = ambient
         self.diffuse = diffuse
         self.specular = specular
@@ -56,42 +73,125 @@ class Material:
         self.shading = shading
         self.model = model
         self.double_sided = double_sided
+        self.diffuse_texture = diffuse_texture
 
     def __repr__(self):
         return (f"Material(ambient={self.ambient.tolist()}, diffuse={self.diffuse.tolist()}, "
                 f"specular={self.specular.tolist()}, shininess={self.shininess}, shading={self.shading!r}, "
-                f"model={self.model!r}, double_sided={self.double_sided})")
+                f"model={self.model!r}, double_sided={self.double_sided}"
+                + (f", diffuse_texture={self.diffuse_texture!r})" if self.diffuse_texture is not None else ")"))
 
 
-def material_from_trimesh(tm):
-    """The Material a trimesh geometry's file declared (OBJ/MTL Ka, Kd, Ks, Ns), or None."""
+# The glTF metallic-roughness model as Phong coefficients (said in the AssetWarning when used)
+PBR_APPROXIMATION = ("PBR metallic-roughness material approximated as Phong (k_a = base colour, k_d = base colour "
+                     "x (1 - metallic), k_s = 0.04 + (base colour - 0.04) x metallic, shininess = 2 / roughness^4 - 2)")
+# MTL statements that name a texture raster does not draw (map_Kd is drawn)
+MTL_TEXTURE_SLOTS = ("map_ka", "map_ks", "map_ns", "map_d", "map_bump", "bump", "disp", "decal", "norm", "refl",
+                     "map_ke", "map_pr", "map_pm")
+
+
+def material_from_trimesh(tm, notes):
+    """The Material a trimesh geometry's file declared, or None; what it drops is appended to `notes`.
+
+    OBJ/MTL (trimesh's SimpleMaterial): Ka, Kd, Ks (a missing Ka is 0.2 Kd, a missing Ks 0),
+    Ns (32 when missing or not > 0) and map_Kd as the diffuse texture. glTF (PBRMaterial):
+    baseColorFactor and baseColorTexture, metallic and roughness as PBR_APPROXIMATION says,
+    doubleSided. A texture needs texture coordinates: without them it is dropped.
+    """
+    import trimesh
+
     visual = getattr(tm, "visual", None)
     source = getattr(visual, "material", None)
-    if source is None or not hasattr(source, "diffuse"):
+    if isinstance(source, trimesh.visual.material.MultiMaterial):
+        notes.append("a multi-material primitive drawn in its first material")
+        source = source.materials[0] if source.materials else None
+    if isinstance(source, trimesh.visual.material.PBRMaterial):
+        material, image = _from_pbr(source, notes)
+    elif isinstance(source, trimesh.visual.material.SimpleMaterial):
+        material, image = _from_simple(source, notes)
+    else:
         return None
+    if image is not None:
+        if getattr(visual, "uv", None) is None:
+            notes.append("a texture on a mesh without texture coordinates (dropped)")
+        else:
+            material.diffuse_texture = Texture(image)
+    return material
 
-    def colour(attribute):
-        value = getattr(source, attribute, None)
-        if value is None:
-            return None
-        value = np.asarray(value, dtype=np.float64).ravel()[:3]
-        if value.shape != (3,) or not np.all(np.isfinite(value)):
-            return None
-        # trimesh stores MTL colours as 0-255 integers; MTL colours are reflectances in [0, 1]
-        return np.clip(value / 255.0 if value.max() > 1.0 else value, 0.0, 1.0)
-    ambient, diffuse, specular = colour("ambient"), colour("diffuse"), colour("specular")
-    if diffuse is None:
-        return None
-    shininess = getattr(source, "glossiness", None)
+
+def _colour(value, default=None):
+    """An RGB reflectance in [0, 1] from an MTL statement (floats) or trimesh (uint8 0-255), or `default`."""
+    if value is None:
+        return default
+    array = np.asarray(value)
+    if array.dtype == np.uint8:
+        array = array / 255.0
     try:
-        shininess = float(shininess)
+        array = np.array(array, dtype=np.float64).ravel()
     except (TypeError, ValueError):
+        return default
+    if array.size == 1:
+        array = np.repeat(array, 3)
+    if array.size < 3 or not np.all(np.isfinite(array[:3])):
+        return default
+    return np.clip(array[:3], 0.0, 1.0)
+
+
+def _from_simple(source, notes):
+    """(Material, texture image or None) of a SimpleMaterial: read from its MTL statements when it has them."""
+    mtl = {key.lower(): value for key, value in (getattr(source, "kwargs", None) or {}).items()}
+    if {"kd", "ka", "ks", "ns"} & set(mtl) or getattr(source, "image", None) is not None:
+        diffuse = _colour(mtl.get("kd"), np.full(3, 0.8))
+        ambient = _colour(mtl.get("ka"), 0.2 * diffuse)
+        specular = _colour(mtl.get("ks"), np.zeros(3))
+        shininess = mtl.get("ns")
+    else:  # made in code: trimesh's own attributes
+        diffuse = _colour(source.diffuse, np.full(3, 0.8))
+        ambient = _colour(source.ambient, 0.2 * diffuse)
+        specular = _colour(source.specular, np.zeros(3))
+        shininess = source.glossiness
+    try:
+        shininess = float(np.ravel(shininess)[0]) if shininess is not None else 32.0
+    except (TypeError, ValueError, IndexError):
+        shininess = None
+    if shininess is None or not (math.isfinite(shininess) and 0 < shininess <= MAX_SHININESS):
+        if specular.any():
+            notes.append(f"Ns {mtl.get('ns')} (not in (0, {MAX_SHININESS:g}]: shininess 32 used)")
         shininess = 32.0
-    if not (math.isfinite(shininess) and 0 < shininess <= MAX_SHININESS):
-        shininess = 32.0
-    return Material(
-        ambient=ambient if ambient is not None else 0.2 * diffuse,
-        diffuse=diffuse,
-        specular=specular if specular is not None else (0.0, 0.0, 0.0),
-        shininess=shininess,
-    )
+    for key, opaque in (("d", 1.0), ("tr", 0.0)):
+        try:
+            value = float(np.ravel(mtl[key])[0]) if key in mtl else opaque
+        except (TypeError, ValueError):
+            value = opaque
+        if value != opaque:
+            notes.append(f"transparency ({key} {value:g}; drawn opaque)")
+    emission = _colour(mtl.get("ke"), np.zeros(3))
+    if emission.any():
+        notes.append("Ke emission (dropped)")
+    for key in MTL_TEXTURE_SLOTS:
+        if key in mtl:
+            notes.append(f"{key} texture (unsupported texture slot, dropped)")
+    material = Material(ambient=ambient, diffuse=diffuse, specular=specular, shininess=shininess)
+    return material, getattr(source, "image", None)
+
+
+def _from_pbr(source, notes):
+    """(Material, base colour texture image or None) of a glTF PBRMaterial (see PBR_APPROXIMATION)."""
+    notes.append(PBR_APPROXIMATION)
+    base = _colour(source.baseColorFactor, np.ones(3))
+    metallic = source.metallicFactor
+    metallic = 1.0 if metallic is None else float(np.clip(metallic, 0.0, 1.0))
+    roughness = source.roughnessFactor
+    roughness = 1.0 if roughness is None else float(np.clip(roughness, 0.0, 1.0))
+    shininess = float(np.clip(2.0 / max(roughness, 1e-3) ** 4 - 2.0, 1.0, 1e4))
+    for slot in ("normalTexture", "occlusionTexture", "emissiveTexture", "metallicRoughnessTexture"):
+        if getattr(source, slot, None) is not None:
+            notes.append(f"{slot} (unsupported texture slot, dropped)")
+    emissive = source.emissiveFactor
+    if emissive is not None and np.any(np.asarray(emissive, dtype=np.float64) > 0):
+        notes.append("emissiveFactor (dropped)")
+    if source.alphaMode in ("BLEND", "MASK"):
+        notes.append(f"alphaMode {source.alphaMode} (drawn opaque)")
+    material = Material(ambient=base, diffuse=base * (1.0 - metallic), specular=0.04 + (base - 0.04) * metallic,
+                        shininess=shininess, double_sided=bool(source.doubleSided))
+    return material, source.baseColorTexture

@@ -1,21 +1,39 @@
-"""Triangle meshes: the geometry a scene object draws.
+"""Triangle meshes: the geometry a scene object draws, and the attributes it carries.
 
 A `Mesh` holds, in object space:
   positions (N, 3) float64
   faces     (M, 3) int32, indices into positions, counter-clockwise seen from
             the front (OpenGL's default front face)
   normals   (N, 3) float64, unit length, one per vertex
+  uv        (N, 2) float64 texture coordinates (OpenGL's: v = 0 at the image's
+            bottom row), or None
+  colors    (N, 4) float64 RGBA vertex colours in [0, 1] (given as RGB, alpha 1), or None;
+            a vertex colour multiplies k_a and k_d, as glTF's COLOR_0 multiplies the base
+            colour (alpha is kept, not drawn: raster draws opaque)
 The arrays are validated once, made read-only and shared by every object that
 draws the mesh, so the renderer can pack them once and reuse them every frame.
+
+Normals from a mesh's shape (`Mesh.from_trimesh`, `raster.load_asset`, `raster.load_mesh`):
+  "vertex"  one normal per vertex, the area-weighted average of its faces' normals
+  "face"    every face its own three vertices carrying its geometric normal (faceted)
+  "auto"    the normals the mesh came with (its file's), else crease normals: the corners of a
+            vertex whose faces meet across edges at less than `crease_angle` degrees (30 unless
+            given) share their area-weighted average; across a sharper edge the vertex is split,
+            so a box keeps its corners and a sphere stays smooth. Vertices at the same position
+            count as one for this (files split them at texture seams, which must not crease).
+Splitting a vertex copies its uv and colour; per-face colours become per-vertex ones
+the same way.
 """
 
+import math
 import os
 
 import numpy as np
 
 from .clip import MAX_POLYGON
-from .errors import MeshError, MeshFileError, RasterTypeError
-from .validate import MAX_VALUE, bounded, choice, real_array, show
+from .errors import MeshError, RasterTypeError, warn_dropped
+from .material import Material, material_from_trimesh
+from .validate import MAX_VALUE, bounded, choice, real, real_array, show
 
 # Vertices are addressed with int32 inside the kernels, and a face's id is
 # stored per pixel in an int32 visibility buffer.
@@ -23,8 +41,12 @@ MAX_ELEMENTS = 2**31 - 1
 # A clipped face becomes a fan of up to MAX_POLYGON - 2 raster triangles, stored
 # after the F per-face slots and addressed with int32 in the bins: F + 10 F slots.
 MAX_FACES = MAX_ELEMENTS // (MAX_POLYGON - 1)
+# Texture coordinates are at most this in size, so that texel coordinates (u times a size up to
+# 16384) stay below 2^35: exact in float64 and far inside int64 when a kernel converts them.
+MAX_UV = 2.0**20
 
-NORMAL_MODES = ("vertex", "face")
+NORMAL_MODES = ("auto", "vertex", "face")
+DEFAULT_CREASE_ANGLE = 30.0
 
 
 def _float_array(name, value, columns):
@@ -107,15 +129,154 @@ def averaged_normals(positions, faces):
     return normals
 
 
+
+
+def _uv_array(value, count):
+    uv = _float_array("Mesh uv", value, 2)
+    if len(uv) != count:
+        raise RasterTypeError(f"Mesh uv must have one row per position, shape ({count}, 2); got {uv.shape}")
+    bounded("Mesh uv", uv, MeshError, MAX_UV)
+    return uv
+
+
+def _color_array(value, count):
+    expected = "an (N, 3) or (N, 4) array of floats in [0, 1] or of uint8 (0-255)"
+    array = real_array("Mesh colors", value, expected)
+    if array.size == 0:
+        array = array.reshape(0, 4)
+    if array.ndim != 2 or array.shape[1] not in (3, 4):
+        raise RasterTypeError(f"Mesh colors must have shape (N, 3) or (N, 4); got {array.shape}")
+    if len(array) != count:
+        raise RasterTypeError(f"Mesh colors must have one row per position, shape ({count}, 3) or ({count}, 4); "
+                              f"got {array.shape}")
+    if array.dtype == np.uint8:
+        colors = array / 255.0
+    elif array.dtype.kind == "f":
+        colors = np.array(array, dtype=np.float64)
+        bad = ~((colors >= 0.0) & (colors <= 1.0))
+        if bad.any():
+            row, column = (int(i) for i in np.argwhere(bad)[0])
+            raise MeshError(f"Mesh colors[{row}][{column}] = {float(colors[row, column])!r} is out of range: "
+                            f"expected floats in [0, 1] (or uint8 0-255); {int(bad.any(axis=1).sum())} "
+                            f"vertices are out of range")
+    else:
+        raise RasterTypeError(f"Mesh colors must be {expected}; got dtype {array.dtype} (write 8-bit colours "
+                              f"as uint8, e.g. np.array(colors, dtype=np.uint8))")
+    if colors.shape[1] == 3:
+        colors = np.column_stack([colors, np.ones(len(colors))])
+    return colors
+
+
+def _crease_angle(value):
+    angle = real("crease_angle", value, MeshError)
+    if not 0.0 <= angle <= 180.0:
+        raise MeshError(f"crease_angle must be in [0, 180] degrees; got {show(value)!r}")
+    return angle
+
+
+def _unit_face_normals(positions, faces):
+    """Unit geometric normals (M, 3) and their area vectors (M, 3); +z for a zero-area face.
+
+    Positions are rescaled first (area weights are relative), so that no cross
+    product of huge (1e30) coordinates overflows, nor of tiny ones underflows.
+    """
+    extent = np.abs(positions).max(initial=0.0)
+    area_vectors = face_normals(positions / extent if extent > 0 else positions, faces)
+    unit, nonzero = _unit_rows(area_vectors)
+    unit[~nonzero] = (0.0, 0.0, 1.0)
+    return unit, area_vectors, nonzero
+
+
+def _ranks(columns):
+    """For rows of small non-negative integer columns, each row's rank among the distinct rows (lexicographic)."""
+    code = np.zeros(len(columns[0]), dtype=np.int64)
+    for column in columns:
+        code = code * (int(column.max(initial=0)) + 1) + column
+        code = np.unique(code, return_inverse=True)[1].reshape(-1)  # ranks stay below 3 M: no overflow
+    return code
+
+
+def _crease_groups(positions, faces, crease_angle):
+    """Smoothing groups of the corners (M, 3) and each group's unit normal (see the module docstring)."""
+    import scipy.sparse
+    from scipy.sparse.csgraph import connected_components
+
+    count = len(faces)
+    unit, area_vectors, nonzero = _unit_face_normals(positions, faces)
+    weld = np.unique(positions, axis=0, return_inverse=True)[1].reshape(-1)
+    welded = weld[faces].astype(np.int64)
+    # Each face edge (a, b) with the corners at its ends; a shared edge joins the corners at each end
+    corner = np.arange(3 * count, dtype=np.int64).reshape(count, 3)
+    a, b = welded, welded[:, [1, 2, 0]]
+    corner_a, corner_b = corner, corner[:, [1, 2, 0]]
+    swap = a > b
+    a, b = np.where(swap, b, a).ravel(), np.where(swap, a, b).ravel()
+    corner_a, corner_b = np.where(swap, corner_b, corner_a).ravel(), np.where(swap, corner_a, corner_b).ravel()
+    proper = a != b
+    key = (a * (int(weld.max(initial=0)) + 1) + b)[proper]
+    order = np.argsort(key, kind="stable")
+    key, corner_a, corner_b = key[order], corner_a[proper][order], corner_b[proper][order]
+    shared = np.flatnonzero(key[1:] == key[:-1])
+    f, g = corner_a[shared] // 3, corner_a[shared + 1] // 3
+    cosine = np.einsum("ij,ij->i", unit[f], unit[g])
+    smooth = shared[nonzero[f] & nonzero[g] & (cosine >= math.cos(math.radians(crease_angle)))]
+    rows = np.concatenate([corner_a[smooth], corner_b[smooth]])
+    cols = np.concatenate([corner_a[smooth + 1], corner_b[smooth + 1]])
+    graph = scipy.sparse.coo_matrix((np.ones(len(rows), dtype=np.int8), (rows, cols)), shape=(3 * count,) * 2)
+    groups, labels = connected_components(graph, directed=False)
+    weights = np.repeat(area_vectors, 3, axis=0)
+    sums = np.column_stack([np.bincount(labels, weights[:, k], minlength=groups) for k in range(3)])
+    normals, length = _unit_rows(sums)
+    normals[~length] = (0.0, 0.0, 1.0)
+    return labels.reshape(count, 3), normals
+
+
+def _split(positions, faces, mode, crease_angle, given_normals, corner_key):
+    """The vertices of a mesh with `mode`'s normals (see the module docstring).
+
+    Returns (source (K,) the position index of each new vertex and corners (K,) one
+    of its corners, 3 f + k, both None when the vertices stay as given; faces (M, 3);
+    normals (K, 3), or None for averaged ones). A new vertex is one distinct (position index, normal group, corner_key)
+    among the corners; corner_key (M, 3) splits vertices further (per-face colours).
+    """
+    if mode != "face" and corner_key is None and (mode == "vertex" or given_normals is not None):
+        return None, None, faces, given_normals if mode == "auto" else None
+    count = len(faces)
+    if mode == "face":
+        group = np.arange(3 * count, dtype=np.int64).reshape(count, 3)
+    elif mode == "auto" and given_normals is None:
+        group, group_normals = _crease_groups(positions, faces, crease_angle)
+    else:
+        group = faces.astype(np.int64)
+    columns = [faces.ravel().astype(np.int64), group.ravel()]
+    if corner_key is not None:
+        columns.append(corner_key.ravel().astype(np.int64))
+    rank = _ranks(columns)
+    corners = np.zeros(int(rank.max(initial=-1)) + 1, dtype=np.int64)
+    corners[rank[::-1]] = np.arange(3 * count - 1, -1, -1)  # the first corner of each new vertex
+    new_faces = rank.reshape(count, 3)
+    source = faces.ravel()[corners]
+    if mode == "face":
+        normals = _unit_face_normals(positions, faces)[0][corners // 3]
+    elif mode == "auto" and given_normals is None:
+        normals = group_normals[group.ravel()[corners]]
+    elif given_normals is not None:
+        normals = given_normals[source]
+    else:
+        normals = averaged_normals(positions, faces)[source]
+    return source, corners, new_faces, normals
+
+
 class Mesh:
-    """An indexed triangle mesh with per-vertex normals (see the module docstring).
+    """An indexed triangle mesh with per-vertex normals, and optional uv and colours (see the module docstring).
 
     The arrays are read-only properties: a mesh is validated once, when built.
     Empty meshes (no faces) and degenerate, zero-area faces are allowed and draw
-    nothing; positions must be finite and at most MAX_VALUE (1e30) in size.
+    nothing; positions must be finite and at most MAX_VALUE (1e30) in size, uv
+    finite and at most MAX_UV (2^20), colours floats in [0, 1] or uint8.
     """
 
-    def __init__(self, positions, faces, normals=None, *, material=None, name=None):
+    def __init__(self, positions, faces, normals=None, uv=None, colors=None, *, material=None, name=None):
         positions, faces = _checked_geometry(positions, faces)
         if normals is None:
             normals = averaged_normals(positions, faces)
@@ -129,24 +290,33 @@ class Mesh:
             if len(zero):
                 raise MeshError(f"Mesh normals[{zero[0]}] has zero length; every vertex needs a direction "
                                 f"({len(zero)} normals are zero)")
-        for array in (positions, faces, normals):
-            array.flags.writeable = False
+        uv = None if uv is None else _uv_array(uv, len(positions))
+        colors = None if colors is None else _color_array(colors, len(positions))
+        for array in (positions, faces, normals, uv, colors):
+            if array is not None:
+                array.flags.writeable = False
         self._positions = positions
         self._faces = faces
         self._normals = normals
+        self._uv = uv
+        self._colors = colors
         self._extent = float(np.abs(positions).max(initial=0.0))
-        # The material a mesh file declared (OBJ/MTL), used when no material is given.
+        # The material a mesh file declared, used when no material is given.
         self.material = material
         self.name = name
 
     positions = property(lambda self: self._positions, doc="(N, 3) float64 object-space positions, read-only")
     faces = property(lambda self: self._faces, doc="(M, 3) int32 vertex indices, read-only")
     normals = property(lambda self: self._normals, doc="(N, 3) float64 unit normals, read-only")
+    uv = property(lambda self: self._uv, doc="(N, 2) float64 texture coordinates (v = 0 at the bottom), or None")
+    colors = property(lambda self: self._colors, doc="(N, 4) float64 RGBA vertex colours in [0, 1], or None")
     extent = property(lambda self: self._extent, doc="the largest absolute position component (0 when empty)")
 
     def __repr__(self):
         label = f" {self.name!r}" if self.name else ""
-        return f"<Mesh{label}: {len(self.positions)} vertices, {len(self.faces)} faces>"
+        extras = "".join(f", {what}" for what, array in (("uv", self._uv), ("colors", self._colors))
+                         if array is not None)
+        return f"<Mesh{label}: {len(self.positions)} vertices, {len(self.faces)} faces{extras}>"
 
     @property
     def bounds(self):
@@ -156,24 +326,126 @@ class Mesh:
         return np.array([self.positions.min(axis=0), self.positions.max(axis=0)])
 
     @classmethod
-    def from_trimesh(cls, tm, normals="vertex", *, material=None, name=None):
-        """A Mesh from a `trimesh.Trimesh`.
+    def from_trimesh(cls, tm, normals="auto", *, crease_angle=DEFAULT_CREASE_ANGLE, material=None, name=None):
+        """A Mesh from a `trimesh.Trimesh`, with its texture coordinates, colours and material.
 
-        normals="vertex": area-weighted averaged vertex normals on the shared vertices.
-        normals="face":   every face gets its own three vertices carrying its normal,
-                          so each triangle shades as a flat facet (+z for a zero-area face).
+        normals: "auto" (the trimesh's own vertex normals when it has them, as loaded
+        from its file, else crease normals), "vertex" or "face" (the module docstring
+        says what each does); crease_angle in degrees, for "auto".
+        The trimesh's visual gives uv (TextureVisuals), vertex or face colours
+        (ColorVisuals, or glTF's COLOR_0 beside a texture) and, unless `material`
+        is given, the material its file declared (raster.material.material_from_trimesh);
+        what cannot be carried over is said in one raster.AssetWarning.
+        `scene.add(tm)` calls this. For a trimesh.Scene, or a file of several parts, use
+        raster.load_asset.
         """
-        choice("Mesh.from_trimesh normals", normals, NORMAL_MODES, MeshError)
-        if normals == "vertex":
-            return cls(tm.vertices, tm.faces, material=material, name=name)
-        positions, faces = _checked_geometry(tm.vertices, tm.faces)
-        corners = positions[faces].reshape(-1, 3)
-        extent = np.abs(positions).max(initial=0.0)
-        area_vectors = face_normals(positions / extent if extent > 0 else positions, faces)
-        face_normal, nonzero = _unit_rows(area_vectors)
-        face_normal[~nonzero] = (0.0, 0.0, 1.0)
-        return cls(corners, np.arange(len(corners)).reshape(-1, 3), np.repeat(face_normal, 3, axis=0),
-                   material=material, name=name)
+        notes = []
+        mesh = convert_trimesh(cls, tm, normals, crease_angle, material, name, notes)
+        warn_dropped("Mesh.from_trimesh", notes)
+        return mesh
+
+
+def convert_trimesh(cls, tm, normals, crease_angle, material, name, notes):
+    """Mesh.from_trimesh, with what it could not carry over appended to `notes` rather than warned."""
+    _require_trimesh(tm)
+    choice("Mesh.from_trimesh normals", normals, NORMAL_MODES, MeshError)
+    crease_angle = _crease_angle(crease_angle)
+    positions, faces = _checked_geometry(tm.vertices, tm.faces)
+    count = len(positions)
+    given = None
+    if normals == "auto" and "vertex_normals" in getattr(tm, "_cache", ()):  # set or loaded, not computed
+        given = np.asarray(tm.vertex_normals, dtype=np.float64)
+        largest = np.abs(given).max(axis=1, initial=0.0) if given.shape == (count, 3) else None
+        if largest is None or not np.all(np.isfinite(given)) or not np.all(largest > 0):
+            notes.append("vertex normals that are not finite and non-zero everywhere (crease normals used)")
+            given = None
+    uv, colors, face_colors = _visual_arrays(tm, count, len(faces), notes)
+    corner_key = None
+    if face_colors is not None:
+        corner_key = np.repeat(np.unique(face_colors, axis=0, return_inverse=True)[1].reshape(-1, 1), 3, axis=1)
+    if material is None:
+        material = material_from_trimesh(tm, notes)
+        if material is None and (colors is not None or face_colors is not None):
+            # the colours are the surface's: k_a = k_d = colour, as glColorMaterial's default
+            material = Material(ambient=(1.0, 1.0, 1.0), diffuse=(1.0, 1.0, 1.0))
+    source, corners, faces, vertex_normals = _split(positions, faces, normals, crease_angle, given, corner_key)
+    if source is not None:
+        positions = positions[source]
+        uv = None if uv is None else uv[source]
+        colors = None if colors is None else colors[source]
+        if face_colors is not None:
+            colors = face_colors[corners // 3]
+    return cls(positions, faces, vertex_normals, uv, colors, material=material, name=name)
+
+
+def _file_colors(values, what, notes):
+    """Colours from a file or trimesh as floats in [0, 1]: uint8 and uint16 scaled, floats clamped with a note."""
+    values = np.asarray(values)
+    if values.dtype == np.uint8:
+        return values / 255.0
+    if values.dtype == np.uint16:
+        return values / 65535.0
+    values = np.array(values, dtype=np.float64)
+    if not np.all(np.isfinite(values)):
+        notes.append(f"{what} that are not finite (dropped)")
+        return None
+    if values.min(initial=0.0) < 0.0 or values.max(initial=1.0) > 1.0:
+        notes.append(f"{what} outside [0, 1] (clamped)")
+    return np.clip(values, 0.0, 1.0)
+
+
+def _visual_arrays(tm, vertex_count, face_count, notes):
+    """(uv (N, 2), vertex colours (N, 3|4), face colours (M, 3|4)) of a trimesh's visual; each may be None."""
+    visual = getattr(tm, "visual", None)
+    kind = getattr(visual, "kind", None)
+    uv = colors = face_colors = None
+    if kind == "texture":
+        uv = getattr(visual, "uv", None)
+        if uv is not None:
+            uv = np.asarray(uv, dtype=np.float64)
+            if uv.ndim != 2 or uv.shape[1] < 2 or len(uv) != vertex_count:
+                notes.append(f"texture coordinates of shape {uv.shape} for {vertex_count} vertices (dropped)")
+                uv = None
+            else:
+                uv = uv[:, :2]
+                if not np.all(np.isfinite(uv)) or np.abs(uv).max(initial=0.0) > MAX_UV:
+                    notes.append(f"texture coordinates that are not finite or beyond {MAX_UV:g} (dropped)")
+                    uv = None
+        stored = getattr(visual, "vertex_attributes", {}).get("color")  # glTF COLOR_0 beside a material
+        if stored is not None:
+            colors = _file_colors(stored, "vertex colours", notes)
+    elif kind == "vertex":
+        colors = _file_colors(visual.vertex_colors, "vertex colours", notes)
+    elif kind == "face":
+        face_colors = _file_colors(visual.face_colors, "face colours", notes)
+    for name, array, rows in (("vertex colours", colors, vertex_count), ("face colours", face_colors, face_count)):
+        if array is not None and (array.ndim != 2 or array.shape[1] not in (3, 4) or len(array) != rows):
+            notes.append(f"{name} of shape {array.shape} for {rows} rows (dropped)")
+            if name == "vertex colours":
+                colors = None
+            else:
+                face_colors = None
+    return uv, colors, face_colors
+
+
+def _require_trimesh(tm):
+    """Raise a RasterTypeError naming what `tm` is, unless it is a trimesh.Trimesh."""
+    import trimesh
+
+    if isinstance(tm, trimesh.Trimesh):
+        return
+    if tm is None:
+        got = "None"
+    elif isinstance(tm, (str, bytes, os.PathLike)):
+        got = f"a path ({os.fsdecode(tm)!r}): load a file with raster.load_asset or raster.load_mesh"
+    elif isinstance(tm, trimesh.Scene):
+        got = ("a trimesh.Scene: raster.load_asset(scene) gives its parts with their transforms and materials, "
+               "and Scene.add_asset(scene) adds them all")
+    elif isinstance(tm, trimesh.PointCloud):
+        got = "a trimesh.PointCloud, which has no triangles"
+    else:
+        got = f"a {type(tm).__module__}.{type(tm).__qualname__}"
+    raise RasterTypeError(f"Mesh.from_trimesh expects a trimesh.Trimesh; got {got}")
 
 
 def _checked_geometry(positions, faces):
@@ -183,53 +455,3 @@ def _checked_geometry(positions, faces):
     return positions, _face_array(faces, len(positions))
 
 
-def load_mesh(path, normals="vertex"):
-    """Load any mesh format trimesh reads (OBJ, PLY, STL, GLB, OFF, ...).
-
-    A file holding a scene of several meshes is flattened: every mesh is moved by
-    its node transform and all are concatenated. An OBJ's MTL material (Ka, Kd,
-    Ks, Ns) becomes the mesh's `material`.
-    """
-    import trimesh
-
-    from .material import material_from_trimesh
-
-    choice("load_mesh normals", normals, NORMAL_MODES, MeshError)
-    path = os.fspath(path)
-    if not os.path.exists(path):
-        raise MeshFileError(f"load_mesh: no such file: {path}")
-    if os.path.isdir(path):
-        raise MeshFileError(f"load_mesh: {path} is a folder, not a mesh file")
-    formats = sorted(trimesh.available_formats())
-    if not any(path.lower().endswith("." + f) for f in formats):
-        suffix = os.path.splitext(path)[1]
-        found = f"its suffix {suffix!r} is not one" if suffix else "it has no suffix to tell its format by"
-        raise MeshFileError(f"load_mesh: {path} is not in a supported mesh format ({found}); "
-                            f"supported: {', '.join('.' + f for f in formats)}")
-    try:
-        loaded = trimesh.load(path, process=False)
-    except Exception as exc:  # trimesh raises many kinds for unreadable files
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise MeshFileError(f"load_mesh: cannot read {path}: {reason}") from None
-    if isinstance(loaded, trimesh.Scene):
-        if not loaded.geometry:
-            raise MeshFileError(f"load_mesh: {path} holds no triangles")
-        material = None
-        for geometry in loaded.geometry.values():
-            material = material or material_from_trimesh(geometry)
-        meshes = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)]
-        if not meshes:
-            raise MeshFileError(f"load_mesh: {path} holds no triangle meshes")
-        tm = trimesh.util.concatenate(meshes)
-    elif isinstance(loaded, trimesh.Trimesh):
-        tm = loaded
-        material = material_from_trimesh(tm)
-    else:
-        raise MeshFileError(f"load_mesh: {path} holds a {type(loaded).__name__}, not triangles")
-    if len(tm.faces) == 0:
-        raise MeshFileError(f"load_mesh: {path} holds no triangles")
-    name = os.path.splitext(os.path.basename(path))[0]
-    try:
-        return Mesh.from_trimesh(tm, normals, material=material, name=name)
-    except MeshError as exc:
-        raise MeshFileError(f"load_mesh: {path}: {exc}") from None

@@ -21,13 +21,16 @@ Packed per frame:
   products           (O, L, 6) float64   k_d * I_d and k_s * I_s per object and light
 """
 
+import warnings
+
 import numpy as np
 
+from .asset import AssetPart, load_asset
 from .camera import Camera, unit
 from .errors import RasterError, RasterTypeError, RasterValueError
 from .light import Light
 from .material import Material
-from .mesh import MAX_ELEMENTS, MAX_FACES, Mesh
+from .mesh import DEFAULT_CREASE_ANGLE, MAX_ELEMENTS, MAX_FACES, Mesh
 from .shading import kernel_id, model_id
 from .validate import MAX_TRANSFORMED, MAX_VALUE, matrix4, rgb
 
@@ -136,15 +139,28 @@ class Scene:
     def add(self, mesh, material=None, transform=None):
         """Add `mesh` drawn with `material` placed by the 4x4 `transform` (world_from_object).
 
-        material=None takes the mesh file's material if it had one, else `Material()`.
-        Returns the object's index, the value `Frame.object_id` reports for its pixels.
+        mesh: a raster.Mesh, or a trimesh.Trimesh (converted by Mesh.from_trimesh, with
+        its uv, colours and material; for a file or trimesh.Scene of several parts use
+        add_asset). material=None takes the mesh file's material if it had one, else
+        `Material()`. Returns the object's index, the value `Frame.object_id` reports
+        for its pixels.
         """
         if not isinstance(mesh, Mesh):
-            raise RasterTypeError(f"Scene.add mesh must be a raster.Mesh; got {type(mesh).__name__}")
+            if type(mesh).__module__.split(".")[0] != "trimesh":
+                raise RasterTypeError(f"Scene.add mesh must be a raster.Mesh or a trimesh.Trimesh; "
+                                      f"got {type(mesh).__name__}")
+            mesh = Mesh.from_trimesh(mesh)
         if material is None:
             material = mesh.material if mesh.material is not None else Material()
         if not isinstance(material, Material):
             raise RasterTypeError(f"Scene.add material must be a raster.Material; got {type(material).__name__}")
+        if material.diffuse_texture is not None and mesh.uv is None:
+            raise RasterValueError(f"Scene.add: the material has a diffuse_texture, but the mesh {mesh!r} has no "
+                                   f"uv (texture coordinates) to sample it by")
+        if material.diffuse_texture is not None or mesh.colors is not None:
+            # Until the renderer's texture and vertex-colour kernels land, say what it leaves out.
+            warnings.warn("Scene.add: textures and vertex colours are not drawn by this version of the renderer "
+                          "yet; the object is drawn in its material's colours", stacklevel=2)
         self._faces += len(mesh.faces)
         self._vertices += len(mesh.positions)
         try:
@@ -155,6 +171,29 @@ class Scene:
             self._vertices -= len(mesh.positions)
             raise
         return len(self._objects) - 1
+
+    def add_asset(self, asset, transform=None, *, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
+        """Add every part of an asset, each its own object; returns their indices (a list).
+
+        asset: a mesh file path, a trimesh.Scene or trimesh.Trimesh (read by raster.load_asset
+        with `normals` and `crease_angle`), or a list of raster.AssetPart as load_asset returns.
+        Each part is placed by transform @ part.world_from_object (transform: world_from_asset,
+        identity when None) in its own material. Either every part is added or, on an error,
+        none is.
+        """
+        parts = asset if isinstance(asset, (list, tuple)) else load_asset(asset, normals, crease_angle)
+        for i, part in enumerate(parts):
+            if not isinstance(part, AssetPart):
+                raise RasterTypeError(f"Scene.add_asset parts[{i}] must be a raster.AssetPart; got "
+                                      f"{type(part).__name__}")
+        world_from_asset = np.eye(4) if transform is None else matrix4("transform", transform, RasterValueError)
+        count, faces, vertices = len(self._objects), self._faces, self._vertices
+        try:
+            return [self.add(part.mesh, part.material, world_from_asset @ part.world_from_object) for part in parts]
+        except RasterError:
+            del self._objects[count:]
+            self._faces, self._vertices = faces, vertices
+            raise
 
     @property
     def objects(self):

@@ -39,7 +39,8 @@ from .errors import RasterError, SceneFileError
 from .framebuffer import check_size
 from .light import Light
 from .material import Material
-from .mesh import NORMAL_MODES, load_mesh
+from .asset import load_mesh
+from .mesh import NORMAL_MODES
 from .scene import Scene
 
 DEFAULT_SIZE = 512

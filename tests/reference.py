@@ -291,3 +291,177 @@ def render(scene, width, height):
         normals[rows, cols] = geometric if material.shading == "flat" else smooth
     return ReferenceFrame(to_unorm8(linear), linear, depth, zbuf, object_id, face_id, normals, back,
                           fragile & (fragments >= 2), clipped)
+
+
+# ---- Textures and vertex colours ----
+#
+# The contract (raster/texture.py's module docstring, OpenGL 4.6 section 8.14): a vertex
+# colour C and a texel colour T multiply k_a and k_d, never k_s. Since the lighting is linear
+# in the reflectances, colour = C T (its k_a, k_d part) + (its k_s part), each part the
+# reference's `lighting` of the material with the other coefficients zeroed:
+#   phong    C, T, the point and normal at the pixel
+#   gouraud  C_k multiplies vertex k's k_a, k_d part before interpolation (glColorMaterial's
+#            AMBIENT_AND_DIFFUSE); T at the pixel multiplies the interpolated k_a, k_d part
+#   flat     C the mean of the three (the centroid's), lighting at the centroid; T at the pixel
+#   unlit    k_d C T
+# Texture coordinates and colours are interpolated perspective-correctly; the level of detail
+# comes from the analytic screen-space derivatives of the interpolated (u, v).
+
+def wrap_index(i, size, wrap):
+    """Texel index i (integers, any range) wrapped into [0, size) as OpenGL's table 8.20 does."""
+    i = np.asarray(i, dtype=np.int64)
+    if wrap == "repeat":
+        return np.mod(i, size)
+    if wrap == "clamp":
+        return np.clip(i, 0, size - 1)
+    a = np.mod(i, 2 * size) - size
+    return (size - 1) - np.where(a >= 0, a, -(1 + a))
+
+
+def texel(texture, level, i, j):
+    """RGBA in [0, 1] of texel (column i, row j counted from the bottom, v = 0) of a level, indices wrapped."""
+    image = texture.level(level).astype(np.float64) / 255.0  # row 0 at the top
+    height, width = image.shape[:2]
+    i, j = wrap_index(i, width, texture.wrap), wrap_index(j, height, texture.wrap)
+    return image[height - 1 - j, i]
+
+
+def sample_nearest(texture, level, u, v):
+    """GL_NEAREST on one level: the texel whose square holds (u, v)."""
+    height, width = texture.level(level).shape[:2]
+    return texel(texture, level, np.floor(np.asarray(u) * width), np.floor(np.asarray(v) * height))
+
+
+def sample_linear(texture, level, u, v):
+    """GL_LINEAR on one level: the four texels whose centres surround (u, v), weighted bilinearly."""
+    height, width = texture.level(level).shape[:2]
+    x, y = np.asarray(u, dtype=np.float64) * width - 0.5, np.asarray(v, dtype=np.float64) * height - 0.5
+    i0, j0 = np.floor(x), np.floor(y)
+    a, b = (x - i0)[..., None], (y - j0)[..., None]
+    return ((1 - a) * (1 - b) * texel(texture, level, i0, j0) + a * (1 - b) * texel(texture, level, i0 + 1, j0)
+            + (1 - a) * b * texel(texture, level, i0, j0 + 1) + a * b * texel(texture, level, i0 + 1, j0 + 1))
+
+
+def level_of_detail(texture, du_dx, dv_dx, du_dy, dv_dy):
+    """lambda = log2 of the larger screen-space derivative length of (u, v), in level-0 texels (-inf for 0)."""
+    height, width = texture.level(0).shape[:2]
+    rho = np.maximum(np.hypot(np.asarray(du_dx) * width, np.asarray(dv_dx) * height),
+                     np.hypot(np.asarray(du_dy) * width, np.asarray(dv_dy) * height))
+    with np.errstate(divide="ignore"):
+        return np.log2(rho)
+
+
+def sample_texture(texture, u, v, du_dx=0.0, dv_dx=0.0, du_dy=0.0, dv_dy=0.0):
+    """The texture's colour (N, 4) at (u, v) (N,), with its filter; the derivatives matter for "trilinear" only."""
+    u, v = np.atleast_1d(np.asarray(u, dtype=np.float64)), np.atleast_1d(np.asarray(v, dtype=np.float64))
+    if texture.filter == "nearest":
+        return sample_nearest(texture, 0, u, v)
+    if texture.filter == "bilinear":
+        return sample_linear(texture, 0, u, v)
+    lam = np.broadcast_to(level_of_detail(texture, du_dx, dv_dx, du_dy, dv_dy), u.shape)
+    last = texture.level_count - 1
+    result = np.empty(u.shape + (4,))
+    for n in range(len(u)):
+        if lam[n] <= 0.0:  # magnification: GL_LINEAR on level 0
+            result[n] = sample_linear(texture, 0, u[n], v[n])
+        elif lam[n] >= last:
+            result[n] = sample_linear(texture, last, u[n], v[n])
+        else:
+            d = int(math.floor(lam[n]))
+            f = lam[n] - d
+            result[n] = ((1 - f) * sample_linear(texture, d, u[n], v[n])
+                         + f * sample_linear(texture, d + 1, u[n], v[n]))
+    return result
+
+
+def interpolate(clip, values, width, height, px, py):
+    """Perspective-correct values (N, C) of vertex `values` (3, C) at pixel positions, and their d/dx, d/dy.
+
+    A vertex attribute a is N / D with N = sum(s_k a_k), D = sum(s_k), where
+    s = inverse(H^T) (px, py, 1) is linear in the pixel position (H as in
+    perspective_barycentrics), so dA/dx = (dN/dx - A dD/dx) / D exactly.
+    """
+    h = np.column_stack([(clip[:, 0] * 0.5 + clip[:, 3] * 0.5) * width,
+                         (clip[:, 3] * 0.5 - clip[:, 1] * 0.5) * height,
+                         clip[:, 3]])
+    m = np.linalg.inv(h.T)
+    s = m @ np.vstack([px, py, np.ones_like(px)])  # (3, N)
+    d = s.sum(axis=0)[:, None]
+    value = (s.T @ values) / d
+    derivatives = [((m[:, axis] @ values)[None, :] - value * m[:, axis].sum()) / d for axis in (0, 1)]
+    return value, derivatives[0], derivatives[1]
+
+
+def _parts_of(material):
+    """The material as two: its k_a, k_d part and its k_s part (the reference's `lighting` of each)."""
+    from raster import Material
+
+    kwargs = dict(shininess=material.shininess, shading=material.shading, model=material.model)
+    zero = (0.0, 0.0, 0.0)
+    return (Material(ambient=material.ambient, diffuse=material.diffuse, specular=zero, **kwargs),
+            Material(ambient=zero, diffuse=zero, specular=material.specular, **kwargs))
+
+
+def surface_colour(scene, o, face, is_back, rows, cols, vertices, width, height, lights):
+    """Linear RGB (N, 3) of one face's pixels under the texture and vertex-colour contract above.
+
+    Only for the lit and unlit kernels of an object with a texture or vertex colours.
+    """
+    obj, ov = scene.objects[o], vertices[o]
+    material, mesh = obj.material, obj.mesh
+    index = mesh.faces[face]
+    sign = -1.0 if is_back else 1.0
+    px, py = cols + 0.5, rows + 0.5
+    clip = ov.clip[index]
+    colours = mesh.colors[index, :3] if mesh.colors is not None else np.ones((3, 3))
+    colour_at_pixel = interpolate(clip, colours, width, height, px, py)[0]
+    texture = np.ones((len(rows), 3))
+    if material.diffuse_texture is not None:
+        uv, d_dx, d_dy = interpolate(clip, mesh.uv[index], width, height, px, py)
+        texture = sample_texture(material.diffuse_texture, uv[:, 0], uv[:, 1], d_dx[:, 0], d_dx[:, 1],
+                                 d_dy[:, 0], d_dy[:, 1])[:, :3]
+    if material.shading == "unlit":
+        return material.diffuse * colour_at_pixel * texture
+    lam = perspective_barycentrics(clip, width, height, px, py)
+    eye = ov.eye[index]
+    diffuse_part, specular_part = _parts_of(material)
+    if material.shading == "flat":
+        geometric = sign * normalize(np.cross(eye[1] - eye[0], eye[2] - eye[0]))
+        centre = eye.mean(axis=0)
+        ad = lighting(centre, geometric, diffuse_part, lights) * colours.mean(axis=0)
+        return texture * ad + lighting(centre, geometric, specular_part, lights)
+    if material.shading == "gouraud":
+        normals = sign * ov.normals[index]
+        ad = lam @ (lighting(eye, normals, diffuse_part, lights) * colours)
+        return texture * ad + lam @ lighting(eye, normals, specular_part, lights)
+    points = lam @ eye
+    smooth = sign * normalize(lam @ ov.normals[index])
+    return (texture * colour_at_pixel * lighting(points, smooth, diffuse_part, lights)
+            + lighting(points, smooth, specular_part, lights))
+
+
+def render_textured(scene, width, height):
+    """`render`, with textures and vertex colours drawn by the contract above (a ReferenceFrame).
+
+    Visibility, depth and normals are render's; the colour of every pixel of an
+    object with a diffuse texture or vertex colours, shaded by a lit or unlit
+    kernel, is recomputed by surface_colour.
+    """
+    from dataclasses import replace
+
+    frame = render(scene, width, height)
+    vertices = vertex_stage(scene, width, height)
+    lights = eye_space_lights(scene)
+    linear = frame.linear.copy()
+    drawn = np.argwhere(frame.object_id >= 0)
+    keys = np.stack([frame.object_id[tuple(drawn.T)], frame.face_id[tuple(drawn.T)], frame.back[tuple(drawn.T)]],
+                    axis=1)
+    for key in np.unique(keys, axis=0):
+        o, f, is_back = int(key[0]), int(key[1]), bool(key[2])
+        obj = scene.objects[o]
+        if obj.material.shading not in ("flat", "gouraud", "phong", "unlit") or (
+                obj.mesh.colors is None and obj.material.diffuse_texture is None):
+            continue
+        rows, cols = drawn[np.all(keys == key, axis=1)].T
+        linear[rows, cols] = surface_colour(scene, o, f, is_back, rows, cols, vertices, width, height, lights)
+    return replace(frame, color=to_unorm8(linear), linear=linear)

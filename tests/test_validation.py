@@ -380,7 +380,7 @@ def test_scene_arguments():
     with raises(RasterValueError, r"Scene background must be three non-negative numbers"):
         Scene(background=(0, 0, -1))
     scene = Scene()
-    with raises(RasterTypeError, r"Scene.add mesh must be a raster.Mesh; got ndarray"):
+    with raises(RasterTypeError, r"Scene.add mesh must be a raster.Mesh or a trimesh.Trimesh; got ndarray"):
         scene.add(TRIANGLE)
     with raises(RasterTypeError, r"Scene.add material must be a raster.Material; got str"):
         scene.add(Mesh(TRIANGLE, [[0, 1, 2]]), "red")
@@ -528,5 +528,5 @@ def test_load_mesh_missing_file_folder_and_option(tmp_path):
         load_mesh(tmp_path / "nowhere.obj")
     with raises(MeshFileError, r"load_mesh: .* is a folder, not a mesh file"):
         load_mesh(tmp_path)
-    with raises(MeshError, re.escape("load_mesh normals must be one of 'vertex', 'face'; got 'smooth'")):
+    with raises(MeshError, re.escape("load_mesh normals must be one of 'auto', 'vertex', 'face'; got 'smooth'")):
         load_mesh(tmp_path / "nowhere.obj", normals="smooth")

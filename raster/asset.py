@@ -1,0 +1,301 @@
+"""Assets: mesh files and trimesh objects as the parts their authors made.
+
+`load_asset(path_or_trimesh)` returns a list of `AssetPart(mesh, material,
+world_from_object, name)`, one per drawn piece, in the order of trimesh's scene
+graph:
+  glTF / GLB        one part per node and primitive of the file's scene; world_from_object is
+                    the product of the node transforms from the root (T * R * S or the node's
+                    matrix); a mesh drawn by several nodes is one Mesh, shared. The node tree
+                    is checked first: a cycle, or a node with two parents, is a MeshFileError.
+  OBJ / MTL         one part per material (usemtl); Ka, Kd, Ks, Ns and map_Kd
+  PLY, STL, OFF     one part; PLY vertex or face colours
+  trimesh.Trimesh   one part, name the mesh's own; trimesh.Scene: its graph, as a glTF's
+Each mesh carries its file's normals (with normals="auto", else crease normals),
+uv and colours (raster.mesh), its material the file's (raster.material.
+material_from_trimesh); a part with colours and no material gets white (k_a =
+k_d = 1, so the colours are the surface's), any other part Material(). A node
+whose transform mirrors (negative determinant) gets its faces reversed, so that
+its front faces stay counter-clockwise on screen, as glTF requires.
+
+What is not drawn as the file has it (a PBR material approximated, a texture
+slot, transparency, glTF extensions, lights, cameras, animations, a texture file
+that cannot be read) is said in one raster.AssetWarning per file.
+
+`load_mesh(path)` is the same file as one mesh: the parts moved by their
+transforms and concatenated, in the first part's material.
+"""
+
+import json
+import os
+import re
+import struct
+from typing import NamedTuple
+
+import numpy as np
+
+from .errors import MeshError, MeshFileError, RasterTypeError, warn_dropped
+from .material import Material
+from .mesh import DEFAULT_CREASE_ANGLE, NORMAL_MODES, Mesh, _unit_rows, convert_trimesh
+from .validate import choice
+
+
+class AssetPart(NamedTuple):
+    """One drawn piece of an asset: `scene.add(part.mesh, part.material, part.world_from_object)`."""
+    mesh: Mesh
+    material: Material
+    world_from_object: np.ndarray  # (4, 4) float64, read-only
+    name: str
+
+
+def load_asset(asset, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
+    """The parts of a mesh file, trimesh.Scene or trimesh.Trimesh (see the module docstring).
+
+    normals: "auto" (the file's normals, else crease normals at `crease_angle`
+    degrees), "vertex" or "face" (raster.mesh explains each).
+    Bad files raise MeshFileError naming the file and the reason.
+    """
+    parts, notes, where = _load("load_asset", asset, normals, crease_angle)
+    warn_dropped(where, notes)
+    return parts
+
+
+def load_mesh(path, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
+    """A mesh file (any format trimesh reads: OBJ, PLY, STL, GLB, OFF, ...) as one Mesh.
+
+    The file's parts (load_asset) are moved by their node transforms and
+    concatenated; the mesh keeps their uv (when every part has them) and colours
+    (white where a part has none), and its `material` is the first part's. Use
+    raster.load_asset when the file holds several materials, textures or meshes
+    that should stay apart (each its own material and object id): load_mesh says
+    so in an AssetWarning when it merges different materials.
+    """
+    parts, notes, where = _load("load_mesh", path, normals, crease_angle)
+    name = os.path.splitext(os.path.basename(os.fspath(path)))[0]
+    if len(parts) == 1 and np.array_equal(parts[0].world_from_object, np.eye(4)):
+        mesh = parts[0].mesh
+        mesh.name = name
+        warn_dropped(where, notes)
+        return mesh
+    materials = [part.material for part in parts]
+    if any(_material_key(m) != _material_key(materials[0]) for m in materials[1:]):
+        notes.append(f"{len(parts)} parts in {len({_material_key(m) for m in materials})} materials merged into "
+                     f"the first part's (raster.load_asset keeps them apart)")
+    positions, normal_rows, faces, uv, colors = [], [], [], [], []
+    start = 0
+    for part in parts:
+        m, matrix = part.mesh, part.world_from_object
+        positions.append(m.positions @ matrix[:3, :3].T + matrix[:3, 3])
+        normal_rows.append(_unit_rows(m.normals @ np.linalg.inv(matrix[:3, :3]))[0])
+        faces.append(m.faces.astype(np.int64) + start)
+        uv.append(m.uv)
+        colors.append(m.colors if m.colors is not None else np.ones((len(m.positions), 4)))
+        start += len(m.positions)
+    if any(u is not None for u in uv) and any(u is None for u in uv):
+        notes.append("texture coordinates of some parts (dropped: not every part has them)")
+    merged_uv = np.concatenate(uv) if all(u is not None for u in uv) else None
+    merged_colors = np.concatenate(colors) if any(p.mesh.colors is not None for p in parts) else None
+    try:
+        mesh = Mesh(np.concatenate(positions), np.concatenate(faces), np.concatenate(normal_rows), merged_uv,
+                    merged_colors, material=materials[0], name=name)
+    except MeshError as exc:
+        raise MeshFileError(f"{where}: {exc}") from None
+    warn_dropped(where, notes)
+    return mesh
+
+
+def _material_key(material):
+    """What makes two materials draw alike (their repr, and the texture by identity)."""
+    return repr(material), id(material.diffuse_texture)
+
+
+def _load(caller, asset, normals, crease_angle):
+    """(parts, notes, where) of a path or trimesh object; `where` names it in messages."""
+    import trimesh
+
+    choice(f"{caller} normals", normals, NORMAL_MODES, MeshError)
+    notes = []
+    if isinstance(asset, (trimesh.Scene, trimesh.Trimesh)):
+        where = f"{caller}({type(asset).__name__})"
+        loaded, label = asset, asset.metadata.get("name") if isinstance(asset, trimesh.Trimesh) else None
+    elif isinstance(asset, (str, os.PathLike)):
+        path = os.fspath(asset)
+        where = f"{caller}: {path}"
+        loaded = _read(caller, path, notes)
+        label = os.path.splitext(os.path.basename(path))[0]
+    else:
+        raise RasterTypeError(f"{caller} expects a file path, a trimesh.Scene or a trimesh.Trimesh; "
+                              f"got {type(asset).__name__}")
+    if isinstance(loaded, trimesh.Trimesh):
+        pieces = [(label or "mesh", loaded, np.eye(4), label or "mesh")]
+    elif isinstance(loaded, trimesh.Scene):
+        pieces = []
+        for node in loaded.graph.nodes_geometry:
+            matrix, geometry_name = loaded.graph[node]
+            pieces.append((geometry_name, loaded.geometry[geometry_name], matrix, str(node)))
+    else:
+        raise MeshFileError(f"{where} holds a {type(loaded).__name__}, not triangles")
+    parts = _parts(where, pieces, normals, crease_angle, notes)
+    if not parts:
+        kinds = sorted({type(g).__name__ for _, g, _, _ in pieces if not isinstance(g, trimesh.Trimesh)})
+        held = f"a {' and a '.join(kinds)}, not triangles" if kinds else "no triangles"
+        raise MeshFileError(f"{where} holds {held}")
+    return parts, notes, where
+
+
+def _parts(where, pieces, normals, crease_angle, notes):
+    """AssetParts of (geometry key, trimesh geometry, world_from_object, name) pieces; one Mesh per geometry."""
+    import trimesh
+
+    meshes = {}
+    parts = []
+    for key, geometry, matrix, name in pieces:
+        if not isinstance(geometry, trimesh.Trimesh):
+            notes.append(f"a {type(geometry).__name__} (not triangles: dropped)")
+            continue
+        if len(geometry.faces) == 0:
+            continue
+        matrix = np.array(matrix, dtype=np.float64)
+        if not (np.all(np.isfinite(matrix)) and np.linalg.svd(matrix[:3, :3], compute_uv=False)[2] > 0):
+            notes.append(f"node {name!r}, whose transform is singular or not finite (a zero scale hides it: "
+                         f"dropped)")
+            continue
+        mirrored = bool(np.linalg.det(matrix[:3, :3]) < 0)
+        if (key, mirrored) not in meshes:
+            if key not in meshes:
+                try:
+                    meshes[key] = convert_trimesh(Mesh, geometry, normals, crease_angle, None, key, notes)
+                except MeshError as exc:
+                    raise MeshFileError(f"{where}: {exc}") from None
+            if mirrored:
+                m = meshes[key]
+                meshes[key, True] = Mesh(m.positions, m.faces[:, ::-1], m.normals, m.uv, m.colors,
+                                         material=m.material, name=m.name)
+            else:
+                meshes[key, False] = meshes[key]
+        mesh = meshes[key, mirrored]
+        material = mesh.material if mesh.material is not None else Material()
+        matrix.flags.writeable = False
+        parts.append(AssetPart(mesh, material, matrix, name))
+    return parts
+
+
+def _read(caller, path, notes):
+    """What trimesh loads from `path` (a Scene, Trimesh or other geometry), after checking the file."""
+    import trimesh
+
+    if not os.path.exists(path):
+        raise MeshFileError(f"{caller}: no such file: {path}")
+    if os.path.isdir(path):
+        raise MeshFileError(f"{caller}: {path} is a folder, not a mesh file")
+    formats = sorted(trimesh.available_formats())
+    if not any(path.lower().endswith("." + f) for f in formats):
+        suffix = os.path.splitext(path)[1]
+        found = f"its suffix {suffix!r} is not one" if suffix else "it has no suffix to tell its format by"
+        raise MeshFileError(f"{caller}: {path} is not in a supported mesh format ({found}); "
+                            f"supported: {', '.join('.' + f for f in formats)}")
+    suffix = path.lower().rsplit(".", 1)[-1]
+    if suffix in ("gltf", "glb"):
+        _check_gltf(caller, path, notes)
+    try:
+        loaded = trimesh.load(path, process=False)
+    except Exception as exc:  # trimesh raises many kinds for unreadable files
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise MeshFileError(f"{caller}: cannot read {path}: {reason}") from None
+    if suffix == "obj":
+        _check_mtl(path, loaded, notes)
+    return loaded
+
+
+def _gltf_header(path):
+    """The JSON of a .gltf or .glb file, or None when it cannot be parsed (trimesh then says why)."""
+    try:
+        with open(path, "rb") as file:
+            data = file.read()
+        if data[:4] == b"glTF":
+            length, kind = struct.unpack_from("<I4s", data, 12)
+            if kind != b"JSON":
+                return None
+            data = data[20:20 + length]
+        header = json.loads(data.decode("utf-8"))
+    except (OSError, ValueError, struct.error):
+        return None
+    return header if isinstance(header, dict) else None
+
+
+def _check_gltf(caller, path, notes):
+    """Refuse a glTF node graph that is not a forest; note what the file holds that raster does not draw."""
+    header = _gltf_header(path)
+    if header is None:
+        return
+    nodes = header.get("nodes", [])
+    if not isinstance(nodes, list):
+        return
+    parent = {}
+    for i, node in enumerate(nodes):
+        children = node.get("children", []) if isinstance(node, dict) else []
+        for child in children if isinstance(children, list) else []:
+            if not (isinstance(child, int) and 0 <= child < len(nodes)):
+                raise MeshFileError(f"{caller}: {path}: node {i} lists child {child!r}, but the file has "
+                                    f"{len(nodes)} nodes")
+            if child in parent:
+                raise MeshFileError(f"{caller}: {path}: node {child} is a child of both node {parent[child]} and "
+                                    f"node {i}; glTF nodes must form trees")
+            parent[child] = i
+    for start in range(len(nodes)):
+        seen, node = [], start
+        while node in parent and node not in seen:
+            seen.append(node)
+            node = parent[node]
+        if node in seen:
+            cycle = seen[seen.index(node):] + [node]
+            raise MeshFileError(f"{caller}: {path}: the node hierarchy has a cycle (node "
+                                f"{' -> '.join(str(n) for n in reversed(cycle))}); glTF nodes must form trees")
+    scenes = header.get("scenes", [])
+    if isinstance(scenes, list) and len(scenes) > 1:
+        notes.append(f"{len(scenes)} scenes (only scene {header.get('scene', 0)} is loaded)")
+    for key, what in (("animations", "animations (drawn in the rest pose)"), ("skins", "skins (drawn unskinned)"),
+                      ("cameras", "cameras (dropped)")):
+        if header.get(key):
+            notes.append(what)
+    for extension in header.get("extensionsUsed", []) or []:
+        notes.append(f"glTF extension {extension} (ignored)")
+    for sampler in header.get("samplers", []) or []:
+        if isinstance(sampler, dict) and any(sampler.get(k, 10497) != 10497 for k in ("wrapS", "wrapT")):
+            notes.append("texture wrap modes of the file's samplers (sampled with repeat)")
+            break
+    for mesh in header.get("meshes", []) or []:
+        for primitive in (mesh.get("primitives", []) if isinstance(mesh, dict) else []):
+            if isinstance(primitive, dict) and primitive.get("targets"):
+                notes.append("morph targets (dropped)")
+
+
+def _check_mtl(path, loaded, notes):
+    """Note the map_Kd textures an OBJ's MTL names that trimesh could not read, and missing MTL files."""
+    import trimesh
+
+    try:
+        with open(path, "rb") as file:
+            text = file.read().decode("utf-8", errors="replace")
+    except OSError:
+        return
+    folder = os.path.dirname(path)
+    wanted = {}
+    for library in re.findall(r"^\s*mtllib\s+(.+?)\s*$", text, flags=re.MULTILINE):
+        mtl = os.path.join(folder, library)
+        if not os.path.isfile(mtl):
+            notes.append(f"mtllib {library}: no such file (materials dropped)")
+            continue
+        with open(mtl, "rb") as file:
+            current = None
+            for line in file.read().decode("utf-8", errors="replace").splitlines():
+                words = line.strip().split(None, 1)
+                if len(words) == 2 and words[0] == "newmtl":
+                    current = words[1].strip()
+                elif len(words) == 2 and words[0].lower() == "map_kd" and current is not None:
+                    wanted[current] = words[1].strip().split()[-1]
+    geometries = loaded.geometry.values() if isinstance(loaded, trimesh.Scene) else [loaded]
+    for geometry in geometries:
+        material = getattr(getattr(geometry, "visual", None), "material", None)
+        name = getattr(material, "name", None)
+        if name in wanted and getattr(material, "image", None) is None:
+            notes.append(f"map_Kd {wanted[name]} of material {name!r}: cannot be read (drawn untextured)")

@@ -1,0 +1,239 @@
+"""Textures: images sampled by texture coordinates as OpenGL samples an 8-bit RGBA texture.
+
+A `Texture` is built once from an image (an array or a file read with imageio)
+and holds every level of its mipmap packed for a kernel, read-only:
+
+  texels        (T, 4) uint8   RGBA of all levels, level 0 first. Within a level, row-major with
+                               row 0 the image's BOTTOM row (v = 0), as glTexImage2D stores it: the
+                               texel in column i (from the left) and row j (from the bottom) of level k
+                               is texels[level_offsets[k] + j * level_shape[k, 1] + i]
+  level_offsets (L,)   int64   where each level starts in texels (level_offsets[0] = 0)
+  level_shape   (L, 2) int64   (height, width) of each level
+  filter_id, wrap_id   int     FILTERS[filter], WRAPS[wrap]
+
+Colours are stored as 8-bit values and sampled as value / 255 (an RGBA8 texture;
+no sRGB decoding yet). An RGB image gets alpha 255, a grey one R = G = B. Floats
+in [0, 1] are stored as round(255 v), 16-bit values as round(255 v / 65535).
+
+Mipmap levels. Level k + 1 is max(1, floor(h_k / 2)) x max(1, floor(w_k / 2))
+(OpenGL's level sizes), down to 1 x 1, and is the box filter of level k: each
+of its texels is the average of the level-k texels under it, weighted by the
+area they share, rounded half up to 8 bits. For an even size this is the
+2 x 2 average that glGenerateMipmap computes; for an odd size (a non-power-of-
+two texture, where OpenGL leaves the filter to the implementation) a texel
+covers 2 + 1/m texels of the level above (m its level's size), so that every
+texel of the level above counts by its area and none is skipped.
+
+Sampling (OpenGL 4.6, section 8.14; the kernels and tests/reference.py follow it):
+  texel coordinates  u' = u * width, v' = v * height of the level sampled; texel centres at
+                     (i + 0.5) / size; v = 0 is the image's bottom row
+  wrap (per index i) "repeat" GL_REPEAT: i mod size; "clamp" GL_CLAMP_TO_EDGE: clamp(i, 0, size - 1);
+                     "mirror" GL_MIRRORED_REPEAT: (size - 1) - mirror((i mod 2 size) - size),
+                     mirror(a) = a if a >= 0 else -(1 + a)
+  "nearest"          GL_NEAREST (minification and magnification), level 0:
+                     the texel (floor(u'), floor(v')), wrapped
+  "bilinear"         GL_LINEAR, level 0, no mipmaps: i0 = floor(u' - 0.5), i1 = i0 + 1, a = frac(u' - 0.5),
+                     likewise j0, j1, b; (1-a)(1-b) T[i0,j0] + a(1-b) T[i1,j0] + (1-a)b T[i0,j1] + ab T[i1,j1]
+  "trilinear"        GL_LINEAR_MIPMAP_LINEAR minification, GL_LINEAR magnification. The level of
+                     detail lambda = log2(rho), rho = max(|(du/dx W, dv/dx H)|, |(du/dy W, dv/dy H)|)
+                     with x, y in window pixels and W x H the size of level 0. lambda <= 0: bilinear on
+                     level 0; lambda >= L - 1: bilinear on the last level; else bilinear on levels
+                     floor(lambda) and floor(lambda) + 1, mixed by frac(lambda).
+"""
+
+import math
+import os
+
+import numpy as np
+
+from .errors import RasterTypeError, TextureError
+from .validate import choice, show
+
+FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
+WRAPS = {"repeat": 0, "clamp": 1, "mirror": 2}
+# OpenGL's usual GL_MAX_TEXTURE_SIZE (llvmpipe's too): a 16384^2 texture is 1 GiB of level 0 already
+MAX_TEXTURE_SIZE = 16384
+# Output rows of a mipmap level filtered at a time, so the int64 scratch stays about 100 MB at 16384 wide
+_ROW_BLOCK = 256
+
+
+def _taps(n):
+    """The box filter from n texels to m = max(1, n // 2): first source texel, (m, 3) integer weights, their sum.
+
+    Output texel i covers source [i n / m, (i + 1) n / m), which spans at most three
+    texels (n / m <= 3); the weights are the shared lengths in units of 1 / m,
+    divided by their common factor, so that for even n they are (1, 1, 0) of 2.
+    """
+    m = max(1, n // 2)
+    i = np.arange(m, dtype=np.int64)
+    first = (i * n) // m
+    weights = np.zeros((m, 3), dtype=np.int64)
+    for t in range(3):
+        j = first + t
+        weights[:, t] = np.clip(np.minimum((i + 1) * n, (j + 1) * m) - np.maximum(i * n, j * m), 0, None)
+    common = math.gcd(n, m)
+    return first, weights // common, n // common
+
+
+def _halve(level):
+    """The next mipmap level of an (h, w, 4) uint8 level (see the module docstring)."""
+    h, w = level.shape[:2]
+    if h % 2 == 0 and w % 2 == 0:  # the usual case, 2 x 2 blocks: the same result, several times faster
+        s = level.reshape(h // 2, 2, w // 2, 2, 4).sum(axis=(1, 3), dtype=np.uint16)
+        return ((s + 2) // 4).astype(np.uint8)
+    fx, wx, nx = _taps(w)
+    fy, wy, ny = _taps(h)
+    columns = [np.minimum(fx + t, w - 1) for t in range(3)]
+    total = nx * ny
+    out = np.empty((len(fy), len(fx), 4), dtype=np.uint8)
+    for start in range(0, len(fy), _ROW_BLOCK):
+        rows = slice(start, start + _ROW_BLOCK)
+        s = 0
+        for ty in range(3):
+            source = level[np.minimum(fy[rows] + ty, h - 1)].astype(np.int64)
+            across = sum(wx[None, :, t, None] * source[:, columns[t]] for t in range(3))
+            s = s + wy[rows, ty, None, None] * across
+        out[rows] = (2 * s + total) // (2 * total)  # round half up, exactly
+    return out
+
+
+def _as_rgba8(name, image):
+    """An (H, W, 4) uint8 array of an image array: checked, its channels and values converted."""
+    try:
+        array = np.asarray(image)
+    except (TypeError, ValueError):
+        raise RasterTypeError(f"{name} must be an (H, W, 3 or 4) image array or a file path; "
+                              f"got {type(image).__name__}") from None
+    if array.dtype == object or array.dtype.kind not in "uif":
+        raise RasterTypeError(f"{name} must be an image array of uint8, uint16 or floats in [0, 1]; "
+                              f"got dtype {array.dtype}")
+    given_ndim = array.ndim
+    if array.ndim == 2:
+        array = array[:, :, None]
+    if array.ndim != 3 or array.shape[2] not in (1, 2, 3, 4):
+        raise RasterTypeError(f"{name} must have shape (H, W), (H, W, 3) or (H, W, 4) (grey, RGB, RGBA; "
+                              f"also (H, W, 1) grey and (H, W, 2) grey + alpha); got {array.shape}")
+    height, width = array.shape[:2]
+    if not (1 <= height <= MAX_TEXTURE_SIZE and 1 <= width <= MAX_TEXTURE_SIZE):
+        raise TextureError(f"{name} must be 1 to {MAX_TEXTURE_SIZE} texels high and wide; "
+                           f"got {height} x {width}")
+    if array.dtype == np.uint8:
+        values = array
+    elif array.dtype == np.uint16:
+        values = ((array.astype(np.int64) * 510 + 65535) // 131070).astype(np.uint8)
+    elif array.dtype.kind == "f":
+        bad = ~((array >= 0.0) & (array <= 1.0))
+        if bad.any():
+            index = tuple(int(i) for i in np.argwhere(bad)[0])
+            where = "".join(f"[{i}]" for i in index[:given_ndim])
+            raise TextureError(f"{name}{where} = {float(array[index])!r} is out of range: float images must "
+                               f"be finite and in [0, 1] (or give uint8 values 0-255)")
+        values = np.floor(array.astype(np.float64) * 255.0 + 0.5).astype(np.uint8)
+    else:
+        raise RasterTypeError(f"{name} must be uint8 (0-255), uint16 or floats in [0, 1]; "
+                              f"got dtype {array.dtype}")
+    channels = values.shape[2]
+    rgba = np.empty((height, width, 4), dtype=np.uint8)
+    if channels <= 2:
+        rgba[:, :, :3] = values[:, :, :1]
+    else:
+        rgba[:, :, :3] = values[:, :, :3]
+    rgba[:, :, 3] = values[:, :, channels - 1] if channels in (2, 4) else 255
+    return rgba
+
+
+def _read(name, path):
+    """The image array of the file at `path` (its first frame), or a TextureError naming the file."""
+    import imageio.v3 as iio
+
+    if not os.path.exists(path):
+        raise TextureError(f"{name}: no such file: {path}")
+    if os.path.isdir(path):
+        raise TextureError(f"{name}: {path} is a folder, not an image file")
+    try:
+        return iio.imread(path, index=0)
+    except Exception as exc:  # imageio's plugins raise many kinds for unreadable files
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise TextureError(f"{name}: cannot read {path} as an image: {reason}") from None
+
+
+def _from_pil(image):
+    """A PIL image (as trimesh loads textures) as an array, 16-bit and palette modes converted."""
+    if image.mode not in ("L", "LA", "RGB", "RGBA"):
+        image = image.convert("RGBA")
+    return np.asarray(image)
+
+
+class Texture:
+    """An image, its mipmap and how it is sampled (see the module docstring); read-only once built.
+
+    image: an (H, W, 3 | 4) array (also (H, W) grey and (H, W, 2) grey + alpha) of uint8, uint16 or
+           floats in [0, 1], row 0 at the top as images are stored; a file path read with imageio
+           (PNG, JPEG, ...); a PIL image; or another Texture, whose packed levels are shared.
+    filter: "nearest", "bilinear" (both level 0 only) or "trilinear" (mipmapped).
+    wrap:   "repeat", "clamp" (to the edge texel) or "mirror" (mirrored repeat), for u and v alike.
+    """
+
+    def __init__(self, image, filter="trilinear", wrap="repeat"):
+        self._filter = choice("Texture filter", filter, tuple(FILTERS), TextureError)
+        self._wrap = choice("Texture wrap", wrap, tuple(WRAPS), TextureError)
+        if isinstance(image, Texture):
+            self._texels, self._offsets, self._shape = image._texels, image._offsets, image._shape
+            self.source = image.source
+            return
+        self.source = None
+        if isinstance(image, (str, os.PathLike)):
+            self.source = os.fspath(image)
+            image = _read("Texture", self.source)
+            name = f"Texture {self.source}"
+        elif hasattr(image, "mode") and hasattr(image, "convert"):
+            image = _from_pil(image)
+            name = "Texture image"
+        else:
+            name = "Texture image"
+        level = _as_rgba8(name, image)[::-1]  # bottom row first, as OpenGL stores it
+        levels = [np.ascontiguousarray(level)]
+        while levels[-1].shape[:2] != (1, 1):
+            levels.append(_halve(levels[-1]))
+        shape = np.array([lv.shape[:2] for lv in levels], dtype=np.int64)
+        sizes = shape[:, 0] * shape[:, 1]
+        self._offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        self._texels = np.concatenate([lv.reshape(-1, 4) for lv in levels])
+        self._shape = shape
+        for array in (self._texels, self._offsets, self._shape):
+            array.flags.writeable = False
+
+    texels = property(lambda self: self._texels, doc="(T, 4) uint8 RGBA of every level (layout: module docstring)")
+    level_offsets = property(lambda self: self._offsets, doc="(L,) int64 start of each level in texels")
+    level_shape = property(lambda self: self._shape, doc="(L, 2) int64 (height, width) of each level")
+    filter = property(lambda self: self._filter, doc="'nearest', 'bilinear' or 'trilinear'")
+    wrap = property(lambda self: self._wrap, doc="'repeat', 'clamp' or 'mirror'")
+    filter_id = property(lambda self: FILTERS[self._filter], doc="the kernels' filter id (FILTERS)")
+    wrap_id = property(lambda self: WRAPS[self._wrap], doc="the kernels' wrap id (WRAPS)")
+
+    @property
+    def level_count(self):
+        return len(self._shape)
+
+    @property
+    def height(self):
+        return int(self._shape[0, 0])
+
+    @property
+    def width(self):
+        return int(self._shape[0, 1])
+
+    def level(self, k):
+        """Mipmap level k as an (h, w, 4) uint8 image, row 0 at the top (a read-only view of texels)."""
+        height, width = (int(n) for n in self._shape[k])
+        start = int(self._offsets[k])
+        return self._texels[start:start + height * width].reshape(height, width, 4)[::-1]
+
+    @property
+    def image(self):
+        """Level 0: the (H, W, 4) uint8 image as given, row 0 at the top."""
+        return self.level(0)
+
+    def __repr__(self):
+        what = repr(self.source) if self.source else f"{self.height} x {self.width} image"
+        return f"Texture({what}, filter={self._filter!r}, wrap={self._wrap!r})"
