@@ -85,6 +85,9 @@ class Material:
 # The glTF metallic-roughness model as Phong coefficients (said in the AssetWarning when used)
 PBR_APPROXIMATION = ("PBR metallic-roughness material approximated as Phong (k_a = base colour, k_d = base colour "
                      "x (1 - metallic), k_s = 0.04 + (base colour - 0.04) x metallic, shininess = 2 / roughness^4 - 2)")
+# What trimesh's SimpleMaterial reports for a colour or Ns it was not given
+TRIMESH_DEFAULT_COLOUR = (102, 102, 102, 255)
+TRIMESH_DEFAULT_GLOSSINESS = 1.0
 # MTL statements that name a texture raster does not draw (map_Kd is drawn)
 MTL_TEXTURE_SLOTS = ("map_ka", "map_ks", "map_ns", "map_d", "map_bump", "bump", "disp", "decal", "norm", "refl",
                      "map_ke", "map_pr", "map_pm")
@@ -93,8 +96,8 @@ MTL_TEXTURE_SLOTS = ("map_ka", "map_ks", "map_ns", "map_d", "map_bump", "bump", 
 def material_from_trimesh(tm, notes):
     """The Material a trimesh geometry's file declared, or None; what it drops is appended to `notes`.
 
-    OBJ/MTL (trimesh's SimpleMaterial): Ka, Kd, Ks (a missing Ka is 0.2 Kd, a missing Ks 0),
-    Ns (32 when missing or not > 0) and map_Kd as the diffuse texture. glTF (PBRMaterial):
+    OBJ/MTL (trimesh's SimpleMaterial): Ka, Kd, Ks, Ns and map_Kd as the diffuse texture; a
+    missing Kd is 0.8 (1 with a texture, which then shows as it is), Ka 0.2 Kd, Ks 0, Ns 32. glTF (PBRMaterial):
     baseColorFactor and baseColorTexture, metallic and roughness as PBR_APPROXIMATION says,
     doubleSided. A texture needs texture coordinates: without them it is dropped.
     """
@@ -110,6 +113,8 @@ def material_from_trimesh(tm, notes):
     elif isinstance(source, trimesh.visual.material.SimpleMaterial):
         material, image = _from_simple(source, notes)
     else:
+        material = None
+    if material is None:
         return None
     if image is not None:
         if getattr(visual, "uv", None) is None:
@@ -138,18 +143,29 @@ def _colour(value, default=None):
 
 
 def _from_simple(source, notes):
-    """(Material, texture image or None) of a SimpleMaterial: read from its MTL statements when it has them."""
+    """(Material, texture image or None) of a SimpleMaterial: its MTL statements' values where it has them,
+    else the values set on it, where they are not trimesh's defaults (which stand for "not given")."""
     mtl = {key.lower(): value for key, value in (getattr(source, "kwargs", None) or {}).items()}
-    if {"kd", "ka", "ks", "ns"} & set(mtl) or getattr(source, "image", None) is not None:
-        diffuse = _colour(mtl.get("kd"), np.full(3, 0.8))
-        ambient = _colour(mtl.get("ka"), 0.2 * diffuse)
-        specular = _colour(mtl.get("ks"), np.zeros(3))
-        shininess = mtl.get("ns")
-    else:  # made in code: trimesh's own attributes
-        diffuse = _colour(source.diffuse, np.full(3, 0.8))
-        ambient = _colour(source.ambient, 0.2 * diffuse)
-        specular = _colour(source.specular, np.zeros(3))
-        shininess = source.glossiness
+    image = getattr(source, "image", None)
+
+    def given(attribute, key):
+        if key in mtl:
+            return _colour(mtl[key])
+        value = getattr(source, attribute, None)
+        if value is None or np.array_equal(value, TRIMESH_DEFAULT_COLOUR):
+            return None
+        return _colour(value)
+    diffuse = given("diffuse", "kd")
+    if not mtl and diffuse is None and given("ambient", "ka") is None and given("specular", "ks") is None and (
+            image is None or _is_placeholder(image)):
+        return None, None  # trimesh's placeholder (uv without a material, an OBJ without its MTL)
+    if diffuse is None:
+        diffuse = np.ones(3) if image is not None else np.full(3, 0.8)  # a texture shows as it is
+    ambient = given("ambient", "ka")
+    ambient = 0.2 * diffuse if ambient is None else ambient
+    specular = given("specular", "ks")
+    specular = np.zeros(3) if specular is None else specular
+    shininess = mtl.get("ns", None if source.glossiness == TRIMESH_DEFAULT_GLOSSINESS else source.glossiness)
     try:
         shininess = float(np.ravel(shininess)[0]) if shininess is not None else 32.0
     except (TypeError, ValueError, IndexError):
@@ -172,7 +188,12 @@ def _from_simple(source, notes):
         if key in mtl:
             notes.append(f"{key} texture (unsupported texture slot, dropped)")
     material = Material(ambient=ambient, diffuse=diffuse, specular=specular, shininess=shininess)
-    return material, getattr(source, "image", None)
+    return material, image
+
+
+def _is_placeholder(image):
+    """Whether a PIL image is the 2 x 2 grey (100, 100, 100, 255) trimesh makes when it was given no texture."""
+    return image.size == (2, 2) and np.all(np.asarray(image.convert("RGBA")) == (100, 100, 100, 255))
 
 
 def _from_pbr(source, notes):

@@ -1,0 +1,333 @@
+"""raster.load_asset and Scene.add_asset: each part of a file in its place, with its material, uv, colours
+and texture, and its own object id; load_mesh's merged mesh; bad files and what is dropped said once.
+
+The files are written by tests/assets.py from the formats' specifications, with
+the expected placements and values worked out there by hand.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+import trimesh
+
+import assets
+import raster
+import reference
+from raster import AssetPart, AssetWarning, Material, Mesh, MeshFileError, RasterTypeError, Scene, load_asset
+
+
+def quiet(function, *args, **kwargs):
+    """function(...) with its warnings recorded; returns (result, [warning messages])."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = function(*args, **kwargs)
+    return result, [str(w.message) for w in caught]
+
+
+def world_bounds(part):
+    p = part.mesh.positions @ part.world_from_object[:3, :3].T + part.world_from_object[:3, 3]
+    return np.array([p.min(axis=0), p.max(axis=0)])
+
+
+def colour_at(part, corner, inward=0.1):
+    """The texture's colour (nearest) at the uv of a mesh vertex, moved toward the uv centre to stay in its texel."""
+    uv = part.mesh.uv[corner]
+    uv = uv + inward * (part.mesh.uv.mean(axis=0) - uv)
+    nearest = raster.Texture(part.material.diffuse_texture, filter="nearest")
+    return tuple(int(c) for c in np.round(reference.sample_texture(nearest, [uv[0]], [uv[1]])[0, :3] * 255))
+
+
+RED, GREEN, BLUE, WHITE = (255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 255)
+
+
+@pytest.fixture
+def glb(tmp_path):
+    path = tmp_path / "three.glb"
+    assets.write_three_meshes_glb(path)
+    return path
+
+
+# ---- glTF ----
+
+def test_glb_parts_land_where_their_node_transforms_put_them(glb):
+    parts, messages = quiet(load_asset, glb)
+    by_name = {part.name: part for part in parts}
+    assert set(by_name) == {"tile", "colored", "box"} and all(isinstance(p, AssetPart) for p in parts)
+    assert np.allclose(by_name["tile"].world_from_object, assets.TILE, atol=1e-12)
+    assert np.allclose(by_name["colored"].world_from_object, assets.COLORED, atol=1e-12)
+    assert np.allclose(by_name["box"].world_from_object, assets.BOXED, atol=1e-12)
+    # bounds worked out by hand: rotate (x, y, z) -> (z, y, -x), then up 1
+    assert np.allclose(world_bounds(by_name["tile"]), [(2, 0, 0), (3, 1, 0)], atol=1e-6)
+    assert np.allclose(world_bounds(by_name["colored"]), [(0, 1, -2), (2, 3, 0)], atol=1e-6)
+    assert np.allclose(world_bounds(by_name["box"]), [(-3.25, 0.75, -0.25), (-2.75, 1.25, 0.25)], atol=1e-6)
+    for part in parts:
+        assert not part.world_from_object.flags.writeable
+    assert len(messages) == 1 and "PBR metallic-roughness material approximated as Phong" in messages[0]
+    assert messages[0].startswith(f"load_asset: {glb}: not drawn as given: ")
+
+
+def test_glb_materials_colours_and_texture(glb):
+    parts, _ = quiet(load_asset, glb)
+    tile, colored, box = ({p.name: p for p in parts}[n] for n in ("tile", "colored", "box"))
+    # baseColorTexture, base colour factor 1, metallic 0: k_a = k_d = 1, k_s = 0.04, roughness 0.5 -> 30
+    assert np.array_equal(tile.material.diffuse_texture.image[..., :3], assets.QUADRANTS)
+    assert np.allclose(tile.material.diffuse, 1.0) and np.allclose(tile.material.ambient, 1.0)
+    assert np.allclose(tile.material.specular, 0.04) and tile.material.shininess == pytest.approx(30.0)
+    assert tile.mesh.colors is None and colored.mesh.uv is None and box.mesh.uv is None
+    # COLOR_0 (normalized bytes) beside a material: every copy of a vertex carries its colour
+    assert np.allclose(colored.material.diffuse, 0.6, atol=0.5 / 255)
+    corner_colours = colored.mesh.colors[colored.mesh.faces]
+    assert np.array_equal(corner_colours, assets.TETRA_COLORS[assets.TETRA_FACES] / 255.0)
+    # metallic 1: no diffuse, the highlight in the base colour; doubleSided
+    assert np.allclose(box.material.diffuse, 0.0) and np.allclose(box.material.specular, (0.2, 0.4, 0.6), atol=1e-3)
+    assert box.material.double_sided and not tile.material.double_sided
+    assert len(box.mesh.positions) == 24  # no normals in the file: crease normals, a sharp box
+
+
+def test_glb_texture_lands_right_side_up(glb):
+    """glTF's uv has v = 0 at the image's top; the loaded uv (OpenGL's, v = 0 at the bottom) must sample
+    the image's top-left texel at the quad's top-left corner."""
+    parts, _ = quiet(load_asset, glb)
+    tile = {p.name: p for p in parts}["tile"]
+    corner = {tuple(p): i for i, p in enumerate(tile.mesh.positions)}
+    assert colour_at(tile, corner[(0, 1, 0)]) == RED  # top-left of the image
+    assert colour_at(tile, corner[(1, 1, 0)]) == BLUE  # top-right
+    assert colour_at(tile, corner[(0, 0, 0)]) == GREEN  # bottom-left
+    assert colour_at(tile, corner[(1, 0, 0)]) == WHITE
+
+
+def test_a_mesh_drawn_by_two_nodes_is_one_mesh(tmp_path):
+    path = tmp_path / "twice.glb"
+    nodes = [{"name": "a", "mesh": 0}, {"name": "b", "mesh": 0, "translation": [5.0, 0.0, 0.0]}]
+    assets.write_glb(path, [dict(positions=assets.TETRA, indices=assets.TETRA_FACES)], nodes, [0, 1])
+    parts, _ = quiet(load_asset, path)
+    assert len(parts) == 2 and parts[0].mesh is parts[1].mesh
+    assert sorted(p.world_from_object[0, 3] for p in parts) == [0.0, 5.0]
+
+
+def test_a_mirroring_node_reverses_its_faces_so_they_stay_front_faces(tmp_path):
+    path = tmp_path / "mirror.glb"
+    nodes = [{"name": "plain", "mesh": 0}, {"name": "mirrored", "mesh": 0, "scale": [-1.0, 1.0, 1.0]}]
+    normals = assets.TETRA - assets.TETRA.mean(axis=0)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    assets.write_glb(path, [dict(positions=assets.TETRA, indices=assets.TETRA_FACES, normals=normals)], nodes,
+                     [0, 1])
+    parts, _ = quiet(load_asset, path)
+    for part in parts:
+        m = part.world_from_object
+        p = part.mesh.positions[part.mesh.faces] @ m[:3, :3].T
+        geometric = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+        outward = p.mean(axis=1) - (assets.TETRA.mean(axis=0) @ m[:3, :3].T)
+        assert np.all(np.einsum("ij,ij->i", geometric, outward) > 0), part.name
+
+
+def test_a_zero_scale_node_is_dropped_with_a_warning(tmp_path):
+    path = tmp_path / "hidden.glb"
+    nodes = [{"name": "shown", "mesh": 0}, {"name": "hidden", "mesh": 0, "scale": [0.0, 0.0, 0.0]}]
+    assets.write_glb(path, [dict(positions=assets.TETRA, indices=assets.TETRA_FACES)], nodes, [0, 1])
+    parts, messages = quiet(load_asset, path)
+    assert [p.name for p in parts] == ["shown"]
+    assert len(messages) == 1 and "node 'hidden', whose transform is singular" in messages[0]
+
+
+@pytest.mark.parametrize("nodes, roots, pattern", [
+    ([{"mesh": 0, "children": [1]}, {"children": [0]}], [0], r"the node hierarchy has a cycle \(node "
+                                                              r"(0 -> 1 -> 0|1 -> 0 -> 1)\); glTF nodes must form trees"),
+    ([{"mesh": 0, "children": [0]}], [0], r"the node hierarchy has a cycle \(node 0 -> 0\)"),
+    ([{"children": [2]}, {"children": [2]}, {"mesh": 0}], [0, 1], r"node 2 is a child of both node 0 and node 1"),
+    ([{"mesh": 0, "children": [7]}], [0], r"node 0 lists child 7, but the file has 1 nodes"),
+])
+def test_a_node_graph_that_is_not_a_forest_is_refused(tmp_path, nodes, roots, pattern):
+    path = tmp_path / "graph.glb"
+    assets.write_glb(path, [dict(positions=assets.TETRA, indices=assets.TETRA_FACES)], nodes, roots)
+    with pytest.raises(MeshFileError, match=f"load_asset: .*graph.glb: {pattern}"):
+        load_asset(path)
+
+
+def test_what_a_glb_holds_beyond_raster_is_said_once(tmp_path):
+    path = tmp_path / "extra.glb"
+    materials = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}, "normalTexture": {"index": 0},
+                  "emissiveFactor": [1.0, 0.5, 0.0], "alphaMode": "BLEND"}]
+    meshes = [dict(positions=assets.UNIT_QUAD, indices=assets.QUAD_FACES, uv=assets.TILE_UV, material=0)]
+    assets.write_glb(path, meshes, [{"mesh": 0}, {"camera": 0}], [0, 1], materials,
+                     [assets.png_bytes(assets.QUADRANTS)], samplers=[{"wrapS": 33071, "wrapT": 33071}],
+                     extra={"extensionsUsed": ["KHR_materials_clearcoat"],
+                            "cameras": [{"type": "perspective", "perspective": {"yfov": 1.0, "znear": 0.1}}]})
+    parts, messages = quiet(load_asset, path)
+    assert len(parts) == 1 and len(messages) == 1
+    for said in ("cameras (dropped)", "glTF extension KHR_materials_clearcoat (ignored)",
+                 "texture wrap modes of the file's samplers (sampled with repeat)", "PBR metallic-roughness",
+                 "normalTexture (unsupported texture slot, dropped)", "emissiveFactor (dropped)",
+                 "alphaMode BLEND (drawn opaque)"):
+        assert said in messages[0]
+
+
+# ---- OBJ / MTL ----
+
+def test_obj_gives_one_part_per_material(tmp_path):
+    path = assets.write_two_material_obj(tmp_path)
+    parts, messages = quiet(load_asset, path)
+    assert messages == []
+    by_name = {part.name: part for part in parts}
+    assert set(by_name) == {"painted", "plain"}
+    painted, plain = by_name["painted"], by_name["plain"]
+    assert np.allclose(world_bounds(painted), [(0, 0, 0), (1, 1, 0)]) and len(painted.mesh.faces) == 2
+    assert np.allclose(world_bounds(plain), [(2, 0, 0), (3, 1, 0)]) and len(plain.mesh.faces) == 1
+    m = painted.material  # the MTL's own numbers, not trimesh's 8-bit copies
+    assert (m.ambient.tolist(), m.diffuse.tolist(), m.specular.tolist(), m.shininess) == (
+        [0.1, 0.1, 0.1], [0.9, 0.8, 0.7], [0.25, 0.25, 0.25], 64.0)
+    assert np.array_equal(m.diffuse_texture.image[..., :3], assets.QUADRANTS)
+    m = plain.material  # only Kd: Ka 0.2 Kd, no highlight
+    assert np.allclose(m.diffuse, (0.3, 0.6, 0.1)) and np.allclose(m.ambient, (0.06, 0.12, 0.02))
+    assert m.specular.tolist() == [0, 0, 0] and m.diffuse_texture is None and plain.mesh.uv is None
+    # OBJ's vt is OpenGL's: (0, 0) is the image's bottom-left (green in QUADRANTS)
+    corner = {tuple(p): i for i, p in enumerate(painted.mesh.positions)}
+    assert colour_at(painted, corner[(0, 0, 0)]) == GREEN and colour_at(painted, corner[(0, 1, 0)]) == RED
+    assert colour_at(painted, corner[(1, 1, 0)]) == BLUE
+
+
+def test_mtl_statements_raster_does_not_draw_are_said(tmp_path):
+    path = assets.write_two_material_obj(tmp_path)
+    (tmp_path / "two.mtl").write_text(assets.MTL_TWO_MATERIALS.replace("d 1", "d 0.5\nmap_Bump bump.png\n"
+                                                                              "map_Ks shine.png"))
+    _, messages = quiet(load_asset, path)
+    assert len(messages) == 1
+    for said in ("transparency (d 0.5; drawn opaque)", "map_bump texture (unsupported texture slot, dropped)",
+                 "map_ks texture (unsupported texture slot, dropped)"):
+        assert said in messages[0]
+
+
+def test_a_texture_file_that_cannot_be_read_is_said_and_the_part_drawn_untextured(tmp_path):
+    path = assets.write_two_material_obj(tmp_path)
+    (tmp_path / "quadrants.png").unlink()
+    parts, messages = quiet(load_asset, path)
+    assert {p.name: p for p in parts}["painted"].material.diffuse_texture is None
+    assert len(messages) == 1 and "map_Kd quadrants.png of material 'painted': cannot be read" in messages[0]
+    (tmp_path / "two.mtl").unlink()
+    parts, messages = quiet(load_asset, path)
+    assert len(parts) == 2 and "mtllib two.mtl: no such file (materials dropped)" in messages[0]
+    assert all(p.material.diffuse.tolist() == Material().diffuse.tolist() for p in parts)
+
+
+# ---- PLY ----
+
+def test_ply_vertex_colours(tmp_path):
+    parts, messages = quiet(load_asset, assets.write_colored_ply(tmp_path / "c.ply"))
+    assert messages == [] and len(parts) == 1 and parts[0].name == "c"
+    mesh = parts[0].mesh
+    assert np.array_equal(mesh.colors[mesh.faces], assets.TETRA_COLORS[assets.TETRA_FACES] / 255.0)
+    assert parts[0].material.diffuse.tolist() == [1, 1, 1] and parts[0].material.ambient.tolist() == [1, 1, 1]
+    assert np.allclose(world_bounds(parts[0]), [(0, 0, 0), (1, 1, 1)])
+
+
+def test_ply_face_colours(tmp_path):
+    parts, _ = quiet(load_asset, assets.write_face_colored_ply(tmp_path / "f.ply"))
+    mesh = parts[0].mesh
+    expected = np.repeat(assets.TETRA_COLORS[:, None, :], 3, axis=1) / 255.0
+    assert np.array_equal(mesh.colors[mesh.faces], expected)
+
+
+# ---- trimesh objects, errors ----
+
+def test_trimesh_scenes_and_meshes_are_assets():
+    scene = trimesh.Scene()
+    moved = np.eye(4)
+    moved[:3, 3] = (0, 0, 4)
+    scene.add_geometry(trimesh.creation.box(), node_name="crate", transform=moved)
+    parts, _ = quiet(load_asset, scene)
+    assert [p.name for p in parts] == ["crate"] and np.array_equal(parts[0].world_from_object, moved)
+    parts, _ = quiet(load_asset, trimesh.creation.box())
+    assert len(parts) == 1 and np.array_equal(parts[0].world_from_object, np.eye(4))
+    with pytest.raises(RasterTypeError, match=r"load_asset expects a file path, a trimesh.Scene or a "
+                                              r"trimesh.Trimesh; got int"):
+        load_asset(3)
+
+
+@pytest.mark.parametrize("name, content, pattern", [
+    ("empty.obj", b"", r"load_asset: .*empty.obj holds no triangles"),
+    ("points.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n", r"load_asset: .*points.obj holds a PointCloud, not triangles"),
+    ("noise.glb", b"glTF" + bytes(range(256)), r"load_asset: cannot read .*noise.glb: "),
+    ("mesh.foo", b"v 0 0 0\n", r"load_asset: .*mesh.foo is not in a supported mesh format"),
+])
+def test_bad_files(tmp_path, name, content, pattern):
+    path = tmp_path / name
+    path.write_bytes(content)
+    with pytest.raises(MeshFileError, match=pattern):
+        load_asset(path)
+    with pytest.raises(MeshFileError, match=r"load_asset: no such file: .*nowhere.glb"):
+        load_asset(tmp_path / "nowhere.glb")
+
+
+# ---- load_mesh: the same file as one mesh ----
+
+def test_load_mesh_merges_the_parts_in_world_space(glb):
+    mesh, messages = quiet(raster.load_mesh, glb)
+    parts, _ = quiet(load_asset, glb)
+    assert len(mesh.faces) == sum(len(p.mesh.faces) for p in parts) and mesh.name == "three"
+    expected = np.concatenate([p.mesh.positions @ p.world_from_object[:3, :3].T + p.world_from_object[:3, 3]
+                               for p in parts])
+    assert np.allclose(mesh.positions, expected)
+    assert mesh.uv is None and mesh.colors is not None  # uv only on one part; colours white elsewhere
+    assert len(messages) == 1 and "3 parts in 3 materials merged into the first part's (raster.load_asset keeps " \
+                                  "them apart)" in messages[0]
+    assert "texture coordinates of some parts (dropped" in messages[0]
+
+
+def test_load_mesh_of_a_single_part_file_keeps_everything(tmp_path):
+    mesh, messages = quiet(raster.load_mesh, assets.write_colored_ply(tmp_path / "c.ply"))
+    assert messages == [] and mesh.colors is not None and mesh.material.diffuse.tolist() == [1, 1, 1]
+
+
+# ---- Scene.add_asset ----
+
+def test_add_asset_adds_every_part_as_its_own_object(glb):
+    scene = Scene()
+    lift = np.eye(4)
+    lift[:3, 3] = (0, 10, 0)
+    indices, _ = quiet(scene.add_asset, glb, transform=lift)
+    parts, _ = quiet(load_asset, glb)
+    assert indices == [0, 1, 2]
+    for index, part in zip(indices, parts):
+        assert np.allclose(scene.objects[index].transform, lift @ part.world_from_object)
+        assert scene.objects[index].material.diffuse.tolist() == part.material.diffuse.tolist()
+    more, _ = quiet(scene.add_asset, parts)  # the parts load_asset returned, added again
+    assert more == [3, 4, 5] and scene.objects[3].mesh is parts[0].mesh
+
+
+def test_add_asset_adds_all_parts_or_none():
+    scene = Scene()
+    scene.add(Mesh(assets.TETRA, assets.TETRA_FACES))
+    good = AssetPart(Mesh(assets.TETRA, assets.TETRA_FACES), Material(), np.eye(4), "good")
+    textured = AssetPart(Mesh(assets.TETRA, assets.TETRA_FACES), Material(diffuse_texture=assets.QUADRANTS),
+                         np.eye(4), "no uv")
+    with pytest.raises(raster.RasterValueError, match=r"has no uv"):
+        scene.add_asset([good, textured])
+    assert len(scene.objects) == 1
+    with pytest.raises(RasterTypeError, match=r"Scene.add_asset parts\[1\] must be a raster.AssetPart; got str"):
+        scene.add_asset([good, "part"])
+    with pytest.raises(raster.RasterValueError, match=r"transform must be affine"):
+        scene.add_asset([good], transform=np.ones((4, 4)))
+    assert len(scene.objects) == 1
+
+
+def asset_scene(glb):
+    camera = raster.Camera.perspective(40.0, 1.0, 30.0, eye=(0.5, 6.0, 7.0), target=(-0.5, 1.0, -1.0))
+    scene = Scene(camera=camera, lights=[raster.Light(position=(1, 2, 3, 0), ambient=(0.3, 0.3, 0.3))])
+    quiet(scene.add_asset, glb)
+    for o in scene.objects:
+        o.material.double_sided = True
+    return scene
+
+
+def test_each_part_is_drawn_where_the_reference_draws_it_with_its_own_id(glb, assert_matches_reference):
+    scene = asset_scene(glb)
+    frame, ref = raster.render(scene, 120, 90), reference.render(scene, 120, 90)
+    assert assert_matches_reference(frame, ref) > 500
+    assert set(np.unique(frame.object_id)) == {-1, 0, 1, 2}
+
+
+@pytest.mark.xfail(strict=True, reason="texture kernels not yet in the engine")
+def test_each_part_is_drawn_in_its_texture_and_colours_as_the_reference(glb, assert_matches_reference):
+    scene = asset_scene(glb)
+    assert assert_matches_reference(raster.render(scene, 120, 90), reference.render_textured(scene, 120, 90)) > 500
