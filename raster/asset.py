@@ -35,7 +35,7 @@ import numpy as np
 
 from .errors import MeshError, MeshFileError, RasterTypeError, warn_dropped
 from .material import Material
-from .mesh import DEFAULT_CREASE_ANGLE, NORMAL_MODES, Mesh, _unit_rows, convert_trimesh
+from .mesh import DEFAULT_CREASE_ANGLE, NORMAL_MODES, Mesh, checked_crease_angle, convert_trimesh
 from .validate import choice
 
 
@@ -85,7 +85,7 @@ def load_mesh(path, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
     for part in parts:
         m, matrix = part.mesh, part.world_from_object
         positions.append(m.positions @ matrix[:3, :3].T + matrix[:3, 3])
-        normal_rows.append(_unit_rows(m.normals @ np.linalg.inv(matrix[:3, :3]))[0])
+        normal_rows.append(m.normals @ np.linalg.inv(matrix[:3, :3]))  # the inverse transpose; Mesh normalises
         faces.append(m.faces.astype(np.int64) + start)
         uv.append(m.uv)
         colors.append(m.colors if m.colors is not None else np.ones((len(m.positions), 4)))
@@ -113,6 +113,7 @@ def _load(caller, asset, normals, crease_angle):
     import trimesh
 
     choice(f"{caller} normals", normals, NORMAL_MODES, MeshError)
+    crease_angle = checked_crease_angle(crease_angle)
     notes = []
     if isinstance(asset, (trimesh.Scene, trimesh.Trimesh)):
         where = f"{caller}({type(asset).__name__})"

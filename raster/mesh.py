@@ -167,7 +167,7 @@ def _color_array(value, count):
     return colors
 
 
-def _crease_angle(value):
+def checked_crease_angle(value):
     angle = real("crease_angle", value, MeshError)
     if not 0.0 <= angle <= 180.0:
         raise MeshError(f"crease_angle must be in [0, 180] degrees; got {show(value)!r}")
@@ -349,7 +349,7 @@ def convert_trimesh(cls, tm, normals, crease_angle, material, name, notes):
     """Mesh.from_trimesh, with what it could not carry over appended to `notes` rather than warned."""
     _require_trimesh(tm)
     choice("Mesh.from_trimesh normals", normals, NORMAL_MODES, MeshError)
-    crease_angle = _crease_angle(crease_angle)
+    crease_angle = checked_crease_angle(crease_angle)
     positions, faces = _checked_geometry(tm.vertices, tm.faces)
     count = len(positions)
     given = None

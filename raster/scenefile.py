@@ -6,16 +6,27 @@ API's default (the defaults are not repeated here: only the keys written are
 passed on):
 
   [render]    width, height (512 each), background        -> Scene(background=...)
-  [camera]    projection = "perspective" | "orthographic"  -> Camera.perspective / Camera.orthographic
+  [camera]    projection = "perspective" | "orthographic" | "frustum"
+                                                           -> Camera.perspective / .orthographic / .frustum
               and that constructor's keyword arguments (fovy, aspect / left, right, bottom, top;
-              near, far, eye, target, up)
+              near, far, eye, target, up); or placed by a pose, instead of eye, target and up:
+              pose = 4 rows of 4 (world_from_camera, OpenGL axes)    -> Camera.from_pose (fovy, aspect,
+                                                                        near, far)
+              intrinsics = { fx, fy, cx, cy, width, height }         -> Camera.from_intrinsics, with pose
+                                                                        (identity unless given), convention,
+                                                                        near, far; width and height
+                                                                        default to [render]'s
   [[lights]]  Light's keyword arguments (position, ambient, diffuse, specular, attenuation, space)
-  [[objects]] mesh = "file.obj" | { path = "file.obj", normals = "vertex" }     -> load_mesh
+  [[objects]] mesh = "file.obj" | { path = "file.obj", normals = "auto", crease_angle = 30 } -> load_mesh
+                   | { path = "file.glb", asset = true, normals = ... }         -> load_asset: every part
+                                                                                   its own object
                    | { primitive = "tetra_sphere", subdivisions = 3, ... }      -> raster.primitives
               transform = 4x4 rows, or any of scale (a number or 3), rotate = [ax, ay, az, degrees],
               translate = [x, y, z], composed as T * R * S
               [objects.material] Material's keyword arguments; left out, the mesh file's own
-              material (OBJ/MTL) is used, else Material(). Keys given override the file's material.
+              material (OBJ/MTL, glTF) is used, else Material(). Keys given override the file's
+              material (each part's, for an asset). diffuse_texture = "image.png" (a path);
+              [objects.material.texture] filter, wrap: how it (or the file's texture) is sampled.
 
 Paths are relative to the scene file. Every problem raises SceneFileError with
 one line "FILE: KEY.PATH: reason" (for a TOML syntax error "FILE: line L,
@@ -39,12 +50,15 @@ from .errors import RasterError, SceneFileError
 from .framebuffer import check_size
 from .light import Light
 from .material import Material
-from .asset import load_mesh
+from .asset import AssetPart, load_asset, load_mesh
 from .mesh import NORMAL_MODES
 from .scene import Scene
+from .texture import FILTERS, WRAPS, Texture
 
 DEFAULT_SIZE = 512
-PROJECTIONS = {"perspective": Camera.perspective, "orthographic": Camera.orthographic}
+PROJECTIONS = {"perspective": Camera.perspective, "orthographic": Camera.orthographic, "frustum": Camera.frustum}
+POSE_KEYS = ("pose", "fovy", "aspect", "near", "far")
+INTRINSICS_KEYS = ("intrinsics", "pose", "convention", "near", "far")
 # Every public function defined in raster.primitives makes a mesh; found here so a new one works at once.
 PRIMITIVES = {name: f for name, f in inspect.getmembers(primitives, inspect.isfunction)
               if f.__module__ == primitives.__name__ and not name.startswith("_")}
@@ -142,7 +156,7 @@ class _Loader:
                 check_size(*size)
             except RasterError as exc:
                 self.fail(f"render.{name}", _reason(exc, name))
-        camera = self.camera(document.get("camera"))
+        camera = self.camera(document.get("camera"), width, height)
         lights = [self.call(f"lights[{i}]", Light, self.table(f"lights[{i}]", spec, _parameters(Light)))
                   for i, spec in enumerate(self.tables("lights", document.get("lights", []), "lights"))]
         scene = Scene(camera=camera, lights=lights)
@@ -155,9 +169,11 @@ class _Loader:
             self.add_object(scene, f"objects[{i}]", spec)
         return LoadedScene(scene, width, height)
 
-    def camera(self, spec):
+    def camera(self, spec, width, height):
         if spec is None:
             return Camera.perspective()
+        if isinstance(spec, dict) and ("pose" in spec or "intrinsics" in spec):
+            return self.placed_camera(spec, width, height)
         spec = self.table("camera", spec, ("projection",) + tuple(dict.fromkeys(
             _parameters(Camera.perspective) + _parameters(Camera.orthographic))))
         arguments = dict(spec)
@@ -173,6 +189,35 @@ class _Loader:
                                             f"expected one of projection, {_keys(valid)}")
         return self.call("camera", factory, arguments)
 
+    def placed_camera(self, spec, width, height):
+        """[camera] with pose (Camera.from_pose) or intrinsics (Camera.from_intrinsics)."""
+        if "intrinsics" in spec:
+            spec = self.table("camera", spec, INTRINSICS_KEYS)
+            intrinsics = self.table("camera.intrinsics", spec["intrinsics"], ("fx", "fy", "cx", "cy", "width",
+                                                                                "height"))
+            missing = [name for name in ("fx", "fy", "cx", "cy") if name not in intrinsics]
+            if missing:
+                self.fail("camera.intrinsics", f"needs fx, fy, cx and cy (pixels); {', '.join(missing)} missing")
+            arguments = dict(width=width, height=height) | intrinsics | {
+                name: spec[name] for name in ("near", "far", "convention") if name in spec}
+            if "pose" in spec:
+                arguments["world_from_camera"] = spec["pose"]
+            function = Camera.from_intrinsics
+        else:
+            spec = self.table("camera", spec, POSE_KEYS)
+            arguments = {("world_from_camera" if name == "pose" else name): value for name, value in spec.items()}
+            function = Camera.from_pose
+        try:
+            return function(**arguments)
+        except RasterError as exc:
+            # "Camera.from_intrinsics fx must ...": the argument, and the key it came from
+            named = re.match(r"^Camera\.\w+ (\w+)", str(exc))
+            name = named[1] if named else None
+            where = {"world_from_camera": "camera.pose"}.get(name, f"camera.intrinsics.{name}"
+                                                              if name in ("fx", "fy", "cx", "cy", "width", "height")
+                                                              else f"camera.{name}")
+            self.fail(where if name else "camera", _reason(exc, name) if name else str(exc))
+
     def mesh(self, key, spec):
         if isinstance(spec, str):
             spec = {"path": spec}
@@ -186,16 +231,22 @@ class _Loader:
         if cache_key in self.meshes:
             return self.meshes[cache_key]
         if "path" in spec:
-            self.table(key, spec, _parameters(load_mesh))
+            self.table(key, spec, _parameters(load_mesh) + ("asset",))
             if not isinstance(spec["path"], str):
                 self.fail(f"{key}.path", f"must be a string; got {_describe(spec['path'])}")
-            if spec.get("normals", "vertex") not in NORMAL_MODES:
+            if spec.get("normals", "auto") not in NORMAL_MODES:
                 self.fail(f"{key}.normals", f"must be one of {_keys(repr(m) for m in NORMAL_MODES)}; "
                                             f"got {_describe(spec['normals'])}")
+            asset = spec.get("asset", False)
+            if not isinstance(asset, bool):
+                self.fail(f"{key}.asset", f"must be true (each part of the file its own object) or false; "
+                                          f"got {_describe(asset)}")
+            options = {name: value for name, value in spec.items() if name in ("normals", "crease_angle")}
+            path = os.path.join(self.folder, spec["path"])
             try:
-                mesh = load_mesh(**dict(spec, path=os.path.join(self.folder, spec["path"])))
+                mesh = load_asset(path, **options) if asset else load_mesh(path, **options)
             except RasterError as exc:
-                self.fail(key, str(exc).removeprefix("load_mesh: "))
+                self.fail(key, re.sub(r"^load_(mesh|asset): ", "", str(exc)))
         else:
             name = spec["primitive"]
             if not isinstance(name, str) or name not in PRIMITIVES:
@@ -214,20 +265,50 @@ class _Loader:
         if "mesh" not in spec:
             self.fail(key, "needs a mesh (a file path, or a table with path or primitive)")
         mesh = self.mesh(f"{key}.mesh", spec["mesh"])
-        material = None
-        if "material" in spec:
-            given = self.table(f"{key}.material", spec["material"], _parameters(Material))
-            # A mesh file's material is the starting point; the keys written override it.
-            base = mesh.material
-            inherited = {} if base is None else dict(ambient=base.ambient, diffuse=base.diffuse,
-                                                     specular=base.specular, shininess=base.shininess)
-            self.call(f"{key}.material", Material, given)
-            material = Material(**(inherited | given))
+        parts = mesh if isinstance(mesh, list) else [raster_part(mesh)]
+        materials = [self.material(key, spec, part.mesh, part.material) for part in parts]
         transform, transform_key = self.transform(key, spec)
         try:
-            scene.add(mesh, material, transform)
+            if isinstance(mesh, list):
+                scene.add_asset([part._replace(material=m or part.material) for part, m in zip(parts, materials)],
+                                transform)
+            else:
+                scene.add(mesh, materials[0], transform)
         except RasterError as exc:
             self.fail(transform_key, _reason(exc, "transform"))
+
+    def material(self, key, spec, mesh, base):
+        """The Material of [objects.material] over the file's `base` (None when the table is left out)."""
+        if "material" not in spec:
+            return None
+        given = dict(self.table(f"{key}.material", spec["material"], _parameters(Material) + ("texture",)))
+        sampling = self.table(f"{key}.material.texture", given.pop("texture", {}), ("filter", "wrap"))
+        for name, valid in (("filter", FILTERS), ("wrap", WRAPS)):
+            if name in sampling and sampling[name] not in valid:
+                self.fail(f"{key}.material.texture.{name}", f"must be one of {_keys(repr(v) for v in valid)}; "
+                                                           f"got {_describe(sampling[name])}")
+        if "diffuse_texture" in given:
+            path = given["diffuse_texture"]
+            if not isinstance(path, str):
+                self.fail(f"{key}.material.diffuse_texture", f"must be an image file path; got {_describe(path)}")
+            try:
+                given["diffuse_texture"] = Texture(os.path.join(self.folder, path), **sampling)
+            except RasterError as exc:
+                self.fail(f"{key}.material.diffuse_texture", str(exc).removeprefix("Texture: "))
+        # A mesh file's material is the starting point; the keys written override it.
+        inherited = {} if base is None else dict(ambient=base.ambient, diffuse=base.diffuse, specular=base.specular,
+                                                 shininess=base.shininess, diffuse_texture=base.diffuse_texture)
+        self.call(f"{key}.material", Material, given)
+        material = Material(**(inherited | given))
+        if sampling and "diffuse_texture" not in given:
+            if material.diffuse_texture is None:
+                self.fail(f"{key}.material.texture", "no texture to sample: give diffuse_texture (or a mesh file "
+                                                     "with one)")
+            material.diffuse_texture = Texture(material.diffuse_texture, **sampling)
+        if material.diffuse_texture is not None and mesh.uv is None:
+            self.fail(f"{key}.material.diffuse_texture", f"the mesh {mesh.name or ''} has no uv (texture "
+                                                         f"coordinates) to sample a texture by".replace("  ", " "))
+        return material
 
     def transform(self, key, spec):
         """The object's world_from_object matrix and the key to blame if Scene.add rejects it."""
@@ -265,6 +346,11 @@ class _Loader:
         if not np.all(np.isfinite(array)):
             self.fail(key, f"must be finite; got {value}")
         return array
+
+
+def raster_part(mesh):
+    """A Mesh as the one part of itself, in its file's material (None when it has none)."""
+    return AssetPart(mesh, mesh.material, np.eye(4), mesh.name or "")
 
 
 def _is_number(value):
