@@ -320,10 +320,10 @@ def wrap_index(i, size, wrap):
 
 def texel(texture, level, i, j):
     """RGBA in [0, 1] of texel (column i, row j counted from the bottom, v = 0) of a level, indices wrapped."""
-    image = texture.level(level).astype(np.float64) / 255.0  # row 0 at the top
+    image = texture.level(level)  # row 0 at the top
     height, width = image.shape[:2]
     i, j = wrap_index(i, width, texture.wrap), wrap_index(j, height, texture.wrap)
-    return image[height - 1 - j, i]
+    return image[height - 1 - j, i] / 255.0
 
 
 def sample_nearest(texture, level, u, v):
@@ -361,16 +361,17 @@ def sample_texture(texture, u, v, du_dx=0.0, dv_dx=0.0, du_dy=0.0, dv_dy=0.0):
     lam = np.broadcast_to(level_of_detail(texture, du_dx, dv_dx, du_dy, dv_dy), u.shape)
     last = texture.level_count - 1
     result = np.empty(u.shape + (4,))
-    for n in range(len(u)):
-        if lam[n] <= 0.0:  # magnification: GL_LINEAR on level 0
-            result[n] = sample_linear(texture, 0, u[n], v[n])
-        elif lam[n] >= last:
-            result[n] = sample_linear(texture, last, u[n], v[n])
-        else:
-            d = int(math.floor(lam[n]))
-            f = lam[n] - d
-            result[n] = ((1 - f) * sample_linear(texture, d, u[n], v[n])
-                         + f * sample_linear(texture, d + 1, u[n], v[n]))
+    magnified = lam <= 0.0  # GL_LINEAR on level 0
+    result[magnified] = sample_linear(texture, 0, u[magnified], v[magnified])
+    beyond = lam >= last
+    result[beyond] = sample_linear(texture, last, u[beyond], v[beyond])
+    between = ~magnified & ~beyond
+    levels = np.floor(np.where(between, lam, 0.0)).astype(int)
+    for d in np.unique(levels[between]):
+        at = between & (levels == d)
+        f = (lam[at] - d)[:, None]
+        result[at] = (1 - f) * sample_linear(texture, d, u[at], v[at]) + f * sample_linear(texture, d + 1, u[at],
+                                                                                                v[at])
     return result
 
 
