@@ -236,8 +236,9 @@ def _split(positions, faces, mode, crease_angle, given_normals, corner_key):
 
     Returns (source (K,) the position index of each new vertex and corners (K,) one
     of its corners, 3 f + k, both None when the vertices stay as given; faces (M, 3);
-    normals (K, 3), or None for averaged ones). A new vertex is one distinct (position index, normal group, corner_key)
-    among the corners; corner_key (M, 3) splits vertices further (per-face colours).
+    normals (K, 3), or None for averaged ones). A new vertex is one distinct
+    (position index, normal group, corner_key) among the corners; corner_key (M, 3)
+    splits vertices further (per-face colours).
     """
     if mode != "face" and corner_key is None and (mode == "vertex" or given_normals is not None):
         return None, None, faces, given_normals if mode == "auto" else None
@@ -252,8 +253,7 @@ def _split(positions, faces, mode, crease_angle, given_normals, corner_key):
     if corner_key is not None:
         columns.append(corner_key.ravel().astype(np.int64))
     rank = _ranks(columns)
-    corners = np.zeros(int(rank.max(initial=-1)) + 1, dtype=np.int64)
-    corners[rank[::-1]] = np.arange(3 * count - 1, -1, -1)  # the first corner of each new vertex
+    corners = np.unique(rank, return_index=True)[1]  # the first corner of each new vertex
     new_faces = rank.reshape(count, 3)
     source = faces.ravel()[corners]
     if mode == "face":

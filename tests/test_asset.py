@@ -132,8 +132,8 @@ def test_a_zero_scale_node_is_dropped_with_a_warning(tmp_path):
 
 
 @pytest.mark.parametrize("nodes, roots, pattern", [
-    ([{"mesh": 0, "children": [1]}, {"children": [0]}], [0], r"the node hierarchy has a cycle \(node "
-                                                              r"(0 -> 1 -> 0|1 -> 0 -> 1)\); glTF nodes must form trees"),
+    ([{"mesh": 0, "children": [1]}, {"children": [0]}], [0],
+     r"the node hierarchy has a cycle \(node (0 -> 1 -> 0|1 -> 0 -> 1)\); glTF nodes must form trees"),
     ([{"mesh": 0, "children": [0]}], [0], r"the node hierarchy has a cycle \(node 0 -> 0\)"),
     ([{"children": [2]}, {"children": [2]}, {"mesh": 0}], [0, 1], r"node 2 is a child of both node 0 and node 1"),
     ([{"mesh": 0, "children": [7]}], [0], r"node 0 lists child 7, but the file has 1 nodes"),
