@@ -203,7 +203,8 @@ def _crease_groups(positions, faces, crease_angle):
 
     count = len(faces)
     unit, area_vectors, nonzero = _unit_face_normals(positions, faces)
-    weld = np.unique(positions, axis=0, return_inverse=True)[1].reshape(-1)
+    # equal positions, one id each (1-D uniques per coordinate: several times faster than rows)
+    weld = _ranks([np.unique(positions[:, k], return_inverse=True)[1].reshape(-1) for k in range(3)])
     welded = weld[faces].astype(np.int64)
     # Each face edge (a, b) with the corners at its ends; a shared edge joins the corners at each end
     corner = np.arange(3 * count, dtype=np.int64).reshape(count, 3)

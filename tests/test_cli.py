@@ -444,7 +444,8 @@ def test_info_describes_a_scene_and_a_mesh(tmp_path, capsys):
     assert "directional from (1, 1, 1), camera space" in out
     assert "material: phong shading, blinn-phong" in out and "diffuse (1, 0.5, 0.2)" in out
     assert "world bounds: (-0.316497, -0.816497, -1) .. (1.3165, " in out  # moved by translate
-    assert "octahedron: 8 triangles, 6 vertices, world bounds (-1, -1, -1) .. (1, 1, 1)" in out
+    # normals = "auto": the octahedron's faces meet at 109 degrees, so each of its 6 corners is split 4 ways
+    assert "octahedron: 8 triangles, 24 vertices, world bounds (-1, -1, -1) .. (1, 1, 1)" in out
     assert not list(tmp_path.glob("*.png"))
 
 

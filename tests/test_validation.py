@@ -302,7 +302,7 @@ def test_light_attributes_are_checked_when_changed_later():
     (lambda: Camera.perspective(eye=(0, 0, 2e30)), r"Camera eye\[2\] must be at most 1e\+30"),
     (lambda: Camera.perspective(target=(np.nan, 0, 0)), r"Camera target\[0\] must be finite"),
     (lambda: Camera("fisheye", {}, (0, 0, 1), (0, 0, 0), (0, 1, 0)),
-     re.escape("Camera projection must be one of 'perspective', 'orthographic'; got 'fisheye'")),
+     re.escape("Camera projection must be one of 'perspective', 'orthographic', 'frustum'; got 'fisheye'")),
 ])
 def test_camera_arguments(make, pattern):
     with raises(CameraError, pattern):
