@@ -244,18 +244,20 @@ def _split(positions, faces, mode, crease_angle, given_normals, corner_key):
     if mode != "face" and corner_key is None and (mode == "vertex" or given_normals is not None):
         return None, None, faces, given_normals if mode == "auto" else None
     count = len(faces)
-    if mode == "face":
-        group = np.arange(3 * count, dtype=np.int64).reshape(count, 3)
-    elif mode == "auto" and given_normals is None:
-        group, group_normals = _crease_groups(positions, faces, crease_angle)
+    if mode == "face":  # every corner its own vertex, in corner order
+        corners = np.arange(3 * count, dtype=np.int64)
+        new_faces = corners.reshape(count, 3)
     else:
-        group = faces.astype(np.int64)
-    columns = [faces.ravel().astype(np.int64), group.ravel()]
-    if corner_key is not None:
-        columns.append(corner_key.ravel().astype(np.int64))
-    rank = _ranks(columns)
-    corners = np.unique(rank, return_index=True)[1]  # the first corner of each new vertex
-    new_faces = rank.reshape(count, 3)
+        if mode == "auto" and given_normals is None:
+            group, group_normals = _crease_groups(positions, faces, crease_angle)
+        else:
+            group = faces.astype(np.int64)
+        columns = [faces.ravel().astype(np.int64), group.ravel()]
+        if corner_key is not None:
+            columns.append(corner_key.ravel().astype(np.int64))
+        rank = _ranks(columns)
+        corners = np.unique(rank, return_index=True)[1]  # the first corner of each new vertex
+        new_faces = rank.reshape(count, 3)
     source = faces.ravel()[corners]
     if mode == "face":
         normals = _unit_face_normals(positions, faces)[0][corners // 3]
