@@ -181,7 +181,12 @@ class Scene:
         identity when None) in its own material. Either every part is added or, on an error,
         none is.
         """
-        parts = asset if isinstance(asset, (list, tuple)) else load_asset(asset, normals, crease_angle)
+        if isinstance(asset, AssetPart):
+            parts = [asset]
+        elif isinstance(asset, (list, tuple)):
+            parts = asset
+        else:
+            parts = load_asset(asset, normals, crease_angle)
         for i, part in enumerate(parts):
             if not isinstance(part, AssetPart):
                 raise RasterTypeError(f"Scene.add_asset parts[{i}] must be a raster.AssetPart; got "

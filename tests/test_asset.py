@@ -293,6 +293,7 @@ def test_add_asset_adds_every_part_as_its_own_object(glb):
         assert scene.objects[index].material.diffuse.tolist() == part.material.diffuse.tolist()
     more, _ = quiet(scene.add_asset, parts)  # the parts load_asset returned, added again
     assert more == [3, 4, 5] and scene.objects[3].mesh is parts[0].mesh
+    assert quiet(scene.add_asset, parts[1])[0] == [6]  # or one of them
 
 
 def test_add_asset_adds_all_parts_or_none():
