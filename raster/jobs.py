@@ -83,41 +83,43 @@ def expand_inputs(arguments):
 
 def load_input(item, width=None, height=None):
     """(scene, width, height) for an Input; width and height override the scene file's size."""
-    from .mesh import load_mesh
+    from .asset import load_asset
     from .scenefile import load_scene
 
     if item.kind == "scene":
         scene, scene_width, scene_height = load_scene(item.path)
         return scene, width or scene_width, height or scene_height
     width, height = width or MESH_SIZE, height or MESH_SIZE
-    return mesh_scene(load_mesh(item.path), width, height), width, height
+    return mesh_scene(load_asset(item.path), width, height), width, height
 
 
-def mesh_scene(mesh, width, height):
-    """A Scene showing `mesh`: its bounding sphere fills the view, a key light and a camera-space fill light.
+def mesh_scene(parts, width, height):
+    """A Scene showing a mesh file's parts (load_asset), each its own object: the bounding sphere of all of
+    them fills the view, lit by a key light and a camera-space fill light.
 
-    The mesh's own material (OBJ/MTL) is used if it has one, else a neutral grey; drawn
-    double-sided, since meshes from files are often open or inconsistently wound.
+    Each part keeps its own material (OBJ/MTL, glTF), texture and colours; a part without one is a neutral
+    grey. All are drawn double-sided, since meshes from files are often open or inconsistently wound.
     """
-    from .camera import Camera
     from .light import Light
     from .material import Material
     from .scene import Scene
 
     toward_eye = np.array([0.5, 0.35, 1.0]) / np.linalg.norm([0.5, 0.35, 1.0])  # a three-quarter view from above
-    camera = Camera.framing(mesh, fovy=MESH_FOVY, direction=toward_eye, aspect=width / height)
     up = np.array([0.0, 1.0, 0.0])
     right = np.cross(up, toward_eye)
     key = Light(position=(*(toward_eye + 0.9 * up - 0.6 * right), 0.0), ambient=(0.15, 0.15, 0.15),
                 diffuse=(0.85, 0.85, 0.85), specular=(0.6, 0.6, 0.6), space="world")
     fill = Light(position=(0.5, -0.2, 1.0, 0.0), ambient=(0.0, 0.0, 0.0), diffuse=(0.35, 0.35, 0.35),
                  specular=(0.0, 0.0, 0.0), space="camera")
-    source = mesh.material or Material(ambient=(0.2, 0.2, 0.2), diffuse=(0.75, 0.75, 0.75),
-                                       specular=(0.25, 0.25, 0.25), shininess=32.0)
-    material = Material(ambient=source.ambient, diffuse=source.diffuse, specular=source.specular,
-                        shininess=source.shininess, shading=source.shading, model=source.model, double_sided=True)
-    scene = Scene(camera=camera, lights=[key, fill], background=(1.0, 1.0, 1.0))
-    scene.add(mesh, material)
+    grey = Material(ambient=(0.2, 0.2, 0.2), diffuse=(0.75, 0.75, 0.75), specular=(0.25, 0.25, 0.25), shininess=32.0)
+    scene = Scene(lights=[key, fill], background=(1.0, 1.0, 1.0))
+    for part in parts:
+        source = part.material or grey
+        material = Material(ambient=source.ambient, diffuse=source.diffuse, specular=source.specular,
+                            shininess=source.shininess, shading=source.shading, model=source.model,
+                            double_sided=True, diffuse_texture=source.diffuse_texture)
+        scene.add(part.mesh, material, part.world_from_object)
+    scene.frame(fovy=MESH_FOVY, direction=toward_eye, aspect=width / height)
     return scene
 
 
@@ -279,7 +281,7 @@ def error_message(exc, path, debug):
     if not isinstance(exc, RasterError):  # a bug, not the user's input: say so
         return (f"{path}: internal error: {type(exc).__name__}: {exc}"
                 + ("" if debug else " (rerun with --debug for the traceback)"))
-    message = str(exc).removeprefix("load_mesh: ")
+    message = str(exc).removeprefix("load_asset: ").removeprefix("load_mesh: ")
     return message if message.startswith(path) else f"{path}: {message}"
 
 

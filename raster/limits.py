@@ -43,5 +43,8 @@ MAX_TRANSFORMED = 1e60
 # carry the normals: condition number and scale (largest singular value) bounds.
 MAX_CONDITION = 1e12
 SCALE_RANGE = (1.0 / MAX_VALUE, MAX_VALUE)
+# Texture coordinates are at most this in size, so that texel coordinates (u times a size up to
+# 16384) stay below 2^35: exact in float64 and far inside int64 when a kernel converts them.
+MAX_UV = 2.0**20
 # max(n.h, 0) can exceed 1 by a few ulps; raised to a larger power it would overflow to inf.
 MAX_SHININESS = 1e6

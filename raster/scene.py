@@ -8,8 +8,11 @@ checked as packed: nothing reaches compiled code that was not validated in
 the form it is in there.
 """
 
+import warnings
+
 import numpy as np
 
+from .asset import AssetPart, load_asset
 from .camera import Camera, unit
 from .errors import CameraError, RasterError, RasterTypeError, RasterValueError
 from .layout import FrameData, Geometry, Lights, Materials, Transforms
@@ -17,7 +20,7 @@ from .light import Light
 from .lighting import LIGHT_KINDS, MODELS
 from .limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX_VALUE, SCALE_RANGE
 from .material import Material
-from .mesh import Mesh
+from .mesh import DEFAULT_CREASE_ANGLE, Mesh
 from .shading import KERNELS
 from .validate import matrix4, rgb
 
@@ -121,15 +124,28 @@ class Scene:
     def add(self, mesh, material=None, transform=None):
         """Add `mesh` drawn with `material` placed by the 4x4 `transform` (world_from_object).
 
-        material=None takes the mesh file's material if it had one, else `Material()`.
-        Returns the object's index, the value `Frame.object_id` reports for its pixels.
+        mesh: a raster.Mesh, or a trimesh.Trimesh (converted by Mesh.from_trimesh, with
+        its uv, colours and material; for a file or trimesh.Scene of several parts use
+        add_asset). material=None takes the mesh file's material if it had one, else
+        `Material()`. Returns the object's index, the value `Frame.object_id` reports
+        for its pixels.
         """
         if not isinstance(mesh, Mesh):
-            raise RasterTypeError(f"Scene.add mesh must be a raster.Mesh; got {type(mesh).__name__}")
+            if type(mesh).__module__.split(".")[0] != "trimesh":
+                raise RasterTypeError(f"Scene.add mesh must be a raster.Mesh or a trimesh.Trimesh; "
+                                      f"got {type(mesh).__name__}")
+            mesh = Mesh.from_trimesh(mesh)
         if material is None:
             material = mesh.material if mesh.material is not None else Material()
         if not isinstance(material, Material):
             raise RasterTypeError(f"Scene.add material must be a raster.Material; got {type(material).__name__}")
+        if material.diffuse_texture is not None and mesh.uv is None:
+            raise RasterValueError(f"Scene.add: the material has a diffuse_texture, but the mesh {mesh!r} has no "
+                                   f"uv (texture coordinates) to sample it by")
+        if material.diffuse_texture is not None or mesh.colors is not None:
+            # Until the renderer's texture and vertex-colour kernels land, say what it leaves out.
+            warnings.warn("Scene.add: textures and vertex colours are not drawn by this version of the renderer "
+                          "yet; the object is drawn in its material's colours", stacklevel=2)
         self._faces += len(mesh.faces)
         self._vertices += len(mesh.positions)
         try:
@@ -140,6 +156,34 @@ class Scene:
             self._vertices -= len(mesh.positions)
             raise
         return len(self._objects) - 1
+
+    def add_asset(self, asset, transform=None, *, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
+        """Add every part of an asset, each its own object; returns their indices (a list).
+
+        asset: a mesh file path, a trimesh.Scene or trimesh.Trimesh (read by raster.load_asset
+        with `normals` and `crease_angle`), or a list of raster.AssetPart as load_asset returns.
+        Each part is placed by transform @ part.world_from_object (transform: world_from_asset,
+        identity when None) in its own material. Either every part is added or, on an error,
+        none is.
+        """
+        if isinstance(asset, AssetPart):
+            parts = [asset]
+        elif isinstance(asset, (list, tuple)):
+            parts = asset
+        else:
+            parts = load_asset(asset, normals, crease_angle)
+        for i, part in enumerate(parts):
+            if not isinstance(part, AssetPart):
+                raise RasterTypeError(f"Scene.add_asset parts[{i}] must be a raster.AssetPart; got "
+                                      f"{type(part).__name__}")
+        world_from_asset = np.eye(4) if transform is None else matrix4("transform", transform, RasterValueError)
+        count, faces, vertices = len(self._objects), self._faces, self._vertices
+        try:
+            return [self.add(part.mesh, part.material, world_from_asset @ part.world_from_object) for part in parts]
+        except RasterError:
+            del self._objects[count:]
+            self._faces, self._vertices = faces, vertices
+            raise
 
     @property
     def objects(self):
