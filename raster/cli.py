@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import viewer
 from .errors import RasterError
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
@@ -128,6 +129,7 @@ def build_parser():
     demo.add_argument("-o", "--output", default="demo.png", help="image file to write (default demo.png)")
     demo.add_argument("--size", type=_positive_int, default=512, help="height of each panel in pixels (default 512)")
     demo.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    viewer.add_view_parser(commands)
     return parser
 
 
@@ -137,7 +139,7 @@ def main(argv=None):
     except UsageError as exc:
         print(exc, file=sys.stderr)
         return EXIT_USAGE
-    command = {"render": render_command, "info": info_command, "demo": demo_command}[args.command]
+    command = {"render": render_command, "info": info_command, "demo": demo_command, "view": viewer.run_view}[args.command]
     try:
         return command(args)
     except UsageError as exc:

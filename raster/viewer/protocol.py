@@ -1,0 +1,174 @@
+"""The viewer's WebSocket protocol: every message from the browser is checked here, before it touches state.
+
+Browser -> server: one JSON object per text message, at most MAX_MESSAGE bytes,
+with a "type" and that type's fields (MESSAGES below). Every message may also
+carry "t" (the browser's performance.now() in ms when the input happened,
+echoed in the next frame's header to measure latency) and "preview" (true while
+the user drags: the server may answer with faster, coarser frames and refines
+once the motion stops).
+
+  resize     width, height              the canvas size in pixels (ignored with --width/--height)
+  orbit      yaw, pitch                 degrees about the up axis and across it (the eye moves up for pitch > 0)
+  pan        x, y                       fractions of the view's height (the scene follows the pointer)
+  zoom       factor                     > 1 moves away from the target, < 1 toward it
+  reset                                 the camera of the input again
+  material   object, shading?, model?, shininess?, ambient?, diffuse?, specular?, double_sided?
+  mesh       object, subdivisions?, normals?     rebuild a primitive or reload a mesh file's normals
+  light      light, enabled?, position?, space?, ambient?, diffuse?, specular?, attenuation?
+  display    aov?, samples?             what is shown: color, depth, normals, ids; anti-aliasing samples
+  ack        seq                        the frame numbered seq is on screen: the next may be sent
+  save_image                            answered with a PNG of the current view at full size
+  save_scene                            answered with a scene file raster render reproduces
+
+`parse(text)` returns the message as a dict of checked Python values (floats,
+ints, bools, str, lists of floats), with the optional common fields filled in;
+anything else raises MessageError naming the field and what was expected.
+Whether an object or light index exists, and the ranges raster itself enforces
+(a shininess, an attenuation), are checked by the state, against the scene.
+
+Server -> browser: text messages {"type": "state" | "error" | "file", ...} and
+binary frames: a 4-byte big-endian header length, a UTF-8 JSON header, then
+the payload (a JPEG or PNG image). `pack_binary(header, payload)` builds one.
+"""
+
+import json
+import math
+import struct
+
+AOVS = ("color", "depth", "normals", "ids")
+NORMALS = ("true", "face", "vertex")
+SPACES = ("world", "camera")
+SHADINGS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
+MODELS = ("blinn-phong", "phong")
+MAX_MESSAGE = 64 * 1024
+MIN_SIZE, MAX_SIZE = 16, 4096  # canvas pixels per side
+MAX_SUBDIVISIONS = 7  # tetra_sphere: 65,536 triangles; icosphere: 327,680
+MAX_COORDINATE = 1e12  # light positions, colours and attenuation: finite, and far beyond any useful value
+
+
+class MessageError(ValueError):
+    """A message from the browser that cannot be carried out; the reply names the field and the reason."""
+
+
+def _number(low, high, *, low_open=False):
+    def check(name, value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise MessageError(f"{name} must be a number; got {_show(value)}")
+        value = float(value)
+        below = value <= low if low_open else value < low
+        if not math.isfinite(value) or below or value > high:
+            interval = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+            raise MessageError(f"{name} must be in {interval}; got {_show(value)}")
+        return value
+    return check
+
+
+def _integer(low, high):
+    def check(name, value):
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise MessageError(f"{name} must be an integer from {low} to {high}; got {_show(value)}")
+        return value
+    return check
+
+
+def _boolean(name, value):
+    if not isinstance(value, bool):
+        raise MessageError(f"{name} must be true or false; got {_show(value)}")
+    return value
+
+
+def _choice(names):
+    def check(name, value):
+        if value not in names or not isinstance(value, str):
+            raise MessageError(f"{name} must be one of {', '.join(map(repr, names))}; got {_show(value)}")
+        return value
+    return check
+
+
+def _numbers(count, element):
+    def check(name, value):
+        if not isinstance(value, list) or len(value) != count:
+            raise MessageError(f"{name} must be a list of {count} numbers; got {_show(value)}")
+        return [element(f"{name}[{i}]", v) for i, v in enumerate(value)]
+    return check
+
+
+_index = _integer(0, 1 << 20)
+_colour = _numbers(3, _number(0.0, MAX_COORDINATE))
+_common = {"t": _number(0.0, 1e15), "preview": _boolean}
+
+# type -> (required fields, optional fields); each field name -> its check.
+MESSAGES = {
+    "resize": ({"width": _integer(MIN_SIZE, MAX_SIZE), "height": _integer(MIN_SIZE, MAX_SIZE)}, {}),
+    "orbit": ({}, {"yaw": _number(-360.0, 360.0), "pitch": _number(-180.0, 180.0)}),
+    "pan": ({}, {"x": _number(-10.0, 10.0), "y": _number(-10.0, 10.0)}),
+    "zoom": ({"factor": _number(0.01, 100.0)}, {}),
+    "reset": ({}, {}),
+    "material": ({"object": _index}, {
+        "shading": _choice(SHADINGS), "model": _choice(MODELS), "shininess": _number(0.0, 1e6, low_open=True),
+        "ambient": _colour, "diffuse": _colour, "specular": _colour, "double_sided": _boolean}),
+    "mesh": ({"object": _index}, {"subdivisions": _integer(0, MAX_SUBDIVISIONS), "normals": _choice(NORMALS)}),
+    "light": ({"light": _index}, {
+        "enabled": _boolean, "position": _numbers(4, _number(-MAX_COORDINATE, MAX_COORDINATE)),
+        "space": _choice(SPACES), "ambient": _colour, "diffuse": _colour, "specular": _colour,
+        "attenuation": _colour}),
+    "display": ({}, {"aov": _choice(AOVS), "samples": _integer(1, 64)}),
+    "ack": ({"seq": _integer(0, 1 << 53)}, {}),
+    "save_image": ({}, {}),
+    "save_scene": ({}, {}),
+}
+# Messages that change something only when they carry at least one optional field.
+NEEDS_A_FIELD = ("orbit", "pan", "material", "mesh", "light", "display")
+
+
+def _reject_constant(name):
+    raise MessageError(f"{name} is not a number JSON allows")
+
+
+def parse(text):
+    """The checked message in `text` (see the module docstring); raises MessageError."""
+    if len(text.encode("utf-8", "surrogatepass")) > MAX_MESSAGE:
+        raise MessageError(f"message too long: at most {MAX_MESSAGE} bytes")
+    try:
+        message = json.loads(text, parse_constant=_reject_constant)
+    except MessageError:
+        raise
+    except (ValueError, RecursionError) as exc:
+        raise MessageError(f"not valid JSON: {exc}") from None
+    if not isinstance(message, dict):
+        raise MessageError(f"a message must be a JSON object with a \"type\"; got {_show(message)}")
+    kind = message.get("type")
+    if kind not in MESSAGES or not isinstance(kind, str):
+        raise MessageError(f"type must be one of {', '.join(MESSAGES)}; got {_show(kind)}")
+    required, optional = MESSAGES[kind]
+    valid = {"type", *required, *optional, *_common}
+    unknown = [name for name in message if name not in valid]
+    if unknown:
+        raise MessageError(f"{kind}: unknown field {_show(unknown[0])}; expected "
+                           f"{', '.join(sorted(valid - {'type'})) or 'no fields'}")
+    checked = {"type": kind, "t": None, "preview": False}
+    for name, check in {**required, **optional, **_common}.items():
+        if name in message:
+            checked[name] = check(f"{kind}.{name}", message[name])
+        elif name in required:
+            raise MessageError(f"{kind}: missing field {name!r}")
+    if kind in NEEDS_A_FIELD and not any(name in message for name in optional):
+        raise MessageError(f"{kind}: give at least one of {', '.join(optional)}")
+    return checked
+
+
+def pack_binary(header, payload):
+    """A binary message: 4-byte big-endian length of the JSON header, the header, the payload."""
+    encoded = json.dumps(header, separators=(",", ":")).encode("utf-8")
+    return struct.pack(">I", len(encoded)) + encoded + payload
+
+
+def unpack_binary(data):
+    """(header dict, payload bytes) of a message built by pack_binary."""
+    (length,) = struct.unpack(">I", data[:4])
+    return json.loads(data[4:4 + length].decode("utf-8")), data[4 + length:]
+
+
+def _show(value):
+    text = json.dumps(value) if isinstance(value, (dict, list, str, bool, type(None))) else repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."

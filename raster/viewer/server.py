@@ -1,0 +1,367 @@
+"""The viewer's web server (aiohttp): the page, its two static files and one WebSocket per tab.
+
+  GET /           static/index.html; needs ?token=TOKEN
+  GET /viewer.js, /viewer.css   the page's script and style (the package's own files, nothing else)
+  GET /ws         the WebSocket (protocol.py); needs ?token=TOKEN and, from a browser, an Origin of this server
+
+TOKEN is random per server (secrets.token_urlsafe), printed in the URL as
+Jupyter does, so another local user or a web page cannot open or drive the
+view. Bound to a loopback address, requests must also name a loopback host
+(against DNS rebinding). Every response carries a Content-Security-Policy
+allowing only this server, and no Referer leaves the page.
+
+Each tab is a Session with its own ViewState and FrameRenderer. Frames are
+rendered off the event loop, in one worker thread shared by all tabs (raster's
+parallel loops use every core anyway), newest state first: a frame is sent only
+once the page has acknowledged the previous one (`ack`), so when the browser
+falls behind, the states in between are never rendered and only the newest
+frame is sent. While the user drags (messages with "preview": true) frames are
+JPEG, at the largest of PREVIEW_SCALES of the full size whose predicted cost
+(measured per pixel on this tab's earlier frames) fits PREVIEW_BUDGET; when no
+motion has come for REFINE_DELAY, a full-size lossless PNG frame follows.
+
+`ViewerServer.start(host, port)` returns the URL and `stop()` closes every tab;
+`ServerThread` runs one on a background thread (tests, notebooks);
+`serve(...)` is `raster view`'s: it prints the URL, opens the browser and runs
+until SIGINT or SIGTERM.
+"""
+
+import asyncio
+import concurrent.futures
+import contextlib
+import hmac
+import secrets
+import signal
+import sys
+import threading
+import time
+import traceback
+import webbrowser
+from collections import deque
+from importlib import resources
+from urllib.parse import urlsplit
+
+from aiohttp import WSCloseCode, WSMsgType, web
+
+import raster
+
+from .frames import SAMPLES_AVAILABLE, FrameRenderer, encode, shown
+from .protocol import MESSAGES, MessageError, pack_binary, parse
+from .scenewriter import scene_toml
+from .state import ViewState
+
+STATIC_FILES = {"viewer.js": "text/javascript", "viewer.css": "text/css"}
+LOOPBACK_NAMES = ("127.0.0.1", "localhost", "::1")
+PREVIEW_SCALES = (1.0, 0.5, 0.25)
+PREVIEW_BUDGET = 0.025  # seconds for a frame while dragging (render + encode): 40 fps
+REFINE_DELAY = 0.15  # seconds without motion before the full-size frame
+ACK_TIMEOUT = 2.0  # a page that stops acknowledging still gets a frame this often
+MAX_FRAME_MESSAGE = 1 << 20  # aiohttp closes a tab sending more; protocol.parse refuses > 64 KiB politely
+MOTION = ("orbit", "pan", "zoom")  # changes the page needs no new "state" message for
+assert set(MOTION) <= set(MESSAGES)
+
+
+def _is_loopback(host):
+    return host in LOOPBACK_NAMES or host.startswith("127.")
+
+
+def _url_host(host):
+    if host in ("", "0.0.0.0"):
+        return "127.0.0.1"
+    if host == "::":
+        return "[::1]"
+    return f"[{host}]" if ":" in host else host
+
+
+class Session:
+    """One tab: its WebSocket, view state and frames (see the module docstring)."""
+
+    def __init__(self, server, ws):
+        self.server = server
+        self.ws = ws
+        self.state = ViewState(server.template, server.size, SAMPLES_AVAILABLE)
+        self.frames = FrameRenderer()
+        self.wake = asyncio.Event()
+        self.seq = 0
+        self.in_flight = None  # the seq of the frame sent and not yet acknowledged
+        self.sent_version, self.sent_full = -1, False
+        self.moving_until = 0.0
+        self.render_cost = self.jpeg_cost = None  # seconds per pixel
+        self.sent_at = deque(maxlen=256)
+
+    async def run(self):
+        await self.send_json(self.state.describe())
+        renderer = asyncio.create_task(self.render_loop())
+        try:
+            async for message in self.ws:
+                if message.type == WSMsgType.TEXT:
+                    await self.handle(message.data)
+                elif message.type == WSMsgType.BINARY:
+                    await self.error("binary messages are not accepted; send JSON text", None)
+        finally:
+            renderer.cancel()
+            with contextlib.suppress(asyncio.CancelledError, ConnectionError):
+                await renderer
+
+    async def send_json(self, value):
+        if not self.ws.closed:
+            await self.ws.send_json(value)
+
+    async def error(self, text, kind):
+        await self.send_json({"type": "error", "message": text, "in": kind})
+
+    async def handle(self, text):
+        loop = asyncio.get_running_loop()
+        try:
+            message = parse(text)
+        except MessageError as exc:
+            return await self.error(str(exc), None)
+        kind = message["type"]
+        if kind == "ack":
+            if message["seq"] == self.in_flight:
+                self.in_flight = None
+                self.wake.set()
+            return
+        try:
+            if kind == "save_image":
+                return await self.save_image()
+            if kind == "save_scene":
+                return await self.send_json({"type": "file", "filename": f"{self.state.template.name}-view.toml",
+                                             "mime": "application/toml", "text": scene_toml(self.state)})
+            if kind == "mesh":
+                await loop.run_in_executor(None, self.state.prepare, message)
+            self.state.apply(message)
+        except (MessageError, raster.RasterError) as exc:
+            await self.error(str(exc), kind)
+            return await self.send_json(self.state.describe())  # the page shows the state as it is
+        except Exception as exc:  # a bug: report it, keep serving
+            traceback.print_exc()
+            return await self.error(f"internal error: {type(exc).__name__}: {exc}", kind)
+        self.moving_until = loop.time() + self.server.refine_delay if message["preview"] else 0.0
+        if kind not in MOTION:
+            await self.send_json(self.state.describe())
+        self.wake.set()
+
+    def preview_scale(self):
+        if self.render_cost is None:
+            return PREVIEW_SCALES[1]
+        pixels = self.state.width * self.state.height
+        for scale in PREVIEW_SCALES:
+            if (self.render_cost + (self.jpeg_cost or 0.0)) * pixels * scale * scale <= self.server.preview_budget:
+                return scale
+        return PREVIEW_SCALES[-1]
+
+    def _render(self, spec, fmt):
+        """Render thread: the frame's bytes and its render and encode times."""
+        start = time.perf_counter()
+        frame = self.frames.render(spec)
+        rendered = time.perf_counter()
+        data = encode(shown(frame, spec.aov), fmt)
+        return data, rendered - start, time.perf_counter() - rendered
+
+    async def render_loop(self):
+        loop = asyncio.get_running_loop()
+        while True:
+            if self.in_flight is None:
+                await self.wake.wait()
+            else:
+                try:
+                    await asyncio.wait_for(self.wake.wait(), ACK_TIMEOUT)
+                except TimeoutError:
+                    self.in_flight = None
+            self.wake.clear()
+            if self.in_flight is not None:
+                continue
+            moving = loop.time() < self.moving_until
+            if self.sent_version == self.state.version and (self.sent_full or moving):
+                continue
+            scale = self.preview_scale() if moving else 1.0
+            spec, version = self.state.frame_spec(scale), self.state.version
+            fmt = "jpeg" if moving else "png"
+            try:
+                data, render_s, encode_s = await loop.run_in_executor(self.server.executor, self._render, spec, fmt)
+            except raster.RasterError as exc:  # e.g. zoomed out beyond the coordinates raster supports
+                self.sent_version, self.sent_full = version, True
+                await self.error(str(exc), "render")
+                continue
+            pixels = spec.width * spec.height
+            self.render_cost = render_s / pixels
+            if fmt == "jpeg":
+                self.jpeg_cost = encode_s / pixels
+            now = time.perf_counter()
+            self.sent_at.append(now)
+            self.seq += 1
+            self.in_flight = self.seq
+            header = dict(kind="frame", seq=self.seq, width=spec.width, height=spec.height,
+                          full_width=self.state.width, full_height=self.state.height, format=fmt,
+                          render_ms=render_s * 1e3, encode_ms=encode_s * 1e3,
+                          fps=sum(1 for t in self.sent_at if now - t < 1.0), triangles=spec.triangles,
+                          input_t=spec.input_time, preview=moving, aov=spec.aov, version=version)
+            await self.ws.send_bytes(pack_binary(header, data))
+            self.sent_version, self.sent_full = version, not moving
+            if moving:
+                loop.call_later(max(0.0, self.moving_until - loop.time()) + 0.005, self.wake.set)
+
+    async def save_image(self):
+        loop = asyncio.get_running_loop()
+        spec = self.state.frame_spec()
+        data, _, _ = await loop.run_in_executor(self.server.executor, self._render, spec, "png")
+        header = dict(kind="file", filename=f"{self.state.template.name}.png", mime="image/png",
+                      width=spec.width, height=spec.height)
+        await self.ws.send_bytes(pack_binary(header, data))
+
+
+class ViewerServer:
+    """Serves one Template to any number of tabs (see the module docstring)."""
+
+    def __init__(self, template, *, size=None, token=None, preview_budget=PREVIEW_BUDGET,
+                 refine_delay=REFINE_DELAY):
+        self.template = template
+        self.size = size  # (width, height) fixed by --width/--height, or None to follow the window
+        self.token = token or secrets.token_urlsafe(24)
+        self.preview_budget = preview_budget
+        self.refine_delay = refine_delay
+        self.sessions = set()
+        self.executor = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="raster-view-render")
+        folder = resources.files(__package__) / "static"
+        self._files = {name: (folder / name).read_bytes() for name in ("index.html", *STATIC_FILES)}
+        self._runner = None
+        self.url = None
+        self.loopback = True
+
+    def application(self):
+        app = web.Application(middlewares=[self._guard])
+        app.router.add_get("/", self._page)
+        for name in STATIC_FILES:
+            app.router.add_get("/" + name, self._static)
+        app.router.add_get("/ws", self._websocket)
+        app.on_response_prepare.append(self._headers)
+        return app
+
+    async def start(self, host="127.0.0.1", port=0):
+        """Listen on host:port (0: a free port); returns the URL with the token."""
+        self.loopback = _is_loopback(host)
+        self._runner = web.AppRunner(self.application(), handle_signals=False, access_log=None)
+        await self._runner.setup()
+        await web.TCPSite(self._runner, host, port).start()
+        bound_port = self._runner.addresses[0][1]
+        self.url = f"http://{_url_host(host)}:{bound_port}/?token={self.token}"
+        # Compile (or load from Numba's cache) the pipeline while the browser starts.
+        self.executor.submit(FrameRenderer().render, ViewState(self.template).frame_spec(0.1))
+        return self.url
+
+    async def stop(self):
+        for session in list(self.sessions):
+            await session.ws.close(code=WSCloseCode.GOING_AWAY, message=b"the viewer stopped")
+        if self._runner is not None:
+            await self._runner.cleanup()
+        self.executor.shutdown(wait=False, cancel_futures=True)
+
+    @web.middleware
+    async def _guard(self, request, handler):
+        if self.loopback and not _is_loopback(request.url.host or ""):
+            raise web.HTTPForbidden(text=f"raster view answers only to a loopback host name, not {request.host!r}")
+        return await handler(request)
+
+    async def _headers(self, request, response):
+        response.headers["Cache-Control"] = "no-store"
+        response.headers["Referrer-Policy"] = "no-referrer"
+        response.headers["X-Content-Type-Options"] = "nosniff"
+        response.headers["Content-Security-Policy"] = (
+            f"default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' blob: data:; "
+            f"connect-src 'self' ws://{request.host}; frame-ancestors 'self'; base-uri 'none'; form-action 'none'")
+
+    def _require_token(self, request):
+        given = request.query.get("token", "").encode("utf-8", "surrogateescape")
+        if not hmac.compare_digest(given, self.token.encode("ascii")):
+            raise web.HTTPForbidden(text="raster view: open the URL it printed, with its ?token=...")
+
+    async def _page(self, request):
+        self._require_token(request)
+        return web.Response(body=self._files["index.html"], content_type="text/html", charset="utf-8")
+
+    async def _static(self, request):
+        name = request.path.lstrip("/")
+        return web.Response(body=self._files[name], content_type=STATIC_FILES[name], charset="utf-8")
+
+    async def _websocket(self, request):
+        self._require_token(request)
+        origin = request.headers.get("Origin")
+        if origin is not None and urlsplit(origin).netloc != request.host:
+            raise web.HTTPForbidden(text=f"raster view: a WebSocket from {origin!r} is not allowed")
+        ws = web.WebSocketResponse(max_msg_size=MAX_FRAME_MESSAGE, heartbeat=30.0)
+        await ws.prepare(request)
+        session = Session(self, ws)
+        self.sessions.add(session)
+        try:
+            await session.run()
+        except ConnectionError:
+            pass  # the tab went away mid-frame
+        finally:
+            self.sessions.discard(session)
+        return ws
+
+
+class ServerThread:
+    """A ViewerServer on its own event loop in a daemon thread; `stop()` (or leaving a `with`) ends it."""
+
+    def __init__(self, template, host="127.0.0.1", port=0, **options):
+        self.server = ViewerServer(template, **options)
+        self._loop = asyncio.new_event_loop()
+        self._started = threading.Event()
+        self._error = None
+        self._thread = threading.Thread(target=self._run, args=(host, port), daemon=True, name="raster-view")
+        self._thread.start()
+        self._started.wait()
+        if self._error is not None:
+            raise self._error
+
+    @property
+    def url(self):
+        return self.server.url
+
+    def _run(self, host, port):
+        asyncio.set_event_loop(self._loop)
+        try:
+            self._loop.run_until_complete(self.server.start(host, port))
+        except BaseException as exc:
+            self._error = exc
+            self._started.set()
+            return
+        self._started.set()
+        self._loop.run_forever()
+        self._loop.run_until_complete(self.server.stop())
+        self._loop.close()
+
+    def stop(self):
+        if self._thread.is_alive():
+            self._loop.call_soon_threadsafe(self._loop.stop)
+            self._thread.join()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.stop()
+
+
+def serve(template, host="127.0.0.1", port=0, size=None, open_browser=True, out=sys.stdout):
+    """Run the viewer until SIGINT or SIGTERM: print the URL, open the browser; returns 0."""
+
+    async def main():
+        server = ViewerServer(template, size=size)
+        url = await server.start(host, port)
+        print(f"raster view: serving {template.name} at {url}", file=out, flush=True)
+        print("raster view: press Ctrl-C to stop", file=out, flush=True)
+        if open_browser:
+            threading.Thread(target=webbrowser.open, args=(url,), daemon=True).start()
+        stopping = asyncio.Event()
+        loop = asyncio.get_running_loop()
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            loop.add_signal_handler(signum, stopping.set)
+        await stopping.wait()
+        print("raster view: stopping", file=out, flush=True)
+        await server.stop()
+
+    asyncio.run(main())
+    return 0
