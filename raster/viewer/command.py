@@ -12,9 +12,6 @@ reports. aiohttp is imported only here, when the command runs.
 import argparse
 import sys
 
-LOOPBACK = ("127.0.0.1", "localhost", "::1")
-
-
 def _port(text):
     try:
         value = int(text)
@@ -59,14 +56,14 @@ def add_view_parser(commands):
 def run_view(args, out=sys.stdout):
     """Run `raster view` with parsed `args`; returns the exit status."""
     from .inputs import open_input
-    from .server import serve
+    from .server import is_loopback, serve
 
     if (args.width is None) != (args.height is None):
         print("raster view: give --width and --height together (or neither, to follow the window)",
               file=sys.stderr)
         return 2
     template = open_input(args.input)
-    if args.host not in LOOPBACK:
+    if not is_loopback(args.host):
         print(f"raster view: warning: listening on {args.host}, not only this machine: anyone who can reach it "
               "and has the URL with its token can drive the viewer", file=sys.stderr)
     size = (args.width, args.height) if args.width is not None else None

@@ -61,7 +61,8 @@ MOTION = ("orbit", "pan", "zoom")  # changes the page needs no new "state" messa
 assert set(MOTION) <= set(MESSAGES)
 
 
-def _is_loopback(host):
+def is_loopback(host):
+    """Whether `host` names this machine only (127.0.0.0/8, ::1, localhost)."""
     return host in LOOPBACK_NAMES or host.startswith("127.")
 
 
@@ -240,7 +241,7 @@ class ViewerServer:
 
     async def start(self, host="127.0.0.1", port=0):
         """Listen on host:port (0: a free port); returns the URL with the token."""
-        self.loopback = _is_loopback(host)
+        self.loopback = is_loopback(host)
         self._runner = web.AppRunner(self.application(), handle_signals=False, access_log=None)
         await self._runner.setup()
         await web.TCPSite(self._runner, host, port).start()
@@ -259,7 +260,7 @@ class ViewerServer:
 
     @web.middleware
     async def _guard(self, request, handler):
-        if self.loopback and not _is_loopback(request.url.host or ""):
+        if self.loopback and not is_loopback(request.url.host or ""):
             raise web.HTTPForbidden(text=f"raster view answers only to a loopback host name, not {request.host!r}")
         return await handler(request)
 

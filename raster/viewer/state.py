@@ -252,7 +252,8 @@ class ViewState:
         return target, source, self.template.library.get(source)
 
     def _mesh(self, m):
-        target, target.source, target.mesh = self._mesh_source(m)
+        target, source, mesh = self._mesh_source(m)
+        target.source, target.mesh = source, mesh
 
     def _light(self, m):
         index = m["light"]
@@ -312,7 +313,7 @@ class ViewState:
                 normal_modes=list(o.source.normal_modes()), max_subdivisions=MAX_SUBDIVISIONS))
         lights = [dict(enabled=s.enabled, **{k: _plain(v) for k, v in light_fields(s.light).items()})
                   for s in self.lights]
-        return dict(type="state", name=self.template.name, width=self.width, height=self.height,
+        return dict(type="state", version=self.version, name=self.template.name, width=self.width, height=self.height,
                     fixed_size=self.fixed_size is not None, triangles=self.triangles,
                     camera=self.camera.describe(), objects=objects, lights=lights,
                     aov=self.aov, aovs=list(AOVS), samples=self.samples,

@@ -1,0 +1,107 @@
+"""A test's browser tab without a browser: the viewer's WebSocket protocol driven from asyncio (aiohttp's client).
+
+`Tab(url)` connects with the URL's token, acknowledges every frame as the page
+does, and keeps the newest "state". `change(**message)` sends a message and
+returns the version the change will be drawn at; `still(version)` waits for
+the full-size lossless frame of that version (or later) and returns its header
+and pixels. Expected images come from raster.render of scenes the tests build
+with the public API, never from the viewer.
+"""
+
+import asyncio
+import io
+import json
+
+import aiohttp
+import imageio.v3 as iio
+
+from raster.viewer.protocol import unpack_binary
+from raster.viewer.server import MOTION
+
+TIMEOUT = 60.0  # seconds: the first frame of a fresh install waits for Numba to compile
+
+
+def ws_url(url, token=True):
+    base, _, query = url.partition("/?")
+    return base.replace("http://", "ws://") + "/ws" + ("?" + query if token else "")
+
+
+class Tab:
+    def __init__(self, url, ack=True):
+        self.url = url
+        self.ack = ack
+        self.state = None
+        self.errors = []
+        self.frames = []  # headers of every frame received
+        self.files = []
+
+    async def __aenter__(self):
+        self.http = aiohttp.ClientSession()
+        self.ws = await self.http.ws_connect(ws_url(self.url))
+        await self.next("state")
+        return self
+
+    async def __aexit__(self, *exc):
+        await self.ws.close()
+        await self.http.close()
+
+    async def send(self, **message):
+        await self.ws.send_str(json.dumps(message))
+
+    async def send_text(self, text):
+        await self.ws.send_str(text)
+
+    async def next(self, kind, timeout=TIMEOUT):
+        """The next message of `kind` ("state", "error", "file", "frame" or "image"); returns (header, payload)
+        for binary ones, the dict for text ones. Frames on the way are acknowledged and recorded."""
+        while True:
+            message = await asyncio.wait_for(self.ws.receive(), timeout)
+            if message.type == aiohttp.WSMsgType.TEXT:
+                value = json.loads(message.data)
+                if value["type"] == "state":
+                    self.state = value
+                elif value["type"] == "error":
+                    self.errors.append(value)
+                elif value["type"] == "file":
+                    self.files.append(value)
+                if value["type"] == kind:
+                    return value
+            elif message.type == aiohttp.WSMsgType.BINARY:
+                header, payload = unpack_binary(message.data)
+                if header["kind"] == "frame":
+                    self.frames.append(header)
+                    if self.ack:
+                        await self.send(type="ack", seq=header["seq"])
+                    if kind == "frame":
+                        return header, payload
+                elif kind == "image":
+                    return header, payload
+            else:
+                raise ConnectionError(f"the viewer closed the WebSocket: {message.type} {message.data}")
+
+    async def change(self, **message):
+        """Send a change; returns the state version that shows it."""
+        version = self.state["version"] + 1
+        await self.send(**message)
+        if message["type"] in MOTION:
+            self.state["version"] = version
+        else:
+            state = await self.next("state")
+            assert state["version"] == version, f"the change {message} was refused: {self.errors[-1:]}"
+        return version
+
+    async def still(self, version=None):
+        """(header, (H, W, 3) uint8 pixels) of the first full-size PNG frame at `version` or later."""
+        version = self.state["version"] if version is None else version
+        while True:
+            header, payload = await self.next("frame")
+            if header["format"] == "png" and header["version"] >= version:
+                return header, decode(payload)
+
+
+def decode(payload):
+    return iio.imread(io.BytesIO(payload), extension=".png")[..., :3]
+
+
+def run(coroutine):
+    return asyncio.run(coroutine)
