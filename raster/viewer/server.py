@@ -57,7 +57,7 @@ PREVIEW_BUDGET = 0.025  # seconds for a frame while dragging (render + encode): 
 REFINE_DELAY = 0.15  # seconds without motion before the full-size frame
 ACK_TIMEOUT = 2.0  # a page that stops acknowledging still gets a frame this often
 MAX_FRAME_MESSAGE = 1 << 20  # aiohttp closes a tab sending more; protocol.parse refuses > 64 KiB politely
-MOTION = ("orbit", "pan", "zoom")  # changes the page needs no new "state" message for
+MOTION = ("orbit", "pan", "zoom")  # changes answered with a "state" message only once the motion stops
 assert set(MOTION) <= set(MESSAGES)
 
 
@@ -89,9 +89,10 @@ class Session:
         self.moving_until = 0.0
         self.render_cost = self.jpeg_cost = None  # seconds per pixel
         self.sent_at = deque(maxlen=256)
+        self.state_sent = None  # the version of the last "state" message
 
     async def run(self):
-        await self.send_json(self.state.describe())
+        await self.send_state()
         renderer = asyncio.create_task(self.render_loop())
         try:
             async for message in self.ws:
@@ -108,6 +109,10 @@ class Session:
         if not self.ws.closed:
             await self.ws.send_json(value)
 
+    async def send_state(self):
+        self.state_sent = self.state.version
+        await self.send_json(self.state.describe())
+
     async def error(self, text, kind):
         await self.send_json({"type": "error", "message": text, "in": kind})
 
@@ -119,10 +124,7 @@ class Session:
             return await self.error(str(exc), None)
         kind = message["type"]
         if kind == "ack":
-            if message["seq"] == self.in_flight:
-                self.in_flight = None
-                self.wake.set()
-            return
+            return self.acknowledged(message["seq"])
         try:
             if kind == "save_image":
                 return await self.save_image()
@@ -134,14 +136,20 @@ class Session:
             self.state.apply(message)
         except (MessageError, raster.RasterError) as exc:
             await self.error(str(exc), kind)
-            return await self.send_json(self.state.describe())  # the page shows the state as it is
+            return await self.send_state()  # the page shows the state as it is
         except Exception as exc:  # a bug: report it, keep serving
             traceback.print_exc()
             return await self.error(f"internal error: {type(exc).__name__}: {exc}", kind)
         self.moving_until = loop.time() + self.server.refine_delay if message["preview"] else 0.0
         if kind not in MOTION:
-            await self.send_json(self.state.describe())
+            await self.send_state()
         self.wake.set()
+
+    def acknowledged(self, seq):
+        """The page has shown frame `seq` (or stopped answering for ACK_TIMEOUT): the next may be sent."""
+        if seq == self.in_flight:
+            self.in_flight = None
+            self.wake.set()
 
     def preview_scale(self):
         if self.render_cost is None:
@@ -163,13 +171,7 @@ class Session:
     async def render_loop(self):
         loop = asyncio.get_running_loop()
         while True:
-            if self.in_flight is None:
-                await self.wake.wait()
-            else:
-                try:
-                    await asyncio.wait_for(self.wake.wait(), ACK_TIMEOUT)
-                except TimeoutError:
-                    self.in_flight = None
+            await self.wake.wait()
             self.wake.clear()
             if self.in_flight is not None:
                 continue
@@ -193,6 +195,7 @@ class Session:
             self.sent_at.append(now)
             self.seq += 1
             self.in_flight = self.seq
+            loop.call_later(ACK_TIMEOUT, self.acknowledged, self.seq)
             header = dict(kind="frame", seq=self.seq, width=spec.width, height=spec.height,
                           full_width=self.state.width, full_height=self.state.height, format=fmt,
                           render_ms=render_s * 1e3, encode_ms=encode_s * 1e3,
@@ -200,6 +203,8 @@ class Session:
                           input_t=spec.input_time, preview=moving, aov=spec.aov, version=version)
             await self.ws.send_bytes(pack_binary(header, data))
             self.sent_version, self.sent_full = version, not moving
+            if not moving and self.state_sent != version:
+                await self.send_state()  # the camera as the motion left it
             if moving:
                 loop.call_later(max(0.0, self.moving_until - loop.time()) + 0.005, self.wake.set)
 

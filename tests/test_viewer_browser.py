@@ -1,0 +1,172 @@
+"""raster view in a real browser: Debian's headless Chromium driven by Selenium (tests/chromium.py) against the
+viewer's server started here on 127.0.0.1. What the canvas shows is read back and compared with raster.render
+of the same state, built by the test with the public API. Skipped only where Chromium is not installed."""
+
+import math
+import pathlib
+import subprocess
+import sys
+import time
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+import raster
+from chromium import available, canvas_pixels, chromium, wait_for
+from raster.viewer.inputs import open_input
+from raster.viewer.server import ServerThread
+
+pytestmark = pytest.mark.skipif(not available(), reason="Debian's chromium and chromium-driver are not installed "
+                                                        "(apt-get install -y chromium chromium-driver)")
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+SPHERE1 = ROOT / "scenes" / "shaded_sphere1.toml"  # true normals, Gouraud
+
+
+@pytest.fixture(scope="module")
+def downloads(tmp_path_factory):
+    return tmp_path_factory.mktemp("downloads")
+
+
+@pytest.fixture(scope="module")
+def browser(downloads):
+    with chromium(downloads=downloads) as driver:
+        yield driver
+
+
+@pytest.fixture
+def page(browser):
+    """The viewer of shaded_sphere1.toml open in the browser, its first full-size frame on the canvas."""
+    with ServerThread(open_input(str(SPHERE1)), refine_delay=0.05) as server:
+        browser.get(server.url)
+        wait_for(browser, "window.rasterView && window.rasterView.state", what="the state")
+        still(browser)
+        yield browser
+        browser.get("about:blank")
+
+
+def still(driver, after=None):
+    """Wait for a full-size frame of the newest state (newer than version `after`) on the canvas; its header."""
+    condition = ("(h => h && h.format === 'png' && h.version >= window.rasterView.state.version"
+                 + (f" && h.version > {after}" if after is not None else "") + ")(window.rasterView.lastHeader)")
+    wait_for(driver, condition, what="a full-size frame of the newest state")
+    return driver.execute_script("return window.rasterView.lastHeader")
+
+
+def state(driver):
+    return driver.execute_script("return window.rasterView.state")
+
+
+def expected(driver, shading="gouraud", eye=None):
+    """raster.render of shaded_sphere1.toml as the page shows it: its size, its camera."""
+    s = state(driver)
+    width, height, camera = s["width"], s["height"], s["camera"]
+    half = 3.0 * width / height
+    scene = raster.Scene(camera=raster.Camera.orthographic(-half, half, -3, 3, -10, 10, eye=eye or camera["eye"],
+                                                           target=(0, 0, 0), up=(0, 1, 0)),
+                         lights=[raster.Light(position=(1, 1, 1, 0), ambient=(0.2, 0.2, 0.2), space="camera")],
+                         background=(1, 1, 1))
+    scene.add(raster.primitives.tetra_sphere(3, normals="true"),
+              raster.Material(ambient=(1, 0, 1), diffuse=(1, 0.8, 0), specular=(1, 1, 1), shininess=20.0,
+                              shading=shading))
+    return raster.render(scene, width, height).color
+
+
+def drag(driver, element, dx, dy, steps=6):
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    chain = ActionChains(driver).move_to_element(element).click_and_hold()
+    for _ in range(steps):
+        chain.move_by_offset(dx // steps, dy // steps)
+    chain.release().perform()
+
+
+def test_the_page_loads_and_its_canvas_shows_raster_render_of_the_scene(page):
+    header = still(page)
+    pixels = canvas_pixels(page)
+    s = state(page)
+    assert pixels.shape == (s["height"], s["width"], 3) and s["width"] >= 400 and s["height"] >= 400
+    np.testing.assert_array_equal(pixels, expected(page))
+    overlay = page.find_element("id", "overlay").text
+    assert "256 triangles" in overlay and "fps" in overlay and f"{header['width']}×{header['height']}" in overlay
+
+
+def test_a_drag_turns_the_view(page):
+    from selenium.webdriver.common.by import By
+
+    before = canvas_pixels(page)
+    version = state(page)["version"]
+    drag(page, page.find_element(By.ID, "view"), 60, 0)
+    still(page, after=version)
+    eye = np.array(state(page)["camera"]["eye"])
+    after = canvas_pixels(page)
+    assert not np.array_equal(before, after)
+    # 60 px to the right at 0.4 degrees a pixel: the eye turns 24 degrees to the left about the up axis
+    assert math.degrees(math.atan2(-eye[0], eye[2])) == pytest.approx(24.0, abs=1e-6)
+    assert np.linalg.norm(eye) == pytest.approx(1.5)
+    np.testing.assert_array_equal(after, expected(page, eye=eye.tolist()))
+    assert page.execute_script("return window.rasterView.latencies.length") > 0
+
+
+def test_switching_gouraud_to_phong_changes_the_highlight(page):
+    from selenium.webdriver.common.by import By
+
+    gouraud = canvas_pixels(page)
+    version = state(page)["version"]
+    page.find_element(By.CSS_SELECTOR, "[data-object='0'] [data-control=shading] [data-value=phong]").click()
+    still(page, after=version)
+    phong = canvas_pixels(page)
+    assert state(page)["objects"][0]["material"]["shading"] == "phong"
+    np.testing.assert_array_equal(gouraud, expected(page, "gouraud"))
+    np.testing.assert_array_equal(phong, expected(page, "phong"))
+    # The highlight: per-pixel lighting gives a round, sharper peak than colours interpolated across 256 faces.
+    background = (gouraud == 255).all(axis=2) & (phong == 255).all(axis=2)
+    highlight = ((gouraud.min(axis=2) > 200) | (phong.min(axis=2) > 200)) & ~background
+    assert highlight.sum() > 50
+    changed = np.abs(gouraud.astype(int) - phong.astype(int)).max(axis=2)[highlight]
+    assert np.mean(changed > 2) > 0.5
+
+
+def test_the_panel_changes_subdivisions_light_and_what_is_shown(page):
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import Select
+
+    version = state(page)["version"]
+    page.find_element(By.CSS_SELECTOR, "[data-control=increase-subdivisions]").click()
+    still(page, after=version)
+    assert state(page)["objects"][0]["subdivisions"] == 4 and state(page)["triangles"] == 1024
+    before, version = canvas_pixels(page), state(page)["version"]
+    drag(page, page.find_element(By.CSS_SELECTOR, "[data-light='0'] [data-control=pad]"), -30, 20)
+    still(page, after=version)
+    x, y, z, w = state(page)["lights"][0]["position"]
+    assert w == 0 and x < 0 and math.isclose(x * x + y * y + z * z, 1.0, rel_tol=1e-4)
+    assert not np.array_equal(before, canvas_pixels(page))
+    version = state(page)["version"]
+    Select(page.find_element(By.ID, "aov")).select_by_value("depth")
+    header = still(page, after=version)
+    depth = canvas_pixels(page)
+    assert header["aov"] == "depth" and depth.max() == 255 and (depth[..., 0] == depth[..., 2]).all()
+
+
+def test_save_scene_round_trips_through_raster_render_and_save_image_matches(page, downloads, tmp_path):
+    from selenium.webdriver.common.by import By
+
+    version = state(page)["version"]
+    drag(page, page.find_element(By.ID, "view"), -40, 30)
+    page.find_element(By.CSS_SELECTOR, "[data-object='0'] [data-control=shading] [data-value=flat]").click()
+    still(page, after=version)
+    shown = canvas_pixels(page)
+    for button, name in (("save-scene", "shaded_sphere1-view.toml"), ("save-image", "shaded_sphere1.png")):
+        (downloads / name).unlink(missing_ok=True)
+        page.find_element(By.ID, button).click()
+        deadline = time.monotonic() + 30
+        while not (downloads / name).exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert (downloads / name).exists(), f"{button} downloaded nothing: {list(downloads.iterdir())}"
+    out = tmp_path / "rendered.png"
+    result = subprocess.run([sys.executable, "-m", "raster", "render", str(downloads / "shaded_sphere1-view.toml"),
+                             "-o", str(out), "--quiet"], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    np.testing.assert_array_equal(iio.imread(out)[..., :3], shown)
+    np.testing.assert_array_equal(iio.imread(downloads / "shaded_sphere1.png")[..., :3], shown)
