@@ -86,8 +86,12 @@ class Tab:
         if message["type"] in MOTION:
             self.state["version"] = version
         else:
-            state = await self.next("state")
-            assert state["version"] == version, f"the change {message} was refused: {self.errors[-1:]}"
+            errors = len(self.errors)
+            # states of earlier motions may come first (sent once a motion's full-size frame is out)
+            while (await self.next("state"))["version"] < version:
+                assert len(self.errors) == errors, f"the change {message} was refused: {self.errors[-1]}"
+            assert self.state["version"] == version and len(self.errors) == errors, \
+                f"the change {message} was refused: {self.errors[errors:]}"
         return version
 
     async def still(self, version=None):
