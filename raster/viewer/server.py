@@ -53,7 +53,7 @@ from .state import ViewState
 STATIC_FILES = {"viewer.js": "text/javascript", "viewer.css": "text/css"}
 LOOPBACK_NAMES = ("127.0.0.1", "localhost", "::1")
 PREVIEW_SCALES = (1.0, 0.5, 0.25)
-PREVIEW_BUDGET = 0.025  # seconds for a frame while dragging (render + encode): 40 fps
+PREVIEW_BUDGET = 1 / 60  # seconds for a frame while dragging (render + encode): one display frame
 REFINE_DELAY = 0.15  # seconds without motion before the full-size frame
 ACK_TIMEOUT = 2.0  # a page that stops acknowledging still gets a frame this often
 MAX_FRAME_MESSAGE = 1 << 20  # aiohttp closes a tab sending more; protocol.parse refuses > 64 KiB politely

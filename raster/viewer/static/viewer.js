@@ -5,7 +5,7 @@
 // binary ones are frames and saved images: a 4-byte big-endian header length, a JSON header,
 // then a JPEG or PNG. Each frame is drawn, then acknowledged ("ack"), which lets the server send
 // the next: the server renders only the newest state, so the view never queues stale frames.
-// Input is coalesced to one message per kind per animation frame and carries the time of the
+// Input is coalesced to one message per kind per task and carries the time of the
 // input (performance.now()), which the frame showing it echoes: the overlay's latency.
 // window.rasterView exposes counters for tests and measurements.
 
@@ -127,9 +127,11 @@ function download(blob, filename) {
   setTimeout(() => URL.revokeObjectURL(link.href), 60000);
 }
 
-// ------------------------------------------------------------------ input: coalesced per animation frame
+// ------------------------------------------------------------------ input
 
-const pending = new Map();  // key -> message, merged until the next animation frame
+// Chrome already delivers pointer moves once per animation frame; what arrives in one task is merged and
+// sent at once after it (waiting for the next animation frame instead would add up to a frame of latency).
+const pending = new Map();  // key -> message, merged until sent
 let flushScheduled = false;
 
 function queue(key, message, merge) {
@@ -137,7 +139,7 @@ function queue(key, message, merge) {
   pending.set(key, queued && merge ? merge(queued, message) : message);
   if (!flushScheduled) {
     flushScheduled = true;
-    requestAnimationFrame(flush);
+    setTimeout(flush, 0);
   }
 }
 
