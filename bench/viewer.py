@@ -96,13 +96,20 @@ def drag_latency(driver, name, width, height, seconds):
                 render_ms=still["render_ms"], encode_ms=still["encode_ms"])
 
 
-def screenshots(driver, folder):
+def screenshots(folder):
+    from chromium import chromium
+
+    folder.mkdir(parents=True, exist_ok=True)
+    with chromium(width=1200, height=860) as driver:
+        _screenshots(driver, folder)
+
+
+def _screenshots(driver, folder):
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select
 
     from chromium import wait_for
 
-    folder.mkdir(parents=True, exist_ok=True)
     with ServerThread(open_input(SCENES["shaded_sphere2"])) as server:
         driver.get(server.url)
         wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'png'")
@@ -149,9 +156,9 @@ def main(argv=None):
             r = drag_latency(driver, name, args.width, args.height, args.seconds)
             print(f"{name:16s} {r['median']:11.1f} ms {r['p90']:6.1f} {r['fps']:5.1f} {r['input_rate']:7.1f} "
                   f"{r['moving_width']:>4d} px wide {r['render_ms']:10.1f} ms {r['encode_ms']:5.1f}")
-        if args.screenshots:
-            screenshots(driver, args.screenshots)
-            print(f"\nwrote {args.screenshots / 'viewer.png'} and {args.screenshots / 'viewer_knot.png'}")
+    if args.screenshots:
+        screenshots(args.screenshots)
+        print(f"\nwrote {args.screenshots / 'viewer.png'} and {args.screenshots / 'viewer_knot.png'}")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
     return 0
 

@@ -464,3 +464,23 @@ def test_the_static_files_are_package_data():
     assert files == ["index.html", "viewer.css", "viewer.js"]
     assert all(any(pathlib.PurePath("static", name).match(pattern) for pattern in patterns) for name in files)
     assert "raster.viewer" in config["packages"]
+
+
+def test_a_scene_built_in_python_can_be_viewed_but_not_saved_as_a_scene_file():
+    from raster.viewer.inputs import template_from_scene
+
+    scene = expected_scene(WIDTH, HEIGHT)
+    with ServerThread(template_from_scene(scene, WIDTH, HEIGHT), refine_delay=0.03) as python_scene:
+        async def scenario():
+            async with Tab(python_scene.url) as tab:
+                _, pixels = await tab.still(await tab.change(type="display", aov="color"))
+                await tab.send(type="save_scene")
+                error = await tab.next("error")
+                refused = await tab.next("state")
+                await tab.send(type="mesh", object=0, subdivisions=1)
+                return pixels, error["message"], (await tab.next("error"))["message"], refused
+
+        pixels, save_error, mesh_error, state = run(scenario())
+    np.testing.assert_array_equal(pixels, raster.render(scene, WIDTH, HEIGHT).color)
+    assert not state["savable"] and "built in Python" in save_error
+    assert "no subdivision level" in mesh_error

@@ -155,10 +155,16 @@ const addDeltas = (fields) => (a, b) => {
   return merged;
 };
 
+let sizeSent = false;
+
 function sendSize() {
+  if (socket.readyState !== WebSocket.OPEN) return;  // sent once the socket opens
   const box = $("stage").getBoundingClientRect();
   const clamp = (v) => Math.max(MIN_SIZE, Math.min(MAX_SIZE, Math.floor(v)));
-  queue("resize", { type: "resize", width: clamp(box.width), height: clamp(box.height), t: performance.now() });
+  // While the window is being resized, quick frames; the first size gets a full one at once.
+  queue("resize", { type: "resize", width: clamp(box.width), height: clamp(box.height), preview: sizeSent,
+                    t: performance.now() });
+  sizeSent = true;
 }
 new ResizeObserver(sendSize).observe($("stage"));
 
