@@ -113,7 +113,12 @@ def _screenshots(driver, folder):
     with ServerThread(open_input(SCENES["shaded_sphere2"])) as server:
         driver.get(server.url)
         wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'png'")
-        time.sleep(0.3)
+        for _ in range(20):  # turn the sphere a little, as a user would, so the overlay shows a warm renderer
+            driver.execute_script("window.rasterView.send({type: 'orbit', yaw: -1, pitch: 0.5, preview: true,"
+                                  " t: performance.now()})")
+            time.sleep(1 / 60)
+        time.sleep(0.5)
+        wait_for(driver, "window.rasterView.lastHeader.format === 'png'")
         driver.save_screenshot(str(folder / "viewer.png"))
     with ServerThread(open_input(SCENES["knot"])) as server:
         driver.get(server.url)

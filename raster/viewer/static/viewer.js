@@ -441,7 +441,7 @@ function buildLight(index, light) {
     const directional = current.position[3] === 0;
     kind.update(directional ? "directional" : "point");
     space.update(current.space);
-    positionLabel.textContent = directional ? "direction (toward the light)" : "position";
+    positionLabel.textContent = directional ? "direction" : "position";
     axes.forEach((input, i) => { if (!busy(input)) input.value = +current.position[i].toFixed(4); });
     attenuation.forEach((input, i) => {
       if (!busy(input)) input.value = +current.attenuation[i].toPrecision(4);
