@@ -113,22 +113,26 @@ def _screenshots(driver, folder):
     with ServerThread(open_input(SCENES["shaded_sphere2"])) as server:
         driver.get(server.url)
         wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'png'")
-        for _ in range(20):  # turn the sphere a little, as a user would, so the overlay shows a warm renderer
-            driver.execute_script("window.rasterView.send({type: 'orbit', yaw: -1, pitch: 0.5, preview: true,"
-                                  " t: performance.now()})")
-            time.sleep(1 / 60)
-        time.sleep(0.5)
-        wait_for(driver, "window.rasterView.lastHeader.format === 'png'")
+        _turn(driver)
         driver.save_screenshot(str(folder / "viewer.png"))
     with ServerThread(open_input(SCENES["knot"])) as server:
         driver.get(server.url)
         wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'png'")
-        version = driver.execute_script("return window.rasterView.state.version")
         Select(driver.find_element(By.ID, "aov")).select_by_value("normals")
-        wait_for(driver, f"window.rasterView.lastHeader.format === 'png' && "
-                         f"window.rasterView.lastHeader.version > {version}")
-        time.sleep(0.3)
+        _turn(driver)
         driver.save_screenshot(str(folder / "viewer_knot.png"))
+
+
+def _turn(driver):
+    """Turn the view a little, as a user would, so that the overlay shows a warm renderer; wait for the still."""
+    from chromium import wait_for
+
+    for _ in range(20):
+        driver.execute_script("window.rasterView.send({type: 'orbit', yaw: -1, pitch: 0.5, preview: true,"
+                              " t: performance.now()})")
+        time.sleep(1 / 60)
+    time.sleep(0.5)
+    wait_for(driver, "window.rasterView.lastHeader.format === 'png'")
 
 
 def main(argv=None):
