@@ -40,7 +40,7 @@ import traceback
 
 import numpy as np
 
-from . import _numba_cache
+from . import _numba_cache, viewer
 from ._version import __version__
 from .errors import RasterError
 from .jobs import IMAGE_SUFFIXES, Pool, UsageError, cores, expand_inputs, error_message, load_input, plan, run_job
@@ -129,6 +129,7 @@ def build_parser():
     demo.add_argument("-o", "--output", default="demo.png", help="image file to write (default demo.png)")
     demo.add_argument("--size", type=_positive_int, default=512, help="height of each panel in pixels (default 512)")
     demo.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    viewer.add_view_parser(commands)
     return parser
 
 
@@ -138,7 +139,8 @@ def main(argv=None):
     except UsageError as exc:
         print(exc, file=sys.stderr)
         return EXIT_USAGE
-    command = {"render": render_command, "info": info_command, "demo": demo_command}[args.command]
+    command = {"render": render_command, "info": info_command, "demo": demo_command,
+               "view": viewer.run_view}[args.command]
     try:
         return command(args)
     except UsageError as exc:
