@@ -81,6 +81,18 @@ def _face_normal(p0, p1, p2, sign):
     return sign * nx, sign * ny, sign * nz
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _weights(r0, r1, r2):
+    """Barycentrics from the three planes' values at a pixel (their sum is proportional to 1/w)."""
+    inverse = 1.0 / (r0 + r1 + r2)
+    if abs(inverse) < math.inf:
+        return r0 * inverse, r1 * inverse, r2 * inverse
+    # a face degenerate in 3-D (collinear corners) that snapping still gave a pixel has
+    # no barycentrics: it is shaded at its centroid
+    third = 1.0 / 3.0
+    return third, third, third
+
+
 @njit(cache=True, inline="always")
 def _row(values, i):
     return values[i, 0], values[i, 1], values[i, 2]
@@ -148,78 +160,105 @@ def _shade_band(band, buffers, batch, background, geometry, materials, lights, v
         # not plain 0 and -1: a literal reaching light_batch would compile it a second time for that constant
         n = np.int64(0)
         batch_object = np.int64(-1)
-        for x in range(width):
-            f = -1 if empty[x >> TILE_SHIFT] else vis[ty, x]
+        # The row goes by runs of pixels showing one face (or background): what is the face's is
+        # read and branched on once a run, and the loop over the run's pixels vectorises.
+        start = 0
+        while start < width:
+            f = -1 if empty[start >> TILE_SHIFT] else vis[ty, start]
+            end = start + 1
+            while end < width and (-1 if empty[end >> TILE_SHIFT] else vis[ty, end]) == f:
+                end += 1
             if f < 0:
-                color[y, x, 0] = bg0
-                color[y, x, 1] = bg1
-                color[y, x, 2] = bg2
-                depth[y, x] = 0.0
-                object_id[y, x] = -1
+                for x in range(start, end):
+                    color[y, x, 0] = bg0
+                    color[y, x, 1] = bg1
+                    color[y, x, 2] = bg2
+                    depth[y, x] = 0.0
+                    object_id[y, x] = -1
                 if want_normals:
-                    normals[y, x, 0] = 0.0
-                    normals[y, x, 1] = 0.0
-                    normals[y, x, 2] = 0.0
+                    for x in range(start, end):
+                        normals[y, x, 0] = 0.0
+                        normals[y, x, 1] = 0.0
+                        normals[y, x, 2] = 0.0
+                start = end
                 continue
-            cx = x + 0.5
-            r0 = plane[f, 0, 0] * cx + plane[f, 0, 1] * cy + plane[f, 0, 2]
-            r1 = plane[f, 1, 0] * cx + plane[f, 1, 1] * cy + plane[f, 1, 2]
-            r2 = plane[f, 2, 0] * cx + plane[f, 2, 1] * cy + plane[f, 2, 2]
-            inverse = 1.0 / (r0 + r1 + r2)
-            if abs(inverse) < math.inf:
-                weights = (r0 * inverse, r1 * inverse, r2 * inverse)
-            else:
-                # a face degenerate in 3-D (collinear corners) that snapping still gave a
-                # pixel has no barycentrics: it is shaded at its centroid
-                weights = (third, third, third)
+            a0, a1, a2 = plane[f, 0, 0], plane[f, 0, 1], plane[f, 0, 2]
+            b0, b1, b2 = plane[f, 1, 0], plane[f, 1, 1], plane[f, 1, 2]
+            c0, c1, c2 = plane[f, 2, 0], plane[f, 2, 1], plane[f, 2, 2]
             i0 = faces[f, 0]
             i1 = faces[f, 1]
             i2 = faces[f, 2]
             p0 = _row(eye_position, i0)
             p1 = _row(eye_position, i1)
             p2 = _row(eye_position, i2)
+            n0 = _row(eye_normal, i0)
+            n1 = _row(eye_normal, i1)
+            n2 = _row(eye_normal, i2)
             o = face_object[f]
             kernel = kernels[o]
             back = np.int64(face_back[f])
             sign = -1.0 if back else 1.0
-            depth[y, x] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
-            object_id[y, x] = o
-            normal = (0.0, 0.0, 0.0)
-            if kernel == FLAT:
-                normal = _face_normal(p0, p1, p2, sign)
-            elif want_normals or kernel == PHONG or kernel == NORMALS:
-                normal = _smooth_normal(weights, _row(eye_normal, i0), _row(eye_normal, i1), _row(eye_normal, i2),
-                                        sign)
-            if want_normals:
-                normals[y, x, 0] = normal[0]
-                normals[y, x, 1] = normal[1]
-                normals[y, x, 2] = normal[2]
+            flat = kernel == FLAT
+            face_normal = _face_normal(p0, p1, p2, sign)
+            centroid = _blend((third, third, third), p0, p1, p2)
             pixel_lit = False
             for k in PIXEL_LIT:
                 pixel_lit = pixel_lit or kernel == k
+            smooth = kernel != FLAT and (kernel == NORMALS or want_normals)
+            if pixel_lit and o != batch_object:
+                _flush(n, batch, column, y, batch_object, materials, lights, color)
+                n = 0
+                batch_object = o
             if pixel_lit:
-                if o != batch_object or n == BATCH:
-                    _flush(n, batch, column, y, batch_object, materials, lights, color)
-                    n = 0
-                    batch_object = o
-                # flat: once per triangle in effect, at its centroid; phong: at the pixel
-                point = _blend((third, third, third) if kernel == FLAT else weights, p0, p1, p2)
-                px[n], py[n], pz[n] = point
-                bnx[n], bny[n], bnz[n] = normal
-                column[n] = x
-                n += 1
+                # the common case, kept free of branches so that it vectorises: phong and flat
+                x = start
+                while x < end:
+                    if n == BATCH:
+                        _flush(n, batch, column, y, batch_object, materials, lights, color)
+                        n = 0
+                    stop = min(end, x + BATCH - n)
+                    for j in range(stop - x):
+                        cx = x + j + 0.5
+                        weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
+                        depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                        object_id[y, x + j] = o
+                        # flat: once per triangle in effect, at its centroid; phong: at the pixel
+                        normal = face_normal if flat else _smooth_normal(weights, n0, n1, n2, sign)
+                        point = centroid if flat else _blend(weights, p0, p1, p2)
+                        px[n + j], py[n + j], pz[n + j] = point
+                        bnx[n + j], bny[n + j], bnz[n + j] = normal
+                        column[n + j] = x + j
+                    if want_normals:
+                        for j in range(stop - x):
+                            normals[y, x + j, 0] = bnx[n + j]
+                            normals[y, x + j, 1] = bny[n + j]
+                            normals[y, x + j, 2] = bnz[n + j]
+                    n += stop - x
+                    x = stop
+                start = end
                 continue
-            if kernel == GOURAUD:
-                r, g, b = _blend(weights, (lit[i0, back, 0], lit[i0, back, 1], lit[i0, back, 2]),
-                                 (lit[i1, back, 0], lit[i1, back, 1], lit[i1, back, 2]),
-                                 (lit[i2, back, 0], lit[i2, back, 1], lit[i2, back, 2]))
-            elif kernel == UNLIT:
-                r, g, b = diffuse[o, 0], diffuse[o, 1], diffuse[o, 2]
-            elif kernel == NORMALS:
-                r, g, b = 0.5 * normal[0] + 0.5, 0.5 * normal[1] + 0.5, 0.5 * normal[2] + 0.5
-            else:  # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from KERNELS)
-                r = g = b = zbuf[ty, x]
-            color[y, x, 0] = _unorm8(r)
-            color[y, x, 1] = _unorm8(g)
-            color[y, x, 2] = _unorm8(b)
+            for x in range(start, end):
+                cx = x + 0.5
+                weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
+                depth[y, x] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                object_id[y, x] = o
+                normal = _smooth_normal(weights, n0, n1, n2, sign) if smooth else face_normal
+                if want_normals:
+                    normals[y, x, 0] = normal[0]
+                    normals[y, x, 1] = normal[1]
+                    normals[y, x, 2] = normal[2]
+                if kernel == GOURAUD:
+                    r, g, b = _blend(weights, (lit[i0, back, 0], lit[i0, back, 1], lit[i0, back, 2]),
+                                     (lit[i1, back, 0], lit[i1, back, 1], lit[i1, back, 2]),
+                                     (lit[i2, back, 0], lit[i2, back, 1], lit[i2, back, 2]))
+                elif kernel == UNLIT:
+                    r, g, b = diffuse[o, 0], diffuse[o, 1], diffuse[o, 2]
+                elif kernel == NORMALS:
+                    r, g, b = 0.5 * normal[0] + 0.5, 0.5 * normal[1] + 0.5, 0.5 * normal[2] + 0.5
+                else:  # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from KERNELS)
+                    r = g = b = zbuf[ty, x]
+                color[y, x, 0] = _unorm8(r)
+                color[y, x, 1] = _unorm8(g)
+                color[y, x, 2] = _unorm8(b)
+            start = end
         _flush(n, batch, column, y, batch_object, materials, lights, color)
