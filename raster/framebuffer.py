@@ -23,23 +23,26 @@ from .validate import positive_int
 
 BYTES_PER_PIXEL = 3 + 4 + 4  # color, depth, object_id
 NORMALS_BYTES_PER_PIXEL = 12
-# a thread's scratch: zbuf and vis of a band, TILE rows (per pixel of its width), and a lighting batch of 512
-# pixels (9 float64 and a column each)
+# a thread's scratch: zbuf and vis of a band, TILE rows (per pixel of its width), and a batch of 512 pixels
+# (12 float64 of lighting, 15 of surface, a column each)
 BAND_BYTES_PER_COLUMN = TILE * (4 + 4)
-BATCH_BYTES = 512 * (9 * 8 + 8)
+BATCH_BYTES = 512 * (27 * 8 + 8)
 
 
 def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=1, normals=False, clipped=0,
-                 fan_triangles=0):
+                 fan_triangles=0, attributes=0, texels=0):
     """An upper bound on the bytes one render allocates: a fresh Renderer's first frame of a scene not yet packed.
 
     Derived from the arrays the stages allocate (renderer.py, scene.py):
       per pixel     11 (color 3, depth 4, object_id 4), + 12 for the normals image
-      per thread    512 W + 40,960 + T / 64: a band's depth and visibility buffers (64 W float32 and
-                    int32), a lighting batch, a flag per tile across
+      per thread    512 W + 114,688 + T / 64: a band's depth and visibility buffers (64 W float32 and
+                    int32), a batch of 512 pixels (lighting 12 and surface 15 float64, a column), a
+                    flag per tile across
       per tile      520: per-chunk bin counts 64 x int64, bin start int64
-      per vertex    208: packed positions, normals 2 x 24, object 4; clip 32, eye position 24,
-                    eye normal 24, vertex colours 48, outcode 4, snapped xy 16, window z 8
+      per vertex    256: packed positions, normals 2 x 24, object 4; clip 32, eye position 24,
+                    eye normal 24, lit colours 48 and their k_s parts 48, outcode 4, snapped xy 16,
+                    window z 8; + `attributes` bytes more (16 for packed uv, 24 for colours)
+      textures      `texels` bytes: the materials' textures' levels, packed together
       per face      170: packed indices 12, object 4; count 4, clipped 1, back 1, barycentric
                     planes 72, fan start 8, raster triangle xy 24, z 24, bbox 16, face 4
       per bin entry 4: one int32 per (raster triangle, 64 x 64 tile its bounding box overlaps)
@@ -51,8 +54,10 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     caller's and not counted.
     """
     tiles = -(-width // TILE) * -(-height // TILE)
-    total = ((BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if normals else 0)) * width * height + (8 * BIN_CHUNKS + 8) * tiles
-             + 208 * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects + 100 * objects * lights
+    per_pixel = BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if normals else 0)
+    total = (per_pixel * width * height + (8 * BIN_CHUNKS + 8) * tiles
+             + (256 + attributes) * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects
+             + 100 * objects * lights + texels
              + (BAND_BYTES_PER_COLUMN * width + BATCH_BYTES + -(-width // TILE)) * num_threads() + 2**20)
     if fan_triangles:
         total += 68 * max(faces, fan_triangles) + 24 * faces + 12 * clipped

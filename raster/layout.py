@@ -27,6 +27,20 @@ class Geometry(NamedTuple):
     faces: np.ndarray          # (F, 3) int32    indices into positions, offset per object
     vertex_object: np.ndarray  # (V,)   int32    the object each vertex belongs to
     face_object: np.ndarray    # (F,)   int32    the object each face belongs to
+    uv: np.ndarray             # (V, 2) float64  texture coordinates (0 for a mesh without), or (0, 2) when
+    #                                            no object is drawn by a modulated kernel
+    colors: np.ndarray         # (V, 3) float64  vertex colours (1 for a mesh without), or (0, 3) likewise
+
+
+class Textures(NamedTuple):
+    """Every diffuse texture of a scene's materials, their mipmap levels concatenated (texture.py's layout)."""
+    texels: np.ndarray       # (T, 4)  uint8  RGBA, each level row-major with row 0 at v = 0
+    level_offset: np.ndarray  # (L,)   int64  where each level starts in texels
+    level_shape: np.ndarray  # (L, 2)  int64  its (height, width)
+    first_level: np.ndarray  # (K,)    int64  texture k's levels are first_level[k] onwards
+    levels: np.ndarray       # (K,)    int64  how many
+    filter: np.ndarray       # (K,)    int32  texture.FILTERS id
+    wrap: np.ndarray         # (K,)    int32  texture.WRAPS id
 
 
 class Transforms(NamedTuple):
@@ -46,6 +60,7 @@ class Materials(NamedTuple):
     kernel: np.ndarray        # (O,)      int32    shading kernel id (shading.KERNELS)
     model: np.ndarray         # (O,)      int32    reflection model id (lighting.MODELS)
     double_sided: np.ndarray  # (O,)      bool
+    texture: np.ndarray       # (O,)      int32    its diffuse texture in Textures, -1 for none
     lit_ambient: np.ndarray   # (O, 3)    float64  k_a * (sum over lights of I_a)
     lit_diffuse: np.ndarray   # (O, L, 3) float64  k_d * I_d per light
     lit_specular: np.ndarray  # (O, L, 3) float64  k_s * I_s per light
@@ -74,7 +89,10 @@ class Vertices(NamedTuple):
     eye_position: np.ndarray  # (V, 3)    float64
     eye_normal: np.ndarray    # (V, 3)    float64  unit
     lit: np.ndarray           # (V, 2, 3) float64  linear colour of the front [0] and back [1] side, for
-    #                                              vertex-lit kernels (shading.VERTEX_LIT); else untouched
+    #                                              vertex-lit kernels (shading.VERTEX_LIT); else untouched.
+    #                                              A modulated kernel's: its k_a, k_d part only, times the
+    #                                              vertex colour
+    lit_specular: np.ndarray  # (V, 2, 3) float64  a modulated vertex-lit kernel's k_s part; else untouched
 
 
 class Projected(NamedTuple):

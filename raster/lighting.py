@@ -127,7 +127,8 @@ def light_terms(point, normal, view, kind, light, attenuation, model, shininess)
 
 
 class Batch(NamedTuple):
-    """Points lit together (one object's): eye-space positions and unit normals in, linear colours out."""
+    """Points lit together (one object's): eye-space positions and unit normals in, linear colours out
+    (the k_s part apart in sr, sg, sb when light_batch is asked to split)."""
     px: np.ndarray
     py: np.ndarray
     pz: np.ndarray
@@ -137,28 +138,34 @@ class Batch(NamedTuple):
     r: np.ndarray
     g: np.ndarray
     b: np.ndarray
+    sr: np.ndarray
+    sg: np.ndarray
+    sb: np.ndarray
 
 
 @njit(cache=True)
 def new_batch(size):
     return Batch(np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
-                 np.empty(size), np.empty(size), np.empty(size))
+                 np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size))
 
 
 @njit(cache=True, error_model="numpy")
-def light_batch(n, batch, o, materials, lights):
+def light_batch(n, batch, o, materials, lights, split):
     """The lighting contract for the batch's first n points, all of object o: fills its r, g, b.
 
-    Light by light over contiguous 1-D arrays with one material, so that the
-    loop over points vectorises.
+    split: r, g, b get only the k_a, k_d part and sr, sg, sb the k_s part (what
+    a texture or vertex colour modulates and what it does not). Light by light
+    over contiguous 1-D arrays with one material, so that the loop over points
+    vectorises.
     """
-    px, py, pz, nx, ny, nz, out_r, out_g, out_b = batch
+    px, py, pz, nx, ny, nz, out_r, out_g, out_b, spec_r, spec_g, spec_b = batch
     model = materials.model[o]
     shininess = materials.shininess[o]
     for j in range(n):
         out_r[j] = materials.lit_ambient[o, 0]
         out_g[j] = materials.lit_ambient[o, 1]
         out_b[j] = materials.lit_ambient[o, 2]
+        spec_r[j] = spec_g[j] = spec_b[j] = 0.0
     for i in range(lights.kind.shape[0]):
         # the light's values as scalars: a helper given arrays costs reference-count updates per point
         kind = lights.kind[i]
@@ -174,6 +181,14 @@ def light_batch(n, batch, o, materials, lights):
             view = normalize(-px[j], -py[j], -pz[j])
             fd, fs = light_terms((px[j], py[j], pz[j]), (nx[j], ny[j], nz[j]), view, kind, light, attenuation, model,
                                  shininess)
-            out_r[j] += kd_r * fd + ks_r * fs
-            out_g[j] += kd_g * fd + ks_g * fs
-            out_b[j] += kd_b * fd + ks_b * fs
+            if split:
+                out_r[j] += kd_r * fd
+                out_g[j] += kd_g * fd
+                out_b[j] += kd_b * fd
+                spec_r[j] += ks_r * fs
+                spec_g[j] += ks_g * fs
+                spec_b[j] += ks_b * fs
+            else:
+                out_r[j] += kd_r * fd + ks_r * fs
+                out_g[j] += kd_g * fd + ks_g * fs
+                out_b[j] += kd_b * fd + ks_b * fs

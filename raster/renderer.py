@@ -23,7 +23,7 @@ from .layout import Bins, Projected, Setup, Vertices
 from .limits import BIN_CHUNKS, TILE
 from .parallel import num_threads, run
 from .scene import Scene
-from .shading import VERTEX_LIT
+from .shading import VERTEX_LIT, Shaded
 from .tiles import _tile_stage, band_scratch
 from .vertex import VERTEX_BLOCK, _light_vertices, _vertex_stage
 
@@ -84,6 +84,7 @@ class Renderer:
         self._check_memory(scene, normals)
         geometry = scene.pack_geometry()
         transforms, materials, lights = scene.pack_frame(width, height)
+        textures = scene.pack_textures()
         vertex_count = len(geometry.positions)
         face_count = len(geometry.faces)
         state = {}
@@ -91,7 +92,7 @@ class Renderer:
         def vertex_stage():
             state["vertices"] = vertices = self._buffers(
                 Vertices, vertex_count, clip=((4,), np.float64), eye_position=((3,), np.float64),
-                eye_normal=((3,), np.float64), lit=((2, 3), np.float64))
+                eye_normal=((3,), np.float64), lit=((2, 3), np.float64), lit_specular=((2, 3), np.float64))
             blocks = _items(vertex_count, VERTEX_BLOCK)
             run(_vertex_stage, blocks, geometry, transforms, vertices)
             if np.isin(materials.kernel, VERTEX_LIT).any():
@@ -130,8 +131,8 @@ class Renderer:
             if self._bands is None or len(self._bands.zbuf) < threads:
                 self._bands = band_scratch(threads, width)
             self._bands.slot[0] = 0
-            run(_tile_stage, bands, bins, scene.background, geometry, materials, lights, state["vertices"],
-                state["setup"], outputs, self._bands)
+            frame = Shaded(geometry, materials, lights, textures, scene.background)
+            run(_tile_stage, bands, bins, frame, state["vertices"], state["setup"], outputs, self._bands)
             return Frame(outputs.color, outputs.depth, outputs.object_id, outputs.normals if normals else None)
 
         return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning), ("tiles", tiles)]
@@ -146,8 +147,12 @@ class Renderer:
         faces = scene.triangle_count
         if vertices <= self._checked[0] and faces <= self._checked[1]:
             return
+        meshes = [o.mesh for o in scene.objects]
+        attributes = 16 * any(m.uv is not None for m in meshes) + 24 * any(m.colors is not None for m in meshes)
+        textures = {id(o.material.diffuse_texture): o.material.diffuse_texture for o in scene.objects}
+        texels = sum(t.texels.nbytes for t in textures.values() if t is not None)
         needed = render_bytes(self.width, self.height, vertices, faces, faces, objects=len(scene.objects),
-                              lights=len(scene.lights), normals=normals)
+                              lights=len(scene.lights), normals=normals, attributes=attributes, texels=texels)
         check_memory(needed, f"a {self.width}x{self.height} render of {faces:,} faces and {vertices:,} vertices")
         self._checked = (vertices, faces)
 

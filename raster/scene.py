@@ -8,20 +8,18 @@ checked as packed: nothing reaches compiled code that was not validated in
 the form it is in there.
 """
 
-import warnings
-
 import numpy as np
 
 from .asset import AssetPart, load_asset
 from .camera import Camera, unit
 from .errors import CameraError, RasterError, RasterTypeError, RasterValueError
-from .layout import FrameData, Geometry, Lights, Materials, Transforms
+from .layout import FrameData, Geometry, Lights, Materials, Textures, Transforms
 from .light import Light
 from .lighting import LIGHT_KINDS, MODELS
 from .limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX_VALUE, SCALE_RANGE
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, Mesh
-from .shading import KERNELS
+from .shading import KERNELS, MODULATED_KERNELS
 from .validate import matrix4, rgb
 
 
@@ -85,6 +83,8 @@ class Scene:
         self._faces = self._vertices = 0
         self._geometry = None
         self._packed_meshes = ()  # the meshes self._geometry was packed from, held so that none is freed
+        self._textures = None
+        self._packed_textures = ()  # likewise for self._textures
 
     @property
     def camera(self):
@@ -142,10 +142,6 @@ class Scene:
         if material.diffuse_texture is not None and mesh.uv is None:
             raise RasterValueError(f"Scene.add: the material has a diffuse_texture, but the mesh {mesh!r} has no "
                                    f"uv (texture coordinates) to sample it by")
-        if material.diffuse_texture is not None or mesh.colors is not None:
-            # Until the renderer's texture and vertex-colour kernels land, say what it leaves out.
-            warnings.warn("Scene.add: textures and vertex colours are not drawn by this version of the renderer "
-                          "yet; the object is drawn in its material's colours", stacklevel=2)
         self._faces += len(mesh.faces)
         self._vertices += len(mesh.positions)
         try:
@@ -219,6 +215,9 @@ class Scene:
             face_counts = np.array([len(m.faces) for m in meshes], dtype=np.int64)
             vertex_start = np.concatenate([[0], np.cumsum(vertex_counts)])
             objects = np.arange(len(meshes), dtype=np.int32)
+            # uv and colours are packed only for a scene with some; a mesh without gets 0 and 1
+            any_uv = any(m.uv is not None for m in meshes)
+            any_colors = any(m.colors is not None for m in meshes)
             self._geometry = Geometry(
                 positions=np.concatenate([m.positions for m in meshes] + [np.zeros((0, 3))]),
                 normals=np.concatenate([m.normals for m in meshes] + [np.zeros((0, 3))]),
@@ -226,9 +225,59 @@ class Scene:
                                      + [np.zeros((0, 3), np.int32)]).astype(np.int32, copy=False),
                 vertex_object=np.repeat(objects, vertex_counts),
                 face_object=np.repeat(objects, face_counts),
+                uv=np.concatenate([m.uv if m.uv is not None else np.zeros((len(m.positions), 2)) for m in meshes]
+                                  + [np.zeros((0, 2))]) if any_uv else np.zeros((0, 2)),
+                colors=np.concatenate([m.colors[:, :3] if m.colors is not None else np.ones((len(m.positions), 3))
+                                       for m in meshes] + [np.zeros((0, 3))]) if any_colors else np.zeros((0, 3)),
             )
             self._packed_meshes = meshes
         return self._geometry
+
+    def pack_textures(self):
+        """Every distinct diffuse texture of the objects' materials, as a layout.Textures; cached until the
+        set of textures changes (a Texture never changes)."""
+        textures = self._distinct_textures()
+        if self._textures is None or len(textures) != len(self._packed_textures) or any(
+                a is not b for a, b in zip(textures, self._packed_textures)):
+            offsets, texels, first, level_offset, level_shape = 0, [], [], [], []
+            for texture in textures:
+                first.append(len(level_shape))
+                level_offset.extend(texture.level_offsets + offsets)
+                level_shape.extend(texture.level_shape)
+                texels.append(texture.texels)
+                offsets += len(texture.texels)
+            self._textures = Textures(
+                texels=np.concatenate(texels + [np.zeros((0, 4), np.uint8)]),
+                level_offset=np.array(level_offset, dtype=np.int64),
+                level_shape=np.array(level_shape, dtype=np.int64).reshape(-1, 2),
+                first_level=np.array(first, dtype=np.int64),
+                levels=np.array([t.level_count for t in textures], dtype=np.int64),
+                filter=np.array([t.filter_id for t in textures], dtype=np.int32),
+                wrap=np.array([t.wrap_id for t in textures], dtype=np.int32))
+            self._packed_textures = textures
+        return self._textures
+
+    def _distinct_textures(self):
+        seen = {}
+        for o in self.objects:
+            texture = o.material.diffuse_texture
+            if texture is not None and id(texture) not in seen:
+                seen[id(texture)] = texture
+        return tuple(seen.values())
+
+    def _texture_ids(self):
+        """Each object's index in pack_textures (-1 for none), checked against its mesh as it is now."""
+        ids = {id(t): k for k, t in enumerate(self._distinct_textures())}
+        result = np.full(len(self.objects), -1, dtype=np.int32)
+        for i, o in enumerate(self.objects):
+            texture = o.material.diffuse_texture
+            if texture is not None:
+                if o.mesh.uv is None:
+                    # the material or mesh may have changed since add: a kernel would read uv it does not have
+                    raise RasterValueError(f"Scene object {i}: its material has a diffuse_texture, but its mesh "
+                                           f"{o.mesh!r} has no uv (texture coordinates) to sample it by")
+                result[i] = ids[id(texture)]
+        return result
 
     def pack_frame(self, width, height):
         """This frame's matrices, materials and eye-space lights, as a layout.FrameData."""
@@ -254,15 +303,21 @@ class Scene:
             attenuation=np.array([light.attenuation for light in lights]).reshape(-1, 3),
         )
         materials = [o.material for o in self.objects]
+        textures = self._texture_ids()
+        # a textured or vertex-coloured object is drawn by the modulated variant of its kernel
+        kernels = [MODULATED_KERNELS[m.shading] if (textures[i] >= 0 or o.mesh.colors is not None)
+                   and m.shading in MODULATED_KERNELS else KERNELS[m.shading]
+                   for i, (o, m) in enumerate(zip(self.objects, materials))]
         ambient = np.array([m.ambient for m in materials]).reshape(count, 3)
         diffuse = np.array([m.diffuse for m in materials]).reshape(count, 3)
         specular = np.array([m.specular for m in materials]).reshape(count, 3)
         packed_materials = Materials(
             ambient=ambient, diffuse=diffuse, specular=specular,
             shininess=np.array([m.shininess for m in materials], dtype=np.float64),
-            kernel=np.array([KERNELS[m.shading] for m in materials], dtype=np.int32),
+            kernel=np.array(kernels, dtype=np.int32),
             model=np.array([MODELS[m.model] for m in materials], dtype=np.int32),
             double_sided=np.array([m.double_sided for m in materials], dtype=np.bool_),
+            texture=textures,
             lit_ambient=ambient * packed_lights.ambient.sum(axis=0),
             lit_diffuse=diffuse[:, None, :] * packed_lights.diffuse[None, :, :],
             lit_specular=specular[:, None, :] * packed_lights.specular[None, :, :],

@@ -1,18 +1,22 @@
 """Shading: the shading-kernel table, and every visible pixel of a band shaded once.
 
-The kernel table: a material's `shading` names a row of KERNEL_TABLE; its
-index is the kernel id packed per object (layout.Materials.kernel). Each row
-says where the kernel's colour comes from:
-  "vertex"  lit per vertex by the vertex stage (vertex.py), the colour interpolated: its branch in _direct_colour
-  "pixel"   lit per pixel (lighting.py): its branch in _surface gives the point and normal to light
-  "none"    not lit: its branch in _direct_colour gives the colour
-A new kernel is a row in KERNEL_TABLE, its id named below the table, and its
-branch.
+The kernel table: a material's `shading` names a row of KERNEL_TABLE, and an
+object with a diffuse texture or vertex colours is drawn by the row's
+modulated variant; the row's index is the kernel id packed per object
+(layout.Materials.kernel, chosen by Scene.pack_frame). Each row says where the
+kernel's colour comes from:
+  "vertex"  lit per vertex by the vertex stage (vertex.py), the colour interpolated here
+  "pixel"   lit per pixel by lighting.py's light_batch, at the point and normal found here
+  "none"    not lit: the colour found here
+Pixel-lit and modulated kernels go through a batch (_flush); the others are
+coloured pixel by pixel in the run loop of _shade_band. A new kernel is a row
+in KERNEL_TABLE, its id named below the table, and its branch there.
 
-Inputs (layout.py): a tile's zbuf and vis from the tile rasterizer
-(rasterize.py), the Geometry, this frame's Materials and Lights, the Vertices
-from the vertex stage and the Setup's per-face data (face_back, face_bary).
-Output: the tile's pixels of layout.Outputs.
+Inputs (layout.py): a band's zbuf and vis from the tile rasterizer
+(rasterize.py), a Shaded (the Geometry, this frame's Materials, Lights and
+Textures, the background), the Vertices from the vertex stage and the Setup's
+per-face data (face_back, face_bary). Output: the band's pixels of
+layout.Outputs.
 """
 
 import math
@@ -21,31 +25,42 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .lighting import light_batch, new_batch, normalize
+from .lighting import light_batch, normalize
 from .limits import TILE, TILE_SHIFT
+from .sampler import sample_batch
 
-# Pixels lit together at most: a batch's arrays (9 x 8 bytes a pixel) stay in the L1/L2 cache
+# Pixels lit together at most: a batch's arrays (about 30 x 8 bytes a pixel) stay in the L2 cache
 BATCH = 512
 
 
 class Kernel(NamedTuple):
-    name: str  # Material.shading
-    lit: str   # "vertex", "pixel" or "none" (see the module docstring)
+    name: str        # Material.shading
+    lit: str         # "vertex", "pixel" or "none" (see the module docstring)
+    modulated: bool  # the variant for a textured or vertex-coloured object: texel and vertex colour
+    #                  multiply k_a and k_d (tests/reference.py states the contract)
 
 
 KERNEL_TABLE = (
-    Kernel("flat", "pixel"),       # once per triangle in effect: its centroid and geometric normal
-    Kernel("gouraud", "vertex"),   # lit at the vertices, the colour interpolated
-    Kernel("phong", "pixel"),      # lit per pixel with the interpolated position and normal
-    Kernel("unlit", "none"),       # the diffuse colour k_d
-    Kernel("normals", "none"),     # the eye-space normal as 0.5 n + 0.5
-    Kernel("depth", "none"),       # the window depth as grey
+    Kernel("flat", "pixel", False),      # once per triangle in effect: its centroid and geometric normal
+    Kernel("gouraud", "vertex", False),  # lit at the vertices, the colour interpolated
+    Kernel("phong", "pixel", False),     # lit per pixel with the interpolated position and normal
+    Kernel("unlit", "none", False),      # the diffuse colour k_d
+    Kernel("normals", "none", False),    # the eye-space normal as 0.5 n + 0.5
+    Kernel("depth", "none", False),      # the window depth as grey
+    Kernel("flat", "pixel", True),       # T mean(C) AD + S at the centroid
+    Kernel("gouraud", "vertex", True),   # T interp(C AD) + interp(S), AD and S lit at the vertices
+    Kernel("phong", "pixel", True),      # T C AD + S at the pixel
+    Kernel("unlit", "none", True),       # k_d C T
 )
-KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE)}
+KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE) if not kernel.modulated}
+MODULATED_KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE) if kernel.modulated}
 FLAT, GOURAUD, PHONG, UNLIT, NORMALS, DEPTH = (KERNELS[name] for name in
                                                ("flat", "gouraud", "phong", "unlit", "normals", "depth"))
+FLAT_MOD, GOURAUD_MOD, PHONG_MOD, UNLIT_MOD = (MODULATED_KERNELS[name] for name in
+                                               ("flat", "gouraud", "phong", "unlit"))
 VERTEX_LIT = tuple(i for i, kernel in enumerate(KERNEL_TABLE) if kernel.lit == "vertex")
 PIXEL_LIT = tuple(i for i, kernel in enumerate(KERNEL_TABLE) if kernel.lit == "pixel")
+MODULATED = tuple(MODULATED_KERNELS.values())
 
 
 # Per-pixel helpers take and return floats only: in the pixel loop, a helper given arrays costs
@@ -108,6 +123,15 @@ def _unorm8(value):
     return int(value * 255.0 + 0.5)
 
 
+class Shaded(NamedTuple):
+    """What a frame is shaded with (layout.py's tuples, and the background rgb (3,) float64)."""
+    geometry: tuple
+    materials: tuple
+    lights: tuple
+    textures: tuple
+    background: np.ndarray
+
+
 class BandBuffers(NamedTuple):
     """One thread's scratch for a band (a row of tiles): its depth and visibility buffers, which of its
     tiles are empty (rasterize._raster_band fills all three), and a batch's pixel columns."""
@@ -117,12 +141,78 @@ class BandBuffers(NamedTuple):
     column: np.ndarray  # (BATCH,) int64
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _flush(n, batch, column, y, o, materials, lights, color):
-    """Light the batch's n pixels of object o, at `column` of row y, and write their colours."""
-    if n == 0:
+class Surface(NamedTuple):
+    """A batch's inputs to a modulated kernel, besides lighting.Batch's: (u, v) and their derivatives in
+    window pixels, the vertex colour (or a modulated Gouraud's interpolated k_a, k_d part), a modulated
+    Gouraud's interpolated k_s part, and the texel colour sampled."""
+    u: np.ndarray
+    v: np.ndarray
+    du_dx: np.ndarray
+    dv_dx: np.ndarray
+    du_dy: np.ndarray
+    dv_dy: np.ndarray
+    cr: np.ndarray
+    cg: np.ndarray
+    cb: np.ndarray
+    sr: np.ndarray
+    sg: np.ndarray
+    sb: np.ndarray
+    tr: np.ndarray
+    tg: np.ndarray
+    tb: np.ndarray
+
+
+@njit(cache=True)
+def new_surface(size):
+    return Surface(np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
+                   np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
+                   np.empty(size), np.empty(size), np.empty(size))
+
+
+@njit(cache=True, error_model="numpy")
+def _flush(n, batch, surface, kernel, o, frame):
+    """Colour the batch's n pixels of object o, drawn by `kernel`: into batch.r, g, b (linear)."""
+    materials = frame.materials
+    modulated = False
+    for k in MODULATED:
+        modulated = modulated or kernel == k
+    pixel_lit = False
+    for k in PIXEL_LIT:
+        pixel_lit = pixel_lit or kernel == k
+    if pixel_lit:
+        light_batch(n, batch, o, materials, frame.lights, modulated)
+    if not modulated:
         return
-    light_batch(n, batch, o, materials, lights)
+    r, g, b, t_r, t_g, t_b = batch.r, batch.g, batch.b, surface.tr, surface.tg, surface.tb
+    texture = materials.texture[o]
+    if texture >= 0:
+        sample_batch(n, frame.textures, texture, surface, t_r, t_g, t_b)
+    else:
+        # vertex colours alone: no texel to multiply by
+        for j in range(n):
+            t_r[j] = t_g[j] = t_b[j] = 1.0
+    c_r, c_g, c_b, s_r, s_g, s_b = surface.cr, surface.cg, surface.cb, surface.sr, surface.sg, surface.sb
+    if kernel == GOURAUD_MOD:
+        for j in range(n):
+            r[j] = t_r[j] * c_r[j] + s_r[j]
+            g[j] = t_g[j] * c_g[j] + s_g[j]
+            b[j] = t_b[j] * c_b[j] + s_b[j]
+    elif kernel == UNLIT_MOD:
+        k_r, k_g, k_b = materials.diffuse[o, 0], materials.diffuse[o, 1], materials.diffuse[o, 2]
+        for j in range(n):
+            r[j] = k_r * c_r[j] * t_r[j]
+            g[j] = k_g * c_g[j] * t_g[j]
+            b[j] = k_b * c_b[j] * t_b[j]
+    else:  # FLAT_MOD, PHONG_MOD: light_batch left the k_a, k_d part in r, g, b and the k_s part in batch.sr...
+        p_r, p_g, p_b = batch.sr, batch.sg, batch.sb
+        for j in range(n):
+            r[j] = t_r[j] * c_r[j] * r[j] + p_r[j]
+            g[j] = t_g[j] * c_g[j] * g[j] + p_g[j]
+            b[j] = t_b[j] * c_b[j] * b[j] + p_b[j]
+
+
+@njit(cache=True, inline="always")
+def _write(n, batch, column, y, color):
     for j in range(n):
         x = column[j]
         color[y, x, 0] = _unorm8(batch.r[j])
@@ -130,26 +220,43 @@ def _flush(n, batch, column, y, o, materials, lights, color):
         color[y, x, 2] = _unorm8(batch.b[j])
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _derivative(planes, axis, values, value, inverse):
+    """d(value)/d(axis) of a perspective-correct attribute: (sum_k p_k a_k - value sum_k p_k) / sum_k r_k,
+    p_k the barycentric planes' slopes along the axis (x: 0, y: 1) and a_k the corner values."""
+    p0, p1, p2 = planes[0][axis], planes[1][axis], planes[2][axis]
+    return (p0 * values[0] + p1 * values[1] + p2 * values[2] - value * (p0 + p1 + p2)) * inverse
+
+
 @njit(cache=True, error_model="numpy")
-def _shade_band(band, buffers, batch, background, geometry, materials, lights, vertices, setup, outputs):
+def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
     """Shade band `band` from its rasterized buffers into `outputs`, row by row: each pixel once.
 
     Rows are written left to right across the image, as memory is laid out
-    (tile by tile, the same writes took three times as long here). Pixels of
-    one object whose kernel is lit per pixel are gathered into `batch` (up to
-    BATCH at a time, within a row) and lit together.
+    (tile by tile, the same writes took three times as long here). A row goes
+    by runs of pixels showing one face (or background): the face's data is
+    read and branched on once a run. Pixels of one object whose kernel is
+    lit per pixel or modulated are gathered into `batch` (up to BATCH at a
+    time, within a row) and coloured together (_flush).
     """
     color, depth, object_id, normals = outputs
     height, width = depth.shape
     want_normals = normals.size > 0
     y0 = band * TILE
     # the arrays are taken out of their tuples once (see the per-pixel helpers)
-    faces, face_object = geometry.faces, geometry.face_object
-    eye_position, eye_normal, lit = vertices.eye_position, vertices.eye_normal, vertices.lit
+    geometry, materials = frame.geometry, frame.materials
+    faces, face_object, uv, colors = geometry.faces, geometry.face_object, geometry.uv, geometry.colors
+    eye_position, eye_normal, lit, lit_specular = (vertices.eye_position, vertices.eye_normal, vertices.lit,
+                                                   vertices.lit_specular)
     plane, face_back = setup.face_bary, setup.face_back
-    kernels, diffuse = materials.kernel, materials.diffuse
+    kernels, diffuse, textures = materials.kernel, materials.diffuse, materials.texture
     zbuf, vis, empty, column = buffers.zbuf, buffers.vis, buffers.empty, buffers.column
     px, py, pz, bnx, bny, bnz = batch.px, batch.py, batch.pz, batch.nx, batch.ny, batch.nz
+    su, sv, du_dx, dv_dx, du_dy, dv_dy = surface.u, surface.v, surface.du_dx, surface.dv_dx, surface.du_dy, \
+        surface.dv_dy
+    cr, cg, cb, sr, sg, sb = surface.cr, surface.cg, surface.cb, surface.sr, surface.sg, surface.sb
+    has_colors = colors.shape[0] > 0
+    background = frame.background
     bg0 = _unorm8(background[0])
     bg1 = _unorm8(background[1])
     bg2 = _unorm8(background[2])
@@ -160,8 +267,7 @@ def _shade_band(band, buffers, batch, background, geometry, materials, lights, v
         # not plain 0 and -1: a literal reaching light_batch would compile it a second time for that constant
         n = np.int64(0)
         batch_object = np.int64(-1)
-        # The row goes by runs of pixels showing one face (or background): what is the face's is
-        # read and branched on once a run, and the loop over the run's pixels vectorises.
+        batch_kernel = np.int64(-1)
         start = 0
         while start < width:
             f = -1 if empty[start >> TILE_SHIFT] else vis[ty, start]
@@ -182,9 +288,10 @@ def _shade_band(band, buffers, batch, background, geometry, materials, lights, v
                         normals[y, x, 2] = 0.0
                 start = end
                 continue
-            a0, a1, a2 = plane[f, 0, 0], plane[f, 0, 1], plane[f, 0, 2]
-            b0, b1, b2 = plane[f, 1, 0], plane[f, 1, 1], plane[f, 1, 2]
-            c0, c1, c2 = plane[f, 2, 0], plane[f, 2, 1], plane[f, 2, 2]
+            planes = ((plane[f, 0, 0], plane[f, 0, 1], plane[f, 0, 2]),
+                      (plane[f, 1, 0], plane[f, 1, 1], plane[f, 1, 2]),
+                      (plane[f, 2, 0], plane[f, 2, 1], plane[f, 2, 2]))
+            (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = planes
             i0 = faces[f, 0]
             i1 = faces[f, 1]
             i2 = faces[f, 2]
@@ -198,28 +305,63 @@ def _shade_band(band, buffers, batch, background, geometry, materials, lights, v
             kernel = kernels[o]
             back = np.int64(face_back[f])
             sign = -1.0 if back else 1.0
-            flat = kernel == FLAT
-            face_normal = _face_normal(p0, p1, p2, sign)
-            centroid = _blend((third, third, third), p0, p1, p2)
+            flat = kernel == FLAT or kernel == FLAT_MOD
+            face_normal = centroid = (0.0, 0.0, 0.0)
+            if flat:
+                face_normal = _face_normal(p0, p1, p2, sign)
+                centroid = _blend((third, third, third), p0, p1, p2)
             pixel_lit = False
             for k in PIXEL_LIT:
                 pixel_lit = pixel_lit or kernel == k
-            smooth = kernel != FLAT and (kernel == NORMALS or want_normals)
-            if pixel_lit and o != batch_object:
-                _flush(n, batch, column, y, batch_object, materials, lights, color)
-                n = 0
-                batch_object = o
-            if pixel_lit:
-                # the common case, kept free of branches so that it vectorises: phong and flat
+            modulated = False
+            for k in MODULATED:
+                modulated = modulated or kernel == k
+            if pixel_lit or modulated:
+                if o != batch_object:
+                    _flush(n, batch, surface, batch_kernel, batch_object, frame)
+                    _write(n, batch, column, y, color)
+                    n = 0
+                    batch_object = o
+                    batch_kernel = kernel
+                textured = modulated and textures[o] >= 0
+                # corner values of the modulated kernels: uv, and the vertex colours (a modulated
+                # Gouraud's are its lit k_a, k_d part, times the colours; and its k_s part)
+                u_k = v_k = c_r = c_g = c_b = s_r = s_g = s_b = (0.0, 0.0, 0.0)
+                if textured:
+                    u_k = (uv[i0, 0], uv[i1, 0], uv[i2, 0])
+                    v_k = (uv[i0, 1], uv[i1, 1], uv[i2, 1])
+                if kernel == GOURAUD_MOD:
+                    c_r = (lit[i0, back, 0], lit[i1, back, 0], lit[i2, back, 0])
+                    c_g = (lit[i0, back, 1], lit[i1, back, 1], lit[i2, back, 1])
+                    c_b = (lit[i0, back, 2], lit[i1, back, 2], lit[i2, back, 2])
+                    s_r = (lit_specular[i0, back, 0], lit_specular[i1, back, 0], lit_specular[i2, back, 0])
+                    s_g = (lit_specular[i0, back, 1], lit_specular[i1, back, 1], lit_specular[i2, back, 1])
+                    s_b = (lit_specular[i0, back, 2], lit_specular[i1, back, 2], lit_specular[i2, back, 2])
+                elif has_colors:
+                    c_r = (colors[i0, 0], colors[i1, 0], colors[i2, 0])
+                    c_g = (colors[i0, 1], colors[i1, 1], colors[i2, 1])
+                    c_b = (colors[i0, 2], colors[i1, 2], colors[i2, 2])
+                else:
+                    c_r = c_g = c_b = (1.0, 1.0, 1.0)
+                if kernel == FLAT_MOD:
+                    # flat: the centroid's colour, the mean of the three
+                    mean_r = third * (c_r[0] + c_r[1] + c_r[2])
+                    mean_g = third * (c_g[0] + c_g[1] + c_g[2])
+                    mean_b = third * (c_b[0] + c_b[1] + c_b[2])
+                    c_r, c_g, c_b = (mean_r, mean_r, mean_r), (mean_g, mean_g, mean_g), (mean_b, mean_b, mean_b)
                 x = start
                 while x < end:
                     if n == BATCH:
-                        _flush(n, batch, column, y, batch_object, materials, lights, color)
+                        _flush(n, batch, surface, batch_kernel, batch_object, frame)
+                        _write(n, batch, column, y, color)
                         n = 0
                     stop = min(end, x + BATCH - n)
                     for j in range(stop - x):
                         cx = x + j + 0.5
-                        weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
+                        r0 = a0 * cx + a1 * cy + a2
+                        r1 = b0 * cx + b1 * cy + b2
+                        r2 = c0 * cx + c1 * cy + c2
+                        weights = _weights(r0, r1, r2)
                         depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
                         object_id[y, x + j] = o
                         # flat: once per triangle in effect, at its centroid; phong: at the pixel
@@ -228,6 +370,24 @@ def _shade_band(band, buffers, batch, background, geometry, materials, lights, v
                         px[n + j], py[n + j], pz[n + j] = point
                         bnx[n + j], bny[n + j], bnz[n + j] = normal
                         column[n + j] = x + j
+                        if modulated:
+                            cr[n + j], cg[n + j], cb[n + j] = _blend(weights, (c_r[0], c_g[0], c_b[0]),
+                                                                     (c_r[1], c_g[1], c_b[1]),
+                                                                     (c_r[2], c_g[2], c_b[2]))
+                            sr[n + j], sg[n + j], sb[n + j] = _blend(weights, (s_r[0], s_g[0], s_b[0]),
+                                                                     (s_r[1], s_g[1], s_b[1]),
+                                                                     (s_r[2], s_g[2], s_b[2]))
+                        if textured:
+                            inverse = 1.0 / (r0 + r1 + r2)
+                            inverse = inverse if abs(inverse) < math.inf else 0.0
+                            u = weights[0] * u_k[0] + weights[1] * u_k[1] + weights[2] * u_k[2]
+                            v = weights[0] * v_k[0] + weights[1] * v_k[1] + weights[2] * v_k[2]
+                            su[n + j] = u
+                            sv[n + j] = v
+                            du_dx[n + j] = _derivative(planes, 0, u_k, u, inverse)
+                            dv_dx[n + j] = _derivative(planes, 0, v_k, v, inverse)
+                            du_dy[n + j] = _derivative(planes, 1, u_k, u, inverse)
+                            dv_dy[n + j] = _derivative(planes, 1, v_k, v, inverse)
                     if want_normals:
                         for j in range(stop - x):
                             normals[y, x + j, 0] = bnx[n + j]
@@ -237,6 +397,7 @@ def _shade_band(band, buffers, batch, background, geometry, materials, lights, v
                     x = stop
                 start = end
                 continue
+            smooth = kernel == NORMALS or want_normals
             for x in range(start, end):
                 cx = x + 0.5
                 weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
@@ -255,10 +416,11 @@ def _shade_band(band, buffers, batch, background, geometry, materials, lights, v
                     r, g, b = diffuse[o, 0], diffuse[o, 1], diffuse[o, 2]
                 elif kernel == NORMALS:
                     r, g, b = 0.5 * normal[0] + 0.5, 0.5 * normal[1] + 0.5, 0.5 * normal[2] + 0.5
-                else:  # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from KERNELS)
+                else:  # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from the tables)
                     r = g = b = zbuf[ty, x]
                 color[y, x, 0] = _unorm8(r)
                 color[y, x, 1] = _unorm8(g)
                 color[y, x, 2] = _unorm8(b)
             start = end
-        _flush(n, batch, column, y, batch_object, materials, lights, color)
+        _flush(n, batch, surface, batch_kernel, batch_object, frame)
+        _write(n, batch, column, y, color)

@@ -1,8 +1,8 @@
 """Tiles: each band of TILE x TILE tiles rasterized and shaded in one pass, while its buffers are in cache.
 
-Inputs (layout.py): the Bins, the Setup, the Geometry, this frame's Materials
-and Lights, the Vertices, the background colour (3,) float64, and a
-BandScratch. Output: every pixel of layout.Outputs. A band (a row of tiles) is
+Inputs (layout.py): the Bins, a shading.Shaded (the Geometry, this frame's
+Materials, Lights and Textures, the background), the Vertices, the Setup and
+a BandScratch. Output: every pixel of layout.Outputs. A band (a row of tiles) is
 a work item: its tiles are drawn by the tile rasterizer (rasterize.py) into
 the thread's own band buffers, whose visible pixels the shading (shading.py)
 then shades once each, row by row. A band belongs to one thread, so the image
@@ -18,7 +18,7 @@ from .lighting import new_batch
 from .limits import TILE
 from .parallel import next_item
 from .rasterize import _raster_band
-from .shading import BATCH, BandBuffers, _shade_band
+from .shading import BATCH, BandBuffers, _shade_band, new_surface
 
 
 class BandScratch(NamedTuple):
@@ -39,15 +39,16 @@ def band_scratch(threads, width):
 
 
 @njit(cache=True, nogil=True)
-def _tile_stage(counter, bins, background, geometry, materials, lights, vertices, setup, outputs, scratch):
-    """Every band, taken in turn from `counter` by each thread (parallel.run)."""
+def _tile_stage(counter, bins, frame, vertices, setup, outputs, scratch):
+    """Every band, taken in turn from `counter` by each thread (parallel.run); frame is a shading.Shaded."""
     slot = next_item(scratch.slot)
     buffers = BandBuffers(scratch.zbuf[slot], scratch.vis[slot], scratch.empty[slot], scratch.column[slot])
     batch = new_batch(BATCH)
+    surface = new_surface(BATCH)
     bands = (bins.start.shape[0] - 1) // scratch.empty.shape[1]
     while True:
         band = next_item(counter)
         if band >= bands:
             break
         _raster_band(band, bins, setup, buffers.zbuf, buffers.vis, buffers.empty)
-        _shade_band(band, buffers, batch, background, geometry, materials, lights, vertices, setup, outputs)
+        _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs)

@@ -15,15 +15,20 @@ from numba import njit
 
 from .lighting import light_batch, new_batch, normalize
 from .parallel import next_item
-from .shading import VERTEX_LIT
+from .shading import GOURAUD_MOD, VERTEX_LIT
 
 # Vertices per parallel work item; a run of one object within it is lit as a batch
 VERTEX_BLOCK = 1024
 
 
 @njit(cache=True, error_model="numpy")
-def _light_run(first, n, o, materials, lights, vertices, batch):
-    """Light vertices first .. first + n - 1, all of object o: the front side, and the back if double-sided."""
+def _light_run(first, n, o, colors, materials, lights, vertices, batch):
+    """Light vertices first .. first + n - 1, all of object o: the front side, and the back if double-sided.
+
+    For a modulated kernel (shading.MODULATED) the k_a, k_d part, times the
+    vertex colour when there are colours (`colors` not empty), goes to lit and
+    the k_s part to lit_specular.
+    """
     for j in range(n):
         v = first + j
         batch.px[j] = vertices.eye_position[v, 0]
@@ -39,11 +44,22 @@ def _light_run(first, n, o, materials, lights, vertices, batch):
                 batch.nx[j] = -batch.nx[j]
                 batch.ny[j] = -batch.ny[j]
                 batch.nz[j] = -batch.nz[j]
-        light_batch(n, batch, o, materials, lights)
+        modulated = materials.kernel[o] == GOURAUD_MOD
+        light_batch(n, batch, o, materials, lights, modulated)
+        if modulated and colors.shape[0] > 0:
+            for j in range(n):
+                batch.r[j] *= colors[first + j, 0]
+                batch.g[j] *= colors[first + j, 1]
+                batch.b[j] *= colors[first + j, 2]
         for j in range(n):
             vertices.lit[first + j, side, 0] = batch.r[j]
             vertices.lit[first + j, side, 1] = batch.g[j]
             vertices.lit[first + j, side, 2] = batch.b[j]
+        if modulated:
+            for j in range(n):
+                vertices.lit_specular[first + j, side, 0] = batch.sr[j]
+                vertices.lit_specular[first + j, side, 1] = batch.sg[j]
+                vertices.lit_specular[first + j, side, 2] = batch.sb[j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -92,7 +108,7 @@ def _light_block(block, geometry, materials, lights, vertices, batch):
         for k in VERTEX_LIT:
             lit = lit or materials.kernel[o] == k
         if lit:
-            _light_run(v, end - v, o, materials, lights, vertices, batch)
+            _light_run(v, end - v, o, geometry.colors, materials, lights, vertices, batch)
         v = end
 
 

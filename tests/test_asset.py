@@ -321,14 +321,14 @@ def asset_scene(glb):
     return scene
 
 
-def test_each_part_is_drawn_where_the_reference_draws_it_with_its_own_id(glb, assert_matches_reference):
+def test_each_part_is_drawn_where_the_reference_draws_it_with_its_own_id(glb):
     scene = asset_scene(glb)
     frame, ref = raster.render(scene, 120, 90), reference.render(scene, 120, 90)
-    assert assert_matches_reference(frame, ref) > 500
+    assert (ref.object_id >= 0).sum() > 500
+    assert np.array_equal(frame.object_id, ref.object_id)
     assert set(np.unique(frame.object_id)) == {-1, 0, 1, 2}
 
 
-@pytest.mark.xfail(strict=True, reason="texture kernels not yet in the engine")
 def test_each_part_is_drawn_in_its_texture_and_colours_as_the_reference(glb, assert_matches_reference):
     scene = asset_scene(glb)
     assert assert_matches_reference(raster.render(scene, 120, 90), reference.render_textured(scene, 120, 90)) > 500

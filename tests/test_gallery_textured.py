@@ -49,7 +49,6 @@ def test_trilinear_fades_the_far_checkerboard_where_nearest_aliases():
     assert near.std() > 60  # close by, both show crisp squares
 
 
-@pytest.mark.xfail(strict=True, reason="texture kernels not yet in the engine")
 @pytest.mark.parametrize("name", ["textured_die", "checker_horizon"])
 def test_the_engine_draws_the_textured_gallery_as_the_reference(name, assert_matches_reference):
     scene, width, height = load(name)

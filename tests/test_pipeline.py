@@ -15,7 +15,7 @@ import raster
 from raster import Camera, Light, Material, Renderer, Scene, primitives
 from raster.lighting import LIGHT_KINDS, MODELS
 from raster.material import MODELS as MATERIAL_MODELS, SHADINGS
-from raster.shading import KERNEL_TABLE, KERNELS, PIXEL_LIT, VERTEX_LIT
+from raster.shading import KERNEL_TABLE, KERNELS, MODULATED_KERNELS, PIXEL_LIT, VERTEX_LIT
 
 PACKAGE = pathlib.Path(raster.__file__).parent
 # "no kernel over about 10 arguments" (the review of issue 8)
@@ -32,21 +32,30 @@ def _lit_sphere_scene(shading):
 
 
 def test_every_name_list_is_derived_from_the_one_kernel_table():
-    assert SHADINGS == tuple(kernel.name for kernel in KERNEL_TABLE) == tuple(KERNELS)
-    assert sorted(KERNELS.values()) == list(range(len(KERNEL_TABLE)))
-    assert set(VERTEX_LIT) | set(PIXEL_LIT) <= set(KERNELS.values())
+    assert SHADINGS == tuple(dict.fromkeys(kernel.name for kernel in KERNEL_TABLE)) == tuple(KERNELS)
+    assert sorted(list(KERNELS.values()) + list(MODULATED_KERNELS.values())) == list(range(len(KERNEL_TABLE)))
+    assert set(MODULATED_KERNELS) <= set(KERNELS)  # a modulated kernel is a variant of a Material.shading
+    assert set(VERTEX_LIT) | set(PIXEL_LIT) <= set(range(len(KERNEL_TABLE)))
     assert not set(VERTEX_LIT) & set(PIXEL_LIT)
     assert MATERIAL_MODELS == tuple(MODELS)
 
 
 def test_every_kernel_of_the_table_has_a_branch_of_its_own():
     # a kernel without a branch would fall through to another's: no two kernels may draw the same image
+    # (the modulated ones drawn on a sphere with vertex colours, which only they apply)
     images = {}
-    for name in KERNELS:
-        images[name] = Renderer(48, 48).render(_lit_sphere_scene(name)).color
-        assert (images[name] != images[name][0, 0]).any(), f"{name} draws a flat image"
-    for a in KERNELS:
-        for b in KERNELS:
+    for name, colored in [(name, False) for name in KERNELS] + [(name, True) for name in MODULATED_KERNELS]:
+        scene = _lit_sphere_scene(name)
+        if colored:
+            mesh = scene.objects[0].mesh
+            scene.objects[0].mesh = raster.Mesh(mesh.positions, mesh.faces, mesh.normals,
+                                                colors=0.5 + 0.5 * np.abs(mesh.normals))
+        key = name + (" modulated" if colored else "")
+        images[key] = Renderer(48, 48).render(scene).color
+        assert scene.pack_frame(48, 48).materials.kernel[0] == (MODULATED_KERNELS if colored else KERNELS)[name]
+        assert (images[key] != images[key][0, 0]).any(), f"{key} draws a flat image"
+    for a in images:
+        for b in images:
             if a < b:
                 assert not np.array_equal(images[a], images[b]), f"kernels {a} and {b} draw the same image"
 

@@ -7,9 +7,11 @@ row, the wrap equations, the level of detail).
 """
 
 import fractions
+import itertools
 import warnings
 
 import imageio.v3 as iio
+
 import numpy as np
 import PIL.Image
 import pytest
@@ -366,21 +368,23 @@ def random_textured_scene(seed):
                                                              specular=(0.5, 0.5, 0.5))])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        for k, shading in enumerate(("flat", "gouraud", "phong", "unlit")):
-            count = 6
+        # each kernel with a texture and colours, colours alone and a texture alone, their triangles
+        # mixed on screen so that batches of all of them follow each other in a row
+        for k, (shading, parts) in enumerate(itertools.product(("flat", "gouraud", "phong", "unlit"),
+                                                                (("uv", "colors"), ("colors",), ("uv",)))):
+            count = 3
             positions = rng.uniform(-1.6, 1.6, (3 * count, 3))
-            uv = rng.uniform(-1.5, 2.5, (3 * count, 2))
-            colors = rng.uniform(0.2, 1.0, (3 * count, 3))
+            uv = rng.uniform(-1.5, 2.5, (3 * count, 2)) if "uv" in parts else None
+            colors = rng.uniform(0.2, 1.0, (3 * count, 3)) if "colors" in parts else None
             image = rng.integers(0, 256, (16, 8, 3), dtype=np.uint8)
             texture = Texture(image, filter=("nearest", "bilinear", "trilinear")[k % 3],
-                              wrap=("repeat", "clamp", "mirror")[(seed + k) % 3])
+                              wrap=("repeat", "clamp", "mirror")[(seed + k) % 3]) if "uv" in parts else None
             scene.add(Mesh(positions, np.arange(3 * count).reshape(-1, 3), uv=uv, colors=colors),
                       Material(specular=(0.3, 0.3, 0.3), shading=shading, double_sided=True,
                                diffuse_texture=texture))
     return scene
 
 
-@pytest.mark.xfail(strict=True, reason="texture kernels not yet in the engine")
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_the_engine_draws_textured_soups_as_the_reference(seed, assert_matches_reference):
     scene = random_textured_scene(seed)

@@ -1,0 +1,103 @@
+"""Sampler: a batch of texture lookups, as OpenGL samples an 8-bit RGBA texture.
+
+Input: layout.Textures, a texture index k, and per point its (u, v) and their
+screen-space derivatives d(u, v)/dx, d(u, v)/dy (window pixels), in a
+shading.Surface. Output: the texel colour (r, g, b) in [0, 1] per point.
+The sampling contract (texel centres, v = 0 at the bottom row, wrap modes,
+the three filters, the level of detail) is texture.py's module docstring;
+tests/reference.py implements it in float64 numpy and the tests compare.
+
+Lookups go a batch at a time (one call per batch of one object's pixels):
+the per-texel helpers take and return numbers only, since in a loop a helper
+given arrays costs reference-count updates per call.
+"""
+
+import math
+
+from numba import njit
+
+# texture.FILTERS and texture.WRAPS
+NEAREST, BILINEAR, TRILINEAR = 0, 1, 2
+REPEAT, CLAMP, MIRROR = 0, 1, 2
+
+
+@njit(cache=True, inline="always")
+def _wrap(i, size, wrap):
+    """Texel index i (any integer) wrapped into [0, size) (OpenGL's table 8.20)."""
+    if wrap == REPEAT:
+        return i % size
+    if wrap == CLAMP:
+        return min(max(i, 0), size - 1)
+    a = i % (2 * size) - size  # MIRROR
+    return (size - 1) - (a if a >= 0 else -(1 + a))
+
+
+@njit(cache=True, inline="always")
+def _index(level_offset, width, height, wrap, i, j):
+    """Where texel (i, j) of a level (column i, row j from the bottom, wrapped) is in texels."""
+    return level_offset + _wrap(j, height, wrap) * width + _wrap(i, width, wrap)
+
+
+@njit(cache=True, inline="always")
+def _corners(u, v, width, height):
+    """GL_LINEAR's texels: the lower-left one (i0, j0) of the four around (u, v), and the weights a, b."""
+    x = u * width - 0.5
+    y = v * height - 0.5
+    i0 = math.floor(x)
+    j0 = math.floor(y)
+    return int(i0), int(j0), x - i0, y - j0
+
+
+@njit(cache=True, error_model="numpy")
+def sample_batch(n, textures, k, surface, out_r, out_g, out_b):
+    """Texture k's colour at the first n points of `surface` into out_r, out_g, out_b."""
+    texels = textures.texels
+    first = textures.first_level[k]
+    last = first + textures.levels[k] - 1
+    filter_id = textures.filter[k]
+    wrap = textures.wrap[k]
+    height0 = textures.level_shape[first, 0]
+    width0 = textures.level_shape[first, 1]
+    u, v = surface.u, surface.v
+    for j in range(n):
+        if filter_id == NEAREST:
+            at = _index(textures.level_offset[first], width0, height0, wrap, int(math.floor(u[j] * width0)),
+                        int(math.floor(v[j] * height0)))
+            out_r[j] = texels[at, 0] / 255.0
+            out_g[j] = texels[at, 1] / 255.0
+            out_b[j] = texels[at, 2] / 255.0
+            continue
+        level = first
+        mix = 0.0
+        if filter_id == TRILINEAR:
+            # lambda = log2 of the larger derivative length in level-0 texels
+            rho = max(math.hypot(surface.du_dx[j] * width0, surface.dv_dx[j] * height0),
+                      math.hypot(surface.du_dy[j] * width0, surface.dv_dy[j] * height0))
+            lam = math.log2(rho) if rho > 0.0 else -1.0
+            if lam >= last - first:
+                level = last
+            elif lam > 0.0:
+                level = first + int(math.floor(lam))
+                mix = lam - math.floor(lam)
+        r = g = b = 0.0
+        for step in range(2 if mix > 0.0 else 1):
+            d = level + step
+            width = textures.level_shape[d, 1]
+            height = textures.level_shape[d, 0]
+            offset = textures.level_offset[d]
+            i0, j0, a, c = _corners(u[j], v[j], width, height)
+            t00 = _index(offset, width, height, wrap, i0, j0)
+            t10 = _index(offset, width, height, wrap, i0 + 1, j0)
+            t01 = _index(offset, width, height, wrap, i0, j0 + 1)
+            t11 = _index(offset, width, height, wrap, i0 + 1, j0 + 1)
+            w00 = (1.0 - a) * (1.0 - c)
+            w10 = a * (1.0 - c)
+            w01 = (1.0 - a) * c
+            w11 = a * c
+            weight = (1.0 - mix) if step == 0 else mix
+            r += weight * (w00 * texels[t00, 0] + w10 * texels[t10, 0] + w01 * texels[t01, 0] + w11 * texels[t11, 0])
+            g += weight * (w00 * texels[t00, 1] + w10 * texels[t10, 1] + w01 * texels[t01, 1] + w11 * texels[t11, 1])
+            b += weight * (w00 * texels[t00, 2] + w10 * texels[t10, 2] + w01 * texels[t01, 2] + w11 * texels[t11, 2])
+        out_r[j] = r / 255.0
+        out_g[j] = g / 255.0
+        out_b[j] = b / 255.0
