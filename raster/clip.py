@@ -177,12 +177,14 @@ def _snap(x, y, w, width, height):
 
 
 @njit(cache=True, inline="always")
-def _snapped(xs, ys, depths, width, height, keep_front, keep_back):
+def _snapped(xs, ys, depths, width, height, keep_front, keep_back, extent):
     """Cull a snapped triangle (xs, ys in 1/SUBPIXEL px): (facing, xy, z, bbox), facing 1 front, -1 back, 0 dropped.
 
     A kept triangle comes back with its vertices reordered to a positive area:
     xy = (X0, Y0, X1, Y1, X2, Y2), z its window depths, bbox its inclusive pixel
-    bounds (x0, y0, x1, y1) inside the viewport.
+    bounds (x0, y0, x1, y1) inside the viewport: the pixels with a sample within
+    the triangle's extent, the samples lying `extent` = (first, last) 1/SUBPIXEL
+    px into a pixel (the centre alone: SUBPIXEL / 2 both).
     """
     X0, X1, X2 = xs
     Y0, Y1, Y2 = ys
@@ -194,11 +196,11 @@ def _snapped(xs, ys, depths, width, height, keep_front, keep_back):
     if area < 0:
         X1, Y1, X2, Y2 = X2, Y2, X1, Y1
         d1, d2 = d2, d1
-    half = SUBPIXEL // 2
-    bx0 = max(0, -((half - min(X0, X1, X2)) // SUBPIXEL))
-    by0 = max(0, -((half - min(Y0, Y1, Y2)) // SUBPIXEL))
-    bx1 = min(width - 1, (max(X0, X1, X2) - half) // SUBPIXEL)
-    by1 = min(height - 1, (max(Y0, Y1, Y2) - half) // SUBPIXEL)
+    first, last = extent
+    bx0 = max(0, -((last - min(X0, X1, X2)) // SUBPIXEL))
+    by0 = max(0, -((last - min(Y0, Y1, Y2)) // SUBPIXEL))
+    bx1 = min(width - 1, (max(X0, X1, X2) - first) // SUBPIXEL)
+    by1 = min(height - 1, (max(Y0, Y1, Y2) - first) // SUBPIXEL)
     if bx0 > bx1 or by0 > by1:
         facing = 0
     return facing, (X0, Y0, X1, Y1, X2, Y2), (d0, d1, d2), (bx0, by0, bx1, by1)
@@ -252,7 +254,7 @@ def _store_planes(face_bary, f, planes):
 
 
 @njit(cache=True, nogil=True)
-def _setup_faces(counter, clip, projected, geometry, double_sided_object, width, height, setup):
+def _setup_faces(counter, clip, projected, geometry, double_sided_object, width, height, setup, extent):
     """Pass 1: set up every face that needs no clipping; mark every face that does (face_clipped = 1)."""
     # the arrays are taken out of their tuples once (see _project_vertices)
     outcode, screen, window_z = projected.outcode, projected.screen, projected.window_z
@@ -291,7 +293,7 @@ def _setup_faces(counter, clip, projected, geometry, double_sided_object, width,
             facing, xy, z, bbox = _snapped((screen[i0, 0], screen[i1, 0], screen[i2, 0]),
                                            (screen[i0, 1], screen[i1, 1], screen[i2, 1]),
                                            (window_z[i0], window_z[i1], window_z[i2]), width, height, True,
-                                           double_sided)
+                                           double_sided, extent)
             if facing != 0:
                 _store_triangle(f, f, xy, z, bbox, tri_xy, tri_z, tri_bbox, tri_face)
                 face_count[f] = 1
@@ -328,7 +330,7 @@ def _count_fans(counter, clip, faces, width, height, clipped, setup):
 
 
 @njit(cache=True)
-def _setup_fan(f, clip, faces, width, height, setup):
+def _setup_fan(f, clip, faces, width, height, setup, extent):
     """Clip face f and set up its fan in slots F + fan_start[f] + k."""
     gx, gy = _guard(width, height)
     poly = np.empty((MAX_POLYGON, 4))
@@ -346,16 +348,16 @@ def _setup_fan(f, clip, faces, width, height, setup):
         X2, Y2 = _snap(poly[c, 0], poly[c, 1], poly[c, 3], width, height)
         depths = (poly[a, 2] / poly[a, 3] * 0.5 + 0.5, poly[b, 2] / poly[b, 3] * 0.5 + 0.5,
                   poly[c, 2] / poly[c, 3] * 0.5 + 0.5)
-        facing, xy, z, bbox = _snapped((X0, X1, X2), (Y0, Y1, Y2), depths, width, height, not back, back)
+        facing, xy, z, bbox = _snapped((X0, X1, X2), (Y0, Y1, Y2), depths, width, height, not back, back, extent)
         if facing != 0:
             _store_triangle(slot, f, xy, z, bbox, setup.tri_xy, setup.tri_z, setup.tri_bbox, setup.tri_face)
 
 
 @njit(cache=True, nogil=True)
-def _setup_clipped(counter, clip, faces, width, height, clipped, setup):
+def _setup_clipped(counter, clip, faces, width, height, clipped, setup, extent):
     """Pass 3: clip each face in `clipped` again (one work item each) and set up its fan."""
     while True:
         j = next_item(counter)
         if j >= clipped.shape[0]:
             break
-        _setup_fan(clipped[j], clip, faces, width, height, setup)
+        _setup_fan(clipped[j], clip, faces, width, height, setup, extent)

@@ -21,7 +21,7 @@ from .limits import BIN_CHUNKS, MAX_SIZE, TILE
 from .parallel import num_threads
 from .validate import positive_int
 
-BYTES_PER_PIXEL = 3 + 4 + 4  # color, depth, object_id
+BYTES_PER_PIXEL = 3 + 4 + 4 + 1  # color, depth, object_id, alpha
 NORMALS_BYTES_PER_PIXEL = 12
 # a thread's scratch: zbuf and vis of a band, TILE rows (per pixel of its width), and a batch of 512 pixels
 # (12 float64 of lighting, 15 of surface, a column each)
@@ -30,14 +30,16 @@ BATCH_BYTES = 512 * (27 * 8 + 8)
 
 
 def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=1, normals=False, clipped=0,
-                 fan_triangles=0, attributes=0, texels=0):
+                 fan_triangles=0, attributes=0, texels=0, samples=1):
     """An upper bound on the bytes one render allocates: a fresh Renderer's first frame of a scene not yet packed.
 
     Derived from the arrays the stages allocate (renderer.py, scene.py):
-      per pixel     11 (color 3, depth 4, object_id 4), + 12 for the normals image
-      per thread    512 W + 114,688 + T / 64: a band's depth and visibility buffers (64 W float32 and
-                    int32), a batch of 512 pixels (lighting 12 and surface 15 float64, a column), a
-                    flag per tile across
+      per pixel     12 (color 3, depth 4, object_id 4, alpha 1), + 12 for the normals image
+      per thread    512 W L + 72 W + 48 W (L + 1) + 114,688 + T / 64, L = 1 + samples (1 for one
+                    sample): a band's depth and visibility buffers (64 W float32 and int32 a layer,
+                    a layer per sample and the centre), its row's colour, coverage and shares and
+                    segments, a batch of 512 pixels (lighting 12 and surface 15 float64, a
+                    column), a flag per tile across
       per tile      520: per-chunk bin counts 64 x int64, bin start int64
       per vertex    256: packed positions, normals 2 x 24, object 4; clip 32, eye position 24,
                     eye normal 24, lit colours 48 and their k_s parts 48, outcode 4, snapped xy 16,
@@ -58,10 +60,15 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     total = (per_pixel * width * height + (8 * BIN_CHUNKS + 8) * tiles
              + (256 + attributes) * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects
              + 100 * objects * lights + texels
-             + (BAND_BYTES_PER_COLUMN * width + BATCH_BYTES + -(-width // TILE)) * num_threads() + 2**20)
+             + _thread_bytes(width, samples) * num_threads() + 2**20)
     if fan_triangles:
         total += 68 * max(faces, fan_triangles) + 24 * faces + 12 * clipped
     return total
+
+
+def _thread_bytes(width, samples):
+    layers = 1 + (samples if samples > 1 else 0)
+    return (BAND_BYTES_PER_COLUMN * layers + 72 + 48 * (layers + 1)) * width + BATCH_BYTES + -(-width // TILE)
 
 
 def available_memory():
@@ -139,6 +146,7 @@ class Framebuffer:
             depth = np.empty(shape, dtype=np.float32)
             object_id = np.empty(shape, dtype=np.int32)
             normals = np.empty(shape + (3,) if want_normals else (0, 0, 3), dtype=np.float32)
+            alpha = np.empty(shape, dtype=np.uint8)
         except MemoryError:
             raise RenderError(f"{what} need {needed:,} bytes, which could not be allocated") from None
-        return Outputs(color, depth, object_id, normals)
+        return Outputs(color, depth, object_id, normals, alpha)

@@ -1,10 +1,13 @@
 """Image: the finished frame handed to the user.
 
 `Frame` holds the render's outputs as plain arrays, row 0 at the top:
-  color     (H, W, 3) uint8    round(255 * clamp(colour, 0, 1)), no gamma
+  color     (H, W, 3) uint8    round(255 * clamp(colour, 0, 1)), no gamma (sRGB-encoded when the renderer's
+                               color_space is "srgb"); the average of the pixel's samples' colours
+  alpha     (H, W)    uint8    the share of the pixel's samples some face covers, round(255 share)
   depth     (H, W)    float32  eye-space distance along the view axis, 0.0 where nothing was drawn
   object_id (H, W)    int32    index of the object seen (Scene.add's return), -1 for background
   normals   (H, W, 3) float32  eye-space unit normals (zero for background), or None unless asked for
+Depth, object ids and normals are those of the pixel centre, whatever the number of samples.
 The arrays belong to the frame: a later render does not change them.
 """
 
@@ -13,17 +16,24 @@ import os
 
 import numpy as np
 
-from .errors import RasterValueError
+from .errors import RasterTypeError, RasterValueError
 
 
 class Frame:
     """The colour, depth and object-id images of one render."""
 
-    def __init__(self, color, depth, object_id, normals=None):
+    def __init__(self, color, depth, object_id, normals=None, alpha=None):
         self.color = color
         self.depth = depth
         self.object_id = object_id
         self.normals = normals
+        # without samples to count, a pixel is covered wholly or not at all
+        self.alpha = alpha if alpha is not None else np.where(object_id >= 0, 255, 0).astype(np.uint8)
+
+    @property
+    def rgba(self):
+        """(H, W, 4) uint8: the colour and alpha (straight colour if the renderer was made with alpha=True)."""
+        return np.concatenate([self.color, self.alpha[:, :, None]], axis=2)
 
     @property
     def width(self):
@@ -33,16 +43,23 @@ class Frame:
     def height(self):
         return self.color.shape[0]
 
-    def save(self, path):
-        """Write the colour image; the format follows the suffix (.png, .jpg, ... anything imageio writes)."""
+    def save(self, path, alpha=False):
+        """Write the colour image; the format follows the suffix (.png, .jpg, ... anything imageio writes).
+
+        alpha=True writes RGBA (rgba: for straight colour, render with Renderer(..., alpha=True)).
+        """
         import imageio.v3 as iio
 
         path = os.fspath(path)
         extension = os.path.splitext(path)[1].lower()
         if not extension:
             raise RasterValueError(f"Frame.save: {path!r} has no suffix to choose an image format from (.png, .jpg)")
+        if not isinstance(alpha, (bool, np.bool_)):
+            raise RasterTypeError(f"Frame.save alpha must be True or False; got {alpha!r}")
+        if alpha and extension in (".jpg", ".jpeg"):
+            raise RasterValueError(f"Frame.save: {path!r}: JPEG has no alpha channel; save as .png")
         try:
-            iio.imwrite(path, self.color, extension=extension)
+            iio.imwrite(path, self.rgba if alpha else self.color, extension=extension)
         except (ValueError, KeyError, TypeError) as exc:
             raise RasterValueError(f"Frame.save: cannot write {path!r} as {extension}: {exc}") from None
 

@@ -126,8 +126,9 @@ class Bins(NamedTuple):
 
 class Outputs(NamedTuple):
     """One frame's output images, row 0 at the top (framebuffer.py's pool; image.Frame hands them out)."""
-    color: np.ndarray      # (H, W, 3) uint8    round(255 clamp(c, 0, 1))
+    color: np.ndarray      # (H, W, 3) uint8    round(255 clamp(c, 0, 1)), c encoded as asked (linear or sRGB)
     depth: np.ndarray      # (H, W)    float32  eye-space distance along the view axis, 0 for background
     object_id: np.ndarray  # (H, W)    int32    -1 for background
     normals: np.ndarray    # (H, W, 3) float32  eye-space unit normals, 0 for background; (0, 0, 3) when
     #                                           the frame was not asked for normals
+    alpha: np.ndarray      # (H, W)    uint8    the share of the pixel's samples covered, round(255 share)

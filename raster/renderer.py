@@ -16,7 +16,7 @@ import numpy as np
 
 from .binning import bin_triangles
 from .clip import FACE_CHUNK, VERTEX_CHUNK, _count_fans, _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
-from .errors import RasterTypeError
+from .errors import RasterTypeError, RenderError
 from .framebuffer import Framebuffer, check_memory, render_bytes
 from .image import Frame
 from .layout import Bins, Projected, Setup, Vertices
@@ -24,7 +24,9 @@ from .limits import BIN_CHUNKS, TILE
 from .parallel import num_threads, run
 from .scene import Scene
 from .shading import VERTEX_LIT, Shaded
+from .rasterize import SAMPLE_POSITIONS, sample_offsets
 from .tiles import _tile_stage, band_scratch
+from .validate import choice
 from .vertex import VERTEX_BLOCK, _light_vertices, _vertex_stage
 
 
@@ -32,13 +34,43 @@ def _items(count, per_item):
     return -(-count // per_item)
 
 
-class Renderer:
-    """Renders scenes at width x height, reusing its buffers from frame to frame."""
+COLOR_SPACES = ("linear", "srgb")
 
-    def __init__(self, width, height):
+
+def _srgb_decoded(value):
+    """An sRGB-encoded channel in [0, 1] as linear light (IEC 61966-2-1)."""
+    return value / 12.92 if value <= 0.04045 else ((value + 0.055) / 1.055) ** 2.4
+
+
+# A texel's 8-bit value as linear colour, as stored (linear) or as sRGB decodes it
+DECODE = {"linear": np.arange(256) / 255.0, "srgb": np.array([_srgb_decoded(v / 255.0) for v in range(256)])}
+
+
+class Renderer:
+    """Renders scenes at width x height, reusing its buffers from frame to frame.
+
+    samples: 1 (the lecture's one sample per pixel), 2, 4, 8 or 16: multisample anti-aliasing at the
+    standard sample positions (rasterize.SAMPLE_POSITIONS), each face shaded once per pixel at its
+    centre and the pixel's colour the average of its samples'. color_space: "linear" (the lecture's:
+    round(255 clamp(c))) or "srgb" (lighting in linear light, the output sRGB-encoded, diffuse textures
+    sRGB-decoded). alpha: a frame's colour for compositing: an edge pixel's colour is that of its covered
+    samples only, and background pixels are black (with frame.alpha 0); else it is the average over
+    the pixel with the background. Depth, object ids and normals are those of the pixel centre
+    whatever the samples.
+    """
+
+    def __init__(self, width, height, samples=1, color_space="linear", alpha=False):
         self.framebuffer = Framebuffer(width, height)
         self.width = self.framebuffer.width
         self.height = self.framebuffer.height
+        self.samples = _samples(samples)
+        self.color_space = choice("Renderer color_space", color_space, COLOR_SPACES, RenderError)
+        if not isinstance(alpha, (bool, np.bool_)):
+            raise RasterTypeError(f"Renderer alpha must be True or False; got {alpha!r}")
+        self.alpha = bool(alpha)
+        self._offsets = sample_offsets(self.samples)
+        # the sample positions' reach into a pixel, for the set-up triangles' pixel bounds
+        self._extent = (int(self._offsets.min()), int(self._offsets.max()))
         tiles_x = (self.width + TILE - 1) // TILE
         tiles = tiles_x * ((self.height + TILE - 1) // TILE)
         self._counts = np.zeros((BIN_CHUNKS, tiles), dtype=np.int64)
@@ -108,7 +140,7 @@ class Renderer:
                 tri_face=((), np.int32), face_count=((), np.int32), face_clipped=((), np.uint8),
                 face_back=((), np.uint8), face_bary=((3, 3), np.float64), fan_start=((), np.int64))
             run(_setup_faces, _items(face_count, FACE_CHUNK), clip, projected, geometry, materials.double_sided,
-                width, height, setup)
+                width, height, setup, self._extent)
             clipped = np.flatnonzero(setup.face_clipped).astype(np.int32)
             if len(clipped):
                 # only a frame with faces to clip compiles and runs the clipper
@@ -118,7 +150,7 @@ class Renderer:
                 state["setup"] = setup = setup._replace(**{
                     name: self._grown(f"Setup.{name}", getattr(setup, name), face_count + fans)
                     for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face")})
-                run(_setup_clipped, len(clipped), clip, geometry.faces, width, height, clipped, setup)
+                run(_setup_clipped, len(clipped), clip, geometry.faces, width, height, clipped, setup, self._extent)
 
         def binning():
             state["bins"] = self._bins = bin_triangles(state["setup"], width, height, self._counts, self._bins)
@@ -129,11 +161,13 @@ class Renderer:
             bands = -(-height // TILE)
             threads = min(num_threads(), bands)
             if self._bands is None or len(self._bands.zbuf) < threads:
-                self._bands = band_scratch(threads, width)
+                self._bands = band_scratch(threads, width, self._offsets)
             self._bands.slot[0] = 0
-            frame = Shaded(geometry, materials, lights, textures, scene.background)
+            frame = Shaded(geometry, materials, lights, textures, scene.background, DECODE[self.color_space],
+                           self.color_space == "srgb", self.alpha)
             run(_tile_stage, bands, bins, frame, state["vertices"], state["setup"], outputs, self._bands)
-            return Frame(outputs.color, outputs.depth, outputs.object_id, outputs.normals if normals else None)
+            return Frame(outputs.color, outputs.depth, outputs.object_id, outputs.normals if normals else None,
+                         outputs.alpha)
 
         return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning), ("tiles", tiles)]
 
@@ -152,7 +186,8 @@ class Renderer:
         textures = {id(o.material.diffuse_texture): o.material.diffuse_texture for o in scene.objects}
         texels = sum(t.texels.nbytes for t in textures.values() if t is not None)
         needed = render_bytes(self.width, self.height, vertices, faces, faces, objects=len(scene.objects),
-                              lights=len(scene.lights), normals=normals, attributes=attributes, texels=texels)
+                              lights=len(scene.lights), normals=normals, attributes=attributes, texels=texels,
+                              samples=self.samples)
         check_memory(needed, f"a {self.width}x{self.height} render of {faces:,} faces and {vertices:,} vertices")
         self._checked = (vertices, faces)
 
@@ -166,6 +201,15 @@ class Renderer:
         return array[:rows]
 
 
-def render(scene, width, height, normals=False):
-    """Render `scene` once at width x height; see Renderer.render."""
-    return Renderer(width, height).render(scene, normals=normals)
+def render(scene, width, height, normals=False, samples=1, color_space="linear", alpha=False):
+    """Render `scene` once at width x height; see Renderer and Renderer.render."""
+    return Renderer(width, height, samples, color_space, alpha).render(scene, normals=normals)
+
+
+def _samples(value):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise RasterTypeError(f"Renderer samples must be an integer, one of {', '.join(map(str, SAMPLE_POSITIONS))}; "
+                              f"got {value!r}")
+    if int(value) not in SAMPLE_POSITIONS:
+        raise RenderError(f"Renderer samples must be one of {', '.join(map(str, SAMPLE_POSITIONS))}; got {value}")
+    return int(value)

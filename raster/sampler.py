@@ -2,7 +2,8 @@
 
 Input: layout.Textures, a texture index k, and per point its (u, v) and their
 screen-space derivatives d(u, v)/dx, d(u, v)/dy (window pixels), in a
-shading.Surface. Output: the texel colour (r, g, b) in [0, 1] per point.
+shading.Surface; the decoding of 8-bit values to linear colour. Output: the
+texel colour (r, g, b) in [0, 1] per point, linear.
 The sampling contract (texel centres, v = 0 at the bottom row, wrap modes,
 the three filters, the level of detail) is texture.py's module docstring;
 tests/reference.py implements it in float64 numpy and the tests compare.
@@ -49,8 +50,13 @@ def _corners(u, v, width, height):
 
 
 @njit(cache=True, error_model="numpy")
-def sample_batch(n, textures, k, surface, out_r, out_g, out_b):
-    """Texture k's colour at the first n points of `surface` into out_r, out_g, out_b."""
+def sample_batch(n, textures, k, surface, decode, out_r, out_g, out_b):
+    """Texture k's colour at the first n points of `surface` into out_r, out_g, out_b.
+
+    decode (256,): each 8-bit texel value as a linear colour (value / 255, or
+    the sRGB decoding), applied to every texel before it is filtered, as
+    OpenGL does for an sRGB texture.
+    """
     texels = textures.texels
     first = textures.first_level[k]
     last = first + textures.levels[k] - 1
@@ -63,9 +69,9 @@ def sample_batch(n, textures, k, surface, out_r, out_g, out_b):
         if filter_id == NEAREST:
             at = _index(textures.level_offset[first], width0, height0, wrap, int(math.floor(u[j] * width0)),
                         int(math.floor(v[j] * height0)))
-            out_r[j] = texels[at, 0] / 255.0
-            out_g[j] = texels[at, 1] / 255.0
-            out_b[j] = texels[at, 2] / 255.0
+            out_r[j] = decode[texels[at, 0]]
+            out_g[j] = decode[texels[at, 1]]
+            out_b[j] = decode[texels[at, 2]]
             continue
         level = first
         mix = 0.0
@@ -95,9 +101,12 @@ def sample_batch(n, textures, k, surface, out_r, out_g, out_b):
             w01 = (1.0 - a) * c
             w11 = a * c
             weight = (1.0 - mix) if step == 0 else mix
-            r += weight * (w00 * texels[t00, 0] + w10 * texels[t10, 0] + w01 * texels[t01, 0] + w11 * texels[t11, 0])
-            g += weight * (w00 * texels[t00, 1] + w10 * texels[t10, 1] + w01 * texels[t01, 1] + w11 * texels[t11, 1])
-            b += weight * (w00 * texels[t00, 2] + w10 * texels[t10, 2] + w01 * texels[t01, 2] + w11 * texels[t11, 2])
-        out_r[j] = r / 255.0
-        out_g[j] = g / 255.0
-        out_b[j] = b / 255.0
+            r += weight * (w00 * decode[texels[t00, 0]] + w10 * decode[texels[t10, 0]]
+                           + w01 * decode[texels[t01, 0]] + w11 * decode[texels[t11, 0]])
+            g += weight * (w00 * decode[texels[t00, 1]] + w10 * decode[texels[t10, 1]]
+                           + w01 * decode[texels[t01, 1]] + w11 * decode[texels[t11, 1]])
+            b += weight * (w00 * decode[texels[t00, 2]] + w10 * decode[texels[t10, 2]]
+                           + w01 * decode[texels[t01, 2]] + w11 * decode[texels[t11, 2]])
+        out_r[j] = r
+        out_g[j] = g
+        out_b[j] = b

@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .lighting import light_batch, normalize
+from .lighting import light_batch, normalize, pow01
 from .limits import TILE, TILE_SHIFT
 from .sampler import sample_batch
 
@@ -124,21 +124,31 @@ def _unorm8(value):
 
 
 class Shaded(NamedTuple):
-    """What a frame is shaded with (layout.py's tuples, and the background rgb (3,) float64)."""
+    """What a frame is shaded with, and how its colour is written."""
     geometry: tuple
     materials: tuple
     lights: tuple
     textures: tuple
-    background: np.ndarray
+    background: np.ndarray  # (3,) float64 linear rgb
+    decode: np.ndarray      # (256,) float64: a texel's 8-bit value as linear colour (value / 255, or sRGB decoded)
+    srgb: bool              # encode the output with the sRGB transfer function (else linear, the lecture's)
+    straight: bool          # alpha output: an edge pixel's colour is its covered samples' only
 
 
 class BandBuffers(NamedTuple):
-    """One thread's scratch for a band (a row of tiles): its depth and visibility buffers, which of its
-    tiles are empty (rasterize._raster_band fills all three), and a batch's pixel columns."""
-    zbuf: np.ndarray    # (TILE, W) float32
-    vis: np.ndarray     # (TILE, W) int32
-    empty: np.ndarray   # (tiles across,) bool: nothing was binned to the tile; zbuf and vis are stale there
-    column: np.ndarray  # (BATCH,) int64
+    """One thread's scratch for a band (a row of tiles): its depth and visibility buffers, a layer per
+    sample position (layer 0 the pixel centre), which of its tiles are empty (rasterize._raster_band
+    fills these three), and the shading's scratch."""
+    zbuf: np.ndarray     # (L, TILE, W) float32
+    vis: np.ndarray      # (L, TILE, W) int32
+    empty: np.ndarray    # (tiles across,) bool: nothing was binned to the tile; zbuf and vis are stale there
+    column: np.ndarray   # (BATCH,) int64    a batched pixel's column
+    weight: np.ndarray   # (BATCH,) float64  and the share of the pixel's samples its colour counts for
+    rgb: np.ndarray      # (W, 3) float64    the row's linear colour, summed over its faces' shares
+    covered: np.ndarray  # (W,) int64        the row's pixels' samples covered by some face
+    share: np.ndarray    # (W,) float64      the share of the pixel's samples the centre's face has
+    segment: np.ndarray  # (W * (L + 1), 3) int64: a row's runs (start, end, face), then its pixels' other faces
+    segment_weight: np.ndarray  # (W * (L + 1),) float64: an other face's share (-1: a run, per pixel `share`)
 
 
 class Surface(NamedTuple):
@@ -186,7 +196,7 @@ def _flush(n, batch, surface, kernel, o, frame):
     r, g, b, t_r, t_g, t_b = batch.r, batch.g, batch.b, surface.tr, surface.tg, surface.tb
     texture = materials.texture[o]
     if texture >= 0:
-        sample_batch(n, frame.textures, texture, surface, t_r, t_g, t_b)
+        sample_batch(n, frame.textures, texture, surface, frame.decode, t_r, t_g, t_b)
     else:
         # vertex colours alone: no texel to multiply by
         for j in range(n):
@@ -212,12 +222,23 @@ def _flush(n, batch, surface, kernel, o, frame):
 
 
 @njit(cache=True, inline="always")
-def _write(n, batch, column, y, color):
+def _add(n, batch, column, weight, rgb):
+    """Add each batched pixel's colour, times its share of the pixel, to the row's colour."""
     for j in range(n):
         x = column[j]
-        color[y, x, 0] = _unorm8(batch.r[j])
-        color[y, x, 1] = _unorm8(batch.g[j])
-        color[y, x, 2] = _unorm8(batch.b[j])
+        rgb[x, 0] += weight[j] * batch.r[j]
+        rgb[x, 1] += weight[j] * batch.g[j]
+        rgb[x, 2] += weight[j] * batch.b[j]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _encoded(value, srgb):
+    """A linear colour channel as written: round(255 clamp(c)), after the sRGB transfer function when asked."""
+    if srgb and value > 0.0:
+        value = min(value, 1.0)
+        # IEC 61966-2-1
+        value = 12.92 * value if value <= 0.0031308 else 1.055 * pow01(value, 1.0 / 2.4) - 0.055
+    return _unorm8(value)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -229,17 +250,122 @@ def _derivative(planes, axis, values, value, inverse):
 
 
 @njit(cache=True, error_model="numpy")
+def _row_segments(ty, buffers, background, straight, outputs, y):
+    """A row's bookkeeping before it is shaded; returns how many segments buffers.segment holds.
+
+    The pixel centre's face (layer 0) decides the pixel's depth, object id and
+    normal, written here for background; its share of the pixel's samples
+    is counted (1 with one sample: layer 0 is then the only one), and each
+    other face among the samples gets a segment of its own with its share. A
+    row's runs of one centre face (or background) come first. Background's
+    share goes into the row's colour here (none when `straight`).
+    """
+    depth, object_id, normals = outputs.depth, outputs.object_id, outputs.normals
+    vis, empty, rgb, covered, share = buffers.vis, buffers.empty, buffers.rgb, buffers.covered, buffers.share
+    segment, segment_weight = buffers.segment, buffers.segment_weight
+    layers, _, width = vis.shape
+    samples = layers - 1 if layers > 1 else 1
+    want_normals = normals.size > 0
+    count = 0
+    start = 0
+    while start < width:
+        f = -1 if empty[start >> TILE_SHIFT] else vis[0, ty, start]
+        end = start + 1
+        while end < width and (-1 if empty[end >> TILE_SHIFT] else vis[0, ty, end]) == f:
+            end += 1
+        if f < 0:
+            for x in range(start, end):
+                depth[y, x] = 0.0
+                object_id[y, x] = -1
+            if want_normals:
+                for x in range(start, end):
+                    normals[y, x, 0] = 0.0
+                    normals[y, x, 1] = 0.0
+                    normals[y, x, 2] = 0.0
+        else:
+            segment[count, 0] = start
+            segment[count, 1] = end
+            segment[count, 2] = f
+            segment_weight[count] = -1.0
+            count += 1
+        start = end
+    inverse = 1.0 / samples
+    for x in range(width):
+        rgb[x, 0] = rgb[x, 1] = rgb[x, 2] = 0.0
+        tile_empty = empty[x >> TILE_SHIFT]
+        centre = -1 if tile_empty else vis[0, ty, x]
+        if layers == 1:
+            covered[x] = 1 if centre >= 0 else 0
+            share[x] = 1.0
+        else:
+            own = 0
+            hit = 0
+            first = count
+            for layer in range(1, layers):
+                g = -1 if tile_empty else vis[layer, ty, x]
+                if g < 0:
+                    continue
+                hit += 1
+                if g == centre:
+                    own += 1
+                    continue
+                # another face: one segment per face of the pixel, counting its samples
+                seen = False
+                for k in range(first, count):
+                    if segment[k, 2] == g:
+                        segment_weight[k] += inverse
+                        seen = True
+                if not seen:
+                    segment[count, 0] = x
+                    segment[count, 1] = x + 1
+                    segment[count, 2] = g
+                    segment_weight[count] = inverse
+                    count += 1
+            covered[x] = hit
+            share[x] = own * inverse
+        if not straight:
+            background_share = (samples - covered[x]) * inverse
+            if background_share > 0.0:
+                rgb[x, 0] += background_share * background[0]
+                rgb[x, 1] += background_share * background[1]
+                rgb[x, 2] += background_share * background[2]
+    return count
+
+
+@njit(cache=True, error_model="numpy")
+def _write_row(buffers, frame, outputs, y):
+    """The row's colour and alpha as written: encoded, and with straight alpha divided by the coverage."""
+    color, alpha = outputs.color, outputs.alpha
+    rgb, covered = buffers.rgb, buffers.covered
+    layers = buffers.vis.shape[0]
+    samples = layers - 1 if layers > 1 else 1
+    srgb, straight = frame.srgb, frame.straight
+    for x in range(rgb.shape[0]):
+        c = covered[x]
+        scale = samples / c if straight and c > 0 else 1.0
+        color[y, x, 0] = _encoded(scale * rgb[x, 0], srgb)
+        color[y, x, 1] = _encoded(scale * rgb[x, 1], srgb)
+        color[y, x, 2] = _encoded(scale * rgb[x, 2], srgb)
+        alpha[y, x] = (255 * c + samples // 2) // samples
+
+
+@njit(cache=True, error_model="numpy")
 def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
-    """Shade band `band` from its rasterized buffers into `outputs`, row by row: each pixel once.
+    """Shade band `band` from its rasterized buffers into `outputs`, row by row.
 
     Rows are written left to right across the image, as memory is laid out
-    (tile by tile, the same writes took three times as long here). A row goes
-    by runs of pixels showing one face (or background): the face's data is
-    read and branched on once a run. Pixels of one object whose kernel is
-    lit per pixel or modulated are gathered into `batch` (up to BATCH at a
-    time, within a row) and coloured together (_flush).
+    (tile by tile, the same writes took three times as long here). A row is
+    shaded segment by segment (_row_segments): each run of pixels whose centre
+    shows one face, then each other face a pixel's samples show. A face is
+    shaded once per pixel, at the pixel centre (its attributes extrapolated
+    when the centre is outside it, the normal renormalised), as OpenGL does
+    without sample shading; its colour counts for its share of the pixel's
+    samples. The face's data is read and branched on once a segment. Pixels
+    of one object whose kernel is lit per pixel or modulated are gathered
+    into `batch` (up to BATCH at a time, within a row) and coloured together
+    (_flush).
     """
-    color, depth, object_id, normals = outputs
+    depth, object_id, normals = outputs.depth, outputs.object_id, outputs.normals
     height, width = depth.shape
     want_normals = normals.size > 0
     y0 = band * TILE
@@ -250,44 +376,27 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                                                    vertices.lit_specular)
     plane, face_back = setup.face_bary, setup.face_back
     kernels, diffuse, textures = materials.kernel, materials.diffuse, materials.texture
-    zbuf, vis, empty, column = buffers.zbuf, buffers.vis, buffers.empty, buffers.column
+    zbuf, vis, column, weight = buffers.zbuf, buffers.vis, buffers.column, buffers.weight
+    rgb, share = buffers.rgb, buffers.share
+    segment, segment_weight = buffers.segment, buffers.segment_weight
     px, py, pz, bnx, bny, bnz = batch.px, batch.py, batch.pz, batch.nx, batch.ny, batch.nz
     su, sv, du_dx, dv_dx, du_dy, dv_dy = surface.u, surface.v, surface.du_dx, surface.dv_dx, surface.du_dy, \
         surface.dv_dy
     cr, cg, cb, sr, sg, sb = surface.cr, surface.cg, surface.cb, surface.sr, surface.sg, surface.sb
     has_colors = colors.shape[0] > 0
-    background = frame.background
-    bg0 = _unorm8(background[0])
-    bg1 = _unorm8(background[1])
-    bg2 = _unorm8(background[2])
     third = 1.0 / 3.0
     for ty in range(min(TILE, height - y0)):
         y = y0 + ty
         cy = y + 0.5
+        segments = _row_segments(ty, buffers, frame.background, frame.straight, outputs, y)
         # not plain 0 and -1: a literal reaching light_batch would compile it a second time for that constant
         n = np.int64(0)
         batch_object = np.int64(-1)
         batch_kernel = np.int64(-1)
-        start = 0
-        while start < width:
-            f = -1 if empty[start >> TILE_SHIFT] else vis[ty, start]
-            end = start + 1
-            while end < width and (-1 if empty[end >> TILE_SHIFT] else vis[ty, end]) == f:
-                end += 1
-            if f < 0:
-                for x in range(start, end):
-                    color[y, x, 0] = bg0
-                    color[y, x, 1] = bg1
-                    color[y, x, 2] = bg2
-                    depth[y, x] = 0.0
-                    object_id[y, x] = -1
-                if want_normals:
-                    for x in range(start, end):
-                        normals[y, x, 0] = 0.0
-                        normals[y, x, 1] = 0.0
-                        normals[y, x, 2] = 0.0
-                start = end
-                continue
+        for k in range(segments):
+            start, end, f = segment[k, 0], segment[k, 1], segment[k, 2]
+            # a run of the centre's face writes the AOVs and counts for each pixel's `share`
+            centre = segment_weight[k] < 0.0
             planes = ((plane[f, 0, 0], plane[f, 0, 1], plane[f, 0, 2]),
                       (plane[f, 1, 0], plane[f, 1, 1], plane[f, 1, 2]),
                       (plane[f, 2, 0], plane[f, 2, 1], plane[f, 2, 2]))
@@ -311,15 +420,15 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                 face_normal = _face_normal(p0, p1, p2, sign)
                 centroid = _blend((third, third, third), p0, p1, p2)
             pixel_lit = False
-            for k in PIXEL_LIT:
-                pixel_lit = pixel_lit or kernel == k
+            for kk in PIXEL_LIT:
+                pixel_lit = pixel_lit or kernel == kk
             modulated = False
-            for k in MODULATED:
-                modulated = modulated or kernel == k
+            for kk in MODULATED:
+                modulated = modulated or kernel == kk
             if pixel_lit or modulated:
                 if o != batch_object:
                     _flush(n, batch, surface, batch_kernel, batch_object, frame)
-                    _write(n, batch, column, y, color)
+                    _add(n, batch, column, weight, rgb)
                     n = 0
                     batch_object = o
                     batch_kernel = kernel
@@ -353,7 +462,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                 while x < end:
                     if n == BATCH:
                         _flush(n, batch, surface, batch_kernel, batch_object, frame)
-                        _write(n, batch, column, y, color)
+                        _add(n, batch, column, weight, rgb)
                         n = 0
                     stop = min(end, x + BATCH - n)
                     for j in range(stop - x):
@@ -362,14 +471,13 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                         r1 = b0 * cx + b1 * cy + b2
                         r2 = c0 * cx + c1 * cy + c2
                         weights = _weights(r0, r1, r2)
-                        depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
-                        object_id[y, x + j] = o
                         # flat: once per triangle in effect, at its centroid; phong: at the pixel
                         normal = face_normal if flat else _smooth_normal(weights, n0, n1, n2, sign)
                         point = centroid if flat else _blend(weights, p0, p1, p2)
                         px[n + j], py[n + j], pz[n + j] = point
                         bnx[n + j], bny[n + j], bnz[n + j] = normal
                         column[n + j] = x + j
+                        weight[n + j] = share[x + j] if centre else segment_weight[k]
                         if modulated:
                             cr[n + j], cg[n + j], cb[n + j] = _blend(weights, (c_r[0], c_g[0], c_b[0]),
                                                                      (c_r[1], c_g[1], c_b[1]),
@@ -388,26 +496,29 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                             dv_dx[n + j] = _derivative(planes, 0, v_k, v, inverse)
                             du_dy[n + j] = _derivative(planes, 1, u_k, u, inverse)
                             dv_dy[n + j] = _derivative(planes, 1, v_k, v, inverse)
-                    if want_normals:
+                        if centre:
+                            depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                            object_id[y, x + j] = o
+                    if centre and want_normals:
                         for j in range(stop - x):
                             normals[y, x + j, 0] = bnx[n + j]
                             normals[y, x + j, 1] = bny[n + j]
                             normals[y, x + j, 2] = bnz[n + j]
                     n += stop - x
                     x = stop
-                start = end
                 continue
             smooth = kernel == NORMALS or want_normals
             for x in range(start, end):
                 cx = x + 0.5
                 weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
-                depth[y, x] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
-                object_id[y, x] = o
                 normal = _smooth_normal(weights, n0, n1, n2, sign) if smooth else face_normal
-                if want_normals:
-                    normals[y, x, 0] = normal[0]
-                    normals[y, x, 1] = normal[1]
-                    normals[y, x, 2] = normal[2]
+                if centre:
+                    depth[y, x] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                    object_id[y, x] = o
+                    if want_normals:
+                        normals[y, x, 0] = normal[0]
+                        normals[y, x, 1] = normal[1]
+                        normals[y, x, 2] = normal[2]
                 if kernel == GOURAUD:
                     r, g, b = _blend(weights, (lit[i0, back, 0], lit[i0, back, 1], lit[i0, back, 2]),
                                      (lit[i1, back, 0], lit[i1, back, 1], lit[i1, back, 2]),
@@ -417,10 +528,15 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                 elif kernel == NORMALS:
                     r, g, b = 0.5 * normal[0] + 0.5, 0.5 * normal[1] + 0.5, 0.5 * normal[2] + 0.5
                 else:  # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from the tables)
-                    r = g = b = zbuf[ty, x]
-                color[y, x, 0] = _unorm8(r)
-                color[y, x, 1] = _unorm8(g)
-                color[y, x, 2] = _unorm8(b)
-            start = end
+                    # the window depth where the face was drawn: at the centre, or at its first sample
+                    layer = 0
+                    while vis[layer, ty, x] != f:
+                        layer += 1
+                    r = g = b = zbuf[layer, ty, x]
+                w = share[x] if centre else segment_weight[k]
+                rgb[x, 0] += w * r
+                rgb[x, 1] += w * g
+                rgb[x, 2] += w * b
         _flush(n, batch, surface, batch_kernel, batch_object, frame)
-        _write(n, batch, column, y, color)
+        _add(n, batch, column, weight, rgb)
+        _write_row(buffers, frame, outputs, y)

@@ -22,27 +22,43 @@ from .shading import BATCH, BandBuffers, _shade_band, new_surface
 
 
 class BandScratch(NamedTuple):
-    """The band buffers of every thread; a thread takes its slot from `slot` when it starts."""
-    zbuf: np.ndarray    # (T, TILE, W) float32
-    vis: np.ndarray     # (T, TILE, W) int32
-    empty: np.ndarray   # (T, tiles across) bool
-    column: np.ndarray  # (T, BATCH) int64
-    slot: np.ndarray    # (1,) int64, zeroed before each frame
+    """The band buffers of every thread (shading.BandBuffers, with a first axis of T threads), the sample
+    positions of the layers, and the slot counter a thread takes its buffers by when it starts."""
+    zbuf: np.ndarray
+    vis: np.ndarray
+    empty: np.ndarray
+    column: np.ndarray
+    weight: np.ndarray
+    rgb: np.ndarray
+    covered: np.ndarray
+    share: np.ndarray
+    segment: np.ndarray
+    segment_weight: np.ndarray
+    offsets: np.ndarray  # (L, 2) int64 rasterize.sample_offsets
+    slot: np.ndarray     # (1,) int64, zeroed before each frame
 
 
-def band_scratch(threads, width):
+def band_scratch(threads, width, offsets):
+    """A BandScratch for `threads` threads rendering `width` pixels wide, a layer per row of `offsets`."""
     tiles_x = -(-width // TILE)
-    return BandScratch(np.empty((threads, TILE, width), dtype=np.float32),
-                       np.empty((threads, TILE, width), dtype=np.int32),
+    layers = len(offsets)
+    segments = width * (layers + 1)
+    return BandScratch(np.empty((threads, layers, TILE, width), dtype=np.float32),
+                       np.empty((threads, layers, TILE, width), dtype=np.int32),
                        np.empty((threads, tiles_x), dtype=np.bool_), np.empty((threads, BATCH), dtype=np.int64),
-                       np.zeros(1, dtype=np.int64))
+                       np.empty((threads, BATCH)), np.empty((threads, width, 3)),
+                       np.empty((threads, width), dtype=np.int64), np.empty((threads, width)),
+                       np.empty((threads, segments, 3), dtype=np.int64), np.empty((threads, segments)),
+                       np.ascontiguousarray(offsets, dtype=np.int64), np.zeros(1, dtype=np.int64))
 
 
 @njit(cache=True, nogil=True)
 def _tile_stage(counter, bins, frame, vertices, setup, outputs, scratch):
     """Every band, taken in turn from `counter` by each thread (parallel.run); frame is a shading.Shaded."""
     slot = next_item(scratch.slot)
-    buffers = BandBuffers(scratch.zbuf[slot], scratch.vis[slot], scratch.empty[slot], scratch.column[slot])
+    buffers = BandBuffers(scratch.zbuf[slot], scratch.vis[slot], scratch.empty[slot], scratch.column[slot],
+                          scratch.weight[slot], scratch.rgb[slot], scratch.covered[slot], scratch.share[slot],
+                          scratch.segment[slot], scratch.segment_weight[slot])
     batch = new_batch(BATCH)
     surface = new_surface(BATCH)
     bands = (bins.start.shape[0] - 1) // scratch.empty.shape[1]
@@ -50,5 +66,5 @@ def _tile_stage(counter, bins, frame, vertices, setup, outputs, scratch):
         band = next_item(counter)
         if band >= bands:
             break
-        _raster_band(band, bins, setup, buffers.zbuf, buffers.vis, buffers.empty)
+        _raster_band(band, bins, setup, buffers, scratch.offsets)
         _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs)

@@ -351,8 +351,8 @@ def test_a_render_larger_than_memory_says_how_many_bytes_before_allocating(monke
     allocations = []
     monkeypatch.setattr(raster.framebuffer, "available_memory", lambda: 10**6)
     monkeypatch.setattr(raster.framebuffer.np, "empty", lambda *a, **k: allocations.append(a))
-    # 11 bytes per pixel: color 3 x uint8, depth float32, object_id int32
-    with raises(RenderError, r"a 1000x500 render needs 5,500,000 bytes, but only 1,000,000 bytes of memory are "
+    # 12 bytes per pixel: color 3 x uint8, depth float32, object_id int32, alpha uint8
+    with raises(RenderError, r"a 1000x500 render needs 6,000,000 bytes, but only 1,000,000 bytes of memory are "
                              r"available"):
         Renderer(1000, 500)
     assert allocations == []

@@ -258,7 +258,7 @@ BAD_MESSAGES = {
     "zero attenuation": '{"type": "light", "light": 0, "attenuation": [0, 0, 0]}',
     "unknown space": '{"type": "light", "light": 0, "space": "tangent"}',
     "unknown aov": '{"type": "display", "aov": "albedo"}',
-    "samples not available": '{"type": "display", "samples": 4}',
+    "samples not offered": '{"type": "display", "samples": 3}',
     "too long": '{"type": "reset", "t": 1' + " " * MAX_MESSAGE + "}",
     "too deep": "[" * 30000 + "]" * 30000,
 }

@@ -17,7 +17,6 @@ saved images. At 800x600 JPEG costs a fraction of PNG's encoding time (README,
 Viewer: `python -m bench.viewer`).
 """
 
-import inspect
 import io
 from collections import OrderedDict
 
@@ -29,8 +28,8 @@ import raster
 JPEG_QUALITY = 90
 PNG_LEVEL = 1  # zlib's fastest: still frames are sent over the loopback, where size matters little
 RENDERERS_KEPT = 3  # full size and the preview sizes of one tab
-# Anti-aliasing (issue 12) is offered as soon as Renderer takes samples=.
-SAMPLES_AVAILABLE = (1, 2, 4, 8, 16) if "samples" in inspect.signature(raster.Renderer).parameters else (1,)
+# the anti-aliasing sample counts raster.Renderer takes
+SAMPLES_AVAILABLE = (1, 2, 4, 8, 16)
 FARTHEST_GREY = 0.2
 
 
@@ -60,8 +59,7 @@ class FrameRenderer:
     def renderer(self, width, height, samples=1):
         key = (width, height, samples)
         if key not in self._renderers:
-            options = {"samples": samples} if samples != 1 else {}
-            self._renderers[key] = raster.Renderer(width, height, **options)
+            self._renderers[key] = raster.Renderer(width, height, samples=samples)
             while len(self._renderers) > RENDERERS_KEPT:
                 self._renderers.popitem(last=False)
         self._renderers.move_to_end(key)

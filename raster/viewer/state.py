@@ -277,8 +277,7 @@ class ViewState:
     def _display(self, m):
         if "samples" in m and m["samples"] not in self.samples_available:
             raise MessageError(f"display.samples: {m['samples']} is not available; this renderer offers "
-                               f"{', '.join(map(str, self.samples_available))}"
-                               + (" (anti-aliasing is not in raster yet)" if self.samples_available == (1,) else ""))
+                               f"{', '.join(map(str, self.samples_available))}")
         self.aov = m.get("aov", self.aov)
         self.samples = m.get("samples", self.samples)
 
