@@ -1,17 +1,20 @@
-"""`python -m bench`: our frame time against llvmpipe's on the standard scenes, in one table.
+"""`python -m bench`: our frame time against the peers' (bench/peers.py) on the standard scenes, in one table.
 
-For every scene both renderers are warmed (compiled code cached, buffers sized), then `--rounds`
-rounds each time one frame of ours (`Renderer.render(scene).color`) and one of the peer's (clear +
-draw + glReadPixels into numpy, bench/peer.py), the order alternating from round to round; the
-table gives the medians and the ratio peer_ms / our_ms. The peer's images double as a check: the
-share of pixels where the object seen differs (coverage), and the largest and 99.9th percentile
-colour difference over the pixels either image draws. B/px is the peak memory a fresh Renderer
-allocates to draw the frame (tracemalloc), per pixel. The JSON holds the table's rows and also every
-round's times, the median of the per-round ratios (paired_ratio), the stage medians (--stages), the
-sweeps (--plot) and the load average before and after: other work on the machine shows in every figure.
+For every scene raster and each peer that can draw it are warmed (compiled code cached, buffers
+sized), then `--rounds` rounds each time one frame of ours (`Renderer.render(scene).color`) and one of
+each peer's (a whole frame into a numpy image: clear + draw + read back), the order rotating from round
+to round; the table gives the medians and each ratio peer_ms / our_ms. The peers' images double as a
+check: the share of pixels where the object seen differs from raster's (coverage) and, for a peer that
+shades as raster does (llvmpipe), the largest and 99.9th percentile colour difference over the pixels
+either image draws. A peer that cannot draw a scene says why under the table, and so does one that
+draws it differently. B/px is the peak memory a fresh Renderer allocates to draw the frame
+(tracemalloc), per pixel. The JSON holds the table's rows and also every round's times, the median of
+the per-round ratios (paired_ratio), the stage medians (--stages), the sweeps (--plot), the peers'
+versions and the load average before and after: other work on the machine shows in every figure.
 
-  python -m bench                              every standard scene, table and bench-results.json
+  python -m bench                              every standard scene against every installed peer
   python -m bench --scenes sphere,many --rounds 31 --json out.json
+  python -m bench --peers llvmpipe,pixerise    only these peers (--no-peer: none)
   python -m bench --stages                     also the median ms of each pipeline stage
   python -m bench --plot plots/                also PNGs of time against triangles and resolution
 """
@@ -30,7 +33,7 @@ from raster import Renderer
 from raster.parallel import num_threads
 
 from . import scenes
-from .peer import Peer, PeerUnavailable
+from .peers import PEERS, PeerCannotDraw, PeerUnavailable
 
 WARMUP = 2
 # llvmpipe's threads spin for a moment after a frame; a short pause before every timed frame keeps them
@@ -45,32 +48,35 @@ def _timed(draw):
     return (time.perf_counter() - start) * 1e3
 
 
-def measure(ours, peer, rounds, stages=None):
-    """Median ms of `ours` and `peer` (None: ours only) over rounds that rotate their order.
+def measure(ours, peers, rounds, stages=None):
+    """Median ms of `ours` and of each of `peers` ({name: draw}) over rounds that rotate their order.
 
     `stages` (optional) runs one frame stage by stage and returns each stage's ms; it takes its turn
     in the same rotation, so the per-stage figures are measured under the same load as the frames.
     """
     for _ in range(WARMUP):
         ours()
-        if peer:
-            peer()
-    entries = [("ours", ours)] + ([("peer", peer)] if peer else []) + ([("stages", stages)] if stages else [])
-    times = {"ours": [], "peer": [], "stages": []}
+        for draw in peers.values():
+            draw()
+    entries = [("ours", ours), *peers.items()]
+    times = {name: [] for name, _ in entries}
+    stage_times = []
+    if stages:
+        entries.append((None, stages))
     for r in range(rounds):
         shift = r % len(entries)
         for name, draw in entries[shift:] + entries[:shift]:
-            if name == "stages":
+            if name is None:
                 time.sleep(SETTLE)
-                times[name].append(draw())
+                stage_times.append(draw())
             else:
                 times[name].append(_timed(draw))
-    result = {name: statistics.median(times[name]) if times[name] else None for name in ("ours", "peer")}
-    result["samples"] = {name: times[name] for name in ("ours", "peer") if times[name]}
-    # each round's peer / ours: the two frames of a round share the machine's load at that moment
-    result["paired_ratio"] = statistics.median(p / o for p, o in zip(times["peer"], times["ours"])) if peer else None
+    result = {"ms": {name: statistics.median(t) for name, t in times.items()}, "samples": times,
+              # each round's peer / ours: the frames of a round share the machine's load at that moment
+              "paired_ratio": {name: statistics.median(p / o for p, o in zip(times[name], times["ours"]))
+                               for name in peers}}
     if stages:
-        result["stages"] = {name: statistics.median(t[name] for t in times["stages"]) for name in times["stages"][0]}
+        result["stages"] = {name: statistics.median(t[name] for t in stage_times) for name in stage_times[0]}
     return result
 
 
@@ -88,13 +94,16 @@ def staged_frame(renderer, scene):
     return run
 
 
-def compare_images(frame, peer_colour, peer_ids):
-    """Coverage difference (share of pixels whose object differs) and colour differences in 1/255."""
-    diff = np.abs(frame.color.astype(np.int16) - peer_colour.astype(np.int16)).max(axis=2)
-    drawn = (frame.object_id >= 0) | (peer_ids >= 0)
-    return {"coverage_diff": float(np.mean(frame.object_id != peer_ids)),
-            "max_colour_diff": int(diff.max()),
-            "p999_colour_diff": float(np.percentile(diff[drawn], 99.9)) if drawn.any() else 0.0}
+def compare_images(frame, peer_colour, peer_ids, compare_colour):
+    """Coverage difference (share of pixels whose object differs) and, if `compare_colour`, colour
+    differences in 1/255."""
+    result = {"coverage_diff": float(np.mean(frame.object_id != peer_ids))}
+    if compare_colour:
+        diff = np.abs(frame.color.astype(np.int16) - peer_colour.astype(np.int16)).max(axis=2)
+        drawn = (frame.object_id >= 0) | (peer_ids >= 0)
+        result.update(max_colour_diff=int(diff.max()),
+                      p999_colour_diff=float(np.percentile(diff[drawn], 99.9)) if drawn.any() else 0.0)
+    return result
 
 
 def bytes_per_pixel(scene, width, height):
@@ -108,34 +117,43 @@ def bytes_per_pixel(scene, width, height):
     return peak / (width * height)
 
 
-def prepare_peer(peer, scene, width, height):
-    """(PeerScene, None) or (None, why the peer cannot draw this scene)."""
-    if peer is None:
-        return None, None
-    try:
-        return peer.prepare(scene, width, height), None
-    except peer.moderngl.Error as exc:
-        return None, f"peer failed on this scene: {exc}"
+def prepare_peers(peers, scene, width, height, label):
+    """({name: prepared scene}, {name: why that peer cannot draw the scene}) for `peers` ({name: peer})."""
+    prepared, cannot = {}, {}
+    for name, peer in peers.items():
+        try:
+            prepared[name] = peer.prepare(scene, width, height)
+        except PeerCannotDraw as exc:
+            cannot[name] = str(exc)
+            print(f"{label}: {name} cannot draw it: {exc}", file=sys.stderr)
+    return prepared, cannot
 
 
-def run_scene(name, scene, width, height, peer, rounds, with_stages):
+def run_scene(name, scene, width, height, peers, rounds, with_stages):
     renderer = Renderer(width, height)
-    peer_scene, peer_error = prepare_peer(peer, scene, width, height)
+    prepared, cannot = prepare_peers(peers, scene, width, height, name)
     try:
-        medians = measure(lambda: renderer.render(scene).color, peer_scene.render if peer_scene else None, rounds,
-                          staged_frame(renderer, scene) if with_stages else None)
+        medians = measure(lambda: renderer.render(scene).color, {n: p.render for n, p in prepared.items()},
+                          rounds, staged_frame(renderer, scene) if with_stages else None)
+        ours_ms = medians["ms"]["ours"]
         row = {"scene": name, "triangles": scene.triangle_count, "width": width, "height": height,
-               "ours_ms": medians["ours"], "ours_fps": 1e3 / medians["ours"], "peer_ms": medians["peer"],
-               "ratio": medians["peer"] / medians["ours"] if peer_scene else None,
-               "paired_ratio": medians["paired_ratio"],
-               "bytes_per_pixel": bytes_per_pixel(scene, width, height), "samples_ms": medians["samples"]}
-        if peer_error:
-            row["peer_error"] = peer_error
-            print(f"{name}: {peer_error}", file=sys.stderr)
-        if peer_scene:
-            row.update(compare_images(renderer.render(scene), peer_scene.render().copy(), peer_scene.object_ids()))
+               "ours_ms": ours_ms, "ours_fps": 1e3 / ours_ms,
+               "bytes_per_pixel": bytes_per_pixel(scene, width, height), "samples_ms": medians["samples"]["ours"],
+               "peers": {}}
+        frame = renderer.render(scene)
+        for peer_name in peers:
+            if peer_name in cannot:
+                row["peers"][peer_name] = {"cannot_draw": cannot[peer_name]}
+                continue
+            peer_scene = prepared[peer_name]
+            ms = medians["ms"][peer_name]
+            row["peers"][peer_name] = {
+                "ms": ms, "ratio": ms / ours_ms, "paired_ratio": medians["paired_ratio"][peer_name],
+                **compare_images(frame, peer_scene.render().copy(), peer_scene.object_ids(),
+                                 peers[peer_name].compares_colour),
+                "notes": list(peer_scene.notes), "samples_ms": medians["samples"][peer_name]}
     finally:
-        if peer_scene:
+        for peer_scene in prepared.values():
             peer_scene.release()
     if with_stages:
         row["stages_ms"] = medians["stages"]
@@ -146,18 +164,31 @@ def _cell(value, spec):
     return "-" if value is None else format(value, spec)
 
 
-def format_table(rows):
-    header = ("scene", "triangles", "resolution", "ours ms", "ours fps", "peer ms", "peer/ours", "coverage diff",
-              "max diff", "p99.9 diff", "B/px")
-    lines = [header]
+def format_table(rows, peers):
+    """The table of `rows` with columns for each of `peers` ({name: peer}), then what each could not
+    draw or drew differently."""
+    header = ["scene", "triangles", "resolution", "ours ms", "ours fps"]
+    for name, peer in peers.items():
+        header += [f"{name} ms", f"{name}/ours", f"{name} coverage"]
+        if peer.compares_colour:
+            header += [f"{name} max diff", f"{name} p99.9 diff"]
+    lines = [tuple(header + ["B/px"])]
+    remarks = []
     for row in rows:
-        coverage = row.get("coverage_diff")
-        lines.append((row["scene"], f"{row['triangles']:,}", f"{row['width']}x{row['height']}",
-                      _cell(row["ours_ms"], ".2f"), _cell(row["ours_fps"], ".1f"), _cell(row["peer_ms"], ".2f"),
-                      _cell(row["ratio"], ".2f"), "-" if coverage is None else f"{100 * coverage:.4f}%",
-                      _cell(row.get("max_colour_diff"), "d"), _cell(row.get("p999_colour_diff"), ".1f"),
-                      _cell(row["bytes_per_pixel"], ".1f")))
-    return _columns(lines)
+        cells = [row["scene"], f"{row['triangles']:,}", f"{row['width']}x{row['height']}",
+                 _cell(row["ours_ms"], ".2f"), _cell(row["ours_fps"], ".1f")]
+        for name, peer in peers.items():
+            result = row["peers"][name]
+            coverage = result.get("coverage_diff")
+            cells += [_cell(result.get("ms"), ".2f"), _cell(result.get("ratio"), ".2f"),
+                      "-" if coverage is None else f"{100 * coverage:.4f}%"]
+            if peer.compares_colour:
+                cells += [_cell(result.get("max_colour_diff"), "d"), _cell(result.get("p999_colour_diff"), ".1f")]
+            if "cannot_draw" in result:
+                remarks.append(f"{name} cannot draw {row['scene']}: {result['cannot_draw']}")
+            remarks += [f"{name} on {row['scene']}: {note}" for note in result.get("notes", ())]
+        lines.append(tuple(cells + [_cell(row["bytes_per_pixel"], ".1f")]))
+    return "\n".join([_columns(lines)] + remarks)
 
 
 def format_stages(rows):
@@ -176,22 +207,23 @@ def _columns(lines):
                                enumerate(zip(line, widths))) for line in lines)
 
 
-def sweep(builds, peer, rounds):
-    """Our and the peer's median ms for each (label, build) in `builds`."""
+def sweep(builds, peers, rounds):
+    """Our and each peer's median ms (None where it cannot draw) for each (label, build) in `builds`."""
     points = []
     for label, build in builds:
         scene, width, height = build()
         print(f"  sweep {label}", file=sys.stderr)
         renderer = Renderer(width, height)
-        peer_scene, _ = prepare_peer(peer, scene, width, height)
+        prepared, _ = prepare_peers(peers, scene, width, height, label)
         try:
-            medians = measure(lambda: renderer.render(scene).color, peer_scene.render if peer_scene else None,
+            medians = measure(lambda: renderer.render(scene).color, {n: p.render for n, p in prepared.items()},
                               rounds)
         finally:
-            if peer_scene:
+            for peer_scene in prepared.values():
                 peer_scene.release()
         points.append({"triangles": scene.triangle_count, "width": width, "height": height,
-                       "ours_ms": medians["ours"], "peer_ms": medians["peer"]})
+                       "ours_ms": medians["ms"]["ours"],
+                       "peers_ms": {name: medians["ms"].get(name) for name in peers}})
     return points
 
 
@@ -208,10 +240,13 @@ def plot(sweeps, directory):
                               "megapixels (sphere scene, 20,480 triangles)")):
         points = sweeps[key]
         figure, axes = plt.subplots(figsize=(7, 4.5))
-        for who, style in (("ours", "o-"), ("peer", "s--")):
-            xy = [(x_of(p), p[f"{who}_ms"]) for p in points if p[f"{who}_ms"] is not None]
+        series = [("raster", "o-", lambda p: p["ours_ms"])]
+        series += [(name, style, lambda p, name=name: p["peers_ms"][name])
+                   for name, style in zip(points[0]["peers_ms"] if points else (), ("s--", "^:", "v-."))]
+        for name, style, ms_of in series:
+            xy = [(x_of(p), ms_of(p)) for p in points if ms_of(p) is not None]
             if xy:
-                axes.plot(*zip(*xy), style, label="raster" if who == "ours" else "llvmpipe")
+                axes.plot(*zip(*xy), style, label=name)
         axes.set_xscale("log")
         axes.set_yscale("log")
         plain = FuncFormatter(lambda value, _: f"{value:g}")
@@ -240,13 +275,20 @@ def parse_args(argv):
     parser.add_argument("--plot", metavar="DIR", help="also sweep triangles and resolution and write PNG plots to DIR")
     parser.add_argument("--sweep-rounds", type=int, default=5, help="timed rounds per sweep point (default 5)")
     parser.add_argument("--stages", action="store_true", help="also time each pipeline stage")
-    parser.add_argument("--no-peer", action="store_true", help="time our renderer only")
+    parser.add_argument("--peers", default=",".join(PEERS),
+                        help=f"comma-separated peers to time against (default all: {','.join(PEERS)}); "
+                             f"one not installed is skipped, saying why")
+    parser.add_argument("--no-peer", action="store_true", help="time our renderer only (--peers '')")
     parser.add_argument("--small", action="store_true", help="the scenes' small variants (a quick smoke run)")
     args = parser.parse_args(argv)
     args.scenes = [s for s in args.scenes.split(",") if s]
     unknown = [s for s in args.scenes if s not in scenes.SCENES]
     if unknown or not args.scenes:
         parser.error(f"--scenes: unknown {', '.join(unknown) or 'empty list'}; choose from {', '.join(scenes.SCENES)}")
+    args.peers = [] if args.no_peer else list(dict.fromkeys(p for p in args.peers.split(",") if p))
+    unknown = [p for p in args.peers if p not in PEERS]
+    if unknown:
+        parser.error(f"--peers: unknown {', '.join(unknown)}; choose from {', '.join(PEERS)}")
     if args.rounds < 1 or args.sweep_rounds < 1:
         parser.error("--rounds and --sweep-rounds must be at least 1")
     if args.plot:
@@ -257,37 +299,45 @@ def parse_args(argv):
     return args
 
 
+def start_peers(names):
+    """({name: peer} for those of `names` that start here, {name: why not} for the others)."""
+    peers, unavailable = {}, {}
+    for name in names:
+        try:
+            peers[name] = PEERS[name]()
+        except PeerUnavailable as exc:
+            unavailable[name] = str(exc)
+            print(f"{name} unavailable: {exc}; skipped", file=sys.stderr)
+    return peers, unavailable
+
+
 def main(argv=None):
     args = parse_args(argv)
-    peer, peer_reason = None, "--no-peer"
-    if not args.no_peer:
-        try:
-            peer = Peer()
-            peer_reason = None
-        except PeerUnavailable as exc:
-            peer_reason = str(exc)
-            print(f"peer unavailable: {peer_reason}; reporting our own figures only", file=sys.stderr)
+    peers, unavailable = start_peers(args.peers)
     load_before = os.getloadavg()
     rows = []
     for name in args.scenes:
         print(f"{name}: building", file=sys.stderr)
         scene, width, height = scenes.SCENES[name](small=args.small)
         print(f"{name}: {scene.triangle_count:,} triangles at {width}x{height}, timing", file=sys.stderr)
-        rows.append(run_scene(name, scene, width, height, peer, args.rounds, args.stages))
+        rows.append(run_scene(name, scene, width, height, peers, args.rounds, args.stages))
     result = {
         "command": " ".join(["python -m bench"] + (sys.argv[1:] if argv is None else list(argv))),
         "rounds": args.rounds,
         "machine": {"cpus": os.cpu_count(), "raster_threads": num_threads(),
-                    "peer": peer.renderer if peer else None, "peer_unavailable": peer_reason,
-                    "peer_threads": os.environ.get("LP_NUM_THREADS") if peer else None,
+                    "peers": {name: {"version": peer.version, "threads": peer.threads}
+                              for name, peer in peers.items()},
+                    "peers_unavailable": unavailable,
                     # other work on the machine makes every figure noisier: 1-minute load average
                     "load_average_before": load_before[0], "load_average_after": os.getloadavg()[0]},
         "scenes": rows,
     }
-    peer_label = f"{peer.renderer}, LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}" if peer else f"none ({peer_reason})"
-    print(f"ours: raster, {num_threads()} threads; peer: {peer_label}; "
-          f"medians of {args.rounds} alternating rounds")
-    print(format_table(rows))
+    print(f"ours: raster, {num_threads()} threads; medians of {args.rounds} rotating rounds")
+    for name, peer in peers.items():
+        print(f"{name}: {peer.version}; {peer.threads}")
+    for name, reason in unavailable.items():
+        print(f"{name}: unavailable ({reason})")
+    print(format_table(rows, peers))
     if args.stages:
         print()
         print(format_stages(rows))
@@ -295,9 +345,9 @@ def main(argv=None):
         sweep_scenes = scenes.TRIANGLE_COUNTS, scenes.RESOLUTIONS
         result["sweeps"] = {
             "triangles": sweep([(f"{n:,} triangles", lambda n=n: scenes.triangle_sweep(n)) for n in sweep_scenes[0]],
-                               peer, args.sweep_rounds),
+                               peers, args.sweep_rounds),
             "resolution": sweep([(f"{w}x{h}", lambda w=w, h=h: scenes.resolution_sweep(w, h))
-                                 for w, h in sweep_scenes[1]], peer, args.sweep_rounds)}
+                                 for w, h in sweep_scenes[1]], peers, args.sweep_rounds)}
         for path in plot(result["sweeps"], args.plot):
             print(f"wrote {path}", file=sys.stderr)
     with open(args.json, "w") as out:

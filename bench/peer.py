@@ -15,6 +15,10 @@ Every object is one draw call, its record bound as a uniform block, by a program
 kernel and the scene's light count: values uniform over a draw let llvmpipe load them once per SIMD
 batch. (A single program that indexed a storage buffer by a per-vertex object id and branched on the
 kernel per fragment drew the standard scenes 2-5x slower.)
+
+Its contract is bench/peers.py's, with colours compared (`compares_colour`): the shading is raster's.
+Other peers in the process (pyrender) make their own EGL contexts current, so this one makes its
+context current around everything it does on the GPU.
 """
 
 import os
@@ -170,12 +174,19 @@ class PeerUnavailable(RuntimeError):
     """The peer cannot run on this machine; the message says why."""
 
 
+class PeerCannotDraw(ValueError):
+    """The scene is outside what the peer can draw; the message says what of it."""
+
+
 def _source(kernel, lights, *parts):
     return f"#version 430\n{_DEFINES}#define KERNEL {kernel}\n#define LIGHTS {lights}\n" + "".join(parts)
 
 
 class Peer:
     """An llvmpipe context; `prepare(scene, width, height)` gives a PeerScene to draw."""
+
+    name = "llvmpipe"
+    compares_colour = True
 
     def __init__(self):
         # llvmpipe reads these when the driver loads, at context creation: software rendering even
@@ -194,6 +205,8 @@ class Peer:
         self.renderer = self.ctx.info["GL_RENDERER"]
         if "llvmpipe" not in self.renderer:
             raise PeerUnavailable(f"EGL gave {self.renderer!r}, not Mesa's llvmpipe")
+        self.version = f"{self.renderer}, OpenGL {self.ctx.info['GL_VERSION']}, moderngl {moderngl.__version__}"
+        self.threads = f"LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}"
         self.ctx.front_face = "ccw"
         self.ctx.cull_face = "back"
         self.ctx.depth_func = "<"
@@ -216,7 +229,11 @@ class Peer:
         return self._programs["id"]
 
     def prepare(self, scene, width, height):
-        return PeerScene(self, scene, width, height)
+        with self.ctx:
+            try:
+                return PeerScene(self, scene, width, height)
+            except self.moderngl.Error as exc:
+                raise PeerCannotDraw(f"llvmpipe failed on this scene: {exc}") from None
 
 
 def _object_records(frame):
@@ -289,6 +306,7 @@ class PeerScene:
     def __init__(self, peer, scene, width, height):
         moderngl = peer.moderngl
         ctx = self.ctx = peer.ctx
+        self.notes = ()
         self._triangles = moderngl.TRIANGLES
         self.width, self.height = width, height
         frame = scene.pack_frame(width, height)
@@ -328,17 +346,18 @@ class PeerScene:
 
     def _draw(self, draws, clear):
         ctx = self.ctx
-        self.fbo.use()
-        self._lights.bind_to_uniform_block(1)
-        self.fbo.clear(*clear, depth=1.0)
-        flags = None
-        for vao, first, count, wanted, offset in draws:
-            if wanted != flags:
-                ctx.enable_only(wanted)
-                flags = wanted
-            self._objects.bind_to_uniform_block(0, offset=offset, size=OBJECT_BYTES)
-            vao.render(self._triangles, vertices=count, first=first)
-        self.fbo.read_into(self._pixels, components=4)
+        with ctx:
+            self.fbo.use()
+            self._lights.bind_to_uniform_block(1)
+            self.fbo.clear(*clear, depth=1.0)
+            flags = None
+            for vao, first, count, wanted, offset in draws:
+                if wanted != flags:
+                    ctx.enable_only(wanted)
+                    flags = wanted
+                self._objects.bind_to_uniform_block(0, offset=offset, size=OBJECT_BYTES)
+                vao.render(self._triangles, vertices=count, first=first)
+            self.fbo.read_into(self._pixels, components=4)
         # glReadPixels returns the bottom row first
         return self._pixels[::-1]
 
@@ -356,6 +375,7 @@ class PeerScene:
 
     def release(self):
         """Free the scene's GL objects (moderngl does not free them when collected)."""
-        for item in self._gl:
-            item.release()
+        with self.ctx:
+            for item in self._gl:
+                item.release()
         self._gl = []
