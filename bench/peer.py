@@ -160,7 +160,7 @@ void main() {
 }
 """
 
-# object index + 1 in the red, green and blue bytes (0: background)
+# id_colour(object index) (0: background)
 _ID_FRAGMENT = """
 layout(location = 0) out vec4 out_colour;
 void main() {
@@ -176,6 +176,17 @@ class PeerUnavailable(RuntimeError):
 
 class PeerCannotDraw(ValueError):
     """The scene is outside what the peer can draw; the message says what of it."""
+
+
+def id_colour(o):
+    """Object o's colour in an object-id pass: o + 1 in the red, green and blue bytes (0: background)."""
+    return (o + 1) & 255, ((o + 1) >> 8) & 255, ((o + 1) >> 16) & 255
+
+
+def object_ids(pixels):
+    """The object index each pixel of an id pass's (H, W, 3+) uint8 image shows, (H, W) int32, -1: background."""
+    pixels = pixels.astype(np.int32)
+    return pixels[:, :, 0] + (pixels[:, :, 1] << 8) + (pixels[:, :, 2] << 16) - 1
 
 
 def _source(kernel, lights, *parts):
@@ -370,8 +381,7 @@ class PeerScene:
 
     def object_ids(self):
         """Which object each pixel shows, (H, W) int32, -1 for background (an untimed check pass)."""
-        pixels = self._draw(self.id_draws, (0.0, 0.0, 0.0, 0.0)).astype(np.int32)
-        return pixels[:, :, 0] + (pixels[:, :, 1] << 8) + (pixels[:, :, 2] << 16) - 1
+        return object_ids(self._draw(self.id_draws, (0.0, 0.0, 0.0, 0.0)))
 
     def release(self):
         """Free the scene's GL objects (moderngl does not free them when collected)."""

@@ -14,16 +14,16 @@ What pixerise is given, and what it computes differently from raster:
   stage, with identity instance and camera transforms.
 - Camera: centred perspective projections only (no orthographic camera, no off-axis frustum); pixerise's
   viewport is the frustum's cross-section at distance 1. It clips at the near plane max(near, 1) and has no
-  far plane. Vertices snap to whole pixels, so silhouettes move by up to a pixel and coverage agrees
-  with raster's only approximately.
+  far plane. Vertices snap to whole pixels, so silhouettes lie up to 2 pixels from raster's and coverage
+  agrees only approximately.
 - Lighting: one white directional light with a scalar ambient a: colour = k_d (0-255) x (a + (1 - a)
   max(n.l, 0)), truncated to an integer, with a the mean of the scene's summed light ambient. No specular
-  term, no light colour, no point light: a scene without a directional light cannot be drawn, and a point
-  light or a second directional light is left out (said in `notes`). Phong objects are lit per vertex
-  like Gouraud ones (pixerise's Gouraud interpolates intensity linearly in screen space); flat ones with
-  the face normal. Unlit, normals and depth objects, textures, vertex colours and double-sided objects
-  (pixerise always culls back faces) cannot be drawn. The colours are not raster's, so only coverage is
-  compared.
+  term, no light colour, no point light: a scene without a directional light cannot be drawn; point
+  lights, further directional lights and the light's colour are left out (said in `notes`). Phong objects
+  are lit per vertex like Gouraud ones (pixerise's Gouraud interpolates intensity linearly in screen
+  space); flat ones with the face normal. Unlit, normals and depth objects, textures, vertex colours and
+  double-sided objects (pixerise always culls back faces) cannot be drawn. The colours are not raster's,
+  so only coverage is compared.
 - pixerise culls the faces whose normal, cross(v1 - v0, v2 - v0) in its camera space, points towards the
   eye, and lights with that normal: so its vertex normals and its light direction are given negated, and
   the faces raster draws are drawn and lit as raster lights them.
@@ -36,11 +36,11 @@ import numpy as np
 
 from raster.shading import KERNELS
 
-from .peer import PeerCannotDraw, PeerUnavailable
+from .peer import PeerCannotDraw, PeerUnavailable, id_colour, object_ids
 
 # raster's eye space (x right, y up, looking down -z) into pixerise's camera space (looking down +z)
 PIXERISE_FROM_VIEW = np.diag([1.0, 1.0, -1.0])
-DRAWN_KERNELS = {KERNELS["flat"]: "flat", KERNELS["gouraud"]: "gouraud", KERNELS["phong"]: "phong"}
+DRAWN_KERNELS = (KERNELS["flat"], KERNELS["gouraud"], KERNELS["phong"])
 
 
 class PixerisePeer:
@@ -87,7 +87,7 @@ def _light(scene):
         notes.append(f"lit by light {directional[0]} alone (pixerise has one directional light; "
                      f"{len(lights) - 1} other light{'s' * (len(lights) != 2)} left out)")
     if np.any(light.diffuse != 1.0):
-        notes.append(f"its light is white, not {light.diffuse.tolist()} (pixerise's lights have no colour)")
+        notes.append(f"its light's colour {light.diffuse.tolist()} left out (pixerise's light is white)")
     return direction, ambient, notes
 
 
@@ -112,6 +112,11 @@ class PixeriseScene:
             _check_object(o, item)
         if any(item.material.shading == "phong" for item in scene.objects):
             notes.append("Phong objects lit per vertex (pixerise has flat and Gouraud shading only)")
+        if scene.camera.near < 1.0:
+            notes.append(f"clipped at distance 1, not at the camera's near plane {scene.camera.near:g} "
+                         f"(pixerise's near plane is at least 1)")
+        if ambient <= 0.001:
+            notes.append("no ambient light: pixerise skips the Gouraud pixels it would draw black, depth and all")
         self.notes = tuple(notes)
         self.width, self.height = width, height
         self._mode = pixerise.ShadingMode.GOURAUD
@@ -129,14 +134,14 @@ class PixeriseScene:
             model = pxscene.Model()
             model.add_group(positions, item.mesh.faces, normals)
             for target, colour in ((colour_scene, np.round(255 * item.material.diffuse)),
-                                   (id_scene, _id_colour(o))):
+                                   (id_scene, id_colour(o))):
                 target.add_model(f"object {o}", model)
                 target.add_instance(f"object {o}", pxscene.Instance(_model=f"object {o}",
                                                                     _color=np.asarray(colour, dtype=np.int32)))
         # pixerise lights with the negated direction, towards the light, negated again for its normals
         light = PIXERISE_FROM_VIEW @ direction
         colour_scene.set_directional_light(pxscene.DirectionalLight(_direction=light, _ambient=ambient))
-        # lit at ambient 1 every pixel is its object's colour exactly
+        # lit at ambient 1 every pixel is its object's id colour exactly (never black, which pixerise would skip)
         id_scene.set_directional_light(pxscene.DirectionalLight(_direction=light, _ambient=1.0))
         self._scenes = colour_scene, id_scene
         self._canvas = pixerise.Canvas((width, height))
@@ -158,13 +163,8 @@ class PixeriseScene:
 
     def object_ids(self):
         """Which object each pixel shows, (H, W) int32, -1 for background."""
-        pixels = self._draw(1).astype(np.int32)
-        return pixels[:, :, 0] + (pixels[:, :, 1] << 8) + (pixels[:, :, 2] << 16) - 1
+        return object_ids(self._draw(1))
 
     def release(self):
         self._scenes = self._renderers = self._canvas = None
 
-
-def _id_colour(o):
-    """Object o's id colour: o + 1 in the red, green and blue bytes (never black, which pixerise skips)."""
-    return ((o + 1) & 255, ((o + 1) >> 8) & 255, ((o + 1) >> 16) & 255)

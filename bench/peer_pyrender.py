@@ -39,7 +39,7 @@ import numpy as np
 
 from raster.shading import KERNELS
 
-from .peer import PeerCannotDraw, PeerUnavailable
+from .peer import PeerCannotDraw, PeerUnavailable, id_colour, object_ids
 
 MAX_LIGHTS = 4  # of each kind: pyrender's MAX_N_LIGHTS
 LIT_KERNELS = (KERNELS["flat"], KERNELS["gouraud"], KERNELS["phong"])
@@ -152,7 +152,7 @@ class PyrenderScene:
         self._ids = {}
         for o, item in enumerate(scene.objects):
             node = self._scene.add(pyrender.Mesh([_primitive(pyrender, item)]), pose=item.transform)
-            self._ids[node] = ((o + 1) & 255, ((o + 1) >> 8) & 255, ((o + 1) >> 16) & 255)
+            self._ids[node] = id_colour(o)
         camera = scene.camera
         self._scene.add(pyrender.PerspectiveCamera(yfov=math.radians(camera.params["fovy"]), znear=camera.near,
                                                    zfar=camera.far, aspectRatio=camera.aspect),
@@ -175,8 +175,7 @@ class PyrenderScene:
         """Which object each pixel shows, (H, W) int32, -1 for background."""
         self._resize()
         colour, _ = self._renderer.render(self._scene, flags=self._seg, seg_node_map=self._ids)
-        pixels = colour.astype(np.int32)
-        return pixels[:, :, 0] + (pixels[:, :, 1] << 8) + (pixels[:, :, 2] << 16) - 1
+        return object_ids(colour)
 
     def release(self):
         """Drop the scene: pyrender frees its buffers when the renderer next draws another scene."""
