@@ -37,7 +37,7 @@ from .peers import PEERS, PeerCannotDraw, PeerUnavailable
 
 WARMUP = 2
 # llvmpipe's threads spin for a moment after a frame; a short pause before every timed frame keeps them
-# from competing with the frame that follows, ours or the peer's.
+# from competing with the frame that follows, ours or a peer's.
 SETTLE = 0.005
 
 
