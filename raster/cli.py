@@ -113,6 +113,12 @@ def build_parser():
                         help="frame rate of a .gif or .mp4 (default 24)")
     render.add_argument("--aov", type=_aov_list, default=(), metavar="LIST",
                         help="also write depth, normal and/or id images beside each image, e.g. depth,normal,id")
+    render.add_argument("--samples", type=int, choices=(1, 2, 4, 8, 16), metavar="N",
+                        help="anti-aliasing samples per pixel: 1, 2, 4, 8 or 16 (default: the scene's, 1)")
+    render.add_argument("--alpha", action="store_true", default=None,
+                        help="write RGBA PNGs: coverage as alpha, edge colours of the covered samples only")
+    render.add_argument("--color-space", choices=("linear", "srgb"),
+                        help="write linear colour (the lecture's, the default) or sRGB-encoded")
     render.add_argument("--overwrite", action="store_true", help="render outputs that already exist again")
     render.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     render.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
@@ -293,7 +299,7 @@ def info_command(args):
         print(f"raster info: {message}", file=sys.stderr)
     for item in inputs:
         try:
-            scene, width, height = load_input(item)
+            scene, width, height, _ = load_input(item)
         except Exception as exc:
             if args.debug:
                 traceback.print_exc()

@@ -1,8 +1,8 @@
 """Batch rendering for the command line: inputs, job planning, and the worker processes that run the jobs.
 
 - `expand_inputs(arguments)` -> ([Input], [failure message]): scene files, folders and globs of them, mesh
-  files; each input once, in order. `load_input(Input)` -> (Scene, width, height); a mesh file gets the
-  scene of `mesh_scene`.
+  files; each input once, in order. `load_input(Input)` -> (Scene, width, height, Renderer options); a
+  mesh file gets the scene of `mesh_scene`.
 - `plan(inputs, args)` -> ([Job], images skipped because they exist): a Job is one input with the Shots
   (camera turn in degrees, output path) still to render. Output patterns are checked here, and two inputs
   writing one file are refused (UsageError) before anything renders.
@@ -81,16 +81,19 @@ def expand_inputs(arguments):
     return inputs, failures
 
 
-def load_input(item, width=None, height=None):
-    """(scene, width, height) for an Input; width and height override the scene file's size."""
+def load_input(item, width=None, height=None, options=None):
+    """(scene, width, height, Renderer options) for an Input; width, height and `options` (samples,
+    color_space, alpha) override the scene file's."""
     from .asset import load_asset
     from .scenefile import load_scene
 
+    options = options or {}
     if item.kind == "scene":
-        scene, scene_width, scene_height = load_scene(item.path)
-        return scene, width or scene_width, height or scene_height
+        loaded = load_scene(item.path)
+        settings = dict(samples=loaded.samples, color_space=loaded.color_space, alpha=loaded.alpha)
+        return loaded.scene, width or loaded.width, height or loaded.height, settings | options
     width, height = width or MESH_SIZE, height or MESH_SIZE
-    return mesh_scene(load_asset(item.path), width, height), width, height
+    return mesh_scene(load_asset(item.path), width, height), width, height, options
 
 
 def mesh_scene(parts, width, height):
@@ -142,6 +145,7 @@ class Job:
     aovs: tuple = ()
     fps: float = 24.0
     debug: bool = False
+    options: dict = None  # Renderer's samples, color_space, alpha given on the command line
 
 
 @dataclass
@@ -201,6 +205,9 @@ def plan(inputs, args):
     if pattern.endswith(("/", os.sep)) or os.path.isdir(pattern):  # -o renders/: the default names in there
         pattern = os.path.join(pattern, default)
     suffix = _check_pattern(pattern, frames, args.aov)
+    if args.alpha and suffix != ".png":
+        raise UsageError(f"--alpha writes the coverage as an alpha channel, which {suffix} does not have; "
+                         f"write .png images")
     angles = orbit_angles(frames, args.orbit if args.orbit is not None else 360.0 if frames > 1 else 0.0)
     writers = {}  # every output file -> the input writing it
     jobs, skipped = [], 0
@@ -228,8 +235,15 @@ def plan(inputs, args):
             todo = shots
         skipped += len(shots) - len(todo)
         if todo:
-            jobs.append(Job(item, todo, video, args.width, args.height, args.aov, args.fps, args.debug))
+            jobs.append(Job(item, todo, video, args.width, args.height, args.aov, args.fps, args.debug,
+                            render_options(args)))
     return jobs, skipped
+
+
+def render_options(args):
+    """The Renderer options the command line gives (the others are the scene file's)."""
+    options = {name: getattr(args, name) for name in ("samples", "alpha", "color_space")}
+    return {name: value for name, value in options.items() if value is not None}
 
 
 # ---------------------------------------------------------------- rendering
@@ -241,8 +255,8 @@ def run_job(job, on_image):
     result = Result()
     writing = None
     try:
-        scene, width, height = load_input(job.item, job.width, job.height)
-        renderer = Renderer(width, height)
+        scene, width, height, options = load_input(job.item, job.width, job.height, job.options)
+        renderer = Renderer(width, height, **options)
         camera = scene.camera
         animation = None
         with contextlib.ExitStack() as stack:
@@ -260,7 +274,9 @@ def run_job(job, on_image):
                 else:
                     writing = shot.image
                     write_aovs(shot.image, frame, job.aovs)
-                    write_image(shot.image, frame.color)
+                    # alpha goes where there is a channel for it (a .png); elsewhere the straight colour alone
+                    with_alpha = renderer.alpha and shot.image.lower().endswith(".png")
+                    write_image(shot.image, frame.rgba if with_alpha else frame.color)
                     result.rendered += 1
                 on_image()
             if animation is not None:

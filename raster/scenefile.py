@@ -1,11 +1,14 @@
 """Scene files: a TOML description of a Scene, read with the standard library's tomllib.
 
-`load_scene(path)` returns a `LoadedScene(scene, width, height)`, a named tuple.
+`load_scene(path)` returns a `LoadedScene`, which unpacks as (scene, width, height) and also holds
+the render settings of [render] (samples, color_space, alpha; `loaded.renderer()` makes a Renderer
+with them).
 The file mirrors the library API one to one, and every key left out takes the
 API's default (the defaults are not repeated here: only the keys written are
 passed on):
 
   [render]    width, height (512 each), background        -> Scene(background=...)
+              samples, color_space, alpha                 -> Renderer(...)
   [camera]    projection = "perspective" | "orthographic" | "frustum"
                                                            -> Camera.perspective / .orthographic / .frustum
               and that constructor's keyword arguments (fovy, aspect / left, right, bottom, top;
@@ -45,7 +48,6 @@ import numbers
 import os
 import re
 import tomllib
-from typing import NamedTuple
 
 import numpy as np
 
@@ -57,6 +59,7 @@ from .light import Light
 from .material import Material
 from .asset import AssetPart, load_asset, load_mesh
 from .mesh import NORMAL_MODES, Mesh
+from .renderer import Renderer
 from .scene import Scene
 from .texture import FILTERS, WRAPS, Texture
 
@@ -68,16 +71,28 @@ INTRINSICS_KEYS = ("intrinsics", "pose", "convention", "near", "far")
 PRIMITIVES = {name: f for name, f in inspect.getmembers(primitives, inspect.isfunction)
               if f.__module__ == primitives.__name__ and not name.startswith("_")}
 TOP_KEYS = ("render", "camera", "lights", "objects")
-RENDER_KEYS = ("width", "height", "background")
+RENDER_KEYS = ("width", "height", "background", "samples", "color_space", "alpha")
 OBJECT_KEYS = ("mesh", "material", "transform", "scale", "rotate", "translate")
 MAX_ERRORS = 20  # reported from one file; a file with more is likely not a scene file at all
 
 
-class LoadedScene(NamedTuple):
-    """What a scene file describes: the Scene and the size to render it at."""
-    scene: Scene
-    width: int
-    height: int
+class LoadedScene(tuple):
+    """What a scene file describes: the Scene, the size to render it at, and how ([render]'s samples,
+    color_space and alpha: Renderer's arguments). It unpacks as (scene, width, height)."""
+
+    def __new__(cls, scene, width, height, samples=1, color_space="linear", alpha=False):
+        loaded = super().__new__(cls, (scene, width, height))
+        loaded.samples, loaded.color_space, loaded.alpha = samples, color_space, alpha
+        return loaded
+
+    scene = property(lambda self: self[0])
+    width = property(lambda self: self[1])
+    height = property(lambda self: self[2])
+
+    def renderer(self, width=None, height=None):
+        """A Renderer for the scene as the file asks (its size unless given)."""
+        return Renderer(width or self.width, height or self.height, samples=self.samples,
+                        color_space=self.color_space, alpha=self.alpha)
 
 
 # Stands in for an object's mesh that failed to load, so that the rest of the object is still checked
@@ -203,6 +218,14 @@ class _Loader:
                 check_size(*size)
             except RasterError as exc:
                 self.note(f"render.{name}", _reason(exc, name))
+        options = {}
+        for name in ("samples", "color_space", "alpha"):
+            if name in render:
+                try:
+                    Renderer(1, 1, **{name: render[name]})  # checked as Renderer checks it
+                    options[name] = render[name]
+                except RasterError as exc:
+                    self.note(f"render.{name}", _reason(exc, name))
         scene = Scene()
         if "background" in render:
             try:
@@ -224,7 +247,7 @@ class _Loader:
                     self.add_object(scene, f"objects[{i}]", spec)
         if self.errors:
             raise self.error()
-        return LoadedScene(scene, width, height)
+        return LoadedScene(scene, width, height, **options)
 
     def camera(self, spec, width, height):
         if spec is None:

@@ -159,8 +159,12 @@ def _is_top_left(a, b):
     return b[1] < a[1] or (b[1] == a[1] and b[0] > a[0])
 
 
-def _setup(vertices, width, height, double_sided, obj, face, clipped):
-    """Snap, cull and cover one clip-space triangle with w > 0 everywhere; returns a RasterTriangle or None."""
+def _setup(vertices, width, height, double_sided, obj, face, clipped, offset=(HALF, HALF)):
+    """Snap, cull and cover one clip-space triangle with w > 0 everywhere; returns a RasterTriangle or None.
+
+    Coverage and depth are at each pixel's sample `offset` (in 1/256 px from its top-left corner):
+    the centre unless a multisample position is asked for.
+    """
     assert all(v[3] > 0 for v in vertices), "the reference projects only triangles in front of the eye"
     p = [_snap(v, width, height) for v in vertices]
     area = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0])
@@ -174,15 +178,16 @@ def _setup(vertices, width, height, double_sided, obj, face, clipped):
         area = -area
     xs = [q[0] for q in p]
     ys = [q[1] for q in p]
-    # pixels whose centre 256 i + 128 lies within the triangle's extent
-    i0 = max(0, -((HALF - min(xs)) // SUBPIXEL))
-    i1 = min(width - 1, (max(xs) - HALF) // SUBPIXEL)
-    j0 = max(0, -((HALF - min(ys)) // SUBPIXEL))
-    j1 = min(height - 1, (max(ys) - HALF) // SUBPIXEL)
+    ox, oy = offset
+    # pixels whose sample 256 i + ox lies within the triangle's extent
+    i0 = max(0, -((ox - min(xs)) // SUBPIXEL))
+    i1 = min(width - 1, (max(xs) - ox) // SUBPIXEL)
+    j0 = max(0, -((oy - min(ys)) // SUBPIXEL))
+    j1 = min(height - 1, (max(ys) - oy) // SUBPIXEL)
     if i0 > i1 or j0 > j1:
         return None
-    px = (np.arange(i0, i1 + 1, dtype=np.int64) * SUBPIXEL + HALF)[None, :]
-    py = (np.arange(j0, j1 + 1, dtype=np.int64) * SUBPIXEL + HALF)[:, None]
+    px = (np.arange(i0, i1 + 1, dtype=np.int64) * SUBPIXEL + ox)[None, :]
+    py = (np.arange(j0, j1 + 1, dtype=np.int64) * SUBPIXEL + oy)[:, None]
     covered = np.ones((j1 - j0 + 1, i1 - i0 + 1), dtype=bool)
     weights = []
     for k in range(3):
@@ -194,8 +199,9 @@ def _setup(vertices, width, height, double_sided, obj, face, clipped):
     return RasterTriangle(obj, face, bool(back), clipped, i0, j0, covered, depth)
 
 
-def raster_triangles(scene, width, height, vertices=None):
-    """Every drawn triangle in draw order (objects as added, faces in order, a clipped face's fan in place)."""
+def raster_triangles(scene, width, height, vertices=None, offset=(HALF, HALF)):
+    """Every drawn triangle in draw order (objects as added, faces in order, a clipped face's fan in place),
+    covering the pixels' samples at `offset`."""
     vertices = vertex_stage(scene, width, height) if vertices is None else vertices
     for o, (obj, ov) in enumerate(zip(scene.objects, vertices)):
         for f, face in enumerate(obj.mesh.faces):
@@ -204,7 +210,7 @@ def raster_triangles(scene, width, height, vertices=None):
             polygon = corners if inside else clip_near_far(corners)
             for k in range(1, len(polygon) - 1):
                 tri = _setup([polygon[0], polygon[k], polygon[k + 1]], width, height,
-                             obj.material.double_sided, o, f, not inside)
+                             obj.material.double_sided, o, f, not inside, offset)
                 if tri is not None:
                     yield tri
 
@@ -327,28 +333,32 @@ def wrap_index(i, size, wrap):
     return (size - 1) - np.where(a >= 0, a, -(1 + a))
 
 
-def texel(texture, level, i, j):
-    """RGBA in [0, 1] of texel (column i, row j counted from the bottom, v = 0) of a level, indices wrapped."""
+def texel(texture, level, i, j, decode=None):
+    """RGBA in [0, 1] of texel (column i, row j counted from the bottom, v = 0) of a level, indices wrapped;
+    decode (e.g. srgb_decode) is applied to its values."""
     image = texture.level(level)  # row 0 at the top
     height, width = image.shape[:2]
     i, j = wrap_index(i, width, texture.wrap), wrap_index(j, height, texture.wrap)
-    return image[height - 1 - j, i] / 255.0
+    value = image[height - 1 - j, i] / 255.0
+    return value if decode is None else decode(value)
 
 
-def sample_nearest(texture, level, u, v):
+def sample_nearest(texture, level, u, v, decode=None):
     """GL_NEAREST on one level: the texel whose square holds (u, v)."""
     height, width = texture.level(level).shape[:2]
-    return texel(texture, level, np.floor(np.asarray(u) * width), np.floor(np.asarray(v) * height))
+    return texel(texture, level, np.floor(np.asarray(u) * width), np.floor(np.asarray(v) * height), decode)
 
 
-def sample_linear(texture, level, u, v):
+def sample_linear(texture, level, u, v, decode=None):
     """GL_LINEAR on one level: the four texels whose centres surround (u, v), weighted bilinearly."""
     height, width = texture.level(level).shape[:2]
     x, y = np.asarray(u, dtype=np.float64) * width - 0.5, np.asarray(v, dtype=np.float64) * height - 0.5
     i0, j0 = np.floor(x), np.floor(y)
     a, b = (x - i0)[..., None], (y - j0)[..., None]
-    return ((1 - a) * (1 - b) * texel(texture, level, i0, j0) + a * (1 - b) * texel(texture, level, i0 + 1, j0)
-            + (1 - a) * b * texel(texture, level, i0, j0 + 1) + a * b * texel(texture, level, i0 + 1, j0 + 1))
+    return ((1 - a) * (1 - b) * texel(texture, level, i0, j0, decode)
+            + a * (1 - b) * texel(texture, level, i0 + 1, j0, decode)
+            + (1 - a) * b * texel(texture, level, i0, j0 + 1, decode)
+            + a * b * texel(texture, level, i0 + 1, j0 + 1, decode))
 
 
 def level_of_detail(texture, du_dx, dv_dx, du_dy, dv_dy):
@@ -360,27 +370,27 @@ def level_of_detail(texture, du_dx, dv_dx, du_dy, dv_dy):
         return np.log2(rho)
 
 
-def sample_texture(texture, u, v, du_dx=0.0, dv_dx=0.0, du_dy=0.0, dv_dy=0.0):
+def sample_texture(texture, u, v, du_dx=0.0, dv_dx=0.0, du_dy=0.0, dv_dy=0.0, decode=None):
     """The texture's colour (N, 4) at (u, v) (N,), with its filter; the derivatives matter for "trilinear" only."""
     u, v = np.atleast_1d(np.asarray(u, dtype=np.float64)), np.atleast_1d(np.asarray(v, dtype=np.float64))
     if texture.filter == "nearest":
-        return sample_nearest(texture, 0, u, v)
+        return sample_nearest(texture, 0, u, v, decode)
     if texture.filter == "bilinear":
-        return sample_linear(texture, 0, u, v)
+        return sample_linear(texture, 0, u, v, decode)
     lam = np.broadcast_to(level_of_detail(texture, du_dx, dv_dx, du_dy, dv_dy), u.shape)
     last = texture.level_count - 1
     result = np.empty(u.shape + (4,))
     magnified = lam <= 0.0  # GL_LINEAR on level 0
-    result[magnified] = sample_linear(texture, 0, u[magnified], v[magnified])
+    result[magnified] = sample_linear(texture, 0, u[magnified], v[magnified], decode)
     beyond = lam >= last
-    result[beyond] = sample_linear(texture, last, u[beyond], v[beyond])
+    result[beyond] = sample_linear(texture, last, u[beyond], v[beyond], decode)
     between = ~magnified & ~beyond
     levels = np.floor(np.where(between, lam, 0.0)).astype(int)
     for d in np.unique(levels[between]):
         at = between & (levels == d)
         f = (lam[at] - d)[:, None]
-        result[at] = (1 - f) * sample_linear(texture, d, u[at], v[at]) + f * sample_linear(texture, d + 1, u[at],
-                                                                                                v[at])
+        result[at] = ((1 - f) * sample_linear(texture, d, u[at], v[at], decode)
+                      + f * sample_linear(texture, d + 1, u[at], v[at], decode))
     return result
 
 
@@ -412,7 +422,7 @@ def _parts_of(material):
             Material(ambient=zero, diffuse=zero, specular=material.specular, **kwargs))
 
 
-def surface_colour(scene, o, face, is_back, rows, cols, vertices, width, height, lights):
+def surface_colour(scene, o, face, is_back, rows, cols, vertices, width, height, lights, decode=None):
     """Linear RGB (N, 3) of one face's pixels under the texture and vertex-colour contract above.
 
     Only for the lit and unlit kernels of an object with a texture or vertex colours.
@@ -429,7 +439,7 @@ def surface_colour(scene, o, face, is_back, rows, cols, vertices, width, height,
     if material.diffuse_texture is not None:
         uv, d_dx, d_dy = interpolate(clip, mesh.uv[index], width, height, px, py)
         texture = sample_texture(material.diffuse_texture, uv[:, 0], uv[:, 1], d_dx[:, 0], d_dx[:, 1],
-                                 d_dy[:, 0], d_dy[:, 1])[:, :3]
+                                 d_dy[:, 0], d_dy[:, 1], decode)[:, :3]
     if material.shading == "unlit":
         return material.diffuse * colour_at_pixel * texture
     lam = perspective_barycentrics(clip, width, height, px, py)
@@ -475,3 +485,117 @@ def render_textured(scene, width, height):
         rows, cols = drawn[np.all(keys == key, axis=1)].T
         linear[rows, cols] = surface_colour(scene, o, f, is_back, rows, cols, vertices, width, height, lights)
     return replace(frame, color=to_unorm8(linear), linear=linear)
+
+
+# ---- Multisampling, alpha and sRGB ----
+#
+# The contract (raster/renderer.py's Renderer): coverage and depth per sample at the standard
+# positions (Direct3D's and Vulkan's, below, in 1/16 px from the pixel's top-left corner, y down),
+# with the fill rule and fixed point of one sample; each face covering some sample is shaded once
+# per pixel at the pixel centre (its barycentrics extrapolated there, the normal renormalised) and
+# counts for the share of the samples it covers; the background for the rest, unless alpha, where
+# the colour is that of the covered samples alone. Depth, ids and normals stay the centre's. Colours
+# are averaged in linear light and then written as round(255 clamp(c)), sRGB-encoded (IEC
+# 61966-2-1) for color_space "srgb", whose diffuse textures are decoded before filtering.
+
+SAMPLE_POSITIONS = {
+    2: [(4, 4), (-4, -4)],
+    4: [(-2, -6), (6, -2), (-6, 2), (2, 6)],
+    8: [(1, -3), (-1, 3), (5, 1), (-3, -5), (-5, 5), (-7, -1), (3, 7), (7, -7)],
+    16: [(1, 1), (-1, -3), (-3, 2), (4, -1), (-5, -2), (2, 5), (5, 3), (3, -5), (-2, 6), (0, -7), (-4, -6),
+         (-6, 4), (-8, 0), (7, -4), (6, 7), (-7, -8)],
+}  # offsets from the pixel centre in 1/16 px, as the Direct3D 11 specification lists them
+
+
+def srgb_encode(linear):
+    c = np.clip(linear, 0.0, 1.0)
+    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1.0 / 2.4) - 0.055)
+
+
+def srgb_decode(encoded):
+    c = np.asarray(encoded, dtype=np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def _sample_layer(scene, width, height, vertices, offset):
+    """(face key per pixel (H, W, 3) int: object, face, back; -1 object for none, window depth) at one sample."""
+    zbuf = np.ones((height, width), dtype=np.float32)
+    keys = np.full((height, width, 3), -1, dtype=np.int64)
+    for tri in raster_triangles(scene, width, height, vertices, offset):
+        box = (slice(tri.y0, tri.y0 + tri.covered.shape[0]), slice(tri.x0, tri.x0 + tri.covered.shape[1]))
+        depth32 = tri.window_depth.astype(np.float32)
+        wins = tri.covered & (depth32 < zbuf[box])
+        zbuf[box][wins] = depth32[wins]
+        keys[box][wins] = (tri.obj, tri.face, int(tri.back))
+    return keys, zbuf
+
+
+def face_colour(scene, vertices, lights, key, rows, cols, width, height, window_depth, decode=None):
+    """Linear RGB (N, 3) of face key = (object, face, back) shaded at the centres of pixels (rows, cols);
+    decode: what texels' values in [0, 1] become before filtering (None: themselves)."""
+    o, f, is_back = int(key[0]), int(key[1]), bool(key[2])
+    obj, ov = scene.objects[o], vertices[o]
+    material = obj.material
+    modulated = obj.mesh.colors is not None or material.diffuse_texture is not None
+    if modulated and material.shading in ("flat", "gouraud", "phong", "unlit"):
+        return surface_colour(scene, o, f, is_back, rows, cols, vertices, width, height, lights, decode)
+    index = obj.mesh.faces[f]
+    sign = -1.0 if is_back else 1.0
+    lam = perspective_barycentrics(ov.clip[index], width, height, cols + 0.5, rows + 0.5)
+    eye = ov.eye[index]
+    smooth = sign * normalize(lam @ ov.normals[index])
+    if material.shading == "flat":
+        geometric = sign * normalize(np.cross(eye[1] - eye[0], eye[2] - eye[0]))
+        return np.broadcast_to(lighting(eye.mean(axis=0), geometric, material, lights), (len(rows), 3))
+    if material.shading == "gouraud":
+        return lam @ lighting(eye, sign * ov.normals[index], material, lights)
+    if material.shading == "phong":
+        return lighting(lam @ eye, smooth, material, lights)
+    if material.shading == "unlit":
+        return np.broadcast_to(material.diffuse, (len(rows), 3))
+    if material.shading == "normals":
+        return 0.5 * smooth + 0.5
+    return np.repeat(np.asarray(window_depth, dtype=np.float64)[:, None], 3, axis=1)
+
+
+def render_samples(scene, width, height, samples=1, color_space="linear", alpha=False):
+    """`render` under the multisample, alpha and colour-space contract above: a ReferenceFrame whose
+    color (and linear) are that contract's, with `alpha` (H, W) uint8 and `sample_keys` (S, H, W, 3)
+    the face seen at each sample added."""
+    from dataclasses import replace
+
+    decode = srgb_decode if color_space == "srgb" else None
+    centre = render(scene, width, height)
+    vertices = vertex_stage(scene, width, height)
+    lights = eye_space_lights(scene)
+    if samples == 1:
+        offsets = [(HALF, HALF)]
+    else:
+        offsets = [(HALF + 16 * dx, HALF + 16 * dy) for dx, dy in SAMPLE_POSITIONS[samples]]
+    layers = [_sample_layer(scene, width, height, vertices, offset) for offset in offsets]
+    linear = np.zeros((height, width, 3))
+    covered = np.zeros((height, width), dtype=np.int64)
+    for keys, zbuf in layers:
+        hit = keys[:, :, 0] >= 0
+        covered += hit
+        linear[~hit] += 0.0 if alpha else np.asarray(scene.background)
+        drawn = np.argwhere(hit)
+        pixel_keys = keys[hit]
+        for key in np.unique(pixel_keys, axis=0):
+            rows, cols = drawn[np.all(pixel_keys == key, axis=1)].T
+            # a DEPTH face's colour is its window depth where it was drawn: the centre, or else its sample
+            at_centre = np.all(np.stack([centre.object_id[rows, cols], centre.face_id[rows, cols],
+                                         centre.back[rows, cols]], axis=1) == key, axis=1)
+            depth = np.where(at_centre, centre.window_depth[rows, cols], zbuf[rows, cols])
+            linear[rows, cols] += face_colour(scene, vertices, lights, key, rows, cols, width, height, depth,
+                                              decode)
+    if alpha:
+        linear = np.divide(linear, covered[:, :, None], out=np.zeros_like(linear), where=covered[:, :, None] > 0)
+    else:
+        linear /= len(offsets)
+    encoded = srgb_encode(linear) if color_space == "srgb" else linear
+    result = replace(centre, color=to_unorm8(encoded), linear=linear)
+    result.alpha = np.floor(255.0 * covered / len(offsets) + 0.5).astype(np.uint8)
+    result.sample_keys = np.stack([keys for keys, _ in layers])
+    return result
+

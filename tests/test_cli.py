@@ -546,3 +546,43 @@ def test_the_console_script(tmp_path):
     assert iio.imread(tmp_path / "x.png").shape == (40, 48, 3)
     usage = subprocess.run(["raster", "render"], capture_output=True, text=True, timeout=120)
     assert usage.returncode == 2 and len(usage.stderr.strip().splitlines()) == 1
+
+
+# ---------------------------------------------------------------- anti-aliasing, alpha, colour space
+
+def test_samples_alpha_and_colour_space_from_the_command_line(tmp_path, capsys):
+    path = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", path, "-o", tmp_path / "aa.png", "--samples", "4", "--alpha",
+                         "--color-space", "srgb")
+    assert status == 0, err
+    scene, width, height = raster.load_scene(path)
+    expected = raster.Renderer(width, height, samples=4, color_space="srgb", alpha=True).render(scene)
+    assert np.array_equal(iio.imread(tmp_path / "aa.png"), expected.rgba)
+
+
+def test_samples_alpha_and_colour_space_from_the_scene_file(tmp_path, capsys):
+    path = scene_file(tmp_path, text=SCENE.replace("[render]\n", '[render]\nsamples = 8\nalpha = true\n'
+                                                                  'color_space = "srgb"\n'))
+    loaded = raster.load_scene(path)
+    assert (loaded.samples, loaded.color_space, loaded.alpha) == (8, "srgb", True)
+    status, _, err = run(capsys, "render", path, "-o", tmp_path / "file.png")
+    assert status == 0, err
+    assert np.array_equal(iio.imread(tmp_path / "file.png"), loaded.renderer().render(loaded.scene).rgba)
+    # the command line's word is the last
+    status, _, err = run(capsys, "render", path, "-o", tmp_path / "one.png", "--samples", "1")
+    assert status == 0, err
+    one = raster.Renderer(loaded.width, loaded.height, samples=1, color_space="srgb", alpha=True)
+    assert np.array_equal(iio.imread(tmp_path / "one.png"), one.render(loaded.scene).rgba)
+
+
+def test_bad_anti_aliasing_settings_are_usage_errors(tmp_path, capsys):
+    path = scene_file(tmp_path)
+    for argv, message in ((["--samples", "3"], "invalid choice: 3"), (["--color-space", "rgb"], "invalid choice"),
+                          (["--alpha", "-o", str(tmp_path / "x.jpg")], "--alpha writes the coverage")):
+        status, _, err = run(capsys, "render", path, *argv)
+        assert status == 2 and message in err, err
+    bad = scene_file(tmp_path, "bad", SCENE.replace("[render]\n", '[render]\nsamples = 5\ncolor_space = "rgb"\n'))
+    status, _, err = run(capsys, "render", bad, "-o", tmp_path / "bad.png")
+    assert status == 1
+    assert "render.samples: must be one of 1, 2, 4, 8, 16; got 5" in err
+    assert "render.color_space: must be one of 'linear', 'srgb'; got 'rgb'" in err
