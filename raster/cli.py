@@ -277,8 +277,11 @@ def describe(item, scene, width, height):
     for i, light in enumerate(scene.lights):
         where = (f"directional from {_vector(light.position[:3])}" if light.kind == "directional"
                  else f"point at {_vector(light.position[:3])}, attenuation {_vector(light.attenuation)}")
+        shadows = (f"; shadows: {light.shadow_resolution}x{light.shadow_resolution} "
+                   f"{'map' if light.kind == 'directional' else 'cube map'}, softness {_number(light.shadow_softness)}"
+                   if light.shadows else "; no shadows")
         lines.append(f"    [{i}] {where}, {light.space} space; ambient {_vector(light.ambient)}, "
-                     f"diffuse {_vector(light.diffuse)}, specular {_vector(light.specular)}")
+                     f"diffuse {_vector(light.diffuse)}, specular {_vector(light.specular)}{shadows}")
     vertices = sum(len(o.mesh.positions) for o in scene.objects)
     lines.append(f"  objects: {len(scene.objects)}, {scene.triangle_count} triangles, {vertices} vertices")
     low, high = np.full(3, np.inf), np.full(3, -np.inf)

@@ -30,7 +30,7 @@ BATCH_BYTES = 512 * (27 * 8 + 8)
 
 
 def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=1, normals=False, clipped=0,
-                 fan_triangles=0, attributes=0, texels=0, samples=1):
+                 fan_triangles=0, attributes=0, texels=0, samples=1, shadow_maps=()):
     """An upper bound on the bytes one render allocates: a fresh Renderer's first frame of a scene not yet packed.
 
     Derived from the arrays the stages allocate (renderer.py, scene.py):
@@ -52,6 +52,10 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
       clipping      when `clipped` faces are cut into `fan_triangles` triangles, the raster
                     triangle arrays (68 bytes a row) grow to max(2F, F + fans) rows, one old
                     array (24F) still alive while it is copied; 12 per clipped face for its index
+      shadows       `shadow_maps`, a (maps, R) pair per shadow-casting light (1 map for a directional
+                    light, 6 for a point light, R x R each): 4 R^2 a map kept, 4 Rmax^2 a map packed
+                    together, and for each resolution R a depth-only renderer of R x R (this bound
+                    without its per-pixel images: the maps are drawn straight into their arrays)
     plus 1 MiB for everything of fixed size. The meshes themselves (48 V + 12 F) are the
     caller's and not counted.
     """
@@ -63,6 +67,12 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
              + _thread_bytes(width, samples) * num_threads() + 2**20)
     if fan_triangles:
         total += 68 * max(faces, fan_triangles) + 24 * faces + 12 * clipped
+    if shadow_maps:
+        largest = max(resolution for _, resolution in shadow_maps)
+        total += sum(4 * maps * (resolution ** 2 + largest ** 2) for maps, resolution in shadow_maps)
+        for resolution in {resolution for _, resolution in shadow_maps}:
+            total += render_bytes(resolution, resolution, vertices, faces, bin_entries, objects, 0, clipped=clipped,
+                                  fan_triangles=fan_triangles) - BYTES_PER_PIXEL * resolution ** 2
     return total
 
 

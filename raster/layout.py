@@ -74,6 +74,22 @@ class Lights(NamedTuple):
     diffuse: np.ndarray      # (L, 3) float64  I_d
     specular: np.ndarray     # (L, 3) float64  I_s
     attenuation: np.ndarray  # (L, 3) float64  a, b, c of f = min(1, 1 / (a + b d + c d^2)); point lights only
+    shadow: np.ndarray       # (L,)   int32    its index in Shadows when it casts shadows, else -1
+
+
+class Shadows(NamedTuple):
+    """The shadow maps of this frame's shadow-casting lights (shadows.py): M maps of S lights."""
+    depth: np.ndarray         # (M, R, R) float32  the nearest surface's distance along the map's view axis,
+    #                                              inf for none; a map of size r < R fills [:r, :r]
+    map_from_eye: np.ndarray  # (M, 4, 4) float64  eye space to the map's clip space
+    kind: np.ndarray          # (M,)      int32    shadows.ORTHOGRAPHIC or PERSPECTIVE
+    near: np.ndarray          # (M,)      float64  the map's near and far distances
+    far: np.ndarray           # (M,)      float64
+    size: np.ndarray          # (M,)      int64    texels a side
+    softness: np.ndarray      # (M,)      float64  the filter's radius in texels
+    first: np.ndarray         # (S,)      int64    light s's maps: first[s] on (1 directional, 6 point: CUBE order)
+    world_from_eye: np.ndarray  # (3, 3)  float64  the camera's rotation, to find a point light's cube face
+    eye_light: np.ndarray     # (S, 3)    float64  a point light's eye-space position
 
 
 class FrameData(NamedTuple):
@@ -93,6 +109,9 @@ class Vertices(NamedTuple):
     #                                              A modulated kernel's: its k_a, k_d part only, times the
     #                                              vertex colour
     lit_specular: np.ndarray  # (V, 2, 3) float64  a modulated vertex-lit kernel's k_s part; else untouched
+    lit_shadow: np.ndarray    # (V, 2, S, 3) float64  as lit, each shadow-casting light's terms alone (lit
+    #                                                 has the others' and the ambient)
+    lit_shadow_specular: np.ndarray  # (V, 2, S, 3) float64  as lit_specular, likewise
 
 
 class Projected(NamedTuple):

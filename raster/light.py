@@ -9,8 +9,11 @@ eye space by the view matrix every frame) or "camera" (already in eye space,
 moving with the camera like a headlight).
 """
 
-from .errors import LightError
-from .validate import checked, choice, rgb, vector
+import numpy as np
+
+from .errors import LightError, RasterTypeError
+from .limits import MAX_SHADOW_RESOLUTION, MAX_SHADOW_SOFTNESS, MIN_SHADOW_RESOLUTION
+from .validate import checked, choice, real, rgb, show, vector
 
 SPACES = ("world", "camera")
 
@@ -36,8 +39,36 @@ def _attenuation(value):
     return attenuation
 
 
+def _shadows(value):
+    if not isinstance(value, (bool, np.bool_)):
+        raise RasterTypeError(f"Light.shadows must be True or False; got {show(value)!r}")
+    return bool(value)
+
+
+def _resolution(value):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise RasterTypeError(f"Light.shadow_resolution must be an integer; got {show(value)!r}")
+    value = int(value)
+    if not (MIN_SHADOW_RESOLUTION <= value <= MAX_SHADOW_RESOLUTION and value & (value - 1) == 0):
+        raise LightError(f"Light.shadow_resolution must be a power of two from {MIN_SHADOW_RESOLUTION} to "
+                         f"{MAX_SHADOW_RESOLUTION} (texels a side); got {value}")
+    return value
+
+
+def _softness(value):
+    softness = real("Light.shadow_softness", value, LightError)
+    if not 0.0 <= softness <= MAX_SHADOW_SOFTNESS:
+        raise LightError(f"Light.shadow_softness must be from 0 to {MAX_SHADOW_SOFTNESS:g} texels; got {softness!r}")
+    return softness
+
+
 class Light:
-    """A point (w = 1) or directional (w = 0) light; every attribute is checked when set."""
+    """A point (w = 1) or directional (w = 0) light; every attribute is checked when set.
+
+    shadows=True: the light's diffuse and specular terms are zero where it cannot see the point
+    (shadows.py: a shadow map of shadow_resolution texels a side, a cube of six for a point light,
+    filtered over shadow_softness texels); its ambient term stays.
+    """
 
     position = checked("position", _position)
     ambient = checked("ambient", lambda v: rgb("Light.ambient", v, LightError))
@@ -45,15 +76,22 @@ class Light:
     specular = checked("specular", lambda v: rgb("Light.specular", v, LightError))
     attenuation = checked("attenuation", _attenuation)
     space = checked("space", lambda v: choice("Light.space", v, SPACES, LightError))
+    shadows = checked("shadows", _shadows)
+    shadow_resolution = checked("shadow_resolution", _resolution)
+    shadow_softness = checked("shadow_softness", _softness)
 
     def __init__(self, position=(1.0, 1.0, 1.0, 0.0), ambient=(0.0, 0.0, 0.0), diffuse=(1.0, 1.0, 1.0),
-                 specular=(1.0, 1.0, 1.0), attenuation=(1.0, 0.0, 0.0), space="world"):
+                 specular=(1.0, 1.0, 1.0), attenuation=(1.0, 0.0, 0.0), space="world", shadows=False,
+                 shadow_resolution=2048, shadow_softness=1.0):
         self.position = position
         self.ambient = ambient
         self.diffuse = diffuse
         self.specular = specular
         self.attenuation = attenuation
         self.space = space
+        self.shadows = shadows
+        self.shadow_resolution = shadow_resolution
+        self.shadow_softness = shadow_softness
 
     @property
     def kind(self):
@@ -61,6 +99,8 @@ class Light:
         return "directional" if self.position[3] == 0.0 else "point"
 
     def __repr__(self):
+        shadows = (f", shadows=True, shadow_resolution={self.shadow_resolution}, "
+                   f"shadow_softness={self.shadow_softness}" if self.shadows else "")
         return (f"Light(position={self.position.tolist()}, ambient={self.ambient.tolist()}, "
                 f"diffuse={self.diffuse.tolist()}, specular={self.specular.tolist()}, "
-                f"attenuation={self.attenuation.tolist()}, space={self.space!r})")
+                f"attenuation={self.attenuation.tolist()}, space={self.space!r}{shadows})")

@@ -126,9 +126,14 @@ def light_terms(point, normal, view, kind, light, attenuation, model, shininess)
     return f * ln, f * s
 
 
+# light_batch's `only`, besides a light's index
+ALL_LIGHTS, UNSHADOWED = -2, -1
+
+
 class Batch(NamedTuple):
     """Points lit together (one object's): eye-space positions and unit normals in, linear colours out
-    (the k_s part apart in sr, sg, sb when light_batch is asked to split)."""
+    (the k_s part apart in sr, sg, sb when light_batch is asked to split), and each shadow-casting
+    light's visibility of the points (S + 1, size: the last row, ones, for the lights casting none)."""
     px: np.ndarray
     py: np.ndarray
     pz: np.ndarray
@@ -141,32 +146,42 @@ class Batch(NamedTuple):
     sr: np.ndarray
     sg: np.ndarray
     sb: np.ndarray
+    visibility: np.ndarray
 
 
 @njit(cache=True)
-def new_batch(size):
+def new_batch(size, shadow_lights):
     return Batch(np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
-                 np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size))
+                 np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
+                 np.ones((shadow_lights + 1, size)))
 
 
 @njit(cache=True, error_model="numpy")
-def light_batch(n, batch, o, materials, lights, split):
+def light_batch(n, batch, o, materials, lights, split, only):
     """The lighting contract for the batch's first n points, all of object o: fills its r, g, b.
 
     split: r, g, b get only the k_a, k_d part and sr, sg, sb the k_s part (what
-    a texture or vertex colour modulates and what it does not). Light by light
-    over contiguous 1-D arrays with one material, so that the loop over points
-    vectorises.
+    a texture or vertex colour modulates and what it does not). only: ALL_LIGHTS,
+    each shadow-casting light's terms times its batch.visibility; UNSHADOWED,
+    the ambient and the lights that cast no shadows; or a light's index, its
+    terms alone. Light by light over contiguous 1-D arrays with one material,
+    so that the loop over points vectorises.
     """
-    px, py, pz, nx, ny, nz, out_r, out_g, out_b, spec_r, spec_g, spec_b = batch
+    px, py, pz, nx, ny, nz, out_r, out_g, out_b, spec_r, spec_g, spec_b, visibility = batch
     model = materials.model[o]
     shininess = materials.shininess[o]
+    ambient = 0.0 if only >= 0 else 1.0
     for j in range(n):
-        out_r[j] = materials.lit_ambient[o, 0]
-        out_g[j] = materials.lit_ambient[o, 1]
-        out_b[j] = materials.lit_ambient[o, 2]
+        out_r[j] = ambient * materials.lit_ambient[o, 0]
+        out_g[j] = ambient * materials.lit_ambient[o, 1]
+        out_b[j] = ambient * materials.lit_ambient[o, 2]
         spec_r[j] = spec_g[j] = spec_b[j] = 0.0
     for i in range(lights.kind.shape[0]):
+        shadow = lights.shadow[i]
+        if (only >= 0 and i != only) or (only == UNSHADOWED and shadow >= 0):
+            continue
+        # a shadow-casting light's terms times its visibility, when all are asked for; 1 for the others
+        seen = visibility[shadow if only == ALL_LIGHTS and shadow >= 0 else visibility.shape[0] - 1]
         # the light's values as scalars: a helper given arrays costs reference-count updates per point
         kind = lights.kind[i]
         light = (lights.position[i, 0], lights.position[i, 1], lights.position[i, 2])
@@ -181,6 +196,8 @@ def light_batch(n, batch, o, materials, lights, split):
             view = normalize(-px[j], -py[j], -pz[j])
             fd, fs = light_terms((px[j], py[j], pz[j]), (nx[j], ny[j], nz[j]), view, kind, light, attenuation, model,
                                  shininess)
+            fd *= seen[j]
+            fs *= seen[j]
             if split:
                 out_r[j] += kd_r * fd
                 out_g[j] += kd_g * fd

@@ -48,3 +48,9 @@ SCALE_RANGE = (1.0 / MAX_VALUE, MAX_VALUE)
 MAX_UV = 2.0**20
 # max(n.h, 0) can exceed 1 by a few ulps; raised to a larger power it would overflow to inf.
 MAX_SHININESS = 1e6
+# Shadow maps: square, a power of two texels a side (the map's texel grid then divides evenly among
+# tiles), from 16 to 8192 (a point light's six float32 8192^2 maps are 1.5 GiB); PCF over at most 8
+# texels about a point (the filter's (2 r + 1)^2 taps stay cheap).
+MIN_SHADOW_RESOLUTION = 16
+MAX_SHADOW_RESOLUTION = 8192
+MAX_SHADOW_SOFTNESS = 8.0

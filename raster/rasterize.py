@@ -27,7 +27,7 @@ first-drawn triangle stays.
 import numpy as np
 from numba import njit
 
-from .limits import SUBPIXEL, TILE, TILE_SHIFT
+from .limits import SUBPIXEL, TILE
 
 # The standard multisample positions (Direct3D's, which Vulkan's are), in 1/16 px from the pixel's top-left
 # corner, x right and y down as the screen is: for 4, (0.375, 0.125), (0.875, 0.375), (0.125, 0.625),

@@ -24,8 +24,9 @@ from .limits import BIN_CHUNKS, TILE
 from .parallel import num_threads, run
 from .scene import Scene
 from .shading import VERTEX_LIT, Shaded
+from .shadows import ShadowCache
 from .rasterize import SAMPLE_POSITIONS, sample_offsets
-from .tiles import _tile_stage, band_scratch
+from .tiles import _depth_stage, _tile_stage, band_scratch
 from .validate import choice
 from .vertex import VERTEX_BLOCK, _light_vertices, _vertex_stage
 
@@ -77,7 +78,8 @@ class Renderer:
         self._bins = Bins(np.zeros(tiles + 1, dtype=np.int64), np.zeros(1024, dtype=np.int32))
         self._scratch = {}
         self._bands = None  # tiles.BandScratch, made for the number of threads of the first frame
-        self._checked = (0, 0)
+        self._shadows = ShadowCache()
+        self._checked = (0, 0, 0)
 
     def _buffer(self, name, shape, dtype):
         """A scratch array of at least shape[0] rows, grown (doubling) when too small; returns a view."""
@@ -118,68 +120,103 @@ class Renderer:
         transforms, materials, lights = scene.pack_frame(width, height)
         textures = scene.pack_textures()
         vertex_count = len(geometry.positions)
-        face_count = len(geometry.faces)
         state = {}
 
         def vertex_stage():
-            state["vertices"] = vertices = self._buffers(
-                Vertices, vertex_count, clip=((4,), np.float64), eye_position=((3,), np.float64),
-                eye_normal=((3,), np.float64), lit=((2, 3), np.float64), lit_specular=((2, 3), np.float64))
-            blocks = _items(vertex_count, VERTEX_BLOCK)
-            run(_vertex_stage, blocks, geometry, transforms, vertices)
+            state["vertices"] = vertices = self._transform(geometry, transforms, int(lights.shadow.max(initial=-1)) + 1)
             if np.isin(materials.kernel, VERTEX_LIT).any():
-                run(_light_vertices, blocks, geometry, materials, lights, vertices)
+                run(_light_vertices, _items(vertex_count, VERTEX_BLOCK), geometry, materials, lights, vertices)
 
         def clip_and_setup():
-            clip = state["vertices"].clip
-            projected = self._buffers(Projected, vertex_count, outcode=((), np.int32), screen=((2,), np.int64),
-                                      window_z=((), np.float64))
-            run(_project_vertices, _items(vertex_count, VERTEX_CHUNK), clip, width, height, projected)
-            state["setup"] = setup = self._buffers(
-                Setup, face_count, tri_xy=((6,), np.int32), tri_z=((3,), np.float64), tri_bbox=((4,), np.int32),
-                tri_face=((), np.int32), face_count=((), np.int32), face_clipped=((), np.uint8),
-                face_back=((), np.uint8), face_bary=((3, 3), np.float64), fan_start=((), np.int64))
-            run(_setup_faces, _items(face_count, FACE_CHUNK), clip, projected, geometry, materials.double_sided,
-                width, height, setup, self._extent)
-            clipped = np.flatnonzero(setup.face_clipped).astype(np.int32)
-            if len(clipped):
-                # only a frame with faces to clip compiles and runs the clipper
-                run(_count_fans, len(clipped), clip, geometry.faces, width, height, clipped, setup)
-                fans = _fan_offsets(setup)
-                # the raster-triangle arrays grow to hold the fans after the F per-face slots
-                state["setup"] = setup = setup._replace(**{
-                    name: self._grown(f"Setup.{name}", getattr(setup, name), face_count + fans)
-                    for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face")})
-                run(_setup_clipped, len(clipped), clip, geometry.faces, width, height, clipped, setup, self._extent)
+            state["setup"] = self._set_up(geometry, state["vertices"].clip, materials.double_sided)
 
         def binning():
-            state["bins"] = self._bins = bin_triangles(state["setup"], width, height, self._counts, self._bins)
+            state["bins"] = self._bin(state["setup"])
 
         def tiles():
             bins = state["bins"]
             outputs = self.framebuffer.outputs(normals)
             bands = -(-height // TILE)
-            threads = min(num_threads(), bands)
-            if self._bands is None or len(self._bands.zbuf) < threads:
-                self._bands = band_scratch(threads, width, self._offsets)
-            self._bands.slot[0] = 0
-            frame = Shaded(geometry, materials, lights, textures, scene.background, DECODE[self.color_space],
-                           self.color_space == "srgb", self.alpha)
-            run(_tile_stage, bands, bins, frame, state["vertices"], state["setup"], outputs, self._bands)
+            scratch = self._band_scratch()
+            shadows, _ = self._shadows.pack(scene, geometry, scene.camera.view_from_world,
+                                            scene.camera.clip_from_view(width, height),
+                                            lambda size: Renderer(size, size))
+            frame = Shaded(geometry, materials, lights, textures, shadows, scene.background,
+                           DECODE[self.color_space], self.color_space == "srgb", self.alpha)
+            run(_tile_stage, bands, bins, frame, state["vertices"], state["setup"], outputs, scratch)
             return Frame(outputs.color, outputs.depth, outputs.object_id, outputs.normals if normals else None,
                          outputs.alpha)
 
         return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning), ("tiles", tiles)]
 
+    def _transform(self, geometry, transforms, shadow_lights=0):
+        """The vertex stage's transforms: a layout.Vertices in this renderer's buffers."""
+        count = len(geometry.positions)
+        vertices = self._buffers(
+            Vertices, count, clip=((4,), np.float64), eye_position=((3,), np.float64),
+            eye_normal=((3,), np.float64), lit=((2, 3), np.float64), lit_specular=((2, 3), np.float64),
+            lit_shadow=((2, shadow_lights, 3), np.float64), lit_shadow_specular=((2, shadow_lights, 3), np.float64))
+        run(_vertex_stage, _items(count, VERTEX_BLOCK), geometry, transforms, vertices)
+        return vertices
+
+    def _set_up(self, geometry, clip, double_sided):
+        """Clip and set-up of every face: a layout.Setup in this renderer's buffers."""
+        width, height = self.width, self.height
+        vertex_count, face_count = len(geometry.positions), len(geometry.faces)
+        projected = self._buffers(Projected, vertex_count, outcode=((), np.int32), screen=((2,), np.int64),
+                                  window_z=((), np.float64))
+        run(_project_vertices, _items(vertex_count, VERTEX_CHUNK), clip, width, height, projected)
+        setup = self._buffers(
+            Setup, face_count, tri_xy=((6,), np.int32), tri_z=((3,), np.float64), tri_bbox=((4,), np.int32),
+            tri_face=((), np.int32), face_count=((), np.int32), face_clipped=((), np.uint8),
+            face_back=((), np.uint8), face_bary=((3, 3), np.float64), fan_start=((), np.int64))
+        run(_setup_faces, _items(face_count, FACE_CHUNK), clip, projected, geometry, double_sided, width, height,
+            setup, self._extent)
+        clipped = np.flatnonzero(setup.face_clipped).astype(np.int32)
+        if len(clipped):
+            # only a frame with faces to clip compiles and runs the clipper
+            run(_count_fans, len(clipped), clip, geometry.faces, width, height, clipped, setup)
+            fans = _fan_offsets(setup)
+            # the raster-triangle arrays grow to hold the fans after the F per-face slots
+            setup = setup._replace(**{name: self._grown(f"Setup.{name}", getattr(setup, name), face_count + fans)
+                                      for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face")})
+            run(_setup_clipped, len(clipped), clip, geometry.faces, width, height, clipped, setup, self._extent)
+        return setup
+
+    def _bin(self, setup):
+        self._bins = bin_triangles(setup, self.width, self.height, self._counts, self._bins)
+        return self._bins
+
+    def _band_scratch(self):
+        """The threads' band buffers, made (again) when the number of threads grows."""
+        threads = min(num_threads(), -(-self.height // TILE))
+        if self._bands is None or len(self._bands.zbuf) < threads:
+            self._bands = band_scratch(threads, self.width, self._offsets)
+        self._bands.slot[0] = 0
+        return self._bands
+
+    def depth_map(self, geometry, transforms, out, projection):
+        """Draw `geometry` seen by `transforms` (its clip_from_object; every face, front or back) depth only:
+        out (height, width) float32 gets the nearest surface's distance along the view axis, inf where there
+        is none; projection = (perspective, near, far) of the projection it was seen through."""
+        vertices = self._transform(geometry, transforms)
+        setup = self._set_up(geometry, vertices.clip, np.ones(int(geometry.face_object.max(initial=-1)) + 1,
+                                                              dtype=np.bool_))
+        bins = self._bin(setup)
+        run(_depth_stage, -(-self.height // TILE), bins, setup, out, self._band_scratch(), projection)
+
     def _check_memory(self, scene, normals):
         """Refuse, before packing or allocating anything, a scene whose buffers would not fit in memory.
 
-        Checked only when the scene is larger than what this renderer last drew,
+        Checked only when the scene (or its shadow maps) is larger than what this renderer last drew,
         since its buffers are reused otherwise.
         """
         vertices = sum(len(o.mesh.positions) for o in scene.objects)
         faces = scene.triangle_count
-        if vertices <= self._checked[0] and faces <= self._checked[1]:
+        shadow_maps = [(1 if light.kind == "directional" else 6, light.shadow_resolution) for light in scene.lights
+                       if light.shadows]
+        shadow_texels = sum(maps * resolution ** 2 for maps, resolution in shadow_maps)
+        if vertices <= self._checked[0] and faces <= self._checked[1] and shadow_texels <= self._checked[2]:
             return
         meshes = [o.mesh for o in scene.objects]
         attributes = 16 * any(m.uv is not None for m in meshes) + 24 * any(m.colors is not None for m in meshes)
@@ -187,9 +224,9 @@ class Renderer:
         texels = sum(t.texels.nbytes for t in textures.values() if t is not None)
         needed = render_bytes(self.width, self.height, vertices, faces, faces, objects=len(scene.objects),
                               lights=len(scene.lights), normals=normals, attributes=attributes, texels=texels,
-                              samples=self.samples)
+                              samples=self.samples, shadow_maps=shadow_maps)
         check_memory(needed, f"a {self.width}x{self.height} render of {faces:,} faces and {vertices:,} vertices")
-        self._checked = (vertices, faces)
+        self._checked = (vertices, faces, shadow_texels)
 
     def _grown(self, name, view, rows):
         """`view`'s scratch array with room for `rows` rows, keeping the rows already written."""

@@ -11,7 +11,8 @@ the form it is in there.
 import numpy as np
 
 from .asset import AssetPart, load_asset
-from .camera import Camera, unit
+from .camera import Camera
+from .matrices import unit
 from .errors import CameraError, RasterError, RasterTypeError, RasterValueError
 from .layout import FrameData, Geometry, Lights, Materials, Textures, Transforms
 from .light import Light
@@ -290,6 +291,7 @@ class Scene:
         self._check_ranges(view_from_world, clip_from_view, view_from_object, clip_from_object)
         normal_from_object = np.transpose(np.linalg.inv(view_from_object[:, :3, :3]), (0, 2, 1))
         lights = self.lights
+        casts = np.array([light.shadows for light in lights], dtype=np.bool_)
         positions = np.zeros((len(lights), 3))
         for i, light in enumerate(lights):
             position = light.position if light.space == "camera" else view_from_world @ light.position
@@ -301,6 +303,8 @@ class Scene:
             diffuse=np.array([light.diffuse for light in lights]).reshape(-1, 3),
             specular=np.array([light.specular for light in lights]).reshape(-1, 3),
             attenuation=np.array([light.attenuation for light in lights]).reshape(-1, 3),
+            # the shadow-casting lights are numbered in order, as shadows.ShadowCache packs their maps
+            shadow=np.where(casts, np.cumsum(casts) - 1, -1).astype(np.int32),
         )
         materials = [o.material for o in self.objects]
         textures = self._texture_ids()

@@ -19,7 +19,8 @@ passed on):
                                                                         (identity unless given), convention,
                                                                         near, far; width and height
                                                                         default to [render]'s
-  [[lights]]  Light's keyword arguments (position, ambient, diffuse, specular, attenuation, space)
+  [[lights]]  Light's keyword arguments (position, ambient, diffuse, specular, attenuation, space,
+              shadows, shadow_resolution, shadow_softness)
   [[objects]] mesh = "file.obj" | { path = "file.obj", normals = "auto", crease_angle = 30 } -> load_mesh
                    | { path = "file.glb", asset = true, normals = ... }         -> load_asset: every part
                                                                                    its own object

@@ -25,9 +25,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .lighting import light_batch, normalize, pow01
+from .lighting import ALL_LIGHTS, light_batch, normalize, pow01
 from .limits import TILE, TILE_SHIFT
 from .sampler import sample_batch
+from .shadows import shadow_batch
 
 # Pixels lit together at most: a batch's arrays (about 30 x 8 bytes a pixel) stay in the L2 cache
 BATCH = 512
@@ -73,6 +74,11 @@ def _blend(weights, a, b, c):
     return (l0 * a[0] + l1 * b[0] + l2 * c[0],
             l0 * a[1] + l1 * b[1] + l2 * c[1],
             l0 * a[2] + l1 * b[2] + l2 * c[2])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _blend_one(weights, a, b, c):
+    return weights[0] * a + weights[1] * b + weights[2] * c
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -129,6 +135,7 @@ class Shaded(NamedTuple):
     materials: tuple
     lights: tuple
     textures: tuple
+    shadows: tuple          # layout.Shadows
     background: np.ndarray  # (3,) float64 linear rgb
     decode: np.ndarray      # (256,) float64: a texel's 8-bit value as linear colour (value / 255, or sRGB decoded)
     srgb: bool              # encode the output with the sRGB transfer function (else linear, the lecture's)
@@ -170,13 +177,23 @@ class Surface(NamedTuple):
     tr: np.ndarray
     tg: np.ndarray
     tb: np.ndarray
+    qx: np.ndarray  # where the pixel's surface is (eye space; a flat kernel lights its centroid instead)
+    qy: np.ndarray
+    qz: np.ndarray
+    qnx: np.ndarray  # and which way it faces: what its shadow lookups take
+    qny: np.ndarray
+    qnz: np.ndarray
+    shadowed: np.ndarray  # (S, size, 3): a vertex-lit kernel's interpolated terms of each shadow-casting light
+    shadowed_specular: np.ndarray  # (S, size, 3): a modulated one's k_s part of them
 
 
 @njit(cache=True)
-def new_surface(size):
+def new_surface(size, shadow_lights):
     return Surface(np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
                    np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
-                   np.empty(size), np.empty(size), np.empty(size))
+                   np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
+                   np.empty(size), np.empty(size), np.empty(size), np.empty((shadow_lights, size, 3)),
+                   np.empty((shadow_lights, size, 3)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -189,8 +206,28 @@ def _flush(n, batch, surface, kernel, o, frame):
     pixel_lit = False
     for k in PIXEL_LIT:
         pixel_lit = pixel_lit or kernel == k
+    shadow_lights = frame.shadows.first.shape[0]
+    if shadow_lights > 0 and n > 0:
+        shadow_batch(n, (surface.qx, surface.qy, surface.qz), (surface.qnx, surface.qny, surface.qnz),
+                     frame.shadows, batch.visibility)
     if pixel_lit:
-        light_batch(n, batch, o, materials, frame.lights, modulated)
+        light_batch(n, batch, o, materials, frame.lights, modulated, ALL_LIGHTS)
+    if kernel == GOURAUD or kernel == GOURAUD_MOD:
+        # the vertex stage's terms: the unshadowed ones' and each shadow-casting light's times its visibility
+        for j in range(n):
+            for s in range(shadow_lights):
+                seen = batch.visibility[s, j]
+                surface.cr[j] += seen * surface.shadowed[s, j, 0]
+                surface.cg[j] += seen * surface.shadowed[s, j, 1]
+                surface.cb[j] += seen * surface.shadowed[s, j, 2]
+                surface.sr[j] += seen * surface.shadowed_specular[s, j, 0]
+                surface.sg[j] += seen * surface.shadowed_specular[s, j, 1]
+                surface.sb[j] += seen * surface.shadowed_specular[s, j, 2]
+    if kernel == GOURAUD:
+        for j in range(n):
+            batch.r[j] = surface.cr[j]
+            batch.g[j] = surface.cg[j]
+            batch.b[j] = surface.cb[j]
     if not modulated:
         return
     r, g, b, t_r, t_g, t_b = batch.r, batch.g, batch.b, surface.tr, surface.tg, surface.tb
@@ -383,6 +420,10 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
     su, sv, du_dx, dv_dx, du_dy, dv_dy = surface.u, surface.v, surface.du_dx, surface.dv_dx, surface.du_dy, \
         surface.dv_dy
     cr, cg, cb, sr, sg, sb = surface.cr, surface.cg, surface.cb, surface.sr, surface.sg, surface.sb
+    qx, qy, qz, qnx, qny, qnz = surface.qx, surface.qy, surface.qz, surface.qnx, surface.qny, surface.qnz
+    shadowed, shadowed_specular = surface.shadowed, surface.shadowed_specular
+    lit_shadow, lit_shadow_specular = vertices.lit_shadow, vertices.lit_shadow_specular
+    shadow_lights = frame.shadows.first.shape[0]
     has_colors = colors.shape[0] > 0
     third = 1.0 / 3.0
     for ty in range(min(TILE, height - y0)):
@@ -425,7 +466,9 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
             modulated = False
             for kk in MODULATED:
                 modulated = modulated or kernel == kk
-            if pixel_lit or modulated:
+            vertex_lit = kernel == GOURAUD or kernel == GOURAUD_MOD
+            # a Gouraud object under a shadow-casting light is batched too: its visibility is looked up there
+            if pixel_lit or modulated or (vertex_lit and shadow_lights > 0):
                 if o != batch_object:
                     _flush(n, batch, surface, batch_kernel, batch_object, frame)
                     _add(n, batch, column, weight, rgb)
@@ -439,13 +482,14 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                 if textured:
                     u_k = (uv[i0, 0], uv[i1, 0], uv[i2, 0])
                     v_k = (uv[i0, 1], uv[i1, 1], uv[i2, 1])
-                if kernel == GOURAUD_MOD:
+                if vertex_lit:
                     c_r = (lit[i0, back, 0], lit[i1, back, 0], lit[i2, back, 0])
                     c_g = (lit[i0, back, 1], lit[i1, back, 1], lit[i2, back, 1])
                     c_b = (lit[i0, back, 2], lit[i1, back, 2], lit[i2, back, 2])
-                    s_r = (lit_specular[i0, back, 0], lit_specular[i1, back, 0], lit_specular[i2, back, 0])
-                    s_g = (lit_specular[i0, back, 1], lit_specular[i1, back, 1], lit_specular[i2, back, 1])
-                    s_b = (lit_specular[i0, back, 2], lit_specular[i1, back, 2], lit_specular[i2, back, 2])
+                    if kernel == GOURAUD_MOD:
+                        s_r = (lit_specular[i0, back, 0], lit_specular[i1, back, 0], lit_specular[i2, back, 0])
+                        s_g = (lit_specular[i0, back, 1], lit_specular[i1, back, 1], lit_specular[i2, back, 1])
+                        s_b = (lit_specular[i0, back, 2], lit_specular[i1, back, 2], lit_specular[i2, back, 2])
                 elif has_colors:
                     c_r = (colors[i0, 0], colors[i1, 0], colors[i2, 0])
                     c_g = (colors[i0, 1], colors[i1, 1], colors[i2, 1])
@@ -478,7 +522,23 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                         bnx[n + j], bny[n + j], bnz[n + j] = normal
                         column[n + j] = x + j
                         weight[n + j] = share[x + j] if centre else segment_weight[k]
-                        if modulated:
+                        if shadow_lights > 0:
+                            # the shadow lookups at the pixel's own surface point, whatever it is lit at
+                            qx[n + j], qy[n + j], qz[n + j] = _blend(weights, p0, p1, p2) if flat else point
+                            qnx[n + j], qny[n + j], qnz[n + j] = normal
+                            if vertex_lit:
+                                modulated_specular = kernel == GOURAUD_MOD
+                                for sh in range(shadow_lights):
+                                    for channel in range(3):
+                                        shadowed[sh, n + j, channel] = _blend_one(
+                                            weights, lit_shadow[i0, back, sh, channel],
+                                            lit_shadow[i1, back, sh, channel], lit_shadow[i2, back, sh, channel])
+                                        shadowed_specular[sh, n + j, channel] = _blend_one(
+                                            weights, lit_shadow_specular[i0, back, sh, channel],
+                                            lit_shadow_specular[i1, back, sh, channel],
+                                            lit_shadow_specular[i2, back, sh, channel]) if modulated_specular \
+                                            else 0.0
+                        if modulated or vertex_lit:
                             cr[n + j], cg[n + j], cb[n + j] = _blend(weights, (c_r[0], c_g[0], c_b[0]),
                                                                      (c_r[1], c_g[1], c_b[1]),
                                                                      (c_r[2], c_g[2], c_b[2]))

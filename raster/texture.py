@@ -47,7 +47,7 @@ import os
 import numpy as np
 
 from .errors import RasterTypeError, TextureError
-from .validate import choice, show
+from .validate import choice
 
 FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
 WRAPS = {"repeat": 0, "clamp": 1, "mirror": 2}

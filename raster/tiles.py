@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from .lighting import new_batch
-from .limits import TILE
+from .limits import TILE, TILE_SHIFT
 from .parallel import next_item
 from .rasterize import _raster_band
 from .shading import BATCH, BandBuffers, _shade_band, new_surface
@@ -59,8 +59,9 @@ def _tile_stage(counter, bins, frame, vertices, setup, outputs, scratch):
     buffers = BandBuffers(scratch.zbuf[slot], scratch.vis[slot], scratch.empty[slot], scratch.column[slot],
                           scratch.weight[slot], scratch.rgb[slot], scratch.covered[slot], scratch.share[slot],
                           scratch.segment[slot], scratch.segment_weight[slot])
-    batch = new_batch(BATCH)
-    surface = new_surface(BATCH)
+    shadow_lights = frame.shadows.first.shape[0]
+    batch = new_batch(BATCH, shadow_lights)
+    surface = new_surface(BATCH, shadow_lights)
     bands = (bins.start.shape[0] - 1) // scratch.empty.shape[1]
     while True:
         band = next_item(counter)
@@ -68,3 +69,36 @@ def _tile_stage(counter, bins, frame, vertices, setup, outputs, scratch):
             break
         _raster_band(band, bins, setup, buffers, scratch.offsets)
         _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs)
+
+
+@njit(cache=True, nogil=True)
+def _depth_stage(counter, bins, setup, out, scratch, projection):
+    """Every band rasterized, its centre layer's depth into out as the distance along the view axis (inf
+    where nothing is drawn): a shadow map (shadows.py). projection = (perspective, near, far)."""
+    perspective, near, far = projection
+    slot = next_item(scratch.slot)
+    zbuf, empty = scratch.zbuf[slot], scratch.empty[slot]
+    buffers = BandBuffers(zbuf, scratch.vis[slot], empty, scratch.column[slot], scratch.weight[slot],
+                          scratch.rgb[slot], scratch.covered[slot], scratch.share[slot], scratch.segment[slot],
+                          scratch.segment_weight[slot])
+    height, width = out.shape
+    bands = (bins.start.shape[0] - 1) // empty.shape[0]
+    while True:
+        band = next_item(counter)
+        if band >= bands:
+            break
+        _raster_band(band, bins, setup, buffers, scratch.offsets)
+        tiles_x = empty.shape[0]
+        for row in range(min(TILE, height - band * TILE)):
+            y = band * TILE + row
+            for tx in range(tiles_x):
+                x0, x1 = tx * TILE, min(tx * TILE + TILE, width)
+                if empty[tx]:
+                    out[y, x0:x1] = np.inf
+                    continue
+                for x in range(x0, x1):
+                    # window depth to distance, branch-free so that the loop vectorises; 1.0 is nothing
+                    ndc = 2.0 * zbuf[0, row, x] - 1.0
+                    distance = (2.0 * far * near / ((far + near) - ndc * (far - near)) if perspective
+                                else 0.5 * (ndc + 1.0) * (far - near) + near)
+                    out[y, x] = np.inf if ndc >= 1.0 else distance

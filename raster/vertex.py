@@ -13,7 +13,7 @@ for vertices of a kernel in shading.VERTEX_LIT, the lit colour of both sides).
 
 from numba import njit
 
-from .lighting import light_batch, new_batch, normalize
+from .lighting import UNSHADOWED, light_batch, new_batch, normalize
 from .parallel import next_item
 from .shading import GOURAUD_MOD, VERTEX_LIT
 
@@ -27,7 +27,9 @@ def _light_run(first, n, o, colors, materials, lights, vertices, batch):
 
     For a modulated kernel (shading.MODULATED) the k_a, k_d part, times the
     vertex colour when there are colours (`colors` not empty), goes to lit and
-    the k_s part to lit_specular.
+    the k_s part to lit_specular. A shadow-casting light's terms are kept
+    apart, in lit_shadow (and lit_shadow_specular), so that the shading can
+    multiply exactly them by the light's visibility at each pixel.
     """
     for j in range(n):
         v = first + j
@@ -45,21 +47,28 @@ def _light_run(first, n, o, colors, materials, lights, vertices, batch):
                 batch.ny[j] = -batch.ny[j]
                 batch.nz[j] = -batch.nz[j]
         modulated = materials.kernel[o] == GOURAUD_MOD
-        light_batch(n, batch, o, materials, lights, modulated)
-        if modulated and colors.shape[0] > 0:
+        # the ambient and the lights casting no shadows; then each shadow-casting light on its own
+        for part in range(-1, lights.kind.shape[0]):
+            shadow = -1 if part < 0 else lights.shadow[part]
+            if part >= 0 and shadow < 0:
+                continue
+            light_batch(n, batch, o, materials, lights, modulated, UNSHADOWED if part < 0 else part)
+            if modulated and colors.shape[0] > 0:
+                for j in range(n):
+                    batch.r[j] *= colors[first + j, 0]
+                    batch.g[j] *= colors[first + j, 1]
+                    batch.b[j] *= colors[first + j, 2]
+            lit = vertices.lit[:, side] if part < 0 else vertices.lit_shadow[:, side, shadow]
             for j in range(n):
-                batch.r[j] *= colors[first + j, 0]
-                batch.g[j] *= colors[first + j, 1]
-                batch.b[j] *= colors[first + j, 2]
-        for j in range(n):
-            vertices.lit[first + j, side, 0] = batch.r[j]
-            vertices.lit[first + j, side, 1] = batch.g[j]
-            vertices.lit[first + j, side, 2] = batch.b[j]
-        if modulated:
-            for j in range(n):
-                vertices.lit_specular[first + j, side, 0] = batch.sr[j]
-                vertices.lit_specular[first + j, side, 1] = batch.sg[j]
-                vertices.lit_specular[first + j, side, 2] = batch.sb[j]
+                lit[first + j, 0] = batch.r[j]
+                lit[first + j, 1] = batch.g[j]
+                lit[first + j, 2] = batch.b[j]
+            if modulated:
+                specular = vertices.lit_specular[:, side] if part < 0 else vertices.lit_shadow_specular[:, side, shadow]
+                for j in range(n):
+                    specular[first + j, 0] = batch.sr[j]
+                    specular[first + j, 1] = batch.sg[j]
+                    specular[first + j, 2] = batch.sb[j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -128,7 +137,7 @@ def _light_vertices(counter, geometry, materials, lights, vertices):
     """Every vertex block's vertex-lit vertices lit; run only for a frame with vertex-lit objects, so that a
     scene without them never compiles it."""
     blocks = (geometry.positions.shape[0] + VERTEX_BLOCK - 1) // VERTEX_BLOCK
-    batch = new_batch(VERTEX_BLOCK)
+    batch = new_batch(VERTEX_BLOCK, 0)
     while True:
         block = next_item(counter)
         if block >= blocks:

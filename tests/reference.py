@@ -599,3 +599,42 @@ def render_samples(scene, width, height, samples=1, color_space="linear", alpha=
     result.sample_keys = np.stack([keys for keys, _ in layers])
     return result
 
+
+
+# ---- Shadows ----
+
+def ray_cast_visibility(scene, points, light_position, steps=1e-4):
+    """Can the light (x, y, z, w: w = 0 directional) see each world point (N, 3)? True where the segment from
+    the point toward it (a ray, for a directional light) meets no triangle of the scene (Moller-Trumbore).
+
+    The segment starts a small distance off the point, so that its own surface does not block it.
+    """
+    triangles = np.concatenate([(np.column_stack([o.mesh.positions, np.ones(len(o.mesh.positions))])
+                                 @ o.transform.T)[:, :3][o.mesh.faces] for o in scene.objects])
+    light = np.asarray(light_position, dtype=np.float64)
+    if light[3] == 0.0:
+        direction = np.broadcast_to(light[:3] / np.linalg.norm(light[:3]), points.shape)
+        length = np.full(len(points), np.inf)
+    else:
+        toward = light[:3] - points
+        length = np.linalg.norm(toward, axis=1)
+        direction = toward / length[:, None]
+    scale = np.abs(triangles).max()
+    origins = points + direction * (steps * scale)
+    visible = np.ones(len(points), dtype=bool)
+    a, edge1, edge2 = triangles[:, 0], triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
+    for start in range(0, len(points), 256):
+        o, d = origins[start:start + 256, None, :], direction[start:start + 256, None, :]
+        p = np.cross(d, edge2[None])
+        det = np.sum(edge1[None] * p, axis=2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inverse = 1.0 / det
+            t_vec = o - a[None]
+            u = np.sum(t_vec * p, axis=2) * inverse
+            q = np.cross(t_vec, edge1[None])
+            v = np.sum(d * q, axis=2) * inverse
+            t = np.sum(edge2[None] * q, axis=2) * inverse
+        hit = (np.abs(det) > 1e-14) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) \
+            & (t < length[start:start + 256, None] - steps * scale)
+        visible[start:start + 256] = ~hit.any(axis=1)
+    return visible

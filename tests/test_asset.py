@@ -14,7 +14,7 @@ import trimesh
 import assets
 import raster
 import reference
-from raster import AssetPart, AssetWarning, Material, Mesh, MeshFileError, RasterTypeError, Scene, load_asset
+from raster import AssetPart, Material, Mesh, MeshFileError, RasterTypeError, Scene, load_asset
 
 
 def quiet(function, *args, **kwargs):

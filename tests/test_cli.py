@@ -481,6 +481,20 @@ def test_info_describes_a_scene_and_a_mesh(tmp_path, capsys):
     assert not list(tmp_path.glob("*.png"))
 
 
+def test_info_lists_each_lights_shadows(tmp_path, capsys):
+    path = tmp_path / "lit.toml"
+    path.write_text('[[lights]]\nposition = [0, 1, 0, 0]\nshadows = true\n'
+                    '[[lights]]\nposition = [0, 2, 1, 1]\nshadows = true\nshadow_resolution = 512\n'
+                    'shadow_softness = 2.5\n'
+                    '[[lights]]\nposition = [1, 1, 1, 0]\n'
+                    '[[objects]]\nmesh = { primitive = "box" }\n')
+    status, out, err = run(capsys, "info", path)
+    assert status == 0, err
+    assert "    [0] directional from (0, 1, 0), world space; " in out and "; shadows: 2048x2048 map, softness 1\n" in out
+    assert "; shadows: 512x512 cube map, softness 2.5\n" in out
+    assert out.count("; no shadows\n") == 1
+
+
 def test_info_reports_a_broken_file(tmp_path, capsys):
     broken = scene_file(tmp_path, "broken", "[[objects]]\nmesh = { primitive = 'box', colour = 1 }\n")
     status, out, err = run(capsys, "info", broken)

@@ -4,7 +4,6 @@ until the engine draws textures, then in the engine too."""
 import pathlib
 import warnings
 
-import numpy as np
 import pytest
 
 import raster

@@ -226,3 +226,23 @@ def test_a_scene_larger_than_memory_is_refused_before_it_is_packed(monkeypatch):
     monkeypatch.setattr(raster.framebuffer, "available_memory", lambda: 50 * 2**20)
     with pytest.raises(raster.RenderError, match=r"needs [0-9,]+ bytes, but only 52,428,800 bytes"):
         renderer.render(scene)
+
+
+def test_shadow_maps_stay_under_the_formula():
+    """A point light's cube of six 1024 x 1024 maps and a directional light's 512 x 512 one (about 80 MB)."""
+    width, height = 320, 240
+    mesh = grid_mesh(100)
+    camera = Camera.perspective(50, 0.1, 10.0, eye=(0, -2.0, 2.0), target=(0, 0, 0), up=(0, 0, 1))
+
+    def make_scene():
+        scene = Scene(camera=camera, lights=[Light((0.2, 0.3, 2.0, 1.0), shadows=True, shadow_resolution=1024),
+                                             Light((0.3, 0.2, 1.0, 0.0), shadows=True, shadow_resolution=512)])
+        scene.add(mesh, Material(shading="phong"))
+        return scene
+
+    entries = bin_entries_bound(np.column_stack([(mesh.positions[:, 0] + 1) * 512, (mesh.positions[:, 1] + 1) * 512]),
+                                mesh.faces, 1024, 1024)
+    bound = render_bytes(width, height, len(mesh.positions), len(mesh.faces), entries, lights=2,
+                         shadow_maps=[(6, 1024), (1, 512)])
+    peak = measured_peak(make_scene, width, height, normals=False)
+    assert 0.7 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"

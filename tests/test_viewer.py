@@ -5,7 +5,6 @@ their geometric meaning. A few tests run `raster view` as a real process (URL, t
 
 import asyncio
 import math
-import os
 import pathlib
 import re
 import signal

@@ -1,0 +1,295 @@
+"""Shadows: shadow maps drawn by raster's own tile rasterizer, depth only, and each light's visibility.
+
+For every light with shadows=True (light.py), the nearest surface seen from the light is drawn into a
+shadow map: every face, front or back and whatever its material, casts. A directional light has one
+orthographic map looking along its direction; a point light a cube of six square 90-degree
+perspective maps, one along each world axis. Each map is R x R float32, the nearest surface's distance along the map's view
+axis (inf where nothing is), drawn by the Renderer stages (Renderer.depth_map) in the same frame, and kept for the next frame
+while the light, the geometry and the map's fit stay as they were: a camera turning about a scene it
+sees whole re-renders no map, nor does a point light's cube for any camera.
+
+The directional map's fit: in the light's view (x, y across its direction, z along it), the map spans
+the part of the scene's bounds the camera can see, found as the intersection, across the light, of the
+scene's world bounding box and the camera's frustum cut to the depths the box spans in front of the
+camera, widened to the next sixteenth of the box's extent; along the light it spans the whole box, so that every caster between the light and a visible
+receiver is drawn. A point light's cube spans from near the light to the farthest corner of the box.
+
+Visibility (`shadow_batch`, layout.Shadows): a point P with normal n is moved along n by one texel
+(its world size there), projected into the map, and compared with the map's nearest depths: lit where
+the receiver's distance from the light, less a slope-scaled bias of (softness + 1) texels times
+tan(angle between n and the light, clamped), is at most the map's. Percentage-closer filtering
+averages the comparisons over a box of 2 softness + 1 texels about the point, each texel weighted by
+its overlap with the box, so shadow edges are soft over that many texels; softness 0 is a bilinear
+filter of the comparisons. Outside a map's square the point is lit. The bias keeps a lit convex
+surface free of self-shadowing (acne) and starts a shadow within about softness + 1 texels of its
+caster's contact with the receiver.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .matrices import look_at, orthographic, perspective
+from .layout import Shadows, Transforms
+
+# cube faces of a point light: looking along +x, -x, +y, -y, +z, -z (world), each with an up across it
+CUBE = ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
+CUBE_UP = ((0, 1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1), (0, 1, 0), (0, 1, 0))
+ORTHOGRAPHIC, PERSPECTIVE = 0, 1
+# the slope-scaled bias's angle is clamped: tan(87 degrees), so a grazing receiver is not pushed off
+MAX_SLOPE = 19.0
+# a directional map's square is widened by this many texels (and the filter's radius) beyond its fit
+MARGIN_TEXELS = 2.0
+FIT_STEPS = 16
+
+
+def world_bounds(scene):
+    """(2, 3) world-space bounding box of every object's vertices (transformed bounds' corners), or None."""
+    corners = []
+    for o in scene.objects:
+        if len(o.mesh.positions) == 0:
+            continue
+        low, high = o.mesh.bounds
+        box = np.array([[x, y, z, 1.0] for x in (low[0], high[0]) for y in (low[1], high[1])
+                        for z in (low[2], high[2])])
+        corners.append((box @ o.transform.T)[:, :3])
+    if not corners:
+        return None
+    corners = np.concatenate(corners)
+    return np.array([corners.min(axis=0), corners.max(axis=0)])
+
+
+def _box_corners(bounds):
+    return np.array([[x, y, z] for x in bounds[:, 0] for y in bounds[:, 1] for z in bounds[:, 2]])
+
+
+def _apply(matrix, points):
+    homogeneous = np.column_stack([points, np.ones(len(points))]) @ matrix.T
+    return homogeneous[:, :3] / homogeneous[:, 3:4]
+
+
+def _visible_corners(bounds, view_from_world, clip_from_view):
+    """Corners of the camera's frustum cut to the depths the scene's box spans in front of it (world), or None."""
+    depths = -_apply(view_from_world, _box_corners(bounds))[:, 2]
+    near_ndc = []
+    for depth in (depths.min(), depths.max()):
+        clip = clip_from_view @ np.array([0.0, 0.0, -depth, 1.0])
+        if not clip[3] > 0 and clip_from_view[3, 3] == 0:
+            return None  # the box is behind a perspective camera
+        near_ndc.append(np.clip(clip[2] / clip[3], -1.0, 1.0))
+    ndc = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in near_ndc])
+    with np.errstate(all="ignore"):
+        corners = _apply(np.linalg.inv(view_from_world) @ np.linalg.inv(clip_from_view), ndc)
+    return corners if np.all(np.isfinite(corners)) else None
+
+
+def directional_map(direction, bounds, view_from_world, clip_from_view, resolution, softness):
+    """(view_from_world, clip_from_view) of a directional light's orthographic map (world direction toward
+    the light)."""
+    direction = direction / np.linalg.norm(direction)
+    centre = bounds.mean(axis=0)
+    radius = max(float(np.linalg.norm(bounds[1] - bounds[0])) / 2.0, 1e-30)
+    up = (0.0, 1.0, 0.0) if abs(direction[1]) < 0.9 else (1.0, 0.0, 0.0)
+    light_view = look_at(centre + 2.0 * radius * direction, centre, np.array(up))
+    scene = _apply(light_view, _box_corners(bounds))
+    low, high = scene[:, :2].min(axis=0), scene[:, :2].max(axis=0)
+    frustum = _visible_corners(bounds, view_from_world, clip_from_view)
+    if frustum is not None:
+        seen = _apply(light_view, frustum)
+        cut_low, cut_high = np.maximum(low, seen[:, :2].min(axis=0)), np.minimum(high, seen[:, :2].max(axis=0))
+        if np.all(cut_low < cut_high):
+            # snapped outward to a grid of 1/FIT_STEPS of the scene's extent: a moving camera keeps the fit
+            # (and the map, and its shadows' edges) until it crosses a step
+            step = (high - low) / FIT_STEPS
+            low = low + np.floor((cut_low - low) / step) * step
+            high = high - np.floor((high - cut_high) / step) * step
+    size = float((high - low).max())
+    pad = size * (MARGIN_TEXELS + softness) / resolution
+    near, far = float(-scene[:, 2].max()), float(-scene[:, 2].min())
+    depth_pad = 0.01 * (far - near) + 1e-6 * radius
+    return light_view, orthographic(low[0] - pad, high[0] + pad, low[1] - pad, high[1] + pad, near - depth_pad,
+                                    far + depth_pad)
+
+
+def cube_maps(position, bounds):
+    """[(view_from_world, clip_from_view)] of a point light's six cube faces (CUBE order)."""
+    corners = _box_corners(bounds)
+    far = float(np.linalg.norm(corners - position, axis=1).max()) * 1.01
+    nearest = float(np.linalg.norm(np.clip(position, bounds[0], bounds[1]) - position))
+    near = max(0.9 * nearest, 1e-4 * far, 1e-30)
+    if not far > near:
+        far = near * 2.0
+    projection = perspective(90.0, 1.0, near, far)
+    return [(look_at(position, position + np.array(axis, dtype=float), np.array(up, dtype=float)), projection)
+            for axis, up in zip(CUBE, CUBE_UP)]
+
+
+class ShadowCache:
+    """Each shadow-casting light's maps, kept while nothing they depend on changes."""
+
+    def __init__(self):
+        self._maps = {}  # light index -> (key, depth maps (count, R, R) float32)
+        self._renderers = {}  # resolution -> Renderer drawing maps of that size
+        self._packed = (None, None)  # the lights' keys and their maps packed together (Shadows.depth)
+
+    def pack(self, scene, geometry, view_from_world, clip_from_view, make_renderer):
+        """layout.Shadows for this frame (Lights.shadow gives each light's index in it)."""
+        bounds = world_bounds(scene)
+        world_from_eye = np.linalg.inv(view_from_world)
+        world_from_object = np.array([o.transform for o in scene.objects]).reshape(-1, 4, 4)
+        maps, map_from_eye, kinds, nears, fars, sizes, softness, first, lights, keys = ([] for _ in range(10))
+        for i, light in enumerate(scene.lights):
+            if not light.shadows or bounds is None:
+                continue
+            resolution = light.shadow_resolution
+            if light.kind == "directional":
+                direction = light.position[:3]
+                if light.space == "camera":
+                    direction = world_from_eye[:3, :3] @ direction
+                views = [directional_map(direction, bounds, view_from_world, clip_from_view, resolution,
+                                         light.shadow_softness)]
+            else:
+                position = light.position[:3] if light.space == "world" else (world_from_eye @ light.position)[:3]
+                views = cube_maps(position, bounds)
+            key = (resolution, geometry.positions.ctypes.data, len(geometry.positions), world_from_object.tobytes(),
+                   b"".join(v.tobytes() + p.tobytes() for v, p in views))
+            cached = self._maps.get(i)
+            if cached is None or cached[0] != key:
+                renderer = self._renderers.get(resolution)
+                if renderer is None:
+                    renderer = self._renderers[resolution] = make_renderer(resolution)
+                depth = np.empty((len(views), resolution, resolution), dtype=np.float32)
+                for k, (light_view, projection) in enumerate(views):
+                    view_from_object = light_view @ world_from_object
+                    transforms = Transforms(projection @ view_from_object, view_from_object,
+                                            np.transpose(np.linalg.inv(view_from_object[:, :3, :3]), (0, 2, 1)))
+                    near, far = _near_far(projection)
+                    renderer.depth_map(geometry, transforms, depth[k], (projection[3, 3] == 0.0, near, far))
+                cached = self._maps[i] = (key, depth)
+            first.append(len(maps))
+            lights.append(i)
+            keys.append(key)
+            for k, (light_view, projection) in enumerate(views):
+                maps.append(cached[1][k])
+                map_from_eye.append(projection @ light_view @ world_from_eye)
+                kinds.append(ORTHOGRAPHIC if light.kind == "directional" else PERSPECTIVE)
+                nears.append(_near_far(projection)[0])
+                fars.append(_near_far(projection)[1])
+                sizes.append(resolution)
+                softness.append(light.shadow_softness)
+        for i in list(self._maps):
+            if i not in lights:
+                del self._maps[i]
+        if self._packed[0] != keys:
+            # packed again only when a map was drawn again: a copy of every map is the cost of a frame
+            largest = max(sizes, default=1)
+            depth = np.full((len(maps), largest, largest), np.inf, dtype=np.float32)
+            for k, (image, size) in enumerate(zip(maps, sizes)):
+                depth[k, :size, :size] = image
+            self._packed = (keys, depth)
+        depth = self._packed[1]
+        world_rotation = world_from_eye[:3, :3]
+        return Shadows(depth=depth, map_from_eye=np.array(map_from_eye).reshape(-1, 4, 4),
+                       kind=np.array(kinds, dtype=np.int32), near=np.array(nears), far=np.array(fars),
+                       size=np.array(sizes, dtype=np.int64), softness=np.array(softness),
+                       first=np.array(first, dtype=np.int64), world_from_eye=np.ascontiguousarray(world_rotation),
+                       eye_light=np.array([_eye_position(scene.lights[i], view_from_world) for i in lights]
+                                          ).reshape(-1, 3)), {light: s for s, light in enumerate(lights)}
+
+
+def _near_far(clip_from_view):
+    """near and far distances of an orthographic or perspective projection matrix."""
+    a, b = clip_from_view[2, 2], clip_from_view[2, 3]
+    if clip_from_view[3, 3] == 1.0:  # orthographic: z_ndc = a z + b, z = -d
+        return (b + 1.0) / a, (b - 1.0) / a
+    return b / (a - 1.0), b / (a + 1.0)
+
+
+def _eye_position(light, view_from_world):
+    """A point light's eye-space position (zeros for a directional light)."""
+    if light.kind == "directional":
+        return np.zeros(3)
+    return (light.position if light.space == "camera" else view_from_world @ light.position)[:3]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _row4(a, m, r, x, y, z):
+    """Row r of matrix a[m] applied to (x, y, z, 1)."""
+    return a[m, r, 0] * x + a[m, r, 1] * y + a[m, r, 2] * z + a[m, r, 3]
+
+
+@njit(cache=True, error_model="numpy")
+def shadow_batch(n, positions, normals, shadows, visibility):
+    """Each shadowing light's visibility (0..1) of the first n points into visibility (S, >= n).
+
+    positions (3 arrays, eye space, float64) and normals (3 arrays, unit, eye space): where each point is
+    and which way its surface faces (see the module docstring for the test and the filter).
+    """
+    px, py, pz = positions
+    nx, ny, nz = normals
+    depth, mm, kinds, sizes = shadows.depth, shadows.map_from_eye, shadows.kind, shadows.size
+    rotation, eye_light, softnesses = shadows.world_from_eye, shadows.eye_light, shadows.softness
+    nears, fars = shadows.near, shadows.far
+    for s in range(shadows.first.shape[0]):
+        first = shadows.first[s]
+        point_light = kinds[first] == PERSPECTIVE
+        lx, ly, lz = eye_light[s, 0], eye_light[s, 1], eye_light[s, 2]
+        for j in range(n):
+            m = first
+            if point_light:
+                # the cube face the point lies in: the dominant world axis from the light to it
+                dx, dy, dz = px[j] - lx, py[j] - ly, pz[j] - lz
+                wx = rotation[0, 0] * dx + rotation[0, 1] * dy + rotation[0, 2] * dz
+                wy = rotation[1, 0] * dx + rotation[1, 1] * dy + rotation[1, 2] * dz
+                wz = rotation[2, 0] * dx + rotation[2, 1] * dy + rotation[2, 2] * dz
+                if abs(wx) >= abs(wy) and abs(wx) >= abs(wz):
+                    m = first + (0 if wx > 0 else 1)
+                elif abs(wy) >= abs(wz):
+                    m = first + (2 if wy > 0 else 3)
+                else:
+                    m = first + (4 if wz > 0 else 5)
+            size = sizes[m]
+            # the world size of a texel at the receiver, and the direction to the light
+            if point_light:
+                texel = 2.0 * _row4(mm, m, 3, px[j], py[j], pz[j]) / size
+                tx, ty, tz = lx - px[j], ly - py[j], lz - pz[j]
+            else:
+                texel = 2.0 / (size * math.sqrt(mm[m, 0, 0] ** 2 + mm[m, 0, 1] ** 2 + mm[m, 0, 2] ** 2))
+                tx, ty, tz = -mm[m, 2, 0], -mm[m, 2, 1], -mm[m, 2, 2]
+            cosine = abs(nx[j] * tx + ny[j] * ty + nz[j] * tz) / math.sqrt(tx * tx + ty * ty + tz * tz)
+            slope = min(math.sqrt(max(1.0 - cosine * cosine, 0.0)) / max(cosine, 1e-12), MAX_SLOPE)
+            softness = softnesses[m]
+            # moved one texel along its normal
+            qx, qy, qz = px[j] + nx[j] * texel, py[j] + ny[j] * texel, pz[j] + nz[j] * texel
+            cw = _row4(mm, m, 3, qx, qy, qz)
+            if not cw > 0.0:
+                visibility[s, j] = 1.0
+                continue
+            u = (_row4(mm, m, 0, qx, qy, qz) / cw * 0.5 + 0.5) * size
+            v = (0.5 - _row4(mm, m, 1, qx, qy, qz) / cw * 0.5) * size
+            near, far = nears[m], fars[m]
+            # the receiver's distance along the map's view axis, as the map holds its occluders'
+            receiver = cw if point_light else 0.5 * (_row4(mm, m, 2, qx, qy, qz) / cw + 1.0) * (far - near) + near
+            bias = (softness + 1.0) * texel * slope + 1e-6 * (abs(near) + abs(far))
+            threshold = receiver - bias
+            # the box [u0, u1] x [v0, v1]: texels inside it weigh 1, those it cuts their overlap
+            half = softness + 0.5
+            if not (-half - 1.0 < u < size + half + 1.0 and -half - 1.0 < v < size + half + 1.0):
+                visibility[s, j] = 1.0  # beyond the map (or not a number): nothing is known to cast
+                continue
+            u0, u1, v0, v1 = u - half, u + half, v - half, v + half
+            left, right = int(math.floor(u0)), int(math.floor(u1))
+            left_weight, right_weight = left + 1.0 - u0, u1 - right
+            lit = 0.0
+            for row in range(int(math.floor(v0)), int(math.floor(v1)) + 1):
+                row_weight = min(row + 1.0, v1) - max(float(row), v0)
+                if not 0 <= row < size:
+                    lit += row_weight * (u1 - u0)  # beyond the map nothing is known to cast
+                    continue
+                line = 0.0
+                for column in range(left, right + 1):
+                    if not 0 <= column < size or threshold <= depth[m, row, column]:
+                        line += left_weight if column == left else right_weight if column == right else 1.0
+                lit += row_weight * line
+            visibility[s, j] = lit / ((u1 - u0) * (v1 - v0))
