@@ -40,7 +40,7 @@ import traceback
 
 import numpy as np
 
-from . import _numba_cache, viewer
+from . import _numba_cache, dataset, viewer
 from ._version import __version__
 from .errors import RasterError
 from .jobs import IMAGE_SUFFIXES, Pool, UsageError, cores, expand_inputs, error_message, load_input, plan, run_job
@@ -130,6 +130,7 @@ def build_parser():
     demo.add_argument("--size", type=_positive_int, default=512, help="height of each panel in pixels (default 512)")
     demo.add_argument("--debug", action="store_true", help="show the traceback of an error")
     viewer.add_view_parser(commands)
+    dataset.add_dataset_parser(commands)
     return parser
 
 
@@ -140,7 +141,7 @@ def main(argv=None):
         print(exc, file=sys.stderr)
         return EXIT_USAGE
     command = {"render": render_command, "info": info_command, "demo": demo_command,
-               "view": viewer.run_view}[args.command]
+               "view": viewer.run_view, "dataset": dataset.run_dataset}[args.command]
     try:
         return command(args)
     except UsageError as exc:

@@ -1,0 +1,133 @@
+"""`raster dataset SPEC.toml -o OUT/`: the command line of raster.dataset (raster/cli.py calls these two).
+
+  raster dataset SPEC -o OUT [--workers N] [--threads-per-worker T] [--scheduler tcp://HOST:PORT]
+                 [--ship-inputs] [--gather] [--single-process] [--chunk N] [--timeout S] [--overwrite]
+                 [--no-dashboard] [--quiet] [--debug]
+
+`add_dataset_parser(commands)` adds the subcommand to raster's argparse subparsers; `run_dataset(args)` runs
+it and returns the exit status: 0 every image rendered (or complete already), 1 some input failed (see
+OUT/failures.jsonl), 2 nothing could be rendered (a bad spec, Dask not installed, no scheduler at the
+address), 130 / 143 interrupted by SIGINT / SIGTERM (rerun the same command to resume). Importing this
+module is cheap: Dask is imported when the command runs.
+"""
+
+import argparse
+import signal
+import sys
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+
+def _positive(kind):
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            value = None
+        if value is None or not value > 0 or value != value:
+            raise argparse.ArgumentTypeError(f"expected a positive {'integer' if kind is int else 'number'}; "
+                                             f"got {text!r}")
+        return value
+    return parse
+
+
+def add_dataset_parser(commands):
+    """Add `dataset` to the subparsers `commands` of raster's parser."""
+    from .run import DEFAULT_CHUNK, DEFAULT_TIMEOUT
+
+    dataset = commands.add_parser(
+        "dataset", help="render a dataset: every input of a spec from many views, with its cameras, on Dask",
+        description="Render what a dataset spec (TOML) describes into OUT: a folder per input with an image per "
+                    "view and its AOVs, OUT/index.parquet and OUT/index.jsonl (a row per image with its camera), "
+                    "OUT/failures.jsonl. Runs on a Dask LocalCluster of this machine unless --scheduler; "
+                    "rerunning resumes.")
+    dataset.add_argument("spec", metavar="SPEC", help="the dataset spec (.toml)")
+    dataset.add_argument("-o", "--output", metavar="OUT", required=True, help="the dataset's folder")
+    dataset.add_argument("--workers", type=_positive(int), metavar="N",
+                         help="worker processes of the embedded cluster (default: cores / threads per worker)")
+    dataset.add_argument("--threads-per-worker", type=_positive(int), metavar="T",
+                         help="render threads in each worker process (default: cores / workers, 1 if neither "
+                              "is given)")
+    dataset.add_argument("--scheduler", metavar="ADDRESS",
+                         help="run on the Dask cluster of this scheduler (tcp://HOST:PORT) instead")
+    dataset.add_argument("--ship-inputs", action="store_true",
+                         help="send the input files with the tasks (for workers that cannot read them)")
+    dataset.add_argument("--gather", action="store_true",
+                         help="the workers send the files back and this process writes OUT (for workers "
+                              "that cannot write it)")
+    dataset.add_argument("--single-process", action="store_true", help="render in this process, without Dask")
+    dataset.add_argument("--chunk", type=_positive(int), default=DEFAULT_CHUNK, metavar="N",
+                         help=f"views per task (default {DEFAULT_CHUNK})")
+    dataset.add_argument("--timeout", type=_positive(float), default=DEFAULT_TIMEOUT, metavar="SECONDS",
+                         help=f"how long to try to reach --scheduler (default {DEFAULT_TIMEOUT:g})")
+    dataset.add_argument("--overwrite", action="store_true", help="render images that are complete again")
+    dataset.add_argument("--no-dashboard", action="store_true", help="no Dask dashboard for the embedded cluster")
+    dataset.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    dataset.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    return dataset
+
+
+def _usage(args):
+    """The reason the options cannot go together, or None."""
+    if args.single_process:
+        clash = [name for name, on in (("--scheduler", args.scheduler), ("--workers", args.workers),
+                                       ("--threads-per-worker", args.threads_per_worker),
+                                       ("--ship-inputs", args.ship_inputs), ("--gather", args.gather)) if on]
+        if clash:
+            return f"--single-process renders here, without workers: drop {', '.join(clash)}"
+    if args.scheduler and (args.workers or args.threads_per_worker):
+        return ("--workers and --threads-per-worker size the embedded cluster; a --scheduler's workers are "
+                "sized where they start (dask worker --nthreads 1, NUMBA_NUM_THREADS)")
+    return None
+
+
+def run_dataset(args):
+    """Run `raster dataset` with parsed `args`; returns the exit status."""
+    from ..output import EXIT_SIGNAL, interrupts
+    from .run import SINGLE_PROCESS, DatasetError, render
+    from .spec import SpecError
+
+    def say(line):
+        print(f"raster dataset: {line}", file=sys.stderr)
+
+    problem = _usage(args)
+    if problem:
+        say(problem)
+        return EXIT_USAGE
+    client = SINGLE_PROCESS if args.single_process else args.scheduler
+    previous = {signum: signal.signal(signum, interrupts.handler) for signum in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        summary = render(args.spec, args.output, client, workers=args.workers,
+                         threads_per_worker=args.threads_per_worker, overwrite=args.overwrite, gather=args.gather,
+                         ship_inputs=args.ship_inputs, chunk=args.chunk, timeout=args.timeout,
+                         dashboard=not args.no_dashboard, progress=not args.quiet)
+    except (SpecError, DatasetError) as exc:
+        if args.debug:
+            import traceback
+
+            traceback.print_exc()
+        for line in str(exc).splitlines():
+            say(line)
+        return EXIT_USAGE
+    except KeyboardInterrupt as exc:
+        signum = exc.args[0] if exc.args else signal.SIGINT
+        say("interrupted; every file written is whole and no partial file is left: rerun the same command to "
+            "resume")
+        return EXIT_SIGNAL.get(signum, EXIT_SIGNAL[signal.SIGINT])
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+    if not args.quiet:
+        parts = [f"rendered {summary.rendered} image{'s' if summary.rendered != 1 else ''} in "
+                 f"{summary.elapsed:.1f} s" + (f" ({summary.rendered / summary.elapsed:.1f} images/s)"
+                                               if summary.rendered and summary.elapsed > 0 else "")]
+        if summary.workers:
+            parts.append(summary.workers)
+        if summary.skipped:
+            parts.append(f"skipped {summary.skipped} complete (--overwrite renders them again)")
+        if summary.failures:
+            parts.append(f"{len(summary.failures)} input{'s' if len(summary.failures) != 1 else ''} failed "
+                         f"({summary.failed} images; see {args.output.rstrip('/')}/failures.jsonl)")
+        parts.append(f"index: {', '.join(summary.index)}")
+        say("; ".join(parts))
+    return EXIT_FAILED if summary.failures else EXIT_OK

@@ -1,0 +1,108 @@
+"""The dataset's index: one row per image, in OUT/index.parquet and OUT/index.jsonl (the same rows).
+
+`COLUMNS` is the schema, in order (paths relative to OUT, with /; an AOV not asked for is null):
+
+  input              string       the input file, relative to the spec's folder
+  name               string       its folder in OUT
+  view               int32        the view's number (its file name)
+  image              string       the colour image, NAME/VVVV.png
+  depth              string       NAME/VVVV.depth.npy: float32 eye-space depth, 0 = background
+  depth_preview      string       NAME/VVVV.depth.png: 16-bit, nearest brightest
+  normal             string       NAME/VVVV.normal.png: eye-space normals as 0.5 n + 0.5
+  id                 string       NAME/VVVV.id.npy: int32 object ids, -1 = background
+  width, height      int32        pixels
+  K                  3x3 float64  intrinsics, OpenCV convention (u right, v down, pixel centres at integers)
+  world_from_camera  4x4 float64  the camera's pose, OpenGL axes (x right, y up, looking down -z); the
+                                  OpenCV pose is world_from_camera @ diag(1, -1, -1, 1)
+  near, far          float64      the clip planes, eye-space distances along the view axis
+  seed               int64        the dataset's seed, from which the view, lights and materials were drawn
+  object_names       map int32 -> string   object id (as in the id image) -> the part's name
+
+`write_index(out, rows)` writes both files whole (index.parquet only where pyarrow is installed; index.jsonl
+always), rows sorted as given; `load_index(out)` returns a pandas DataFrame of them, K and
+world_from_camera as numpy arrays and object_names as dicts. `write_failures(out, failures)` writes
+OUT/failures.jsonl, one line per input that failed: input, name, the views not rendered, the error (and
+the traceback of an internal error).
+"""
+
+import io
+import json
+import os
+
+import numpy as np
+
+from .work import write_file
+
+
+INDEX = "index.parquet"
+INDEX_LINES = "index.jsonl"
+FAILURES = "failures.jsonl"
+COLUMNS = ("input", "name", "view", "image", "depth", "depth_preview", "normal", "id", "width", "height", "K",
+           "world_from_camera", "near", "far", "seed", "object_names")
+MATRICES = {"K": 3, "world_from_camera": 4}
+
+
+def _schema():
+    import pyarrow as pa
+
+    types = {"view": pa.int32(), "width": pa.int32(), "height": pa.int32(), "near": pa.float64(),
+             "far": pa.float64(), "seed": pa.int64(), "object_names": pa.map_(pa.int32(), pa.string())}
+    types.update({name: pa.list_(pa.list_(pa.float64(), n), n) for name, n in MATRICES.items()})
+    return pa.schema([(name, types.get(name, pa.string())) for name in COLUMNS])
+
+
+def _lines(records):
+    return "".join(json.dumps(record) + "\n" for record in records).encode("utf-8")
+
+
+def write_index(out, rows):
+    """Write index.jsonl and, with pyarrow, index.parquet; returns the paths written."""
+    records = [{name: (row[name] if name != "object_names" else {str(k): v for k, v in row[name].items()})
+                for name in COLUMNS} for row in rows]
+    written = [os.path.join(out, INDEX_LINES)]
+    write_file(written[0], _lines(records))
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return written
+    columns = {name: [row[name] for row in rows] for name in COLUMNS}
+    columns["object_names"] = [sorted(row["object_names"].items()) for row in rows]
+    table = pa.table(columns, schema=_schema())
+    buffer = io.BytesIO()
+    pq.write_table(table, buffer, compression="zstd")
+    written.insert(0, os.path.join(out, INDEX))
+    write_file(written[0], buffer.getvalue())
+    return written
+
+
+def write_failures(out, failures):
+    write_file(os.path.join(out, FAILURES), _lines(failures))
+
+
+def load_index(out):
+    """OUT's index as a pandas DataFrame, a row per image (see COLUMNS); from index.parquet, or from
+    index.jsonl where pyarrow is not installed."""
+    import pandas as pd
+
+    out = os.fspath(out)
+    parquet, lines = os.path.join(out, INDEX), os.path.join(out, INDEX_LINES)
+    try:
+        import pyarrow  # noqa: F401 (read_parquet's engine)
+        has_arrow = os.path.exists(parquet)
+    except ImportError:
+        has_arrow = False
+    if has_arrow:
+        frame = pd.read_parquet(parquet)
+        frame["object_names"] = [dict(pairs) for pairs in frame["object_names"]]
+    elif os.path.exists(lines):
+        with open(lines, encoding="utf-8") as file:
+            records = [json.loads(line) for line in file]
+        frame = pd.DataFrame.from_records(records, columns=list(COLUMNS))
+        frame["object_names"] = [{int(k): v for k, v in names.items()} for names in frame["object_names"]]
+    else:
+        raise FileNotFoundError(f"load_index: {out} has no {INDEX} or {INDEX_LINES} (is it a raster dataset's "
+                                f"folder, and has `raster dataset` finished there?)")
+    for name, n in MATRICES.items():
+        frame[name] = [np.array([list(r) for r in matrix], dtype=np.float64).reshape(n, n) for matrix in frame[name]]
+    return frame

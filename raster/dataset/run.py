@@ -1,0 +1,246 @@
+"""The client side of a dataset run: plan the units of work, run them, keep the index.
+
+`render(spec_or_path, out, client=None, ...)`:
+  1. reads the spec (spec.py) and looks at OUT: a view whose files all exist and whose json holds its
+     current recipe token is complete and skipped (its row read back), unless overwrite;
+  2. cuts the rest into units (work.Unit): one input and up to `chunk` of its views;
+  3. runs them: on Dask (`client` a distributed.Client, or None for a LocalCluster of worker processes
+     started and stopped here, or a scheduler's address), each unit a task whose key derives from it
+     (dask's tokenize), results consumed as they finish (distributed.as_completed); or, with
+     client="single-process", one after another in this process, without Dask;
+  4. writes what the workers gathered (when they do not write OUT themselves), then OUT/index.parquet,
+     OUT/index.jsonl (index.py) and OUT/failures.jsonl, and removes what killed workers left of files
+     being written.
+A lost worker's tasks are rerun by Dask elsewhere; every file is written whole under its own name, and
+rows are keyed by (input, view), so nothing is duplicated or lost. Returns a Summary.
+"""
+
+import contextlib
+import glob
+import os
+import sys
+import time
+from dataclasses import dataclass
+
+from ..errors import RasterError
+from ..jobs import cores
+from . import work
+from .index import FAILURES, INDEX, INDEX_LINES, write_failures, write_index
+from .spec import Spec, read_spec
+
+DEFAULT_CHUNK = 8  # views per unit: a mesh is loaded once per unit, and progress is reported per unit
+DEFAULT_TIMEOUT = 30.0  # seconds to reach a scheduler
+DASHBOARD = "127.0.0.1:8787"  # the embedded cluster's dashboard: this machine only (another port if taken)
+INSTALL_HINT = 'pip install "raster[cluster]"'
+SINGLE_PROCESS = "single-process"
+
+
+class DatasetError(RasterError):
+    """A dataset run that cannot start: Dask missing, a scheduler that does not answer."""
+
+
+@dataclass
+class Summary:
+    rendered: int  # images rendered by this run
+    skipped: int  # images complete before it
+    failures: list  # the records of failures.jsonl
+    elapsed: float  # seconds
+    index: list  # the index files written
+    workers: str = None  # e.g. "2 workers x 1 thread", or None in a single process
+
+    @property
+    def failed(self):
+        return sum(len(f["views"]) for f in self.failures)
+
+
+def _plan(spec, out, overwrite, chunk):
+    """({(input number, view): row} of complete views, [Unit] to run, images skipped)."""
+    done, units = {}, []
+    for number, source in enumerate(spec.inputs):
+        todo = []
+        for view in range(spec.recipe.views.count):
+            files = work.view_files(spec.recipe, source.name, view)
+            row = None
+            if not overwrite and all(os.path.exists(os.path.join(out, f)) for f in files.values()):
+                row = work.read_row(os.path.join(out, files["json"]),
+                                    work.recipe_token(spec.recipe, source.key, view))
+            if row is None:
+                todo.append(view)
+            else:
+                done[number, view] = row
+        for start in range(0, len(todo), chunk):
+            units.append(work.Unit(source, tuple(todo[start:start + chunk]), spec.recipe, out))
+    return done, units, len(done)
+
+
+def _import_distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise DatasetError(f"raster dataset runs on Dask distributed, which is not installed here: "
+                           f"{INSTALL_HINT} (or run it in this process alone with --single-process)") from None
+    return distributed
+
+
+@contextlib.contextmanager
+def _connected(client, workers, threads, dashboard, timeout):
+    """(distributed.Client, render threads per task or None for the workers' share, description of the
+    workers); an embedded cluster is started and stopped here."""
+    distributed = _import_distributed()
+    if isinstance(client, distributed.Client):
+        yield client, None, None
+        return
+    if client is None:
+        # One task at a time per worker process, rendering on `threads` of raster's threads.
+        # Everything on this machine's loopback; without a dashboard, the scheduler's HTTP endpoints
+        # (health, metrics) take any free port rather than 8787.
+        cluster = distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address=DASHBOARD if dashboard else None, worker_dashboard_address=None,
+            scheduler_kwargs={} if dashboard else {"dashboard": False, "dashboard_address": "127.0.0.1:0"})
+        try:
+            with distributed.Client(cluster) as connected:
+                yield connected, threads, (f"{workers} worker{'s' if workers != 1 else ''} x {threads} "
+                                           f"thread{'s' if threads != 1 else ''}")
+        finally:
+            cluster.close()
+        return
+    try:
+        connected = distributed.Client(client, timeout=timeout)
+    except Exception as exc:  # OSError, TimeoutError, ValueError for an address that is not one
+        reason = str(exc) or type(exc).__name__
+        raise DatasetError(f"cannot reach the Dask scheduler at {client} within {timeout:g} s: {reason} "
+                           f"(is it running, and is the address tcp://HOST:PORT?)") from None
+    with connected:
+        info = connected.scheduler_info()
+        count = len(info.get("workers", {}))
+        yield connected, None, f"{count} worker{'s' if count != 1 else ''} of {client}"
+
+
+def _dashboard(client):
+    try:
+        return client.dashboard_link
+    except (KeyError, AttributeError):
+        return None
+
+
+def _run_dask(client, units, ship_inputs, threads):
+    """(unit, UnitResult) for every unit, as they finish."""
+    from dask.base import tokenize
+    from distributed import as_completed
+
+    shipped, futures = {}, {}
+    for unit in units:
+        payload = None
+        if ship_inputs:
+            if unit.source.path not in shipped:
+                shipped[unit.source.path] = client.scatter(work.ship(unit.source.path), hash=True)
+            payload = shipped[unit.source.path]
+        # the key is the unit's: where and on how many threads it runs does not change its files
+        key = f"raster-dataset-{tokenize(unit, payload.key if payload is not None else None)}"
+        futures[client.submit(work.render_unit, unit, payload, threads, key=key)] = unit
+    try:
+        for future, result in as_completed(futures, with_results=True, raise_errors=False):
+            unit = futures[future]
+            if not isinstance(result, work.UnitResult):  # the task itself failed: e.g. its workers kept dying
+                reason = str(result) or type(result).__name__
+                result = work.UnitResult(rows=[], files={}, error=f"{unit.source.key}: {type(result).__name__}: "
+                                                                  f"{reason}")
+            future.release()
+            yield unit, result
+    finally:
+        client.cancel(list(futures))
+
+
+def _run_here(units):
+    for unit in units:
+        yield unit, work.render_unit(unit)
+
+
+def _remove_leftovers(out, spec):
+    """Files that killed workers left half-written (atomic_output's hidden temporary names)."""
+    for folder in {os.path.join(out, source.name) for source in spec.inputs} | {out}:
+        for path in glob.glob(os.path.join(glob.escape(folder), ".*.tmp.*")):
+            with contextlib.suppress(OSError):
+                os.remove(path)
+
+
+def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=None, overwrite=False,
+           gather=False, ship_inputs=False, chunk=DEFAULT_CHUNK, timeout=DEFAULT_TIMEOUT, dashboard=True,
+           progress=False):
+    """Render the dataset a spec describes into the folder `out`; returns a Summary.
+
+    spec_or_path: a spec file's path (or a Spec from spec.read_spec).
+    client: a distributed.Client; None starts a LocalCluster of `workers` processes of
+    `threads_per_worker` render threads (workers x threads = this machine's cores unless given);
+    "tcp://HOST:PORT" connects to a running scheduler within `timeout` seconds; "single-process"
+    renders here, without Dask.
+    gather: the workers send the files back and this process writes them (OUT need not be shared);
+    ship_inputs: the input files' bytes go to the workers with the tasks (the inputs need not be shared).
+    progress: a progress bar (on a terminal) and notes on stderr.
+    Raises SpecError for a bad spec, DatasetError when the run cannot start.
+    """
+    from tqdm import tqdm
+
+    spec = spec_or_path if isinstance(spec_or_path, Spec) else read_spec(spec_or_path)
+    if not (isinstance(chunk, int) and chunk > 0):
+        raise DatasetError(f"chunk must be a positive integer; got {chunk!r}")
+    out = os.path.abspath(os.fspath(out))
+    os.makedirs(out, exist_ok=True)
+    start = time.perf_counter()
+    rows, units, skipped = _plan(spec, out, overwrite, chunk)
+    todo = sum(len(unit.views) for unit in units)
+    order = {source.key: number for number, source in enumerate(spec.inputs)}
+    failed = {}  # input number -> failure record
+    bar = tqdm(total=todo, unit="img", desc="raster dataset", file=sys.stderr, dynamic_ncols=True,
+               disable=None if progress else True)
+
+    def say(text):
+        if progress:
+            bar.write(text, file=sys.stderr)
+
+    def consume(results):
+        for unit, result in results:
+            number = order[unit.source.key]
+            for relative, data in result.files.items():  # gathered: image and AOVs before the json
+                work.write_file(os.path.join(out, relative), data)
+            for row in result.rows:
+                rows[number, row["view"]] = row
+            if result.error:
+                record = failed.setdefault(number, {"input": unit.source.key, "name": unit.source.name,
+                                                    "views": [], "error": result.error})
+                record["views"] = sorted(record["views"] + list(unit.views[len(result.rows):]))
+                if result.details:
+                    record["details"] = result.details
+                say(f"raster dataset: {result.error}")
+            bar.update(len(unit.views))
+
+    description = None
+    try:
+        if skipped:
+            say(f"raster dataset: {skipped} image{'s' if skipped != 1 else ''} already complete in {out} "
+                f"(overwrite renders them again)")
+        if client == SINGLE_PROCESS:
+            consume(_run_here(units))
+        elif units:
+            if gather:
+                units = [work.Unit(u.source, u.views, u.recipe, None) for u in units]
+            threads = threads_per_worker or (max(1, cores() // workers) if workers else 1)
+            # workers x threads = cores unless given, and no more workers than units
+            workers = min(workers or max(1, cores() // threads), len(units))
+            with _connected(client, workers, threads, dashboard, timeout) as (connected, threads, description):
+                link = _dashboard(connected) if dashboard or client is not None else None
+                if link:
+                    say(f"raster dataset: Dask dashboard at {link}")
+                consume(_run_dask(connected, units, ship_inputs, threads))
+    finally:
+        bar.close()
+    failures = [failed[n] for n in sorted(failed)]
+    index = write_index(out, [rows[key] for key in sorted(rows)])
+    write_failures(out, failures)
+    _remove_leftovers(out, spec)
+    return Summary(rendered=len(rows) - skipped, skipped=skipped, failures=failures,
+                   elapsed=time.perf_counter() - start, index=index, workers=description)
+
+
+__all__ = ["render", "Summary", "DatasetError", "INDEX", "INDEX_LINES", "FAILURES", "SINGLE_PROCESS"]

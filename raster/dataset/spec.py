@@ -1,0 +1,371 @@
+"""Dataset specs: the TOML file `raster dataset` renders, read and checked into a `Spec`.
+
+  [dataset]    inputs (globs of mesh or scene files, relative to the spec; required), width, height (256),
+               aov (any of "depth", "normal", "id"; colour always), seed (0), background (the input's),
+               normals ("auto"), crease_angle (30): how mesh files are read (raster.load_asset)
+  [views]      kind = "orbit": count views per elevation, azimuths 360 k / count, elevation = a number or a
+                               list of them (degrees; default [20.0])
+                      "random": count directions uniform on the sphere, or on the band between
+                                elevation = [min, max]
+                      "poses":  poses = a list of 4x4 world_from_camera, or a .npy / .json file of them;
+                                convention = "opengl" (default) or "opencv" says their axes
+               distance = "fit" (default: each input's bounding sphere fills the view, Camera.framing) or a
+               number (world units from the sphere's centre); fovy (30.0 degrees)
+  [lighting]   optional; without it a mesh file gets `raster render`'s key and fill lights and a scene file
+               its own. With it every input is lit by a key and a fill light placed relative to the camera:
+               key_azimuth (-30), key_elevation (40) in degrees, key_intensity (0.85), fill_intensity (0.35),
+               ambient (0.15); each a number or [low, high], drawn uniformly for each image from the seed
+  [materials]  optional; diffuse = [low, high] (each channel of each part's diffuse and ambient colour),
+               specular = [low, high] (grey), shininess = [low, high], each drawn from the seed for each part,
+               per = "image" (default) or "input" (every view of an input in the same colours)
+
+`read_spec(path)` returns the Spec or raises one SpecError (a SceneFileError) listing every error in the
+file, each line "FILE: KEY: reason", as scene files do: unknown keys (the valid ones listed), wrong types,
+out-of-range values, a glob that matches no file.
+"""
+
+import glob
+import json
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..camera import Camera
+from ..errors import RasterError, SceneFileError
+from ..framebuffer import check_size
+from ..mesh import NORMAL_MODES
+from ..output import AOVS
+from ..scenefile import _describe, _Failed, _is_number, _Loader
+
+TOP_KEYS = ("dataset", "views", "lighting", "materials")
+DATASET_KEYS = ("inputs", "width", "height", "aov", "seed", "background", "normals", "crease_angle")
+VIEW_KINDS = ("orbit", "random", "poses")
+VIEW_KEYS = {"orbit": ("kind", "count", "elevation", "distance", "fovy"),
+             "random": ("kind", "count", "elevation", "distance", "fovy"),
+             "poses": ("kind", "poses", "convention", "fovy")}
+CONVENTIONS = ("opengl", "opencv")
+# [lighting] keys and their values when not given (close to the CLI's key and fill lights)
+LIGHTING_DEFAULTS = {"key_azimuth": -30.0, "key_elevation": 40.0, "key_intensity": 0.85, "fill_intensity": 0.35,
+                     "ambient": 0.15}
+MATERIAL_KEYS = ("diffuse", "specular", "shininess", "per")
+MATERIAL_PER = ("image", "input")
+MESH_SUFFIXES_HINT = "mesh files (.obj, .glb, .ply, ...) or scene files (.toml)"
+DEFAULT_SIZE = 256
+DEFAULT_FOVY = 30.0
+DEFAULT_ELEVATION = (20.0,)
+
+
+class SpecError(SceneFileError):
+    """A dataset spec is missing, malformed or holds an invalid value; `errors` holds one line per error."""
+
+
+@dataclass(frozen=True)
+class SourceFile:
+    """One input of the dataset."""
+    path: str  # absolute
+    key: str  # the path relative to the spec's folder, with /: what the index and the seed know it by
+    name: str  # its folder in OUT
+
+    @property
+    def kind(self):
+        return "scene" if self.path.lower().endswith(".toml") else "mesh"
+
+
+@dataclass(frozen=True)
+class Views:
+    kind: str
+    count: int  # views in all
+    elevations: tuple  # orbit: the elevations; random: (min, max); poses: ()
+    distance: object  # "fit" or a number
+    fovy: float
+    poses: tuple  # kind "poses": world_from_camera as 4 rows of 4, OpenGL axes
+
+
+@dataclass(frozen=True)
+class Recipe:
+    """Everything but the inputs that decides the pixels of an image: what a worker needs to render one."""
+    width: int
+    height: int
+    aovs: tuple
+    seed: int
+    background: tuple  # or None: the input's own
+    normals: str
+    crease_angle: float
+    views: Views
+    lighting: tuple  # ((name, value or (low, high)), ...) in LIGHTING_DEFAULTS order, or None
+    materials: tuple  # ((name, (low, high)), ...) of those given, or None
+    material_per: str
+
+
+@dataclass(frozen=True)
+class Spec:
+    path: str
+    inputs: tuple  # SourceFile, in the order the globs list them, each once
+    recipe: Recipe
+
+
+def _range(loader, key, value, low=None, high=None, allow_number=True):
+    """A number or [low, high] within [low, high] bounds, as a float or a (low, high) tuple."""
+    bounds = []
+    if low is not None:
+        bounds.append(f">= {low:g}")
+    if high is not None:
+        bounds.append(f"<= {high:g}")
+    within = f" ({' and '.join(bounds)})" if bounds else ""
+    expected = ("a number or [low, high]" if allow_number else "[low, high]") + within
+    if allow_number and _is_number(value):
+        values = [float(value)]
+    elif isinstance(value, list) and len(value) == 2 and all(map(_is_number, value)):
+        values = [float(v) for v in value]
+    else:
+        loader.fail(key, f"must be {expected}; got {_describe(value)}")
+    if not all(math.isfinite(v) and (low is None or v >= low) and (high is None or v <= high) for v in values):
+        loader.fail(key, f"must be {expected}; got {value!r}")
+    if len(values) == 2 and values[0] > values[1]:
+        loader.fail(key, f"low must be <= high; got {value!r}")
+    return values[0] if len(values) == 1 else tuple(values)
+
+
+def _pose_rows(loader, key, value):
+    """A list of 4x4 poses (from the spec or the file it names) as tuples of 4 rows."""
+    if isinstance(value, str):
+        path = os.path.join(os.path.dirname(loader.path), value)
+        if not os.path.isfile(path):
+            loader.fail(key, f"no such file: {path}")
+        try:
+            if path.lower().endswith(".npy"):
+                value = np.load(path, allow_pickle=False).tolist()
+            else:
+                with open(path, encoding="utf-8") as file:
+                    value = json.load(file)
+        except (OSError, ValueError) as exc:
+            loader.fail(key, f"cannot read {path}: {exc}")
+    if not isinstance(value, list) or not value:
+        loader.fail(key, f"must be a non-empty list of 4x4 matrices (world_from_camera), or a .npy or .json file "
+                         f"of them; got {_describe(value)}")
+    poses = []
+    for i, pose in enumerate(value):
+        try:
+            matrix = np.array(pose, dtype=np.float64)
+        except (TypeError, ValueError):
+            matrix = None
+        if matrix is None or matrix.shape != (4, 4):
+            loader.note(f"{key}[{i}]", f"must be 4 rows of 4 numbers; got {_describe(pose)}")
+            continue
+        try:
+            Camera.from_pose(matrix)
+        except RasterError as exc:
+            loader.note(f"{key}[{i}]", str(exc).removeprefix("Camera.from_pose world_from_camera "))
+            continue
+        poses.append(tuple(tuple(row) for row in matrix.tolist()))
+    if len(poses) < len(value):
+        raise _Failed
+    return tuple(poses)
+
+
+def output_names(keys):
+    """Each input's folder in OUT: its file name without the suffix, unless two inputs share that; then
+    the path from their common folder (without the suffix, or with it if that still clashes)."""
+    stems = [os.path.splitext(os.path.basename(key))[0] for key in keys]
+    names = list(stems)
+    for stem in set(stems):
+        group = [i for i, s in enumerate(stems) if s == stem]
+        if len(group) < 2:
+            continue
+        common = os.path.commonpath([os.path.dirname(keys[i]) or "." for i in group]) if all(
+            os.path.dirname(keys[i]) for i in group) else ""
+        relative = [os.path.relpath(keys[i], common or ".").replace(os.sep, "/") for i in group]
+        short = [os.path.splitext(r)[0] for r in relative]
+        for i, r, s in zip(group, relative, short):
+            names[i] = s if len(set(short)) == len(short) else r
+    return names
+
+
+class _SpecLoader(_Loader):
+    """A scene file's reader and error reporting, checking the tables of a dataset spec instead."""
+
+    def error(self, *more):
+        lines = self.errors + list(more)
+        error = SpecError("\n".join(lines))
+        error.errors = tuple(lines)
+        return error
+
+    def load(self):
+        try:
+            document = self.table(None, self.read(), TOP_KEYS)
+        except _Failed:
+            raise self.error() from None
+        if "dataset" not in document:
+            self.note(None, "needs a [dataset] table with inputs = [...]")
+        dataset = views = lighting = materials = inputs = None
+        size = (DEFAULT_SIZE, DEFAULT_SIZE)
+        with self.part():
+            dataset = self.table("dataset", document.get("dataset", {}), DATASET_KEYS)
+            inputs = self.inputs(dataset)
+        dataset = dataset or {}
+        with self.part():
+            size = self.size(dataset)
+        settings = {}
+        with self.part():
+            settings = self.settings(dataset)
+        with self.part():
+            views = self.views(document.get("views", {}))
+        with self.part():
+            lighting = self.lighting(document.get("lighting"))
+        with self.part():
+            materials = self.materials(document.get("materials"))
+        if self.errors or inputs is None or views is None:
+            raise self.error()
+        per = materials.pop("per", "image") if materials is not None else "image"
+        recipe = Recipe(width=size[0], height=size[1], views=views, lighting=lighting,
+                        materials=tuple(materials.items()) if materials else None, material_per=per, **settings)
+        return Spec(self.path, inputs, recipe)
+
+    def inputs(self, dataset):
+        if "inputs" not in dataset:
+            self.fail("dataset.inputs", f"missing: give the {MESH_SUFFIXES_HINT} to render, as globs relative "
+                                        f"to the spec, e.g. inputs = [\"meshes/**/*.glb\"]")
+        patterns = dataset["inputs"]
+        patterns = [patterns] if isinstance(patterns, str) else patterns
+        if not isinstance(patterns, list) or not patterns or not all(isinstance(p, str) for p in patterns):
+            self.fail("dataset.inputs", f"must be a glob or a non-empty list of globs (strings); "
+                                        f"got {_describe(dataset['inputs'])}")
+        folder = os.path.dirname(os.path.abspath(self.path))
+        found, seen = [], set()
+        for i, pattern in enumerate(patterns):
+            where = f"dataset.inputs[{i}]" if isinstance(dataset["inputs"], list) else "dataset.inputs"
+            absolute = os.path.join(folder, pattern)
+            matches = sorted(p for p in glob.glob(absolute, recursive=True) if os.path.isfile(p))
+            if not matches:
+                self.note(where, f"{pattern!r} matches no file (relative to {folder or '.'})")
+            for path in matches:
+                real = os.path.realpath(path)
+                if real not in seen:
+                    seen.add(real)
+                    found.append(os.path.abspath(path))
+        if not found:
+            raise _Failed
+        keys = [os.path.relpath(path, folder).replace(os.sep, "/") for path in found]
+        return tuple(SourceFile(path, key, name) for path, key, name in zip(found, keys, output_names(keys)))
+
+    def size(self, dataset):
+        width, height = dataset.get("width", DEFAULT_SIZE), dataset.get("height", DEFAULT_SIZE)
+        for name, value in (("width", (width, 1)), ("height", (1, height))):
+            try:
+                check_size(*value)
+            except RasterError as exc:
+                self.note(f"dataset.{name}", str(exc).removeprefix(f"{name} "))
+        if self.errors:
+            raise _Failed
+        return width, height
+
+    def settings(self, dataset):
+        aovs = dataset.get("aov", [])
+        if not (isinstance(aovs, list) and all(isinstance(a, str) and a in AOVS for a in aovs)):
+            self.note("dataset.aov", f"must be a list of {', '.join(repr(a) for a in AOVS)} (colour is always "
+                                     f"written); got {_describe(aovs)}")
+            aovs = []
+        seed = dataset.get("seed", 0)
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            self.note("dataset.seed", f"must be an integer >= 0; got {_describe(seed)}")
+        background = dataset.get("background")
+        if background is not None and not (isinstance(background, list) and len(background) == 3
+                                            and all(_is_number(v) and 0 <= v <= 1 for v in background)):
+            self.note("dataset.background", f"must be 3 numbers in [0, 1]; got {_describe(background)}")
+        normals = dataset.get("normals", "auto")
+        if normals not in NORMAL_MODES:
+            self.note("dataset.normals", f"must be one of {', '.join(repr(m) for m in NORMAL_MODES)}; "
+                                         f"got {_describe(normals)}")
+        crease_angle = dataset.get("crease_angle", 30.0)
+        if not (_is_number(crease_angle) and 0 <= crease_angle <= 180):
+            self.note("dataset.crease_angle", f"must be a number of degrees in [0, 180]; got {_describe(crease_angle)}")
+        return dict(aovs=tuple(a for a in AOVS if a in aovs), seed=seed,
+                    background=tuple(float(v) for v in background) if background is not None else None,
+                    normals=normals, crease_angle=float(crease_angle) if _is_number(crease_angle) else 30.0)
+
+    def views(self, spec):
+        if not isinstance(spec, dict):
+            self.fail("views", f"must be a table; got {_describe(spec)}")
+        kind = spec.get("kind", "orbit")
+        if kind not in VIEW_KINDS:
+            self.fail("views.kind", f"must be one of {', '.join(repr(k) for k in VIEW_KINDS)}; got {_describe(kind)}")
+        spec = self.table("views", spec, VIEW_KEYS[kind])
+        fovy = spec.get("fovy", DEFAULT_FOVY)
+        if not (_is_number(fovy) and 0 < fovy < 180):
+            self.note("views.fovy", f"must be a number of degrees in (0, 180); got {_describe(fovy)}")
+        if kind == "poses":
+            if "poses" not in spec:
+                self.fail("views.poses", "missing: kind = \"poses\" needs poses = [4x4, ...] or a .npy / .json file")
+            convention = spec.get("convention", "opengl")
+            if convention not in CONVENTIONS:
+                self.fail("views.convention", f"must be one of {', '.join(repr(c) for c in CONVENTIONS)}; "
+                                              f"got {_describe(convention)}")
+            poses = _pose_rows(self, "views.poses", spec["poses"])
+            if convention == "opencv":  # stored, as rendered, in OpenGL axes
+                flip = np.diag([1.0, -1.0, -1.0, 1.0])
+                poses = tuple(tuple(map(tuple, (np.array(p) @ flip).tolist())) for p in poses)
+            if self.errors:
+                raise _Failed
+            return Views("poses", len(poses), (), "fit", float(fovy), poses)
+        count = spec.get("count", 24)
+        if isinstance(count, bool) or not isinstance(count, int) or count <= 0:
+            self.note("views.count", f"must be a positive integer; got {_describe(count)}")
+        if kind == "orbit":
+            elevations = spec.get("elevation", list(DEFAULT_ELEVATION))
+            elevations = [elevations] if _is_number(elevations) else elevations
+            if not (isinstance(elevations, list) and elevations
+                    and all(_is_number(e) and -90 <= e <= 90 for e in elevations)):
+                self.note("views.elevation", f"must be a number of degrees in [-90, 90] or a list of them; "
+                                             f"got {_describe(spec['elevation'])}")
+                elevations = []
+            elevations = tuple(float(e) for e in elevations)
+        else:
+            elevations = _range(self, "views.elevation", spec.get("elevation", [-90.0, 90.0]), -90.0, 90.0,
+                                allow_number=False)
+        distance = spec.get("distance", "fit")
+        if distance != "fit" and not (_is_number(distance) and 0 < distance < 1e30):
+            self.note("views.distance", f"must be \"fit\" or a positive number (world units); "
+                                        f"got {_describe(distance)}")
+        if self.errors:
+            raise _Failed
+        total = count * (len(elevations) if kind == "orbit" else 1)
+        return Views(kind, total, elevations, distance if distance == "fit" else float(distance), float(fovy), ())
+
+    def lighting(self, spec):
+        if spec is None:
+            return None
+        spec = self.table("lighting", spec, tuple(LIGHTING_DEFAULTS))
+        bounds = {"key_azimuth": (-360.0, 360.0), "key_elevation": (-90.0, 90.0)}
+        values = []
+        for name, default in LIGHTING_DEFAULTS.items():
+            with self.part():
+                low, high = bounds.get(name, (0.0, None))
+                values.append((name, _range(self, f"lighting.{name}", spec.get(name, default), low, high)))
+        if self.errors:
+            raise _Failed
+        return tuple(values)
+
+    def materials(self, spec):
+        if spec is None:
+            return None
+        spec = self.table("materials", spec, MATERIAL_KEYS)
+        values = {}
+        for name, low, high in (("diffuse", 0.0, None), ("specular", 0.0, None), ("shininess", 1e-6, 1e6)):
+            if name in spec:
+                with self.part():
+                    values[name] = _range(self, f"materials.{name}", spec[name], low, high, allow_number=False)
+        per = spec.get("per", "image")
+        if per not in MATERIAL_PER:
+            self.note("materials.per", f"must be one of {', '.join(repr(p) for p in MATERIAL_PER)}; "
+                                       f"got {_describe(per)}")
+        if self.errors:
+            raise _Failed
+        values["per"] = per
+        return values
+
+
+def read_spec(path):
+    """The Spec of the dataset spec file at `path`; SpecError listing every error in it."""
+    return _SpecLoader(os.fspath(path)).load()

@@ -1,0 +1,318 @@
+"""The unit of work: one input and a chunk of its views, rendered where a worker runs it.
+
+`render_unit(unit, shipped=None, threads=None)` is the task: a plain function of small, picklable arguments (a `Unit`,
+and with --ship-inputs the input's bytes) that returns a small `UnitResult`: the index rows of the views it
+rendered, their files' bytes when the client gathers them (unit.out None), and the error that stopped it,
+if any; it never raises for a bad input. It runs the same in a Dask worker and in the calling process.
+
+For each view it writes, through raster.output (each file whole or not at all), what `view_files` names:
+IMAGE.png, the AOVs as `raster render --aov` writes them beside it, and last IMAGE.json, the view's index
+row with the recipe token that tells a rerun the view is complete and current.
+
+Each worker thread keeps its heavy state in a cache: the loaded inputs (their Scene, packed once) and a
+warm Renderer per size, so the chunks of one input that reach a worker load it once.
+"""
+
+import collections
+import dataclasses
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+import threading
+import traceback
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import RasterError
+from ..jobs import error_message, mesh_scene
+from ..output import AOV_FILES, AOVS, atomic_output, interrupts, write_aovs, write_image
+from . import views as drawn
+from .spec import Recipe, SourceFile
+
+CACHED_INPUTS = 2  # loaded inputs a worker thread keeps (each holds its meshes and packed arrays)
+
+
+@dataclass(frozen=True)
+class Unit:
+    source: SourceFile
+    views: tuple  # view numbers, ascending
+    recipe: Recipe
+    out: str  # the OUT folder the worker writes into, or None: the files come back in the result
+
+
+@dataclass(frozen=True)
+class Shipped:
+    """An input's files (the mesh or scene file and those it refers to), sent with its tasks."""
+    files: tuple  # (path relative to `root`, bytes); the input's own first
+    token: str  # sha256 of the files
+
+
+@dataclass
+class UnitResult:
+    rows: list  # the index row of every view rendered, in order
+    files: dict  # path relative to OUT -> bytes, when gathered
+    error: str = None  # what stopped the unit: its views from len(rows) on are not rendered
+    details: str = None  # the traceback of an internal error
+
+
+# ---------------------------------------------------------------- files of a view
+
+def aov_columns():
+    """The index's columns for AOV files, in the order AOV_FILES lists them: depth, depth_preview, normal, id."""
+    return [(aov, i, aov if i == 0 else f"{aov}_preview") for aov in AOVS for i in range(len(AOV_FILES[aov]))]
+
+
+def view_files(recipe, name, view):
+    """{column: path relative to OUT, with /} of a view's files: image, the AOVs asked for, json."""
+    digits = max(4, len(str(recipe.views.count - 1)))
+    stem = f"{name}/{view:0{digits}d}"
+    files = {"image": stem + ".png"}
+    for aov, i, column in aov_columns():
+        if aov in recipe.aovs:
+            files[column] = stem + AOV_FILES[aov][i]
+    files["json"] = stem + ".json"
+    return files
+
+
+def recipe_token(recipe, key, view):
+    """A digest of everything that decides a view's files: a rerun skips a view only if its json holds it."""
+    text = json.dumps([dataclasses.asdict(recipe), key, view], sort_keys=True)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def row_json(row, token):
+    return json.dumps(dict(row, object_names={str(k): v for k, v in row["object_names"].items()}, recipe=token)) + "\n"
+
+
+def read_row(path, token):
+    """The row of a view's json if it holds `token`, else None (written for another recipe, or unreadable)."""
+    try:
+        with open(path, encoding="utf-8") as file:
+            data = json.load(file)
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or data.pop("recipe", None) != token:
+        return None
+    data["object_names"] = {int(k): v for k, v in data["object_names"].items()}
+    return data
+
+
+# ---------------------------------------------------------------- inputs
+
+def companion_files(path):
+    """The files a mesh or scene file refers to by relative path (an OBJ's MTL and its textures, a .gltf's
+    buffers and images, a scene file's meshes and textures), found recursively: what --ship-inputs sends."""
+    import tomllib
+
+    found, todo = [], [path]
+    while todo:
+        current = todo.pop()
+        folder = os.path.dirname(current)
+        lower = current.lower()
+        named = []
+        try:
+            if lower.endswith((".obj", ".mtl")):
+                with open(current, encoding="utf-8", errors="replace") as file:
+                    for line in file:
+                        words = line.split()
+                        if len(words) >= 2 and (words[0] == "mtllib" or words[0].lower().startswith(("map_", "bump",
+                                                                                                    "disp", "norm"))):
+                            named.append(words[-1] if not words[0] == "mtllib" else line.split(None, 1)[1].strip())
+            elif lower.endswith(".gltf"):
+                with open(current, encoding="utf-8") as file:
+                    header = json.load(file)
+                named = [item["uri"] for key in ("buffers", "images") for item in header.get(key, [])
+                         if isinstance(item, dict) and isinstance(item.get("uri"), str)
+                         and not item["uri"].startswith("data:")]
+            elif lower.endswith(".toml"):
+                with open(current, "rb") as file:
+                    document = tomllib.load(file)
+                for item in document.get("objects", []) if isinstance(document.get("objects"), list) else []:
+                    mesh = item.get("mesh") if isinstance(item, dict) else None
+                    mesh = mesh.get("path") if isinstance(mesh, dict) else mesh
+                    texture = (item.get("material") or {}).get("diffuse_texture") if isinstance(item, dict) else None
+                    named += [n for n in (mesh, texture) if isinstance(n, str)]
+        except (OSError, ValueError, AttributeError):
+            continue  # the loader on the worker says what is wrong with the file
+        for name in named:
+            target = os.path.normpath(os.path.join(folder, name))
+            if os.path.isfile(target) and target != path and target not in found:
+                found.append(target)
+                todo.append(target)
+    return found
+
+
+def ship(path):
+    """A Shipped of the input at `path` and its companion files."""
+    paths = [path] + companion_files(path)
+    root = os.path.commonpath([os.path.dirname(p) for p in paths])
+    files, digest = [], hashlib.sha256()
+    for p in paths:
+        with open(p, "rb") as file:
+            data = file.read()
+        relative = os.path.relpath(p, root)
+        files.append((relative, data))
+        digest.update(relative.encode() + b"\0" + hashlib.sha256(data).digest())
+    return Shipped(tuple(files), digest.hexdigest())
+
+
+class _Loaded:
+    """An input as a worker renders it: its Scene (geometry packed at the first render) and what each view
+    resets: the objects' own materials and the input's own lights."""
+
+    def __init__(self, source, recipe, path):
+        from ..asset import load_asset
+        from ..scenefile import load_scene
+
+        if source.kind == "scene":
+            scene = load_scene(path).scene
+            self.names = {i: o.mesh.name or f"object {i}" for i, o in enumerate(scene.objects)}
+        else:
+            parts = load_asset(path, normals=recipe.normals, crease_angle=recipe.crease_angle)
+            scene = mesh_scene(parts, recipe.width, recipe.height)
+            self.names = {i: part.name for i, part in enumerate(parts)}
+        if recipe.background is not None:
+            scene.background = recipe.background
+        self.scene = scene
+        self.lights = scene.lights
+        self.materials = [o.material for o in scene.objects]
+        self.points = np.concatenate([o.mesh.positions @ o.transform[:3, :3].T + o.transform[:3, 3]
+                                      for o in scene.objects])
+
+
+_local = threading.local()
+
+
+def _cached(name, key, make, size):
+    cache = _local.__dict__.setdefault(name, collections.OrderedDict())
+    if key in cache:
+        cache.move_to_end(key)
+        return cache[key]
+    value = make()
+    cache[key] = value
+    while len(cache) > size:
+        cache.popitem(last=False)
+    return value
+
+
+def _load(unit, shipped):
+    """The _Loaded input of `unit`, from the worker's cache when it is there."""
+    source, recipe = unit.source, unit.recipe
+    options = (recipe.width, recipe.height, recipe.normals, recipe.crease_angle, recipe.background)
+    if shipped is None:
+        stat = os.stat(source.path)  # a file changed since it was cached is loaded again
+        return _cached("inputs", (source.path, stat.st_mtime_ns, stat.st_size) + options,
+                       lambda: _Loaded(source, recipe, source.path), CACHED_INPUTS)
+
+    def load_shipped():
+        folder = tempfile.mkdtemp(prefix="raster-dataset-")
+        try:
+            for relative, data in shipped.files:
+                target = os.path.join(folder, relative)
+                os.makedirs(os.path.dirname(target), exist_ok=True)
+                with open(target, "wb") as file:
+                    file.write(data)
+            main = os.path.join(folder, shipped.files[0][0])
+            try:
+                return _Loaded(source, recipe, main)
+            except Exception as exc:  # say where the file is on the client, not in this temporary folder
+                exc.args = tuple(a.replace(main, source.path) if isinstance(a, str) else a for a in exc.args)
+                raise
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+    return _cached("inputs", (shipped.token,) + options, load_shipped, CACHED_INPUTS)
+
+
+def _renderer(width, height):
+    from ..renderer import Renderer
+
+    return _cached("renderers", (width, height), lambda: Renderer(width, height), 2)
+
+
+def _set_threads(threads):
+    """This task's render threads (numba.set_num_threads, which is per thread): `threads`, or in a Dask
+    worker running several tasks at once, NUMBA_NUM_THREADS over their number."""
+    import sys
+
+    import numba
+
+    if threads is None and "distributed" in sys.modules:
+        from distributed import get_worker
+
+        try:
+            tasks = get_worker().state.nthreads
+        except ValueError:  # not in a worker
+            return
+        threads = max(1, numba.config.NUMBA_NUM_THREADS // max(1, tasks))
+    if threads is not None:
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+
+
+# ---------------------------------------------------------------- the task
+
+def write_file(path, data):
+    """Write bytes to `path` whole or not at all (raster.output's atomic_output)."""
+    with atomic_output(path) as temporary, interrupts.held():
+        with open(temporary, "wb") as file:
+            file.write(data)
+
+
+def _render_view(loaded, renderer, unit, view, root):
+    """Render one view and write its files under `root`; returns its index row."""
+    recipe, source = unit.recipe, unit.source
+    scene = loaded.scene
+    camera = drawn.camera(recipe, source.key, view, loaded.points)
+    scene.camera = camera
+    lights = drawn.lights(recipe, source.key, view)
+    scene.lights = loaded.lights if lights is None else lights
+    for placed, material in zip(scene.objects, drawn.materials(recipe, source.key, view, loaded.materials)):
+        placed.material = material
+    frame = renderer.render(scene, normals="normal" in recipe.aovs)
+    files = view_files(recipe, source.name, view)
+    image = os.path.join(root, files["image"])
+    write_aovs(image, frame, recipe.aovs)
+    write_image(image, frame.color)
+    row = {"input": source.key, "name": source.name, "view": view,
+           **{column: files.get(column) for column in ["image"] + [c for _, _, c in aov_columns()]},
+           "width": recipe.width, "height": recipe.height,
+           "K": camera.intrinsics(recipe.width, recipe.height).tolist(),
+           "world_from_camera": camera.world_from_camera.tolist(),
+           "near": float(camera.near), "far": float(camera.far), "seed": recipe.seed,
+           "object_names": dict(loaded.names)}
+    write_file(os.path.join(root, files["json"]), row_json(row, recipe_token(recipe, source.key, view)).encode())
+    return row
+
+
+def render_unit(unit, shipped=None, threads=None):
+    """Render the views of `unit` on `threads` render threads (None: see _set_threads); returns a
+    UnitResult (see the module docstring)."""
+    result = UnitResult(rows=[], files={})
+    gathering = unit.out is None
+    root = tempfile.mkdtemp(prefix="raster-dataset-out-") if gathering else unit.out
+    writing = None
+    try:
+        _set_threads(threads)
+        loaded = _load(unit, shipped)
+        renderer = _renderer(unit.recipe.width, unit.recipe.height)
+        for view in unit.views:
+            writing = view
+            result.rows.append(_render_view(loaded, renderer, unit, view, root))
+        if gathering:
+            for row in result.rows:
+                for relative in view_files(unit.recipe, unit.source.name, row["view"]).values():
+                    with open(os.path.join(root, relative), "rb") as file:
+                        result.files[relative] = file.read()
+    except OSError as exc:
+        target = exc.filename or f"view {writing}"
+        result.error = f"{unit.source.key}: cannot write {target}: {exc.strerror or exc}"
+    except Exception as exc:
+        result.error = error_message(exc, unit.source.key, debug=True)
+        if not isinstance(exc, RasterError):  # a bug: its traceback goes to failures.jsonl
+            result.details = traceback.format_exc()
+    finally:
+        if gathering:
+            shutil.rmtree(root, ignore_errors=True)
+    return result
