@@ -106,6 +106,7 @@ def _connected(client, workers, threads, dashboard, timeout):
             cluster.close()
         return
     try:
+        _probe(client, timeout)
         connected = distributed.Client(client, timeout=timeout)
     except Exception as exc:  # OSError, TimeoutError, ValueError for an address that is not one
         reason = str(exc) or type(exc).__name__
@@ -115,6 +116,35 @@ def _connected(client, workers, threads, dashboard, timeout):
         info = connected.scheduler_info()
         count = len(info.get("workers", {}))
         yield connected, None, f"{count} worker{'s' if count != 1 else ''} of {client}"
+
+
+def _probe(address, timeout):
+    """Connect to `address` and wait for its handshake, within `timeout` seconds: distributed's own connect
+    waits for a handshake without end, so a server that accepts and never answers would hang the Client."""
+    import asyncio
+    import threading
+
+    from distributed.comm import connect
+
+    async def handshake():
+        comm = await asyncio.wait_for(connect(address, timeout=timeout), timeout)
+        await comm.close()
+
+    failure = []
+
+    def run():  # in a thread of its own, with its own event loop (the caller may be inside one: Jupyter)
+        try:
+            asyncio.run(handshake())
+        except BaseException as exc:
+            failure.append(exc)
+    thread = threading.Thread(target=run, name="raster-dataset-probe", daemon=True)
+    thread.start()
+    thread.join(timeout + 5.0)
+    if thread.is_alive():
+        raise TimeoutError(f"no answer after {timeout:g} s")
+    if failure:
+        exc = failure[0]
+        raise TimeoutError(f"no answer after {timeout:g} s") if isinstance(exc, asyncio.TimeoutError) else exc
 
 
 def _dashboard(client):

@@ -232,14 +232,22 @@ class _SpecLoader(_Loader):
         if not isinstance(patterns, list) or not patterns or not all(isinstance(p, str) for p in patterns):
             self.fail("dataset.inputs", f"must be a glob or a non-empty list of globs (strings); "
                                         f"got {_describe(dataset['inputs'])}")
+        import trimesh
+
+        # a glob takes the mesh and scene files it matches, not the MTL files and textures beside them
+        suffixes = tuple("." + f for f in trimesh.available_formats()) + (".toml",)
         folder = os.path.dirname(os.path.abspath(self.path))
         found, seen = [], set()
         for i, pattern in enumerate(patterns):
             where = f"dataset.inputs[{i}]" if isinstance(dataset["inputs"], list) else "dataset.inputs"
             absolute = os.path.join(folder, pattern)
             matches = sorted(p for p in glob.glob(absolute, recursive=True) if os.path.isfile(p))
+            others = len(matches)
+            if glob.has_magic(pattern):
+                matches = [p for p in matches if p.lower().endswith(suffixes)]
             if not matches:
-                self.note(where, f"{pattern!r} matches no file (relative to {folder or '.'})")
+                self.note(where, f"{pattern!r} matches no file (relative to {folder or '.'})" if not others else
+                          f"{pattern!r} matches {others} file{'s' if others != 1 else ''} but no {MESH_SUFFIXES_HINT}")
             for path in matches:
                 real = os.path.realpath(path)
                 if real not in seen:

@@ -1,0 +1,504 @@
+"""raster dataset: the same files and index whatever runs them (one process, a LocalCluster, a `dask scheduler`
+with two `dask worker` processes), a worker killed mid-run, an interrupted client resuming, a bad input among
+good ones, the index's cameras against the pixels, and bad specs. Every server is started here on 127.0.0.1
+and stopped; no dashboard is served."""
+
+import json
+import os
+import pathlib
+import signal
+import socket
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import numpy as np
+import pytest
+import trimesh
+
+from raster import dataset
+from raster.cli import main
+from raster.dataset import work
+from raster.dataset.index import COLUMNS
+
+distributed = pytest.importorskip("distributed")
+
+pytestmark = pytest.mark.slow
+
+BOX_EXTENTS = (1.0, 1.5, 0.8)
+# The box stands turned and tilted, so that no orbit view sees it face on
+BOX_ROTATION = (trimesh.transformations.rotation_matrix(np.radians(20), (1, 0, 0))
+                @ trimesh.transformations.rotation_matrix(np.radians(30), (0, 1, 0)))[:3, :3]
+MTL = "newmtl red\nKa 0.2 0.05 0.05\nKd 0.9 0.2 0.1\nKs 0.3 0.3 0.3\nNs 40\n"
+SPEC = """
+[dataset]
+inputs = ["meshes/*"]
+width = 48
+height = 40
+aov = ["depth", "normal", "id"]
+seed = 7
+
+[views]
+kind = "orbit"
+count = {count}
+elevation = {elevations}
+
+[lighting]
+key_azimuth = [-60.0, 60.0]
+key_intensity = [0.6, 1.0]
+
+[materials]
+shininess = [8.0, 64.0]
+per = "input"
+"""
+
+
+def write_box_obj(path):
+    box = trimesh.creation.box(extents=BOX_EXTENTS)
+    positions = box.vertices @ BOX_ROTATION.T
+    lines = ["mtllib red.mtl", "usemtl red"] + [f"v {x!r} {y!r} {z!r}" for x, y, z in positions.tolist()]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in box.faces.tolist()]
+    path.write_text("\n".join(lines) + "\n")
+    (path.parent / "red.mtl").write_text(MTL)
+
+
+def make_corpus(folder, count, elevations):
+    meshes = folder / "meshes"
+    meshes.mkdir(parents=True)
+    write_box_obj(meshes / "box.obj")
+    ball = trimesh.creation.icosphere(subdivisions=2)
+    ball.apply_scale((1.0, 0.7, 1.2))
+    ball.export(meshes / "ball.ply")
+    pair = trimesh.Scene()
+    pair.add_geometry(trimesh.creation.box(extents=(2.0, 0.3, 2.0)), node_name="base", geom_name="base",
+                      transform=trimesh.transformations.translation_matrix((0.0, -0.6, 0.0)))
+    pair.add_geometry(trimesh.creation.torus(0.7, 0.2), node_name="ring", geom_name="ring")
+    pair.export(meshes / "pair.glb")
+    spec = folder / "spec.toml"
+    spec.write_text(SPEC.format(count=count, elevations=list(elevations)))
+    return spec
+
+
+def tree(folder):
+    """{relative path: bytes} of every file under `folder`."""
+    folder = pathlib.Path(folder)
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def assert_same_tree(actual, expected):
+    got, want = tree(actual), tree(expected)
+    assert sorted(got) == sorted(want), (f"files differ: extra {sorted(set(got) - set(want))[:5]}, "
+                                         f"missing {sorted(set(want) - set(got))[:5]}")
+    differ = [name for name in want if got[name] != want[name]]
+    assert not differ, f"{len(differ)} files differ in content, e.g. {differ[:5]}"
+
+
+def run_cli(*argv, timeout=300, **options):
+    """`raster dataset ...` in a process of its own: (exit status, stderr)."""
+    command = [sys.executable, "-m", "raster", "dataset", *map(str, argv)]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=timeout, **options)
+    return done.returncode, done.stderr
+
+
+@pytest.fixture(scope="module")
+def corpus(tmp_path_factory):
+    """A spec of three meshes (an OBJ with its MTL, a PLY, a two-part GLB) x 8 views, and its single-process
+    render (the reference every other run must equal byte for byte)."""
+    folder = tmp_path_factory.mktemp("corpus")
+    spec = make_corpus(folder, 4, (10.0, 45.0))
+    reference = folder / "reference"
+    summary = dataset.render(spec, reference, client="single-process")
+    assert summary.rendered == 24 and not summary.failures
+    return spec, reference
+
+
+@pytest.fixture(scope="module")
+def long_corpus(tmp_path_factory):
+    """The same meshes x 48 views: a run long enough to kill a worker or interrupt the client in."""
+    folder = tmp_path_factory.mktemp("long")
+    spec = make_corpus(folder, 16, (0.0, 30.0, 60.0))
+    reference = folder / "reference"
+    dataset.render(spec, reference, client="single-process")
+    return spec, reference
+
+
+class DaskProcesses:
+    """A `dask scheduler` and `dask worker` processes (no nanny: a worker's pid is the process's), all on
+    127.0.0.1 with their HTTP endpoints on loopback and no dashboard."""
+
+    def __init__(self, folder, workers=2):
+        self.folder = folder
+        folder.mkdir(parents=True, exist_ok=True)
+        self.logs = []
+        scheduler_file = folder / "scheduler.json"
+        environment = dict(os.environ, NUMBA_NUM_THREADS="1")
+        self.scheduler = self._start(["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                      "--dashboard-address", "127.0.0.1:0", "--scheduler-file",
+                                      str(scheduler_file)], environment, "scheduler")
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() or not scheduler_file.read_text().strip():
+            assert self.scheduler.poll() is None, self.log("scheduler")
+            assert time.monotonic() < deadline, "the scheduler did not start"
+            time.sleep(0.1)
+        time.sleep(0.2)
+        self.address = json.loads(scheduler_file.read_text())["address"]
+        self.workers = [self._start(["worker", self.address, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                                     "--dashboard-address", "127.0.0.1:0", "--host", "127.0.0.1", "--name",
+                                     f"w{i}"], environment, f"w{i}") for i in range(workers)]
+        with distributed.Client(self.address, timeout=60) as client:
+            client.wait_for_workers(workers, timeout=120)
+
+    def _start(self, argv, environment, name):
+        log = open(self.folder / f"{name}.log", "w")
+        self.logs.append(log)
+        return subprocess.Popen([sys.executable, "-m", "dask", *argv], stdout=log, stderr=subprocess.STDOUT,
+                                env=environment, cwd=self.folder)
+
+    def log(self, name):
+        return (self.folder / f"{name}.log").read_text()
+
+    def stop(self):
+        for process in self.workers + [self.scheduler]:
+            if process.poll() is None:
+                process.terminate()
+        for process in self.workers + [self.scheduler]:
+            try:
+                process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+        for log in self.logs:
+            log.close()
+
+
+@pytest.fixture(scope="module")
+def dask_processes(tmp_path_factory):
+    processes = DaskProcesses(tmp_path_factory.mktemp("dask"))
+    yield processes
+    processes.stop()
+
+
+# ---------------------------------------------------------------- what a run writes
+
+def test_a_run_writes_every_view_its_aovs_and_an_index_row_with_its_camera(corpus):
+    spec, reference = corpus
+    frame = dataset.load_index(reference)
+    assert list(frame.columns) == list(COLUMNS)
+    assert len(frame) == 24
+    assert sorted(set(frame["name"])) == ["ball", "box", "pair"]
+    assert (frame.groupby("name")["view"].apply(sorted) == [list(range(8))] * 3).all()
+    for row in frame.itertuples():
+        for column in ("image", "depth", "depth_preview", "normal", "id"):
+            assert (reference / getattr(row, column)).is_file()
+        assert getattr(row, "image") == f"{row.name}/{row.view:04d}.png"
+        assert row.K.shape == (3, 3) and row.world_from_camera.shape == (4, 4)
+        assert (row.width, row.height, row.seed) == (48, 40, 7) and 0 < row.near < row.far
+        ids = np.load(reference / row.id)
+        assert set(np.unique(ids)) - {-1} <= set(row.object_names) and (ids >= 0).mean() > 0.1
+    pair = frame[frame["name"] == "pair"].iloc[0]
+    assert sorted(pair.object_names.items()) in ([(0, "base"), (1, "ring")], [(0, "ring"), (1, "base")])
+    # The index.jsonl holds the same rows as the parquet file
+    lines = [json.loads(line) for line in (reference / "index.jsonl").read_text().splitlines()]
+    assert [(r["input"], r["view"]) for r in lines] == list(zip(frame["input"], frame["view"]))
+    assert all(np.array_equal(r["world_from_camera"], m) for r, m in zip(lines, frame["world_from_camera"]))
+    assert (reference / "failures.jsonl").read_text() == ""
+    # The views differ: eight cameras, and lights drawn for each image
+    colours = {(reference / r).read_bytes() for r in frame[frame["name"] == "ball"]["image"]}
+    assert len(colours) == 8
+
+
+def test_a_local_cluster_run_writes_the_same_bytes_as_one_process(corpus, tmp_path, capsys):
+    spec, reference = corpus
+    out = tmp_path / "out"
+    status = main(["dataset", str(spec), "-o", str(out), "--workers", "2", "--threads-per-worker", "1",
+                   "--chunk", "3", "--no-dashboard"])
+    err = capsys.readouterr().err
+    assert status == 0, err
+    assert "rendered 24 images" in err and "2 workers x 1 thread" in err
+    assert_same_tree(out, reference)
+
+
+def test_a_dask_scheduler_and_two_workers_write_the_same_bytes_shipped_or_gathered_or_not(
+        corpus, dask_processes, tmp_path):
+    spec, reference = corpus
+    status, err = run_cli(spec, "-o", tmp_path / "shared", "--scheduler", dask_processes.address, "--chunk", "2")
+    assert status == 0, err
+    assert "2 workers of tcp://127.0.0.1" in err
+    assert_same_tree(tmp_path / "shared", reference)
+    status, err = run_cli(spec, "-o", tmp_path / "gathered", "--scheduler", dask_processes.address,
+                          "--ship-inputs", "--gather")
+    assert status == 0, err
+    assert_same_tree(tmp_path / "gathered", reference)
+
+
+def test_a_bad_input_among_good_ones_is_recorded_in_failures_and_the_rest_complete(corpus, dask_processes,
+                                                                                 tmp_path):
+    spec, reference = corpus
+    folder = spec.parent
+    (folder / "broken").mkdir(exist_ok=True)
+    (folder / "broken" / "bad.ply").write_bytes(b"ply\nformat nonsense\n\x00\x01\x02")
+    bad_spec = folder / "with_bad.toml"
+    bad_spec.write_text(spec.read_text().replace('inputs = ["meshes/*"]', 'inputs = ["meshes/*", "broken/*.ply"]'))
+    status, err = run_cli(bad_spec, "-o", tmp_path / "out", "--scheduler", dask_processes.address)
+    assert status == 1, err
+    (failure,) = [json.loads(line) for line in (tmp_path / "out" / "failures.jsonl").read_text().splitlines()]
+    assert failure["input"] == "broken/bad.ply" and failure["views"] == list(range(8))
+    assert "bad.ply" in failure["error"] and "cannot read" in failure["error"]
+    assert "broken/bad.ply" in err and "1 input failed (8 images" in err
+    frame = dataset.load_index(tmp_path / "out")
+    assert len(frame) == 24 and "bad" not in set(frame["name"])
+    for name in ("ball", "box", "pair"):
+        for path in (reference / name).iterdir():
+            assert (tmp_path / "out" / name / path.name).read_bytes() == path.read_bytes()
+
+
+# ---------------------------------------------------------------- losing a worker, interrupting the client
+
+def test_a_worker_killed_mid_run_loses_nothing_and_duplicates_nothing(long_corpus, tmp_path):
+    spec, reference = long_corpus
+    processes = DaskProcesses(tmp_path / "dask")
+    try:
+        out = tmp_path / "out"
+        with distributed.Client(processes.address, timeout=60) as client:
+            pids = client.run(os.getpid)  # worker address -> its process
+            outcome = {}
+            runner = threading.Thread(target=lambda: outcome.update(
+                summary=dataset.render(spec, out, client, chunk=2)))
+            runner.start()
+            deadline = time.monotonic() + 120
+            victim = None
+            while victim is None and time.monotonic() < deadline:
+                busy = [address for address, keys in client.processing().items() if len(keys) >= 2]
+                if busy and out.exists() and list(out.glob("*/*.json")):
+                    victim = busy[0]
+                time.sleep(0.01)
+            assert victim is not None, "no worker was ever busy with tasks to lose"
+            os.kill(pids[victim], signal.SIGKILL)
+            done_at_kill = len(list(out.glob("*/*.json")))
+            runner.join(timeout=300)
+            assert not runner.is_alive()
+        assert done_at_kill < 144, "the run was over before the worker was killed"
+        summary = outcome["summary"]
+        assert summary.rendered == 144 and not summary.failures
+        assert_same_tree(out, reference)  # every image whole and identical, no half-written file left
+        assert len(dataset.load_index(out)) == 144
+    finally:
+        processes.stop()
+
+
+def test_an_interrupted_run_resumes_where_it_stopped_and_ends_identical(long_corpus, tmp_path):
+    spec, reference = long_corpus
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "raster", "dataset", str(spec), "-o", str(out), "--workers", "2",
+               "--chunk", "1", "--no-dashboard"]
+    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list(out.glob("*/*.json")):
+        assert process.poll() is None and time.monotonic() < deadline, process.stderr.read()
+        time.sleep(0.01)
+    process.send_signal(signal.SIGINT)
+    err = process.communicate(timeout=60)[1]
+    assert process.returncode == 130, err
+    assert "interrupted" in err and "rerun the same command to resume" in err
+    finished = len(list(out.glob("*/*.json")))
+    assert 0 < finished < 144
+    status, err = run_cli(*command[4:])
+    assert status == 0, err
+    skipped = int(err.split("skipped ")[1].split()[0])
+    assert skipped >= finished and f"rendered {144 - skipped} images" in err
+    assert_same_tree(out, reference)
+
+
+# ---------------------------------------------------------------- resuming, the tasks on their own
+
+def test_a_rerun_skips_complete_views_redoes_missing_files_and_a_changed_spec(corpus, tmp_path):
+    spec, reference = corpus
+    out = tmp_path / "out"
+    assert dataset.render(spec, out, client="single-process").rendered == 24
+    (out / "ball" / "0003.depth.npy").unlink()
+    summary = dataset.render(spec, out, client="single-process")
+    assert (summary.rendered, summary.skipped) == (1, 23)
+    assert_same_tree(out, reference)
+    assert dataset.render(spec, out, client="single-process", overwrite=True).rendered == 24
+    changed = spec.parent / "seed8.toml"
+    changed.write_text(spec.read_text().replace("seed = 7", "seed = 8"))
+    assert dataset.render(changed, out, client="single-process").rendered == 24
+    assert set(dataset.load_index(out)["seed"]) == {8}
+
+
+def test_a_task_renders_from_shipped_bytes_and_gathers_its_files_without_touching_disk(corpus, tmp_path):
+    spec, reference = corpus
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    for name in ("box.obj", "red.mtl"):
+        (copy / name).write_bytes((spec.parent / "meshes" / name).read_bytes())
+    shipped = work.ship(str(copy / "box.obj"))
+    assert [name for name, _ in shipped.files] == ["box.obj", "red.mtl"]
+    for name in ("box.obj", "red.mtl"):
+        (copy / name).unlink()  # the worker has only the bytes
+    recipe = dataset.read_spec(spec)
+    (source,) = [s for s in recipe.inputs if s.name == "box"]
+    result = work.render_unit(work.Unit(source, (2, 5), recipe.recipe, None), shipped)
+    assert result.error is None and [row["view"] for row in result.rows] == [2, 5]
+    assert not list(copy.iterdir())
+    for relative, data in result.files.items():
+        assert (reference / relative).read_bytes() == data, relative
+    assert len(result.files) == 2 * 6
+
+
+# ---------------------------------------------------------------- the cameras in the index
+
+def test_a_vertex_projected_with_the_rows_K_and_pose_lands_where_the_render_draws_it(corpus):
+    spec, reference = corpus
+    frame = dataset.load_index(reference)
+    half = np.array(BOX_EXTENTS) / 2.0
+    opencv_from_opengl = np.diag([1.0, -1.0, -1.0, 1.0])
+    rows = frame[frame["name"] == "box"]
+    assert len(rows) == 8
+    checked = 0
+    for row in rows.itertuples():
+        ids, depth = np.load(reference / row.id), np.load(reference / row.depth)
+        # The corner all three of whose faces face the eye: inside the box's outline, drawn around it
+        eye = BOX_ROTATION.T @ row.world_from_camera[:3, 3]  # in the box's own axes
+        if not np.all(np.abs(eye) > half):
+            continue
+        corner = BOX_ROTATION @ (np.sign(eye) * half)
+        camera_from_world = np.linalg.inv(row.world_from_camera @ opencv_from_opengl)
+        x, y, z = camera_from_world[:3, :3] @ corner + camera_from_world[:3, 3]
+        u, v, _ = row.K @ (np.array([x, y, z]) / z)
+        column, line = int(round(u)), int(round(v))
+        assert 0 <= column < row.width and 0 <= line < row.height
+        assert ids[line, column] == 0, (row.view, u, v)
+        pixel = z / row.K[0, 0]  # a pixel's width at the corner's depth
+        assert abs(depth[line, column] - z) < 3 * pixel, (row.view, depth[line, column], z)
+        # Every drawn pixel, back-projected along its ray by its depth, lies on the box
+        lines, columns = np.nonzero(ids == 0)
+        depths = depth[lines, columns].astype(np.float64)
+        rays = np.linalg.inv(row.K) @ np.vstack([columns, lines, np.ones(len(depths))])
+        world = (row.world_from_camera @ opencv_from_opengl @ np.vstack([rays * depths, np.ones(len(depths))]))[:3]
+        in_box = (BOX_ROTATION.T @ world).T
+        error = np.abs(np.abs(in_box / half).max(axis=1) - 1.0).max()
+        assert error < 2e-3, (row.view, error)  # float32 depth: 1e-4 here; a tenth of a pixel off in K: 1e-2
+        checked += 1
+    assert checked >= 4
+
+
+def test_pose_views_render_from_the_poses_given_in_either_convention(tmp_path):
+    folder = tmp_path
+    (folder / "meshes").mkdir()
+    write_box_obj(folder / "meshes" / "box.obj")
+    pose = np.eye(4)
+    pose[:3, 3] = (0.3, 0.2, 4.0)
+    turned = trimesh.transformations.rotation_matrix(np.radians(90), (0, 1, 0)) @ pose
+    for convention, flip in (("opengl", np.eye(4)), ("opencv", np.diag([1.0, -1.0, -1.0, 1.0]))):
+        given = [(p @ flip).tolist() for p in (pose, turned)]
+        spec = folder / f"{convention}.toml"
+        spec.write_text(f'[dataset]\ninputs = "meshes/box.obj"\nwidth = 32\nheight = 24\n'
+                        f'[views]\nkind = "poses"\nconvention = "{convention}"\nposes = {json.dumps(given)}\n')
+        dataset.render(spec, folder / convention, client="single-process")
+        frame = dataset.load_index(folder / convention)
+        assert len(frame) == 2
+        for stored, expected in zip(frame["world_from_camera"], (pose, turned)):
+            np.testing.assert_allclose(stored, expected, atol=1e-12)
+    assert tree(folder / "opengl")["box/0001.png"] == tree(folder / "opencv")["box/0001.png"]
+
+
+# ---------------------------------------------------------------- bad specs, no scheduler, no Dask
+
+def bad_spec(folder, text):
+    (folder / "meshes").mkdir(exist_ok=True)
+    write_box_obj(folder / "meshes" / "box.obj")
+    path = folder / "spec.toml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def test_a_bad_spec_reports_every_error_with_its_key_before_anything_renders(tmp_path, capsys):
+    spec = bad_spec(tmp_path, """
+        [dataset]
+        inputs = ["meshes/*.obj", "missing/*.glb"]
+        width = 0
+        colour = "red"
+        aov = ["depth", "albedo"]
+        [views]
+        count = 0
+        elevation = [15.0, 135.0]
+        zoom = 2
+        [lighting]
+        key_intensity = [1.0, 0.5]
+        [materials]
+        glossy = true
+        """)
+    with pytest.raises(dataset.SpecError) as caught:
+        dataset.read_spec(spec)
+    errors = caught.value.errors
+    expected = ["dataset.colour: unknown key; expected one of inputs, width, height, aov",
+                "dataset.inputs[1]: 'missing/*.glb' matches no file", "dataset.width: must be a positive integer",
+                "dataset.aov: must be a list of 'depth', 'normal', 'id'", "views.zoom: unknown key",
+                "views.count: must be a positive integer; got 0", "views.elevation: must be a number of degrees in",
+                "lighting.key_intensity: low must be <= high", "materials.glossy: unknown key"]
+    for text in expected:
+        assert any(line.startswith(f"{spec}: {text}") for line in errors), (text, errors)
+    assert len(errors) == len(expected), errors
+    status = main(["dataset", str(spec), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("raster dataset: ") == len(expected)
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("text, error", [
+    ("[dataset]\ninputs = []\n", "dataset.inputs: must be a glob or a non-empty list of globs"),
+    ("[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = -3\n", "views.count: must be a positive integer; got -3"),
+    ("[dataset]\ninputs = 'meshes/*.obj'\n[views]\nkind = 'spiral'\n", "views.kind: must be one of 'orbit'"),
+    ("[dataset]\ninputs = 'meshes/*.obj'\n[views]\nkind = 'poses'\nposes = [[[2, 0, 0, 0], [0, 1, 0, 0], "
+     "[0, 0, 1, 0], [0, 0, 0, 1]]]\n", "views.poses[0]: must be a rigid transform"),
+    ("[dataset]\ninputs = 'meshes/*.obj'\n[views]\nkind = 'random'\nelevation = 30\n",
+     "views.elevation: must be [low, high]"),
+    ("[dataset]\ninputs = 'meshes/*.obj'\nseed = -1\n", "dataset.seed: must be an integer >= 0"),
+    ("[views]\ncount = 2\n", "needs a [dataset] table"),
+    ("[dataset\n", "line 1, column 9: TOML syntax error"),
+])
+def test_each_kind_of_bad_value_is_named(tmp_path, text, error):
+    with pytest.raises(dataset.SpecError, match=None) as caught:
+        dataset.read_spec(bad_spec(tmp_path, text))
+    assert any(error in line for line in caught.value.errors), caught.value.errors
+
+
+def test_a_scheduler_that_does_not_answer_is_a_clear_error_within_the_timeout(tmp_path, capsys):
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = 1\n")
+    silent = socket.socket()
+    silent.bind(("127.0.0.1", 0))
+    silent.listen()  # accepts connections and never says a word
+    closed = socket.socket()
+    closed.bind(("127.0.0.1", 0))  # bound, not listening: connections are refused
+    try:
+        for sock in (silent, closed):
+            address = f"tcp://127.0.0.1:{sock.getsockname()[1]}"
+            start = time.monotonic()
+            status = main(["dataset", str(spec), "-o", str(tmp_path / "out"), "--scheduler", address,
+                           "--timeout", "2"])
+            elapsed = time.monotonic() - start
+            err = capsys.readouterr().err
+            assert status == 2, err
+            assert f"raster dataset: cannot reach the Dask scheduler at {address} within 2 s" in err
+            assert elapsed < 30, elapsed
+    finally:
+        silent.close()
+        closed.close()
+    assert not list((tmp_path / "out").glob("*/*.png"))
+
+
+def test_without_dask_the_command_says_which_extra_to_install(tmp_path):
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = 1\n")
+    program = ("import sys; sys.modules['distributed'] = None; from raster.cli import main; "
+               f"sys.exit(main(['dataset', {str(spec)!r}, '-o', {str(tmp_path / 'out')!r}]))")
+    done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert 'Dask distributed, which is not installed here: pip install "raster[cluster]"' in done.stderr
+    # one process needs no Dask
+    program = program.replace("'-o'", "'--single-process', '-o'")
+    done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "out" / "box" / "0000.png").is_file()
