@@ -46,8 +46,8 @@ def add_dataset_parser(commands):
     dataset.add_argument("--workers", type=_positive(int), metavar="N",
                          help="worker processes of the embedded cluster (default: cores / threads per worker)")
     dataset.add_argument("--threads-per-worker", type=_positive(int), metavar="T",
-                         help="render threads in each worker process (default: cores / workers, 1 if neither "
-                              "is given)")
+                         help="render threads of each task (default: cores / workers, 1 if neither is given; "
+                              "with --scheduler, the worker's share of NUMBA_NUM_THREADS)")
     dataset.add_argument("--scheduler", metavar="ADDRESS",
                          help="run on the Dask cluster of this scheduler (tcp://HOST:PORT) instead")
     dataset.add_argument("--ship-inputs", action="store_true",
@@ -75,9 +75,9 @@ def _usage(args):
                                        ("--ship-inputs", args.ship_inputs), ("--gather", args.gather)) if on]
         if clash:
             return f"--single-process renders here, without workers: drop {', '.join(clash)}"
-    if args.scheduler and (args.workers or args.threads_per_worker):
-        return ("--workers and --threads-per-worker size the embedded cluster; a --scheduler's workers are "
-                "sized where they start (dask worker --nthreads 1, NUMBA_NUM_THREADS)")
+    if args.scheduler and args.workers:
+        return ("--workers sizes the embedded cluster; a --scheduler's workers are started where they run "
+                "(dask worker --nthreads 1)")
     return None
 
 

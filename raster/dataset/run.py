@@ -88,7 +88,7 @@ def _connected(client, workers, threads, dashboard, timeout):
     workers); an embedded cluster is started and stopped here."""
     distributed = _import_distributed()
     if isinstance(client, distributed.Client):
-        yield client, None, None
+        yield client, threads, None
         return
     if client is None:
         # One task at a time per worker process, rendering on `threads` of raster's threads.
@@ -115,7 +115,7 @@ def _connected(client, workers, threads, dashboard, timeout):
     with connected:
         info = connected.scheduler_info()
         count = len(info.get("workers", {}))
-        yield connected, None, f"{count} worker{'s' if count != 1 else ''} of {client}"
+        yield connected, threads, f"{count} worker{'s' if count != 1 else ''} of {client}"
 
 
 def _probe(address, timeout):
@@ -204,7 +204,8 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
     client: a distributed.Client; None starts a LocalCluster of `workers` processes of
     `threads_per_worker` render threads (workers x threads = this machine's cores unless given);
     "tcp://HOST:PORT" connects to a running scheduler within `timeout` seconds; "single-process"
-    renders here, without Dask.
+    renders here, without Dask. On a cluster not started here, each task renders on
+    `threads_per_worker` threads, or by default on its worker's share of NUMBA_NUM_THREADS.
     gather: the workers send the files back and this process writes them (OUT need not be shared);
     ship_inputs: the input files' bytes go to the workers with the tasks (the inputs need not be shared).
     progress: a progress bar (on a terminal) and notes on stderr.
@@ -255,9 +256,10 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
         elif units:
             if gather:
                 units = [work.Unit(u.source, u.views, u.recipe, None) for u in units]
-            threads = threads_per_worker or (max(1, cores() // workers) if workers else 1)
-            # workers x threads = cores unless given, and no more workers than units
-            workers = min(workers or max(1, cores() // threads), len(units))
+            threads = threads_per_worker
+            if client is None:  # workers x threads = cores unless given, and no more workers than units
+                threads = threads or (max(1, cores() // workers) if workers else 1)
+                workers = min(workers or max(1, cores() // threads), len(units))
             with _connected(client, workers, threads, dashboard, timeout) as (connected, threads, description):
                 link = _dashboard(connected) if dashboard or client is not None else None
                 if link:
