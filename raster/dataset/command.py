@@ -47,7 +47,7 @@ def add_dataset_parser(commands):
                          help="worker processes of the embedded cluster (default: cores / threads per worker)")
     dataset.add_argument("--threads-per-worker", type=_positive(int), metavar="T",
                          help="render threads of each task (default: cores / workers, 1 if neither is given; "
-                              "with --scheduler, the worker's share of NUMBA_NUM_THREADS)")
+                              "with --scheduler, 1: a task per Dask worker thread)")
     dataset.add_argument("--scheduler", metavar="ADDRESS",
                          help="run on the Dask cluster of this scheduler (tcp://HOST:PORT) instead")
     dataset.add_argument("--ship-inputs", action="store_true",

@@ -84,11 +84,11 @@ def _import_distributed():
 
 @contextlib.contextmanager
 def _connected(client, workers, threads, dashboard, timeout):
-    """(distributed.Client, render threads per task or None for the workers' share, description of the
-    workers); an embedded cluster is started and stopped here."""
+    """(distributed.Client, a description of its workers); an embedded cluster of `workers` processes is
+    started and stopped here."""
     distributed = _import_distributed()
     if isinstance(client, distributed.Client):
-        yield client, threads, None
+        yield client, None
         return
     if client is None:
         # One task at a time per worker process, rendering on `threads` of raster's threads.
@@ -100,8 +100,8 @@ def _connected(client, workers, threads, dashboard, timeout):
             scheduler_kwargs={} if dashboard else {"dashboard": False, "dashboard_address": "127.0.0.1:0"})
         try:
             with distributed.Client(cluster) as connected:
-                yield connected, threads, (f"{workers} worker{'s' if workers != 1 else ''} x {threads} "
-                                           f"thread{'s' if threads != 1 else ''}")
+                yield connected, (f"{workers} worker{'s' if workers != 1 else ''} x {threads} "
+                                  f"thread{'s' if threads != 1 else ''}")
         finally:
             cluster.close()
         return
@@ -115,7 +115,7 @@ def _connected(client, workers, threads, dashboard, timeout):
     with connected:
         info = connected.scheduler_info()
         count = len(info.get("workers", {}))
-        yield connected, threads, f"{count} worker{'s' if count != 1 else ''} of {client}"
+        yield connected, f"{count} worker{'s' if count != 1 else ''} of {client}"
 
 
 def _probe(address, timeout):
@@ -205,7 +205,7 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
     `threads_per_worker` render threads (workers x threads = this machine's cores unless given);
     "tcp://HOST:PORT" connects to a running scheduler within `timeout` seconds; "single-process"
     renders here, without Dask. On a cluster not started here, each task renders on
-    `threads_per_worker` threads, or by default on its worker's share of NUMBA_NUM_THREADS.
+    `threads_per_worker` threads (default 1: Dask runs a task per worker thread, a thread per core).
     gather: the workers send the files back and this process writes them (OUT need not be shared);
     ship_inputs: the input files' bytes go to the workers with the tasks (the inputs need not be shared).
     progress: a progress bar (on a terminal) and notes on stderr.
@@ -256,11 +256,12 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
         elif units:
             if gather:
                 units = [work.Unit(u.source, u.views, u.recipe, None) for u in units]
-            threads = threads_per_worker
             if client is None:  # workers x threads = cores unless given, and no more workers than units
-                threads = threads or (max(1, cores() // workers) if workers else 1)
+                threads = threads_per_worker or (max(1, cores() // workers) if workers else 1)
                 workers = min(workers or max(1, cores() // threads), len(units))
-            with _connected(client, workers, threads, dashboard, timeout) as (connected, threads, description):
+            else:  # as Dask counts: a task per worker thread, each thread a core
+                threads = threads_per_worker or 1
+            with _connected(client, workers, threads, dashboard, timeout) as (connected, description):
                 link = _dashboard(connected) if dashboard or client is not None else None
                 if link:
                     say(f"raster dataset: Dask dashboard at {link}")

@@ -233,21 +233,11 @@ def _renderer(width, height):
 
 
 def _set_threads(threads):
-    """This task's render threads (numba.set_num_threads, which is per thread): `threads`, or in a Dask
-    worker running several tasks at once, NUMBA_NUM_THREADS over their number."""
-    import sys
-
-    import numba
-
-    if threads is None and "distributed" in sys.modules:
-        from distributed import get_worker
-
-        try:
-            tasks = get_worker().state.nthreads
-        except ValueError:  # not in a worker
-            return
-        threads = max(1, numba.config.NUMBA_NUM_THREADS // max(1, tasks))
+    """This task's render threads: numba.set_num_threads, which holds for the calling thread only, so that
+    each task of a worker running several at once has its own; None leaves Numba's setting."""
     if threads is not None:
+        import numba
+
         numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
 
 
@@ -287,7 +277,7 @@ def _render_view(loaded, renderer, unit, view, root):
 
 
 def render_unit(unit, shipped=None, threads=None):
-    """Render the views of `unit` on `threads` render threads (None: see _set_threads); returns a
+    """Render the views of `unit` on `threads` render threads (None: as many as Numba has); returns a
     UnitResult (see the module docstring)."""
     result = UnitResult(rows=[], files={})
     gathering = unit.out is None
