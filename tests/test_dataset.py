@@ -405,6 +405,22 @@ def test_pose_views_render_from_the_poses_given_in_either_convention(tmp_path):
     assert tree(folder / "opengl")["box/0001.png"] == tree(folder / "opencv")["box/0001.png"]
 
 
+def test_inputs_with_the_same_file_name_get_folders_from_their_paths(tmp_path):
+    for folder in ("chairs/a", "chairs/b", "other"):
+        (tmp_path / folder).mkdir(parents=True)
+    write_box_obj(tmp_path / "chairs" / "a" / "model.obj")
+    write_box_obj(tmp_path / "chairs" / "b" / "model.obj")
+    write_box_obj(tmp_path / "other" / "box.obj")
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[dataset]\ninputs = ["chairs/**/*.obj", "other/*", "chairs/a/model.obj"]\n[views]\ncount = 1\n')
+    inputs = dataset.read_spec(spec).inputs
+    assert [(s.key, s.name) for s in inputs] == [("chairs/a/model.obj", "a/model"), ("chairs/b/model.obj", "b/model"),
+                                                 ("other/box.obj", "box")]  # each once; red.mtl is no input
+    dataset.render(spec, tmp_path / "out", client="single-process")
+    assert sorted(dataset.load_index(tmp_path / "out")["image"]) == ["a/model/0000.png", "b/model/0000.png",
+                                                                      "box/0000.png"]
+
+
 # ---------------------------------------------------------------- bad specs, no scheduler, no Dask
 
 def bad_spec(folder, text):

@@ -127,7 +127,7 @@ def run_dataset(args):
             parts.append(f"skipped {summary.skipped} complete (--overwrite renders them again)")
         if summary.failures:
             parts.append(f"{len(summary.failures)} input{'s' if len(summary.failures) != 1 else ''} failed "
-                         f"({summary.failed} images; see {args.output.rstrip('/')}/failures.jsonl)")
+                         f"({summary.failed} image{'s' if summary.failed != 1 else ''}; see {args.output.rstrip('/')}/failures.jsonl)")
         parts.append(f"index: {', '.join(summary.index)}")
         say("; ".join(parts))
     return EXIT_FAILED if summary.failures else EXIT_OK

@@ -178,8 +178,8 @@ def _run_dask(client, units, ship_inputs, threads):
                                                                   f"{reason}")
             future.release()
             yield unit, result
-    finally:
-        client.cancel(list(futures))
+    finally:  # interrupted: the tasks still to run are dropped (a running one finishes on its worker)
+        client.cancel([future for future in futures if not future.done()])
 
 
 def _run_here(units):

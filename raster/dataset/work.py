@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import RasterError
+from ..errors import RasterError, SceneFileError
 from ..jobs import error_message, mesh_scene
 from ..output import AOV_FILES, AOVS, atomic_output, interrupts, write_aovs, write_image
 from . import views as drawn
@@ -174,6 +174,8 @@ class _Loaded:
             parts = load_asset(path, normals=recipe.normals, crease_angle=recipe.crease_angle)
             scene = mesh_scene(parts, recipe.width, recipe.height)
             self.names = {i: part.name for i, part in enumerate(parts)}
+        if not scene.objects:
+            raise SceneFileError("the scene file has no objects to render")
         if recipe.background is not None:
             scene.background = recipe.background
         self.scene = scene
