@@ -5,7 +5,8 @@ orbit views at --size (256x256) with depth and ids, and renders it with overwrit
 in this process (client="single-process", on all the cores' threads) and on a LocalCluster of each shape
 in --shapes (workers x render threads), started once before the rounds so that its start-up is timed
 apart. Prints images/s (median over --rounds; each round renders every image again and writes every
-file) and each shape against one process, and what starting and stopping the cluster cost.
+file), each shape against one process, the CPU time an image costs (this process's and the workers',
+which a busy machine changes less than the time), and what starting and stopping the cluster cost.
 
   python -m bench.dataset                         4 meshes x 48 views, shapes 2x1 and 1x2, 3 rounds
   python -m bench.dataset --views 24 --rounds 5
@@ -69,12 +70,20 @@ def main():
             started[workers, threads] = (up, images / first.elapsed)
             clusters[workers, threads] = (cluster, client)
         rates = {"one process": []} | {f"LocalCluster {w}x{t}": [] for w, t in shapes}
+        cpu = {name: [] for name in rates}  # ms of CPU per image: this process (and the cluster's scheduler
+        # thread, which runs in it) plus the workers'
         for _ in range(args.rounds):
+            before = time.process_time()
             summary = dataset.render(spec, folder / "out", client="single-process", overwrite=True)
             rates["one process"].append(images / summary.elapsed)
+            cpu["one process"].append((time.process_time() - before) * 1000 / images)
             for (workers, threads), (_, client) in clusters.items():
+                name = f"LocalCluster {workers}x{threads}"
+                before, workers_before = time.process_time(), sum(client.run(time.process_time).values())
                 summary = dataset.render(spec, folder / "out", client, threads_per_worker=threads, overwrite=True)
-                rates[f"LocalCluster {workers}x{threads}"].append(images / summary.elapsed)
+                rates[name].append(images / summary.elapsed)
+                spent = time.process_time() - before + sum(client.run(time.process_time).values()) - workers_before
+                cpu[name].append(spent * 1000 / images)
         stops = {}
         for shape, (cluster, client) in clusters.items():
             start = time.perf_counter()
@@ -84,11 +93,11 @@ def main():
     baseline = statistics.median(rates["one process"])
     print(f"{images} images of {args.size}x{args.size} with depth and ids per round, {args.rounds} rounds "
           f"(median images/s; {cores()} cores)")
-    print("| run | images/s | against one process |")
-    print("|---|---|---|")
+    print("| run | images/s | against one process | CPU ms per image |")
+    print("|---|---|---|---|")
     for name, values in rates.items():
         median = statistics.median(values)
-        print(f"| {name} | {median:.1f} | {median / baseline:.2f}x |")
+        print(f"| {name} | {median:.1f} | {median / baseline:.2f}x | {statistics.median(cpu[name]):.1f} |")
     for shape in shapes:
         up, first = started[shape]
         print(f"LocalCluster {shape[0]}x{shape[1]}: start {up:.1f} s, first run {first:.1f} images/s (workers "

@@ -25,10 +25,11 @@ with _numba_cache.kernels():
     from .scene import Scene
     from .scenefile import load_scene
     from .texture import Texture
+from . import dataset  # raster.dataset.render, load_index: Dask is imported only when a run starts
 
 __all__ = [
     "AssetPart", "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "Texture", "load_asset",
-    "load_mesh", "load_scene", "primitives", "render",
+    "load_mesh", "load_scene", "primitives", "render", "dataset",
     "RasterError", "RasterValueError", "RasterTypeError", "MeshError", "MeshFileError", "MaterialError",
     "LightError", "CameraError", "RenderError", "SceneFileError", "TextureError", "AssetWarning",
 ]
