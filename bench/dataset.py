@@ -3,8 +3,8 @@
 Writes a spec of generated meshes (a 20,480-triangle sphere, a torus, a box and a two-part GLB) x --views
 orbit views at --size (256x256) with depth and ids, and renders it with overwrite in alternating rounds:
 in this process (client="single-process", on all the cores' threads) and on a LocalCluster of each shape
-in --shapes (workers x render threads), started once before the rounds so that its start-up is timed
-apart. Prints images/s (median over --rounds; each round renders every image again and writes every
+in --shapes (workers x render threads), one cluster at a time, started before its rounds so that its
+start-up is timed apart. Prints images/s (median over --rounds; each round renders every image again and writes every
 file), each shape against one process, the CPU time an image costs (this process's and the workers',
 which a busy machine changes less than the time), and what starting and stopping the cluster cost.
 
@@ -56,8 +56,12 @@ def main():
         images = 4 * args.views
         dataset.render(spec, folder / "warm", client="single-process")  # compile, and warm the file cache
         shapes = [tuple(int(n) for n in shape.split("x")) for shape in args.shapes.split(",")]
-        clusters, started = {}, {}
-        for workers, threads in shapes:
+        rates = {"one process": []} | {f"LocalCluster {w}x{t}": [] for w, t in shapes}
+        cpu = {name: [] for name in rates}  # ms of CPU per image: this process (and the cluster's scheduler
+        # thread, which runs in it) plus the workers'
+        started, stops = {}, {}
+        for workers, threads in shapes:  # one cluster at a time, its rounds alternating with one process's
+            name = f"LocalCluster {workers}x{threads}"
             start = time.perf_counter()
             cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                                host="127.0.0.1", dashboard_address=None,
@@ -68,28 +72,20 @@ def main():
             # the first tasks import raster in each worker and load its compiled kernels
             first = dataset.render(spec, folder / "warm", client, threads_per_worker=threads, overwrite=True)
             started[workers, threads] = (up, images / first.elapsed)
-            clusters[workers, threads] = (cluster, client)
-        rates = {"one process": []} | {f"LocalCluster {w}x{t}": [] for w, t in shapes}
-        cpu = {name: [] for name in rates}  # ms of CPU per image: this process (and the cluster's scheduler
-        # thread, which runs in it) plus the workers'
-        for _ in range(args.rounds):
-            before = time.process_time()
-            summary = dataset.render(spec, folder / "out", client="single-process", overwrite=True)
-            rates["one process"].append(images / summary.elapsed)
-            cpu["one process"].append((time.process_time() - before) * 1000 / images)
-            for (workers, threads), (_, client) in clusters.items():
-                name = f"LocalCluster {workers}x{threads}"
+            for _ in range(args.rounds):
+                before = time.process_time()
+                summary = dataset.render(spec, folder / "out", client="single-process", overwrite=True)
+                rates["one process"].append(images / summary.elapsed)
+                cpu["one process"].append((time.process_time() - before) * 1000 / images)
                 before, workers_before = time.process_time(), sum(client.run(time.process_time).values())
                 summary = dataset.render(spec, folder / "out", client, threads_per_worker=threads, overwrite=True)
                 rates[name].append(images / summary.elapsed)
                 spent = time.process_time() - before + sum(client.run(time.process_time).values()) - workers_before
                 cpu[name].append(spent * 1000 / images)
-        stops = {}
-        for shape, (cluster, client) in clusters.items():
             start = time.perf_counter()
             client.close()
             cluster.close()
-            stops[shape] = time.perf_counter() - start
+            stops[workers, threads] = time.perf_counter() - start
     baseline = statistics.median(rates["one process"])
     print(f"{images} images of {args.size}x{args.size} with depth and ids per round, {args.rounds} rounds "
           f"(median images/s; {cores()} cores)")

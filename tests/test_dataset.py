@@ -25,8 +25,6 @@ from raster.dataset.index import COLUMNS
 
 distributed = pytest.importorskip("distributed")
 
-pytestmark = pytest.mark.slow
-
 BOX_EXTENTS = (1.0, 1.5, 0.8)
 # The box stands turned and tilted, so that no orbit view sees it face on
 BOX_ROTATION = (trimesh.transformations.rotation_matrix(np.radians(20), (1, 0, 0))
@@ -209,6 +207,7 @@ def test_a_run_writes_every_view_its_aovs_and_an_index_row_with_its_camera(corpu
     assert len(colours) == 8
 
 
+@pytest.mark.slow  # real Dask processes
 def test_a_local_cluster_run_writes_the_same_bytes_as_one_process(corpus, tmp_path, capsys):
     spec, reference = corpus
     out = tmp_path / "out"
@@ -220,6 +219,7 @@ def test_a_local_cluster_run_writes_the_same_bytes_as_one_process(corpus, tmp_pa
     assert_same_tree(out, reference)
 
 
+@pytest.mark.slow  # real Dask processes
 def test_a_dask_scheduler_and_two_workers_write_the_same_bytes_shipped_or_gathered_or_not(
         corpus, dask_processes, tmp_path):
     spec, reference = corpus
@@ -233,6 +233,7 @@ def test_a_dask_scheduler_and_two_workers_write_the_same_bytes_shipped_or_gather
     assert_same_tree(tmp_path / "gathered", reference)
 
 
+@pytest.mark.slow  # real Dask processes
 def test_a_bad_input_among_good_ones_is_recorded_in_failures_and_the_rest_complete(corpus, dask_processes,
                                                                                  tmp_path):
     spec, reference = corpus
@@ -256,6 +257,7 @@ def test_a_bad_input_among_good_ones_is_recorded_in_failures_and_the_rest_comple
 
 # ---------------------------------------------------------------- losing a worker, interrupting the client
 
+@pytest.mark.slow  # real Dask processes
 def test_a_worker_killed_mid_run_loses_nothing_and_duplicates_nothing(long_corpus, tmp_path):
     spec, reference = long_corpus
     processes = DaskProcesses(tmp_path / "dask")
@@ -288,6 +290,7 @@ def test_a_worker_killed_mid_run_loses_nothing_and_duplicates_nothing(long_corpu
         processes.stop()
 
 
+@pytest.mark.slow  # real Dask processes
 def test_an_interrupted_run_resumes_where_it_stopped_and_ends_identical(long_corpus, tmp_path):
     spec, reference = long_corpus
     out = tmp_path / "out"
