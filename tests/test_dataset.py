@@ -521,3 +521,15 @@ def test_without_dask_the_command_says_which_extra_to_install(tmp_path):
     done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "out" / "box" / "0000.png").is_file()
+
+
+def test_an_output_that_is_a_file_or_bad_options_are_refused_before_anything_renders(tmp_path, capsys):
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = 1\n")
+    (tmp_path / "taken").write_text("")
+    assert main(["dataset", str(spec), "-o", str(tmp_path / "taken"), "--single-process"]) == 2
+    assert "cannot make the output folder" in capsys.readouterr().err
+    assert main(["dataset", str(spec), "-o", str(tmp_path / "out"), "--single-process", "--workers", "2"]) == 2
+    assert "--single-process renders here, without workers: drop --workers" in capsys.readouterr().err
+    with pytest.raises(dataset.DatasetError, match="chunk must be a positive integer; got 0"):
+        dataset.render(spec, tmp_path / "out", client="single-process", chunk=0)
+    assert not list(tmp_path.glob("out/*/*.png"))

@@ -214,10 +214,14 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
     from tqdm import tqdm
 
     spec = spec_or_path if isinstance(spec_or_path, Spec) else read_spec(spec_or_path)
-    if not (isinstance(chunk, int) and chunk > 0):
-        raise DatasetError(f"chunk must be a positive integer; got {chunk!r}")
+    for name, value in (("chunk", chunk), ("workers", workers), ("threads_per_worker", threads_per_worker)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value <= 0):
+            raise DatasetError(f"{name} must be a positive integer; got {value!r}")
     out = os.path.abspath(os.fspath(out))
-    os.makedirs(out, exist_ok=True)
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as exc:
+        raise DatasetError(f"cannot make the output folder {out}: {exc.strerror or exc}") from None
     start = time.perf_counter()
     rows, units, skipped = _plan(spec, out, overwrite, chunk)
     todo = sum(len(unit.views) for unit in units)
