@@ -15,6 +15,10 @@ Every object is one draw call, its record bound as a uniform block, by a program
 kernel and the scene's light count: values uniform over a draw let llvmpipe load them once per SIMD
 batch. (A single program that indexed a storage buffer by a per-vertex object id and branched on the
 kernel per fragment drew the standard scenes 2-5x slower.)
+
+Its contract is bench/peers.py's, with colours compared (`compares_colour`): the shading is raster's.
+Other peers in the process (pyrender) make their own EGL contexts current, so this one makes its
+context current around everything it does on the GPU.
 """
 
 import os
@@ -156,7 +160,7 @@ void main() {
 }
 """
 
-# object index + 1 in the red, green and blue bytes (0: background)
+# id_colour(object index) (0: background)
 _ID_FRAGMENT = """
 layout(location = 0) out vec4 out_colour;
 void main() {
@@ -170,12 +174,30 @@ class PeerUnavailable(RuntimeError):
     """The peer cannot run on this machine; the message says why."""
 
 
+class PeerCannotDraw(ValueError):
+    """The scene is outside what the peer can draw; the message says what of it."""
+
+
+def id_colour(o):
+    """Object o's colour in an object-id pass: o + 1 in the red, green and blue bytes (0: background)."""
+    return (o + 1) & 255, ((o + 1) >> 8) & 255, ((o + 1) >> 16) & 255
+
+
+def object_ids(pixels):
+    """The object index each pixel of an id pass's (H, W, 3+) uint8 image shows, (H, W) int32, -1: background."""
+    pixels = pixels.astype(np.int32)
+    return pixels[:, :, 0] + (pixels[:, :, 1] << 8) + (pixels[:, :, 2] << 16) - 1
+
+
 def _source(kernel, lights, *parts):
     return f"#version 430\n{_DEFINES}#define KERNEL {kernel}\n#define LIGHTS {lights}\n" + "".join(parts)
 
 
 class Peer:
     """An llvmpipe context; `prepare(scene, width, height)` gives a PeerScene to draw."""
+
+    name = "llvmpipe"
+    compares_colour = True
 
     def __init__(self):
         # llvmpipe reads these when the driver loads, at context creation: software rendering even
@@ -194,6 +216,8 @@ class Peer:
         self.renderer = self.ctx.info["GL_RENDERER"]
         if "llvmpipe" not in self.renderer:
             raise PeerUnavailable(f"EGL gave {self.renderer!r}, not Mesa's llvmpipe")
+        self.version = f"{self.renderer}, OpenGL {self.ctx.info['GL_VERSION']}, moderngl {moderngl.__version__}"
+        self.threads = f"LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}"
         self.ctx.front_face = "ccw"
         self.ctx.cull_face = "back"
         self.ctx.depth_func = "<"
@@ -216,7 +240,11 @@ class Peer:
         return self._programs["id"]
 
     def prepare(self, scene, width, height):
-        return PeerScene(self, scene, width, height)
+        with self.ctx:
+            try:
+                return PeerScene(self, scene, width, height)
+            except self.moderngl.Error as exc:
+                raise PeerCannotDraw(f"llvmpipe failed on this scene: {exc}") from None
 
 
 def _object_records(frame):
@@ -289,6 +317,7 @@ class PeerScene:
     def __init__(self, peer, scene, width, height):
         moderngl = peer.moderngl
         ctx = self.ctx = peer.ctx
+        self.notes = ()
         self._triangles = moderngl.TRIANGLES
         self.width, self.height = width, height
         frame = scene.pack_frame(width, height)
@@ -328,17 +357,18 @@ class PeerScene:
 
     def _draw(self, draws, clear):
         ctx = self.ctx
-        self.fbo.use()
-        self._lights.bind_to_uniform_block(1)
-        self.fbo.clear(*clear, depth=1.0)
-        flags = None
-        for vao, first, count, wanted, offset in draws:
-            if wanted != flags:
-                ctx.enable_only(wanted)
-                flags = wanted
-            self._objects.bind_to_uniform_block(0, offset=offset, size=OBJECT_BYTES)
-            vao.render(self._triangles, vertices=count, first=first)
-        self.fbo.read_into(self._pixels, components=4)
+        with ctx:
+            self.fbo.use()
+            self._lights.bind_to_uniform_block(1)
+            self.fbo.clear(*clear, depth=1.0)
+            flags = None
+            for vao, first, count, wanted, offset in draws:
+                if wanted != flags:
+                    ctx.enable_only(wanted)
+                    flags = wanted
+                self._objects.bind_to_uniform_block(0, offset=offset, size=OBJECT_BYTES)
+                vao.render(self._triangles, vertices=count, first=first)
+            self.fbo.read_into(self._pixels, components=4)
         # glReadPixels returns the bottom row first
         return self._pixels[::-1]
 
@@ -351,11 +381,11 @@ class PeerScene:
 
     def object_ids(self):
         """Which object each pixel shows, (H, W) int32, -1 for background (an untimed check pass)."""
-        pixels = self._draw(self.id_draws, (0.0, 0.0, 0.0, 0.0)).astype(np.int32)
-        return pixels[:, :, 0] + (pixels[:, :, 1] << 8) + (pixels[:, :, 2] << 16) - 1
+        return object_ids(self._draw(self.id_draws, (0.0, 0.0, 0.0, 0.0)))
 
     def release(self):
         """Free the scene's GL objects (moderngl does not free them when collected)."""
-        for item in self._gl:
-            item.release()
+        with self.ctx:
+            for item in self._gl:
+                item.release()
         self._gl = []

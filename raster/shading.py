@@ -1,18 +1,22 @@
 """Shading: the shading-kernel table, and every visible pixel of a band shaded once.
 
-The kernel table: a material's `shading` names a row of KERNEL_TABLE; its
-index is the kernel id packed per object (layout.Materials.kernel). Each row
-says where the kernel's colour comes from:
-  "vertex"  lit per vertex by the vertex stage (vertex.py), the colour interpolated: its branch in _direct_colour
-  "pixel"   lit per pixel (lighting.py): its branch in _surface gives the point and normal to light
-  "none"    not lit: its branch in _direct_colour gives the colour
-A new kernel is a row in KERNEL_TABLE, its id named below the table, and its
-branch.
+The kernel table: a material's `shading` names a row of KERNEL_TABLE, and an
+object with a diffuse texture or vertex colours is drawn by the row's
+modulated variant; the row's index is the kernel id packed per object
+(layout.Materials.kernel, chosen by Scene.pack_frame). Each row says where the
+kernel's colour comes from:
+  "vertex"  lit per vertex by the vertex stage (vertex.py), the colour interpolated here
+  "pixel"   lit per pixel by lighting.py's light_batch, at the point and normal found here
+  "none"    not lit: the colour found here
+Pixel-lit and modulated kernels go through a batch (_flush); the others are
+coloured pixel by pixel in the run loop of _shade_band. A new kernel is a row
+in KERNEL_TABLE, its id named below the table, and its branch there.
 
-Inputs (layout.py): a tile's zbuf and vis from the tile rasterizer
-(rasterize.py), the Geometry, this frame's Materials and Lights, the Vertices
-from the vertex stage and the Setup's per-face data (face_back, face_bary).
-Output: the tile's pixels of layout.Outputs.
+Inputs (layout.py): a band's zbuf and vis from the tile rasterizer
+(rasterize.py), a Shaded (the Geometry, this frame's Materials, Lights and
+Textures, the background), the Vertices from the vertex stage and the Setup's
+per-face data (face_back, face_bary). Output: the band's pixels of
+layout.Outputs.
 """
 
 import math
@@ -21,31 +25,42 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .lighting import light_batch, new_batch, normalize
+from .lighting import light_batch, normalize, pow01
 from .limits import TILE, TILE_SHIFT
+from .sampler import sample_batch
 
-# Pixels lit together at most: a batch's arrays (9 x 8 bytes a pixel) stay in the L1/L2 cache
+# Pixels lit together at most: a batch's arrays (about 30 x 8 bytes a pixel) stay in the L2 cache
 BATCH = 512
 
 
 class Kernel(NamedTuple):
-    name: str  # Material.shading
-    lit: str   # "vertex", "pixel" or "none" (see the module docstring)
+    name: str        # Material.shading
+    lit: str         # "vertex", "pixel" or "none" (see the module docstring)
+    modulated: bool  # the variant for a textured or vertex-coloured object: texel and vertex colour
+    #                  multiply k_a and k_d (tests/reference.py states the contract)
 
 
 KERNEL_TABLE = (
-    Kernel("flat", "pixel"),       # once per triangle in effect: its centroid and geometric normal
-    Kernel("gouraud", "vertex"),   # lit at the vertices, the colour interpolated
-    Kernel("phong", "pixel"),      # lit per pixel with the interpolated position and normal
-    Kernel("unlit", "none"),       # the diffuse colour k_d
-    Kernel("normals", "none"),     # the eye-space normal as 0.5 n + 0.5
-    Kernel("depth", "none"),       # the window depth as grey
+    Kernel("flat", "pixel", False),      # once per triangle in effect: its centroid and geometric normal
+    Kernel("gouraud", "vertex", False),  # lit at the vertices, the colour interpolated
+    Kernel("phong", "pixel", False),     # lit per pixel with the interpolated position and normal
+    Kernel("unlit", "none", False),      # the diffuse colour k_d
+    Kernel("normals", "none", False),    # the eye-space normal as 0.5 n + 0.5
+    Kernel("depth", "none", False),      # the window depth as grey
+    Kernel("flat", "pixel", True),       # T mean(C) AD + S at the centroid
+    Kernel("gouraud", "vertex", True),   # T interp(C AD) + interp(S), AD and S lit at the vertices
+    Kernel("phong", "pixel", True),      # T C AD + S at the pixel
+    Kernel("unlit", "none", True),       # k_d C T
 )
-KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE)}
+KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE) if not kernel.modulated}
+MODULATED_KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE) if kernel.modulated}
 FLAT, GOURAUD, PHONG, UNLIT, NORMALS, DEPTH = (KERNELS[name] for name in
                                                ("flat", "gouraud", "phong", "unlit", "normals", "depth"))
+FLAT_MOD, GOURAUD_MOD, PHONG_MOD, UNLIT_MOD = (MODULATED_KERNELS[name] for name in
+                                               ("flat", "gouraud", "phong", "unlit"))
 VERTEX_LIT = tuple(i for i, kernel in enumerate(KERNEL_TABLE) if kernel.lit == "vertex")
 PIXEL_LIT = tuple(i for i, kernel in enumerate(KERNEL_TABLE) if kernel.lit == "pixel")
+MODULATED = tuple(MODULATED_KERNELS.values())
 
 
 # Per-pixel helpers take and return floats only: in the pixel loop, a helper given arrays costs
@@ -81,6 +96,18 @@ def _face_normal(p0, p1, p2, sign):
     return sign * nx, sign * ny, sign * nz
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _weights(r0, r1, r2):
+    """Barycentrics from the three planes' values at a pixel (their sum is proportional to 1/w)."""
+    inverse = 1.0 / (r0 + r1 + r2)
+    if abs(inverse) < math.inf:
+        return r0 * inverse, r1 * inverse, r2 * inverse
+    # a face degenerate in 3-D (collinear corners) that snapping still gave a pixel has
+    # no barycentrics: it is shaded at its centroid
+    third = 1.0 / 3.0
+    return third, third, third
+
+
 @njit(cache=True, inline="always")
 def _row(values, i):
     return values[i, 0], values[i, 1], values[i, 2]
@@ -96,130 +123,420 @@ def _unorm8(value):
     return int(value * 255.0 + 0.5)
 
 
+class Shaded(NamedTuple):
+    """What a frame is shaded with, and how its colour is written."""
+    geometry: tuple
+    materials: tuple
+    lights: tuple
+    textures: tuple
+    background: np.ndarray  # (3,) float64 linear rgb
+    decode: np.ndarray      # (256,) float64: a texel's 8-bit value as linear colour (value / 255, or sRGB decoded)
+    srgb: bool              # encode the output with the sRGB transfer function (else linear, the lecture's)
+    straight: bool          # alpha output: an edge pixel's colour is its covered samples' only
+
+
 class BandBuffers(NamedTuple):
-    """One thread's scratch for a band (a row of tiles): its depth and visibility buffers, which of its
-    tiles are empty (rasterize._raster_band fills all three), and a batch's pixel columns."""
-    zbuf: np.ndarray    # (TILE, W) float32
-    vis: np.ndarray     # (TILE, W) int32
-    empty: np.ndarray   # (tiles across,) bool: nothing was binned to the tile; zbuf and vis are stale there
-    column: np.ndarray  # (BATCH,) int64
+    """One thread's scratch for a band (a row of tiles): its depth and visibility buffers, a layer per
+    sample position (layer 0 the pixel centre), which of its tiles are empty (rasterize._raster_band
+    fills these three), and the shading's scratch."""
+    zbuf: np.ndarray     # (L, TILE, W) float32
+    vis: np.ndarray      # (L, TILE, W) int32
+    empty: np.ndarray    # (tiles across,) bool: nothing was binned to the tile; zbuf and vis are stale there
+    column: np.ndarray   # (BATCH,) int64    a batched pixel's column
+    weight: np.ndarray   # (BATCH,) float64  and the share of the pixel's samples its colour counts for
+    rgb: np.ndarray      # (W, 3) float64    the row's linear colour, summed over its faces' shares
+    covered: np.ndarray  # (W,) int64        the row's pixels' samples covered by some face
+    share: np.ndarray    # (W,) float64      the share of the pixel's samples the centre's face has
+    segment: np.ndarray  # (W * (L + 1), 3) int64: a row's runs (start, end, face), then its pixels' other faces
+    segment_weight: np.ndarray  # (W * (L + 1),) float64: an other face's share (-1: a run, per pixel `share`)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _flush(n, batch, column, y, o, materials, lights, color):
-    """Light the batch's n pixels of object o, at `column` of row y, and write their colours."""
-    if n == 0:
-        return
-    light_batch(n, batch, o, materials, lights)
-    for j in range(n):
-        x = column[j]
-        color[y, x, 0] = _unorm8(batch.r[j])
-        color[y, x, 1] = _unorm8(batch.g[j])
-        color[y, x, 2] = _unorm8(batch.b[j])
+class Surface(NamedTuple):
+    """A batch's inputs to a modulated kernel, besides lighting.Batch's: (u, v) and their derivatives in
+    window pixels, the vertex colour (or a modulated Gouraud's interpolated k_a, k_d part), a modulated
+    Gouraud's interpolated k_s part, and the texel colour sampled."""
+    u: np.ndarray
+    v: np.ndarray
+    du_dx: np.ndarray
+    dv_dx: np.ndarray
+    du_dy: np.ndarray
+    dv_dy: np.ndarray
+    cr: np.ndarray
+    cg: np.ndarray
+    cb: np.ndarray
+    sr: np.ndarray
+    sg: np.ndarray
+    sb: np.ndarray
+    tr: np.ndarray
+    tg: np.ndarray
+    tb: np.ndarray
+
+
+@njit(cache=True)
+def new_surface(size):
+    return Surface(np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
+                   np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
+                   np.empty(size), np.empty(size), np.empty(size))
 
 
 @njit(cache=True, error_model="numpy")
-def _shade_band(band, buffers, batch, background, geometry, materials, lights, vertices, setup, outputs):
-    """Shade band `band` from its rasterized buffers into `outputs`, row by row: each pixel once.
+def _flush(n, batch, surface, kernel, o, frame):
+    """Colour the batch's n pixels of object o, drawn by `kernel`: into batch.r, g, b (linear)."""
+    materials = frame.materials
+    modulated = False
+    for k in MODULATED:
+        modulated = modulated or kernel == k
+    pixel_lit = False
+    for k in PIXEL_LIT:
+        pixel_lit = pixel_lit or kernel == k
+    if pixel_lit:
+        light_batch(n, batch, o, materials, frame.lights, modulated)
+    if not modulated:
+        return
+    r, g, b, t_r, t_g, t_b = batch.r, batch.g, batch.b, surface.tr, surface.tg, surface.tb
+    texture = materials.texture[o]
+    if texture >= 0:
+        sample_batch(n, frame.textures, texture, surface, frame.decode, t_r, t_g, t_b)
+    else:
+        # vertex colours alone: no texel to multiply by
+        for j in range(n):
+            t_r[j] = t_g[j] = t_b[j] = 1.0
+    c_r, c_g, c_b, s_r, s_g, s_b = surface.cr, surface.cg, surface.cb, surface.sr, surface.sg, surface.sb
+    if kernel == GOURAUD_MOD:
+        for j in range(n):
+            r[j] = t_r[j] * c_r[j] + s_r[j]
+            g[j] = t_g[j] * c_g[j] + s_g[j]
+            b[j] = t_b[j] * c_b[j] + s_b[j]
+    elif kernel == UNLIT_MOD:
+        k_r, k_g, k_b = materials.diffuse[o, 0], materials.diffuse[o, 1], materials.diffuse[o, 2]
+        for j in range(n):
+            r[j] = k_r * c_r[j] * t_r[j]
+            g[j] = k_g * c_g[j] * t_g[j]
+            b[j] = k_b * c_b[j] * t_b[j]
+    else:  # FLAT_MOD, PHONG_MOD: light_batch left the k_a, k_d part in r, g, b and the k_s part in batch.sr...
+        p_r, p_g, p_b = batch.sr, batch.sg, batch.sb
+        for j in range(n):
+            r[j] = t_r[j] * c_r[j] * r[j] + p_r[j]
+            g[j] = t_g[j] * c_g[j] * g[j] + p_g[j]
+            b[j] = t_b[j] * c_b[j] * b[j] + p_b[j]
+
+
+@njit(cache=True, inline="always")
+def _add(n, batch, column, weight, rgb):
+    """Add each batched pixel's colour, times its share of the pixel, to the row's colour."""
+    for j in range(n):
+        x = column[j]
+        rgb[x, 0] += weight[j] * batch.r[j]
+        rgb[x, 1] += weight[j] * batch.g[j]
+        rgb[x, 2] += weight[j] * batch.b[j]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _encoded(value, srgb):
+    """A linear colour channel as written: round(255 clamp(c)), after the sRGB transfer function when asked."""
+    if srgb and value > 0.0:
+        value = min(value, 1.0)
+        # IEC 61966-2-1
+        value = 12.92 * value if value <= 0.0031308 else 1.055 * pow01(value, 1.0 / 2.4) - 0.055
+    return _unorm8(value)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _derivative(planes, axis, values, value, inverse):
+    """d(value)/d(axis) of a perspective-correct attribute: (sum_k p_k a_k - value sum_k p_k) / sum_k r_k,
+    p_k the barycentric planes' slopes along the axis (x: 0, y: 1) and a_k the corner values."""
+    p0, p1, p2 = planes[0][axis], planes[1][axis], planes[2][axis]
+    return (p0 * values[0] + p1 * values[1] + p2 * values[2] - value * (p0 + p1 + p2)) * inverse
+
+
+@njit(cache=True, error_model="numpy")
+def _row_segments(ty, buffers, background, straight, outputs, y):
+    """A row's bookkeeping before it is shaded; returns how many segments buffers.segment holds.
+
+    The pixel centre's face (layer 0) decides the pixel's depth, object id and
+    normal, written here for background; its share of the pixel's samples
+    is counted (1 with one sample: layer 0 is then the only one), and each
+    other face among the samples gets a segment of its own with its share. A
+    row's runs of one centre face (or background) come first. Background's
+    share goes into the row's colour here (none when `straight`).
+    """
+    depth, object_id, normals = outputs.depth, outputs.object_id, outputs.normals
+    vis, empty, rgb, covered, share = buffers.vis, buffers.empty, buffers.rgb, buffers.covered, buffers.share
+    segment, segment_weight = buffers.segment, buffers.segment_weight
+    layers, _, width = vis.shape
+    samples = layers - 1 if layers > 1 else 1
+    want_normals = normals.size > 0
+    count = 0
+    start = 0
+    while start < width:
+        f = -1 if empty[start >> TILE_SHIFT] else vis[0, ty, start]
+        end = start + 1
+        while end < width and (-1 if empty[end >> TILE_SHIFT] else vis[0, ty, end]) == f:
+            end += 1
+        if f < 0:
+            for x in range(start, end):
+                depth[y, x] = 0.0
+                object_id[y, x] = -1
+            if want_normals:
+                for x in range(start, end):
+                    normals[y, x, 0] = 0.0
+                    normals[y, x, 1] = 0.0
+                    normals[y, x, 2] = 0.0
+        else:
+            segment[count, 0] = start
+            segment[count, 1] = end
+            segment[count, 2] = f
+            segment_weight[count] = -1.0
+            count += 1
+        start = end
+    inverse = 1.0 / samples
+    for x in range(width):
+        rgb[x, 0] = rgb[x, 1] = rgb[x, 2] = 0.0
+        tile_empty = empty[x >> TILE_SHIFT]
+        centre = -1 if tile_empty else vis[0, ty, x]
+        if layers == 1:
+            covered[x] = 1 if centre >= 0 else 0
+            share[x] = 1.0
+        else:
+            own = 0
+            hit = 0
+            first = count
+            for layer in range(1, layers):
+                g = -1 if tile_empty else vis[layer, ty, x]
+                if g < 0:
+                    continue
+                hit += 1
+                if g == centre:
+                    own += 1
+                    continue
+                # another face: one segment per face of the pixel, counting its samples
+                seen = False
+                for k in range(first, count):
+                    if segment[k, 2] == g:
+                        segment_weight[k] += inverse
+                        seen = True
+                if not seen:
+                    segment[count, 0] = x
+                    segment[count, 1] = x + 1
+                    segment[count, 2] = g
+                    segment_weight[count] = inverse
+                    count += 1
+            covered[x] = hit
+            share[x] = own * inverse
+        if not straight:
+            background_share = (samples - covered[x]) * inverse
+            if background_share > 0.0:
+                rgb[x, 0] += background_share * background[0]
+                rgb[x, 1] += background_share * background[1]
+                rgb[x, 2] += background_share * background[2]
+    return count
+
+
+@njit(cache=True, error_model="numpy")
+def _write_row(buffers, frame, outputs, y):
+    """The row's colour and alpha as written: encoded, and with straight alpha divided by the coverage."""
+    color, alpha = outputs.color, outputs.alpha
+    rgb, covered = buffers.rgb, buffers.covered
+    layers = buffers.vis.shape[0]
+    samples = layers - 1 if layers > 1 else 1
+    srgb, straight = frame.srgb, frame.straight
+    for x in range(rgb.shape[0]):
+        c = covered[x]
+        scale = samples / c if straight and c > 0 else 1.0
+        color[y, x, 0] = _encoded(scale * rgb[x, 0], srgb)
+        color[y, x, 1] = _encoded(scale * rgb[x, 1], srgb)
+        color[y, x, 2] = _encoded(scale * rgb[x, 2], srgb)
+        alpha[y, x] = (255 * c + samples // 2) // samples
+
+
+@njit(cache=True, error_model="numpy")
+def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
+    """Shade band `band` from its rasterized buffers into `outputs`, row by row.
 
     Rows are written left to right across the image, as memory is laid out
-    (tile by tile, the same writes took three times as long here). Pixels of
-    one object whose kernel is lit per pixel are gathered into `batch` (up to
-    BATCH at a time, within a row) and lit together.
+    (tile by tile, the same writes took three times as long here). A row is
+    shaded segment by segment (_row_segments): each run of pixels whose centre
+    shows one face, then each other face a pixel's samples show. A face is
+    shaded once per pixel, at the pixel centre (its attributes extrapolated
+    when the centre is outside it, the normal renormalised), as OpenGL does
+    without sample shading; its colour counts for its share of the pixel's
+    samples. The face's data is read and branched on once a segment. Pixels
+    of one object whose kernel is lit per pixel or modulated are gathered
+    into `batch` (up to BATCH at a time, within a row) and coloured together
+    (_flush).
     """
-    color, depth, object_id, normals = outputs
+    depth, object_id, normals = outputs.depth, outputs.object_id, outputs.normals
     height, width = depth.shape
     want_normals = normals.size > 0
     y0 = band * TILE
     # the arrays are taken out of their tuples once (see the per-pixel helpers)
-    faces, face_object = geometry.faces, geometry.face_object
-    eye_position, eye_normal, lit = vertices.eye_position, vertices.eye_normal, vertices.lit
+    geometry, materials = frame.geometry, frame.materials
+    faces, face_object, uv, colors = geometry.faces, geometry.face_object, geometry.uv, geometry.colors
+    eye_position, eye_normal, lit, lit_specular = (vertices.eye_position, vertices.eye_normal, vertices.lit,
+                                                   vertices.lit_specular)
     plane, face_back = setup.face_bary, setup.face_back
-    kernels, diffuse = materials.kernel, materials.diffuse
-    zbuf, vis, empty, column = buffers.zbuf, buffers.vis, buffers.empty, buffers.column
+    kernels, diffuse, textures = materials.kernel, materials.diffuse, materials.texture
+    zbuf, vis, column, weight = buffers.zbuf, buffers.vis, buffers.column, buffers.weight
+    rgb, share = buffers.rgb, buffers.share
+    segment, segment_weight = buffers.segment, buffers.segment_weight
     px, py, pz, bnx, bny, bnz = batch.px, batch.py, batch.pz, batch.nx, batch.ny, batch.nz
-    bg0 = _unorm8(background[0])
-    bg1 = _unorm8(background[1])
-    bg2 = _unorm8(background[2])
+    su, sv, du_dx, dv_dx, du_dy, dv_dy = surface.u, surface.v, surface.du_dx, surface.dv_dx, surface.du_dy, \
+        surface.dv_dy
+    cr, cg, cb, sr, sg, sb = surface.cr, surface.cg, surface.cb, surface.sr, surface.sg, surface.sb
+    has_colors = colors.shape[0] > 0
     third = 1.0 / 3.0
     for ty in range(min(TILE, height - y0)):
         y = y0 + ty
         cy = y + 0.5
+        segments = _row_segments(ty, buffers, frame.background, frame.straight, outputs, y)
         # not plain 0 and -1: a literal reaching light_batch would compile it a second time for that constant
         n = np.int64(0)
         batch_object = np.int64(-1)
-        for x in range(width):
-            f = -1 if empty[x >> TILE_SHIFT] else vis[ty, x]
-            if f < 0:
-                color[y, x, 0] = bg0
-                color[y, x, 1] = bg1
-                color[y, x, 2] = bg2
-                depth[y, x] = 0.0
-                object_id[y, x] = -1
-                if want_normals:
-                    normals[y, x, 0] = 0.0
-                    normals[y, x, 1] = 0.0
-                    normals[y, x, 2] = 0.0
-                continue
-            cx = x + 0.5
-            r0 = plane[f, 0, 0] * cx + plane[f, 0, 1] * cy + plane[f, 0, 2]
-            r1 = plane[f, 1, 0] * cx + plane[f, 1, 1] * cy + plane[f, 1, 2]
-            r2 = plane[f, 2, 0] * cx + plane[f, 2, 1] * cy + plane[f, 2, 2]
-            inverse = 1.0 / (r0 + r1 + r2)
-            if abs(inverse) < math.inf:
-                weights = (r0 * inverse, r1 * inverse, r2 * inverse)
-            else:
-                # a face degenerate in 3-D (collinear corners) that snapping still gave a
-                # pixel has no barycentrics: it is shaded at its centroid
-                weights = (third, third, third)
+        batch_kernel = np.int64(-1)
+        for k in range(segments):
+            start, end, f = segment[k, 0], segment[k, 1], segment[k, 2]
+            # a run of the centre's face writes the AOVs and counts for each pixel's `share`
+            centre = segment_weight[k] < 0.0
+            planes = ((plane[f, 0, 0], plane[f, 0, 1], plane[f, 0, 2]),
+                      (plane[f, 1, 0], plane[f, 1, 1], plane[f, 1, 2]),
+                      (plane[f, 2, 0], plane[f, 2, 1], plane[f, 2, 2]))
+            (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = planes
             i0 = faces[f, 0]
             i1 = faces[f, 1]
             i2 = faces[f, 2]
             p0 = _row(eye_position, i0)
             p1 = _row(eye_position, i1)
             p2 = _row(eye_position, i2)
+            n0 = _row(eye_normal, i0)
+            n1 = _row(eye_normal, i1)
+            n2 = _row(eye_normal, i2)
             o = face_object[f]
             kernel = kernels[o]
             back = np.int64(face_back[f])
             sign = -1.0 if back else 1.0
-            depth[y, x] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
-            object_id[y, x] = o
-            normal = (0.0, 0.0, 0.0)
-            if kernel == FLAT:
-                normal = _face_normal(p0, p1, p2, sign)
-            elif want_normals or kernel == PHONG or kernel == NORMALS:
-                normal = _smooth_normal(weights, _row(eye_normal, i0), _row(eye_normal, i1), _row(eye_normal, i2),
-                                        sign)
-            if want_normals:
-                normals[y, x, 0] = normal[0]
-                normals[y, x, 1] = normal[1]
-                normals[y, x, 2] = normal[2]
+            flat = kernel == FLAT or kernel == FLAT_MOD
+            face_normal = centroid = (0.0, 0.0, 0.0)
+            if flat:
+                face_normal = _face_normal(p0, p1, p2, sign)
+                centroid = _blend((third, third, third), p0, p1, p2)
             pixel_lit = False
-            for k in PIXEL_LIT:
-                pixel_lit = pixel_lit or kernel == k
-            if pixel_lit:
-                if o != batch_object or n == BATCH:
-                    _flush(n, batch, column, y, batch_object, materials, lights, color)
+            for kk in PIXEL_LIT:
+                pixel_lit = pixel_lit or kernel == kk
+            modulated = False
+            for kk in MODULATED:
+                modulated = modulated or kernel == kk
+            if pixel_lit or modulated:
+                if o != batch_object:
+                    _flush(n, batch, surface, batch_kernel, batch_object, frame)
+                    _add(n, batch, column, weight, rgb)
                     n = 0
                     batch_object = o
-                # flat: once per triangle in effect, at its centroid; phong: at the pixel
-                point = _blend((third, third, third) if kernel == FLAT else weights, p0, p1, p2)
-                px[n], py[n], pz[n] = point
-                bnx[n], bny[n], bnz[n] = normal
-                column[n] = x
-                n += 1
+                    batch_kernel = kernel
+                textured = modulated and textures[o] >= 0
+                # corner values of the modulated kernels: uv, and the vertex colours (a modulated
+                # Gouraud's are its lit k_a, k_d part, times the colours; and its k_s part)
+                u_k = v_k = c_r = c_g = c_b = s_r = s_g = s_b = (0.0, 0.0, 0.0)
+                if textured:
+                    u_k = (uv[i0, 0], uv[i1, 0], uv[i2, 0])
+                    v_k = (uv[i0, 1], uv[i1, 1], uv[i2, 1])
+                if kernel == GOURAUD_MOD:
+                    c_r = (lit[i0, back, 0], lit[i1, back, 0], lit[i2, back, 0])
+                    c_g = (lit[i0, back, 1], lit[i1, back, 1], lit[i2, back, 1])
+                    c_b = (lit[i0, back, 2], lit[i1, back, 2], lit[i2, back, 2])
+                    s_r = (lit_specular[i0, back, 0], lit_specular[i1, back, 0], lit_specular[i2, back, 0])
+                    s_g = (lit_specular[i0, back, 1], lit_specular[i1, back, 1], lit_specular[i2, back, 1])
+                    s_b = (lit_specular[i0, back, 2], lit_specular[i1, back, 2], lit_specular[i2, back, 2])
+                elif has_colors:
+                    c_r = (colors[i0, 0], colors[i1, 0], colors[i2, 0])
+                    c_g = (colors[i0, 1], colors[i1, 1], colors[i2, 1])
+                    c_b = (colors[i0, 2], colors[i1, 2], colors[i2, 2])
+                else:
+                    c_r = c_g = c_b = (1.0, 1.0, 1.0)
+                if kernel == FLAT_MOD:
+                    # flat: the centroid's colour, the mean of the three
+                    mean_r = third * (c_r[0] + c_r[1] + c_r[2])
+                    mean_g = third * (c_g[0] + c_g[1] + c_g[2])
+                    mean_b = third * (c_b[0] + c_b[1] + c_b[2])
+                    c_r, c_g, c_b = (mean_r, mean_r, mean_r), (mean_g, mean_g, mean_g), (mean_b, mean_b, mean_b)
+                x = start
+                while x < end:
+                    if n == BATCH:
+                        _flush(n, batch, surface, batch_kernel, batch_object, frame)
+                        _add(n, batch, column, weight, rgb)
+                        n = 0
+                    stop = min(end, x + BATCH - n)
+                    for j in range(stop - x):
+                        cx = x + j + 0.5
+                        r0 = a0 * cx + a1 * cy + a2
+                        r1 = b0 * cx + b1 * cy + b2
+                        r2 = c0 * cx + c1 * cy + c2
+                        weights = _weights(r0, r1, r2)
+                        # flat: once per triangle in effect, at its centroid; phong: at the pixel
+                        normal = face_normal if flat else _smooth_normal(weights, n0, n1, n2, sign)
+                        point = centroid if flat else _blend(weights, p0, p1, p2)
+                        px[n + j], py[n + j], pz[n + j] = point
+                        bnx[n + j], bny[n + j], bnz[n + j] = normal
+                        column[n + j] = x + j
+                        weight[n + j] = share[x + j] if centre else segment_weight[k]
+                        if modulated:
+                            cr[n + j], cg[n + j], cb[n + j] = _blend(weights, (c_r[0], c_g[0], c_b[0]),
+                                                                     (c_r[1], c_g[1], c_b[1]),
+                                                                     (c_r[2], c_g[2], c_b[2]))
+                            sr[n + j], sg[n + j], sb[n + j] = _blend(weights, (s_r[0], s_g[0], s_b[0]),
+                                                                     (s_r[1], s_g[1], s_b[1]),
+                                                                     (s_r[2], s_g[2], s_b[2]))
+                        if textured:
+                            inverse = 1.0 / (r0 + r1 + r2)
+                            inverse = inverse if abs(inverse) < math.inf else 0.0
+                            u = weights[0] * u_k[0] + weights[1] * u_k[1] + weights[2] * u_k[2]
+                            v = weights[0] * v_k[0] + weights[1] * v_k[1] + weights[2] * v_k[2]
+                            su[n + j] = u
+                            sv[n + j] = v
+                            du_dx[n + j] = _derivative(planes, 0, u_k, u, inverse)
+                            dv_dx[n + j] = _derivative(planes, 0, v_k, v, inverse)
+                            du_dy[n + j] = _derivative(planes, 1, u_k, u, inverse)
+                            dv_dy[n + j] = _derivative(planes, 1, v_k, v, inverse)
+                        if centre:
+                            depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                            object_id[y, x + j] = o
+                    if centre and want_normals:
+                        for j in range(stop - x):
+                            normals[y, x + j, 0] = bnx[n + j]
+                            normals[y, x + j, 1] = bny[n + j]
+                            normals[y, x + j, 2] = bnz[n + j]
+                    n += stop - x
+                    x = stop
                 continue
-            if kernel == GOURAUD:
-                r, g, b = _blend(weights, (lit[i0, back, 0], lit[i0, back, 1], lit[i0, back, 2]),
-                                 (lit[i1, back, 0], lit[i1, back, 1], lit[i1, back, 2]),
-                                 (lit[i2, back, 0], lit[i2, back, 1], lit[i2, back, 2]))
-            elif kernel == UNLIT:
-                r, g, b = diffuse[o, 0], diffuse[o, 1], diffuse[o, 2]
-            elif kernel == NORMALS:
-                r, g, b = 0.5 * normal[0] + 0.5, 0.5 * normal[1] + 0.5, 0.5 * normal[2] + 0.5
-            else:  # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from KERNELS)
-                r = g = b = zbuf[ty, x]
-            color[y, x, 0] = _unorm8(r)
-            color[y, x, 1] = _unorm8(g)
-            color[y, x, 2] = _unorm8(b)
-        _flush(n, batch, column, y, batch_object, materials, lights, color)
+            smooth = kernel == NORMALS or want_normals
+            for x in range(start, end):
+                cx = x + 0.5
+                weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
+                normal = _smooth_normal(weights, n0, n1, n2, sign) if smooth else face_normal
+                if centre:
+                    depth[y, x] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                    object_id[y, x] = o
+                    if want_normals:
+                        normals[y, x, 0] = normal[0]
+                        normals[y, x, 1] = normal[1]
+                        normals[y, x, 2] = normal[2]
+                if kernel == GOURAUD:
+                    r, g, b = _blend(weights, (lit[i0, back, 0], lit[i0, back, 1], lit[i0, back, 2]),
+                                     (lit[i1, back, 0], lit[i1, back, 1], lit[i1, back, 2]),
+                                     (lit[i2, back, 0], lit[i2, back, 1], lit[i2, back, 2]))
+                elif kernel == UNLIT:
+                    r, g, b = diffuse[o, 0], diffuse[o, 1], diffuse[o, 2]
+                elif kernel == NORMALS:
+                    r, g, b = 0.5 * normal[0] + 0.5, 0.5 * normal[1] + 0.5, 0.5 * normal[2] + 0.5
+                else:  # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from the tables)
+                    # the window depth where the face was drawn: at the centre, or at its first sample
+                    layer = 0
+                    while vis[layer, ty, x] != f:
+                        layer += 1
+                    r = g = b = zbuf[layer, ty, x]
+                w = share[x] if centre else segment_weight[k]
+                rgb[x, 0] += w * r
+                rgb[x, 1] += w * g
+                rgb[x, 2] += w * b
+        _flush(n, batch, surface, batch_kernel, batch_object, frame)
+        _add(n, batch, column, weight, rgb)
+        _write_row(buffers, frame, outputs, y)
