@@ -5,8 +5,9 @@ sized), then `--rounds` rounds each time one frame of ours (`Renderer.render(sce
 each peer's (a whole frame into a numpy image: clear + draw + read back), the order rotating from round
 to round; the table gives the medians and each ratio peer_ms / our_ms. The peers' images double as a
 check: the share of pixels where the object seen differs from raster's (coverage) and, for a peer that
-shades as raster does (llvmpipe), the largest and 99.9th percentile colour difference over the pixels
-either image draws. A peer that cannot draw a scene says why under the table, and so does one that
+shades as raster does (llvmpipe), the mean, 99.9th percentile and largest colour difference over the
+pixels either image draws. A scene drawn with Renderer options (scenes.OPTIONS: samples, color_space) is
+drawn with the same by each peer, or the peer says it cannot. A peer that cannot draw a scene says why under the table, and so does one that
 draws it differently. B/px is the peak memory a fresh Renderer allocates to draw the frame
 (tracemalloc), per pixel. The JSON holds the table's rows and also every round's times, the median of
 the per-round ratios (paired_ratio), the stage medians (--stages), the sweeps (--plot), the peers'
@@ -94,52 +95,68 @@ def staged_frame(renderer, scene):
     return run
 
 
-def compare_images(frame, peer_colour, peer_ids, compare_colour):
+def compare_images(frame, peer_colour, peer_ids, compare_colour, peer_alpha=None, samples=1):
     """Coverage difference (share of pixels whose object differs) and, if `compare_colour`, colour
-    differences in 1/255."""
+    differences in 1/255 (a pixel's: its largest over the channels) over the pixels either image draws
+    (some sample of);
+    for a multisampled frame with the peer's alpha, the share of pixels whose count of covered samples
+    differs."""
     result = {"coverage_diff": float(np.mean(frame.object_id != peer_ids))}
+    if samples > 1 and peer_alpha is not None:
+        result["sample_coverage_diff"] = float(np.mean(covered_samples(frame.alpha, samples)
+                                                       != covered_samples(peer_alpha, samples)))
     if compare_colour:
         diff = np.abs(frame.color.astype(np.int16) - peer_colour.astype(np.int16)).max(axis=2)
-        drawn = (frame.object_id >= 0) | (peer_ids >= 0)
+        # a multisampled pixel is drawn when some sample is, whatever its centre shows
+        drawn = diff[(frame.object_id >= 0) | (peer_ids >= 0) | (frame.alpha > 0)]
         result.update(max_colour_diff=int(diff.max()),
-                      p999_colour_diff=float(np.percentile(diff[drawn], 99.9)) if drawn.any() else 0.0)
+                      mean_colour_diff=float(drawn.mean()) if drawn.size else 0.0,
+                      p999_colour_diff=float(np.percentile(drawn, 99.9)) if drawn.size else 0.0)
     return result
 
 
-def bytes_per_pixel(scene, width, height):
-    """Peak bytes allocated while a fresh Renderer draws one frame, per pixel."""
+def covered_samples(alpha, samples):
+    """How many of each pixel's `samples` samples are covered, from an (H, W) uint8 alpha of round(255 share)."""
+    return np.rint(alpha.astype(np.float64) * samples / 255.0).astype(np.int32)
+
+
+def bytes_per_pixel(scene, width, height, options):
+    """Peak bytes allocated while a fresh Renderer (of Renderer `options`) draws one frame, per pixel."""
     tracemalloc.start()
     try:
-        Renderer(width, height).render(scene)
+        Renderer(width, height, **options).render(scene)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
     return peak / (width * height)
 
 
-def prepare_peers(peers, scene, width, height, label):
-    """({name: prepared scene}, {name: why that peer cannot draw the scene}) for `peers` ({name: peer})."""
+def prepare_peers(peers, scene, width, height, label, options=None):
+    """({name: prepared scene}, {name: why that peer cannot draw the scene}) for `peers` ({name: peer}), each
+    drawing with Renderer `options` (samples, color_space)."""
     prepared, cannot = {}, {}
     for name, peer in peers.items():
         try:
-            prepared[name] = peer.prepare(scene, width, height)
+            prepared[name] = peer.prepare(scene, width, height, **(options or {}))
         except PeerCannotDraw as exc:
             cannot[name] = str(exc)
             print(f"{label}: {name} cannot draw it: {exc}", file=sys.stderr)
     return prepared, cannot
 
 
-def run_scene(name, scene, width, height, peers, rounds, with_stages):
-    renderer = Renderer(width, height)
-    prepared, cannot = prepare_peers(peers, scene, width, height, name)
+def run_scene(name, scene, width, height, peers, rounds, with_stages, options=None):
+    options = options or {}
+    renderer = Renderer(width, height, **options)
+    prepared, cannot = prepare_peers(peers, scene, width, height, name, options)
     try:
         medians = measure(lambda: renderer.render(scene).color, {n: p.render for n, p in prepared.items()},
                           rounds, staged_frame(renderer, scene) if with_stages else None)
         ours_ms = medians["ms"]["ours"]
         row = {"scene": name, "triangles": scene.triangle_count, "width": width, "height": height,
+               "samples": renderer.samples, "color_space": renderer.color_space,
                "ours_ms": ours_ms, "ours_fps": 1e3 / ours_ms,
-               "bytes_per_pixel": bytes_per_pixel(scene, width, height), "samples_ms": medians["samples"]["ours"],
-               "peers": {}}
+               "bytes_per_pixel": bytes_per_pixel(scene, width, height, options),
+               "samples_ms": medians["samples"]["ours"], "peers": {}}
         frame = renderer.render(scene)
         for peer_name in peers:
             if peer_name in cannot:
@@ -147,10 +164,13 @@ def run_scene(name, scene, width, height, peers, rounds, with_stages):
                 continue
             peer_scene = prepared[peer_name]
             ms = medians["ms"][peer_name]
+            colour = peer_scene.render().copy()
+            # a peer that gives its frame's alpha (llvmpipe) has its multisample coverage checked too
+            alpha = peer_scene.alpha().copy() if hasattr(peer_scene, "alpha") else None
             row["peers"][peer_name] = {
                 "ms": ms, "ratio": ms / ours_ms, "paired_ratio": medians["paired_ratio"][peer_name],
-                **compare_images(frame, peer_scene.render().copy(), peer_scene.object_ids(),
-                                 peers[peer_name].compares_colour),
+                **compare_images(frame, colour, peer_scene.object_ids(), peers[peer_name].compares_colour,
+                                 alpha, renderer.samples),
                 "notes": list(peer_scene.notes), "samples_ms": medians["samples"][peer_name]}
     finally:
         for peer_scene in prepared.values():
@@ -171,7 +191,7 @@ def format_table(rows, peers):
     for name, peer in peers.items():
         header += [f"{name} ms", f"{name}/ours", f"{name} coverage"]
         if peer.compares_colour:
-            header += [f"{name} max diff", f"{name} p99.9 diff"]
+            header += [f"{name} mean diff", f"{name} p99.9 diff", f"{name} max diff"]
     lines = [tuple(header + ["B/px"])]
     remarks = []
     for row in rows:
@@ -183,10 +203,14 @@ def format_table(rows, peers):
             cells += [_cell(result.get("ms"), ".2f"), _cell(result.get("ratio"), ".2f"),
                       "-" if coverage is None else f"{100 * coverage:.4f}%"]
             if peer.compares_colour:
-                cells += [_cell(result.get("max_colour_diff"), "d"), _cell(result.get("p999_colour_diff"), ".1f")]
+                cells += [_cell(result.get("mean_colour_diff"), ".2f"), _cell(result.get("p999_colour_diff"), ".1f"),
+                          _cell(result.get("max_colour_diff"), "d")]
             if "cannot_draw" in result:
                 remarks.append(f"{name} cannot draw {row['scene']}: {result['cannot_draw']}")
             remarks += [f"{name} on {row['scene']}: {note}" for note in result.get("notes", ())]
+            if "sample_coverage_diff" in result:
+                remarks.append(f"{name} on {row['scene']}: the count of covered samples differs on "
+                               f"{100 * result['sample_coverage_diff']:.4f}% of the pixels")
         lines.append(tuple(cells + [_cell(row["bytes_per_pixel"], ".1f")]))
     return "\n".join([_columns(lines)] + remarks)
 
@@ -319,8 +343,10 @@ def main(argv=None):
     for name in args.scenes:
         print(f"{name}: building", file=sys.stderr)
         scene, width, height = scenes.SCENES[name](small=args.small)
-        print(f"{name}: {scene.triangle_count:,} triangles at {width}x{height}, timing", file=sys.stderr)
-        rows.append(run_scene(name, scene, width, height, peers, args.rounds, args.stages))
+        options = scenes.options(name)
+        drawn = "".join(f", {key}={value}" for key, value in options.items())
+        print(f"{name}: {scene.triangle_count:,} triangles at {width}x{height}{drawn}, timing", file=sys.stderr)
+        rows.append(run_scene(name, scene, width, height, peers, args.rounds, args.stages, options))
     result = {
         "command": " ".join(["python -m bench"] + (sys.argv[1:] if argv is None else list(argv))),
         "rounds": args.rounds,

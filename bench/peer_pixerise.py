@@ -1,7 +1,9 @@
 """The pixerise peer: a raster.Scene drawn by pixerise, a NumPy + Numba scanline renderer (PyPI `pixerise`).
 
 The contract is bench/peers.py's: `PixerisePeer()` raises PeerUnavailable without pixerise;
-`prepare(scene, width, height)` converts the scene once, untimed, or raises PeerCannotDraw;
+`prepare(scene, width, height, samples=1, color_space="linear")` converts the scene once, untimed, or raises
+PeerCannotDraw (pixerise has no anti-aliasing: samples must be 1; its colours are never raster's, so the
+color_space changes nothing);
 `PixeriseScene.render()` is one frame, `Renderer.render(scene, GOURAUD)` (clear + transform, cull, clip
 and rasterize every object) and the copy of pixerise's (W, H, 3) canvas into an (H, W, 3) uint8 image;
 `object_ids()` is an untimed second pass with every object in its own colour.
@@ -59,7 +61,9 @@ class PixerisePeer:
         self._pixerise, self._scene = pixerise, scene
         self.version = f"pixerise {metadata.version('pixerise')}, numba {metadata.version('numba')}"
 
-    def prepare(self, scene, width, height):
+    def prepare(self, scene, width, height, samples=1, color_space="linear"):
+        if samples != 1:
+            raise PeerCannotDraw(f"pixerise has no anti-aliasing (one sample per pixel); samples={samples} asked")
         return PixeriseScene(self._pixerise, self._scene, scene, width, height)
 
 

@@ -1,11 +1,13 @@
 """The pyrender peer: a raster.Scene drawn by pyrender's OffscreenRenderer on Mesa's llvmpipe through EGL.
 
 The contract is bench/peers.py's: `PyrenderPeer()` raises PeerUnavailable without pyrender or an EGL
-llvmpipe context; `prepare(scene, width, height)` builds a pyrender.Scene once, untimed, or raises
-PeerCannotDraw; `PyrenderScene.render()` is one frame as a pyrender user has it,
-`OffscreenRenderer.render(scene)`: upload check, clear, draw into pyrender's 4x multisampled framebuffer,
-resolve, and read back colour and depth into numpy (pyrender always returns both, the depth converted to
-linear units in numpy); `object_ids()` is an untimed pass of pyrender's segmentation mode (RenderFlags.SEG,
+llvmpipe context; `prepare(scene, width, height, samples=1, color_space="linear")` builds a pyrender.Scene
+once, untimed, or raises PeerCannotDraw (pyrender always draws 4x multisampled and gamma-encoded: a scene
+asking for samples=1 is drawn 4x all the same, one asking for 2, 8 or 16 is refused, and since its colours
+are never raster's the color_space changes nothing); `PyrenderScene.render()` is one frame as a pyrender
+user has it, `OffscreenRenderer.render(scene)`: upload check, clear, draw into pyrender's 4x multisampled
+framebuffer, resolve, and read back colour and depth into numpy (pyrender always returns both, the depth
+converted to linear units in numpy); `object_ids()` is an untimed pass of pyrender's segmentation mode (RenderFlags.SEG,
 one colour per node, multisampling off).
 
 pyrender pins PyOpenGL 3.1.0, which moderngl does not use, so the two peers share one environment and one
@@ -42,6 +44,7 @@ from raster.shading import KERNELS
 from .peer import PeerCannotDraw, PeerUnavailable, id_colour, object_ids
 
 MAX_LIGHTS = 4  # of each kind: pyrender's MAX_N_LIGHTS
+PYRENDER_SAMPLES = 4  # the multisampling of pyrender's OffscreenRenderer, always on
 LIT_KERNELS = (KERNELS["flat"], KERNELS["gouraud"], KERNELS["phong"])
 
 
@@ -76,7 +79,9 @@ class PyrenderPeer:
                         f"{renderer}, OpenGL {GL.glGetString(GL.GL_VERSION).decode()}")
         self.threads = f"LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}"
 
-    def prepare(self, scene, width, height):
+    def prepare(self, scene, width, height, samples=1, color_space="linear"):
+        if samples not in (1, PYRENDER_SAMPLES):
+            raise PeerCannotDraw(f"pyrender always multisamples {PYRENDER_SAMPLES}x; samples={samples} asked")
         return PyrenderScene(self, scene, width, height)
 
 

@@ -6,6 +6,16 @@
              4 attenuated point lights, 1920x1080
   overdraw   20 large overlapping layers drawn back to front, 1280x720
   sphere_4k  sphere at 3840x2160
+  sphere_4x  sphere with 4x multisample anti-aliasing (Renderer(samples=4))
+  checker    a ground plane to the horizon (640 triangles) under a 256 x 192 texture repeated 40 x 100
+             times, trilinear, Phong, a directional and a point light, 1280x720
+  textured   16 uv spheres of 2,208 triangles: the modulated flat, Gouraud, Phong and unlit kernels with
+             nearest, bilinear and trilinear textures in the repeat, clamp and mirror wraps, half of them
+             with vertex colours too, and a column with vertex colours alone, 1280x720
+  textured_srgb  textured with 4x multisampling and color_space="srgb" (the textures sRGB-decoded)
+
+OPTIONS holds the Renderer keyword arguments a scene is drawn with beside its size (samples,
+color_space), which the peers are given too: `options(name)`.
 
 small=True gives the same scene built from fewer triangles at a thumbnail size: the same code paths in a
 fraction of the time, for CI's single run of the suite.
@@ -18,7 +28,7 @@ import math
 
 import numpy as np
 
-from raster import Camera, Light, Material, Scene, primitives
+from raster import Camera, Light, Material, Mesh, Scene, Texture, primitives
 
 TRIANGLE_COUNTS = (1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000)
 RESOLUTIONS = ((256, 256), (640, 480), (1280, 720), (1920, 1080), (2560, 1440), (3840, 2160))
@@ -132,7 +142,101 @@ def overdraw(small=False):
     return scene, width, height
 
 
-SCENES = {"sphere": sphere, "dense": dense, "many": many, "overdraw": overdraw, "sphere_4k": sphere_4k}
+def texture_image():
+    """A (192, 256, 3) uint8 test card: squares of 32 texels in eight hues, each with a darker 2-texel rim.
+
+    Non-power-of-two in height (192 = 3 x 64: its mipmap reaches a 3 x 4 level, then an odd 1 x 2), coloured
+    so that the channels differ, and with edges at every scale of the mipmap.
+    """
+    y, x = np.mgrid[0:192, 0:256]
+    hue = 2.0 * math.pi * ((x // 32 + 3 * (y // 32)) % 8) / 8.0
+    colour = 0.55 + 0.4 * np.stack([np.cos(hue), np.cos(hue + 2.1), np.cos(hue + 4.2)], axis=-1)
+    rim = ((x % 32) < 2) | ((y % 32) < 2)
+    colour = np.where(rim[..., None], 0.35 * colour, colour)
+    return np.round(255.0 * colour).astype(np.uint8)
+
+
+def textured_sphere(rings, segments, colors=False):
+    """A unit sphere with texture coordinates (u = longitude / 360 degrees, v = 0 at the south pole), its seam
+    and poles split so each vertex has one uv; with colors=True, vertex colours that vary over it."""
+    theta = np.linspace(0.0, math.pi, rings + 1)
+    phi = np.linspace(0.0, 2.0 * math.pi, segments + 1)
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    positions = np.stack([np.sin(t) * np.cos(p), np.cos(t), -np.sin(t) * np.sin(p)], axis=-1).reshape(-1, 3)
+    uv = np.stack([p / (2.0 * math.pi), 1.0 - t / math.pi], axis=-1).reshape(-1, 2)
+    i = np.arange(rings)[:, None] * (segments + 1) + np.arange(segments)[None, :]
+    a, b, c, d = i, i + 1, i + segments + 1, i + segments + 2
+    # no triangle of zero area at the poles: a and b of the first row are the north pole, c and d of the last
+    # the south pole
+    faces = np.concatenate([np.stack([a, c, d], -1)[:-1].reshape(-1, 3), np.stack([a, d, b], -1)[1:].reshape(-1, 3)])
+    corners = positions[faces]
+    inward = np.einsum("ij,ij->i", np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
+                       corners.sum(axis=1)) < 0
+    faces[inward] = faces[inward][:, ::-1]
+    colours = 0.55 + 0.45 * (0.5 + 0.5 * positions[:, [1, 2, 0]]) if colors else None
+    return Mesh(positions, faces, positions, uv=uv, colors=colours)
+
+
+def checker(small=False):
+    """A textured ground plane seen from 1.5 units above it, to the horizon: the texture minified ever more."""
+    width, height = (160, 90) if small else (1280, 720)
+    # x in [-40, 40], z in [-200, 5]; uv = (x, -z) / 2, so the card repeats every 2 units
+    grid = primitives.plane(size=(80.0, 205.0), divisions=(8, 40))
+    positions = grid.positions + (0.0, 0.0, -97.5)
+    ground = Mesh(positions, grid.faces, grid.normals, uv=positions[:, [0, 2]] * (0.5, -0.5))
+    lights = [Light(position=(0.0, 1.0, 0.3, 0.0), ambient=(0.35, 0.35, 0.35), diffuse=(0.6, 0.6, 0.6),
+                    specular=(0.3, 0.3, 0.3)),
+              Light(position=(0.0, 3.0, -2.0, 1.0), diffuse=(0.5, 0.5, 0.4), specular=(0.6, 0.6, 0.5),
+                    attenuation=(1.0, 0.0, 0.1))]
+    scene = Scene(camera=Camera.perspective(40.0, near=0.2, far=300.0, eye=(0.0, 1.5, 4.0), target=(0.0, 0.2, -20.0)),
+                  lights=lights, background=(0.75, 0.85, 1.0))
+    scene.add(ground, Material(ambient=(1.0, 1.0, 1.0), diffuse=(1.0, 1.0, 1.0), specular=(0.5, 0.5, 0.5),
+                               shininess=30.0, diffuse_texture=Texture(texture_image(), filter="trilinear")))
+    return scene, width, height
+
+
+def textured(small=False):
+    """A 4 x 4 grid of textured and vertex-coloured spheres: a row per lit or unlit kernel (phong, gouraud,
+    flat, unlit), a column per filter (nearest, bilinear, trilinear) and one of vertex colours alone.
+
+    The wrap mode cycles along the diagonals, so every filter meets every wrap; the uv is scaled about the
+    texture's centre (u by 3, v by 2), so clamp and mirror show beyond [0, 1].
+    """
+    width, height = (160, 90) if small else (1280, 720)
+    rings, segments = (6, 12) if small else (24, 48)
+    plain, coloured = textured_sphere(rings, segments), textured_sphere(rings, segments, colors=True)
+    scale = np.array([3.0, 2.0])
+    card = texture_image()
+    textures = {(f, w): Texture(card, filter=f, wrap=w) for f in ("nearest", "bilinear", "trilinear")
+                for w in ("repeat", "clamp", "mirror")}
+    lights = [Light(position=(-0.4, 0.6, 1.0, 0.0), ambient=(0.25, 0.25, 0.25), diffuse=(0.75, 0.75, 0.75),
+                    specular=(0.6, 0.6, 0.6)),
+              Light(position=(3.0, 2.0, 2.0, 1.0), diffuse=(0.4, 0.35, 0.3), specular=(0.5, 0.5, 0.5),
+                    attenuation=(1.0, 0.05, 0.01))]
+    scene = Scene(camera=Camera.perspective(FOVY, near=5.0, far=20.0, eye=(0.0, 0.0, 11.0)), lights=lights,
+                  background=(0.12, 0.12, 0.14))
+    for row, shading in enumerate(("phong", "gouraud", "flat", "unlit")):
+        for column, filter_name in enumerate(("nearest", "bilinear", "trilinear", None)):
+            mesh = coloured if filter_name is None or (row + column) % 2 == 0 else plain
+            if filter_name is not None:
+                mesh = Mesh(mesh.positions, mesh.faces, mesh.normals, uv=(mesh.uv - 0.5) * scale + 0.5,
+                            colors=mesh.colors)
+            texture = None if filter_name is None else textures[filter_name, ("repeat", "clamp", "mirror")[(row + column) % 3]]
+            material = Material(ambient=(0.9, 0.9, 0.9), diffuse=(0.9, 0.9, 0.9), specular=(0.4, 0.4, 0.4),
+                                shininess=24.0, shading=shading, diffuse_texture=texture)
+            place = _translate(2.3 * (column - 1.5), 2.3 * (1.5 - row), 0.0)
+            scene.add(mesh, material, place @ _rotate(1, 35.0 * column - 50.0) @ _rotate(0, 20.0 * row - 30.0))
+    return scene, width, height
+
+
+SCENES = {"sphere": sphere, "dense": dense, "many": many, "overdraw": overdraw, "sphere_4k": sphere_4k,
+          "sphere_4x": sphere, "checker": checker, "textured": textured, "textured_srgb": textured}
+OPTIONS = {"sphere_4x": {"samples": 4}, "textured_srgb": {"samples": 4, "color_space": "srgb"}}
+
+
+def options(name):
+    """The Renderer keyword arguments scene `name` is drawn with besides its size (samples, color_space)."""
+    return dict(OPTIONS.get(name, {}))
 
 
 def triangle_sweep(count, width=1280, height=720):

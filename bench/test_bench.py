@@ -6,9 +6,11 @@
 
 The stages are those `Renderer.stages` names. Colour conversion has no stage of its own: the shading
 pass writes the uint8 colour directly, so its cost is inside `shading`. Every installed peer's frames
-(bench/peers.py) are benchmarked too, each checked against raster's image of the scene: the objects
-seen agree but for pixels at edges, and the colours agree (llvmpipe, which shades as raster does) or
-at least the lighting does (the others). No test asserts a time.
+(bench/peers.py) are benchmarked too, each checked against raster's image of the scene, drawn with the
+scene's Renderer options (scenes.OPTIONS: 4x multisampling, sRGB): the objects seen agree but for
+pixels at edges, and the colours agree (llvmpipe, which shades as raster does, within COLOUR's bounds
+for the scene) or at least the lighting does (the others); llvmpipe's multisampled frames cover as many
+samples of each pixel as raster's. No test asserts a time.
 """
 
 import functools
@@ -20,7 +22,8 @@ import pytest
 from raster import Renderer
 
 from . import scenes
-from .__main__ import main, plot
+from .__main__ import covered_samples, main, plot
+from .peer import SAMPLING_DIFFERENCES
 from .peers import PEERS, PeerCannotDraw, PeerUnavailable
 
 STAGES = ("vertex", "clip_setup", "binning", "tiles")
@@ -32,6 +35,21 @@ COVERAGE = {"llvmpipe": (0.001, 1), "pyrender": (0.001, 1), "pixerise": (0.06, 2
 # A peer that does not shade as raster does still lights the same scene: the correlation of its colour
 # channels with raster's, over the pixels both draw (0.81-0.95 on the standard scenes).
 MIN_LIGHTING_CORRELATION = 0.75
+# How far llvmpipe's colours may stray from raster's, per scene (small variants), over the pixels either
+# draws (some sample of), a pixel's difference its largest over the channels in 1/255: (mean, 99.9th
+# percentile, share of pixels more than 2 levels off). Lit, unlit and vertex-coloured pixels agree to a
+# level but at a few silhouette pixels, 1x or 4x (measured: mean <= 0.11, p99.9 <= 1, share <= 0.09%).
+# Textures minified through the mipmap differ more, since llvmpipe takes its level of detail per 2x2 quad
+# from differences and an approximate log2 (peer.SAMPLING_DIFFERENCES), most toward checker's horizon
+# (measured: 1.38, 10, 13.6%); nearest and bilinear textures agree within a level (TEXTURED_EXACT). sRGB
+# adds llvmpipe's approximate sRGB conversions (a level off on 7% of encoded values) and more at the edges,
+# where raster averages samples before clamping them (test_llvmpipe_multisample_clamps_each_sample).
+# Measured: textured 0.20, 5.1, 0.80%; textured_srgb 0.64, 8, 1.17%. The bounds leave a margin of 1.5x.
+COLOUR = {"checker": (2.0, 15.0, 0.20), "textured": (0.4, 8.0, 0.015), "textured_srgb": (1.0, 12.0, 0.02)}
+LIT_COLOUR = (0.25, 1.0, 0.01)
+# Away from edges, the pixels of a textured scene's objects that no trilinear texture covers (nearest,
+# bilinear, vertex colours alone): llvmpipe's within this many levels of raster's (measured: 1)
+TEXTURED_EXACT = 1
 
 
 @functools.lru_cache(maxsize=None)
@@ -66,7 +84,7 @@ def started(name):
 def expected(name, small):
     """The scene's frame from a fresh renderer: what every timed frame must reproduce."""
     scene, width, height = standard(name, small)
-    return Renderer(width, height).render(scene)
+    return Renderer(width, height, **scenes.options(name)).render(scene)
 
 
 def assert_draws_the_scene(color, name, small):
@@ -78,7 +96,7 @@ def assert_draws_the_scene(color, name, small):
 @pytest.mark.parametrize("name", scenes.SCENES)
 def test_frame(benchmark, name):
     scene, width, height = _scene(benchmark, name)
-    renderer = Renderer(width, height)
+    renderer = Renderer(width, height, **scenes.options(name))
     renderer.render(scene)  # warm: compiled code loaded, buffers sized
     benchmark.group = "frame"
     color = benchmark(lambda: renderer.render(scene).color)
@@ -89,7 +107,7 @@ def test_frame(benchmark, name):
 @pytest.mark.parametrize("name", scenes.SCENES)
 def test_stage(benchmark, name, stage):
     scene, width, height = _scene(benchmark, name)
-    renderer = Renderer(width, height)
+    renderer = Renderer(width, height, **scenes.options(name))
     stages = renderer.stages(scene)
     for _, run in stages:  # the earlier stages' outputs are what the timed one reads
         run()
@@ -135,14 +153,16 @@ def assert_lit_alike(color, ids, ours, background):
 def test_peer_frame(benchmark, peer_name, name):
     peer = started(peer_name)
     scene, width, height = _scene(benchmark, name)
+    options = scenes.options(name)
     try:
-        peer_scene = peer.prepare(scene, width, height)
+        peer_scene = peer.prepare(scene, width, height, **options)
     except PeerCannotDraw as exc:
         pytest.skip(f"{peer_name} cannot draw {name}: {exc}")
     try:
         peer_scene.render()  # warm: shaders compiled, kernels loaded, buffers uploaded
         benchmark.group = f"{peer_name} frame"
         color = benchmark(peer_scene.render).copy()
+        alpha = peer_scene.alpha().copy() if hasattr(peer_scene, "alpha") else None
         ids = peer_scene.object_ids()
     finally:
         peer_scene.release()
@@ -150,19 +170,47 @@ def test_peer_frame(benchmark, peer_name, name):
     assert color.shape == ours.color.shape and color.dtype == np.uint8
     assert (ours.object_id >= 0).mean() > 0.05
     assert_coverage_agrees(peer_name, ids, ours.object_id)
+    if alpha is not None:
+        # as many samples of every pixel covered (1x: the pixel centre), the sample positions being raster's
+        samples = options.get("samples", 1)
+        assert np.array_equal(covered_samples(alpha, samples), covered_samples(ours.alpha, samples))
     if peer.compares_colour:
-        # the same picture: colours within a few levels on all but silhouette pixels
-        assert np.mean(np.abs(color.astype(int) - ours.color.astype(int)).max(axis=2) > 2) < 0.01
+        assert_colours_agree(color, ours, ids, COLOUR.get(name, LIT_COLOUR))
+        if name == "textured":
+            assert_untextured_and_unmipmapped_agree(color, ours, scene)
     else:
         assert_lit_alike(color, ids, ours, scene.background)
 
 
+def assert_colours_agree(color, ours, ids, bounds):
+    """Colour differences within (mean, p99.9, share more than 2 levels off) over the pixels either draws."""
+    mean, p999, share = bounds
+    drawn = (ids >= 0) | (ours.object_id >= 0) | (ours.alpha > 0)  # some sample of the pixel is drawn
+    diff = np.abs(color.astype(int) - ours.color.astype(int)).max(axis=2)[drawn]
+    measured = diff.mean(), np.percentile(diff, 99.9), np.mean(diff > 2)
+    assert measured[0] <= mean and measured[1] <= p999 and measured[2] <= share, (
+        f"colour differences: mean {measured[0]:.3f} (bound {mean}), p99.9 {measured[1]:.1f} (bound {p999}), "
+        f"share more than 2 levels off {measured[2]:.2%} (bound {share:.0%})")
+
+
+def assert_untextured_and_unmipmapped_agree(color, ours, scene):
+    """Away from edges, objects with nearest or bilinear textures or vertex colours alone: within TEXTURED_EXACT."""
+    mipmapped = np.array([o.material.diffuse_texture is not None and o.material.diffuse_texture.filter == "trilinear"
+                          for o in scene.objects] + [True])  # [-1]: background, not looked at
+    inside = ~near_an_edge(ours.object_id, 1) & ~mipmapped[ours.object_id]
+    assert inside.mean() > 0.05
+    diff = np.abs(color.astype(int) - ours.color.astype(int)).max(axis=2)
+    assert diff[inside].max() <= TEXTURED_EXACT, f"{np.argwhere(inside & (diff > TEXTURED_EXACT))[:5]}"
+
+
 def test_compare_command(tmp_path, capsys):
     path = tmp_path / "results.json"
-    assert main(["--small", "--scenes", "sphere,many", "--rounds", "1", "--stages", "--json", str(path)]) == 0
+    assert main(["--small", "--scenes", "sphere,many,textured_srgb", "--rounds", "1", "--stages",
+                 "--json", str(path)]) == 0
     result = json.loads(path.read_text())
     rows, machine = result["scenes"], result["machine"]
-    assert [row["scene"] for row in rows] == ["sphere", "many"]
+    assert [row["scene"] for row in rows] == ["sphere", "many", "textured_srgb"]
+    assert [(row["samples"], row["color_space"]) for row in rows] == [(1, "linear")] * 2 + [(4, "srgb")]
     assert list(rows[0]["stages_ms"]) == ["prepare", *STAGES]
     # every peer either ran, with a figure or a reason for each scene, or said why it could not start
     assert sorted([*machine["peers"], *machine["peers_unavailable"]]) == sorted(PEERS)
@@ -176,9 +224,65 @@ def test_compare_command(tmp_path, capsys):
                 assert entry["ms"] > 0 and len(entry["samples_ms"]) == 1
                 assert entry["coverage_diff"] <= COVERAGE[name][0]
                 assert ("p999_colour_diff" in entry) == PEERS[name].compares_colour
+                assert ("mean_colour_diff" in entry) == PEERS[name].compares_colour
+    if "llvmpipe" in machine["peers"]:
+        # the textured, multisampled sRGB scene is drawn alike, every pixel covering as many samples
+        entry = rows[2]["peers"]["llvmpipe"]
+        assert entry["sample_coverage_diff"] == 0.0 and entry["p999_colour_diff"] <= COLOUR["textured_srgb"][1]
+        assert "llvmpipe on textured_srgb: the count of covered samples differs on 0.0000% of the pixels" in out
+        assert any(SAMPLING_DIFFERENCES in note for note in entry["notes"])
+    for name, reason in (("pixerise", "anti-aliasing"), ("pyrender", "textured")):
+        if name in machine["peers"]:
+            assert reason in rows[2]["peers"][name]["cannot_draw"]
     if "pixerise" in machine["peers"]:
         assert "point lights" in rows[1]["peers"]["pixerise"]["cannot_draw"]
         assert f"pixerise cannot draw many: {rows[1]['peers']['pixerise']['cannot_draw']}" in out
+
+
+def test_llvmpipe_multisamples_at_raster_sample_positions():
+    """The peer compares 4x frames only because llvmpipe's 4 sample positions are raster's; it has no other count."""
+    peer = started("llvmpipe")
+    assert peer.check_samples(4) is None
+    scene, width, height = standard("sphere", True)
+    with pytest.raises(PeerCannotDraw, match="samples=2"):
+        peer.prepare(scene, width, height, samples=2)
+
+
+def _overbright_edge():
+    """An unlit quad of colour (2, 0.5, 0.5) over black, its right edge slanting across 8 x 8 pixels."""
+    from raster import Camera, Material, Mesh, Scene
+
+    positions = np.array([[-1, -1, 0], [0.1, -1, 0], [-0.3, 1, 0], [-1, 1, 0]], dtype=float)
+    scene = Scene(camera=Camera.orthographic(-1, 1, -1, 1, 0.1, 10, eye=(0, 0, 1), target=(0, 0, 0)),
+                  background=(0, 0, 0))
+    scene.add(Mesh(positions, [[0, 1, 2], [0, 2, 3]]), Material(diffuse=(2.0, 0.5, 0.5), shading="unlit"))
+    return scene
+
+
+def test_llvmpipe_stores_each_sample_clamped():
+    """What the next test expects is OpenGL's: llvmpipe's edge pixels of a colour beyond 1 are k / 4 of it clamped."""
+    peer = started("llvmpipe")
+    prepared = peer.prepare(_overbright_edge(), 8, 8, samples=4)
+    try:
+        red = prepared.render()[:, :, 0].astype(int)
+        covered = covered_samples(prepared.alpha(), 4)
+    finally:
+        prepared.release()
+    assert set(np.unique(covered)) == {0, 1, 2, 3, 4}
+    assert np.array_equal(red, (255 * covered + 2) // 4)
+
+
+@pytest.mark.xfail(strict=True, reason="raster averages the samples' colours before clamping them to [0, 1], so an "
+                                       "edge of an over-bright colour is too bright (OpenGL clamps each sample)")
+def test_llvmpipe_multisample_clamps_each_sample():
+    """A pixel with k of its 4 samples on a colour beyond 1 over black: OpenGL stores each sample clamped to
+    [0, 1] and averages what is stored, k / 4 (llvmpipe: red 64, 128, 191 at one, two, three samples)."""
+    scene = _overbright_edge()
+    ours = Renderer(8, 8, samples=4).render(scene)
+    covered = covered_samples(ours.alpha, 4)
+    assert set(np.unique(covered)) == {0, 1, 2, 3, 4}
+    # what OpenGL's clamped samples average to, independent of any peer
+    assert np.array_equal(ours.color[:, :, 0], (255 * covered + 2) // 4)
 
 
 def test_compare_command_peer_selection(tmp_path):
