@@ -301,6 +301,9 @@ SAMPLING_DIFFERENCES = (
     "textures sampled as llvmpipe samples them: one level of detail per 2x2 pixel quad, from the "
     "differences of (u, v) across the quad and a piecewise-linear log2 (raster: per pixel, from the exact "
     "derivatives), bilinear weights of 8 bits, (u, v) in float32")
+SRGB_DIFFERENCES = (
+    "sRGB converted by llvmpipe's approximations: texels decoded within 0.0012 of the exact linear value, "
+    "colours encoded within about 0.13 of a level (a level off on 7% of values)")
 
 
 class _GL:
@@ -543,8 +546,8 @@ class PeerScene:
         self._pixels = np.empty((height, width, 4), dtype=np.uint8)
         self.draws, self.id_draws = [], []
         textures = self._upload_textures(scene)
-        if any(t is not None for t in textures):
-            self.notes = (SAMPLING_DIFFERENCES,)
+        self.notes = (((SAMPLING_DIFFERENCES,) if any(t is not None for t in textures) else ())
+                      + ((SRGB_DIFFERENCES,) if srgb else ()))
         if not len(indices):
             return
         vbo, ibo = ctx.buffer(vertices.tobytes()), ctx.buffer(indices.tobytes())

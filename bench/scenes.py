@@ -7,6 +7,7 @@
   overdraw   20 large overlapping layers drawn back to front, 1280x720
   sphere_4k  sphere at 3840x2160
   sphere_4x  sphere with 4x multisample anti-aliasing (Renderer(samples=4))
+  sphere_srgb  sphere with sRGB output (Renderer(color_space="srgb"))
   checker    a ground plane to the horizon (640 triangles) under a 256 x 192 texture repeated 40 x 100
              times, trilinear, Phong, a directional and a point light, 1280x720
   textured   16 uv spheres of 2,208 triangles: the modulated flat, Gouraud, Phong and unlit kernels with
@@ -230,8 +231,10 @@ def textured(small=False):
 
 
 SCENES = {"sphere": sphere, "dense": dense, "many": many, "overdraw": overdraw, "sphere_4k": sphere_4k,
-          "sphere_4x": sphere, "checker": checker, "textured": textured, "textured_srgb": textured}
-OPTIONS = {"sphere_4x": {"samples": 4}, "textured_srgb": {"samples": 4, "color_space": "srgb"}}
+          "sphere_4x": sphere, "sphere_srgb": sphere, "checker": checker, "textured": textured,
+          "textured_srgb": textured}
+OPTIONS = {"sphere_4x": {"samples": 4}, "sphere_srgb": {"color_space": "srgb"},
+           "textured_srgb": {"samples": 4, "color_space": "srgb"}}
 
 
 def options(name):

@@ -42,10 +42,12 @@ MIN_LIGHTING_CORRELATION = 0.75
 # Textures minified through the mipmap differ more, since llvmpipe takes its level of detail per 2x2 quad
 # from differences and an approximate log2 (peer.SAMPLING_DIFFERENCES), most toward checker's horizon
 # (measured: 1.38, 10, 13.6%); nearest and bilinear textures agree within a level (TEXTURED_EXACT). sRGB
-# adds llvmpipe's approximate sRGB conversions (a level off on 7% of encoded values) and more at the edges,
-# where raster averages samples before clamping them (test_llvmpipe_multisample_clamps_each_sample).
-# Measured: textured 0.20, 5.1, 0.80%; textured_srgb 0.64, 8, 1.17%. The bounds leave a margin of 1.5x.
-COLOUR = {"checker": (2.0, 15.0, 0.20), "textured": (0.4, 8.0, 0.015), "textured_srgb": (1.0, 12.0, 0.02)}
+# adds llvmpipe's approximate sRGB conversions (a level off on 7% of encoded values: sphere_srgb 0.27, 1, 0)
+# and more at the edges, where raster averages samples before clamping them
+# (test_llvmpipe_multisample_clamps_each_sample). Measured: textured 0.20, 5.1, 0.80%; textured_srgb
+# 0.64, 8, 1.17%. The bounds leave a margin of about 1.5x.
+COLOUR = {"sphere_srgb": (0.5, 1.0, 0.01), "checker": (2.0, 15.0, 0.20), "textured": (0.4, 8.0, 0.015),
+          "textured_srgb": (1.0, 12.0, 0.02)}
 LIT_COLOUR = (0.25, 1.0, 0.01)
 # Away from edges, the pixels of a textured scene's objects that no trilinear texture covers (nearest,
 # bilinear, vertex colours alone): llvmpipe's within this many levels of raster's (measured: 1)
