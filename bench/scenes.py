@@ -178,13 +178,17 @@ def textured_sphere(rings, segments, colors=False):
     return Mesh(positions, faces, positions, uv=uv, colors=colours)
 
 
+# checker's ground lies in y = 0 with uv = GROUND_UV * (x, z): the card repeats every 2 units
+GROUND_UV = np.array([0.5, -0.5])
+
+
 def checker(small=False):
     """A textured ground plane seen from 1.5 units above it, to the horizon: the texture minified ever more."""
     width, height = (160, 90) if small else (1280, 720)
-    # x in [-40, 40], z in [-200, 5]; uv = (x, -z) / 2, so the card repeats every 2 units
+    # x in [-40, 40], z in [-200, 5]
     grid = primitives.plane(size=(80.0, 205.0), divisions=(8, 40))
     positions = grid.positions + (0.0, 0.0, -97.5)
-    ground = Mesh(positions, grid.faces, grid.normals, uv=positions[:, [0, 2]] * (0.5, -0.5))
+    ground = Mesh(positions, grid.faces, grid.normals, uv=positions[:, [0, 2]] * GROUND_UV)
     lights = [Light(position=(0.0, 1.0, 0.3, 0.0), ambient=(0.35, 0.35, 0.35), diffuse=(0.6, 0.6, 0.6),
                     specular=(0.3, 0.3, 0.3)),
               Light(position=(0.0, 3.0, -2.0, 1.0), diffuse=(0.5, 0.5, 0.4), specular=(0.6, 0.6, 0.5),

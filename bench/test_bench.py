@@ -15,6 +15,8 @@ samples of each pixel as raster's. No test asserts a time.
 
 import functools
 import json
+import pathlib
+import sys
 
 import numpy as np
 import pytest
@@ -285,6 +287,77 @@ def test_llvmpipe_multisample_clamps_each_sample():
     assert set(np.unique(covered)) == {0, 1, 2, 3, 4}
     # what OpenGL's clamped samples average to, independent of any peer
     assert np.array_equal(ours.color[:, :, 0], (255 * covered + 2) // 4)
+
+
+@functools.lru_cache(maxsize=None)
+def reference():
+    """tests/reference.py, raster's float64 twin (its folder put on the path, as pytest does for its own tests)."""
+    folder = str(pathlib.Path(__file__).resolve().parent.parent / "tests")
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    import reference as module
+    return module
+
+
+def ground_uv(scene, width, height, x, y):
+    """(u, v) of checker's ground plane (y = 0) seen through window points (x, y), exactly: a ray from the eye."""
+    window_from_world = scene.camera.clip_from_view(width, height) @ scene.camera.view_from_world
+    ndc = np.stack([2.0 * x / width - 1.0, 1.0 - 2.0 * y / height, np.zeros_like(x), np.ones_like(x)])
+    ends = []
+    for z in (-1.0, 1.0):
+        ndc[2] = z
+        point = np.einsum("ij,j...->i...", np.linalg.inv(window_from_world), ndc)
+        ends.append(point[:3] / point[3])
+    near, far = ends
+    hit = near + near[1] / (near[1] - far[1]) * (far - near)
+    return hit[0] * scenes.GROUND_UV[0], hit[2] * scenes.GROUND_UV[1]
+
+
+def llvmpipe_level_of_detail(scene, width, height, texture):
+    """lambda at each pixel as llvmpipe takes it: one per 2x2 quad, from the differences of (u, v) between the
+    quad's first pixel and the next across and down, lambda = log2(rho^2) / 2 by its piecewise-linear log2,
+    floor(log2 x) - 1 + x / 2^floor(log2 x) (exact at powers of two)."""
+    y, x = np.mgrid[0:height, 0:width].astype(float)
+    qx, qy = x - x % 2 + 0.5, y - y % 2 + 0.5
+    u0, v0 = ground_uv(scene, width, height, qx, qy)
+    rho2 = 0.0
+    for dx, dy in ((1.0, 0.0), (0.0, 1.0)):
+        u1, v1 = ground_uv(scene, width, height, qx + dx, qy + dy)
+        rho2 = np.maximum(rho2, ((u1 - u0) * texture.width) ** 2 + ((v1 - v0) * texture.height) ** 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        exponent = np.floor(np.log2(rho2))
+        return 0.5 * (exponent - 1.0 + rho2 / 2.0 ** exponent)
+
+
+def test_llvmpipe_trilinear_is_raster_sampling_at_llvmpipe_level_of_detail():
+    """checker's ground unlit (its colour the texel): llvmpipe's image is the reference sampler's with
+    llvmpipe's level of detail, to its 8-bit filter weights (with GALLIVM_PERF=no_aos_sampling, which makes
+    llvmpipe filter in float: a level apart on 0.04% of the pixels, equal elsewhere), so the texture, its levels,
+    filter and wrap are raster's, and the level of detail explains the rest: raster's image, at its exact
+    per-pixel lambda, differs from llvmpipe's three times as much."""
+    peer = started("llvmpipe")
+    scene, width, height = scenes.checker(small=True)
+    scene.objects[0].material.shading = "unlit"
+    texture = scene.objects[0].material.diffuse_texture
+    prepared = peer.prepare(scene, width, height)
+    try:
+        theirs = prepared.render().astype(int)
+    finally:
+        prepared.release()
+    ours = Renderer(width, height).render(scene)
+    ground = (ours.object_id == 0) & ~near_an_edge(ours.object_id, 1)
+    assert ground.mean() > 0.3
+    y, x = np.nonzero(ground)
+    u, v = ground_uv(scene, width, height, x + 0.5, y + 0.5)
+    # derivatives that give the reference sampler llvmpipe's lambda
+    scale = 2.0 ** llvmpipe_level_of_detail(scene, width, height, texture)[ground] / texture.width
+    texel = reference().sample_texture(texture, u, v, scale, 0.0 * scale, 0.0 * scale, 0.0 * scale)[:, :3]
+    emulated = np.floor(255.0 * texel + 0.5).astype(int)
+    to_emulated = np.abs(theirs[ground] - emulated).max(axis=1)
+    to_ours = np.abs(theirs[ground] - ours.color[ground].astype(int)).max(axis=1)
+    # measured: within 2 levels, more than 1 on 0.01% of the pixels, mean 0.46 (raster's: max 11, mean 1.33)
+    assert to_emulated.max() <= 2 and np.mean(to_emulated > 1) <= 0.001 and to_emulated.mean() <= 0.7
+    assert to_ours.mean() > 2 * to_emulated.mean()
 
 
 def test_compare_command_peer_selection(tmp_path):
