@@ -7,7 +7,9 @@ to round; the table gives the medians and each ratio peer_ms / our_ms. The peers
 check: the share of pixels where the object seen differs from raster's (coverage) and, for a peer that
 shades as raster does (llvmpipe), the mean, 99.9th percentile and largest colour difference over the
 pixels either image draws. A scene drawn with Renderer options (scenes.OPTIONS: samples, color_space) is
-drawn with the same by each peer, or the peer says it cannot. A peer that cannot draw a scene says why under the table, and so does one that
+drawn with the same by each peer, or the peer says it cannot, and is timed beside its plain twin (the
+same scene without the options, raster's and each peer's) in the same rounds: under the table, what the
+options cost each, the median of the per-round ratios. A peer that cannot draw a scene says why under the table, and so does one that
 draws it differently. B/px is the peak memory a fresh Renderer allocates to draw the frame
 (tracemalloc), per pixel. The JSON holds the table's rows and also every round's times, the median of
 the per-round ratios (paired_ratio), the stage medians (--stages), the sweeps (--plot), the peers'
@@ -148,15 +150,30 @@ def run_scene(name, scene, width, height, peers, rounds, with_stages, options=No
     options = options or {}
     renderer = Renderer(width, height, **options)
     prepared, cannot = prepare_peers(peers, scene, width, height, name, options)
+    draws = {n: p.render for n, p in prepared.items()}
+    # a scene drawn with options is timed beside its plain twin (Renderer(width, height)), by raster and by
+    # each peer, in the same rounds: what the options cost, under one load
+    plain = {}
+    if options:
+        plain_renderer = Renderer(width, height)
+        plain["ours"] = lambda: plain_renderer.render(scene).color
+        plain.update(prepare_peers({n: peers[n] for n in prepared}, scene, width, height, f"{name} plain")[0])
+        draws.update({f"{n} plain": (draw if n == "ours" else draw.render) for n, draw in plain.items()})
     try:
-        medians = measure(lambda: renderer.render(scene).color, {n: p.render for n, p in prepared.items()},
-                          rounds, staged_frame(renderer, scene) if with_stages else None)
+        medians = measure(lambda: renderer.render(scene).color, draws, rounds,
+                          staged_frame(renderer, scene) if with_stages else None)
         ours_ms = medians["ms"]["ours"]
         row = {"scene": name, "triangles": scene.triangle_count, "width": width, "height": height,
-               "samples": renderer.samples, "color_space": renderer.color_space,
+               "samples": renderer.samples, "color_space": renderer.color_space, "options": options,
                "ours_ms": ours_ms, "ours_fps": 1e3 / ours_ms,
                "bytes_per_pixel": bytes_per_pixel(scene, width, height, options),
                "samples_ms": medians["samples"]["ours"], "peers": {}}
+        if plain:
+            row["plain"] = {n: {"ms": medians["ms"][f"{n} plain"], "samples_ms": medians["samples"][f"{n} plain"],
+                                # each round's frame with the options over the one without
+                                "cost": statistics.median(a / b for a, b in zip(medians["samples"][n],
+                                                                                 medians["samples"][f"{n} plain"]))}
+                            for n in plain}
         frame = renderer.render(scene)
         for peer_name in peers:
             if peer_name in cannot:
@@ -173,7 +190,7 @@ def run_scene(name, scene, width, height, peers, rounds, with_stages, options=No
                                  alpha, renderer.samples),
                 "notes": list(peer_scene.notes), "samples_ms": medians["samples"][peer_name]}
     finally:
-        for peer_scene in prepared.values():
+        for peer_scene in [*prepared.values(), *(p for n, p in plain.items() if n != "ours")]:
             peer_scene.release()
     if with_stages:
         row["stages_ms"] = medians["stages"]
@@ -212,6 +229,13 @@ def format_table(rows, peers):
                 remarks.append(f"{name} on {row['scene']}: the count of covered samples differs on "
                                f"{100 * result['sample_coverage_diff']:.4f}% of the pixels")
         lines.append(tuple(cells + [_cell(row["bytes_per_pixel"], ".1f")]))
+        if "plain" in row:
+            what = ", ".join(f"{key}={value!r}" for key, value in row["options"].items())
+            costs = [f"{'raster' if n == 'ours' else n} {p['cost']:.2f}x ({p['ms']:.2f} -> "
+                     f"{row['ours_ms'] if n == 'ours' else row['peers'][n]['ms']:.2f} ms)"
+                     for n, p in row["plain"].items()]
+            remarks.append(f"{row['scene']}: {what} costs {', '.join(costs)}, against the frame without, "
+                           f"in the same rounds")
     return "\n".join([_columns(lines)] + remarks)
 
 

@@ -215,6 +215,10 @@ def test_compare_command(tmp_path, capsys):
     rows, machine = result["scenes"], result["machine"]
     assert [row["scene"] for row in rows] == ["sphere", "many", "textured_srgb"]
     assert [(row["samples"], row["color_space"]) for row in rows] == [(1, "linear")] * 2 + [(4, "srgb")]
+    # the options' cost: textured_srgb timed beside its plain twin, by raster and each peer that draws it
+    assert "plain" not in rows[0] and set(rows[2]["plain"]) == {"ours", *(n for n, e in rows[2]["peers"].items()
+                                                                          if "ms" in e)}
+    assert all(p["ms"] > 0 and p["cost"] > 0 and len(p["samples_ms"]) == 1 for p in rows[2]["plain"].values())
     assert list(rows[0]["stages_ms"]) == ["prepare", *STAGES]
     # every peer either ran, with a figure or a reason for each scene, or said why it could not start
     assert sorted([*machine["peers"], *machine["peers_unavailable"]]) == sorted(PEERS)
@@ -234,6 +238,7 @@ def test_compare_command(tmp_path, capsys):
         entry = rows[2]["peers"]["llvmpipe"]
         assert entry["sample_coverage_diff"] == 0.0 and entry["p999_colour_diff"] <= COLOUR["textured_srgb"][1]
         assert "llvmpipe on textured_srgb: the count of covered samples differs on 0.0000% of the pixels" in out
+        assert "textured_srgb: samples=4, color_space='srgb' costs raster " in out
         assert any(SAMPLING_DIFFERENCES in note for note in entry["notes"])
     for name, reason in (("pixerise", "anti-aliasing"), ("pyrender", "textured")):
         if name in machine["peers"]:
