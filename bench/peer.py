@@ -410,7 +410,8 @@ class Peer:
             expected = np.array(SAMPLE_POSITIONS[samples]) / 16.0
             same = positions.shape == expected.shape and np.allclose(positions, expected)
             self._sample_checks[samples] = None if same else (
-                f"llvmpipe's {len(positions)} sample positions {positions.tolist()} are not raster's {expected.tolist()}")
+                f"llvmpipe's {len(positions)} sample positions {positions.tolist()} are not raster's "
+                f"{expected.tolist()}")
         return self._sample_checks[samples]
 
     def program(self, kernel, lights, textured):

@@ -226,7 +226,8 @@ def textured(small=False):
             if filter_name is not None:
                 mesh = Mesh(mesh.positions, mesh.faces, mesh.normals, uv=(mesh.uv - 0.5) * scale + 0.5,
                             colors=mesh.colors)
-            texture = None if filter_name is None else textures[filter_name, ("repeat", "clamp", "mirror")[(row + column) % 3]]
+            wrap = ("repeat", "clamp", "mirror")[(row + column) % 3]
+            texture = None if filter_name is None else textures[filter_name, wrap]
             material = Material(ambient=(0.9, 0.9, 0.9), diffuse=(0.9, 0.9, 0.9), specular=(0.4, 0.4, 0.4),
                                 shininess=24.0, shading=shading, diffuse_texture=texture)
             place = _translate(2.3 * (column - 1.5), 2.3 * (1.5 - row), 0.0)
