@@ -12,8 +12,9 @@ one colour per node, multisampling off).
 
 pyrender pins PyOpenGL 3.1.0, which moderngl does not use, so the two peers share one environment and one
 process. They share Mesa's EGL display too: pyrender's `OffscreenRenderer.delete()` terminates it, which
-would take the llvmpipe peer's context with it, so this peer keeps one renderer for the life of the
-process and resizes it per scene; each side makes its own context current before it draws.
+would take the llvmpipe peer's context with it, so this module keeps one renderer for the life of the
+process, however many PyrenderPeers are made, and resizes it per scene; each side makes its own context
+current before it draws.
 
 What pyrender is given, and what it computes differently from raster:
 - Geometry: each object's mesh as one pyrender primitive placed by the object's transform; a flat object's
@@ -33,6 +34,7 @@ What pyrender is given, and what it computes differently from raster:
   culls back faces of double-sided objects too, so a double-sided object cannot be checked and is refused.
 """
 
+import functools
 import math
 import os
 from importlib import metadata
@@ -48,6 +50,19 @@ PYRENDER_SAMPLES = 4  # the multisampling of pyrender's OffscreenRenderer, alway
 LIT_KERNELS = (KERNELS["flat"], KERNELS["gouraud"], KERNELS["phong"])
 
 
+@functools.lru_cache(maxsize=None)
+def _offscreen_renderer():
+    """pyrender's OffscreenRenderer, with the GL renderer and version it draws with: one for the process,
+    whatever the number of PyrenderPeers. Deleting one, as collecting it does, terminates the EGL display
+    that every context in the process shares, and the llvmpipe peer's context then draws garbage without
+    an error."""
+    import pyrender
+    from OpenGL import GL
+
+    renderer = pyrender.OffscreenRenderer(1, 1)
+    return renderer, GL.glGetString(GL.GL_RENDERER).decode(), GL.glGetString(GL.GL_VERSION).decode()
+
+
 class PyrenderPeer:
     """pyrender's offscreen renderer on llvmpipe; `prepare(scene, width, height)` gives a PyrenderScene."""
 
@@ -61,7 +76,6 @@ class PyrenderPeer:
         os.environ["LP_NUM_THREADS"] = "2"
         try:
             import pyrender
-            from OpenGL import GL
         except ImportError as exc:
             raise PeerUnavailable("pyrender is not installed (pip install -e '.[peers]')" if exc.name == "pyrender"
                                   else f"pyrender does not import: {exc}") from None
@@ -69,14 +83,13 @@ class PyrenderPeer:
             raise PeerUnavailable(f"pyrender does not import: {exc}") from None
         self.pyrender = pyrender
         try:
-            self._renderer = pyrender.OffscreenRenderer(1, 1)
+            self._renderer, renderer, version = _offscreen_renderer()
         except Exception as exc:
             raise PeerUnavailable(f"pyrender has no EGL context: {exc}") from None
-        renderer = GL.glGetString(GL.GL_RENDERER).decode()
         if "llvmpipe" not in renderer:
             raise PeerUnavailable(f"EGL gave pyrender {renderer!r}, not Mesa's llvmpipe")
         self.version = (f"pyrender {metadata.version('pyrender')}, PyOpenGL {metadata.version('PyOpenGL')}, "
-                        f"{renderer}, OpenGL {GL.glGetString(GL.GL_VERSION).decode()}")
+                        f"{renderer}, OpenGL {version}")
         self.threads = f"LP_NUM_THREADS={os.environ['LP_NUM_THREADS']}"
 
     def prepare(self, scene, width, height, samples=1, color_space="linear"):

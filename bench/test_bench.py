@@ -14,6 +14,7 @@ samples of each pixel as raster's. No test asserts a time.
 """
 
 import functools
+import gc
 import json
 import pathlib
 import sys
@@ -281,8 +282,9 @@ def test_llvmpipe_stores_each_sample_clamped():
     assert np.array_equal(red, (255 * covered + 2) // 4)
 
 
-@pytest.mark.xfail(strict=True, reason="raster averages the samples' colours before clamping them to [0, 1], so an "
-                                       "edge of an over-bright colour is too bright (OpenGL clamps each sample)")
+@pytest.mark.xfail(strict=True, reason="raster (and tests/reference.py's render_samples) average the samples' colours "
+                                       "before clamping them to [0, 1], so an edge of an over-bright colour is too "
+                                       "bright (OpenGL clamps each sample)")
 def test_llvmpipe_multisample_clamps_each_sample():
     """A pixel with k of its 4 samples on a colour beyond 1 over black: OpenGL stores each sample clamped to
     [0, 1] and averages what is stored, k / 4 (llvmpipe: red 64, 128, 191 at one, two, three samples)."""
@@ -363,6 +365,27 @@ def test_llvmpipe_trilinear_is_raster_sampling_at_llvmpipe_level_of_detail():
     # measured: within 2 levels, more than 1 on 0.01% of the pixels, mean 0.46 (raster's: max 11, mean 1.33)
     assert to_emulated.max() <= 2 and np.mean(to_emulated > 1) <= 0.001 and to_emulated.mean() <= 0.7
     assert to_ours.mean() > 2 * to_emulated.mean()
+
+
+def test_llvmpipe_draws_alike_after_a_pyrender_peer_is_dropped():
+    """A pyrender renderer deleted terminates the EGL display the llvmpipe peer's context lives on, which
+    then draws garbage without an error: every PyrenderPeer shares one renderer, kept for the process."""
+    peer = started("llvmpipe")
+    if _start("pyrender")[0] is None:
+        pytest.skip("pyrender unavailable")
+    scene, width, height = standard("sphere", True)
+
+    def frame():
+        prepared = peer.prepare(scene, width, height)
+        try:
+            return prepared.render().copy()
+        finally:
+            prepared.release()
+
+    before = frame()
+    PEERS["pyrender"]()  # made and dropped at once
+    gc.collect()
+    assert np.array_equal(frame(), before)
 
 
 def test_compare_command_peer_selection(tmp_path):
