@@ -259,6 +259,10 @@ void main() {
 }
 """
 
+# every row of raster's kernel table has its branch in the fragment shader (one not drawn fails to compile)
+assert all(f"KERNEL == {kernel.name.upper()}{'_MODULATED' if kernel.modulated else ''}\n" in _FRAGMENT
+           for kernel in KERNEL_TABLE), "a kernel of raster's KERNEL_TABLE without its GLSL branch"
+
 _ID_VERTEX = """
 void main() {
     place();
