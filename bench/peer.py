@@ -12,10 +12,10 @@ matrices, materials and eye-space lights of `Scene.pack_frame`, so both renderer
 Textures: each distinct Texture is one GL texture, GL_RGBA8 (GL_SRGB8_ALPHA8 for color_space="srgb":
 decoded to linear before filtering, as raster does), every mipmap level raster built uploaded with its
 own glTexImage2D(level=k) rather than glGenerateMipmap, so that only the sampling is compared. Filters:
-nearest GL_NEAREST, bilinear GL_LINEAR (level 0 only: GL_TEXTURE_MAX_LEVEL 0), trilinear
+nearest GL_NEAREST and bilinear GL_LINEAR (both on level 0 alone: GL_TEXTURE_MAX_LEVEL 0), trilinear
 GL_LINEAR_MIPMAP_LINEAR minification and GL_LINEAR magnification; wraps repeat, clamp and mirror
 GL_REPEAT, GL_CLAMP_TO_EDGE and GL_MIRRORED_REPEAT. llvmpipe samples its own way within what OpenGL
-allows (see `sampling_differences`), so textured colours agree less closely than lit ones.
+allows (SAMPLING_DIFFERENCES, SRGB_DIFFERENCES), so textured colours agree less closely than lit ones.
 
 Frames go to an RGBA8 colour buffer (GL_SRGB8_ALPHA8 with GL_FRAMEBUFFER_SRGB for color_space="srgb")
 with a 24-bit depth buffer: GL_LESS, back faces culled unless the object is double-sided, round(255
