@@ -9,7 +9,9 @@ shades as raster does (llvmpipe), the mean, 99.9th percentile and largest colour
 pixels either image draws. A scene drawn with Renderer options (scenes.OPTIONS: samples, color_space) is
 drawn with the same by each peer, or the peer says it cannot, and is timed beside its plain twin (the
 same scene without the options, raster's and each peer's) in the same rounds: under the table, what the
-options cost each, the median of the per-round ratios. A peer that cannot draw a scene says why under the table, and so does one that
+options cost each, the median of the per-round ratios. A scene whose lights cast shadows (no peer draws
+them) is timed likewise beside its twin without, and also with every shadow map drawn again each frame.
+A peer that cannot draw a scene says why under the table, and so does one that
 draws it differently. B/px is the peak memory a fresh Renderer allocates to draw the frame
 (tracemalloc), per pixel. The JSON holds the table's rows and also every round's times, the median of
 the per-round ratios (paired_ratio), the stage medians (--stages), the sweeps (--plot), the peers'
@@ -23,6 +25,7 @@ versions and the load average before and after: other work on the machine shows 
 """
 
 import argparse
+import itertools
 import json
 import os
 import statistics
@@ -151,14 +154,31 @@ def run_scene(name, scene, width, height, peers, rounds, with_stages, options=No
     renderer = Renderer(width, height, **options)
     prepared, cannot = prepare_peers(peers, scene, width, height, name, options)
     draws = {n: p.render for n, p in prepared.items()}
-    # a scene drawn with options is timed beside its plain twin (Renderer(width, height)), by raster and by
-    # each peer, in the same rounds: what the options cost, under one load
+    # a scene drawn with options is timed beside its plain twin (Renderer(width, height)), and one whose
+    # lights cast shadows beside the same scene without, by raster and by each peer, in the same rounds:
+    # what the options or the shadows cost, under one load
     plain = {}
-    if options:
-        plain_renderer = Renderer(width, height)
-        plain["ours"] = lambda: plain_renderer.render(scene).color
-        plain.update(prepare_peers({n: peers[n] for n in prepared}, scene, width, height, f"{name} plain")[0])
+    shadowed = any(light.shadows for light in scene.lights)
+    if options or shadowed:
+        plain_scene, plain_options = (scenes.copy(scene, shadows=False), options) if shadowed else (scene, {})
+        plain_renderer = Renderer(width, height, **plain_options)
+        plain["ours"] = lambda: plain_renderer.render(plain_scene).color
+        plain.update(prepare_peers({n: peers[n] for n in prepared}, plain_scene, width, height, f"{name} plain",
+                                   plain_options)[0])
         draws.update({f"{n} plain": (draw if n == "ours" else draw.render) for n, draw in plain.items()})
+    if shadowed:
+        # and with every map drawn again each frame, as when a light or an object moves: each frame nudges
+        # the lights by a part in 10^9
+        moving, moving_renderer = scenes.copy(scene), Renderer(width, height, **options)
+        places = [(light, np.array(light.position)) for light in moving.lights]
+        frames = itertools.count()
+
+        def redrawn():
+            scale = np.array([1.0, 1.0, 1.0 + 1e-9 * (next(frames) % 2), 1.0])
+            for light, position in places:
+                light.position = position * scale
+            return moving_renderer.render(moving).color
+        draws["ours redrawn"] = redrawn
     try:
         medians = measure(lambda: renderer.render(scene).color, draws, rounds,
                           staged_frame(renderer, scene) if with_stages else None)
@@ -168,6 +188,10 @@ def run_scene(name, scene, width, height, peers, rounds, with_stages, options=No
                "ours_ms": ours_ms, "ours_fps": 1e3 / ours_ms,
                "bytes_per_pixel": bytes_per_pixel(scene, width, height, options),
                "samples_ms": medians["samples"]["ours"], "peers": {}}
+        if shadowed:
+            row["redrawn"] = {"ms": medians["ms"]["ours redrawn"], "samples_ms": medians["samples"]["ours redrawn"],
+                              "cost": statistics.median(a / b for a, b in zip(medians["samples"]["ours redrawn"],
+                                                                              medians["samples"]["ours plain"]))}
         if plain:
             row["plain"] = {n: {"ms": medians["ms"][f"{n} plain"], "samples_ms": medians["samples"][f"{n} plain"],
                                 # each round's frame with the options over the one without
@@ -231,11 +255,17 @@ def format_table(rows, peers):
         lines.append(tuple(cells + [_cell(row["bytes_per_pixel"], ".1f")]))
         if "plain" in row:
             what = ", ".join(f"{key}={value!r}" for key, value in row["options"].items())
+            if "redrawn" in row:
+                what = "shadows, their maps kept from frame to frame,"
             costs = [f"{'raster' if n == 'ours' else n} {p['cost']:.2f}x ({p['ms']:.2f} -> "
                      f"{row['ours_ms'] if n == 'ours' else row['peers'][n]['ms']:.2f} ms)"
                      for n, p in row["plain"].items()]
             remarks.append(f"{row['scene']}: {what} costs {', '.join(costs)}, against the frame without, "
                            f"in the same rounds")
+        if "redrawn" in row:
+            remarks.append(f"{row['scene']}: shadows, their maps drawn again every frame (a moving light), cost raster "
+                           f"{row['redrawn']['cost']:.2f}x ({row['plain']['ours']['ms']:.2f} -> "
+                           f"{row['redrawn']['ms']:.2f} ms)")
     return "\n".join([_columns(lines)] + remarks)
 
 

@@ -279,6 +279,11 @@ void main() {
 """
 
 
+
+def casts_shadows(scene):
+    """Does a light of `scene` cast shadows (which no peer draws: the frame would not be raster's)?"""
+    return any(light.shadows for light in scene.lights)
+
 class PeerUnavailable(RuntimeError):
     """The peer cannot run on this machine; the message says why."""
 
@@ -445,6 +450,8 @@ class Peer:
         reason = self.check_samples(samples)
         if reason:
             raise PeerCannotDraw(reason)
+        if casts_shadows(scene):
+            raise PeerCannotDraw("its lights cast shadows: this peer draws no shadow maps")
         with self.ctx:
             try:
                 return PeerScene(self, scene, width, height, samples, color_space == "srgb")

@@ -38,7 +38,7 @@ import numpy as np
 
 from raster.shading import KERNELS
 
-from .peer import PeerCannotDraw, PeerUnavailable, id_colour, object_ids
+from .peer import PeerCannotDraw, PeerUnavailable, casts_shadows, id_colour, object_ids
 
 # raster's eye space (x right, y up, looking down -z) into pixerise's camera space (looking down +z)
 PIXERISE_FROM_VIEW = np.diag([1.0, 1.0, -1.0])
@@ -64,6 +64,8 @@ class PixerisePeer:
     def prepare(self, scene, width, height, samples=1, color_space="linear"):
         if samples != 1:
             raise PeerCannotDraw(f"pixerise has no anti-aliasing (one sample per pixel); samples={samples} asked")
+        if casts_shadows(scene):
+            raise PeerCannotDraw("pixerise has no shadows")
         return PixeriseScene(self._pixerise, self._scene, scene, width, height)
 
 

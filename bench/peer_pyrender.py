@@ -43,7 +43,7 @@ import numpy as np
 
 from raster.shading import KERNELS
 
-from .peer import PeerCannotDraw, PeerUnavailable, id_colour, object_ids
+from .peer import PeerCannotDraw, PeerUnavailable, casts_shadows, id_colour, object_ids
 
 MAX_LIGHTS = 4  # of each kind: pyrender's MAX_N_LIGHTS
 PYRENDER_SAMPLES = 4  # the multisampling of pyrender's OffscreenRenderer, always on
@@ -95,6 +95,9 @@ class PyrenderPeer:
     def prepare(self, scene, width, height, samples=1, color_space="linear"):
         if samples not in (1, PYRENDER_SAMPLES):
             raise PeerCannotDraw(f"pyrender always multisamples {PYRENDER_SAMPLES}x; samples={samples} asked")
+        if casts_shadows(scene):
+            # its directional and spot shadows are not raster's fit, cube maps and filter
+            raise PeerCannotDraw("its lights cast shadows: pyrender's are not raster's maps and filter")
         return PyrenderScene(self, scene, width, height)
 
 

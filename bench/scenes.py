@@ -14,6 +14,8 @@
              nearest, bilinear and trilinear textures in the repeat, clamp and mirror wraps, half of them
              with vertex colours too, and a column with vertex colours alone, 1280x720
   textured_srgb  textured with 4x multisampling and color_space="srgb" (the textures sRGB-decoded)
+  shadows    scenes/shadows.toml (a sphere, a torus and a box on a floor, 7,828 triangles) under a directional
+             and a point light casting shadows (2048-texel maps: one, and a cube of six), 1280x720
 
 OPTIONS holds the Renderer keyword arguments a scene is drawn with beside its size (samples,
 color_space), which the peers are given too: `options(name)`.
@@ -26,10 +28,13 @@ The plots sweep `triangle_sweep` (the sphere scene with a UV sphere of about N t
 """
 
 import math
+import pathlib
 
 import numpy as np
 
-from raster import Camera, Light, Material, Mesh, Scene, Texture, primitives
+from raster import Camera, Light, Material, Mesh, Scene, Texture, load_scene, primitives
+
+GALLERY = pathlib.Path(__file__).resolve().parent.parent / "scenes"
 
 TRIANGLE_COUNTS = (1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000)
 RESOLUTIONS = ((256, 256), (640, 480), (1280, 720), (1920, 1080), (2560, 1440), (3840, 2160))
@@ -235,9 +240,31 @@ def textured(small=False):
     return scene, width, height
 
 
+def shadows(small=False):
+    """The gallery's shadow scene; small: 192x120 with 256-texel maps."""
+    scene, _, _ = load_scene(GALLERY / "shadows.toml")
+    if small:
+        for light in scene.lights:
+            light.shadow_resolution = 256
+    return (scene, 192, 120) if small else (scene, 1280, 720)
+
+
+def copy(scene, shadows=True):
+    """A copy of `scene` with lights of its own, which cast no shadows unless `shadows` (and theirs do)."""
+    copy = Scene(camera=scene.camera, background=scene.background,
+                 lights=[Light(position=light.position, ambient=light.ambient, diffuse=light.diffuse,
+                               specular=light.specular, attenuation=light.attenuation, space=light.space,
+                               shadows=shadows and light.shadows, shadow_resolution=light.shadow_resolution,
+                               shadow_softness=light.shadow_softness)
+                         for light in scene.lights])
+    for o in scene.objects:
+        copy.add(o.mesh, o.material, o.transform)
+    return copy
+
+
 SCENES = {"sphere": sphere, "dense": dense, "many": many, "overdraw": overdraw, "sphere_4k": sphere_4k,
           "sphere_4x": sphere, "sphere_srgb": sphere, "checker": checker, "textured": textured,
-          "textured_srgb": textured}
+          "textured_srgb": textured, "shadows": shadows}
 OPTIONS = {"sphere_4x": {"samples": 4}, "sphere_srgb": {"color_space": "srgb"},
            "textured_srgb": {"samples": 4, "color_space": "srgb"}}
 

@@ -282,9 +282,6 @@ def test_llvmpipe_stores_each_sample_clamped():
     assert np.array_equal(red, (255 * covered + 2) // 4)
 
 
-@pytest.mark.xfail(strict=True, reason="raster (and tests/reference.py's render_samples) average the samples' colours "
-                                       "before clamping them to [0, 1], so an edge of an over-bright colour is too "
-                                       "bright (OpenGL clamps each sample)")
 def test_llvmpipe_multisample_clamps_each_sample():
     """A pixel with k of its 4 samples on a colour beyond 1 over black: OpenGL stores each sample clamped to
     [0, 1] and averages what is stored, k / 4 (llvmpipe: red 64, 128, 191 at one, two, three samples)."""
@@ -416,3 +413,24 @@ def test_plot(tmp_path):
     paths = plot({"triangles": points, "resolution": points}, str(tmp_path))
     assert all((tmp_path / name).stat().st_size > 0 for name in ("time_vs_triangles.png", "time_vs_resolution.png"))
     assert len(paths) == 2
+
+
+def test_compare_command_times_shadows_beside_the_scene_without(tmp_path, capsys):
+    path = tmp_path / "results.json"
+    assert main(["--small", "--scenes", "shadows", "--rounds", "2", "--json", str(path)]) == 0
+    row = json.loads(path.read_text())["scenes"][0]
+    # no peer draws shadow maps: each says so; raster's cost is against its own frame without, and redrawing
+    assert all("shadow" in entry["cannot_draw"] for entry in row["peers"].values())
+    assert set(row["plain"]) == {"ours"} and row["plain"]["ours"]["cost"] > 0 and row["redrawn"]["cost"] > 0
+    assert len(row["redrawn"]["samples_ms"]) == 2
+    out = capsys.readouterr().out
+    assert "shadows: shadows, their maps kept from frame to frame, costs raster " in out
+    assert "shadows: shadows, their maps drawn again every frame (a moving light), cost raster " in out
+
+
+def test_the_shadows_scene_differs_from_its_twin_without():
+    scene, width, height = scenes.shadows(small=True)
+    assert all(light.shadows for light in scene.lights)
+    assert not any(light.shadows for light in scenes.copy(scene, shadows=False).lights)
+    plain = Renderer(width, height).render(scenes.copy(scene, shadows=False)).color
+    assert not np.array_equal(Renderer(width, height).render(scene).color, plain)  # the shadows show

@@ -2,7 +2,7 @@
 
 `Frame` holds the render's outputs as plain arrays, row 0 at the top:
   color     (H, W, 3) uint8    round(255 * clamp(colour, 0, 1)), no gamma (sRGB-encoded when the renderer's
-                               color_space is "srgb"); the average of the pixel's samples' colours
+                               color_space is "srgb"); the average of the pixel's samples' colours, each clamped
   alpha     (H, W)    uint8    the share of the pixel's samples some face covers, round(255 share)
   depth     (H, W)    float32  eye-space distance along the view axis, 0.0 where nothing was drawn
   object_id (H, W)    int32    index of the object seen (Scene.add's return), -1 for background

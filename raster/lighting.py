@@ -180,8 +180,10 @@ def light_batch(n, batch, o, materials, lights, split, only):
         shadow = lights.shadow[i]
         if (only >= 0 and i != only) or (only == UNSHADOWED and shadow >= 0):
             continue
-        # a shadow-casting light's terms times its visibility, when all are asked for; 1 for the others
-        seen = visibility[shadow if only == ALL_LIGHTS and shadow >= 0 else visibility.shape[0] - 1]
+        # a shadow-casting light's terms times its visibility, when all are asked for (a loop-invariant test:
+        # the loop is compiled twice, a light casting none costs what it did before shadows)
+        shadowed = only == ALL_LIGHTS and shadow >= 0
+        seen = visibility[shadow if shadowed else visibility.shape[0] - 1]
         # the light's values as scalars: a helper given arrays costs reference-count updates per point
         kind = lights.kind[i]
         light = (lights.position[i, 0], lights.position[i, 1], lights.position[i, 2])
@@ -196,8 +198,9 @@ def light_batch(n, batch, o, materials, lights, split, only):
             view = normalize(-px[j], -py[j], -pz[j])
             fd, fs = light_terms((px[j], py[j], pz[j]), (nx[j], ny[j], nz[j]), view, kind, light, attenuation, model,
                                  shininess)
-            fd *= seen[j]
-            fs *= seen[j]
+            if shadowed:
+                fd *= seen[j]
+                fs *= seen[j]
             if split:
                 out_r[j] += kd_r * fd
                 out_g[j] += kd_g * fd

@@ -52,7 +52,7 @@ class Renderer:
 
     samples: 1 (the lecture's one sample per pixel), 2, 4, 8 or 16: multisample anti-aliasing at the
     standard sample positions (rasterize.SAMPLE_POSITIONS), each face shaded once per pixel at its
-    centre and the pixel's colour the average of its samples'. color_space: "linear" (the lecture's:
+    centre and the pixel's colour the average of its samples' (each clamped to [0, 1]). color_space: "linear" (the lecture's:
     round(255 clamp(c))) or "srgb" (lighting in linear light, the output sRGB-encoded, diffuse textures
     sRGB-decoded). alpha: a frame's colour for compositing: an edge pixel's colour is that of its covered
     samples only, and background pixels are black (with frame.alpha 0); else it is the average over

@@ -260,12 +260,19 @@ def _flush(n, batch, surface, kernel, o, frame):
 
 @njit(cache=True, inline="always")
 def _add(n, batch, column, weight, rgb):
-    """Add each batched pixel's colour, times its share of the pixel, to the row's colour."""
+    """Add each batched pixel's colour, clamped, times its share of the pixel, to the row's colour."""
     for j in range(n):
         x = column[j]
-        rgb[x, 0] += weight[j] * batch.r[j]
-        rgb[x, 1] += weight[j] * batch.g[j]
-        rgb[x, 2] += weight[j] * batch.b[j]
+        rgb[x, 0] += weight[j] * _clamp01(batch.r[j])
+        rgb[x, 1] += weight[j] * _clamp01(batch.g[j])
+        rgb[x, 2] += weight[j] * _clamp01(batch.b[j])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _clamp01(value):
+    """A colour as a sample holds it: OpenGL clamps each sample's colour to [0, 1] before the samples are
+    averaged (with one sample, the clamp the output applies anyway)."""
+    return min(max(value, 0.0), 1.0)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -377,8 +384,16 @@ def _write_row(buffers, frame, outputs, y):
     layers = buffers.vis.shape[0]
     samples = layers - 1 if layers > 1 else 1
     srgb, straight = frame.srgb, frame.straight
+    # a pixel of background alone is the background's colour, encoded once a row
+    background_r = _encoded(frame.background[0], srgb)
+    background_g = _encoded(frame.background[1], srgb)
+    background_b = _encoded(frame.background[2], srgb)
     for x in range(rgb.shape[0]):
         c = covered[x]
+        if c == 0 and not straight:
+            color[y, x, 0], color[y, x, 1], color[y, x, 2] = background_r, background_g, background_b
+            alpha[y, x] = 0
+            continue
         scale = samples / c if straight and c > 0 else 1.0
         color[y, x, 0] = _encoded(scale * rgb[x, 0], srgb)
         color[y, x, 1] = _encoded(scale * rgb[x, 1], srgb)
@@ -594,9 +609,9 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                         layer += 1
                     r = g = b = zbuf[layer, ty, x]
                 w = share[x] if centre else segment_weight[k]
-                rgb[x, 0] += w * r
-                rgb[x, 1] += w * g
-                rgb[x, 2] += w * b
+                rgb[x, 0] += w * _clamp01(r)
+                rgb[x, 1] += w * _clamp01(g)
+                rgb[x, 2] += w * _clamp01(b)
         _flush(n, batch, surface, batch_kernel, batch_object, frame)
         _add(n, batch, column, weight, rgb)
         _write_row(buffers, frame, outputs, y)

@@ -132,9 +132,21 @@ class ShadowCache:
         self._maps = {}  # light index -> (key, depth maps (count, R, R) float32)
         self._renderers = {}  # resolution -> Renderer drawing maps of that size
         self._packed = (None, None)  # the lights' keys and their maps packed together (Shadows.depth)
+        self._none = None  # the Shadows of a frame without shadow-casting lights
 
     def pack(self, scene, geometry, view_from_world, clip_from_view, make_renderer):
         """layout.Shadows for this frame (Lights.shadow gives each light's index in it)."""
+        if not any(light.shadows for light in scene.lights):
+            # nothing to draw or look up: a frame without shadows pays for none of this
+            self._maps.clear()
+            self._packed = (None, None)
+            if self._none is None:
+                self._none = Shadows(
+                    depth=np.full((0, 1, 1), np.inf, dtype=np.float32), map_from_eye=np.zeros((0, 4, 4)),
+                    kind=np.zeros(0, dtype=np.int32), near=np.zeros(0), far=np.zeros(0),
+                    size=np.zeros(0, dtype=np.int64), softness=np.zeros(0), first=np.zeros(0, dtype=np.int64),
+                    world_from_eye=np.eye(3), eye_light=np.zeros((0, 3)))
+            return self._none, {}
         bounds = world_bounds(scene)
         world_from_eye = np.linalg.inv(view_from_world)
         world_from_object = np.array([o.transform for o in scene.objects]).reshape(-1, 4, 4)

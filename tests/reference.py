@@ -587,8 +587,9 @@ def render_samples(scene, width, height, samples=1, color_space="linear", alpha=
             at_centre = np.all(np.stack([centre.object_id[rows, cols], centre.face_id[rows, cols],
                                          centre.back[rows, cols]], axis=1) == key, axis=1)
             depth = np.where(at_centre, centre.window_depth[rows, cols], zbuf[rows, cols])
-            linear[rows, cols] += face_colour(scene, vertices, lights, key, rows, cols, width, height, depth,
-                                              decode)
+            # each sample holds its colour clamped to [0, 1], as an 8-bit colour buffer does, before the average
+            linear[rows, cols] += np.clip(face_colour(scene, vertices, lights, key, rows, cols, width, height,
+                                                      depth, decode), 0.0, 1.0)
     if alpha:
         linear = np.divide(linear, covered[:, :, None], out=np.zeros_like(linear), where=covered[:, :, None] > 0)
     else:

@@ -126,6 +126,19 @@ def test_a_half_covered_pixel_is_the_average_of_its_samples():
     assert frame.color[8, 5].tolist() == [255, 0, 0] and frame.color[8, 3].tolist() == [0, 0, 255]
 
 
+@pytest.mark.parametrize("colour", [(3.0, 0.5, 0.0), (1.5, 1.5, 1.5)])
+def test_each_sample_is_clamped_before_the_average(colour):
+    # an over-bright colour over black: a half-covered pixel is half the clamped colour,
+    # as OpenGL stores each sample in an 8-bit buffer before it resolves them, not the average clamped
+    scene = _edge_scene(4.5)
+    scene.background = (0.0, 0.0, 0.0)
+    scene.objects[0].material = Material(diffuse=colour, shading="unlit")
+    frame = raster.render(scene, 16, 16, samples=4)
+    expected = np.floor(255 * np.clip(colour, 0, 1) * 0.5 + 0.5).astype(int).tolist()
+    assert frame.color[8, 4].tolist() == expected  # two of the four samples
+    assert np.array_equal(frame.color, reference.render_samples(scene, 16, 16, 4).color)
+
+
 def test_with_alpha_an_edge_pixel_keeps_its_own_colour():
     frame = raster.render(_edge_scene(4.5), 16, 16, samples=4, alpha=True)
     assert frame.color[8, 4].tolist() == [255, 0, 0]
