@@ -407,6 +407,30 @@ def test_a_mesh_file_opens_framed_and_can_switch_to_face_normals(tmp_path):
     assert rows[-1] - rows[0] > HEIGHT / 3
 
 
+def test_a_lights_shadows_switch_off_and_on_and_are_saved(tmp_path):
+    shadows_scene = ROOT / "scenes" / "shadows.toml"
+    with ServerThread(open_input(str(shadows_scene)), refine_delay=0.03) as running:
+        async def scenario():
+            async with Tab(running.url) as tab:
+                await tab.change(type="resize", width=WIDTH, height=HEIGHT)
+                _, with_shadows = await tab.still()
+                _, without = await tab.still(await tab.change(type="light", light=0, shadows=False))
+                # another change to the light keeps its shadow settings (the lamp's softness 2)
+                await tab.change(type="light", light=1, diffuse=[0.6, 0.5, 0.3])
+                await tab.send(type="save_scene")
+                return with_shadows, without, (await tab.next("file"))["text"], tab.state
+
+        with_shadows, without, text, state = run(scenario())
+    assert [light["shadows"] for light in state["lights"]] == [False, True]
+    scene, _, _ = raster.load_scene(shadows_scene)
+    np.testing.assert_array_equal(raster.render(scene, WIDTH, HEIGHT).color, with_shadows)
+    scene.lights[0].shadows = False
+    np.testing.assert_array_equal(raster.render(scene, WIDTH, HEIGHT).color, without)
+    assert not np.array_equal(with_shadows, without)
+    saved = tomllib.loads(text)["lights"]
+    assert [(light["shadows"], light["shadow_softness"]) for light in saved] == [(False, 1.0), (True, 2.0)]
+
+
 # ---------------------------------------------------------------- the command
 
 def _start(*arguments):

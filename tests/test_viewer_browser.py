@@ -142,6 +142,13 @@ def test_the_panel_changes_subdivisions_light_and_what_is_shown(page):
     x, y, z, w = state(page)["lights"][0]["position"]
     assert w == 0 and x < 0 and math.isclose(x * x + y * y + z * z, 1.0, rel_tol=1e-4)
     assert not np.array_equal(before, canvas_pixels(page))
+    # the light's shadows checkbox (a lone sphere casts on nothing: only the state shows it)
+    version = state(page)["version"]
+    checkbox = page.find_element(By.CSS_SELECTOR, "[data-light='0'] [data-control=shadows]")
+    assert not checkbox.is_selected()
+    checkbox.click()
+    still(page, after=version)
+    assert state(page)["lights"][0]["shadows"] is True and checkbox.is_selected()
     version = state(page)["version"]
     Select(page.find_element(By.ID, "aov")).select_by_value("depth")
     header = still(page, after=version)

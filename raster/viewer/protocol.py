@@ -14,7 +14,7 @@ once the motion stops).
   reset                                 the camera of the input again
   material   object, shading?, model?, shininess?, ambient?, diffuse?, specular?, double_sided?
   mesh       object, subdivisions?, normals?     rebuild a primitive or reload a mesh file's normals
-  light      light, enabled?, position?, space?, ambient?, diffuse?, specular?, attenuation?
+  light      light, enabled?, position?, space?, ambient?, diffuse?, specular?, attenuation?, shadows?
   display    aov?, samples?             what is shown: color, depth, normals, ids; anti-aliasing samples
   ack        seq                        the frame numbered seq is on screen: the next may be sent
   save_image                            answered with a PNG of the current view at full size
@@ -111,7 +111,7 @@ MESSAGES = {
     "light": ({"light": _index}, {
         "enabled": _boolean, "position": _numbers(4, _number(-MAX_COORDINATE, MAX_COORDINATE)),
         "space": _choice(SPACES), "ambient": _colour, "diffuse": _colour, "specular": _colour,
-        "attenuation": _colour}),
+        "attenuation": _colour, "shadows": _boolean}),
     "display": ({}, {"aov": _choice(AOVS), "samples": _integer(1, 64)}),
     "ack": ({"seq": _integer(0, 1 << 53)}, {}),
     "save_image": ({}, {}),

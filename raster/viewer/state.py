@@ -29,7 +29,8 @@ from .protocol import AOVS, MODELS, MAX_SUBDIVISIONS, SHADINGS, MessageError
 POLE_MARGIN = math.radians(1.0)  # the eye stays this far from the up axis, so up never meets the view direction
 ZOOM_RANGE = (1e-3, 1e3)  # the eye distance (or orthographic extent) as a multiple of the input's
 MATERIAL_FIELDS = ("ambient", "diffuse", "specular", "shininess", "shading", "model", "double_sided")
-LIGHT_FIELDS = ("position", "ambient", "diffuse", "specular", "attenuation", "space")
+LIGHT_FIELDS = ("position", "ambient", "diffuse", "specular", "attenuation", "space", "shadows", "shadow_resolution",
+                "shadow_softness")
 
 
 def _unit(v):

@@ -429,15 +429,20 @@ function buildLight(index, light) {
   });
   const colours = colourInputs(["ambient", "diffuse", "specular"], [light.ambient, light.diffuse, light.specular],
                                (name, rgb, preview) => change({ [name]: rgb }, preview));
+  const shadows = element("input", { type: "checkbox", "data-control": "shadows",
+                                     title: "shadow mapping: what this light cannot see gets only its ambient" });
+  shadows.addEventListener("change", () => change({ shadows: shadows.checked }));
   const positionLabel = element("span", {}, "direction");
   card.append(row("kind", kind), row("space", space),
               element("div", { class: "pad-row" }, pad,
                       element("div", {}, positionLabel, element("div", { class: "triple" }, ...axes))),
-              row("attenuation", element("div", { class: "triple" }, ...attenuation)), colours);
+              row("attenuation", element("div", { class: "triple" }, ...attenuation)), row("shadows", shadows),
+              colours);
   updaters.push((s) => {
     current = s.lights[index];
     card.classList.toggle("off", !current.enabled);
     enabled.checked = current.enabled;
+    shadows.checked = current.shadows;
     const directional = current.position[3] === 0;
     kind.update(directional ? "directional" : "point");
     space.update(current.space);
