@@ -21,7 +21,7 @@ versions and the load average before and after: other work on the machine shows 
   python -m bench --scenes sphere,many --rounds 31 --json out.json
   python -m bench --peers llvmpipe,pixerise    only these peers (--no-peer: none)
   python -m bench --stages                     also the median ms of each pipeline stage
-  python -m bench --plot plots/                also PNGs of time against triangles and resolution
+  python -m bench --plot plots/                also PNGs of time against triangles, resolution and threads
 """
 
 import argparse
@@ -42,6 +42,8 @@ from . import scenes
 from .peers import PEERS, PeerCannotDraw, PeerUnavailable
 
 WARMUP = 2
+# back to back: frames rendered one after another with no pause, as a batch or a viewer renders them
+BACK_TO_BACK_FRAMES = 10
 # llvmpipe's threads spin for a moment after a frame; a short pause before every timed frame keeps them
 # from competing with the frame that follows, ours or a peer's.
 SETTLE = 0.005
@@ -84,6 +86,22 @@ def measure(ours, peers, rounds, stages=None):
     if stages:
         result["stages"] = {name: statistics.median(t[name] for t in stage_times) for name in stage_times[0]}
     return result
+
+
+def back_to_back(draws, rounds):
+    """Median ms per frame of each of `draws` ({name: draw}) rendering BACK_TO_BACK_FRAMES frames in a row
+    with no pause (worker threads stay awake, as in a batch), over rounds that rotate their order."""
+    entries = list(draws.items())
+    times = {name: [] for name, _ in entries}
+    for r in range(rounds):
+        shift = r % len(entries)
+        for name, draw in entries[shift:] + entries[:shift]:
+            time.sleep(SETTLE)
+            start = time.perf_counter()
+            for _ in range(BACK_TO_BACK_FRAMES):
+                draw()
+            times[name].append((time.perf_counter() - start) * 1e3 / BACK_TO_BACK_FRAMES)
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
 def staged_frame(renderer, scene):
@@ -183,9 +201,11 @@ def run_scene(name, scene, width, height, peers, rounds, with_stages, options=No
         medians = measure(lambda: renderer.render(scene).color, draws, rounds,
                           staged_frame(renderer, scene) if with_stages else None)
         ours_ms = medians["ms"]["ours"]
+        in_a_row = back_to_back({"ours": lambda: renderer.render(scene).color,
+                                 **{n: p.render for n, p in prepared.items()}}, max(3, rounds // 3))
         row = {"scene": name, "triangles": scene.triangle_count, "width": width, "height": height,
                "samples": renderer.samples, "color_space": renderer.color_space, "options": options,
-               "ours_ms": ours_ms, "ours_fps": 1e3 / ours_ms,
+               "ours_ms": ours_ms, "ours_fps": 1e3 / ours_ms, "ours_back_to_back_ms": in_a_row["ours"],
                "bytes_per_pixel": bytes_per_pixel(scene, width, height, options),
                "samples_ms": medians["samples"]["ours"], "peers": {}}
         if shadowed:
@@ -210,6 +230,7 @@ def run_scene(name, scene, width, height, peers, rounds, with_stages, options=No
             alpha = peer_scene.alpha().copy() if hasattr(peer_scene, "alpha") else None
             row["peers"][peer_name] = {
                 "ms": ms, "ratio": ms / ours_ms, "paired_ratio": medians["paired_ratio"][peer_name],
+                "back_to_back_ms": in_a_row[peer_name],
                 **compare_images(frame, colour, peer_scene.object_ids(), peers[peer_name].compares_colour,
                                  alpha, renderer.samples),
                 "notes": list(peer_scene.notes), "samples_ms": medians["samples"][peer_name]}
@@ -228,7 +249,7 @@ def _cell(value, spec):
 def format_table(rows, peers):
     """The table of `rows` with columns for each of `peers` ({name: peer}), then what each could not
     draw or drew differently."""
-    header = ["scene", "triangles", "resolution", "ours ms", "ours fps"]
+    header = ["scene", "triangles", "resolution", "ours ms", "ours fps", "ours fps in a row"]
     for name, peer in peers.items():
         header += [f"{name} ms", f"{name}/ours", f"{name} coverage"]
         if peer.compares_colour:
@@ -237,7 +258,8 @@ def format_table(rows, peers):
     remarks = []
     for row in rows:
         cells = [row["scene"], f"{row['triangles']:,}", f"{row['width']}x{row['height']}",
-                 _cell(row["ours_ms"], ".2f"), _cell(row["ours_fps"], ".1f")]
+                 _cell(row["ours_ms"], ".2f"), _cell(row["ours_fps"], ".1f"),
+                 _cell(1e3 / row["ours_back_to_back_ms"], ".1f")]
         for name, peer in peers.items():
             result = row["peers"][name]
             coverage = result.get("coverage_diff")
@@ -253,6 +275,10 @@ def format_table(rows, peers):
                 remarks.append(f"{name} on {row['scene']}: the count of covered samples differs on "
                                f"{100 * result['sample_coverage_diff']:.4f}% of the pixels")
         lines.append(tuple(cells + [_cell(row["bytes_per_pixel"], ".1f")]))
+        in_a_row = [f"{name} {result['back_to_back_ms']:.2f} ms ({result['back_to_back_ms'] / row['ours_back_to_back_ms']:.2f}x)"
+                    for name, result in row["peers"].items() if "back_to_back_ms" in result]
+        remarks.append(f"{row['scene']} in a row: raster {row['ours_back_to_back_ms']:.2f} ms a frame"
+                       + (f", {', '.join(in_a_row)}" if in_a_row else ""))
         if "plain" in row:
             what = ", ".join(f"{key}={value!r}" for key, value in row["options"].items())
             if "redrawn" in row:
@@ -305,6 +331,40 @@ def sweep(builds, peers, rounds):
     return points
 
 
+def thread_sweep(names, rounds, small=False):
+    """Our median ms on each of the scenes `names` (their small variants if `small`) with 1, 2, ... up to
+    num_threads() threads (numba.set_num_threads), the thread counts rotating from round to round."""
+    import numba
+    counts = list(range(1, num_threads() + 1))
+    points = []
+    try:
+        for name in names:
+            print(f"  sweep threads {name}", file=sys.stderr)
+            scene, width, height = scenes.SCENES[name](small=small)
+            renderer = Renderer(width, height, **scenes.options(name))
+            draws = {}
+            for n in counts:
+                def draw(n=n):
+                    numba.set_num_threads(n)
+                    return renderer.render(scene).color
+                draws[n] = draw
+            medians = measure(draws[counts[0]], {n: draws[n] for n in counts[1:]}, rounds)["ms"]
+            ms = {counts[0]: medians["ours"], **{n: medians[n] for n in counts[1:]}}
+            points.append({"scene": name, "ms": ms, "speedup": {n: ms[counts[0]] / ms[n] for n in counts}})
+    finally:
+        numba.set_num_threads(counts[-1])
+    return points
+
+
+def format_threads(points):
+    counts = list(points[0]["ms"])
+    lines = [("scene",) + tuple(f"{n} threads ms" for n in counts) + tuple(f"{n} threads speedup" for n in counts[1:])]
+    for p in points:
+        lines.append((p["scene"],) + tuple(f"{p['ms'][n]:.2f}" for n in counts)
+                     + tuple(f"{p['speedup'][n]:.2f}x" for n in counts[1:]))
+    return "raster's median ms by thread count\n" + _columns(lines)
+
+
 def plot(sweeps, directory):
     import matplotlib
     matplotlib.use("Agg")
@@ -340,6 +400,22 @@ def plot(sweeps, directory):
         figure.savefig(path, dpi=120)
         plt.close(figure)
         paths.append(path)
+    points = sweeps["threads"]
+    figure, axes = plt.subplots(figsize=(7, 4.5))
+    for p in points:
+        axes.plot(list(p["speedup"]), list(p["speedup"].values()), "o-", label=p["scene"])
+    counts = list(points[0]["speedup"])
+    axes.plot(counts, counts, "k:", label="linear")
+    axes.set_xticks(counts)
+    axes.set_xlabel("threads (numba.set_num_threads)")
+    axes.set_ylabel("speedup over one thread (median ms)")
+    axes.grid(True, alpha=0.3)
+    axes.legend()
+    path = os.path.join(directory, "time_vs_threads.png")
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    plt.close(figure)
+    paths.append(path)
     return paths
 
 
@@ -350,7 +426,8 @@ def parse_args(argv):
     parser.add_argument("--rounds", type=int, default=21, help="timed rounds per scene (default 21)")
     parser.add_argument("--json", default="bench-results.json", metavar="PATH",
                         help="where to write the results as JSON (default bench-results.json)")
-    parser.add_argument("--plot", metavar="DIR", help="also sweep triangles and resolution and write PNG plots to DIR")
+    parser.add_argument("--plot", metavar="DIR",
+                        help="also sweep triangles, resolution and threads and write PNG plots to DIR")
     parser.add_argument("--sweep-rounds", type=int, default=5, help="timed rounds per sweep point (default 5)")
     parser.add_argument("--stages", action="store_true", help="also time each pipeline stage")
     parser.add_argument("--peers", default=",".join(PEERS),
@@ -427,7 +504,10 @@ def main(argv=None):
             "triangles": sweep([(f"{n:,} triangles", lambda n=n: scenes.triangle_sweep(n)) for n in sweep_scenes[0]],
                                peers, args.sweep_rounds),
             "resolution": sweep([(f"{w}x{h}", lambda w=w, h=h: scenes.resolution_sweep(w, h))
-                                 for w, h in sweep_scenes[1]], peers, args.sweep_rounds)}
+                                 for w, h in sweep_scenes[1]], peers, args.sweep_rounds),
+            "threads": thread_sweep(scenes.STANDARD, args.sweep_rounds, args.small)}
+        print()
+        print(format_threads(result["sweeps"]["threads"]))
         for path in plot(result["sweeps"], args.plot):
             print(f"wrote {path}", file=sys.stderr)
     with open(args.json, "w") as out:

@@ -23,9 +23,10 @@ import numpy as np
 import pytest
 
 from raster import Renderer
+from raster.parallel import num_threads
 
 from . import scenes
-from .__main__ import covered_samples, main, plot
+from .__main__ import BACK_TO_BACK_FRAMES, back_to_back, covered_samples, format_threads, main, plot, thread_sweep
 from .peer import SAMPLING_DIFFERENCES
 from .peers import PEERS, PeerCannotDraw, PeerUnavailable
 
@@ -410,9 +411,29 @@ def test_plot(tmp_path):
     pytest.importorskip("matplotlib")
     points = [{"triangles": n, "width": 64 * n, "height": 64, "ours_ms": 1.0 * n,
                "peers_ms": {"llvmpipe": 2.0 * n, "pixerise": None}} for n in (1, 2)]
-    paths = plot({"triangles": points, "resolution": points}, str(tmp_path))
-    assert all((tmp_path / name).stat().st_size > 0 for name in ("time_vs_triangles.png", "time_vs_resolution.png"))
-    assert len(paths) == 2
+    threads = [{"scene": "sphere", "ms": {1: 2.0, 2: 1.1}, "speedup": {1: 1.0, 2: 2.0 / 1.1}}]
+    paths = plot({"triangles": points, "resolution": points, "threads": threads}, str(tmp_path))
+    names = ("time_vs_triangles.png", "time_vs_resolution.png", "time_vs_threads.png")
+    assert all((tmp_path / name).stat().st_size > 0 for name in names)
+    assert len(paths) == 3
+
+
+def test_thread_sweep_times_each_thread_count_and_restores_the_setting():
+    import numba
+    before = num_threads()
+    (point,) = thread_sweep(["sphere"], 1, small=True)
+    assert list(point["ms"]) == list(range(1, before + 1)) and all(ms > 0 for ms in point["ms"].values())
+    assert point["speedup"][1] == 1.0 and num_threads() == before == numba.get_num_threads()
+    assert "sphere" in format_threads([point])
+
+
+def test_back_to_back_draws_each_its_frames_in_a_row_every_round():
+    calls = []
+    ms = back_to_back({"a": lambda: calls.append("a"), "b": lambda: calls.append("b")}, 2)
+    assert set(ms) == {"a", "b"} and all(value >= 0 for value in ms.values())
+    # rounds rotate the order; within a round each draw's frames come one after another
+    frames = BACK_TO_BACK_FRAMES
+    assert calls == ["a"] * frames + ["b"] * frames + ["b"] * frames + ["a"] * frames
 
 
 def test_compare_command_times_shadows_beside_the_scene_without(tmp_path, capsys):

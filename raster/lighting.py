@@ -183,6 +183,7 @@ def light_batch(n, batch, o, materials, lights, split, only):
         # a shadow-casting light's terms times its visibility, when all are asked for (a loop-invariant test:
         # the loop is compiled twice, a light casting none costs what it did before shadows)
         shadowed = only == ALL_LIGHTS and shadow >= 0
+        # the last row of visibility is ones; the loop below stays free of branches so that it vectorises
         seen = visibility[shadow if shadowed else visibility.shape[0] - 1]
         # the light's values as scalars: a helper given arrays costs reference-count updates per point
         kind = lights.kind[i]
@@ -191,24 +192,23 @@ def light_batch(n, batch, o, materials, lights, split, only):
         kd_r = materials.lit_diffuse[o, i, 0]
         kd_g = materials.lit_diffuse[o, i, 1]
         kd_b = materials.lit_diffuse[o, i, 2]
+        # split: the k_s part goes to spec_*, else to out_* (a product by 0 adds exactly nothing)
         ks_r = materials.lit_specular[o, i, 0]
         ks_g = materials.lit_specular[o, i, 1]
         ks_b = materials.lit_specular[o, i, 2]
+        apart = 1.0 if split else 0.0
+        kept = 1.0 - apart
+        ko_r, ko_g, ko_b = kept * ks_r, kept * ks_g, kept * ks_b
+        ka_r, ka_g, ka_b = apart * ks_r, apart * ks_g, apart * ks_b
         for j in range(n):
             view = normalize(-px[j], -py[j], -pz[j])
             fd, fs = light_terms((px[j], py[j], pz[j]), (nx[j], ny[j], nz[j]), view, kind, light, attenuation, model,
                                  shininess)
-            if shadowed:
-                fd *= seen[j]
-                fs *= seen[j]
-            if split:
-                out_r[j] += kd_r * fd
-                out_g[j] += kd_g * fd
-                out_b[j] += kd_b * fd
-                spec_r[j] += ks_r * fs
-                spec_g[j] += ks_g * fs
-                spec_b[j] += ks_b * fs
-            else:
-                out_r[j] += kd_r * fd + ks_r * fs
-                out_g[j] += kd_g * fd + ks_g * fs
-                out_b[j] += kd_b * fd + ks_b * fs
+            fd *= seen[j]
+            fs *= seen[j]
+            out_r[j] += kd_r * fd + ko_r * fs
+            out_g[j] += kd_g * fd + ko_g * fs
+            out_b[j] += kd_b * fd + ko_b * fs
+            spec_r[j] += ka_r * fs
+            spec_g[j] += ka_g * fs
+            spec_b[j] += ka_b * fs

@@ -259,13 +259,38 @@ def _flush(n, batch, surface, kernel, o, frame):
 
 
 @njit(cache=True, inline="always")
-def _add(n, batch, column, weight, rgb):
-    """Add each batched pixel's colour, clamped, times its share of the pixel, to the row's colour."""
+def _add(n, batch, column, weight, rgb, single, outputs, y, srgb):
+    """Add each batched pixel's colour, clamped, times its share of the pixel, to the row's colour; with
+    one sample (`single`), write it to row y of the outputs at once (_put)."""
+    if single:
+        color, alpha = outputs.color, outputs.alpha
+        for j in range(n):
+            _put(color, alpha, y, column[j], batch.r[j], batch.g[j], batch.b[j], srgb)
+        return
     for j in range(n):
         x = column[j]
         rgb[x, 0] += weight[j] * _clamp01(batch.r[j])
         rgb[x, 1] += weight[j] * _clamp01(batch.g[j])
         rgb[x, 2] += weight[j] * _clamp01(batch.b[j])
+
+
+@njit(cache=True, inline="always")
+def _put_normals(normals, y, x, count, batch, n):
+    """The normals AOV of `count` pixels from x on in row y: the batch's normals from entry n on."""
+    for j in range(count):
+        normals[y, x + j, 0] = batch.nx[n + j]
+        normals[y, x + j, 1] = batch.ny[n + j]
+        normals[y, x + j, 2] = batch.nz[n + j]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _put(color, alpha, y, x, r, g, b, srgb):
+    """A pixel covered by one face at its one sample, as _write_row would write it (the sum of its one
+    share, 1 x the clamped colour, is that colour): the row's colour buffer is skipped."""
+    color[y, x, 0] = _encoded(_clamp01(r), srgb)
+    color[y, x, 1] = _encoded(_clamp01(g), srgb)
+    color[y, x, 2] = _encoded(_clamp01(b), srgb)
+    alpha[y, x] = 255
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -294,7 +319,7 @@ def _derivative(planes, axis, values, value, inverse):
 
 
 @njit(cache=True, error_model="numpy")
-def _row_segments(ty, buffers, background, straight, outputs, y):
+def _row_segments(ty, buffers, background, straight, outputs, y, fill):
     """A row's bookkeeping before it is shaded; returns how many segments buffers.segment holds.
 
     The pixel centre's face (layer 0) decides the pixel's depth, object id and
@@ -302,7 +327,9 @@ def _row_segments(ty, buffers, background, straight, outputs, y):
     is counted (1 with one sample: layer 0 is then the only one), and each
     other face among the samples gets a segment of its own with its share. A
     row's runs of one centre face (or background) come first. Background's
-    share goes into the row's colour here (none when `straight`).
+    share goes into the row's colour here (none when `straight`). With one
+    sample a pixel is its centre's face or background, written at once:
+    background pixels get `fill`, the encoded background (or 0), and alpha 0.
     """
     depth, object_id, normals = outputs.depth, outputs.object_id, outputs.normals
     vis, empty, rgb, covered, share = buffers.vis, buffers.empty, buffers.rgb, buffers.covered, buffers.share
@@ -321,6 +348,10 @@ def _row_segments(ty, buffers, background, straight, outputs, y):
             for x in range(start, end):
                 depth[y, x] = 0.0
                 object_id[y, x] = -1
+            if layers == 1:
+                for x in range(start, end):
+                    outputs.color[y, x, 0], outputs.color[y, x, 1], outputs.color[y, x, 2] = fill
+                    outputs.alpha[y, x] = 0
             if want_normals:
                 for x in range(start, end):
                     normals[y, x, 0] = 0.0
@@ -333,6 +364,8 @@ def _row_segments(ty, buffers, background, straight, outputs, y):
             segment_weight[count] = -1.0
             count += 1
         start = end
+    if layers == 1:
+        return count
     inverse = 1.0 / samples
     for x in range(width):
         rgb[x, 0] = rgb[x, 1] = rgb[x, 2] = 0.0
@@ -441,10 +474,15 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
     shadow_lights = frame.shadows.first.shape[0]
     has_colors = colors.shape[0] > 0
     third = 1.0 / 3.0
+    color, alpha, srgb = outputs.color, outputs.alpha, frame.srgb
+    # one sample: each pixel is written as it is shaded, not gathered in the row's colour first
+    single = vis.shape[0] == 1
+    fill = (np.uint8(0), np.uint8(0), np.uint8(0)) if frame.straight else (
+        _encoded(frame.background[0], srgb), _encoded(frame.background[1], srgb), _encoded(frame.background[2], srgb))
     for ty in range(min(TILE, height - y0)):
         y = y0 + ty
         cy = y + 0.5
-        segments = _row_segments(ty, buffers, frame.background, frame.straight, outputs, y)
+        segments = _row_segments(ty, buffers, frame.background, frame.straight, outputs, y, fill)
         # not plain 0 and -1: a literal reaching light_batch would compile it a second time for that constant
         n = np.int64(0)
         batch_object = np.int64(-1)
@@ -482,14 +520,42 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
             for kk in MODULATED:
                 modulated = modulated or kernel == kk
             vertex_lit = kernel == GOURAUD or kernel == GOURAUD_MOD
+            plain = pixel_lit and not modulated and shadow_lights == 0
             # a Gouraud object under a shadow-casting light is batched too: its visibility is looked up there
             if pixel_lit or modulated or (vertex_lit and shadow_lights > 0):
                 if o != batch_object:
                     _flush(n, batch, surface, batch_kernel, batch_object, frame)
-                    _add(n, batch, column, weight, rgb)
+                    _add(n, batch, column, weight, rgb, single, outputs, y, srgb)
                     n = 0
                     batch_object = o
                     batch_kernel = kernel
+                if plain:
+                    # the common case (phong or flat, one material colour, no shadow lookups), apart and
+                    # free of other branches so that it vectorises
+                    x = start
+                    while x < end:
+                        if n == BATCH:
+                            _flush(n, batch, surface, batch_kernel, batch_object, frame)
+                            _add(n, batch, column, weight, rgb, single, outputs, y, srgb)
+                            n = 0
+                        stop = min(end, x + BATCH - n)
+                        for j in range(stop - x):
+                            cx = x + j + 0.5
+                            weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
+                            normal = face_normal if flat else _smooth_normal(weights, n0, n1, n2, sign)
+                            point = centroid if flat else _blend(weights, p0, p1, p2)
+                            px[n + j], py[n + j], pz[n + j] = point
+                            bnx[n + j], bny[n + j], bnz[n + j] = normal
+                            column[n + j] = x + j
+                            weight[n + j] = share[x + j] if centre else segment_weight[k]
+                            if centre:
+                                depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                                object_id[y, x + j] = o
+                        if centre and want_normals:
+                            _put_normals(normals, y, x, stop - x, batch, n)
+                        n += stop - x
+                        x = stop
+                    continue
                 textured = modulated and textures[o] >= 0
                 # corner values of the modulated kernels: uv, and the vertex colours (a modulated
                 # Gouraud's are its lit k_a, k_d part, times the colours; and its k_s part)
@@ -521,7 +587,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                 while x < end:
                     if n == BATCH:
                         _flush(n, batch, surface, batch_kernel, batch_object, frame)
-                        _add(n, batch, column, weight, rgb)
+                        _add(n, batch, column, weight, rgb, single, outputs, y, srgb)
                         n = 0
                     stop = min(end, x + BATCH - n)
                     for j in range(stop - x):
@@ -575,10 +641,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                             depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
                             object_id[y, x + j] = o
                     if centre and want_normals:
-                        for j in range(stop - x):
-                            normals[y, x + j, 0] = bnx[n + j]
-                            normals[y, x + j, 1] = bny[n + j]
-                            normals[y, x + j, 2] = bnz[n + j]
+                        _put_normals(normals, y, x, stop - x, batch, n)
                     n += stop - x
                     x = stop
                 continue
@@ -608,10 +671,14 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                     while vis[layer, ty, x] != f:
                         layer += 1
                     r = g = b = zbuf[layer, ty, x]
+                if single:
+                    _put(color, alpha, y, x, r, g, b, srgb)
+                    continue
                 w = share[x] if centre else segment_weight[k]
                 rgb[x, 0] += w * _clamp01(r)
                 rgb[x, 1] += w * _clamp01(g)
                 rgb[x, 2] += w * _clamp01(b)
         _flush(n, batch, surface, batch_kernel, batch_object, frame)
-        _add(n, batch, column, weight, rgb)
-        _write_row(buffers, frame, outputs, y)
+        _add(n, batch, column, weight, rgb, single, outputs, y, srgb)
+        if not single:
+            _write_row(buffers, frame, outputs, y)

@@ -1,8 +1,7 @@
-"""The gallery's textured scenes show what they are there to show, in the reference (tests/reference.py)
-until the engine draws textures, then in the engine too."""
+"""The gallery's textured scenes show what they are there to show, in the reference (tests/reference.py),
+and the engine draws them as the reference does."""
 
 import pathlib
-import warnings
 
 import pytest
 
@@ -13,9 +12,7 @@ SCENES = pathlib.Path(__file__).resolve().parent.parent / "scenes"
 
 
 def load(name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the engine does not draw textures yet
-        return raster.load_scene(SCENES / f"{name}.toml")
+    return raster.load_scene(SCENES / f"{name}.toml")
 
 
 def test_the_die_is_drawn_with_its_atlas_one_red_pip_in_front():
