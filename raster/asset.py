@@ -25,15 +25,20 @@ that cannot be read) is said in one raster.AssetWarning per file.
 transforms and concatenated, in the first part's material.
 """
 
+import bz2
+import gzip
+import io
 import json
 import os
 import re
 import struct
+import zipfile
 from typing import NamedTuple
 
 import numpy as np
 
 from .errors import MeshError, MeshFileError, RasterTypeError, warn_dropped
+from .inputs import InputError, file_limit, read_input, trimesh_resolver
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, NORMAL_MODES, Mesh, checked_crease_angle, convert_trimesh
 from .validate import choice
@@ -184,50 +189,105 @@ def _read(caller, path, notes):
     """What trimesh loads from `path` (a Scene, Trimesh or other geometry), after checking the file."""
     import trimesh
 
-    if not os.path.exists(path):
-        raise MeshFileError(f"{caller}: no such file: {path}")
-    if os.path.isdir(path):
-        raise MeshFileError(f"{caller}: {path} is a folder, not a mesh file")
     formats = sorted(trimesh.available_formats())
-    if not any(path.lower().endswith("." + f) for f in formats):
-        suffix = os.path.splitext(path)[1]
-        found = f"its suffix {suffix!r} is not one" if suffix else "it has no suffix to tell its format by"
-        raise MeshFileError(f"{caller}: {path} is not in a supported mesh format ({found}); "
-                            f"supported: {', '.join('.' + f for f in formats)}")
-    suffix = path.lower().rsplit(".", 1)[-1]
-    if suffix in ("gltf", "glb"):
-        _check_gltf(caller, path, notes)
+    matching = [f for f in formats if path.lower().endswith("." + f)]
+
+    def check_suffix():
+        if not matching:
+            suffix = os.path.splitext(path)[1]
+            found = f"its suffix {suffix!r} is not one" if suffix else "it has no suffix to tell its format by"
+            raise MeshFileError(f"{caller}: {path} is not in a supported mesh format ({found}); "
+                                f"supported: {', '.join('.' + f for f in formats)}")
+
+    limit = file_limit()
     try:
-        loaded = trimesh.load(path, process=False)
+        data = read_input(path, "a mesh file", limit, check_suffix)
+    except InputError as exc:
+        raise MeshFileError(f"{caller}: {exc}") from None
+    file_type = max(matching, key=len)  # "x.tar.bz2" is a tar.bz2, not a bz2
+    _check_archive(caller, path, file_type, data, limit)
+    if file_type in ("gltf", "glb"):
+        _check_gltf(caller, path, data, limit, notes)
+    # trimesh reads what the file references (buffers, materials, textures) through read_input as well
+    resolver = trimesh_resolver(path, "a file a mesh file references", limit)
+    try:
+        loaded = trimesh.load(io.BytesIO(data), file_type=file_type, resolver=resolver, process=False)
+    except InputError as exc:
+        raise MeshFileError(f"{caller}: cannot read {path}: {exc}") from None
     except Exception as exc:  # trimesh raises many kinds for unreadable files
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise MeshFileError(f"{caller}: cannot read {path}: {reason}") from None
-    if suffix == "obj":
-        _check_mtl(path, loaded, notes)
+    if file_type == "obj":
+        _check_mtl(path, data, loaded, limit, notes)
     return loaded
 
 
-def _gltf_header(path):
-    """The JSON of a .gltf or .glb file, or None when it cannot be parsed (trimesh then says why)."""
+def _check_archive(caller, path, file_type, data, limit):
+    """Refuse an archive whose contents exceed `limit` bytes, before trimesh decompresses any of it.
+
+    A zip's directory declares each member's size (and zipfile reads no more than that); a gzip or bzip2
+    stream declares nothing, so it is decompressed here a chunk at a time, up to the limit, and dropped.
+    An archive that cannot be read is left to trimesh to say why.
+    """
+    if file_type == "zip":
+        try:
+            total = sum(info.file_size for info in zipfile.ZipFile(io.BytesIO(data)).infolist())
+        except (zipfile.BadZipFile, OSError, ValueError):
+            return
+        declared = "its directory declares"
+    elif file_type in ("bz2", "tar.bz2", "tar.gz"):
+        total = 0
+        opener = gzip.GzipFile if file_type == "tar.gz" else bz2.BZ2File
+        try:
+            with opener(fileobj=io.BytesIO(data)) as stream:
+                while total <= limit and (chunk := stream.read(2**20)):
+                    total += len(chunk)
+        except (OSError, EOFError, ValueError):
+            return
+        declared = "it decompresses to more than" if total > limit else ""
+    else:
+        return
+    if total > limit:
+        raise MeshFileError(f"{caller}: {path}: {declared} {total:,} bytes of contents; an archive may hold at "
+                            f"most {limit:,} bytes here (the memory available to parse them)")
+
+
+def _gltf_header(data):
+    """The JSON of a .gltf or .glb file's bytes and the GLB's BIN chunk size (None for a .gltf), or None
+    when it cannot be parsed (trimesh then says why)."""
+    binary = None
     try:
-        with open(path, "rb") as file:
-            data = file.read()
         if data[:4] == b"glTF":
             length, kind = struct.unpack_from("<I4s", data, 12)
             if kind != b"JSON":
                 return None
-            data = data[20:20 + length]
+            end = 20 + length
+            if len(data) >= end + 8:
+                binary = min(struct.unpack_from("<I", data, end)[0], len(data) - end - 8)
+            data = data[20:end]
         header = json.loads(data.decode("utf-8"))
-    except (OSError, ValueError, struct.error):
+    except (ValueError, struct.error, RecursionError):
         return None
-    return header if isinstance(header, dict) else None
+    return (header, binary) if isinstance(header, dict) else None
 
 
-def _check_gltf(caller, path, notes):
-    """Refuse a glTF node graph that is not a forest; note what the file holds that raster does not draw."""
-    header = _gltf_header(path)
-    if header is None:
+def _check_gltf(caller, path, data, limit, notes):
+    """Refuse a glTF node graph that is not a forest, and buffers larger than the file (a GLB's BIN chunk)
+    or `limit`; note what the file holds that raster does not draw."""
+    parsed = _gltf_header(data)
+    if parsed is None:
         return
+    header, binary = parsed
+    buffers = header.get("buffers", [])
+    for i, buffer in enumerate(buffers if isinstance(buffers, list) else []):
+        size = buffer.get("byteLength") if isinstance(buffer, dict) else None
+        if not isinstance(size, int) or isinstance(size, bool):
+            continue  # trimesh reports a malformed buffer
+        embedded = binary is not None and i == 0 and "uri" not in buffer
+        bound, where = (binary, "the file's BIN chunk holds") if embedded else (limit, "a buffer may have here")
+        if not 0 <= size <= bound:
+            raise MeshFileError(f"{caller}: {path}: buffers[{i}].byteLength must be at most {bound:,} ({where}); "
+                                f"got {size:,}")
     nodes = header.get("nodes", [])
     if not isinstance(nodes, list):
         return
@@ -270,30 +330,28 @@ def _check_gltf(caller, path, notes):
                 notes.append("morph targets (dropped)")
 
 
-def _check_mtl(path, loaded, notes):
-    """Note the map_Kd textures an OBJ's MTL names that trimesh could not read, and missing MTL files."""
+def _check_mtl(path, data, loaded, limit, notes):
+    """Note the map_Kd textures an OBJ's MTL names that trimesh could not read, and MTL files that cannot
+    be read (missing, or not a regular file)."""
     import trimesh
 
-    try:
-        with open(path, "rb") as file:
-            text = file.read().decode("utf-8", errors="replace")
-    except OSError:
-        return
+    text = data.decode("utf-8", errors="replace")
     folder = os.path.dirname(path)
     wanted = {}
     for library in re.findall(r"^\s*mtllib\s+(.+?)\s*$", text, flags=re.MULTILINE):
-        mtl = os.path.join(folder, library)
-        if not os.path.isfile(mtl):
-            notes.append(f"mtllib {library}: no such file (materials dropped)")
+        try:
+            mtl = read_input(os.path.join(folder, library), "a material file", limit)
+        except InputError as exc:
+            reason = "no such file" if exc.missing else exc.reason
+            notes.append(f"mtllib {library}: {reason} (materials dropped)")
             continue
-        with open(mtl, "rb") as file:
-            current = None
-            for line in file.read().decode("utf-8", errors="replace").splitlines():
-                words = line.strip().split(None, 1)
-                if len(words) == 2 and words[0] == "newmtl":
-                    current = words[1].strip()
-                elif len(words) == 2 and words[0].lower() == "map_kd" and current is not None:
-                    wanted[current] = words[1].strip().split()[-1]
+        current = None
+        for line in mtl.decode("utf-8", errors="replace").splitlines():
+            words = line.strip().split(None, 1)
+            if len(words) == 2 and words[0] == "newmtl":
+                current = words[1].strip()
+            elif len(words) == 2 and words[0].lower() == "map_kd" and current is not None:
+                wanted[current] = words[1].strip().split()[-1]
     geometries = loaded.geometry.values() if isinstance(loaded, trimesh.Scene) else [loaded]
     for geometry in geometries:
         material = getattr(getattr(geometry, "visual", None), "material", None)

@@ -54,3 +54,10 @@ MAX_SHININESS = 1e6
 MIN_SHADOW_RESOLUTION = 16
 MAX_SHADOW_RESOLUTION = 8192
 MAX_SHADOW_SOFTNESS = 8.0
+# Input files (raster.inputs): a scene file is hand-written TOML, a few kilobytes; 4 MiB leaves room for
+# inline matrices and many objects while a wrong path (a log, a video) is refused at once. A mesh file's
+# parse by trimesh takes up to ~18 times its size at its peak (measured: OFF 18.4, OBJ 7.5, STL 4.1,
+# PLY 3.2, GLB 3.0, an icosphere of 327,680 faces), so a mesh file (or an archive member, a referenced
+# buffer) may be at most the available memory divided by this.
+MAX_SCENE_FILE_BYTES = 4 * 2**20
+PARSE_BYTES_PER_FILE_BYTE = 20

@@ -56,7 +56,9 @@ from . import primitives
 from .camera import Camera
 from .errors import RasterError, SceneFileError
 from .framebuffer import check_size
+from .inputs import InputError, read_input
 from .light import Light
+from .limits import MAX_SCENE_FILE_BYTES
 from .material import Material
 from .asset import AssetPart, load_asset, load_mesh
 from .mesh import NORMAL_MODES, Mesh
@@ -148,14 +150,9 @@ class _Loader:
 
     def read(self):
         try:
-            with open(self.path, "rb") as file:
-                data = file.read()
-        except FileNotFoundError:
-            self.fail(None, "no such scene file")
-        except IsADirectoryError:
-            self.fail(None, "is a folder, not a scene file")
-        except OSError as exc:
-            self.fail(None, f"cannot read: {exc.strerror}")
+            data = read_input(self.path, "a scene file", MAX_SCENE_FILE_BYTES)
+        except InputError as exc:
+            self.fail(None, "no such scene file" if exc.missing else exc.reason)
         try:
             text = data.decode("utf-8")
         except UnicodeDecodeError as exc:

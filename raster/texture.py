@@ -47,6 +47,7 @@ import os
 import numpy as np
 
 from .errors import RasterTypeError, TextureError
+from .inputs import InputError, file_limit, read_input
 from .validate import choice
 
 FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
@@ -146,12 +147,14 @@ def _read(name, path):
     """The image array of the file at `path` (its first frame), or a TextureError naming the file."""
     import imageio.v3 as iio
 
-    if not os.path.exists(path):
-        raise TextureError(f"{name}: no such file: {path}")
-    if os.path.isdir(path):
-        raise TextureError(f"{name}: {path} is a folder, not an image file")
     try:
-        return iio.imread(path, index=0)
+        data = read_input(path, "an image file", file_limit())
+    except InputError as exc:
+        raise TextureError(f"{name}: {exc}") from None
+    # the bytes, with the name's suffix to pick the plugin by, as imageio would from the path
+    suffix = os.path.splitext(path)[1]
+    try:
+        return iio.imread(data, index=0, extension=suffix or None)
     except Exception as exc:  # imageio's plugins raise many kinds for unreadable files
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise TextureError(f"{name}: cannot read {path} as an image: {reason}") from None
