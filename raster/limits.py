@@ -61,3 +61,6 @@ MAX_SHADOW_SOFTNESS = 8.0
 # buffer) may be at most the available memory divided by this.
 MAX_SCENE_FILE_BYTES = 4 * 2**20
 PARSE_BYTES_PER_FILE_BYTE = 20
+# Building a procedural mesh peaks at this many bytes per face, a vertex per two faces included
+# (measured with tracemalloc at 2,000,000 faces: plane 145, torus 264, uv_sphere 336).
+PRIMITIVE_BYTES_PER_FACE = 400

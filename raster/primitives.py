@@ -10,6 +10,8 @@ import math
 import numpy as np
 
 from .errors import MeshError, RasterTypeError
+from .framebuffer import available_memory
+from .limits import MAX_ELEMENTS, MAX_FACES, PRIMITIVE_BYTES_PER_FACE
 from .mesh import Mesh, face_normals
 from .validate import choice, positive_int, real, vector
 
@@ -20,6 +22,18 @@ def _non_negative_int(name, value):
     if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value == 0:
         return 0
     return positive_int(name, value, MeshError)
+
+
+def _check_size(arguments, faces, vertices):
+    """Refuse, before anything is allocated, a mesh of `faces` and `vertices` (what `arguments`, e.g.
+    "plane divisions (100000, 100000)", make) beyond raster's limits or the memory available to build it."""
+    for count, what, limit in ((faces, "faces", MAX_FACES), (vertices, "vertices", MAX_ELEMENTS)):
+        if count > limit:
+            raise MeshError(f"{arguments} make {count:,} {what}; at most {limit:,} are supported")
+    needed, available = faces * PRIMITIVE_BYTES_PER_FACE, available_memory()
+    if available is not None and needed > available:
+        raise MeshError(f"{arguments} make {faces:,} faces, which need about {needed:,} bytes to build, but only "
+                        f"{available:,} bytes of memory are available")
 
 
 def _split_faces(positions, faces):
@@ -115,23 +129,25 @@ def uv_sphere(rings=16, segments=32, normals="true"):
     segments = positive_int("uv_sphere segments", segments, MeshError)
     if rings < 2 or segments < 3:
         raise MeshError(f"uv_sphere needs rings >= 2 and segments >= 3; got {rings}, {segments}")
+    _check_size(f"uv_sphere rings {rings} and segments {segments}", 2 * segments * (rings - 1),
+                2 + (rings - 1) * segments)
     theta = np.linspace(0.0, math.pi, rings + 1)[1:-1]
     phi = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
     ring = np.stack([np.outer(np.sin(theta), np.cos(phi)), np.outer(np.cos(theta), np.ones_like(phi)),
                      -np.outer(np.sin(theta), np.sin(phi))], axis=-1).reshape(-1, 3)
     positions = np.vstack([(0.0, 1.0, 0.0), ring, (0.0, -1.0, 0.0)])
     south = len(positions) - 1
-    faces = []
-    for s in range(segments):
-        n = (s + 1) % segments
-        faces.append((0, 1 + s, 1 + n))
-        for r in range(rings - 2):
-            a, b = 1 + r * segments + s, 1 + r * segments + n
-            c, d = a + segments, b + segments
-            faces += [(a, c, d), (a, d, b)]
-        base = 1 + (rings - 2) * segments
-        faces.append((base + s, south, base + n))
-    faces = np.array(faces, dtype=np.int64)
+    # per slice s (to its neighbour n): the north cap's face, two per band, the south cap's face
+    s = np.arange(segments)[:, None]
+    n = (s + 1) % segments
+    r = np.arange(rings - 2)[None, :]
+    a, b = 1 + r * segments + s, 1 + r * segments + n
+    c, d = a + segments, b + segments
+    bands = np.stack([np.stack([a, c, d], -1), np.stack([a, d, b], -1)], axis=2).reshape(segments, -1, 3)
+    base = 1 + (rings - 2) * segments
+    north_cap = np.stack([np.zeros_like(s), 1 + s, 1 + n], -1)
+    south_cap = np.stack([base + s, np.full_like(s, south), base + n], -1)
+    faces = np.concatenate([north_cap, bands, south_cap], axis=1).reshape(-1, 3)
     return _sphere_normals("uv_sphere", positions, _orient_outward(positions, faces), normals)
 
 
@@ -162,6 +178,7 @@ def plane(size=(2.0, 2.0), divisions=(1, 1)):
     if isinstance(divisions, (str, bytes)) or not hasattr(divisions, "__len__") or len(divisions) != 2:
         raise RasterTypeError(f"plane divisions must be two positive integers; got {divisions!r}")
     nx, nz = (positive_int(f"plane divisions[{i}]", d, MeshError) for i, d in enumerate(divisions))
+    _check_size(f"plane divisions ({nx}, {nz})", 2 * nx * nz, (nx + 1) * (nz + 1))
     xs = np.linspace(-width / 2, width / 2, nx + 1)
     zs = np.linspace(-depth / 2, depth / 2, nz + 1)
     gx, gz = np.meshgrid(xs, zs)
@@ -180,6 +197,8 @@ def torus(major_radius=1.0, minor_radius=0.35, major_segments=48, minor_segments
     n_minor = positive_int("torus minor_segments", minor_segments, MeshError)
     if not (0 < small < big) or n_major < 3 or n_minor < 3:
         raise MeshError("torus needs 0 < minor_radius < major_radius and at least 3 segments each way")
+    _check_size(f"torus major_segments {n_major} and minor_segments {n_minor}", 2 * n_major * n_minor,
+                n_major * n_minor)
     u = np.linspace(0, 2 * math.pi, n_major, endpoint=False)[:, None]
     v = np.linspace(0, 2 * math.pi, n_minor, endpoint=False)[None, :]
     centre = np.stack([np.cos(u), np.zeros_like(u), np.sin(u)], -1)

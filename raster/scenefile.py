@@ -76,6 +76,7 @@ PRIMITIVES = {name: f for name, f in inspect.getmembers(primitives, inspect.isfu
 TOP_KEYS = ("render", "camera", "lights", "objects")
 RENDER_KEYS = ("width", "height", "background", "samples", "color_space", "alpha")
 OBJECT_KEYS = ("mesh", "material", "transform", "scale", "rotate", "translate")
+INT64 = (-2**63, 2**63 - 1)  # TOML's integers: a file's larger ones are refused as the TOML spec asks
 MAX_ERRORS = 20  # reported from one file; a file with more is likely not a scene file at all
 
 
@@ -159,7 +160,9 @@ class _Loader:
             line = data[:exc.start].count(b"\n") + 1
             self.fail(f"line {line}", "not UTF-8 text (TOML files must be UTF-8)")
         try:
-            return tomllib.loads(text)
+            document = tomllib.loads(text)
+        except RecursionError:
+            self.fail(None, "TOML arrays or tables nested too deeply to read")
         except tomllib.TOMLDecodeError as exc:
             message = str(exc)
             # Python 3.11's TOMLDecodeError carries the position only in its message.
@@ -170,6 +173,13 @@ class _Loader:
             line = text.count("\n") + (0 if text.endswith("\n") else 1)
             self.fail(f"line {line}" + (" (end of file)" if end else ""),
                       f"TOML syntax error: {message.removesuffix(' (at end of document)')}")
+        too_big = [(key, value) for key, value in _integers(document) if not INT64[0] <= value <= INT64[1]]
+        for key, value in too_big:
+            self.note(key, f"{_digits(value)} is not a TOML integer (TOML integers are 64-bit: "
+                           f"{INT64[0]:,} to {INT64[1]:,}); write a float for a larger value")
+        if too_big:
+            raise _Failed  # the file is not TOML: none of it is used
+        return document
 
     def table(self, key, value, valid):
         """`value`, which must be a table, without its unknown keys (each of which is an error)."""
@@ -445,6 +455,27 @@ class _Loader:
 def raster_part(mesh):
     """A Mesh as the one part of itself, in its file's material (None when it has none)."""
     return AssetPart(mesh, mesh.material, np.eye(4), mesh.name or "")
+
+
+def _integers(document):
+    """(key path, value) of every integer in a parsed TOML document, walked without recursion (an array
+    nested as deeply as tomllib allows would exhaust Python's stack)."""
+    pending = [(None, document)]
+    while pending:
+        key, value = pending.pop()
+        if isinstance(value, dict):
+            pending += [(f"{key}.{name}" if key else name, item) for name, item in reversed(value.items())]
+        elif isinstance(value, list):
+            pending += [(f"{key}[{i}]", item) for i, item in reversed(list(enumerate(value)))]
+        elif isinstance(value, int) and not isinstance(value, bool):
+            yield key, value
+
+
+def _digits(value):
+    """A large integer for a message: its first digits and how many there are."""
+    text = str(abs(value))
+    shown = text if len(text) <= 24 else f"{text[:6]}...{text[-3:]} ({len(text)} digits)"
+    return ("-" if value < 0 else "") + shown
 
 
 def _is_number(value):
