@@ -11,9 +11,9 @@ import numpy as np
 
 from .errors import MeshError, RasterTypeError
 from .framebuffer import available_memory
-from .limits import MAX_ELEMENTS, MAX_FACES, PRIMITIVE_BYTES_PER_FACE
+from .limits import MAX_FACES, PRIMITIVE_BYTES_PER_FACE
 from .mesh import Mesh, face_normals
-from .validate import choice, positive_int, real, vector
+from .validate import choice, positive_int, real, show, vector
 
 SPHERE_NORMALS = ("true", "face")
 
@@ -24,16 +24,26 @@ def _non_negative_int(name, value):
     return positive_int(name, value, MeshError)
 
 
-def _check_size(arguments, faces, vertices):
-    """Refuse, before anything is allocated, a mesh of `faces` and `vertices` (what `arguments`, e.g.
-    "plane divisions (100000, 100000)", make) beyond raster's limits or the memory available to build it."""
-    for count, what, limit in ((faces, "faces", MAX_FACES), (vertices, "vertices", MAX_ELEMENTS)):
-        if count > limit:
-            raise MeshError(f"{arguments} make {count:,} {what}; at most {limit:,} are supported")
-    needed, available = faces * PRIMITIVE_BYTES_PER_FACE, available_memory()
+def _check_size(primitive, counts, faces):
+    """Refuse, before anything is allocated, a mesh beyond raster's face limit or the memory available to
+    build it. counts: the primitive's count arguments by name; faces(*counts): the faces they make.
+
+    Each of these primitives makes at least as many faces as any one of its counts, so a count over the
+    limit is named alone (and the product of counts within it stays small enough to print). Vertices need
+    no check of their own: there are at most four per face, within the 2^31 - 1 vertex limit.
+    """
+    for name, value in counts.items():
+        if value > MAX_FACES:
+            raise MeshError(f"{primitive} {name} must be at most {MAX_FACES:,} (the most faces a mesh may "
+                            f"have); got {show(value)!r}")
+    total = faces(*counts.values())
+    given = " and ".join(f"{name} {value}" for name, value in counts.items())
+    if total > MAX_FACES:
+        raise MeshError(f"{primitive} {given} make {total:,} faces; at most {MAX_FACES:,} are supported")
+    needed, available = total * PRIMITIVE_BYTES_PER_FACE, available_memory()
     if available is not None and needed > available:
-        raise MeshError(f"{arguments} make {faces:,} faces, which need about {needed:,} bytes to build, but only "
-                        f"{available:,} bytes of memory are available")
+        raise MeshError(f"{primitive} {given} make {total:,} faces, which need about {needed:,} bytes to build, "
+                        f"but only {available:,} bytes of memory are available")
 
 
 def _split_faces(positions, faces):
@@ -129,8 +139,7 @@ def uv_sphere(rings=16, segments=32, normals="true"):
     segments = positive_int("uv_sphere segments", segments, MeshError)
     if rings < 2 or segments < 3:
         raise MeshError(f"uv_sphere needs rings >= 2 and segments >= 3; got {rings}, {segments}")
-    _check_size(f"uv_sphere rings {rings} and segments {segments}", 2 * segments * (rings - 1),
-                2 + (rings - 1) * segments)
+    _check_size("uv_sphere", dict(rings=rings, segments=segments), lambda r, s: 2 * s * (r - 1))
     theta = np.linspace(0.0, math.pi, rings + 1)[1:-1]
     phi = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
     ring = np.stack([np.outer(np.sin(theta), np.cos(phi)), np.outer(np.cos(theta), np.ones_like(phi)),
@@ -178,7 +187,7 @@ def plane(size=(2.0, 2.0), divisions=(1, 1)):
     if isinstance(divisions, (str, bytes)) or not hasattr(divisions, "__len__") or len(divisions) != 2:
         raise RasterTypeError(f"plane divisions must be two positive integers; got {divisions!r}")
     nx, nz = (positive_int(f"plane divisions[{i}]", d, MeshError) for i, d in enumerate(divisions))
-    _check_size(f"plane divisions ({nx}, {nz})", 2 * nx * nz, (nx + 1) * (nz + 1))
+    _check_size("plane", {"divisions[0]": nx, "divisions[1]": nz}, lambda x, z: 2 * x * z)
     xs = np.linspace(-width / 2, width / 2, nx + 1)
     zs = np.linspace(-depth / 2, depth / 2, nz + 1)
     gx, gz = np.meshgrid(xs, zs)
@@ -197,8 +206,7 @@ def torus(major_radius=1.0, minor_radius=0.35, major_segments=48, minor_segments
     n_minor = positive_int("torus minor_segments", minor_segments, MeshError)
     if not (0 < small < big) or n_major < 3 or n_minor < 3:
         raise MeshError("torus needs 0 < minor_radius < major_radius and at least 3 segments each way")
-    _check_size(f"torus major_segments {n_major} and minor_segments {n_minor}", 2 * n_major * n_minor,
-                n_major * n_minor)
+    _check_size("torus", dict(major_segments=n_major, minor_segments=n_minor), lambda a, b: 2 * a * b)
     u = np.linspace(0, 2 * math.pi, n_major, endpoint=False)[:, None]
     v = np.linspace(0, 2 * math.pi, n_minor, endpoint=False)[None, :]
     centre = np.stack([np.cos(u), np.zeros_like(u), np.sin(u)], -1)

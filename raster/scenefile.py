@@ -48,6 +48,7 @@ import math
 import numbers
 import os
 import re
+import sys
 import tomllib
 
 import numpy as np
@@ -173,6 +174,9 @@ class _Loader:
             line = text.count("\n") + (0 if text.endswith("\n") else 1)
             self.fail(f"line {line}" + (" (end of file)" if end else ""),
                       f"TOML syntax error: {message.removesuffix(' (at end of document)')}")
+        except ValueError:  # Python refuses to convert an integer of more than 4,300 digits
+            self.fail(None, f"holds an integer of more than {sys.get_int_max_str_digits():,} digits (TOML integers "
+                            f"are 64-bit: {INT64[0]:,} to {INT64[1]:,})")
         too_big = [(key, value) for key, value in _integers(document) if not INT64[0] <= value <= INT64[1]]
         for key, value in too_big:
             self.note(key, f"{_digits(value)} is not a TOML integer (TOML integers are 64-bit: "
@@ -472,10 +476,8 @@ def _integers(document):
 
 
 def _digits(value):
-    """A large integer for a message: its first digits and how many there are."""
-    text = str(abs(value))
-    shown = text if len(text) <= 24 else f"{text[:6]}...{text[-3:]} ({len(text)} digits)"
-    return ("-" if value < 0 else "") + shown
+    """A large integer for a message: its sign and number of digits (log10, as str() of a huge one is slow)."""
+    return f"{'-' if value < 0 else ''}an integer of {math.floor(math.log10(abs(value))) + 1} digits"
 
 
 def _is_number(value):
