@@ -134,6 +134,9 @@ def _load(caller, asset, normals, crease_angle):
     if isinstance(loaded, trimesh.Trimesh):
         pieces = [(label or "mesh", loaded, np.eye(4), label or "mesh")]
     elif isinstance(loaded, trimesh.Scene):
+        # a Scene built in Python, or a zip's glTF, has not been through _check_gltf: trimesh's own walk of a
+        # cyclic graph fails with a bare ValueError ("Iteration limit exceeded!")
+        _check_forest(where, [tuple(edge[:2]) for edge in loaded.graph.to_edgelist()], "scene graph nodes")
         pieces = []
         for node in loaded.graph.nodes_geometry:
             matrix, geometry_name = loaded.graph[node]
@@ -210,8 +213,10 @@ def _read(caller, path, notes):
         _check_gltf(caller, path, data, limit, notes)
     # trimesh reads what the file references (buffers, materials, textures) through read_input as well
     resolver = trimesh_resolver(path, "a file a mesh file references", limit)
+    stream = io.BytesIO(data)
+    stream.name = path  # trimesh names a bz2's member by its archive's name ("mesh.obj.bz2": an OBJ)
     try:
-        loaded = trimesh.load(io.BytesIO(data), file_type=file_type, resolver=resolver, process=False)
+        loaded = trimesh.load(stream, file_type=file_type, resolver=resolver, process=False)
     except InputError as exc:
         raise MeshFileError(f"{caller}: cannot read {path}: {exc}") from None
     except Exception as exc:  # trimesh raises many kinds for unreadable files
@@ -239,7 +244,7 @@ def _check_archive(caller, path, file_type, data, limit):
         total = 0
         opener = gzip.GzipFile if file_type == "tar.gz" else bz2.BZ2File
         try:
-            with opener(fileobj=io.BytesIO(data)) as stream:
+            with opener(io.BytesIO(data)) as stream:
                 while total <= limit and (chunk := stream.read(2**20)):
                     total += len(chunk)
         except (OSError, EOFError, ValueError):
@@ -291,26 +296,15 @@ def _check_gltf(caller, path, data, limit, notes):
     nodes = header.get("nodes", [])
     if not isinstance(nodes, list):
         return
-    parent = {}
+    edges = []
     for i, node in enumerate(nodes):
         children = node.get("children", []) if isinstance(node, dict) else []
         for child in children if isinstance(children, list) else []:
             if not (isinstance(child, int) and 0 <= child < len(nodes)):
                 raise MeshFileError(f"{caller}: {path}: node {i} lists child {child!r}, but the file has "
                                     f"{len(nodes)} nodes")
-            if child in parent:
-                raise MeshFileError(f"{caller}: {path}: node {child} is a child of both node {parent[child]} and "
-                                    f"node {i}; glTF nodes must form trees")
-            parent[child] = i
-    for start in range(len(nodes)):
-        seen, node = [], start
-        while node in parent and node not in seen:
-            seen.append(node)
-            node = parent[node]
-        if node in seen:
-            cycle = seen[seen.index(node):] + [node]
-            raise MeshFileError(f"{caller}: {path}: the node hierarchy has a cycle (node "
-                                f"{' -> '.join(str(n) for n in reversed(cycle))}); glTF nodes must form trees")
+            edges.append((i, child))
+    _check_forest(f"{caller}: {path}", edges, "glTF nodes")
     scenes = header.get("scenes", [])
     if isinstance(scenes, list) and len(scenes) > 1:
         notes.append(f"{len(scenes)} scenes (only scene {header.get('scene', 0)} is loaded)")
@@ -328,6 +322,25 @@ def _check_gltf(caller, path, data, limit, notes):
         for primitive in (mesh.get("primitives", []) if isinstance(mesh, dict) else []):
             if isinstance(primitive, dict) and primitive.get("targets"):
                 notes.append("morph targets (dropped)")
+
+
+def _check_forest(where, edges, what):
+    """Refuse a graph of (parent, child) edges that is not a forest: a node with two parents, or a cycle."""
+    parent = {}
+    for above, child in edges:
+        if child in parent:
+            raise MeshFileError(f"{where}: node {child} is a child of both node {parent[child]} and node {above}; "
+                                f"{what} must form trees")
+        parent[child] = above
+    for start in parent:
+        seen, node = [], start
+        while node in parent and node not in seen:
+            seen.append(node)
+            node = parent[node]
+        if node in seen:
+            cycle = seen[seen.index(node):] + [node]
+            raise MeshFileError(f"{where}: the node hierarchy has a cycle (node "
+                                f"{' -> '.join(str(n) for n in reversed(cycle))}); {what} must form trees")
 
 
 def _check_mtl(path, data, loaded, limit, notes):

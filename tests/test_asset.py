@@ -5,7 +5,9 @@ The files are written by tests/assets.py from the formats' specifications, with
 the expected placements and values worked out there by hand.
 """
 
+import bz2
 import warnings
+import zipfile
 
 import numpy as np
 import pytest
@@ -13,6 +15,7 @@ import trimesh
 
 import assets
 import raster
+import raster.inputs
 import reference
 from raster import AssetPart, Material, Mesh, MeshFileError, RasterTypeError, Scene, load_asset
 
@@ -332,3 +335,63 @@ def test_each_part_is_drawn_where_the_reference_draws_it_with_its_own_id(glb):
 def test_each_part_is_drawn_in_its_texture_and_colours_as_the_reference(glb, assert_matches_reference):
     scene = asset_scene(glb)
     assert assert_matches_reference(raster.render(scene, 120, 90), reference.render_textured(scene, 120, 90)) > 500
+
+
+# ---- graphs and sizes checked on every route ----
+
+def cyclic_scene():
+    scene = trimesh.Scene()
+    scene.add_geometry(trimesh.creation.box(), node_name="a")
+    scene.add_geometry(trimesh.creation.box(), node_name="b", parent_node_name="a")
+    scene.graph.update(frame_from="b", frame_to="a")  # b becomes a's parent as well as its child
+    return scene
+
+
+def test_a_cyclic_graph_is_refused_on_every_route(tmp_path):
+    glb = tmp_path / "cycle.glb"
+    assets.write_glb(glb, [dict(positions=assets.TETRA, indices=assets.TETRA_FACES)],
+                     [{"mesh": 0, "children": [1]}, {"mesh": 0, "children": [0]}], [0])
+    with zipfile.ZipFile(tmp_path / "cycle.zip", "w") as archive:  # trimesh loads the zip's glTF itself
+        archive.write(glb, "cycle.glb")
+    with pytest.raises(MeshFileError, match=r"load_mesh: .*cycle.zip: node 0 is a child of both node world and "
+                                            r"node 1; scene graph nodes must form trees"):
+        quiet(raster.load_mesh, tmp_path / "cycle.zip")
+    with pytest.raises(MeshFileError, match=r"load_asset\(Scene\): node a is a child of both node world and node b"):
+        load_asset(cyclic_scene())
+
+
+def bounded_memory(monkeypatch, available):
+    """The memory raster.inputs sees, so that its file bound is available / 20 bytes."""
+    monkeypatch.setattr(raster.inputs, "available_memory", lambda: available)
+    return available // 20
+
+
+def test_archives_are_refused_before_decompressing_beyond_the_bound(tmp_path, monkeypatch):
+    obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n" + b"# padding\n" * 100000  # 1 MB, deflates to ~3 KB
+    with zipfile.ZipFile(tmp_path / "bomb.zip", "w", zipfile.ZIP_DEFLATED) as archive:
+        for i in range(3):
+            archive.writestr(f"part{i}.obj", obj)
+    (tmp_path / "bomb.obj.bz2").write_bytes(bz2.compress(obj))
+    limit = bounded_memory(monkeypatch, 20 * 2 * len(obj))
+    with pytest.raises(MeshFileError, match=f"bomb.zip: its directory declares {3 * len(obj):,} bytes of contents; "
+                                            f"an archive may hold at most {limit:,} bytes here"):
+        raster.load_mesh(tmp_path / "bomb.zip")
+    bounded_memory(monkeypatch, 20 * (len(obj) - 1))
+    with pytest.raises(MeshFileError, match="bomb.obj.bz2: it decompresses to more than"):
+        raster.load_mesh(tmp_path / "bomb.obj.bz2")
+    bounded_memory(monkeypatch, 20 * 4 * len(obj))  # within the bound: both load
+    assert len(raster.load_mesh(tmp_path / "bomb.obj.bz2").faces) == 1
+    assert len(quiet(raster.load_mesh, tmp_path / "bomb.zip")[0].faces) == 3
+
+
+def test_files_and_glb_buffers_larger_than_the_bound_are_refused_before_reading(tmp_path, monkeypatch):
+    path = tmp_path / "big.glb"
+    assets.write_glb(path, [dict(positions=assets.TETRA, indices=assets.TETRA_FACES)], [{"mesh": 0}], [0],
+                     extra={"buffers": [{"byteLength": 10**12}]})
+    with pytest.raises(MeshFileError, match=r"big.glb: buffers\[0\].byteLength must be at most \d+ \(the file's BIN "
+                                            r"chunk holds\); got 1,000,000,000,000"):
+        load_asset(path)
+    size = path.stat().st_size
+    limit = bounded_memory(monkeypatch, 20 * (size - 1))
+    with pytest.raises(MeshFileError, match=f"big.glb is {size:,} bytes; a mesh file may be at most {limit:,} bytes"):
+        load_asset(path)

@@ -416,7 +416,8 @@ def test_material_and_light_defaults_are_the_apis(tmp_path):
 
 VALUES = ["1", "0", "-1", "1.5", "1e400", "nan", "-inf", '"x"', '"face"', '"phong"', '"world"', "true", "[]", "[1]",
           "[1, 2, 3]", "[1, 2, 3, 4]", "[0, 0, 0]", '[1, "a", 3]', "[[1, 0], [0, 1]]", "{}", "{ a = 1 }",
-          "1979-05-27"]
+          "1979-05-27", "1" + "0" * 400, "9223372036854775807", "-9223372036854775809", "[9223372036854775807, 1]",
+          "[[[[[[1]]]]]]"]
 BRACED_SPHERE = SPHERE.replace("{", "{{").replace("}", "}}")
 PLACES = {  # a TOML template with {key} = {value} where the value goes
     "[render]\n{key} = {value}\n": ["width", "height", "background"],
@@ -447,3 +448,46 @@ def test_any_value_for_any_key_loads_or_fails_with_one_line(tmp_path, place, val
     except SceneFileError as exc:  # and nothing else: no TypeError, KeyError, ... from a bad value
         assert all(line.startswith(f"{path}: ") for line in str(exc).split("\n"))
         assert len(exc.errors) == 1 or ("m.obj" in template and len(exc.errors) == 2)  # m.obj does not exist
+
+
+@pytest.mark.parametrize("text, key", [
+    ("[camera]\nfovy = 1" + "0" * 400 + "\n", "camera.fovy"),
+    ("[render]\nwidth = 9223372036854775808\n", "render.width"),
+    ("[[lights]]\nposition = [0, -1" + "0" * 30 + ", 0, 1]\n", "lights[0].position[1]"),
+    (f"[[objects]]\n{SPHERE}scale = 1" + "0" * 400 + "\n", "objects[0].scale"),
+    ('[[objects]]\nmesh = { primitive = "torus", major_radius = 1' + "0" * 400 + " }\n",
+     "objects[0].mesh.major_radius"),
+])
+def test_integers_beyond_tomls_64_bits_are_errors_at_their_key(tmp_path, text, key):
+    message = failure(tmp_path, text)
+    assert message.startswith(f"{key}: ") and "digits is not a TOML integer (TOML integers are 64-bit" in message
+
+
+def test_an_integer_python_cannot_convert_is_an_error_of_the_file(tmp_path):
+    assert "holds an integer of more than 4,300 digits" in failure(tmp_path, "[camera]\nfovy = 1" + "0" * 5000)
+
+
+@pytest.mark.parametrize("text, key, reason", [
+    ('mesh = { primitive = "plane", divisions = [9223372036854775807, 1] }', "objects[0].mesh.divisions",
+     "must be at most"),
+    ('mesh = { primitive = "plane", divisions = [100000, 100000] }', "objects[0].mesh.divisions",
+     "make 20,000,000,000 faces; at most 195,225,786 are supported"),
+    ('mesh = { primitive = "torus", major_segments = 100000, minor_segments = 100000 }', "objects[0].mesh",
+     "make 20,000,000,000 faces"),
+    ('mesh = { primitive = "uv_sphere", rings = -9223372036854775808 }', "objects[0].mesh.rings",
+     "must be a positive integer"),
+])
+def test_64_bit_extremes_reach_the_api_and_are_refused_there(tmp_path, text, key, reason):
+    message = failure(tmp_path, f"[[objects]]\n{text}\n")
+    assert message.startswith(f"{key}: ") and reason in message, message
+
+
+@pytest.mark.parametrize("value", ["[" * 5000 + "]" * 5000, "{ a = " * 2000 + "1" + " }" * 2000,
+                                   "[" * 100000 + "]" * 100000])
+def test_values_nested_too_deeply_are_an_error_of_the_file(tmp_path, value):
+    assert failure(tmp_path, f"x = {value}\n") == "TOML arrays or tables nested too deeply to read"
+
+
+def test_values_nested_within_reach_are_read_and_checked(tmp_path):
+    message = failure(tmp_path, "x = " + "[" * 100 + "]" * 100 + "\n")
+    assert message.startswith("x: unknown key")
