@@ -27,6 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 import raster
+from raster.inputs import read_input
+from raster.limits import MAX_SCENE_FILE_BYTES
 from raster.scenefile import PRIMITIVES
 
 SCENE_SUFFIX = ".toml"
@@ -157,9 +159,9 @@ def template_from_scene(scene, width=DEFAULT_SIZE[0], height=DEFAULT_SIZE[1], na
 
 def _scene_file(path):
     scene, width, height = raster.load_scene(path)
-    # load_scene has checked the file; its object tables are read again only for how each mesh was made.
-    with open(path, "rb") as file:
-        document = tomllib.load(file)
+    # load_scene has checked the file; its object tables are read again (as a regular file, bounded, as
+    # load_scene reads it) only for how each mesh was made.
+    document = tomllib.loads(read_input(path, "a scene file", MAX_SCENE_FILE_BYTES).decode("utf-8"))
     folder = os.path.dirname(os.path.abspath(path))
     library, sources = MeshLibrary(), []
     for spec, placed in zip(document.get("objects", []), scene.objects):
