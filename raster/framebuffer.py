@@ -102,13 +102,9 @@ def check_memory(needed, what):
 
 def check_size(width, height):
     """Validated (width, height): positive integers up to MAX_SIZE."""
-    width = positive_int("width", width, RenderError)
-    height = positive_int("height", height, RenderError)
-    for name, value in (("width", width), ("height", height)):
-        if value > MAX_SIZE:
-            raise RenderError(f"{name} must be at most {MAX_SIZE} pixels (the fixed-point range of the "
-                              f"rasterizer); got {value}")
-    return width, height
+    reason = " pixels (the fixed-point range of the rasterizer)"
+    return (positive_int("width", width, RenderError, MAX_SIZE, reason),
+            positive_int("height", height, RenderError, MAX_SIZE, reason))
 
 
 # Output sets kept for reuse: two serve `frame = renderer.render(scene)` in a loop,

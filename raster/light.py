@@ -51,7 +51,7 @@ def _resolution(value):
     value = int(value)
     if not (MIN_SHADOW_RESOLUTION <= value <= MAX_SHADOW_RESOLUTION and value & (value - 1) == 0):
         raise LightError(f"Light.shadow_resolution must be a power of two from {MIN_SHADOW_RESOLUTION} to "
-                         f"{MAX_SHADOW_RESOLUTION} (texels a side); got {value}")
+                         f"{MAX_SHADOW_RESOLUTION} (texels a side); got {show(value)}")
     return value
 
 

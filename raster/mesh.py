@@ -26,6 +26,7 @@ the same way.
 """
 
 import math
+import numbers
 import os
 
 import numpy as np
@@ -41,7 +42,7 @@ DEFAULT_CREASE_ANGLE = 30.0
 
 def _float_array(name, value, columns):
     """An (N, columns) float64 copy of `value`, finite; sizes are checked before the copy is made."""
-    array = real_array(name, value, f"an (N, {columns}) array of real numbers")
+    array = real_array(name, value, f"an (N, {columns}) array of real numbers", MeshError)
     if array.size == 0:
         array = array.reshape(0, columns)  # [] is an empty mesh
     if array.ndim != 2 or array.shape[1] != columns:
@@ -63,7 +64,9 @@ def _face_array(value, vertex_count):
         raise RasterTypeError("Mesh faces must be an (M, 3) array of integers") from None
     if array.size == 0:
         array = array.reshape(0, 3).astype(np.int32)
-    integral = array.dtype.kind in "iu"
+    # Python integers numpy keeps as objects (beyond 64 bits) are compared as they are: out of range
+    integral = array.dtype.kind in "iu" or (array.dtype == object and all(
+        isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_)) for v in array.flat))
     if array.dtype.kind == "f" and np.all(np.isfinite(array)) and np.all(array == np.round(array)):
         integral = True  # whole numbers stored as floats, as some loaders return them
     if not integral:
@@ -131,7 +134,7 @@ def _uv_array(value, count):
 
 def _color_array(value, count):
     expected = "an (N, 3) or (N, 4) array of floats in [0, 1] or of uint8 (0-255)"
-    array = real_array("Mesh colors", value, expected)
+    array = real_array("Mesh colors", value, expected, MeshError)
     if array.size == 0:
         array = array.reshape(0, 4)
     if array.ndim != 2 or array.shape[1] not in (3, 4):

@@ -27,7 +27,7 @@ from .shading import VERTEX_LIT, Shaded
 from .shadows import ShadowCache
 from .rasterize import SAMPLE_POSITIONS, sample_offsets
 from .tiles import _depth_stage, _tile_stage, band_scratch
-from .validate import choice
+from .validate import choice, show
 from .vertex import VERTEX_BLOCK, _light_vertices, _vertex_stage
 
 
@@ -246,7 +246,7 @@ def render(scene, width, height, normals=False, samples=1, color_space="linear",
 def _samples(value):
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise RasterTypeError(f"Renderer samples must be an integer, one of {', '.join(map(str, SAMPLE_POSITIONS))}; "
-                              f"got {value!r}")
+                              f"got {show(value)!r}")
     if int(value) not in SAMPLE_POSITIONS:
-        raise RenderError(f"Renderer samples must be one of {', '.join(map(str, SAMPLE_POSITIONS))}; got {value}")
+        raise RenderError(f"Renderer samples must be one of {', '.join(map(str, SAMPLE_POSITIONS))}; got {show(value)}")
     return int(value)
