@@ -17,14 +17,16 @@ Poses and intrinsics, as datasets store them:
 """
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 
 import numpy as np
 
 from .errors import CameraError, RasterTypeError
-from .limits import MAX_VALUE
+from .limits import MAX_SIZE, MAX_VALUE
 from .matrices import frustum, look_at, orthographic, perspective, unit
 from .mesh import Mesh
-from .validate import bounded, choice, matrix4, positive_int, real, real_array, show, vector
+from .validate import bounded, choice, frozen, matrix4, positive_int, real, real_array, vector
 
 PROJECTIONS = ("perspective", "orthographic", "frustum")
 CONVENTIONS = ("opencv", "opengl")
@@ -37,13 +39,98 @@ RIGID_TOLERANCE = 1e-5
 OPENCV_FROM_OPENGL = np.diag([1.0, -1.0, -1.0, 1.0])
 
 
-def _near_far(name, near, far):
+# The projection parameters of each kind of camera, in the order they are checked
+PARAMETERS = {"perspective": ("fovy", "near", "far"),
+              "orthographic": ("left", "right", "bottom", "top", "near", "far"),
+              "frustum": ("near", "far", "left", "right", "bottom", "top")}
+
+
+def _near_far(name, near, far, positive=True):
+    """near and far as floats, near > 0 (when `positive`: a perspective's) and near < far."""
     near, far = real(f"{name} near", near, CameraError), real(f"{name} far", far, CameraError)
-    if not near > 0:
+    if positive and not near > 0:
         raise CameraError(f"{name} near must be > 0; got {near!r}")
     if not near < far:
         raise CameraError(f"{name} near must be < far; got near={near!r}, far={far!r}")
     return near, far
+
+
+def _checked_params(projection, params):
+    """The parameters of a `projection` camera as a read-only {name: float}, checked as its constructor checks them."""
+    name = f"Camera.{projection}"
+    if not isinstance(params, Mapping):
+        raise RasterTypeError(f"Camera params must be a mapping of {', '.join(PARAMETERS[projection])}; "
+                              f"got {type(params).__name__}")
+    if set(params) != set(PARAMETERS[projection]):
+        raise CameraError(f"Camera params ({projection}) must be exactly {', '.join(PARAMETERS[projection])}; got "
+                          f"{', '.join(map(str, params))} (for another projection, make a new camera with "
+                          f"Camera.perspective, Camera.orthographic or Camera.frustum)")
+    p = {key: real(f"{name} {key}", params[key], CameraError) for key in PARAMETERS[projection]}
+    if projection == "perspective" and not 0.0 < p["fovy"] < 180.0:
+        raise CameraError(f"{name} fovy must be in (0, 180) degrees; got {p['fovy']!r}")
+    _near_far(name, p["near"], p["far"], positive=projection != "orthographic")
+    for low, high in (("left", "right"), ("bottom", "top")):
+        if projection == "orthographic" and p[low] == p[high]:
+            raise CameraError(f"{name} {low} and {high} must differ; both are {p[low]!r}")
+        if projection == "frustum" and not p[low] < p[high]:
+            raise CameraError(f"{name} {low} must be < {high}; got {low}={p[low]!r}, {high}={p[high]!r}")
+    return MappingProxyType({key: p[key] for key in params})
+
+
+def _checked(projection, params, eye, target, up, aspect):
+    """Every attribute of a camera checked, together: (projection, params, eye, target, up, aspect)."""
+    projection = choice("Camera projection", projection, PROJECTIONS, CameraError)
+    params = _checked_params(projection, params)
+    eye = frozen(vector("Camera eye", eye, 3, CameraError))
+    target = frozen(vector("Camera target", target, 3, CameraError))
+    up = frozen(vector("Camera up", up, 3, CameraError))
+    forward = target - eye
+    if not forward.any():
+        raise CameraError(f"Camera eye and target must differ; both are {eye.tolist()}")
+    if not up.any():
+        raise CameraError("Camera up must be a non-zero vector; got [0.0, 0.0, 0.0]")
+    if abs(unit(forward) @ unit(up)) > 1.0 - PARALLEL:
+        raise CameraError(f"Camera up {up.tolist()} is parallel to the view direction "
+                          f"{forward.tolist()}; choose an up vector across it")
+    if aspect is not None:
+        aspect = real("Camera aspect", aspect, CameraError)
+        if not aspect > 0:
+            raise CameraError(f"Camera aspect must be > 0 (or None for width/height); got {aspect!r}")
+    state = (projection, params, eye, target, up, aspect)
+    # the projection of the narrowest render (1 x MAX_SIZE) has the largest entries a render can meet
+    matrices = _matrices(state, 1, MAX_SIZE)
+    if not all(np.all(np.isfinite(m)) for m in matrices):
+        raise CameraError(f"Camera: its view or projection matrix cannot be finite (a range too narrow or too "
+                          f"wide for float64); got {projection} {dict(params)}, eye {eye.tolist()}, "
+                          f"target {target.tolist()}, up {up.tolist()}, aspect {aspect!r}")
+    return state
+
+
+def _matrices(state, width, height):
+    """(view_from_world, clip_from_view) of a camera's state for a width x height render; inf where they overflow."""
+    projection, p, eye, target, up, aspect = state
+    with np.errstate(all="ignore"):
+        view_from_world = look_at(eye, target, up)
+        try:
+            if projection == "perspective":
+                clip_from_view = perspective(p["fovy"], aspect if aspect is not None else width / height,
+                                             p["near"], p["far"])
+            else:
+                make = frustum if projection == "frustum" else orthographic
+                clip_from_view = make(p["left"], p["right"], p["bottom"], p["top"], p["near"], p["far"])
+        except (ZeroDivisionError, OverflowError):  # tan(fovy / 2) underflowing to 0, in Python floats
+            clip_from_view = np.full((4, 4), np.inf)
+    return view_from_world, clip_from_view
+
+
+def _attribute(index, doc):
+    """A camera attribute whose assignment checks the whole camera with the new value, and keeps it unchanged
+    when that fails."""
+    def set_value(self, value):
+        state = list(self._state)
+        state[index] = value
+        self._state = _checked(*state)
+    return property(lambda self: self._state[index], set_value, doc=doc)
 
 
 def _rigid(name, value):
@@ -77,24 +164,19 @@ class Camera:
     """
 
     def __init__(self, projection, params, eye, target, up, aspect=None):
-        self.projection = choice("Camera projection", projection, PROJECTIONS, CameraError)
-        self.params = params
-        self.eye = vector("Camera eye", eye, 3, CameraError)
-        self.target = vector("Camera target", target, 3, CameraError)
-        self.up = vector("Camera up", up, 3, CameraError)
-        forward = self.target - self.eye
-        if not forward.any():
-            raise CameraError(f"Camera eye and target must differ; both are {self.eye.tolist()}")
-        if not self.up.any():
-            raise CameraError("Camera up must be a non-zero vector; got [0.0, 0.0, 0.0]")
-        if abs(unit(forward) @ unit(self.up)) > 1.0 - PARALLEL:
-            raise CameraError(f"Camera up {self.up.tolist()} is parallel to the view direction "
-                              f"{forward.tolist()}; choose an up vector across it")
-        if aspect is not None:
-            aspect = real("Camera aspect", aspect, CameraError)
-            if not aspect > 0:
-                raise CameraError(f"Camera aspect must be > 0 (or None for width/height); got {show(aspect)!r}")
-        self.aspect = aspect
+        self._state = _checked(projection, params, eye, target, up, aspect)
+
+    projection = _attribute(0, "'perspective', 'orthographic' or 'frustum'")
+    params = _attribute(1, "the projection's parameters, read-only {name: float} (PARAMETERS): assign a new mapping")
+    eye = _attribute(2, "(3,) float64, read-only")
+    target = _attribute(3, "(3,) float64, read-only")
+    up = _attribute(4, "(3,) float64, read-only")
+    aspect = _attribute(5, "width / height of the view, or None for the render's")
+
+    def __reduce__(self):
+        # made again through the checks: an unpickled array would be writable, and a pickle may come from anywhere
+        projection, params, eye, target, up, aspect = self._state
+        return Camera, (projection, dict(params), eye, target, up, aspect)
 
     @classmethod
     def perspective(cls, fovy=45.0, near=0.1, far=100.0, eye=(0, 0, 3), target=(0, 0, 0), up=(0, 1, 0),
@@ -103,32 +185,14 @@ class Camera:
 
         aspect=None uses the render's width / height.
         """
-        fovy = real("Camera.perspective fovy", fovy, CameraError)
-        near = real("Camera.perspective near", near, CameraError)
-        far = real("Camera.perspective far", far, CameraError)
-        if not 0.0 < fovy < 180.0:
-            raise CameraError(f"Camera.perspective fovy must be in (0, 180) degrees; got {fovy!r}")
-        if not near > 0:
-            raise CameraError(f"Camera.perspective near must be > 0; got {near!r}")
-        if not near < far:
-            raise CameraError(f"Camera.perspective near must be < far; got near={near!r}, far={far!r}")
         return cls("perspective", dict(fovy=fovy, near=near, far=far), eye, target, up, aspect)
 
     @classmethod
     def orthographic(cls, left=-1.0, right=1.0, bottom=-1.0, top=1.0, near=0.1, far=100.0, eye=(0, 0, 3),
                      target=(0, 0, 0), up=(0, 1, 0)):
         """glOrtho(left, right, bottom, top, near, far) from `eye` looking at `target`."""
-        values = {}
-        for key, value in dict(left=left, right=right, bottom=bottom, top=top, near=near, far=far).items():
-            values[key] = real(f"Camera.orthographic {key}", value, CameraError)
-        if values["left"] == values["right"]:
-            raise CameraError(f"Camera.orthographic left and right must differ; both are {values['left']!r}")
-        if values["bottom"] == values["top"]:
-            raise CameraError(f"Camera.orthographic bottom and top must differ; both are {values['bottom']!r}")
-        if not values["near"] < values["far"]:
-            raise CameraError(f"Camera.orthographic near must be < far; got near={values['near']!r}, "
-                              f"far={values['far']!r}")
-        return cls("orthographic", values, eye, target, up)
+        return cls("orthographic", dict(left=left, right=right, bottom=bottom, top=top, near=near, far=far), eye,
+                   target, up)
 
     @classmethod
     def framing(cls, bounds_or_mesh, fovy=30.0, direction=(0.5, 0.35, 1.0), aspect=None, up=(0, 1, 0)):
@@ -203,17 +267,8 @@ class Camera:
 
         The window [left, right] x [bottom, top] is on the near plane, in view-space units.
         """
-        near, far = _near_far("Camera.frustum", near, far)
-        values = {}
-        for key, value in dict(left=left, right=right, bottom=bottom, top=top).items():
-            values[key] = real(f"Camera.frustum {key}", value, CameraError)
-        if not values["left"] < values["right"]:
-            raise CameraError(f"Camera.frustum left must be < right; got left={values['left']!r}, "
-                              f"right={values['right']!r}")
-        if not values["bottom"] < values["top"]:
-            raise CameraError(f"Camera.frustum bottom must be < top; got bottom={values['bottom']!r}, "
-                              f"top={values['top']!r}")
-        return cls("frustum", dict(values, near=near, far=far), eye, target, up)
+        return cls("frustum", dict(left=left, right=right, bottom=bottom, top=top, near=near, far=far), eye,
+                   target, up)
 
     @classmethod
     def from_pose(cls, world_from_camera, fovy=45.0, near=0.1, far=100.0, aspect=None):
@@ -283,7 +338,7 @@ class Camera:
 
     @property
     def view_from_world(self):
-        return look_at(self.eye, self.target, self.up)
+        return _matrices(self._state, 1, 1)[0]
 
     @property
     def near(self):
@@ -295,13 +350,7 @@ class Camera:
 
     def clip_from_view(self, width, height):
         """The projection for a render of width x height pixels."""
-        p = self.params
-        if self.projection == "perspective":
-            aspect = self.aspect if self.aspect is not None else width / height
-            return perspective(p["fovy"], aspect, p["near"], p["far"])
-        if self.projection == "frustum":
-            return frustum(p["left"], p["right"], p["bottom"], p["top"], p["near"], p["far"])
-        return orthographic(p["left"], p["right"], p["bottom"], p["top"], p["near"], p["far"])
+        return _matrices(self._state, width, height)[1]
 
     def orbited(self, degrees):
         """This camera with its eye turned by `degrees` about the up axis through the target."""
@@ -311,10 +360,7 @@ class Camera:
         # Rodrigues' rotation of the eye offset about the up axis
         rotated = (offset * math.cos(angle) + np.cross(axis, offset) * math.sin(angle)
                    + axis * (axis @ offset) * (1.0 - math.cos(angle)))
-        camera = Camera.__new__(Camera)
-        camera.__dict__.update(self.__dict__)
-        camera.eye = self.target + rotated
-        return camera
+        return Camera(self.projection, self.params, self.target + rotated, self.target, self.up, self.aspect)
 
     def __repr__(self):
         params = ", ".join(f"{k}={v!r}" for k, v in self.params.items())

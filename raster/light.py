@@ -13,7 +13,7 @@ import numpy as np
 
 from .errors import LightError, RasterTypeError
 from .limits import MAX_SHADOW_RESOLUTION, MAX_SHADOW_SOFTNESS, MIN_SHADOW_RESOLUTION
-from .validate import checked, choice, real, rgb, show, vector
+from .validate import Checked, checked, choice, real, rgb, show, vector
 
 SPACES = ("world", "camera")
 
@@ -62,7 +62,7 @@ def _softness(value):
     return softness
 
 
-class Light:
+class Light(Checked):
     """A point (w = 1) or directional (w = 0) light; every attribute is checked when set.
 
     shadows=True: the light's diffuse and specular terms are zero where it cannot see the point

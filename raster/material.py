@@ -21,7 +21,7 @@ from .lighting import MODELS as MODEL_IDS
 from .limits import MAX_SHININESS
 from .shading import KERNELS
 from .texture import Texture
-from .validate import checked, choice, real, rgb, show
+from .validate import Checked, checked, choice, real, rgb, show
 
 # the names of shading.py's kernel table and lighting.py's reflection models
 SHADINGS = tuple(KERNELS)
@@ -50,7 +50,7 @@ def _double_sided(value):
     return bool(value)
 
 
-class Material:
+class Material(Checked):
     """Surface reflectances and the shading kernel that applies them.
 
     Every attribute is checked when set, in the constructor or later.

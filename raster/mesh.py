@@ -34,10 +34,12 @@ import numpy as np
 from .errors import MeshError, RasterTypeError, warn_dropped
 from .limits import MAX_ELEMENTS, MAX_FACES, MAX_UV, MAX_VALUE
 from .material import Material, material_from_trimesh
-from .validate import bounded, choice, real, real_array, show
+from .validate import bounded, choice, frozen, real, real_array, show
 
 NORMAL_MODES = ("auto", "vertex", "face")
 DEFAULT_CREASE_ANGLE = 30.0
+# A normal whose squared length is this close to 1 is unit length to rounding
+UNIT_TOLERANCE = 1e-12
 
 
 def _float_array(name, value, columns):
@@ -84,6 +86,32 @@ def _face_array(value, vertex_count):
                             f"expected 0 <= index < {vertex_count} (the number of positions); "
                             f"{int(outside.sum())} indices are out of range")
     return array.astype(np.int32)
+
+
+def _checked_normals(value, shape):
+    normals = _float_array("Mesh normals", value, 3)
+    if normals.shape != shape:
+        raise RasterTypeError(f"Mesh normals must have the shape of positions {shape}; got {normals.shape}")
+    zero = np.flatnonzero(~(np.abs(normals).max(axis=1, initial=0.0) > 0))
+    if len(zero):
+        raise MeshError(f"Mesh normals[{zero[0]}] has zero length; every vertex needs a direction "
+                        f"({len(zero)} normals are zero)")
+    return normals
+
+
+def _restored_mesh(positions, faces, normals, uv, colors, material, name):
+    """A copied or unpickled Mesh, every array checked again as the constructor checks it.
+
+    Normals already of unit length (to rounding) are kept as they are, so that a copy draws exactly
+    as its original; any other is normalised.
+    """
+    positions, faces = _checked_geometry(positions, faces)
+    normals = _checked_normals(normals, positions.shape)
+    unit = np.abs(np.einsum("ij,ij->i", normals, normals) - 1.0) <= UNIT_TOLERANCE
+    normals = np.where(unit[:, None], normals, _unit_rows(normals)[0])
+    mesh = Mesh.__new__(Mesh)
+    mesh._set(positions, faces, normals, uv, colors, material, name)
+    return mesh
 
 
 def _unit_rows(vectors):
@@ -266,7 +294,8 @@ def _split(positions, faces, mode, crease_angle, given_normals, corner_key):
 class Mesh:
     """An indexed triangle mesh with per-vertex normals, and optional uv and colours (see the module docstring).
 
-    The arrays are read-only properties: a mesh is validated once, when built.
+    The arrays are read-only properties whose memory cannot be made writable: a mesh is validated
+    when built, and a copy or unpickled mesh is validated again.
     Empty meshes (no faces) and degenerate, zero-area faces are allowed and draw
     nothing; positions must be finite and at most MAX_VALUE (1e30) in size, uv
     finite and at most MAX_UV (2^20), colours floats in [0, 1] or uint8.
@@ -274,32 +303,26 @@ class Mesh:
 
     def __init__(self, positions, faces, normals=None, uv=None, colors=None, *, material=None, name=None):
         positions, faces = _checked_geometry(positions, faces)
-        if normals is None:
-            normals = averaged_normals(positions, faces)
-        else:
-            normals = _float_array("Mesh normals", normals, 3)
-            if normals.shape != positions.shape:
-                raise RasterTypeError(f"Mesh normals must have the shape of positions {positions.shape}; "
-                                      f"got {normals.shape}")
-            normals, nonzero = _unit_rows(normals)
-            zero = np.flatnonzero(~nonzero)
-            if len(zero):
-                raise MeshError(f"Mesh normals[{zero[0]}] has zero length; every vertex needs a direction "
-                                f"({len(zero)} normals are zero)")
+        if normals is not None:
+            normals = _checked_normals(normals, positions.shape)
+        self._set(positions, faces, averaged_normals(positions, faces) if normals is None else _unit_rows(normals)[0],
+                  uv, colors, material, name)
+
+    def _set(self, positions, faces, normals, uv, colors, material, name):
         uv = None if uv is None else _uv_array(uv, len(positions))
         colors = None if colors is None else _color_array(colors, len(positions))
-        for array in (positions, faces, normals, uv, colors):
-            if array is not None:
-                array.flags.writeable = False
-        self._positions = positions
-        self._faces = faces
-        self._normals = normals
-        self._uv = uv
-        self._colors = colors
+        # frozen copies: what the renderer packs cannot change after these checks
+        self._positions, self._faces, self._normals = frozen(positions), frozen(faces), frozen(normals)
+        self._uv = None if uv is None else frozen(uv)
+        self._colors = None if colors is None else frozen(colors)
         self._extent = float(np.abs(positions).max(initial=0.0))
         # The material a mesh file declared, used when no material is given.
         self.material = material
         self.name = name
+
+    def __reduce__(self):
+        return _restored_mesh, (self._positions, self._faces, self._normals, self._uv, self._colors,
+                                self.material, self.name)
 
     positions = property(lambda self: self._positions, doc="(N, 3) float64 object-space positions, read-only")
     faces = property(lambda self: self._faces, doc="(M, 3) int32 vertex indices, read-only")

@@ -12,6 +12,8 @@ orchestrates; every loop runs in a compiled stage, on every core
 (parallel.py).
 """
 
+import threading
+
 import numpy as np
 
 from .binning import bin_triangles
@@ -47,6 +49,14 @@ def _srgb_decoded(value):
 DECODE = {"linear": np.arange(256) / 255.0, "srgb": np.array([_srgb_decoded(v / 255.0) for v in range(256)])}
 
 
+def _fixed(name, get):
+    """A Renderer setting fixed when it is made (its buffers are sized and laid out by it)."""
+    def refuse(self, value):
+        raise RenderError(f"Renderer {name} is fixed when the renderer is made (its buffers are made for it); got "
+                          f"{name} = {show(value)!r}: make a new Renderer for other settings")
+    return property(get, refuse)
+
+
 class Renderer:
     """Renders scenes at width x height, reusing its buffers from frame to frame.
 
@@ -61,14 +71,15 @@ class Renderer:
     """
 
     def __init__(self, width, height, samples=1, color_space="linear", alpha=False):
-        self.framebuffer = Framebuffer(width, height)
-        self.width = self.framebuffer.width
-        self.height = self.framebuffer.height
-        self.samples = _samples(samples)
-        self.color_space = choice("Renderer color_space", color_space, COLOR_SPACES, RenderError)
+        self._framebuffer = Framebuffer(width, height)
+        self._samples = _samples(samples)
+        self._color_space = choice("Renderer color_space", color_space, COLOR_SPACES, RenderError)
         if not isinstance(alpha, (bool, np.bool_)):
             raise RasterTypeError(f"Renderer alpha must be True or False; got {alpha!r}")
-        self.alpha = bool(alpha)
+        self._alpha = bool(alpha)
+        # held for a whole render: the buffers below are one frame's at a time (see `render`)
+        self._lock = threading.RLock()
+        self._owner = None  # the state of the stages() whose stage last wrote the buffers
         self._offsets = sample_offsets(self.samples)
         # the sample positions' reach into a pixel, for the set-up triangles' pixel bounds
         self._extent = (int(self._offsets.min()), int(self._offsets.max()))
@@ -80,6 +91,16 @@ class Renderer:
         self._bands = None  # tiles.BandScratch, made for the number of threads of the first frame
         self._shadows = ShadowCache()
         self._checked = (0, 0, 0)
+
+    width = _fixed("width", lambda self: self._framebuffer.width)
+    height = _fixed("height", lambda self: self._framebuffer.height)
+    samples = _fixed("samples", lambda self: self._samples)
+    color_space = _fixed("color_space", lambda self: self._color_space)
+    alpha = _fixed("alpha", lambda self: self._alpha)
+
+    def __reduce__(self):
+        # a copy is a new renderer of the same settings: buffers and locks are not copied
+        return Renderer, (self.width, self.height, self.samples, self.color_space, self.alpha)
 
     def _buffer(self, name, shape, dtype):
         """A scratch array of at least shape[0] rows, grown (doubling) when too small; returns a view."""
@@ -96,11 +117,16 @@ class Renderer:
                       for name, (shape, dtype) in columns.items()})
 
     def render(self, scene, normals=False):
-        """Draw `scene`; returns a Frame (color, depth, object_id, and normals when normals=True)."""
-        frame = None
-        for _, stage in self.stages(scene, normals=normals):
-            frame = stage()
-        return frame
+        """Draw `scene`; returns a Frame (color, depth, object_id, and normals when normals=True).
+
+        A renderer may be shared by threads: its renders run one at a time (each holds the
+        renderer for the whole frame), so that none overwrites another's buffers.
+        """
+        with self._lock:
+            frame = None
+            for _, stage in self.stages(scene, normals=normals):
+                frame = stage()
+            return frame
 
     def stages(self, scene, normals=False):
         """The pipeline for `scene` as [(name, run)], in order; `render` runs them all.
@@ -115,12 +141,30 @@ class Renderer:
         if not isinstance(normals, (bool, np.bool_)):
             raise RasterTypeError(f"Renderer.render normals must be True or False; got {normals!r}")
         width, height = self.width, self.height
-        self._check_memory(scene, normals)
+        with self._lock:
+            self._check_memory(scene, normals)
         geometry = scene.pack_geometry()
+        near, far = scene.camera.near, scene.camera.far
         transforms, materials, lights = scene.pack_frame(width, height)
         textures = scene.pack_textures()
         vertex_count = len(geometry.positions)
-        state = {}
+        state = {"done": -1}
+        names = ("vertex", "clip_setup", "binning", "tiles")
+
+        def guarded(k, work):
+            """Stage k, run holding the renderer, once the stages before it have left their buffers."""
+            def stage():
+                with self._lock:
+                    if k > 0 and (self._owner is not state or state["done"] < k - 1):
+                        raise RenderError(f"Renderer stage {names[k]!r}: its earlier stages must run first, with "
+                                          f"no other render of this renderer between (its buffers hold one "
+                                          f"frame at a time); run this render's stages again from "
+                                          f"{names[0]!r}")
+                    self._owner = state
+                    result = work()
+                    state["done"] = max(state["done"], k)
+                    return result
+            return stage
 
         def vertex_stage():
             state["vertices"] = vertices = self._transform(geometry, transforms, int(lights.shadow.max(initial=-1)) + 1)
@@ -135,19 +179,20 @@ class Renderer:
 
         def tiles():
             bins = state["bins"]
-            outputs = self.framebuffer.outputs(normals)
+            outputs = self._framebuffer.outputs(normals)
             bands = -(-height // TILE)
             scratch = self._band_scratch()
             shadows, _ = self._shadows.pack(scene, geometry, scene.camera.view_from_world,
                                             scene.camera.clip_from_view(width, height),
                                             lambda size: Renderer(size, size))
             frame = Shaded(geometry, materials, lights, textures, shadows, scene.background,
-                           DECODE[self.color_space], self.color_space == "srgb", self.alpha)
+                           DECODE[self.color_space], self.color_space == "srgb", self.alpha, near, far)
             run(_tile_stage, bands, bins, frame, state["vertices"], state["setup"], outputs, scratch)
             return Frame(outputs.color, outputs.depth, outputs.object_id, outputs.normals if normals else None,
                          outputs.alpha)
 
-        return [("vertex", vertex_stage), ("clip_setup", clip_and_setup), ("binning", binning), ("tiles", tiles)]
+        return [(name, guarded(k, work))
+                for k, (name, work) in enumerate(zip(names, (vertex_stage, clip_and_setup, binning, tiles)))]
 
     def _transform(self, geometry, transforms, shadow_lights=0):
         """The vertex stage's transforms: a layout.Vertices in this renderer's buffers."""
@@ -199,11 +244,13 @@ class Renderer:
         """Draw `geometry` seen by `transforms` (its clip_from_object; every face, front or back) depth only:
         out (height, width) float32 gets the nearest surface's distance along the view axis, inf where there
         is none; projection = (perspective, near, far) of the projection it was seen through."""
-        vertices = self._transform(geometry, transforms)
-        setup = self._set_up(geometry, vertices.clip, np.ones(int(geometry.face_object.max(initial=-1)) + 1,
-                                                              dtype=np.bool_))
-        bins = self._bin(setup)
-        run(_depth_stage, -(-self.height // TILE), bins, setup, out, self._band_scratch(), projection)
+        with self._lock:
+            self._owner = None  # no stages() may continue on what this leaves in the buffers
+            vertices = self._transform(geometry, transforms)
+            setup = self._set_up(geometry, vertices.clip, np.ones(int(geometry.face_object.max(initial=-1)) + 1,
+                                                                  dtype=np.bool_))
+            bins = self._bin(setup)
+            run(_depth_stage, -(-self.height // TILE), bins, setup, out, self._band_scratch(), projection)
 
     def _check_memory(self, scene, normals):
         """Refuse, before packing or allocating anything, a scene whose buffers would not fit in memory.

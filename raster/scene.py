@@ -21,56 +21,73 @@ from .limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, Mesh
 from .shading import KERNELS, MODULATED_KERNELS
-from .validate import matrix4, rgb
+from .validate import Checked, checked, matrix4, rgb
 
 
-class SceneObject:
+def _object_mesh(value):
+    if not isinstance(value, Mesh):
+        raise RasterTypeError(f"Scene object mesh must be a raster.Mesh; got {type(value).__name__}")
+    return value
+
+
+def _object_material(value):
+    if not isinstance(value, Material):
+        raise RasterTypeError(f"Scene object material must be a raster.Material; got {type(value).__name__}")
+    return value
+
+
+def _world_from_object(value):
+    world_from_object = np.eye(4) if value is None else matrix4("transform", value, RasterValueError)
+    if not np.array_equal(world_from_object[3], (0.0, 0.0, 0.0, 1.0)):
+        raise RasterValueError(f"transform must be affine (last row 0, 0, 0, 1); got {world_from_object[3].tolist()}")
+    singular = np.linalg.svd(world_from_object[:3, :3], compute_uv=False)
+    largest, smallest = singular[0], singular[2]
+    if not (smallest > 0 and largest / smallest <= MAX_CONDITION
+            and SCALE_RANGE[0] <= largest <= SCALE_RANGE[1]):
+        raise RasterValueError(
+            f"transform's upper 3x3 must be invertible, with a condition number at most {MAX_CONDITION:g} "
+            f"and a scale in [{SCALE_RANGE[0]:g}, {SCALE_RANGE[1]:g}], so that normals can be transformed "
+            f"(a scale of 0 flattens the object); its singular values are {singular.tolist()}")
+    return world_from_object
+
+
+class SceneObject(Checked):
     """One drawn instance: a mesh, its material and its `world_from_object` transform, each checked when set."""
+
+    mesh = checked("mesh", _object_mesh)
+    material = checked("material", _object_material)
+    transform = checked("transform", _world_from_object)
 
     def __init__(self, mesh, material, transform):
         self.mesh = mesh
         self.material = material
         self.transform = transform
 
-    @property
-    def mesh(self):
-        return self._mesh
 
-    @mesh.setter
-    def mesh(self, value):
-        if not isinstance(value, Mesh):
-            raise RasterTypeError(f"Scene object mesh must be a raster.Mesh; got {type(value).__name__}")
-        self._mesh = value
+def _camera(value):
+    if not isinstance(value, Camera):
+        raise RasterTypeError(f"Scene camera must be a raster.Camera; got {type(value).__name__}")
+    return value
 
-    @property
-    def material(self):
-        return self._material
 
-    @material.setter
-    def material(self, value):
-        if not isinstance(value, Material):
-            raise RasterTypeError(f"Scene object material must be a raster.Material; got {type(value).__name__}")
-        self._material = value
+def _lights(value):
+    try:
+        value = tuple(value)
+    except TypeError:
+        raise RasterTypeError(f"Scene lights must be a sequence of raster.Light; got {type(value).__name__}") \
+            from None
+    for i, light in enumerate(value):
+        if not isinstance(light, Light):
+            raise RasterTypeError(f"Scene lights[{i}] must be a raster.Light; got {type(light).__name__}")
+    return value
 
-    @property
-    def transform(self):
-        return self._transform
 
-    @transform.setter
-    def transform(self, value):
-        world_from_object = np.eye(4) if value is None else matrix4("transform", value, RasterValueError)
-        if not np.array_equal(world_from_object[3], (0.0, 0.0, 0.0, 1.0)):
-            raise RasterValueError(f"transform must be affine (last row 0, 0, 0, 1); got {world_from_object[3].tolist()}")
-        singular = np.linalg.svd(world_from_object[:3, :3], compute_uv=False)
-        largest, smallest = singular[0], singular[2]
-        if not (smallest > 0 and largest / smallest <= MAX_CONDITION
-                and SCALE_RANGE[0] <= largest <= SCALE_RANGE[1]):
-            raise RasterValueError(
-                f"transform's upper 3x3 must be invertible, with a condition number at most {MAX_CONDITION:g} "
-                f"and a scale in [{SCALE_RANGE[0]:g}, {SCALE_RANGE[1]:g}], so that normals can be transformed "
-                f"(a scale of 0 flattens the object); its singular values are {singular.tolist()}")
-        world_from_object.flags.writeable = False
-        self._transform = world_from_object
+def _restored_scene(cls, camera, lights, background, objects):
+    """A copied or unpickled Scene: its parts added again, so that each is checked and nothing packed is kept."""
+    scene = cls(camera, lights, background)
+    for mesh, material, transform in objects:
+        scene.add(mesh, material, transform)
+    return scene
 
 
 class Scene:
@@ -87,40 +104,14 @@ class Scene:
         self._textures = None
         self._packed_textures = ()  # likewise for self._textures
 
-    @property
-    def camera(self):
-        return self._camera
+    camera = checked("camera", _camera)
+    lights = checked("lights", _lights)
+    lights.__doc__ = "The lights (a tuple: assign a new sequence to change them, so that each is checked)."
+    background = checked("background", lambda value: rgb("Scene background", value, RasterValueError))
 
-    @camera.setter
-    def camera(self, value):
-        if not isinstance(value, Camera):
-            raise RasterTypeError(f"Scene camera must be a raster.Camera; got {type(value).__name__}")
-        self._camera = value
-
-    @property
-    def lights(self):
-        """The lights (a tuple: assign a new sequence to change them, so that each is checked)."""
-        return self._lights
-
-    @lights.setter
-    def lights(self, value):
-        try:
-            value = tuple(value)
-        except TypeError:
-            raise RasterTypeError(f"Scene lights must be a sequence of raster.Light; got {type(value).__name__}") \
-                from None
-        for i, light in enumerate(value):
-            if not isinstance(light, Light):
-                raise RasterTypeError(f"Scene lights[{i}] must be a raster.Light; got {type(light).__name__}")
-        self._lights = value
-
-    @property
-    def background(self):
-        return self._background
-
-    @background.setter
-    def background(self, value):
-        self._background = rgb("Scene background", value, RasterValueError)
+    def __reduce__(self):
+        return _restored_scene, (type(self), self.camera, self.lights, self.background,
+                                 [(o.mesh, o.material, o.transform) for o in self._objects])
 
     def add(self, mesh, material=None, transform=None):
         """Add `mesh` drawn with `material` placed by the 4x4 `transform` (world_from_object).
@@ -286,9 +277,10 @@ class Scene:
         clip_from_view = self.camera.clip_from_view(width, height)
         count = len(self.objects)
         world_from_object = np.array([o.transform for o in self.objects]).reshape(count, 4, 4)
-        view_from_object = view_from_world @ world_from_object
-        clip_from_object = clip_from_view @ view_from_object
-        self._check_ranges(view_from_world, clip_from_view, view_from_object, clip_from_object)
+        with np.errstate(over="ignore", invalid="ignore"):  # inf and NaN products are refused by _check_ranges
+            view_from_object = view_from_world @ world_from_object
+            clip_from_object = clip_from_view @ view_from_object
+        self._check_ranges(view_from_object, clip_from_object)
         normal_from_object = np.transpose(np.linalg.inv(view_from_object[:, :3, :3]), (0, 2, 1))
         lights = self.lights
         casts = np.array([light.shadows for light in lights], dtype=np.bool_)
@@ -330,19 +322,17 @@ class Scene:
                                 normal_from_object=normal_from_object)
         return FrameData(transforms, packed_materials, packed_lights)
 
-    def _check_ranges(self, view_from_world, clip_from_view, view_from_object, clip_from_object):
-        """Refuse a frame whose eye- or clip-space coordinates could exceed MAX_TRANSFORMED.
+    def _check_ranges(self, view_from_object, clip_from_object):
+        """Refuse a frame whose eye- or clip-space coordinates could exceed MAX_TRANSFORMED (or are NaN).
 
         The bound for each object is exact arithmetic on its matrices and the
         largest position component of its mesh, so it holds for every vertex.
         """
-        if not (np.all(np.isfinite(view_from_world)) and np.all(np.isfinite(clip_from_view))):
-            raise RasterValueError(f"Scene camera: its view or projection matrix is not finite; the camera is "
-                                   f"{self.camera!r}")
         extent = np.array([max(o.mesh.extent, 1.0) for o in self.objects]).reshape(-1, 1)
         for space, matrices in (("eye", view_from_object[:, :3]), ("clip", clip_from_object)):
-            reach = (np.abs(matrices[:, :, :3]).sum(axis=2) * extent + np.abs(matrices[:, :, 3])).max(axis=1,
-                                                                                                       initial=0.0)
+            with np.errstate(over="ignore", invalid="ignore"):
+                reach = (np.abs(matrices[:, :, :3]).sum(axis=2) * extent + np.abs(matrices[:, :, 3])).max(
+                    axis=1, initial=0.0)
             far = np.flatnonzero(~(reach <= MAX_TRANSFORMED))
             if len(far):
                 o = int(far[0])

@@ -140,6 +140,8 @@ class Shaded(NamedTuple):
     decode: np.ndarray      # (256,) float64: a texel's 8-bit value as linear colour (value / 255, or sRGB decoded)
     srgb: bool              # encode the output with the sRGB transfer function (else linear, the lecture's)
     straight: bool          # alpha output: an edge pixel's colour is its covered samples' only
+    near: float             # the camera's depth range: the depth output is clamped to it, since snapping can
+    far: float              # move a clipped face's coverage a fraction of a pixel past its clipped edge
 
 
 class BandBuffers(NamedTuple):
@@ -440,6 +442,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
     lit_shadow, lit_shadow_specular = vertices.lit_shadow, vertices.lit_shadow_specular
     shadow_lights = frame.shadows.first.shape[0]
     has_colors = colors.shape[0] > 0
+    near, far = frame.near, frame.far
     third = 1.0 / 3.0
     for ty in range(min(TILE, height - y0)):
         y = y0 + ty
@@ -572,7 +575,8 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                             du_dy[n + j] = _derivative(planes, 1, u_k, u, inverse)
                             dv_dy[n + j] = _derivative(planes, 1, v_k, v, inverse)
                         if centre:
-                            depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                            depth[y, x + j] = min(max(-(weights[0] * p0[2] + weights[1] * p1[2]
+                                                        + weights[2] * p2[2]), near), far)
                             object_id[y, x + j] = o
                     if centre and want_normals:
                         for j in range(stop - x):
@@ -588,7 +592,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                 weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
                 normal = _smooth_normal(weights, n0, n1, n2, sign) if smooth else face_normal
                 if centre:
-                    depth[y, x] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                    depth[y, x] = min(max(-(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2]), near), far)
                     object_id[y, x] = o
                     if want_normals:
                         normals[y, x, 0] = normal[0]

@@ -47,7 +47,7 @@ import os
 import numpy as np
 
 from .errors import RasterTypeError, TextureError
-from .validate import choice
+from .validate import choice, frozen
 
 FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
 WRAPS = {"repeat": 0, "clamp": 1, "mirror": 2}
@@ -164,6 +164,12 @@ def _from_pil(image):
     return np.asarray(image)
 
 
+def _restored_texture(image, filter, wrap, source):
+    texture = Texture(image, filter, wrap)
+    texture.source = source
+    return texture
+
+
 class Texture:
     """An image, its mipmap and how it is sampled (see the module docstring); read-only once built.
 
@@ -198,10 +204,13 @@ class Texture:
         shape = np.array([lv.shape[:2] for lv in levels], dtype=np.int64)
         sizes = shape[:, 0] * shape[:, 1]
         self._offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        self._texels = np.concatenate([lv.reshape(-1, 4) for lv in levels])
-        self._shape = shape
-        for array in (self._texels, self._offsets, self._shape):
-            array.flags.writeable = False
+        # frozen: the kernels index texels by the offsets and shapes, which nothing may change after this
+        self._texels = frozen(np.concatenate([lv.reshape(-1, 4) for lv in levels]))
+        self._offsets, self._shape = frozen(self._offsets), frozen(shape)
+
+    def __reduce__(self):
+        # built again from level 0, so that a copy's levels are made (and checked) as the original's were
+        return _restored_texture, (np.array(self.image), self._filter, self._wrap, self.source)
 
     texels = property(lambda self: self._texels, doc="(T, 4) uint8 RGBA of every level (layout: module docstring)")
     level_offsets = property(lambda self: self._offsets, doc="(L,) int64 start of each level in texels")

@@ -302,7 +302,8 @@ def render(scene, width, height):
         else:
             colour = np.repeat(zbuf[rows, cols].astype(np.float64)[:, None], 3, axis=1)
         linear[rows, cols] = colour
-        depth[rows, cols] = -points[:, 2]
+        # clamped as the renderer clamps it: a pixel centre just past a clipped edge extrapolates beyond the range
+        depth[rows, cols] = np.clip(-points[:, 2], scene.camera.near, scene.camera.far)
         normals[rows, cols] = geometric if material.shading == "flat" else smooth
     return ReferenceFrame(to_unorm8(linear), linear, depth, zbuf, object_id, face_id, normals, back,
                           fragile & (fragments >= 2), clipped)

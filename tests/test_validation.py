@@ -6,6 +6,7 @@ offending index or value, and what was expected.
 """
 
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -439,12 +440,225 @@ def test_an_extreme_orthographic_box_is_refused_at_render():
         render(scene, 8, 8)
 
 
-def test_a_camera_broken_after_construction_is_refused_at_render():
-    scene = Scene()
+# ---- Python's big integers, anywhere a number is taken ----
+
+BIG = 10**400
+HUGE = 10**5000  # beyond the 4,300 digits Python will convert to a string
+
+
+@pytest.mark.parametrize("make, error, pattern", [
+    (lambda: Material(shininess=BIG), MaterialError, r"Material.shininess must be finite; got 1.000e\+400 \(an "
+                                                     r"integer of 401 digits\), beyond the range of a float"),
+    (lambda: Material(diffuse=(0, BIG, 0)), MaterialError, r"Material.diffuse\[1\] must be finite; got 1.000e\+400"),
+    (lambda: Material(ambient=np.array([HUGE, 0, 0], dtype=object)), MaterialError,
+     r"Material.ambient\[0\] must be finite; got 1.000e\+5000 \(an integer of 5001 digits\)"),
+    (lambda: Material(specular=(0.5, -BIG, 0)), MaterialError, r"Material.specular\[1\] must be finite; got "
+                                                               r"-1.000e\+400"),
+    (lambda: Material(shading=HUGE), MaterialError, r"Material.shading must be one of .*; got 1.000e\+5000"),
+    (lambda: Camera.perspective(fovy=BIG), CameraError, r"Camera.perspective fovy must be finite; got 1.000e\+400"),
+    (lambda: Camera.perspective(far=HUGE), CameraError, r"Camera.perspective far must be finite; got 1.000e\+5000"),
+    (lambda: Camera.perspective(aspect=BIG), CameraError, r"Camera aspect must be finite; got 1.000e\+400"),
+    (lambda: Camera.perspective(eye=(0, BIG, 0.5)), CameraError, r"Camera eye\[1\] must be finite; got 1.000e\+400"),
+    (lambda: Camera.orthographic(left=-BIG), CameraError, r"Camera.orthographic left must be finite"),
+    (lambda: Camera.frustum(top=BIG), CameraError, r"Camera.frustum top must be finite"),
+    (lambda: Camera.from_intrinsics(100, 100, 50, 50, BIG, 100), CameraError,
+     r"Camera.from_intrinsics width must be at most 2147483647; got 1.000e\+400"),
+    (lambda: Camera.perspective().intrinsics(64, HUGE), CameraError,
+     r"Camera.intrinsics height must be at most 2147483647; got 1.000e\+5000"),
+    (lambda: Camera.from_pose(np.array([[1, 0, 0, BIG], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=object)),
+     CameraError, r"world_from_camera\[0\]\[3\] must be finite; got 1.000e\+400"),
+    (lambda: Renderer(BIG, 1), RenderError, r"width must be at most 32768 pixels \(the fixed-point range of the "
+                                            r"rasterizer\); got 1.000e\+400 \(an integer of 401 digits\)"),
+    (lambda: Renderer(1, -HUGE), RenderError, r"height must be a positive integer; got -1.000e\+5000"),
+    (lambda: Renderer(8, 8, samples=HUGE), RenderError, r"Renderer samples must be one of 1, 2, 4, 8, 16; got "
+                                                        r"1.000e\+5000"),
+    (lambda: render(Scene(), 2**70, 8), RenderError, r"width must be at most 32768 .*; got 1180591620717411303424"),
+    (lambda: Light((BIG, 0, 0, 1)), LightError, r"Light.position\[0\] must be finite; got 1.000e\+400"),
+    (lambda: Light((BIG, 0.5, 0, 1)), LightError, r"Light.position\[0\] must be finite"),  # beside a float
+    (lambda: Light(diffuse=[0, 0, HUGE]), LightError, r"Light.diffuse\[2\] must be finite"),
+    (lambda: Light(attenuation=(1, BIG, 0)), LightError, r"Light.attenuation\[1\] must be finite"),
+    (lambda: Light(shadow_resolution=HUGE), LightError, r"Light.shadow_resolution must be a power of two from 16 "
+                                                        r"to 8192 \(texels a side\); got 1.000e\+5000"),
+    (lambda: Light(shadow_softness=BIG), LightError, r"Light.shadow_softness must be finite"),
+    (lambda: Scene(background=(BIG, 0, 0)), RasterValueError, r"Scene background\[0\] must be finite"),
+    (lambda: Scene().add(Mesh(TRIANGLE, [[0, 1, 2]]), transform=[[1, 0, 0, BIG], [0, 1, 0, 0], [0, 0, 1, 0],
+                                                                 [0, 0, 0, 1]]),
+     RasterValueError, r"transform\[0\]\[3\] must be finite; got 1.000e\+400"),
+    (lambda: Scene().add(Mesh(TRIANGLE, [[0, 1, 2]]), transform=np.array(
+        [[HUGE, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=object)),
+     RasterValueError, r"transform\[0\]\[0\] must be finite; got 1.000e\+5000"),
+    (lambda: Mesh([[0, 0, 0], [1, 0, 0], [0, BIG, 0]], [[0, 1, 2]]), MeshError,
+     r"Mesh positions\[2\]\[1\] must be finite; got 1.000e\+400"),
+    (lambda: Mesh([[0, 0, 0.5], [1, 0, 0], [0, BIG, 0]], [[0, 1, 2]]), MeshError, r"Mesh positions\[2\]\[1\]"),
+    (lambda: Mesh(TRIANGLE, [[0, 1, 2]], normals=[[0, 0, 1], [0, 0, 1], [0, 0, HUGE]]), MeshError,
+     r"Mesh normals\[2\]\[2\] must be finite"),
+    (lambda: Mesh(TRIANGLE, [[0, 1, 2]], uv=[[0, 0], [1, 0], [BIG, 1]]), MeshError, r"Mesh uv\[2\]\[0\] must be finite"),
+    (lambda: Mesh(TRIANGLE, [[0, 1, 2]], colors=[[0, 0, 1], [0, 0, 1], [0, BIG, 1]]), MeshError,
+     r"Mesh colors\[2\]\[1\] must be finite"),
+    (lambda: Mesh(TRIANGLE, [[0, 1, 2**70]]), MeshError,
+     r"Mesh faces\[0\]\[2\] = 1180591620717411303424 is out of range: expected 0 <= index < 3"),
+    (lambda: Mesh(TRIANGLE, np.array([[0, -HUGE, 2]], dtype=object)), MeshError,
+     r"Mesh faces\[0\]\[1\] = -1.000e\+5000 \(an integer of 5001 digits\) is out of range"),
+])
+def test_big_integers_give_the_documented_error(make, error, pattern):
+    with raises(error, pattern):
+        make()
+
+
+def test_python_integers_in_object_arrays_are_numbers():
+    object_faces = np.array([[0, 1, 2]], dtype=object)
+    mesh = Mesh(np.array(TRIANGLE.tolist(), dtype=object), object_faces)
+    assert mesh.faces.dtype == np.int32 and mesh.positions.dtype == np.float64
+    assert np.array_equal(Light(np.array([2**64, 0, 0, 1], dtype=object)).position, [2.0**64, 0, 0, 1])
+    with raises(RasterTypeError, r"Material.diffuse must be 3 real numbers; got dtype object"):
+        Material(diffuse=np.array(["a", 1, 2], dtype=object))
+
+
+# ---- attributes set after construction: checked as the constructor checks them, atomically ----
+
+def _camera_state(camera):
+    return (camera.projection, dict(camera.params), camera.eye.tolist(), camera.target.tolist(), camera.up.tolist(),
+            camera.aspect)
+
+
+@pytest.mark.parametrize("attribute, value, error, pattern", [
+    ("aspect", 0, CameraError, r"Camera aspect must be > 0 \(or None for width/height\); got 0.0"),
+    ("aspect", -1, CameraError, r"Camera aspect must be > 0 .*; got -1.0"),
+    ("aspect", np.nan, CameraError, r"Camera aspect must be finite; got nan"),
+    ("aspect", "wide", RasterTypeError, r"Camera aspect must be a real number; got 'wide'"),
+    ("eye", [0, 0], RasterTypeError, r"Camera eye must be 3 real numbers; got \[0, 0\]"),
+    ("eye", (0, 0, 0), CameraError, r"Camera eye and target must differ; both are \[0.0, 0.0, 0.0\]"),
+    ("eye", (0, 0, np.inf), CameraError, r"Camera eye\[2\] must be finite; got inf"),
+    ("eye", (0, 0, 3e30), CameraError, r"Camera eye\[2\] must be at most 1e\+30 in absolute value"),
+    ("target", (0, 0, 3), CameraError, r"Camera eye and target must differ"),
+    ("target", None, RasterTypeError, r"Camera target must be 3 real numbers"),
+    ("up", (0, 0, 0), CameraError, r"Camera up must be a non-zero vector"),
+    ("up", (0, 0, 1), CameraError, r"Camera up \[0.0, 0.0, 1.0\] is parallel to the view direction"),
+    ("projection", "fisheye", CameraError, r"Camera projection must be one of 'perspective', 'orthographic', "
+                                           r"'frustum'; got 'fisheye'"),
+    ("projection", "orthographic", CameraError, r"Camera params \(orthographic\) must be exactly left, right, "
+                                                r"bottom, top, near, far; got fovy, near, far"),
+    ("params", dict(fovy=0, near=0.1, far=10), CameraError, r"Camera.perspective fovy must be in \(0, 180\)"),
+    ("params", dict(fovy=45, near=0, far=10), CameraError, r"Camera.perspective near must be > 0; got 0.0"),
+    ("params", dict(fovy=45, near=2, far=1), CameraError, r"Camera.perspective near must be < far"),
+    ("params", dict(fovy=45, near=0.1), CameraError, r"Camera params \(perspective\) must be exactly fovy, near, "
+                                                     r"far; got fovy, near"),
+    ("params", [45, 0.1, 10], RasterTypeError, r"Camera params must be a mapping of fovy, near, far; got list"),
+    ("params", dict(fovy=1e-320, near=0.1, far=10), CameraError, r"projection matrix cannot be finite"),
+])
+def test_camera_attributes_set_later_are_checked_as_made_and_a_refusal_changes_nothing(attribute, value, error,
+                                                                                        pattern):
+    camera = Camera.perspective(eye=(0, 0, 3))
+    before = _camera_state(camera)
+    with raises(error, pattern):
+        setattr(camera, attribute, value)
+    assert _camera_state(camera) == before
+    scene = Scene(camera=camera)
     scene.add(Mesh(TRIANGLE, [[0, 1, 2]]))
-    scene.camera.eye = scene.camera.target.copy()
-    with raises(RasterValueError, r"Scene camera: its view or projection matrix is not finite"):
-        render(scene, 8, 8)
+    assert (render(scene, 8, 8).object_id == 0).any()
+
+
+def test_camera_attributes_of_other_projections_are_checked_too():
+    for camera, params, pattern in [
+            (Camera.orthographic(), dict(left=1, right=1, bottom=-1, top=1, near=0, far=1),
+             r"Camera.orthographic left and right must differ"),
+            (Camera.orthographic(), dict(left=-1, right=1, bottom=-1, top=1, near=0.0, far=5e-324),
+             r"cannot be finite"),
+            (Camera.frustum(), dict(left=0.1, right=-0.1, bottom=-0.1, top=0.1, near=0.1, far=10),
+             r"Camera.frustum left must be < right"),
+            (Camera.frustum(), dict(left=-0.1, right=0.1, bottom=-0.1, top=0.1, near=-1, far=10),
+             r"Camera.frustum near must be > 0")]:
+        before = _camera_state(camera)
+        with raises(CameraError, pattern):
+            camera.params = params
+        assert _camera_state(camera) == before
+
+
+def test_camera_attributes_set_later_draw_as_a_camera_made_with_them():
+    changed = Camera.perspective(eye=(0, 0, 3))
+    changed.eye, changed.aspect = (1, 1, 4), 2.0
+    changed.params = dict(fovy=60, near=0.5, far=20)
+    made = Camera.perspective(60, 0.5, 20, eye=(1, 1, 4), aspect=2.0)
+    frames = []
+    for camera in (changed, made):
+        scene = Scene(camera=camera, lights=[Light()])
+        scene.add(raster.primitives.icosphere(2))
+        frames.append(render(scene, 24, 16))
+    assert (frames[0].object_id == 0).sum() > 20
+    assert np.array_equal(frames[0].color, frames[1].color)
+    with pytest.raises(TypeError):  # a read-only mapping: assign a new one
+        changed.params["fovy"] = 0.0
+
+
+@pytest.mark.parametrize("make", [
+    lambda: Camera.orthographic(near=0.0, far=5e-324),
+    lambda: Camera.orthographic(left=0.0, right=5e-324),
+    lambda: Camera.orthographic(bottom=-1e-320, top=0.0),
+    lambda: Camera.perspective(fovy=1e-320),
+    lambda: Camera.perspective(fovy=1e-305),  # finite at aspect 1, not at a 1 x 32768 render's
+    lambda: Camera.frustum(left=0.0, right=1e-320),
+])
+def test_a_camera_whose_matrices_cannot_be_finite_is_refused_when_made_without_a_warning(make):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with raises(CameraError, r"Camera: its view or projection matrix cannot be finite"):
+            make()
+
+
+def test_the_narrowest_finite_camera_renders_at_every_aspect_without_a_warning():
+    camera = Camera.perspective(fovy=1e-300, eye=(0, 0, 3))
+    scene = Scene(camera=camera)
+    scene.add(Mesh(TRIANGLE, [[0, 1, 2]]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for width, height in ((1, 64), (64, 1), (8, 8)):
+            with raises(RasterValueError, r"reach coordinates of"):  # 1e300 scales clip space beyond 1e60
+                render(scene, width, height)
+
+
+@pytest.mark.parametrize("attribute, value", [
+    ("width", 64), ("height", 10**6), ("samples", 4), ("color_space", "srgb"), ("alpha", True), ("width", BIG)],
+    ids=["width", "height", "samples", "color_space", "alpha", "width-big"])
+def test_renderer_settings_are_fixed_when_it_is_made(attribute, value):
+    renderer = Renderer(16, 12)
+    with raises(RenderError, rf"Renderer {attribute} is fixed when the renderer is made .*make a new Renderer"):
+        setattr(renderer, attribute, value)
+    assert (renderer.width, renderer.height, renderer.samples, renderer.color_space, renderer.alpha) == \
+        (16, 12, 1, "linear", False)
+    scene = Scene()
+    scene.add(raster.primitives.icosphere(3))
+    assert renderer.render(scene).color.shape == (12, 16, 3)
+
+
+def test_the_depth_output_stays_within_near_and_far():
+    # found by a probe of triangles crossing the near and far planes: snapping moves the clipped polygon's
+    # coverage a fraction of a pixel past the clipped edge, where depth extrapolates beyond near (by 1.3e-5)
+    crossing = [[-1.4415164464991999, 0.4232657692327231, 3.960516567073311],
+                [1.4200736041690591, 0.8463742995360453, 2.7176549699311945],
+                [-1.7429473346939384, 1.1737486954519647, 3.1036634342945786]]
+    cases = [(Camera.orthographic(-2, 2, -2, 2, 0.0, 4.8127, eye=(0, 0, 3)), np.array(crossing), "flat")]
+    rng = np.random.default_rng(3)
+    for trial in range(120):
+        ortho = trial % 2 == 0
+        near, far = (0.0, 4.8127) if ortho else (0.5, 4.8127)
+        camera = (Camera.orthographic(-2, 2, -2, 2, near, far, eye=(0, 0, 3)) if ortho
+                  else Camera.perspective(60, near, far, eye=(0, 0, 3)))
+        at = far if trial % 4 < 2 else (near if ortho else 0.6)  # the plane the triangle crosses
+        positions = rng.uniform(-2, 2, (3, 3)) * (1 if ortho else 0.3 + at / 3)
+        positions[:, 2] = 3 - at + rng.uniform(-1, 1, 3)
+        cases.append((camera, positions, ("flat", "phong", "gouraud", "unlit", "depth")[trial % 5]))
+    renderer = Renderer(128, 128)
+    drawn = 0
+    for camera, positions, shading in cases:
+        scene = Scene(camera=camera, lights=[Light()])
+        scene.add(Mesh(positions, [[0, 1, 2]]), Material(shading=shading, double_sided=True))
+        frame = renderer.render(scene)
+        depth = frame.depth[frame.object_id == 0]
+        drawn += len(depth)
+        # the bounds as the float32 output can hold them
+        assert np.all(depth >= np.float32(camera.near)) and np.all(depth <= np.float32(camera.far)), \
+            (camera, positions.tolist(), shading, depth.min(), depth.max())
+    assert drawn > 100_000
 
 
 def test_a_tiny_light_direction_lights_like_a_unit_one():
