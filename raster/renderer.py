@@ -103,8 +103,14 @@ class Renderer:
         return Renderer, (self.width, self.height, self.samples, self.color_space, self.alpha)
 
     def _buffer(self, name, shape, dtype):
-        """A scratch array of at least shape[0] rows, grown (doubling) when too small; returns a view."""
+        """A scratch array of at least shape[0] rows, grown (doubling) when too small; returns a view.
+
+        Made again when its rows' shape changes (the number of shadow-casting lights): a view of rows of
+        another shape would let a kernel index past the array.
+        """
         array = self._scratch.get(name)
+        if array is not None and (array.shape[1:] != tuple(shape[1:]) or array.dtype != dtype):
+            array = None
         if array is None or array.shape[0] < shape[0]:
             rows = max(shape[0], 2 * array.shape[0] if array is not None else 0, 1)
             array = np.empty((rows,) + tuple(shape[1:]), dtype=dtype)

@@ -1,8 +1,10 @@
 """Renders from forked processes and from several Python threads at once.
 
 Dataset builders fork (multiprocessing pools, data-loader workers) after the
-parent has rendered, and services render from threads. Each case runs in a
-fresh interpreter, so that its worker threads start with it.
+parent has rendered, and services render from threads, with a renderer each or
+one shared (its renders then run one at a time). Each case runs in a fresh
+interpreter, so that its worker threads start with it (and a crash fails the
+test rather than the test run).
 """
 
 import subprocess
@@ -56,3 +58,71 @@ def test_renders_from_several_threads_at_once_match_one_at_a_time():
         print(all(np.array_equal(expected[k], g) for k in range(3) for g in got[k]))
     """)
     assert out.strip() == "True"
+
+
+def test_one_renderer_drawing_scenes_in_turn_draws_each_as_a_fresh_one():
+    # a frame without shadow-casting lights left scratch rows for none; the next frame's kernels indexed past them
+    out = run("""
+        def lit(shadows, subdivisions):
+            s = raster.Scene(camera=raster.Camera.perspective(45, 0.1, 10, eye=(0.5, 0.5, 3)),
+                             lights=[raster.Light((1, 1, 1, 0), shadows=shadows, shadow_resolution=64),
+                                     raster.Light((-1, 1, 1, 1), shadows=shadows, shadow_resolution=32)])
+            s.add(raster.primitives.icosphere(subdivisions), raster.Material(shading="gouraud"))
+            s.add(raster.primitives.plane((6, 6)), transform=np.array([[1, 0, 0, 0], [0, 1, 0, -1], [0, 0, 1, 0], [0, 0, 0, 1.0]]))
+            return s
+        scenes = [lit(False, 3), lit(True, 2), lit(False, 1), lit(True, 3), lit(True, 1)]
+        renderer = raster.Renderer(64, 48)
+        print(all(np.array_equal(renderer.render(s).color, raster.render(s, 64, 48).color)
+                  for s in scenes + scenes[::-1]))
+    """)
+    assert out.strip() == "True"
+
+
+def test_one_renderer_shared_by_threads_draws_each_frame_as_alone():
+    # the issue's example: different cameras gave wrong frames, scenes of different sizes SIGSEGV
+    out = run("""
+        import threading
+        def sized(k):
+            s = raster.Scene(camera=raster.Camera.perspective(45, 0.1, 10, eye=(0.3 * k, 0, 3 + 0.2 * k)),
+                             lights=[raster.Light((1, 1, 1, 0), shadows=k % 2 == 1, shadow_resolution=64)])
+            s.add(raster.primitives.icosphere(1 + k % 4), raster.Material(shading=("phong", "gouraud")[k % 2]))
+            if k % 3 == 0:
+                s.add(raster.primitives.plane((40, 40), divisions=(30 + 20 * k, 3)), transform=np.array(
+                    [[1, 0, 0, 0], [0, 1, 0, -1], [0, 0, 1, 0], [0, 0, 0, 1]], dtype=float))
+            return s
+        scenes = [sized(k) for k in range(6)]
+        shared = raster.Renderer(80, 60, samples=4)
+        expected = [raster.Renderer(80, 60, samples=4).render(s, normals=True) for s in scenes]
+        wrong = []
+        def work(k):
+            for i in range(8):
+                j = (k + i) % len(scenes)
+                frame = shared.render(scenes[j], normals=k % 2 == 0)
+                for name in ("color", "depth", "object_id", "alpha") + (("normals",) if k % 2 == 0 else ()):
+                    if not np.array_equal(getattr(frame, name), getattr(expected[j], name)):
+                        wrong.append((k, i, name))
+        threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        print(len(wrong), wrong[:5])
+    """)
+    assert out.strip() == "0 []"
+
+
+def test_stages_of_a_shared_renderer_refuse_buffers_another_render_overwrote():
+    out = run("""
+        first, second = scene(0), scene(1)
+        renderer = raster.Renderer(48, 32)
+        stages = dict(renderer.stages(first))
+        stages["vertex"]()
+        renderer.render(second)  # writes the renderer's buffers between
+        try:
+            stages["clip_setup"]()
+        except raster.RenderError as error:
+            print(type(error).__name__, "run this render's stages again" in str(error))
+        frame = [run() for _, run in renderer.stages(first)][-1]
+        print(np.array_equal(frame.color, raster.render(first, 48, 32).color))
+    """)
+    assert out.split() == ["RenderError", "True", "True"]
