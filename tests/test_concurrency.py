@@ -97,7 +97,11 @@ def test_one_renderer_shared_by_threads_draws_each_frame_as_alone():
         def work(k):
             for i in range(8):
                 j = (k + i) % len(scenes)
-                frame = shared.render(scenes[j], normals=k % 2 == 0)
+                try:
+                    frame = shared.render(scenes[j], normals=k % 2 == 0)
+                except Exception as error:  # a thread's exception would not reach the test otherwise
+                    wrong.append((k, i, repr(error)))
+                    continue
                 for name in ("color", "depth", "object_id", "alpha") + (("normals",) if k % 2 == 0 else ()):
                     if not np.array_equal(getattr(frame, name), getattr(expected[j], name)):
                         wrong.append((k, i, name))
