@@ -21,8 +21,10 @@ regression test in test_hard_geometry.py); after the fix, 1,600 and then 8,000 e
 (2,000 per test, 2 minutes) passed.
 """
 
+import copy
 import math
 import os
+import pickle
 
 import numpy as np
 from hypothesis import HealthCheck, assume, event, given, settings
@@ -32,6 +34,8 @@ from hypothesis.extra import numpy as hnp
 import reference
 from conftest import compare_to_reference
 from raster import Camera, CameraError, Light, Material, Mesh, RasterError, Renderer, Scene
+from raster.camera import PARAMETERS, PROJECTIONS
+from raster.light import SPACES
 from raster.material import MODELS, SHADINGS
 from tolerances import DEPTH_ATOL, DEPTH_RTOL, MAX_AMBIGUOUS_FRACTION, NORMAL_ATOL
 
@@ -252,10 +256,11 @@ def test_a_closed_fan_draws_each_pixel_at_most_once(fan, camera, size):
 # ---- arbitrary arguments ----
 
 junk = st.one_of(st.none(), st.booleans(), st.text(max_size=3), st.integers(-2**70, 2**70),
+                 st.sampled_from([10**400, -10**400, 10**5000]),  # Python integers beyond float64, and str()
                  st.floats(allow_nan=True, allow_infinity=True), st.lists(st.floats(-10, 10), max_size=5),
                  st.lists(st.integers(-3, 3), min_size=3, max_size=3))
 wild_floats = st.one_of(st.floats(-10, 10), st.floats(allow_nan=True, allow_infinity=True),
-                        st.sampled_from([0.0, -0.0, 1e-300, 1e30, -1e30, 3e30, 1e200]))
+                        st.sampled_from([0.0, -0.0, 5e-324, 1e-300, 1e30, -1e30, 3e30, 1e200]))
 
 
 def maybe(draw, valid):
@@ -325,6 +330,7 @@ def test_arbitrary_arguments_raise_only_documented_errors(call):
         event("refused at render")
         return
     event("rendered")
+    check_frame(frame, renderer, scene)
     width, height = renderer.width, renderer.height
     assert frame.color.shape == (height, width, 3) and frame.color.dtype == np.uint8
     assert set(np.unique(frame.object_id)) <= {-1, 0}
@@ -332,3 +338,104 @@ def test_arbitrary_arguments_raise_only_documented_errors(call):
     assert np.all(np.isfinite(frame.depth)) and np.all(np.isfinite(frame.normals))
     assert np.allclose(np.linalg.norm(frame.normals[drawn], axis=1), 1.0, atol=NORMAL_ATOL)
     assert (frame.depth[~drawn] == 0).all()
+
+
+# ---- attributes set after construction, and copies ----
+
+def check_frame(frame, renderer, scene):
+    """A finished render's outputs are well formed: shapes, ids, finite depth within [near, far], unit normals."""
+    assert frame.color.shape == (renderer.height, renderer.width, 3) and frame.color.dtype == np.uint8
+    assert frame.object_id.min() >= -1 and frame.object_id.max() < len(scene.objects)
+    drawn = frame.object_id >= 0
+    depth = frame.depth[drawn]
+    assert np.all(depth >= np.float32(scene.camera.near)) and np.all(depth <= np.float32(scene.camera.far))
+    assert (frame.depth[~drawn] == 0).all()
+    assert np.all(np.isfinite(frame.normals))
+    assert np.allclose(np.linalg.norm(frame.normals[drawn], axis=1), 1.0, atol=NORMAL_ATOL)
+
+
+@st.composite
+def camera_params(draw):
+    projection = draw(st.sampled_from(PROJECTIONS))
+    keys = list(PARAMETERS[projection])
+    if draw(st.integers(0, 9)) == 0:
+        keys = keys[:-1]  # one missing
+    return {key: draw(wild_floats) if draw(st.integers(0, 5)) == 0 else
+            {"fovy": 45.0, "near": 0.5, "far": 20.0, "left": -1.0, "right": 1.0, "bottom": -1.0, "top": 1.0}[key]
+            * draw(st.floats(0.5, 2.0)) for key in keys}
+
+
+# For each kind of object a scene holds: its attributes and values for them, valid and not
+ASSIGNMENTS = {
+    "camera": [("eye", vectors(-10, 10)), ("target", vectors(-1, 1)), ("up", vectors(-1, 1)),
+               ("aspect", st.none() | st.floats(-1, 4) | wild_floats), ("params", camera_params()),
+               ("projection", st.sampled_from(PROJECTIONS + ("fisheye",)))],
+    "material": [("ambient", colours), ("diffuse", colours), ("specular", colours),
+                 ("shininess", st.floats(1e-3, 1e6) | wild_floats), ("shading", st.sampled_from(SHADINGS)),
+                 ("model", st.sampled_from(MODELS)), ("double_sided", st.booleans())],
+    "light": [("position", st.tuples(wild_floats, wild_floats, wild_floats, st.sampled_from([0.0, 1.0]))),
+              ("ambient", colours), ("diffuse", colours), ("specular", colours),
+              ("attenuation", st.tuples(wild_floats, unit_floats, unit_floats)), ("space", st.sampled_from(SPACES)),
+              ("shadows", st.booleans()), ("shadow_resolution", st.sampled_from([16, 32, 64, 48, 0])),
+              ("shadow_softness", st.floats(0, 9) | wild_floats)],
+    "object": [("transform", st.none() | transforms() | hnp.arrays(np.float64, (4, 4), elements=wild_floats)),
+               ("material", materials()), ("mesh", soups().map(lambda soup: Mesh(*soup)))],
+    "scene": [("background", colours), ("lights", st.lists(lights(), max_size=2)), ("camera", cameras())],
+    "renderer": [("width", st.integers(1, 48)), ("height", st.integers(1, 48)), ("samples", st.sampled_from([1, 4])),
+                 ("alpha", st.booleans()), ("color_space", st.sampled_from(["linear", "srgb"]))],
+}
+
+
+@st.composite
+def assignments(draw):
+    """(kind, index of the object of that kind, attribute, value) to set after construction, 1 to 6 of them."""
+    result = []
+    for _ in range(draw(st.integers(1, 6))):
+        kind = draw(st.sampled_from(sorted(ASSIGNMENTS)))
+        attribute, valid = draw(st.sampled_from(ASSIGNMENTS[kind]))
+        result.append((kind, draw(st.integers(0, 2)), attribute, maybe(draw, valid)))
+    return result
+
+
+def targets(kind, scene, renderer):
+    """The objects of `kind` in a scene and its renderer."""
+    return {"camera": [scene.camera], "material": [o.material for o in scene.objects],
+            "light": list(scene.lights), "object": list(scene.objects), "scene": [scene],
+            "renderer": [renderer]}[kind]
+
+
+COPIES = (copy.deepcopy, lambda value: pickle.loads(pickle.dumps(value)))
+
+
+@FUZZ
+@given(scene=scenes(), size=sizes, changes=assignments(), how=st.sampled_from(COPIES))
+def test_attributes_set_later_are_checked_atomically_and_copies_draw_the_same(scene, size, changes, how):
+    renderer = Renderer(*size)
+    for kind, index, attribute, value in changes:
+        found = targets(kind, scene, renderer)
+        if not found:
+            continue
+        target = found[index % len(found)]
+        before = pickle.dumps(target)  # the state as a copy would rebuild it
+        try:
+            setattr(target, attribute, value)
+        except RasterError as error:
+            event(f"refused: {kind}.{attribute}: {type(error).__name__}")
+            assert pickle.dumps(target) == before, f"{kind}.{attribute} = {value!r} was refused but changed it"
+        else:
+            event(f"accepted: {kind}.{attribute}")
+    try:
+        frame = renderer.render(scene, normals=True)
+    except RasterError as error:
+        # what a render of checked parts may still refuse: coordinates beyond the transformed range, and a
+        # material's texture on a mesh without uv (both depend on parts set apart)
+        assert "reach coordinates of" in str(error) or "has no uv" in str(error), error
+        event("refused at render")
+        return
+    check_frame(frame, renderer, scene)
+    duplicate, renderer_copy = how(scene), how(renderer)
+    again = renderer_copy.render(duplicate, normals=True)
+    for name in ("color", "depth", "object_id", "normals", "alpha"):
+        assert np.array_equal(getattr(again, name), getattr(frame, name)), name
+    copied = how(frame)
+    assert all(np.array_equal(getattr(copied, name), getattr(frame, name)) for name in ("color", "depth", "object_id"))
