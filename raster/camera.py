@@ -216,7 +216,7 @@ class Camera:
                 raise CameraError(f"{name}: the mesh has no vertices to frame")
         else:
             points = real_array(f"{name} bounds_or_mesh", bounds_or_mesh,
-                                "a raster.Mesh, its bounds (2, 3) or (N, 3) points")
+                                "a raster.Mesh, its bounds (2, 3) or (N, 3) points", CameraError)
             if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
                 raise RasterTypeError(f"{name} bounds_or_mesh must be a raster.Mesh, its bounds (2, 3) or "
                                       f"(N, 3) points with N >= 1; got shape {points.shape}")

@@ -105,8 +105,8 @@ class Scene:
         self._packed_textures = ()  # likewise for self._textures
 
     camera = checked("camera", _camera)
-    lights = checked("lights", _lights)
-    lights.__doc__ = "The lights (a tuple: assign a new sequence to change them, so that each is checked)."
+    lights = checked("lights", _lights, "The lights (a tuple: assign a new sequence to change them, so that each is "
+                                        "checked).")
     background = checked("background", lambda value: rgb("Scene background", value, RasterValueError))
 
     def __reduce__(self):

@@ -63,11 +63,7 @@ def frozen(array):
     return np.frombuffer(array.tobytes(), dtype=array.dtype).reshape(array.shape)
 
 
-class _CheckedProperty(property):
-    """A property made by `checked`, so that `Checked` can find an object's checked attributes."""
-
-
-def checked(attribute, check):
+def checked(attribute, check, doc=None):
     """A property that stores `check(value)` on every assignment, so no later change bypasses validation.
 
     Arrays are stored frozen, so they cannot be changed in place either.
@@ -79,7 +75,8 @@ def checked(attribute, check):
         if isinstance(value, np.ndarray):
             value = frozen(value)
         setattr(self, private, value)
-    return _CheckedProperty(lambda self: getattr(self, private), set_value)
+    set_value.checks = True  # how Checked finds an object's checked attributes
+    return property(lambda self: getattr(self, private), set_value, doc=doc)
 
 
 def _restore(cls, values):
@@ -95,7 +92,7 @@ class Checked:
 
     def __reduce__(self):
         names = [name for klass in reversed(type(self).__mro__) for name, value in vars(klass).items()
-                 if isinstance(value, _CheckedProperty)]
+                 if isinstance(value, property) and getattr(value.fset, "checks", False)]
         return _restore, (type(self), {name: getattr(self, name) for name in names})
 
 
