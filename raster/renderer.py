@@ -167,8 +167,10 @@ class Renderer:
                                           f"frame at a time); run this render's stages again from "
                                           f"{names[0]!r}")
                     self._owner = state
+                    # what the later stages left is stale once an earlier one writes its buffers again
+                    state["done"] = k - 1
                     result = work()
-                    state["done"] = max(state["done"], k)
+                    state["done"] = k
                     return result
             return stage
 

@@ -128,5 +128,15 @@ def test_stages_of_a_shared_renderer_refuse_buffers_another_render_overwrote():
             print(type(error).__name__, "run this render's stages again" in str(error))
         frame = [run() for _, run in renderer.stages(first)][-1]
         print(np.array_equal(frame.color, raster.render(first, 48, 32).color))
+        # a full pass, another render's stages, then this render's first stage again: its later ones are stale
+        ours, theirs = dict(renderer.stages(first)), dict(renderer.stages(second))
+        for name in ("vertex", "clip_setup", "binning", "tiles"):
+            ours[name]()
+        theirs["vertex"](), theirs["clip_setup"]()
+        ours["vertex"]()
+        try:
+            ours["tiles"]()
+        except raster.RenderError as error:
+            print(type(error).__name__)
     """)
-    assert out.split() == ["RenderError", "True", "True"]
+    assert out.split() == ["RenderError", "True", "True", "RenderError"]
