@@ -347,8 +347,10 @@ def check_frame(frame, renderer, scene):
     assert frame.color.shape == (renderer.height, renderer.width, 3) and frame.color.dtype == np.uint8
     assert frame.object_id.min() >= -1 and frame.object_id.max() < len(scene.objects)
     drawn = frame.object_id >= 0
-    depth = frame.depth[drawn]
-    assert np.all(depth >= np.float32(scene.camera.near)) and np.all(depth <= np.float32(scene.camera.far))
+    # within [near, far] as float32 rounds them (compared in float64: a far beyond float32's range is legal)
+    depth = frame.depth[drawn].astype(np.float64)
+    near, far = scene.camera.near, scene.camera.far
+    assert np.all(depth >= near - abs(near) * 2.0**-24) and np.all(depth <= far + abs(far) * 2.0**-24)
     assert (frame.depth[~drawn] == 0).all()
     assert np.all(np.isfinite(frame.normals))
     assert np.allclose(np.linalg.norm(frame.normals[drawn], axis=1), 1.0, atol=NORMAL_ATOL)
