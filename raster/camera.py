@@ -340,13 +340,10 @@ class Camera:
     def view_from_world(self):
         return _matrices(self._state, 1, 1)[0]
 
-    @property
-    def near(self):
-        return self.params["near"]
-
-    @property
-    def far(self):
-        return self.params["far"]
+    near = property(lambda self: self.params["near"], lambda self, value: setattr(
+        self, "params", dict(self.params, near=value)), doc="params['near']; assigned as params with it changed")
+    far = property(lambda self: self.params["far"], lambda self, value: setattr(
+        self, "params", dict(self.params, far=value)), doc="params['far']; assigned as params with it changed")
 
     def clip_from_view(self, width, height):
         """The projection for a render of width x height pixels."""

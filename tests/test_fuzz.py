@@ -371,6 +371,7 @@ def camera_params(draw):
 ASSIGNMENTS = {
     "camera": [("eye", vectors(-10, 10)), ("target", vectors(-1, 1)), ("up", vectors(-1, 1)),
                ("aspect", st.none() | st.floats(-1, 4) | wild_floats), ("params", camera_params()),
+               ("near", st.floats(-1, 5) | wild_floats), ("far", st.floats(0, 50) | wild_floats),
                ("projection", st.sampled_from(PROJECTIONS + ("fisheye",)))],
     "material": [("ambient", colours), ("diffuse", colours), ("specular", colours),
                  ("shininess", st.floats(1e-3, 1e6) | wild_floats), ("shading", st.sampled_from(SHADINGS)),

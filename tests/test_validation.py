@@ -545,6 +545,10 @@ def _camera_state(camera):
                                                      r"far; got fovy, near"),
     ("params", [45, 0.1, 10], RasterTypeError, r"Camera params must be a mapping of fovy, near, far; got list"),
     ("params", dict(fovy=1e-320, near=0.1, far=10), CameraError, r"projection matrix cannot be finite"),
+    ("near", 0, CameraError, r"Camera.perspective near must be > 0; got 0"),
+    ("near", 100, CameraError, r"Camera.perspective near must be < far; got near=100.0, far=100.0"),
+    ("far", "far", RasterTypeError, r"Camera.perspective far must be a real number; got 'far'"),
+    ("far", 10**400, CameraError, r"Camera.perspective far must be finite; got 1.000e\+400"),
 ])
 def test_camera_attributes_set_later_are_checked_as_made_and_a_refusal_changes_nothing(attribute, value, error,
                                                                                         pattern):
@@ -577,7 +581,8 @@ def test_camera_attributes_of_other_projections_are_checked_too():
 def test_camera_attributes_set_later_draw_as_a_camera_made_with_them():
     changed = Camera.perspective(eye=(0, 0, 3))
     changed.eye, changed.aspect = (1, 1, 4), 2.0
-    changed.params = dict(fovy=60, near=0.5, far=20)
+    changed.params = dict(fovy=60, near=0.1, far=30)
+    changed.near, changed.far = 0.5, 20
     made = Camera.perspective(60, 0.5, 20, eye=(1, 1, 4), aspect=2.0)
     frames = []
     for camera in (changed, made):
