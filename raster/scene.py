@@ -5,7 +5,8 @@
 mesh changes) and `pack_frame` (a layout.FrameData: matrices, materials and
 eye-space lights of one frame) are that one boundary. What they pack is
 checked as packed: nothing reaches compiled code that was not validated in
-the form it is in there.
+the form it is in there. They pack from arrays the objects keep frozen
+(validate.frozen), which nothing can change after their checks.
 """
 
 import numpy as np

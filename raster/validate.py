@@ -24,7 +24,7 @@ import numbers
 import numpy as np
 
 from .errors import RasterTypeError, RasterValueError
-from .limits import MAX_VALUE
+from .limits import MAX_ELEMENTS, MAX_VALUE
 
 # Integers beyond this are shown by their size in messages, not digit by digit
 SHOWN_DIGITS = 30
@@ -51,7 +51,8 @@ def show(value):
     if isinstance(value, np.generic):
         value = value.item()
     if isinstance(value, (list, tuple)):
-        return type(value)(show(v) for v in value)
+        shown = [show(v) for v in value]
+        return shown if isinstance(value, list) else tuple(shown)
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**SHOWN_DIGITS:
         return _BigInteger(value)
     return value
@@ -182,7 +183,7 @@ def rgb(name, value, error):
     return array
 
 
-def positive_int(name, value, error, maximum=2**31 - 1, reason=""):
+def positive_int(name, value, error, maximum=MAX_ELEMENTS, reason=""):
     """A positive integer at most `maximum` (bools and floats are refused); `reason` says why that bound."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
         raise RasterTypeError(f"{name} must be a positive integer; got {show(value)!r} ({type(value).__name__})")
