@@ -193,6 +193,11 @@ class Renderer:
             shadows, _ = self._shadows.pack(scene, geometry, scene.camera.view_from_world,
                                             scene.camera.clip_from_view(width, height),
                                             lambda size: Renderer(size, size))
+            if len(shadows.first) != int(lights.shadow.max(initial=-1)) + 1 and vertex_count:
+                # the maps are drawn from the scene as it is now, the lights were packed by stages(): the
+                # kernels would index maps that are not there
+                raise RenderError("Renderer: the scene's shadow-casting lights changed between Renderer.stages and "
+                                  "its 'tiles' stage; call stages again")
             frame = Shaded(geometry, materials, lights, textures, shadows, scene.background,
                            DECODE[self.color_space], self.color_space == "srgb", self.alpha, near, far)
             run(_tile_stage, bands, bins, frame, state["vertices"], state["setup"], outputs, scratch)

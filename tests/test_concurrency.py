@@ -138,5 +138,14 @@ def test_stages_of_a_shared_renderer_refuse_buffers_another_render_overwrote():
             ours["tiles"]()
         except raster.RenderError as error:
             print(type(error).__name__)
+        # a light's shadows switched off after stages() packed it as casting one
+        lit = raster.Scene(lights=[raster.Light(shadows=True, shadow_resolution=32)])
+        lit.add(raster.primitives.icosphere(2))
+        stages = renderer.stages(lit)
+        lit.lights[0].shadows = False
+        try:
+            [run() for _, run in stages]
+        except raster.RenderError as error:
+            print(type(error).__name__, "shadow-casting lights changed" in str(error))
     """)
-    assert out.split() == ["RenderError", "True", "True", "RenderError"]
+    assert out.split() == ["RenderError", "True", "True", "RenderError", "RenderError", "True"]
