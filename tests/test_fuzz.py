@@ -347,10 +347,11 @@ def check_frame(frame, renderer, scene):
     assert frame.color.shape == (renderer.height, renderer.width, 3) and frame.color.dtype == np.uint8
     assert frame.object_id.min() >= -1 and frame.object_id.max() < len(scene.objects)
     drawn = frame.object_id >= 0
-    # within [near, far] as float32 rounds them (compared in float64: a far beyond float32's range is legal)
-    depth = frame.depth[drawn].astype(np.float64)
-    near, far = scene.camera.near, scene.camera.far
-    assert np.all(depth >= near - abs(near) * 2.0**-24) and np.all(depth <= far + abs(far) * 2.0**-24)
+    # within [near, far] as float32 rounds them (a near of 1e-207 to 0, a far beyond float32's range to inf)
+    depth = frame.depth[drawn]
+    with np.errstate(over="ignore", under="ignore"):
+        near, far = np.float32(scene.camera.near), np.float32(scene.camera.far)
+    assert np.all(depth >= near) and np.all(depth <= far)
     assert (frame.depth[~drawn] == 0).all()
     assert np.all(np.isfinite(frame.normals))
     assert np.allclose(np.linalg.norm(frame.normals[drawn], axis=1), 1.0, atol=NORMAL_ATOL)
