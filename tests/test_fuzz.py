@@ -8,10 +8,15 @@
                         triangles draw exactly what the whole fan draws
   ranges                depth within [near, far]; every colour within what the lighting
                         contract can produce for its material and lights
+  attributes and copies attributes of the camera, materials, lights, objects, scene and renderer
+                        set after construction, valid or not: only a RasterError, and a refused
+                        assignment changes nothing; a render then finishes well formed, and a
+                        deep copy or pickle of the scene and renderer draws it bit-identically
 
 CI runs the fast profile (FUZZ_EXAMPLES examples per test). A long campaign runs
-the same tests with RASTER_FUZZ_EXAMPLES set, e.g.
-  RASTER_FUZZ_EXAMPLES=2000 python -m pytest tests/test_fuzz.py
+the same tests with RASTER_FUZZ_EXAMPLES set, in parts of distinct seeds, with numpy's
+RuntimeWarnings as errors (none may reach the user), e.g.
+  RASTER_FUZZ_EXAMPLES=2000 python -m pytest -W error::RuntimeWarning --hypothesis-seed=1010 tests/test_fuzz.py
 The campaign was run with 2,000 examples per test: 8,000 passing examples in 2.7 minutes, no
 failure. An earlier run of the same size found a 1e-249 light direction that the reference
 normalised to zero (fixed in tests/reference.py) and fans seen edge-on, which fold over (now
