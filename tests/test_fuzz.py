@@ -24,6 +24,21 @@ excluded by the fan test's precondition). A later run of 400 per test found a co
 that snapping gave a pixel and whose depth came out NaN (now shaded at its centroid, with a
 regression test in test_hard_geometry.py); after the fix, 1,600 and then 8,000 examples
 (2,000 per test, 2 minutes) passed.
+
+Issue 9's campaign (2,000 examples per property and part, five properties, one niced process
+on a shared 2-core machine), counting only the properties that passed in each part:
+  seed 1000  8,000 passed (4 properties); arbitrary arguments failed on the test's own float32
+             cast of far = 3.4e38 (the check now rounds with numpy's warnings off)
+  seed 1001  6,000 passed (3); the same test fault, in two properties
+  seed 1002  6,000 passed (3); attributes failed on the test's bound for near = 1.2e-207, which
+             float32 rounds to 0 (now compared as float32 rounds it); reference failed once with
+             "needs 768 bytes, but only 0 bytes of memory are available" while the machine was
+             out of memory (another process), and passed when Hypothesis ran it again
+  seed 1010  10,000 passed (all 5)
+  seed 1011  4,000 passed (reference, ranges); closed fans reported a failure that was not
+             printed before the part was stopped at the time limit, and did not replay from the
+             database: not yet explained
+That is 34,000 passing examples, not the 10^6 the issue asks for.
 """
 
 import copy
