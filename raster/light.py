@@ -13,7 +13,7 @@ import numpy as np
 
 from .errors import LightError, RasterTypeError
 from .limits import MAX_SHADOW_RESOLUTION, MAX_SHADOW_SOFTNESS, MIN_SHADOW_RESOLUTION
-from .validate import checked, choice, real, rgb, show, vector
+from .validate import Checked, checked, choice, real, rgb, show, vector
 
 SPACES = ("world", "camera")
 
@@ -51,7 +51,7 @@ def _resolution(value):
     value = int(value)
     if not (MIN_SHADOW_RESOLUTION <= value <= MAX_SHADOW_RESOLUTION and value & (value - 1) == 0):
         raise LightError(f"Light.shadow_resolution must be a power of two from {MIN_SHADOW_RESOLUTION} to "
-                         f"{MAX_SHADOW_RESOLUTION} (texels a side); got {value}")
+                         f"{MAX_SHADOW_RESOLUTION} (texels a side); got {show(value)}")
     return value
 
 
@@ -62,7 +62,7 @@ def _softness(value):
     return softness
 
 
-class Light:
+class Light(Checked):
     """A point (w = 1) or directional (w = 0) light; every attribute is checked when set.
 
     shadows=True: the light's diffuse and specular terms are zero where it cannot see the point

@@ -103,6 +103,14 @@ def _face_normal(p0, p1, p2, sign):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _depth(weights, p0, p1, p2, near, far):
+    """The depth output at barycentrics `weights` of eye-space corners p0, p1, p2: the distance along the
+    view axis, clamped to the camera's [near, far] (snapping can move a clipped face's coverage a fraction
+    of a pixel past its clipped edge)."""
+    return min(max(-(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2]), near), far)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _weights(r0, r1, r2):
     """Barycentrics from the three planes' values at a pixel (their sum is proportional to 1/w)."""
     inverse = 1.0 / (r0 + r1 + r2)
@@ -140,6 +148,8 @@ class Shaded(NamedTuple):
     decode: np.ndarray      # (256,) float64: a texel's 8-bit value as linear colour (value / 255, or sRGB decoded)
     srgb: bool              # encode the output with the sRGB transfer function (else linear, the lecture's)
     straight: bool          # alpha output: an edge pixel's colour is its covered samples' only
+    near: float             # the camera's depth range: the depth output is clamped to it, since snapping can
+    far: float              # move a clipped face's coverage a fraction of a pixel past its clipped edge
 
 
 class BandBuffers(NamedTuple):
@@ -473,6 +483,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
     lit_shadow, lit_shadow_specular = vertices.lit_shadow, vertices.lit_shadow_specular
     shadow_lights = frame.shadows.first.shape[0]
     has_colors = colors.shape[0] > 0
+    near, far = frame.near, frame.far
     third = 1.0 / 3.0
     color, alpha, srgb = outputs.color, outputs.alpha, frame.srgb
     # one sample: each pixel is written as it is shaded, not gathered in the row's colour first
@@ -549,7 +560,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                             column[n + j] = x + j
                             weight[n + j] = share[x + j] if centre else segment_weight[k]
                             if centre:
-                                depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                                depth[y, x + j] = _depth(weights, p0, p1, p2, near, far)
                                 object_id[y, x + j] = o
                         if centre and want_normals:
                             _put_normals(normals, y, x, stop - x, batch, n)
@@ -638,7 +649,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                             du_dy[n + j] = _derivative(planes, 1, u_k, u, inverse)
                             dv_dy[n + j] = _derivative(planes, 1, v_k, v, inverse)
                         if centre:
-                            depth[y, x + j] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                            depth[y, x + j] = _depth(weights, p0, p1, p2, near, far)
                             object_id[y, x + j] = o
                     if centre and want_normals:
                         _put_normals(normals, y, x, stop - x, batch, n)
@@ -651,7 +662,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                 weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
                 normal = _smooth_normal(weights, n0, n1, n2, sign) if smooth else face_normal
                 if centre:
-                    depth[y, x] = -(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2])
+                    depth[y, x] = _depth(weights, p0, p1, p2, near, far)
                     object_id[y, x] = o
                     if want_normals:
                         normals[y, x, 0] = normal[0]
