@@ -30,7 +30,6 @@ writes the files.
 """
 
 import argparse
-import math
 import os
 import platform
 import signal
@@ -41,38 +40,24 @@ import traceback
 import numpy as np
 
 from . import _numba_cache, dataset, viewer
+from .limits import MAX_SIZE
+from .options import integer, number
 from ._version import __version__
 from .errors import RasterError
-from .jobs import IMAGE_SUFFIXES, Pool, UsageError, cores, expand_inputs, error_message, load_input, plan, run_job
-from .output import AOVS, EXIT_SIGNAL, interrupts, write_image
+from .jobs import (IMAGE_SUFFIXES, MAX_FRAMES, Pool, UsageError, cores, error_message, expand_inputs, load_input, plan,
+                   run_job)
+from .output import AOVS, EXIT_SIGNAL, FPS_RANGE, interrupts, write_image
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+EXIT_BROKEN_PIPE = 128 + 13  # what a shell shows for a process ended by SIGPIPE (13 on every Unix)
+MAX_ORBIT = 360_000.0  # degrees: a thousand turns either way
+MAX_JOBS_PER_CORE = 4  # more worker processes than that only share the cores and the memory thinner
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
         # One line rather than argparse's usage block, like every other error here.
         raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
-
-
-def _positive_int(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer; got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive integer; got {text!r}")
-    return value
-
-
-def _finite_float(text, positive=False):
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number; got {text!r}") from None
-    if not math.isfinite(value) or (positive and not value > 0):
-        raise argparse.ArgumentTypeError(f"expected a {'positive ' if positive else ''}finite number; got {text!r}")
-    return value
 
 
 def _aov_list(text):
@@ -103,14 +88,16 @@ def build_parser():
     render.add_argument("-o", "--output", metavar="OUT",
                         help="file, folder, or pattern with {name} and {frame}, e.g. out/{name}_{frame:04d}.png "
                              "(default {name}.png); .gif or .mp4 write an animation")
-    render.add_argument("--width", type=_positive_int, help="image width (default: the scene's, 512 for a mesh)")
-    render.add_argument("--height", type=_positive_int, help="image height (default: the scene's, 512 for a mesh)")
-    render.add_argument("--frames", type=_positive_int, default=1, help="frames per input (default 1)")
-    render.add_argument("--orbit", type=_finite_float, metavar="DEGREES",
+    size = integer(1, MAX_SIZE)
+    render.add_argument("--width", type=size, help="image width (default: the scene's, 512 for a mesh)")
+    render.add_argument("--height", type=size, help="image height (default: the scene's, 512 for a mesh)")
+    render.add_argument("--frames", type=integer(1, MAX_FRAMES), default=1,
+                        help=f"frames per input, at most {MAX_FRAMES:,} (default 1)")
+    render.add_argument("--orbit", type=number(-MAX_ORBIT, MAX_ORBIT), metavar="DEGREES",
                         help="turn the camera this far about its up axis over the frames (default 360 when "
                              "--frames > 1)")
-    render.add_argument("--fps", type=lambda text: _finite_float(text, positive=True), default=24.0,
-                        help="frame rate of a .gif or .mp4 (default 24)")
+    render.add_argument("--fps", type=number(0.0, max(high for _, high in FPS_RANGE.values()), above=True),
+                        default=24.0, help="frame rate of a .gif (at most 100) or .mp4 (0.001 to 1000; default 24)")
     render.add_argument("--aov", type=_aov_list, default=(), metavar="LIST",
                         help="also write depth, normal and/or id images beside each image, e.g. depth,normal,id")
     render.add_argument("--samples", type=int, choices=(1, 2, 4, 8, 16), metavar="N",
@@ -121,7 +108,7 @@ def build_parser():
                         help="write linear colour (the lecture's, the default) or sRGB-encoded")
     render.add_argument("--overwrite", action="store_true", help="render outputs that already exist again")
     render.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
-    render.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
+    render.add_argument("--jobs", type=integer(1, MAX_JOBS_PER_CORE * cores()), default=1, metavar="N",
                         help="render N inputs at a time in worker processes (default 1)")
     render.add_argument("--debug", action="store_true", help="show the traceback of an error")
 
@@ -133,14 +120,64 @@ def build_parser():
 
     demo = commands.add_parser("demo", help="render the lecture's four ShadedSphere variants side by side")
     demo.add_argument("-o", "--output", default="demo.png", help="image file to write (default demo.png)")
-    demo.add_argument("--size", type=_positive_int, default=512, help="height of each panel in pixels (default 512)")
+    demo.add_argument("--size", type=size, default=512, help="height of each panel in pixels (default 512)")
     demo.add_argument("--debug", action="store_true", help="show the traceback of an error")
     viewer.add_view_parser(commands)
     dataset.add_dataset_parser(commands)
     return parser
 
 
+class _StandardOutputError(Exception):
+    """Standard output cannot be written (a full disk, /dev/full): the OSError is args[0]."""
+
+
+def _write_out(text):
+    """Print to stdout; a failure to write it (other than a closed pipe) is a _StandardOutputError."""
+    try:
+        print(text)
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise _StandardOutputError(exc) from None
+
+
+def _discard(stream):
+    """Point `stream`'s descriptor at /dev/null, so that the interpreter's flush at exit cannot fail again."""
+    try:
+        handle = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(handle, stream.fileno())
+        os.close(handle)
+    except (OSError, ValueError, AttributeError):  # not a file descriptor (captured, replaced)
+        pass
+
+
 def main(argv=None):
+    """Run the command line; returns the exit status. A reader that closes the pipe (`raster info ... |
+    head -1`) ends the command quietly with status 141, as SIGPIPE ends other tools; standard output that
+    cannot be written (> /dev/full) is one line on stderr and status 1."""
+    try:
+        try:
+            status = _main(argv)
+        except SystemExit as exc:  # argparse's --help and --version print, then exit
+            status = exc.code
+        try:
+            sys.stdout.flush()
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _StandardOutputError(exc) from None
+        return status
+    except BrokenPipeError:
+        _discard(sys.stdout)
+        return EXIT_BROKEN_PIPE
+    except _StandardOutputError as exc:
+        _discard(sys.stdout)
+        reason = exc.args[0].strerror or exc.args[0]
+        print(f"raster: cannot write to standard output: {reason}", file=sys.stderr)
+        return EXIT_FAILED
+
+
+def _main(argv):
     try:
         args = build_parser().parse_args(argv)
     except UsageError as exc:
@@ -311,7 +348,7 @@ def info_command(args):
             for line in error_message(exc, item.path, args.debug).splitlines():
                 print(f"raster info: {line}", file=sys.stderr)
             continue
-        print("\n".join(describe(item, scene, width, height)))
+        _write_out("\n".join(describe(item, scene, width, height)))
     return EXIT_FAILED if failures else EXIT_OK
 
 

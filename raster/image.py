@@ -18,6 +18,9 @@ import numpy as np
 
 from .errors import RasterTypeError, RasterValueError
 
+# The formats Frame.save writes (encoded by Pillow through imageio).
+SAVE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp")
+
 
 class Frame:
     """The colour, depth and object-id images of one render."""
@@ -44,24 +47,29 @@ class Frame:
         return self.color.shape[0]
 
     def save(self, path, alpha=False):
-        """Write the colour image; the format follows the suffix (.png, .jpg, ... anything imageio writes).
+        """Write the colour image, whole or not at all; the format follows the suffix (SAVE_SUFFIXES).
 
-        alpha=True writes RGBA (rgba: for straight colour, render with Renderer(..., alpha=True)).
+        alpha=True writes RGBA, to a .png (rgba: for straight colour, render with Renderer(..., alpha=True)).
         """
-        import imageio.v3 as iio
+        from .output import encode_image, write_bytes
 
+        if not isinstance(path, (str, os.PathLike)):
+            raise RasterTypeError(f"Frame.save path must be a str or os.PathLike; got {type(path).__name__}")
         path = os.fspath(path)
+        if not isinstance(path, str):
+            raise RasterTypeError(f"Frame.save path must be a str or os.PathLike of str; got {path!r}")
         extension = os.path.splitext(path)[1].lower()
-        if not extension:
-            raise RasterValueError(f"Frame.save: {path!r} has no suffix to choose an image format from (.png, .jpg)")
+        if extension not in SAVE_SUFFIXES:
+            raise RasterValueError(f"Frame.save: {path!r} has {f'the suffix {extension}' if extension else 'no suffix'}"
+                                   f"; expected one of {', '.join(SAVE_SUFFIXES)}")
         if not isinstance(alpha, (bool, np.bool_)):
             raise RasterTypeError(f"Frame.save alpha must be True or False; got {alpha!r}")
-        if alpha and extension in (".jpg", ".jpeg"):
-            raise RasterValueError(f"Frame.save: {path!r}: JPEG has no alpha channel; save as .png")
-        try:
-            iio.imwrite(path, self.rgba if alpha else self.color, extension=extension)
-        except (ValueError, KeyError, TypeError) as exc:
-            raise RasterValueError(f"Frame.save: cannot write {path!r} as {extension}: {exc}") from None
+        if alpha and extension != ".png":
+            raise RasterValueError(f"Frame.save: {path!r}: alpha=True needs a .png ({extension} holds no alpha "
+                                   f"channel here)")
+        if "\0" in path:
+            raise RasterValueError(f"Frame.save: {path!r} holds a NUL byte, which no file name can")
+        write_bytes(path, encode_image(self.rgba if alpha else self.color, extension))
 
     def _repr_png_(self):
         import imageio.v3 as iio

@@ -13,12 +13,17 @@
 """
 
 import contextlib
+import ctypes
 import glob
 import multiprocessing
 import os
 import queue
+import re
 import signal
 import string
+import sys
+import threading
+import time
 import traceback
 from dataclasses import dataclass
 
@@ -26,13 +31,18 @@ import numpy as np
 
 from . import _numba_cache
 from .errors import RasterError
-from .output import EXIT_SIGNAL, Animation, aov_paths, atomic_output, interrupts, write_aovs, write_image
+from .output import (EXIT_SIGNAL, FPS_RANGE, Animation, aov_paths, atomic_output, interrupts, remove_temporaries,
+                     write_aovs, write_image)
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
 VIDEO_SUFFIXES = (".gif", ".mp4")
 SCENE_SUFFIX = ".toml"
 MESH_SIZE = 512
 MESH_FOVY = 30.0
+# Frames per input: an animation of 100,000 frames is over an hour at 24 fps; the planner lists them all.
+MAX_FRAMES = 100_000
+# The widest padding an -o field may ask for: no file name component is longer (NAME_MAX).
+MAX_FORMAT_WIDTH = 255
 
 
 class UsageError(Exception):
@@ -167,16 +177,24 @@ def orbit_angles(frames, degrees):
 
 def _check_pattern(pattern, frames, aovs):
     """The output suffix of a valid -o pattern; UsageError for one that cannot work."""
-    fields = set()
     try:
-        for _, name, _, _ in string.Formatter().parse(pattern):
-            if name is not None:
-                fields.add(name)
+        parsed = list(string.Formatter().parse(pattern))
     except ValueError as exc:
         raise UsageError(f"-o {pattern!r}: {exc} (write {{{{ and }}}} for literal braces)") from None
+    fields = {name for _, name, _, _ in parsed if name is not None}
     unknown = sorted(fields - {"name", "frame"})
     if unknown:
         raise UsageError(f"-o {pattern!r}: unknown field {{{unknown[0]}}}; the fields are {{name}} and {{frame}}")
+    for _, name, spec, _ in parsed:
+        if name is not None and spec:
+            # A width is padding the formatting allocates: {frame:099999999999} would ask for 100 GB
+            if "{" in spec:
+                raise UsageError(f"-o {pattern!r}: a field inside a format spec ({{{name}:{spec}}}) is not "
+                                 f"supported")
+            widest = max((int(digits) for digits in re.findall(r"\d+", spec)), default=0)
+            if widest > MAX_FORMAT_WIDTH:
+                raise UsageError(f"-o {pattern!r}: {{{name}:{spec}}} pads to {widest} characters; expected a "
+                                 f"width of at most {MAX_FORMAT_WIDTH} (a file name's length)")
     try:
         sample = pattern.format(name="scene", frame=0)
     except (ValueError, IndexError) as exc:
@@ -208,6 +226,10 @@ def plan(inputs, args):
     if args.alpha and suffix != ".png":
         raise UsageError(f"--alpha writes the coverage as an alpha channel, which {suffix} does not have; "
                          f"write .png images")
+    if suffix in FPS_RANGE:
+        low, high = FPS_RANGE[suffix]
+        if not low <= args.fps <= high:
+            raise UsageError(f"--fps {args.fps:g}: a {suffix} holds frame rates from {low:.4g} to {high:g} per second")
     angles = orbit_angles(frames, args.orbit if args.orbit is not None else 360.0 if frames > 1 else 0.0)
     writers = {}  # every output file -> the input writing it
     jobs, skipped = [], 0
@@ -221,6 +243,7 @@ def plan(inputs, args):
             shots = [Shot(angle, pattern.format(name=item.name, frame=k)) for k, angle in enumerate(angles)]
             outputs = [[shot.image] + aov_paths(shot.image, args.aov) for shot in shots]
         for path in (path for group in outputs for path in group):
+            _check_path(pattern, path)
             key = os.path.normcase(os.path.abspath(path))
             if key in writers:
                 other = writers[key]
@@ -237,7 +260,35 @@ def plan(inputs, args):
         if todo:
             jobs.append(Job(item, todo, video, args.width, args.height, args.aov, args.fps, args.debug,
                             render_options(args)))
+    # What a killed run left half-written where this one writes (its process gone: never a live run's)
+    for folder in {os.path.dirname(os.path.abspath(path)) for path in writers}:
+        remove_temporaries(folder)
     return jobs, skipped
+
+
+def _name_max(path):
+    """The longest file name (bytes) the file system holding `path`, or its nearest existing folder, allows."""
+    folder = os.path.dirname(os.path.abspath(path))
+    while not os.path.isdir(folder) and os.path.dirname(folder) != folder:
+        folder = os.path.dirname(folder)
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        return 255
+
+
+def _check_path(pattern, path):
+    """UsageError for an output path no file system takes: a NUL byte, a name longer than NAME_MAX."""
+    if "\0" in path:
+        raise UsageError(f"-o {pattern!r}: gives {path!r}, which holds a NUL byte; no file name can")
+    try:
+        longest = max(os.path.normpath(path).split(os.sep), key=lambda part: len(os.fsencode(part)))
+    except UnicodeEncodeError:
+        raise UsageError(f"-o {pattern!r}: gives {path!r}, which this system cannot encode as a file name") from None
+    limit = _name_max(path)
+    if len(os.fsencode(longest)) > limit:
+        raise UsageError(f"-o {pattern!r}: gives the file name {longest[:40]!r}... of {len(os.fsencode(longest))} "
+                         f"bytes; expected at most {limit}")
 
 
 def render_options(args):
@@ -250,6 +301,7 @@ def render_options(args):
 
 def run_job(job, on_image):
     """Render every shot of `job`, calling on_image() after each; returns a Result (errors are caught)."""
+    from .framebuffer import check_memory
     from .renderer import Renderer
 
     result = Result()
@@ -257,6 +309,10 @@ def run_job(job, on_image):
     try:
         scene, width, height, options = load_input(job.item, job.width, job.height, job.options)
         renderer = Renderer(width, height, **options)
+        if job.video is not None and job.video.lower().endswith(".gif"):
+            # A GIF is encoded at the end from every frame, held and then stacked: twice the frames' bytes
+            check_memory(2 * 3 * width * height * len(job.shots),
+                         f"{job.video}: a .gif of {len(job.shots)} frames of {width}x{height}, held until written,")
         camera = scene.camera
         animation = None
         with contextlib.ExitStack() as stack:
@@ -301,8 +357,32 @@ def error_message(exc, path, debug):
     return message if message.startswith(path) else f"{path}: {message}"
 
 
-def _initialize_worker(threads, events):
-    """Set up a worker process before its first job: signals, and its share of the cores."""
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+PARENT_POLL = 0.5  # seconds between the watchdog's looks at the parent
+STOP_GRACE = 5.0  # seconds a worker whose parent died has to unwind before it exits regardless
+
+
+def _exit_with_parent(parent):
+    """End this worker when the process `parent` dies, even by SIGKILL: the kernel sends SIGTERM then
+    (PR_SET_PDEATHSIG, Linux), which unwinds through atomic_output's cleanup; and a watchdog thread, for
+    other systems and a parent gone before prctl, sends it too on seeing the parent's pid change, then
+    exits after STOP_GRACE whatever is running (a compiled kernel does not see signals until it returns)."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL)
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(STOP_GRACE)
+        os._exit(EXIT_SIGNAL[signal.SIGTERM])
+
+    threading.Thread(target=watch, name="raster-parent-watchdog", daemon=True).start()
+
+
+def _initialize_worker(threads, events, parent):
+    """Set up a worker process before its first job: signals, the parent's death, its share of the cores."""
     import numba
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group; the parent decides
@@ -313,14 +393,15 @@ def _initialize_worker(threads, events):
 
     interrupts.exception = stop
     signal.signal(signal.SIGTERM, interrupts.handler)
+    _exit_with_parent(parent)
     # At most NUMBA_NUM_THREADS, the threads Numba launches: a user's cap in the environment holds.
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     return numba.get_num_threads()
 
 
-def _worker_main(worker, threads, tasks, events):
-    """A worker process: render the jobs the parent sends until it sends None."""
-    events.put(("ready", worker, _initialize_worker(threads, events)))
+def _worker_main(worker, threads, tasks, events, parent):
+    """A worker process: render the jobs the parent sends until it sends None (or the parent dies)."""
+    events.put(("ready", worker, _initialize_worker(threads, events, parent)))
     with _numba_cache.notices(lambda text: events.put(("notice", worker, text))):
         while (task := tasks.get()) is not None:
             index, job = task
@@ -349,8 +430,8 @@ class Pool:
     def spawn(self):
         number, self.started = self.started, self.started + 1
         tasks = self.context.Queue()
-        process = self.context.Process(target=_worker_main, args=(number, self.threads, tasks, self.events),
-                                       daemon=True)
+        process = self.context.Process(target=_worker_main, daemon=True,
+                                       args=(number, self.threads, tasks, self.events, os.getpid()))
         process.start()
         self.workers[number] = [process, tasks, None]
 

@@ -1,22 +1,30 @@
-"""Output files for the command line: whole files or none, and interrupts held back while one is written.
+"""Output files: whole files or none, and interrupts held back while one is written.
 
-- `atomic_output(path)` yields a temporary path beside `path` (a dot file with the real suffix last, so a
-  writer picks the format from it) and renames it to `path` when the block succeeds; on any exception,
-  including an interrupt, it removes the temporary file. A reader never sees a partial file.
-- `write_image(path, pixels)`: (H, W, 3) or (H, W) uint8 / uint16 pixels, format from the suffix
-  (.png, .jpg with quality 95). `write_array(path, array)`: a .npy file.
+- `atomic_output(path)` yields a temporary path beside `path` (`.STEM.PID-XXXXXXXX.raster-tmp.SUFFIX`, short
+  whatever the final name's length) and, when the block succeeds, fsyncs it and renames it to `path`; on
+  any exception, including an interrupt, it removes the temporary and raises an OSError naming `path`.
+  A reader never sees a partial file under the final name. `remove_temporaries(folder)` removes those a
+  killed process left.
+- `write_bytes(path, data)`: bytes through atomic_output with unbuffered writes, so that every error (a
+  full disk) is raised, none left to a close or a finaliser. Every writer encodes in memory and writes
+  through it: `write_image(path, pixels)` ((H, W, 3 | 4) or (H, W) uint8 / uint16 pixels, format from the
+  suffix: .png, .jpg with quality 95, .bmp), `write_array(path, array)` (.npy).
 - `write_aovs(image, frame, aovs)` writes the AOV files beside IMAGE.png: IMAGE.depth.npy (float32 eye-space
   depth, 0 = background) and IMAGE.depth.png (`depth_preview`), IMAGE.normal.png (`normal_image`),
   IMAGE.id.npy (int32 object ids, -1 = background).
 - `Animation` collects (H, W, 3) uint8 frames into a .gif (written at `close`) or streams them to ffmpeg
-  for an .mp4.
+  for an .mp4, whose exit status is checked; `FPS_RANGE` holds the frame rates each format can hold.
 - `interrupts` turns SIGINT / SIGTERM into an exception (KeyboardInterrupt(signum) unless changed), held
   back while a file is being written; `EXIT_SIGNAL` is the exit status for each signal.
 """
 
 import contextlib
+import errno
+import io
 import os
+import re
 import signal
+import subprocess
 import tempfile
 
 import numpy as np
@@ -66,9 +74,64 @@ def _file_mode():
     return 0o666 & ~mask
 
 
+# A temporary is `.STEM.PID-XXXXXXXX.raster-tmp.SUFFIX`: hidden, short whatever the final name's length (the
+# stem is cut), and naming the process writing it, so that a later run can tell a killed run's leftovers
+# from a live run's files.
+TEMPORARY_MARK = ".raster-tmp"
+_STEM_KEPT = 40
+_TEMPORARY = re.compile(r"^\..*\.(\d+)-[a-z0-9_]{8}" + re.escape(TEMPORARY_MARK) + r"(\.[^.]*)?$")
+
+
+def _temporary_pid(name):
+    """The pid in a temporary's name, or None for a file that is not one of raster's temporaries."""
+    match = _TEMPORARY.match(name)
+    return int(match.group(1)) if match else None
+
+
+def _alive(pid):
+    if os.name != "posix":  # no cheap, safe probe (os.kill(pid, 0) sends CTRL_C_EVENT on Windows)
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def remove_temporaries(folder, stale_only=True):
+    """Remove raster's temporaries in `folder` (a killed run's), those of processes still running only if
+    not `stale_only`; returns the paths removed. A folder that does not exist holds none."""
+    removed = []
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return removed
+    for name in names:
+        pid = _temporary_pid(name)
+        if pid is None or (stale_only and (pid == os.getpid() or _alive(pid))):
+            continue
+        path = os.path.join(folder, name)
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(path)
+            removed.append(path)
+    return removed
+
+
+def _sync(path):
+    """fsync a file written by a writer that did not (an encoder process): a full disk can show only here."""
+    handle = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(handle)
+    finally:
+        os.close(handle)
+
+
 @contextlib.contextmanager
 def atomic_output(path):
-    """Yield a temporary path beside `path`; rename it to `path` when the block succeeds, else remove it."""
+    """Yield a temporary path beside `path`; fsync it and rename it to `path` when the block succeeds, else
+    remove it. An OSError about the temporary (or about no file) is raised again naming `path`."""
     folder = os.path.dirname(path) or "."
     os.makedirs(folder, exist_ok=True)
     stem, suffix = os.path.splitext(os.path.basename(path))
@@ -76,32 +139,58 @@ def atomic_output(path):
     try:
         # Held, so that an interrupt cannot fall between creating the file and knowing its name.
         with interrupts.held():
-            # The real suffix stays last, so writers choose the format from it; the dot hides the file.
-            handle, temporary = tempfile.mkstemp(prefix=f".{stem}.", suffix=f".tmp{suffix}", dir=folder)
+            handle, temporary = tempfile.mkstemp(prefix=f".{stem[:_STEM_KEPT]}.{os.getpid()}-",
+                                                 suffix=TEMPORARY_MARK + (suffix if len(suffix) <= 16 else ""),
+                                                 dir=folder)
             os.close(handle)
             os.chmod(temporary, _file_mode())
         yield temporary
         with interrupts.held():
+            _sync(temporary)
             os.replace(temporary, path)
-    except BaseException:
+    except BaseException as exc:
         if temporary is not None:
             with interrupts.held(), contextlib.suppress(FileNotFoundError):
                 os.remove(temporary)
+        if isinstance(exc, OSError) and exc.filename in (None, temporary) and exc.errno is not None:
+            raise type(exc)(exc.errno, exc.strerror or str(exc), path) from None
         raise
 
 
-def write_image(path, pixels):
+def _write_all(path, data):
+    """Write bytes to an existing file with unbuffered writes: every error is raised here, none deferred to
+    a close or a finaliser."""
+    handle = os.open(path, os.O_WRONLY | os.O_TRUNC)
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(handle, view):]
+    finally:
+        os.close(handle)
+
+
+def write_bytes(path, data):
+    """Write bytes to `path` whole or not at all."""
+    with atomic_output(path) as temporary, interrupts.held():
+        _write_all(temporary, data)
+
+
+def encode_image(pixels, extension):
+    """The bytes of an image file of `pixels` in the format of `extension` (.jpg at quality 95)."""
     import imageio.v3 as iio
 
-    with atomic_output(path) as temporary, interrupts.held():
-        extension = os.path.splitext(path)[1].lower()
-        options = {"quality": 95} if extension in (".jpg", ".jpeg") else {}
-        iio.imwrite(temporary, pixels, extension=extension, **options)
+    options = {"quality": 95} if extension in (".jpg", ".jpeg") else {}
+    return iio.imwrite("<bytes>", pixels, extension=extension, **options)
+
+
+def write_image(path, pixels):
+    write_bytes(path, encode_image(pixels, os.path.splitext(path)[1].lower()))
 
 
 def write_array(path, array):
-    with atomic_output(path) as temporary, interrupts.held():
-        np.save(temporary, array)
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    write_bytes(path, buffer.getvalue())
 
 
 def depth_preview(depth, object_id):
@@ -139,44 +228,94 @@ def write_aovs(image, frame, aovs):
         write_array(base + ".id.npy", frame.object_id.astype(np.int32))
 
 
+# The frame rates each animation format holds. A GIF's frame delay is a 16-bit count of 1/100 s (0.01 to
+# 655.35 s); an MP4's rate, a fraction of the stream's time base: ffmpeg refuses rates below about 1.1e-5,
+# and frames closer than a millisecond are more than any player shows.
+FPS_RANGE = {".gif": (100.0 / 65535.0, 100.0), ".mp4": (0.001, 1000.0)}
+_ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EACCES, errno.EIO)
+
+
 class Animation:
-    """Frames collected into a .gif (written at the end) or streamed into an .mp4, at a temporary path."""
+    """Frames collected into a .gif (written at `close`) or streamed into an .mp4, at a temporary path."""
 
     def __init__(self, path, fps, width, height):
         self.path, self.fps = path, fps
         self.frames = []
-        self.encoder = None
-        if path.lower().endswith(".mp4"):
-            import imageio_ffmpeg
-
-            # yuv420p (what players expect) needs even sizes: pad by one row or column if needed.
-            self.encoder = imageio_ffmpeg.write_frames(
-                path, (width, height), fps=fps, codec="libx264", pix_fmt_out="yuv420p", macro_block_size=1,
-                output_params=["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"], ffmpeg_log_level="error")
-            self.encoder.send(None)
+        self.encoder = _Ffmpeg(path, fps, width, height) if path.lower().endswith(".mp4") else None
 
     def add(self, pixels):
         if self.encoder is not None:
             with interrupts.held():
-                self.encoder.send(np.ascontiguousarray(pixels))
+                self.encoder.send(pixels)
         else:
             self.frames.append(pixels)
 
     def close(self):
         with interrupts.held():
-            self._finish()
+            if self.encoder is not None:
+                self.encoder.finish()
+            else:
+                import imageio.v3 as iio
 
-    def _finish(self):
-        if self.encoder is not None:
-            self.encoder.close()
-            # imageio-ffmpeg does not raise when ffmpeg fails; an empty file is how that shows.
-            if os.path.getsize(self.path) == 0:
-                raise RasterError(f"ffmpeg could not encode {self.path}")
-        else:
-            import imageio.v3 as iio
-
-            iio.imwrite(self.path, np.stack(self.frames), extension=".gif", duration=1000.0 / self.fps, loop=0)
+                # Pillow truncates the delay to 1/100 s: give it whole hundredths, the nearest.
+                delay = 10.0 * round(100.0 / self.fps)
+                _write_all(self.path, iio.imwrite("<bytes>", np.stack(self.frames), extension=".gif",
+                                                  duration=delay, loop=0))
 
     def abandon(self):
         if self.encoder is not None:
-            self.encoder.close()
+            self.encoder.kill()
+
+
+class _Ffmpeg:
+    """ffmpeg (imageio-ffmpeg's binary) encoding raw RGB frames from a pipe into an H.264 .mp4 at `path`.
+
+    Its messages go to a file, never the terminal; `finish` checks its exit status and raises OSError with
+    its first error line (and the errno it names, e.g. ENOSPC) when it failed."""
+
+    def __init__(self, path, fps, width, height):
+        import fractions
+
+        import imageio_ffmpeg
+
+        self.path = path
+        rate = fractions.Fraction(fps).limit_denominator(1_000_000)
+        command = [imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-nostats", "-loglevel", "error", "-y",
+                   "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}", "-framerate", str(rate),
+                   "-i", "-", "-an", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+                   # yuv420p (what players expect) needs even sizes: pad by one row or column if needed
+                   "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-f", "mp4", path]
+        self.log = tempfile.TemporaryFile()
+        # Its own session: Ctrl-C reaches raster, which decides; ffmpeg ends when its input closes.
+        self.process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                        stderr=self.log, start_new_session=True)
+
+    def send(self, pixels):
+        try:
+            self.process.stdin.write(np.ascontiguousarray(pixels).data)
+        except (BrokenPipeError, ValueError):  # ffmpeg has exited: say why
+            self.finish()
+            raise OSError(errno.EIO, "ffmpeg stopped reading frames", self.path) from None
+
+    def finish(self):
+        with contextlib.suppress(BrokenPipeError):
+            self.process.stdin.close()
+        status = self.process.wait()
+        self.log.seek(0)
+        lines = [re.sub(r"^(\[[^]]*\] *)+", "", line).strip()
+                 for line in self.log.read().decode("utf-8", "replace").splitlines()]
+        self.log.close()
+        lines = [line.replace(self.path, "the file") for line in lines if line]
+        if status != 0:
+            reason = lines[0] if lines else "no message"
+            code = next((e for e in _ERRNOS if os.strerror(e) in reason), errno.EIO)
+            raise OSError(code, f"ffmpeg failed (exit status {status}): {reason}", self.path)
+
+    def kill(self):
+        if self.process.poll() is None:
+            self.process.kill()
+        with contextlib.suppress(BrokenPipeError):
+            self.process.stdin.close()
+        self.process.wait()
+        if not self.log.closed:
+            self.log.close()
