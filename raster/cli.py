@@ -59,6 +59,14 @@ class _Parser(argparse.ArgumentParser):
         # One line rather than argparse's usage block, like every other error here.
         raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
 
+    def _print_message(self, message, file=None):
+        # argparse drops an error writing --help or --version; main reports it
+        file = file or sys.stderr
+        if message and file is sys.stdout:
+            _write_out(message, end="")
+        elif message:
+            file.write(message)
+
 
 def _aov_list(text):
     names = [name.strip() for name in text.split(",") if name.strip()]
@@ -131,10 +139,10 @@ class _StandardOutputError(Exception):
     """Standard output cannot be written (a full disk, /dev/full): the OSError is args[0]."""
 
 
-def _write_out(text):
+def _write_out(text, end="\n"):
     """Print to stdout; a failure to write it (other than a closed pipe) is a _StandardOutputError."""
     try:
-        print(text)
+        print(text, end=end)
     except BrokenPipeError:
         raise
     except OSError as exc:

@@ -299,15 +299,13 @@ def test_an_unwritable_output_folder_fails_that_input(tmp_path, capsys):
 
 def test_a_write_that_fails_midway_leaves_no_file(tmp_path, capsys, monkeypatch):
     scene = scene_file(tmp_path)
-    real_imwrite = iio.imwrite
+    real_write = os.write
 
-    def half_then_fail(path, image, **kwargs):
-        real_imwrite(path, image, **kwargs)
-        with open(path, "r+b") as file:
-            file.truncate(10)
+    def half_then_fail(handle, data):  # the file system takes part of the data, then is full
+        real_write(handle, data[:len(data) // 2])
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(iio, "imwrite", half_then_fail)
+    monkeypatch.setattr(raster.output.os, "write", half_then_fail)
     status, _, err = run(capsys, "render", scene, "-o", tmp_path / "out" / "ball.png")
     assert status == 1 and "No space left on device" in err
     assert list((tmp_path / "out").iterdir()) == []
