@@ -41,7 +41,7 @@ import numpy as np
 
 from . import _numba_cache, dataset, viewer
 from .limits import MAX_SIZE
-from .options import integer, number
+from .options import MAX_PROCESSES_PER_CORE, integer, number
 from ._version import __version__
 from .errors import RasterError
 from .jobs import (IMAGE_SUFFIXES, MAX_FRAMES, Pool, UsageError, cores, error_message, expand_inputs, load_input, plan,
@@ -51,7 +51,6 @@ from .output import AOVS, EXIT_SIGNAL, FPS_RANGE, interrupts, write_image
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 EXIT_BROKEN_PIPE = 128 + 13  # what a shell shows for a process ended by SIGPIPE (13 on every Unix)
 MAX_ORBIT = 360_000.0  # degrees: a thousand turns either way
-MAX_JOBS_PER_CORE = 4  # more worker processes than that only share the cores and the memory thinner
 
 
 class _Parser(argparse.ArgumentParser):
@@ -116,7 +115,7 @@ def build_parser():
                         help="write linear colour (the lecture's, the default) or sRGB-encoded")
     render.add_argument("--overwrite", action="store_true", help="render outputs that already exist again")
     render.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
-    render.add_argument("--jobs", type=integer(1, MAX_JOBS_PER_CORE * cores()), default=1, metavar="N",
+    render.add_argument("--jobs", type=integer(1, MAX_PROCESSES_PER_CORE * cores()), default=1, metavar="N",
                         help="render N inputs at a time in worker processes (default 1)")
     render.add_argument("--debug", action="store_true", help="show the traceback of an error")
 

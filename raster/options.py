@@ -9,6 +9,9 @@ in one line with exit status 2 before anything runs.
 import argparse
 import math
 
+# Worker processes a command starts, per core it may use: more only share the cores and the memory thinner.
+MAX_PROCESSES_PER_CORE = 4
+
 
 def integer(low, high):
     def parse(text):

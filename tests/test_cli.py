@@ -257,7 +257,37 @@ def test_a_scene_with_a_missing_mesh_writes_nothing(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, reason", [
-    (["--frames", "0"], "--frames: expected a positive integer"),
+    (["--frames", "0"], "--frames: expected an integer from 1 to 100,000; got '0'"),
+    # the planner would list every frame: refused before it does
+    (["--frames", "100000000", "-o", "{name}.mp4"], "--frames: expected an integer from 1 to 100,000"),
+    (["--frames", "100001", "-o", "{name}_{frame}.png"], "--frames: expected an integer from 1 to 100,000"),
+    (["--fps", "1e-6", "-o", "{name}.mp4"], "--fps 1e-06: a .mp4 holds frame rates from 0.001 to 1000"),
+    (["--fps", "1000.5", "-o", "{name}.mp4"], "--fps: expected a number above 0 and at most 1000; got '1000.5'"),
+    (["--fps", "1e300", "-o", "{name}.mp4"], "--fps: expected a number above 0 and at most 1000; got '1e300'"),
+    (["--fps", "0.001", "-o", "{name}.gif"], "--fps 0.001: a .gif holds frame rates from 0.001526 to 100"),
+    (["--fps", "150", "-o", "{name}.gif"], "a .gif holds frame rates from 0.001526 to 100"),
+    (["--fps", "0", "-o", "{name}.gif"], "--fps: expected a number above 0"),
+    (["--fps", "nan"], "--fps: expected a number above 0"),
+    (["--fps", "-inf"], "--fps: expected a number above 0"),
+    (["--width", "0"], "--width: expected an integer from 1 to 32,768; got '0'"),
+    (["--width", "32769"], "--width: expected an integer from 1 to 32,768; got '32769'"),
+    (["--height", "1e3"], "--height: expected an integer from 1 to 32,768; got '1e3'"),
+    (["--height", "9" * 400], "--height: expected an integer from 1 to 32,768"),
+    (["--jobs", "0"], "--jobs: expected an integer from 1 to"),
+    (["--jobs", "1000000"], "--jobs: expected an integer from 1 to"),
+    (["--orbit", "1e300", "--frames", "2"], "--orbit: expected a number from -360000 to 360000; got '1e300'"),
+    (["--orbit", "nan"], "--orbit: expected a number from -360000 to 360000; got 'nan'"),
+    (["--samples", "99999999999999999999"], "--samples: invalid choice"),
+    # padding the formatting would allocate, and names no file system takes
+    (["-o", "{frame:099999999999}.png"], "{frame:099999999999} pads to 99999999999 characters; expected a width "
+                                         "of at most 255"),
+    (["-o", "{name:>300}.png"], "pads to 300 characters"),
+    (["-o", "{frame:.999999999}.png"], "pads to 999999999 characters"),
+    (["-o", "{frame:{name}}.png"], "a field inside a format spec"),
+    (["-o", "{frame:c}.png"], "gives '\\x00.png', which holds a NUL byte"),
+    (["-o", "{name}" + "x" * 300 + ".png"], "of 308 bytes; expected at most 255"),
+    (["-o", "{name}" + "é" * 126 + ".png"], "of 260 bytes; expected at most 255"),  # bytes, not characters
+    (["--aov", "depth", "-o", "{name}" + "x" * 242 + ".png"], "of 256 bytes; expected at most 255"),  # .depth.npy
     (["--aov", "depth,albedo"], "--aov"),
     (["--bogus"], "unrecognized arguments: --bogus"),
     (["-o", "{name}.bmp"], "cannot write .bmp"),

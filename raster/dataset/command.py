@@ -11,28 +11,21 @@ address), 130 / 143 interrupted by SIGINT / SIGTERM (rerun the same command to r
 module is cheap: Dask is imported when the command runs.
 """
 
-import argparse
 import signal
 import sys
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
 
-def _positive(kind):
-    def parse(text):
-        try:
-            value = kind(text)
-        except ValueError:
-            value = None
-        if value is None or not value > 0 or value != value:
-            raise argparse.ArgumentTypeError(f"expected a positive {'integer' if kind is int else 'number'}; "
-                                             f"got {text!r}")
-        return value
-    return parse
+MAX_CHUNK = 100_000  # views per task: more only delays the first results
+MAX_TIMEOUT = 86_400.0  # seconds: a day
+MAX_THREADS = 1024  # render threads of a task (Numba launches no more than NUMBA_NUM_THREADS anyway)
 
 
 def add_dataset_parser(commands):
     """Add `dataset` to the subparsers `commands` of raster's parser."""
+    from ..jobs import cores
+    from ..options import MAX_PROCESSES_PER_CORE, integer, number
     from .run import DEFAULT_CHUNK, DEFAULT_TIMEOUT
 
     dataset = commands.add_parser(
@@ -43,9 +36,9 @@ def add_dataset_parser(commands):
                     "rerunning resumes.")
     dataset.add_argument("spec", metavar="SPEC", help="the dataset spec (.toml)")
     dataset.add_argument("-o", "--output", metavar="OUT", required=True, help="the dataset's folder")
-    dataset.add_argument("--workers", type=_positive(int), metavar="N",
+    dataset.add_argument("--workers", type=integer(1, MAX_PROCESSES_PER_CORE * cores()), metavar="N",
                          help="worker processes of the embedded cluster (default: cores / threads per worker)")
-    dataset.add_argument("--threads-per-worker", type=_positive(int), metavar="T",
+    dataset.add_argument("--threads-per-worker", type=integer(1, MAX_THREADS), metavar="T",
                          help="render threads of each task (default: cores / workers, 1 if neither is given; "
                               "with --scheduler, 1: a task per Dask worker thread)")
     dataset.add_argument("--scheduler", metavar="ADDRESS",
@@ -56,9 +49,10 @@ def add_dataset_parser(commands):
                          help="the workers send the files back and this process writes OUT (for workers "
                               "that cannot write it)")
     dataset.add_argument("--single-process", action="store_true", help="render in this process, without Dask")
-    dataset.add_argument("--chunk", type=_positive(int), default=DEFAULT_CHUNK, metavar="N",
+    dataset.add_argument("--chunk", type=integer(1, MAX_CHUNK), default=DEFAULT_CHUNK, metavar="N",
                          help=f"views per task (default {DEFAULT_CHUNK})")
-    dataset.add_argument("--timeout", type=_positive(float), default=DEFAULT_TIMEOUT, metavar="SECONDS",
+    dataset.add_argument("--timeout", type=number(0.0, MAX_TIMEOUT, above=True), default=DEFAULT_TIMEOUT,
+                         metavar="SECONDS",
                          help=f"how long to try to reach --scheduler (default {DEFAULT_TIMEOUT:g})")
     dataset.add_argument("--overwrite", action="store_true", help="render images that are complete again")
     dataset.add_argument("--no-dashboard", action="store_true", help="no Dask dashboard for the embedded cluster")
@@ -109,6 +103,9 @@ def run_dataset(args):
         for line in str(exc).splitlines():
             say(line)
         return EXIT_USAGE
+    except OSError as exc:  # the index or failures.jsonl (a unit's files fail that unit alone)
+        say(f"cannot write {exc.filename or args.output}: {exc.strerror or exc}")
+        return EXIT_FAILED
     except KeyboardInterrupt as exc:
         signum = exc.args[0] if exc.args else signal.SIGINT
         say("interrupted; every file written is whole and no partial file is left: rerun the same command to "

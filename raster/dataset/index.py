@@ -31,7 +31,7 @@ import os
 
 import numpy as np
 
-from .work import write_file
+from ..output import write_bytes
 
 
 INDEX = "index.parquet"
@@ -60,7 +60,7 @@ def write_index(out, rows):
     records = [{name: (row[name] if name != "object_names" else {str(k): v for k, v in row[name].items()})
                 for name in COLUMNS} for row in rows]
     written = [os.path.join(out, INDEX_LINES)]
-    write_file(written[0], _lines(records))
+    write_bytes(written[0], _lines(records))
     try:
         import pyarrow as pa
         import pyarrow.parquet as pq
@@ -72,12 +72,12 @@ def write_index(out, rows):
     buffer = io.BytesIO()
     pq.write_table(table, buffer, compression="zstd")
     written.insert(0, os.path.join(out, INDEX))
-    write_file(written[0], buffer.getvalue())
+    write_bytes(written[0], buffer.getvalue())
     return written
 
 
 def write_failures(out, failures):
-    write_file(os.path.join(out, FAILURES), _lines(failures))
+    write_bytes(os.path.join(out, FAILURES), _lines(failures))
 
 
 def load_index(out):

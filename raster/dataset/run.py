@@ -16,7 +16,6 @@ rows are keyed by (input, view), so nothing is duplicated or lost. Returns a Sum
 """
 
 import contextlib
-import glob
 import os
 import sys
 import time
@@ -24,6 +23,7 @@ from dataclasses import dataclass
 
 from ..errors import RasterError
 from ..jobs import cores
+from ..output import remove_temporaries, write_bytes
 from . import work
 from .index import FAILURES, INDEX, INDEX_LINES, write_failures, write_index
 from .spec import Spec, read_spec
@@ -187,12 +187,11 @@ def _run_here(units):
         yield unit, work.render_unit(unit)
 
 
-def _remove_leftovers(out, spec):
-    """Files that killed workers left half-written (atomic_output's hidden temporary names)."""
+def _remove_leftovers(out, spec, stale_only):
+    """Files that killed workers left half-written (atomic_output's temporaries): before a run, those of
+    processes gone; after it, all (one run per OUT at a time, and a cluster's workers run elsewhere)."""
     for folder in {os.path.join(out, source.name) for source in spec.inputs} | {out}:
-        for path in glob.glob(os.path.join(glob.escape(folder), ".*.tmp.*")):
-            with contextlib.suppress(OSError):
-                os.remove(path)
+        remove_temporaries(folder, stale_only=stale_only)
 
 
 def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=None, overwrite=False,
@@ -223,6 +222,7 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
     except OSError as exc:
         raise DatasetError(f"cannot make the output folder {out}: {exc.strerror or exc}") from None
     start = time.perf_counter()
+    _remove_leftovers(out, spec, stale_only=True)
     rows, units, skipped = _plan(spec, out, overwrite, chunk)
     todo = sum(len(unit.views) for unit in units)
     order = {source.key: number for number, source in enumerate(spec.inputs)}
@@ -238,7 +238,7 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
         for unit, result in results:
             number = order[unit.source.key]
             for relative, data in result.files.items():  # gathered: image and AOVs before the json
-                work.write_file(os.path.join(out, relative), data)
+                write_bytes(os.path.join(out, relative), data)
             for row in result.rows:
                 rows[number, row["view"]] = row
             if result.error:
@@ -275,7 +275,7 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
     failures = [failed[n] for n in sorted(failed)]
     index = write_index(out, [rows[key] for key in sorted(rows)])
     write_failures(out, failures)
-    _remove_leftovers(out, spec)
+    _remove_leftovers(out, spec, stale_only=False)
     return Summary(rendered=len(rows) - skipped, skipped=skipped, failures=failures,
                    elapsed=time.perf_counter() - start, index=index, workers=description)
 

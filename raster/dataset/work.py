@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import RasterError, SceneFileError
 from ..jobs import error_message, mesh_scene
-from ..output import AOV_FILES, AOVS, atomic_output, interrupts, write_aovs, write_image
+from ..output import AOV_FILES, AOVS, write_aovs, write_bytes, write_image
 from . import views as drawn
 from .spec import Recipe, SourceFile
 
@@ -245,13 +245,6 @@ def _set_threads(threads):
 
 # ---------------------------------------------------------------- the task
 
-def write_file(path, data):
-    """Write bytes to `path` whole or not at all (raster.output's atomic_output)."""
-    with atomic_output(path) as temporary, interrupts.held():
-        with open(temporary, "wb") as file:
-            file.write(data)
-
-
 def _render_view(loaded, renderer, unit, view, root):
     """Render one view and write its files under `root`; returns its index row."""
     recipe, source = unit.recipe, unit.source
@@ -274,7 +267,7 @@ def _render_view(loaded, renderer, unit, view, root):
            "world_from_camera": camera.world_from_camera.tolist(),
            "near": float(camera.near), "far": float(camera.far), "seed": recipe.seed,
            "object_names": dict(loaded.names)}
-    write_file(os.path.join(root, files["json"]), row_json(row, recipe_token(recipe, source.key, view)).encode())
+    write_bytes(os.path.join(root, files["json"]), row_json(row, recipe_token(recipe, source.key, view)).encode())
     return row
 
 

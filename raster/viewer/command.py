@@ -9,33 +9,13 @@ the server cannot listen. A bad INPUT raises the RasterError that cli.main
 reports. aiohttp is imported only here, when the command runs.
 """
 
-import argparse
 import sys
-
-def _port(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a port number from 0 to 65535; got {text!r}") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"expected a port number from 0 to 65535; got {text!r}")
-    return value
-
-
-def _size(text):
-    from .protocol import MAX_SIZE, MIN_SIZE
-
-    try:
-        value = int(text)
-    except ValueError:
-        value = None
-    if value is None or not MIN_SIZE <= value <= MAX_SIZE:
-        raise argparse.ArgumentTypeError(f"expected an integer from {MIN_SIZE} to {MAX_SIZE}; got {text!r}")
-    return value
-
 
 def add_view_parser(commands):
     """Add `view` to the subparsers `commands` of raster's parser."""
+    from ..options import integer
+    from .protocol import MAX_SIZE, MIN_SIZE
+
     view = commands.add_parser(
         "view", help="turn, light and shade a scene interactively in the browser",
         description="Serve INPUT (a scene file, a mesh file or a primitive: `raster view sphere` is the lecture's "
@@ -43,12 +23,12 @@ def add_view_parser(commands):
                     "Ctrl-C stops the server.")
     view.add_argument("input", metavar="INPUT", help="scene file (.toml), mesh file, or primitive name (sphere, "
                                                      "tetra_sphere, icosphere, uv_sphere, box, plane, torus)")
-    view.add_argument("--port", type=_port, default=0, help="port to listen on (default 0: a free one)")
+    view.add_argument("--port", type=integer(0, 65535), default=0, help="port to listen on (default 0: a free one)")
     view.add_argument("--host", default="127.0.0.1",
                       help="address to listen on (default 127.0.0.1: this machine only)")
     view.add_argument("--no-browser", action="store_true", help="print the URL but do not open a browser")
-    view.add_argument("--width", type=_size, help="render at this width instead of following the window")
-    view.add_argument("--height", type=_size, help="render at this height instead of following the window")
+    view.add_argument("--width", type=integer(MIN_SIZE, MAX_SIZE), help="render at this width instead of following the window")
+    view.add_argument("--height", type=integer(MIN_SIZE, MAX_SIZE), help="render at this height instead of following the window")
     view.add_argument("--debug", action="store_true", help="show the traceback of an error")
     return view
 

@@ -1,0 +1,120 @@
+"""Worker processes end with their parent: `raster render --jobs 2` killed with SIGKILL leaves no worker
+rendering the rest of the batch (PR_SET_PDEATHSIG, and the watchdog that backs it), and nothing half-written.
+Real processes throughout; what is alive is read from /proc."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+from raster import jobs
+from test_cli import leftovers, scene_file
+
+pytestmark = pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads processes from /proc (Linux)")
+
+
+def children():
+    """{pid: parent pid} of every process."""
+    parents = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as file:
+                    fields = file.read().rsplit(")", 1)[1].split()
+            except OSError:  # gone meanwhile
+                continue
+            parents[int(entry)] = int(fields[1])
+    return parents
+
+
+def descendants(pid):
+    parents = children()
+    found, frontier = set(), {pid}
+    while frontier:
+        frontier = {child for child, parent in parents.items() if parent in frontier} - found
+        found |= frontier
+    return found
+
+
+def running(pid):
+    """Alive and not a zombie (a zombie has exited; only its parent has not collected its status yet)."""
+    try:
+        with open(f"/proc/{pid}/stat") as file:
+            return file.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def wait_until(condition, seconds):
+    deadline = time.monotonic() + seconds
+    while not condition() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return condition()
+
+
+def test_killing_the_parent_of_a_jobs_run_ends_its_workers(tmp_path):
+    scenes = [str(scene_file(tmp_path, name)) for name in "abcd"]
+    out = tmp_path / "out"
+    parent = subprocess.Popen([sys.executable, "-m", "raster", "render", *scenes, "--jobs", "2", "--frames",
+                               "3000", "-o", str(out / "{name}_{frame:04d}.png")],
+                              stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        # both workers started and rendering (a cold Numba cache compiles first)
+        assert wait_until(lambda: len(list(out.glob("[!.]*.png"))) >= 4, 600)
+        workers = descendants(parent.pid)
+        assert len([pid for pid in workers if running(pid)]) >= 2
+        parent.kill()
+        parent.wait()
+        assert wait_until(lambda: not any(running(pid) for pid in workers), 10), \
+            [pid for pid in workers if running(pid)]
+    finally:
+        with_group = parent.pid
+        parent.kill()
+        parent.wait()
+        try:
+            os.killpg(with_group, signal.SIGKILL)  # whatever is left, should the test fail
+        except ProcessLookupError:
+            pass
+    # the workers unwound through their cleanup: no temporary is left, and they stopped well short of the batch
+    assert leftovers(out) == []
+    assert len(list(out.glob("*.png"))) < 4 * 3000
+
+
+WATCHED = textwrap.dedent("""
+    import signal, sys, time
+    from raster import jobs
+    jobs.PR_SET_PDEATHSIG = 0  # an invalid option: prctl fails, and only the watchdog is left to notice
+    if sys.argv[2] == "ignores-sigterm":
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    jobs._exit_with_parent(int(sys.argv[1]))
+    print("ready", flush=True)
+    time.sleep(600)
+""")
+
+MIDDLE = textwrap.dedent("""
+    import os, subprocess, sys, time
+    child = subprocess.Popen([sys.executable, "-c", sys.argv[1], str(os.getpid()), sys.argv[2]],
+                             stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline() == "ready\\n"
+    print(child.pid, flush=True)
+    time.sleep(600)
+""")
+
+
+@pytest.mark.parametrize("behaviour", ["stops-on-sigterm", "ignores-sigterm"])
+def test_the_watchdog_ends_a_worker_whose_parent_died_without_pdeathsig(behaviour):
+    middle = subprocess.Popen([sys.executable, "-c", MIDDLE, WATCHED, behaviour], stdout=subprocess.PIPE, text=True)
+    try:
+        worker = int(middle.stdout.readline())
+        assert running(worker)
+        middle.kill()
+        middle.wait()
+        # SIGTERM at once; a worker that cannot unwind (in a compiled kernel, or ignoring it) exits anyway
+        assert wait_until(lambda: not running(worker), jobs.PARENT_POLL + jobs.STOP_GRACE + 5)
+    finally:
+        middle.kill()
+        middle.wait()
