@@ -314,6 +314,31 @@ def test_an_interrupted_run_resumes_where_it_stopped_and_ends_identical(long_cor
     assert_same_tree(out, reference)
 
 
+@pytest.mark.slow  # real Dask processes
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads processes from /proc (Linux)")
+def test_killing_the_client_ends_its_local_cluster_and_the_rerun_completes(long_corpus, tmp_path):
+    from test_jobs import descendants, running, wait_until
+
+    spec, reference = long_corpus
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, "-m", "raster", "dataset", str(spec), "-o", str(out), "--workers",
+                                "2", "--chunk", "1", "--no-dashboard"], stderr=subprocess.DEVNULL)
+    try:
+        assert wait_until(lambda: list(out.glob("*/*.json")), 300)
+        cluster = [pid for pid in descendants(process.pid) if running(pid)]
+        assert len(cluster) >= 2  # the workers (and their nannies)
+        process.kill()
+        process.wait()
+        assert wait_until(lambda: not any(running(pid) for pid in cluster), 30), \
+            [pid for pid in cluster if running(pid)]
+    finally:
+        process.kill()
+        process.wait()
+    status, err = run_cli(spec, "-o", out, "--single-process")  # removes what the killed workers left
+    assert status == 0, err
+    assert_same_tree(out, reference)
+
+
 # ---------------------------------------------------------------- resuming, the tasks on their own
 
 def test_a_rerun_skips_complete_views_redoes_missing_files_and_a_changed_spec(corpus, tmp_path):
@@ -521,6 +546,24 @@ def test_without_dask_the_command_says_which_extra_to_install(tmp_path):
     done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "out" / "box" / "0000.png").is_file()
+
+
+@pytest.mark.parametrize("argv, reason", [
+    (["--workers", "0"], "--workers: expected an integer from 1 to"),
+    (["--workers", "100000"], "--workers: expected an integer from 1 to"),
+    (["--threads-per-worker", "4096"], "--threads-per-worker: expected an integer from 1 to 1,024; got '4096'"),
+    (["--chunk", "0"], "--chunk: expected an integer from 1 to 100,000; got '0'"),
+    (["--chunk", "9" * 30], "--chunk: expected an integer from 1 to 100,000"),
+    (["--timeout", "inf"], "--timeout: expected a number above 0 and at most 86400; got 'inf'"),
+    (["--timeout", "nan"], "--timeout: expected a number above 0"),
+    (["--timeout", "0"], "--timeout: expected a number above 0"),
+])
+def test_numeric_options_out_of_range_are_usage_errors(tmp_path, capsys, argv, reason):
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = 1\n")
+    assert main(["dataset", str(spec), "-o", str(tmp_path / "out"), *argv]) == 2
+    err = capsys.readouterr().err
+    assert reason in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "out").exists()
 
 
 def test_an_output_that_is_a_file_or_bad_options_are_refused_before_anything_renders(tmp_path, capsys):

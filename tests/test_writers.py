@@ -4,6 +4,7 @@ a user sees on stderr, the exit status, what is left on disk, what a rerun does)
 raster.output directly; plus the temporaries' names and their cleanup."""
 
 import errno
+import json
 import os
 import pathlib
 import subprocess
@@ -161,6 +162,36 @@ def test_the_dataset_index_on_a_full_disk_is_not_left_truncated(small_disk):
         write_index(str(small_disk.path), [dict(row, view=v) for v in range(2000)])
     assert caught.value.errno == errno.ENOSPC and caught.value.filename.startswith(str(small_disk.path / "index."))
     assert sorted(p.name for p in small_disk.path.iterdir()) == ["filler"]
+
+
+@pytest.mark.parametrize("free", [0, 64 * 1024], ids=["full", "64KiB-free"])
+def test_a_dataset_on_a_full_disk_fails_in_one_line_each_leaves_whole_files_and_the_rerun_completes(
+        tmp_path, small_disk, free):
+    from test_dataset import assert_same_tree, bad_spec
+
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\naov = ['depth', 'normal', 'id']\n"
+                              "width = 96\nheight = 64\n[views]\ncount = 6\n")
+    reference = tmp_path / "reference"
+    assert raster_process("dataset", spec, "-o", reference, "--single-process", "--quiet").returncode == 0
+    out = small_disk.path / "out"
+    small_disk.fill(free)
+    result = raster_process("dataset", spec, "-o", out, "--single-process", "--quiet")
+    assert result.returncode == 1, result.stderr
+    lines = message_lines(result.stderr)
+    assert len(lines) == 1 and lines[0].startswith(f"raster dataset: cannot write {out}/"), result.stderr
+    assert lines[0].endswith(": No space left on device"), lines
+    for path in out.rglob("*"):  # what fitted is whole; nothing else is there
+        assert output.TEMPORARY_MARK not in path.name
+        if path.suffix == ".npy":
+            np.load(path)
+        elif path.suffix == ".png":
+            iio.imread(path)
+        elif path.suffix in (".json", ".jsonl"):
+            [json.loads(line) for line in path.read_text().splitlines()]
+    small_disk.empty()
+    result = raster_process("dataset", spec, "-o", out, "--single-process", "--quiet")
+    assert result.returncode == 0, result.stderr
+    assert_same_tree(out, reference)
 
 
 # ---------------------------------------------------------------- the encoders' own failures
