@@ -5,6 +5,7 @@ processes for what only a process shows (console script, signals, one-line error
 import io
 import os
 import pathlib
+import re
 import shutil
 import signal
 import subprocess
@@ -14,6 +15,7 @@ import time
 
 import imageio.v2 as iio2
 import imageio.v3 as iio
+import imageio_ffmpeg
 import numpy as np
 import pytest
 
@@ -177,6 +179,40 @@ def test_turntable_as_mp4_with_an_odd_size(tmp_path, capsys):
     assert reader.get_meta_data()["size"] == (34, 22)  # padded to the even size H.264 needs
 
 
+@pytest.mark.parametrize("fps", [0.001, 1000.0, 29.97])
+def test_an_mp4_at_the_ends_of_its_frame_rates_plays(tmp_path, capsys, fps):
+    scene = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", scene, "--frames", "3", "--fps", fps, "-o", tmp_path / "spin.mp4")
+    assert status == 0, err
+    reader = iio2.get_reader(tmp_path / "spin.mp4", "FFMPEG")
+    assert reader.count_frames() == 3
+    # the stream's rate as ffmpeg reads it back ("1k fps": imageio's metadata reads that as 0)
+    probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", str(tmp_path / "spin.mp4")],
+                           capture_output=True, text=True)
+    rate = re.search(r"Video: .*, ([0-9.]+)(k?) fps", probe.stderr)
+    assert float(rate.group(1)) * (1000 if rate.group(2) else 1) == pytest.approx(fps, rel=1e-3), probe.stderr
+
+
+@pytest.mark.parametrize("fps, delay", [(100.0, 10), (60.0, 20), (24.0, 40), (0.0016, 625000), (100 / 65535, 655350)])
+def test_a_gif_holds_each_frame_for_the_nearest_hundredth_of_a_second(tmp_path, capsys, fps, delay):
+    # GIF delays are 1/100 s: 60 fps is 2/100 s (Pillow alone would truncate it to 1/100 s: 100 fps)
+    scene = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", scene, "--frames", "2", "--fps", repr(fps), "-o", tmp_path / "a.gif")
+    assert status == 0, err
+    assert iio.immeta(tmp_path / "a.gif")["duration"] == delay
+
+
+def test_a_gif_too_large_to_hold_is_refused_before_rendering(tmp_path, capsys, monkeypatch):
+    scene = scene_file(tmp_path)
+    monkeypatch.setattr(raster.framebuffer, "available_memory", lambda: 10**9)
+    status, _, err = run(capsys, "render", scene, "--frames", "100000", "--width", "1000", "--height", "1000",
+                         "-o", tmp_path / "a.gif")
+    assert status == 1
+    assert (f"{tmp_path / 'a.gif'}: a .gif of 100000 frames of 1000x1000, held until written, needs "
+            f"600,000,000,000 bytes, but only 1,000,000,000 bytes of memory are available") in err
+    assert list(tmp_path.iterdir()) == [scene]
+
+
 # ---------------------------------------------------------------- AOVs
 
 def test_aovs_beside_each_image(tmp_path, capsys):
@@ -268,7 +304,7 @@ def test_a_scene_with_a_missing_mesh_writes_nothing(tmp_path, capsys):
     (["--fps", "150", "-o", "{name}.gif"], "a .gif holds frame rates from 0.001526 to 100"),
     (["--fps", "0", "-o", "{name}.gif"], "--fps: expected a number above 0"),
     (["--fps", "nan"], "--fps: expected a number above 0"),
-    (["--fps", "-inf"], "--fps: expected a number above 0"),
+    (["--fps=-inf"], "--fps: expected a number above 0"),
     (["--width", "0"], "--width: expected an integer from 1 to 32,768; got '0'"),
     (["--width", "32769"], "--width: expected an integer from 1 to 32,768; got '32769'"),
     (["--height", "1e3"], "--height: expected an integer from 1 to 32,768; got '1e3'"),
@@ -540,10 +576,8 @@ def test_demo_still_works(tmp_path, capsys):
 def test_version(capsys):
     from importlib.metadata import version
 
-    with pytest.raises(SystemExit) as exit:
-        main(["--version"])
+    assert main(["--version"]) == 0  # argparse's exit is turned into the status, once stdout is flushed
     out, _ = capsys.readouterr()
-    assert exit.value.code == 0
     assert out.startswith(f"raster {raster.__version__} (Python ")
     assert raster.__version__ == version("raster")  # the package metadata and the module agree
 
