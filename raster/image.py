@@ -65,8 +65,8 @@ class Frame:
         if not isinstance(alpha, (bool, np.bool_)):
             raise RasterTypeError(f"Frame.save alpha must be True or False; got {alpha!r}")
         if alpha and extension != ".png":
-            raise RasterValueError(f"Frame.save: {path!r}: alpha=True needs a .png ({extension} holds no alpha "
-                                   f"channel here)")
+            holder = "JPEG has" if extension in (".jpg", ".jpeg") else f"{extension} here has"
+            raise RasterValueError(f"Frame.save: {path!r}: alpha=True needs a .png ({holder} no alpha channel)")
         if "\0" in path:
             raise RasterValueError(f"Frame.save: {path!r} holds a NUL byte, which no file name can")
         write_bytes(path, encode_image(self.rgba if alpha else self.color, extension))

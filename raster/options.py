@@ -1,6 +1,6 @@
 """argparse types for the commands' numeric options: each a range, a usage error naming it otherwise.
 
-`integer(low, high)` and `number(low, high, above=False)` return a parser of one option's text: an int in
+`integer(low, high, noun)` and `number(low, high, above=False)` return a parser of one option's text: an int in
 [low, high], or a finite float in [low, high] (in (low, high] when `above`). A value outside gives
 argparse's "argument --width: expected an integer from 1 to 32768; got '0'", which each command reports
 in one line with exit status 2 before anything runs.
@@ -13,14 +13,14 @@ import math
 MAX_PROCESSES_PER_CORE = 4
 
 
-def integer(low, high):
+def integer(low, high, noun="an integer"):
     def parse(text):
         try:
             value = int(text)
         except ValueError:
             value = None
         if value is None or not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"expected an integer from {low:,} to {high:,}; got {text!r}")
+            raise argparse.ArgumentTypeError(f"expected {noun} from {low:,} to {high:,}; got {text!r}")
         return value
     return parse
 

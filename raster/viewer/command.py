@@ -23,7 +23,7 @@ def add_view_parser(commands):
                     "Ctrl-C stops the server.")
     view.add_argument("input", metavar="INPUT", help="scene file (.toml), mesh file, or primitive name (sphere, "
                                                      "tetra_sphere, icosphere, uv_sphere, box, plane, torus)")
-    view.add_argument("--port", type=integer(0, 65535), default=0, help="port to listen on (default 0: a free one)")
+    view.add_argument("--port", type=integer(0, 65535, "a port number"), default=0, help="port to listen on (default 0: a free one)")
     view.add_argument("--host", default="127.0.0.1",
                       help="address to listen on (default 127.0.0.1: this machine only)")
     view.add_argument("--no-browser", action="store_true", help="print the URL but do not open a browser")
