@@ -180,7 +180,9 @@ def encode_image(pixels, extension):
     import imageio.v3 as iio
 
     options = {"quality": 95} if extension in (".jpg", ".jpeg") else {}
-    return iio.imwrite("<bytes>", pixels, extension=extension, **options)
+    # Held: an interrupt inside imageio's writer leaves its finaliser to print a traceback
+    with interrupts.held():
+        return iio.imwrite("<bytes>", pixels, extension=extension, **options)
 
 
 def write_image(path, pixels):
