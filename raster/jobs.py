@@ -384,6 +384,12 @@ def _exit_with_parent(parent):
 def _initialize_worker(threads, events, parent):
     """Set up a worker process before its first job: signals, the parent's death, its share of the cores."""
     import numba
+    from numba.core.registry import cpu_target
+
+    # Numba imports most of itself at its first compile or cache load (0.4 s): done before the SIGTERM
+    # handler is set, so that a job's SystemExit never unwinds through an import (which Python reports as
+    # "Exception ignored in ... _get_module_lock")
+    cpu_target.target_context.refresh()
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group; the parent decides
 

@@ -37,8 +37,11 @@ on a shared 2-core machine), counting only the properties that passed in each pa
   seed 1010  10,000 passed (all 5)
   seed 1011  4,000 passed (reference, ranges); closed fans reported a failure that was not
              printed before the part was stopped at the time limit, and did not replay from the
-             database: not yet explained
-That is 34,000 passing examples, not the 10^6 the issue asks for.
+             database; it ran while another process held 23 of the machine's 24 GB (renders then
+             fail their memory check), and closed fans alone with this seed then passed 2,000
+             examples (`-k closed_fan`, 44 s)
+That is 36,000 passing examples, not the 10^6 the issue asks for (at 20-50 examples a second on
+one core, 10^6 is 6 to 14 hours of one core).
 """
 
 import copy
