@@ -40,8 +40,20 @@ on a shared 2-core machine), counting only the properties that passed in each pa
              database; it ran while another process held 23 of the machine's 24 GB (renders then
              fail their memory check), and closed fans alone with this seed then passed 2,000
              examples (`-k closed_fan`, 44 s)
-That is 36,000 passing examples, not the 10^6 the issue asks for (at 20-50 examples a second on
-one core, 10^6 is 6 to 14 hours of one core).
+  seed 1020  10,000 passed (all 5), 3.9 minutes, beside seed 1021 on the other core
+  seed 1021  10,000 passed (all 5), 3.9 minutes
+  seeds 1030, 1031 at 8,000 per property: the reference property failed in both, not yet fixed:
+             1030, a flat Blinn-Phong face lying in the plane x = 0 (vertex x of 0, 2.6e-103 and
+             2.2e-313) under a point light at the origin, in that plane: n.l is a rounding error
+             whose sign the engine and the reference round apart, so 7 of 64 pixels get the
+             specular term (151) in the reference and not in the engine; 1031, a face in the plane
+             y = 0 (vertex y of 4.9e-110, 7.6e-40, 2.9e-227) seen edge-on by a camera at y = 0: one
+             pixel's depth 6.02 in the engine and 7.0 (far) in the reference, and for another such
+             face the reference's own barycentric solve fails (numpy LinAlgError: singular matrix).
+             Both are faces degenerate to within rounding (the fan test excludes edge-on fans for
+             this reason); the reference needs the same exclusion or a solve that survives them.
+That is 56,000 passing examples, not the 10^6 the issue asks for (at about 43 examples a second
+on one core, 10^6 is six and a half hours of one core).
 """
 
 import copy
