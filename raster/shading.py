@@ -103,6 +103,21 @@ def _face_normal(p0, p1, p2, sign):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _surface_at(cx, cy, planes, flat, face_normal, centroid, n0, n1, n2, p0, p1, p2, sign):
+    """A batched pixel's surface at (cx, cy): its barycentric planes' values r0, r1, r2, the weights, and
+    the eye-space normal and point it is lit at (flat: once per triangle in effect, at its centroid;
+    otherwise at the pixel)."""
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = planes
+    r0 = a0 * cx + a1 * cy + a2
+    r1 = b0 * cx + b1 * cy + b2
+    r2 = c0 * cx + c1 * cy + c2
+    weights = _weights(r0, r1, r2)
+    normal = face_normal if flat else _smooth_normal(weights, n0, n1, n2, sign)
+    point = centroid if flat else _blend(weights, p0, p1, p2)
+    return r0, r1, r2, weights, normal, point
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _depth(weights, p0, p1, p2, near, far):
     """The depth output at barycentrics `weights` of eye-space corners p0, p1, p2: the distance along the
     view axis, clamped to the camera's [near, far] (snapping can move a clipped face's coverage a fraction
@@ -551,10 +566,8 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                             n = 0
                         stop = min(end, x + BATCH - n)
                         for j in range(stop - x):
-                            cx = x + j + 0.5
-                            weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
-                            normal = face_normal if flat else _smooth_normal(weights, n0, n1, n2, sign)
-                            point = centroid if flat else _blend(weights, p0, p1, p2)
+                            _, _, _, weights, normal, point = _surface_at(x + j + 0.5, cy, planes, flat, face_normal,
+                                                                          centroid, n0, n1, n2, p0, p1, p2, sign)
                             px[n + j], py[n + j], pz[n + j] = point
                             bnx[n + j], bny[n + j], bnz[n + j] = normal
                             column[n + j] = x + j
@@ -602,14 +615,8 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                         n = 0
                     stop = min(end, x + BATCH - n)
                     for j in range(stop - x):
-                        cx = x + j + 0.5
-                        r0 = a0 * cx + a1 * cy + a2
-                        r1 = b0 * cx + b1 * cy + b2
-                        r2 = c0 * cx + c1 * cy + c2
-                        weights = _weights(r0, r1, r2)
-                        # flat: once per triangle in effect, at its centroid; phong: at the pixel
-                        normal = face_normal if flat else _smooth_normal(weights, n0, n1, n2, sign)
-                        point = centroid if flat else _blend(weights, p0, p1, p2)
+                        r0, r1, r2, weights, normal, point = _surface_at(x + j + 0.5, cy, planes, flat, face_normal,
+                                                                         centroid, n0, n1, n2, p0, p1, p2, sign)
                         px[n + j], py[n + j], pz[n + j] = point
                         bnx[n + j], bny[n + j], bnz[n + j] = normal
                         column[n + j] = x + j
