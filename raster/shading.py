@@ -103,11 +103,13 @@ def _face_normal(p0, p1, p2, sign):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _surface_at(cx, cy, planes, flat, face_normal, centroid, n0, n1, n2, p0, p1, p2, sign):
+def _surface_at(cx, cy, planes, flat, face_normal, centroid, corners, corner_normals, sign):
     """A batched pixel's surface at (cx, cy): its barycentric planes' values r0, r1, r2, the weights, and
     the eye-space normal and point it is lit at (flat: once per triangle in effect, at its centroid;
-    otherwise at the pixel)."""
+    otherwise at the pixel). corners, corner_normals: the face's (p0, p1, p2) and (n0, n1, n2)."""
     (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = planes
+    p0, p1, p2 = corners
+    n0, n1, n2 = corner_normals
     r0 = a0 * cx + a1 * cy + a2
     r1 = b0 * cx + b1 * cy + b2
     r2 = c0 * cx + c1 * cy + c2
@@ -530,6 +532,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
             n0 = _row(eye_normal, i0)
             n1 = _row(eye_normal, i1)
             n2 = _row(eye_normal, i2)
+            corners, corner_normals = (p0, p1, p2), (n0, n1, n2)
             o = face_object[f]
             kernel = kernels[o]
             back = np.int64(face_back[f])
@@ -567,7 +570,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                         stop = min(end, x + BATCH - n)
                         for j in range(stop - x):
                             _, _, _, weights, normal, point = _surface_at(x + j + 0.5, cy, planes, flat, face_normal,
-                                                                          centroid, n0, n1, n2, p0, p1, p2, sign)
+                                                                          centroid, corners, corner_normals, sign)
                             px[n + j], py[n + j], pz[n + j] = point
                             bnx[n + j], bny[n + j], bnz[n + j] = normal
                             column[n + j] = x + j
@@ -616,7 +619,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                     stop = min(end, x + BATCH - n)
                     for j in range(stop - x):
                         r0, r1, r2, weights, normal, point = _surface_at(x + j + 0.5, cy, planes, flat, face_normal,
-                                                                         centroid, n0, n1, n2, p0, p1, p2, sign)
+                                                                         centroid, corners, corner_normals, sign)
                         px[n + j], py[n + j], pz[n + j] = point
                         bnx[n + j], bny[n + j], bnz[n + j] = normal
                         column[n + j] = x + j
