@@ -36,7 +36,7 @@ import tracemalloc
 import numpy as np
 
 from raster import Renderer
-from raster.parallel import num_threads
+from raster.pipeline.parallel import num_threads
 
 from . import scenes
 from .peers import PEERS, PeerCannotDraw, PeerUnavailable

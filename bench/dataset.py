@@ -21,7 +21,7 @@ import time
 import trimesh
 
 from raster import dataset
-from raster.jobs import cores
+from raster.cli.jobs import cores
 
 
 def write_spec(folder, size, views):

@@ -1,6 +1,6 @@
 """The peer: a raster.Scene drawn by Mesa's llvmpipe through moderngl on EGL.
 
-The GLSL below implements raster's lighting contract (raster/shading.py) for every shading kernel:
+The GLSL below implements raster's lighting contract (raster/pipeline/shading.py) for every shading kernel:
 flat (one colour per triangle, lit at the eye-space centroid with the geometric normal), gouraud (lit
 per vertex, colour interpolated), phong (position and normal interpolated, the normal renormalised,
 lit per fragment), unlit, normals and depth; and the modulated variants that draw an object with a
@@ -44,10 +44,10 @@ import os
 
 import numpy as np
 
-from raster.lighting import MODELS, POINT
-from raster.rasterize import SAMPLE_POSITIONS
-from raster.shading import KERNEL_TABLE, KERNELS, MODULATED, MODULATED_KERNELS
-from raster.texture import FILTERS, WRAPS
+from raster.pipeline.lighting import MODELS, POINT
+from raster.pipeline.rasterize import SAMPLE_POSITIONS
+from raster.pipeline.shading import KERNEL_TABLE, KERNELS, MODULATED, MODULATED_KERNELS
+from raster.model.texture import FILTERS, WRAPS
 
 # Vertex layout: object-space position, normal (a flat object's vertices carry the face's
 # unnormalised geometric normal instead), the face centroid (read by flat objects only) and, in a
@@ -68,7 +68,7 @@ GL_REPEAT, GL_CLAMP_TO_EDGE, GL_MIRRORED_REPEAT = 0x2901, 0x812F, 0x8370
 GL_FRAMEBUFFER_SRGB, GL_READ_FRAMEBUFFER, GL_DRAW_FRAMEBUFFER, GL_COLOR_BUFFER_BIT = 0x8DB9, 0x8CA8, 0x8CA9, 0x4000
 GL_UPPER_LEFT, GL_NEGATIVE_ONE_TO_ONE, GL_SAMPLE_POSITION, GL_SAMPLES = 0x8CA2, 0x935E, 0x8E50, 0x80A9
 
-# raster's texture filters and wraps (raster/texture.py) as OpenGL's: (min filter, mag filter, mipmapped)
+# raster's texture filters and wraps (raster/model/texture.py) as OpenGL's: (min filter, mag filter, mipmapped)
 GL_FILTERS = {"nearest": (GL_NEAREST, GL_NEAREST, False), "bilinear": (GL_LINEAR, GL_LINEAR, False),
               "trilinear": (GL_LINEAR_MIPMAP_LINEAR, GL_LINEAR, True)}
 GL_WRAPS = {"repeat": GL_REPEAT, "clamp": GL_CLAMP_TO_EDGE, "mirror": GL_MIRRORED_REPEAT}

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from raster import Renderer
-from raster.parallel import num_threads
+from raster.pipeline.parallel import num_threads
 
 from . import scenes
 from .__main__ import BACK_TO_BACK_FRAMES, back_to_back, covered_samples, format_threads, main, plot, thread_sweep

@@ -12,20 +12,30 @@ from . import _numba_cache
 # Every module that defines a compiled kernel is imported here, so that all of them cache in raster's own
 # folder (see _numba_cache.py).
 with _numba_cache.kernels():
-    from . import primitives
-    from .asset import AssetPart, load_asset, load_mesh
-    from .camera import Camera
+    from .model import primitives
+    from .model.asset import AssetPart, load_asset, load_mesh
+    from .model.camera import Camera
     from .errors import (AssetWarning, CameraError, LightError, MaterialError, MeshError, MeshFileError,
                          RasterError, RasterTypeError, RasterValueError, RenderError, SceneFileError, TextureError)
     from .image import Frame
-    from .light import Light
-    from .material import Material
-    from .mesh import Mesh
+    from .model.light import Light
+    from .model.material import Material
+    from .model.mesh import Mesh
     from .renderer import Renderer, render
-    from .scene import Scene
-    from .scenefile import load_scene
-    from .texture import Texture
+    from .model.scene import Scene
+    from .io.scenefile import load_scene
+    from .model.texture import Texture
 from . import dataset  # raster.dataset.render, load_index: Dask is imported only when a run starts
+from . import _moved
+
+_moved.install()
+
+
+def __getattr__(name):
+    # a module that moved into a subpackage, asked for by its old name (raster.mesh, raster.shading, ...)
+    if f"raster.{name}" in _moved.MOVED:
+        return _moved.moved(f"raster.{name}")
+    raise AttributeError(f"module 'raster' has no attribute {name!r}")
 
 __all__ = [
     "AssetPart", "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "Texture", "load_asset",

@@ -1,4 +1,4 @@
-"""`python -m raster ...`: the same command as the `raster` console script (raster/cli.py)."""
+"""`python -m raster ...`: the same command as the `raster` console script (raster/cli/command.py)."""
 
 import sys
 

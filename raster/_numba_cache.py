@@ -10,9 +10,11 @@ its kernels in a folder of its own,
     $XDG_CACHE_HOME/raster/VERSION-KEY    (~/.cache/raster/..., ~/Library/Caches/raster/... on macOS,
                                           %LOCALAPPDATA%\\raster\\... on Windows)
 
-where KEY hashes every source file of the package and Numba's version: after
-any edit, or another version, the kernels compile afresh into a new folder and
-no stale kernel can run. A new folder prunes the least recently used ones
+where KEY hashes the source files of the compiled engine (raster/pipeline/, the
+only package that holds Numba code) and Numba's version: after an edit there,
+or another version, the kernels compile afresh into a new folder and no stale
+kernel can run, while an edit of the command line, the viewer or the model
+reuses the kernels already compiled. A new folder prunes the least recently used ones
 beyond KEEP. If that folder cannot be written, a per-user folder under the
 temporary directory is used instead.
 
@@ -41,13 +43,15 @@ from numba.core import event
 from ._version import __version__
 
 PACKAGE = os.path.dirname(os.path.abspath(__file__))
+# the engine: every module holding compiled code, and what their kernels read
+ENGINE = os.path.join(PACKAGE, "pipeline")
 KEEP = 8  # cache folders kept (about 1.5 MB each): one per raster version or source tree used lately
 # The first render of a fresh install on the 2-core development machine (README, Quick start)
 COLD_COMPILE_SECONDS = 10
 _FOLDER_NAME = re.compile(r"^[0-9A-Za-z.+!_-]+-[0-9a-f]{16}$")
 
 
-def source_key(package=PACKAGE):
+def source_key(package=ENGINE):
     """A hash of every .py file in the folder `package` (names and contents) and of Numba's version."""
     digest = hashlib.sha256(f"numba {numba.__version__}\n".encode())
     for folder, subfolders, files in os.walk(package):

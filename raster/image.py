@@ -51,7 +51,7 @@ class Frame:
 
         alpha=True writes RGBA, to a .png (rgba: for straight colour, render with Renderer(..., alpha=True)).
         """
-        from .output import encode_image, write_bytes
+        from .io.output import encode_image, write_bytes
 
         if not isinstance(path, (str, os.PathLike)):
             raise RasterTypeError(f"Frame.save path must be a str or os.PathLike; got {type(path).__name__}")

@@ -16,21 +16,21 @@ import threading
 
 import numpy as np
 
-from .binning import bin_triangles
-from .clip import FACE_CHUNK, VERTEX_CHUNK, _count_fans, _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
+from .pipeline.binning import bin_triangles
+from .pipeline.clip import FACE_CHUNK, VERTEX_CHUNK, _count_fans, _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
 from .errors import RasterTypeError, RenderError
-from .framebuffer import Framebuffer, check_memory, render_bytes
+from .pipeline.framebuffer import Framebuffer, check_memory, render_bytes
 from .image import Frame
-from .layout import Bins, Projected, Setup, Vertices
-from .limits import BIN_CHUNKS, TILE
-from .parallel import num_threads, run
-from .scene import Scene
-from .shading import VERTEX_LIT, Shaded
-from .shadows import ShadowCache
-from .rasterize import SAMPLE_POSITIONS, sample_offsets
-from .tiles import _depth_stage, _tile_stage, band_scratch
+from .pipeline.layout import Bins, Projected, Setup, Vertices
+from .pipeline.limits import BIN_CHUNKS, TILE
+from .pipeline.parallel import num_threads, run
+from .model.scene import Scene
+from .pipeline.shading import VERTEX_LIT, Shaded
+from .pipeline.shadows import ShadowCache
+from .pipeline.rasterize import SAMPLE_POSITIONS, sample_offsets
+from .pipeline.tiles import _depth_stage, _tile_stage, band_scratch
 from .validate import choice, show
-from .vertex import VERTEX_BLOCK, _light_vertices, _vertex_stage
+from .pipeline.vertex import VERTEX_BLOCK, _light_vertices, _vertex_stage
 
 
 def _items(count, per_item):

@@ -24,7 +24,7 @@ import numbers
 import numpy as np
 
 from .errors import RasterTypeError, RasterValueError
-from .limits import MAX_ELEMENTS, MAX_VALUE
+from .pipeline.limits import MAX_ELEMENTS, MAX_VALUE
 
 # Integers beyond this are shown by their size in messages, not digit by digit
 SHOWN_DIGITS = 30

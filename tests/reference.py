@@ -311,7 +311,7 @@ def render(scene, width, height):
 
 # ---- Textures and vertex colours ----
 #
-# The contract (raster/texture.py's module docstring, OpenGL 4.6 section 8.14): a vertex
+# The contract (raster/model/texture.py's module docstring, OpenGL 4.6 section 8.14): a vertex
 # colour C and a texel colour T multiply k_a and k_d, never k_s. Since the lighting is linear
 # in the reflectances, colour = C T (its k_a, k_d part) + (its k_s part), each part the
 # reference's `lighting` of the material with the other coefficients zeroed:

@@ -15,7 +15,7 @@ import trimesh
 
 import assets
 import raster
-import raster.inputs
+import raster.io.inputs
 import reference
 from raster import AssetPart, Material, Mesh, MeshFileError, RasterTypeError, Scene, load_asset
 
@@ -362,7 +362,7 @@ def test_a_cyclic_graph_is_refused_on_every_route(tmp_path):
 
 def bounded_memory(monkeypatch, available):
     """The memory raster.inputs sees, so that its file bound is available / 20 bytes."""
-    monkeypatch.setattr(raster.inputs, "available_memory", lambda: available)
+    monkeypatch.setattr(raster.io.inputs, "available_memory", lambda: available)
     return available // 20
 
 

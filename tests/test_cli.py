@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 import raster
-from raster import jobs
-from raster.demo import shaded_spheres
+from raster.cli import jobs
+from raster.cli.demo import shaded_spheres
 from raster.cli import main
 
 # An off-centre faceted sphere: every turn of the camera changes the image.
@@ -204,7 +204,7 @@ def test_a_gif_holds_each_frame_for_the_nearest_hundredth_of_a_second(tmp_path, 
 
 def test_a_gif_too_large_to_hold_is_refused_before_rendering(tmp_path, capsys, monkeypatch):
     scene = scene_file(tmp_path)
-    monkeypatch.setattr(raster.framebuffer, "available_memory", lambda: 10**9)
+    monkeypatch.setattr(raster.pipeline.framebuffer, "available_memory", lambda: 10**9)
     status, _, err = run(capsys, "render", scene, "--frames", "100000", "--width", "1000", "--height", "1000",
                          "-o", tmp_path / "a.gif")
     assert status == 1
@@ -371,7 +371,7 @@ def test_a_write_that_fails_midway_leaves_no_file(tmp_path, capsys, monkeypatch)
         real_write(handle, data[:len(data) // 2])
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(raster.output.os, "write", half_then_fail)
+    monkeypatch.setattr(raster.io.output.os, "write", half_then_fail)
     status, _, err = run(capsys, "render", scene, "-o", tmp_path / "out" / "ball.png")
     assert status == 1 and "No space left on device" in err
     assert list((tmp_path / "out").iterdir()) == []

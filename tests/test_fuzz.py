@@ -69,9 +69,9 @@ from hypothesis.extra import numpy as hnp
 import reference
 from conftest import compare_to_reference
 from raster import Camera, CameraError, Light, Material, Mesh, RasterError, Renderer, Scene
-from raster.camera import PARAMETERS, PROJECTIONS
-from raster.light import SPACES
-from raster.material import MODELS, SHADINGS
+from raster.model.camera import PARAMETERS, PROJECTIONS
+from raster.model.light import SPACES
+from raster.model.material import MODELS, SHADINGS
 from tolerances import DEPTH_ATOL, DEPTH_RTOL, MAX_AMBIGUOUS_FRACTION, NORMAL_ATOL
 
 FUZZ_EXAMPLES = int(os.environ.get("RASTER_FUZZ_EXAMPLES", "40"))

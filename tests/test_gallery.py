@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import raster
-from raster.demo import shaded_spheres
+from raster.cli.demo import shaded_spheres
 from raster.cli import main
 
 SCENES = pathlib.Path(__file__).resolve().parent.parent / "scenes"

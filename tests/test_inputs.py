@@ -20,7 +20,7 @@ import pytest
 import assets
 import raster
 from raster import MeshFileError, SceneFileError, TextureError
-from raster.inputs import InputError, read_input
+from raster.io.inputs import InputError, read_input
 
 TIMEOUT = 120  # seconds for the child to import raster and run every case; each case alone is instant
 ADDRESS_SPACE = 8 * 2**30  # the child's cap: raster and numba need ~2 GiB of it

@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from raster import jobs
+from raster.cli import jobs
 from test_cli import leftovers, scene_file
 
 pytestmark = pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads processes from /proc (Linux)")

@@ -4,7 +4,7 @@ Determinism: a frame is bit-identical across renders, renderers, thread counts
 set at run time, and processes started with different NUMBA_NUM_THREADS.
 
 Memory: tracemalloc sees every numpy allocation; the peak a render adds beyond
-its inputs must stay under raster.framebuffer.render_bytes, the formula the
+its inputs must stay under raster.pipeline.framebuffer.render_bytes, the formula the
 README states, and not far under it either (a stale formula fails both ways).
 """
 
@@ -23,8 +23,8 @@ import pytest
 import reference
 import raster
 from raster import Camera, Light, Material, Mesh, Renderer, Scene, primitives
-from raster.clip import GUARD_PIXELS
-from raster.framebuffer import render_bytes
+from raster.pipeline.clip import GUARD_PIXELS
+from raster.pipeline.framebuffer import render_bytes
 from test_hard_geometry import grid_mesh
 
 HERE = Path(__file__).parent
@@ -223,7 +223,7 @@ def test_a_scene_larger_than_memory_is_refused_before_it_is_packed(monkeypatch):
     renderer = Renderer(64, 64)
     scene = Scene(camera=Camera.orthographic(-1, 1, -1, 1, 0.1, 10, eye=(0, 0, 3), target=(0, 0, 0)))
     scene.add(grid_mesh(707))
-    monkeypatch.setattr(raster.framebuffer, "available_memory", lambda: 50 * 2**20)
+    monkeypatch.setattr(raster.pipeline.framebuffer, "available_memory", lambda: 50 * 2**20)
     with pytest.raises(raster.RenderError, match=r"needs [0-9,]+ bytes, but only 52,428,800 bytes"):
         renderer.render(scene)
 

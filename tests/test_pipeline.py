@@ -6,6 +6,7 @@ a packed scene is never stale.
 """
 
 import ast
+import importlib
 import pathlib
 
 import numpy as np
@@ -13,9 +14,9 @@ import pytest
 
 import raster
 from raster import Camera, Light, Material, Renderer, Scene, primitives
-from raster.lighting import LIGHT_KINDS, MODELS
-from raster.material import MODELS as MATERIAL_MODELS, SHADINGS
-from raster.shading import KERNEL_TABLE, KERNELS, MODULATED_KERNELS, PIXEL_LIT, VERTEX_LIT
+from raster.pipeline.lighting import LIGHT_KINDS, MODELS
+from raster.model.material import MODELS as MATERIAL_MODELS, SHADINGS
+from raster.pipeline.shading import KERNEL_TABLE, KERNELS, MODULATED_KERNELS, PIXEL_LIT, VERTEX_LIT
 
 PACKAGE = pathlib.Path(raster.__file__).parent
 # "no kernel over about 10 arguments" (the review of issue 8)
@@ -86,23 +87,33 @@ def test_a_replaced_mesh_is_drawn_even_when_python_reuses_its_id():
 
 
 def _modules():
-    return {path.stem: ast.parse(path.read_text()) for path in PACKAGE.glob("*.py")}
+    """Every module of the package by its dotted name under raster ("pipeline.shading"), parsed."""
+    modules = {}
+    for path in PACKAGE.rglob("*.py"):
+        parts = path.relative_to(PACKAGE).with_suffix("").parts
+        modules[".".join(parts)] = ast.parse(path.read_text())
+    return modules
 
 
-def _local_imports(tree):
+def _local_imports(name, tree):
     """The raster modules a module imports (relative imports), at module level or inside functions."""
+    package = name.split(".")[:-1] if not name.endswith("__init__") else name.split(".")[:-1]
     names = set()
     for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
+        if isinstance(node, ast.ImportFrom) and node.level >= 1:
+            base = package[:len(package) - (node.level - 1)]
             if node.module:
-                names.add(node.module.split(".")[0])
+                names.add(".".join(base + node.module.split(".")))
             else:
-                names.update(alias.name for alias in node.names)
+                names.update(".".join(base + [alias.name]) for alias in node.names)
     return names
 
 
 def test_no_module_of_raster_imports_itself_through_another():
-    graph = {name: _local_imports(tree) - {name} for name, tree in _modules().items()}
+    modules = _modules()
+    # a package imported is its __init__
+    graph = {name: {other if other in modules else f"{other}.__init__" for other in _local_imports(name, tree)} - {name}
+             for name, tree in modules.items()}
     state = {}
 
     def visit(name, path):
@@ -124,3 +135,32 @@ def test_no_compiled_function_takes_more_than_about_ten_arguments():
                     "njit" in ast.unparse(decorator) for decorator in node.decorator_list):
                 count = len(node.args.args)
                 assert count <= MAX_KERNEL_ARGUMENTS, f"{module}.{node.name} takes {count} arguments"
+
+
+def test_the_modules_that_moved_are_still_imported_by_their_old_names_with_a_deprecation():
+    import json
+    import subprocess
+    import sys
+    # in a fresh process, so that no old name is already in sys.modules
+    program = ("import importlib, json, warnings\n"
+               "import raster, raster._moved as moved\n"
+               "out = {}\n"
+               "for old, new in sorted(moved.MOVED.items()):\n"
+               "    with warnings.catch_warnings(record=True) as caught:\n"
+               "        warnings.simplefilter('always')\n"
+               "        module = importlib.import_module(old)\n"
+               "    out[old] = [module is importlib.import_module(new), module.__spec__.name,\n"
+               "                [str(w.message) for w in caught if w.category is DeprecationWarning]]\n"
+               "print(json.dumps(out))\n")
+    result = json.loads(subprocess.run([sys.executable, "-c", program], capture_output=True, text=True,
+                                       check=True).stdout)
+    assert set(result) == set(raster._moved.MOVED)
+    for old, (same, spec, messages) in result.items():
+        new = raster._moved.MOVED[old]
+        assert same and spec == new, old
+        if old in raster._moved.PUBLIC:
+            assert messages == [], old
+        else:
+            assert len(messages) == 1 and new in messages[0], (old, messages)
+    with pytest.warns(DeprecationWarning, match="raster.pipeline.shading"):
+        assert raster.shading is importlib.import_module("raster.pipeline.shading")

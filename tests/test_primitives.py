@@ -5,9 +5,9 @@ import tracemalloc
 
 import pytest
 
-import raster.primitives
+import raster.model.primitives
 from raster import MeshError, primitives
-from raster.limits import MAX_FACES
+from raster.pipeline.limits import MAX_FACES
 
 OVER_LIMIT = [  # the examples, then each count argument of each primitive, alone and in product
     (primitives.plane, dict(divisions=(100000, 100000)),

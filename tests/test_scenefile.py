@@ -344,7 +344,7 @@ def test_every_error_in_a_file_is_reported_each_on_its_line(tmp_path):
 
 def test_a_file_with_very_many_errors_stops_at_the_cap(tmp_path):
     errors = failures(tmp_path, "[[lights]]\nspace = 1\n" * 30)
-    cap = raster.scenefile.MAX_ERRORS
+    cap = raster.io.scenefile.MAX_ERRORS
     assert len(errors) == cap + 1
     assert errors[:cap] == [f"lights[{i}].space: must be one of 'world', 'camera'; got 1" for i in range(cap)]
     assert errors[cap] == f"stopped after {cap} errors"

@@ -14,7 +14,7 @@ import pytest
 
 import raster
 import reference
-from raster.demo import shaded_spheres
+from raster.cli.demo import shaded_spheres
 
 SIZE = 512
 VARIANTS = [("true", "gouraud"), ("true", "phong"), ("face", "gouraud"), ("face", "phong")]

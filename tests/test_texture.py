@@ -19,7 +19,7 @@ import pytest
 import raster
 import reference
 from raster import Material, Mesh, RasterTypeError, Texture, TextureError
-from raster.texture import MAX_TEXTURE_SIZE
+from raster.model.texture import MAX_TEXTURE_SIZE
 
 A, B, C, D = (np.array(c, dtype=np.float64) for c in ((1, 0, 0, 1), (0, 1, 0, 1), (0, 0, 1, 1), (1, 1, 1, 1)))
 # 2 x 2, row 0 at the top: A B over C D. In texture space C D is the row at v = 0.

@@ -16,7 +16,7 @@ import raster
 from raster import (Camera, CameraError, Light, LightError, Material, MaterialError, Mesh, MeshError,
                     MeshFileError, RasterError, RasterTypeError, RasterValueError, Renderer, RenderError, Scene,
                     load_mesh, render)
-from raster.mesh import MAX_ELEMENTS, MAX_FACES
+from raster.model.mesh import MAX_ELEMENTS, MAX_FACES
 
 TRIANGLE = np.array([(-1.0, -1.0, 0.0), (1.0, -1.0, 0.0), (0.0, 1.0, 0.0)])
 
@@ -161,7 +161,7 @@ def test_sizes_beyond_the_int32_kernels_are_refused_before_any_copy():
 
 
 def test_scene_totals_are_limited_too(monkeypatch):
-    monkeypatch.setattr(raster.scene, "MAX_FACES", 2)
+    monkeypatch.setattr(raster.model.scene, "MAX_FACES", 2)
     scene = Scene()
     scene.add(Mesh(TRIANGLE, [[0, 1, 2]]))
     scene.add(Mesh(TRIANGLE, [[0, 1, 2]]))
@@ -350,8 +350,8 @@ def test_numpy_integer_sizes_are_accepted():
 
 def test_a_render_larger_than_memory_says_how_many_bytes_before_allocating(monkeypatch):
     allocations = []
-    monkeypatch.setattr(raster.framebuffer, "available_memory", lambda: 10**6)
-    monkeypatch.setattr(raster.framebuffer.np, "empty", lambda *a, **k: allocations.append(a))
+    monkeypatch.setattr(raster.pipeline.framebuffer, "available_memory", lambda: 10**6)
+    monkeypatch.setattr(raster.pipeline.framebuffer.np, "empty", lambda *a, **k: allocations.append(a))
     # 12 bytes per pixel: color 3 x uint8, depth float32, object_id int32, alpha uint8
     with raises(RenderError, r"a 1000x500 render needs 6,000,000 bytes, but only 1,000,000 bytes of memory are "
                              r"available"):

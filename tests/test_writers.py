@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import raster
-from raster import output
+from raster.io import output
 from test_cli import SCENE, leftovers, run, scene_file
 
 # The test scene at 320x240: its PNG, JPEG, GIF, MP4 and AOVs are each more than a few KiB, so that a disk

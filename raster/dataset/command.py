@@ -24,8 +24,8 @@ MAX_THREADS = 1024  # render threads of a task (Numba launches no more than NUMB
 
 def add_dataset_parser(commands):
     """Add `dataset` to the subparsers `commands` of raster's parser."""
-    from ..jobs import cores
-    from ..options import MAX_PROCESSES_PER_CORE, integer, number
+    from ..cli.jobs import cores
+    from ..cli.options import MAX_PROCESSES_PER_CORE, integer, number
     from .run import DEFAULT_CHUNK, DEFAULT_TIMEOUT
 
     dataset = commands.add_parser(
@@ -77,7 +77,7 @@ def _usage(args):
 
 def run_dataset(args):
     """Run `raster dataset` with parsed `args`; returns the exit status."""
-    from ..output import EXIT_SIGNAL, interrupts
+    from ..io.output import EXIT_SIGNAL, interrupts
     from .run import SINGLE_PROCESS, DatasetError, render
     from .spec import SpecError
 

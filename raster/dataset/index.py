@@ -31,7 +31,7 @@ import os
 
 import numpy as np
 
-from ..output import write_bytes
+from ..io.output import write_bytes
 
 
 INDEX = "index.parquet"

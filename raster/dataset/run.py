@@ -22,8 +22,8 @@ import time
 from dataclasses import dataclass
 
 from ..errors import RasterError
-from ..jobs import cores
-from ..output import remove_temporaries, write_bytes
+from ..cli.jobs import cores
+from ..io.output import remove_temporaries, write_bytes
 from . import work
 from .index import FAILURES, INDEX, INDEX_LINES, write_failures, write_index
 from .spec import Spec, read_spec

@@ -32,12 +32,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..camera import Camera
+from ..model.camera import Camera
 from ..errors import RasterError, SceneFileError
-from ..framebuffer import check_size
-from ..mesh import NORMAL_MODES
-from ..output import AOVS
-from ..scenefile import _describe, _Failed, _is_number, _Loader
+from ..pipeline.framebuffer import check_size
+from ..model.mesh import NORMAL_MODES
+from ..io.output import AOVS
+from ..io.scenefile import _describe, _Failed, _is_number, _Loader
 
 TOP_KEYS = ("dataset", "views", "lighting", "materials")
 DATASET_KEYS = ("inputs", "width", "height", "aov", "seed", "background", "normals", "crease_angle")

@@ -19,9 +19,9 @@ import math
 
 import numpy as np
 
-from ..camera import Camera
-from ..light import Light
-from ..material import Material
+from ..model.camera import Camera
+from ..model.light import Light
+from ..model.material import Material
 
 STREAMS = {"view": 0, "lighting": 1, "materials": 2}
 WHOLE_INPUT = 2 ** 32  # the "view" a per-input draw is made for

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RasterError, SceneFileError
-from ..jobs import error_message, mesh_scene
-from ..output import AOV_FILES, AOVS, write_aovs, write_bytes, write_image
+from ..cli.jobs import error_message, mesh_scene
+from ..io.output import AOV_FILES, AOVS, write_aovs, write_bytes, write_image
 from . import views as drawn
 from .spec import Recipe, SourceFile
 
@@ -164,8 +164,8 @@ class _Loaded:
     resets: the objects' own materials and the input's own lights."""
 
     def __init__(self, source, recipe, path):
-        from ..asset import load_asset
-        from ..scenefile import load_scene
+        from ..model.asset import load_asset
+        from ..io.scenefile import load_scene
 
         if source.kind == "scene":
             scene = load_scene(path).scene

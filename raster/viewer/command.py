@@ -13,7 +13,7 @@ import sys
 
 def add_view_parser(commands):
     """Add `view` to the subparsers `commands` of raster's parser."""
-    from ..options import integer
+    from ..cli.options import integer
     from .protocol import MAX_SIZE, MIN_SIZE
 
     view = commands.add_parser(

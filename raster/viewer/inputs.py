@@ -27,9 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 
 import raster
-from raster.inputs import read_input
-from raster.limits import MAX_SCENE_FILE_BYTES
-from raster.scenefile import PRIMITIVES
+from raster.io.inputs import read_input
+from raster.pipeline.limits import MAX_SCENE_FILE_BYTES
+from raster.io.scenefile import PRIMITIVES
 
 SCENE_SUFFIX = ".toml"
 DEFAULT_SIZE = (800, 600)

@@ -2,12 +2,12 @@
 
 import numpy as np
 
-from .camera import Camera
-from .light import Light
-from .material import Material
-from .primitives import tetra_sphere
-from .renderer import Renderer
-from .scene import Scene
+from ..model.camera import Camera
+from ..model.light import Light
+from ..model.material import Material
+from ..model.primitives import tetra_sphere
+from ..renderer import Renderer
+from ..model.scene import Scene
 
 
 def shaded_spheres(size=256):

@@ -46,9 +46,9 @@ import os
 
 import numpy as np
 
-from .errors import RasterTypeError, TextureError
-from .inputs import InputError, file_limit, read_input
-from .validate import choice, frozen
+from ..errors import RasterTypeError, TextureError
+from ..io.inputs import InputError, file_limit, read_input
+from ..validate import choice, frozen
 
 FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
 WRAPS = {"repeat": 0, "clamp": 1, "mirror": 2}

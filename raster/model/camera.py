@@ -22,11 +22,11 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .errors import CameraError, RasterTypeError
-from .limits import MAX_SIZE, MAX_VALUE
-from .matrices import frustum, look_at, orthographic, perspective, unit
+from ..errors import CameraError, RasterTypeError
+from ..pipeline.limits import MAX_SIZE, MAX_VALUE
+from ..matrices import frustum, look_at, orthographic, perspective, unit
 from .mesh import Mesh
-from .validate import bounded, choice, frozen, matrix4, positive_int, real, real_array, vector
+from ..validate import bounded, choice, frozen, matrix4, positive_int, real, real_array, vector
 
 PROJECTIONS = ("perspective", "orthographic", "frustum")
 CONVENTIONS = ("opencv", "opengl")

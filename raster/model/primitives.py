@@ -9,11 +9,11 @@ import math
 
 import numpy as np
 
-from .errors import MeshError, RasterTypeError
-from .framebuffer import available_memory
-from .limits import MAX_FACES, PRIMITIVE_BYTES_PER_FACE
+from ..errors import MeshError, RasterTypeError
+from ..pipeline.framebuffer import available_memory
+from ..pipeline.limits import MAX_FACES, PRIMITIVE_BYTES_PER_FACE
 from .mesh import Mesh, face_normals
-from .validate import choice, positive_int, real, show, vector
+from ..validate import choice, positive_int, real, show, vector
 
 SPHERE_NORMALS = ("true", "face")
 

@@ -37,11 +37,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .errors import MeshError, MeshFileError, RasterTypeError, warn_dropped
-from .inputs import InputError, file_limit, read_input, trimesh_resolver
+from ..errors import MeshError, MeshFileError, RasterTypeError, warn_dropped
+from ..io.inputs import InputError, file_limit, read_input, trimesh_resolver
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, NORMAL_MODES, Mesh, checked_crease_angle, convert_trimesh
-from .validate import choice
+from ..validate import choice
 
 
 class AssetPart(NamedTuple):

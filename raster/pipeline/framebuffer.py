@@ -15,11 +15,11 @@ import sys
 
 import numpy as np
 
-from .errors import RenderError
+from ..errors import RenderError
 from .layout import Outputs
 from .limits import BIN_CHUNKS, MAX_SIZE, TILE
 from .parallel import num_threads
-from .validate import positive_int
+from ..validate import positive_int
 
 BYTES_PER_PIXEL = 3 + 4 + 4 + 1  # color, depth, object_id, alpha
 NORMALS_BYTES_PER_PIXEL = 12

@@ -19,9 +19,9 @@ import functools
 import os
 import stat
 
-from .errors import RasterValueError
-from .framebuffer import available_memory
-from .limits import PARSE_BYTES_PER_FILE_BYTE
+from ..errors import RasterValueError
+from ..pipeline.framebuffer import available_memory
+from ..pipeline.limits import PARSE_BYTES_PER_FILE_BYTE
 
 KINDS = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
          (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))

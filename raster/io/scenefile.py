@@ -53,19 +53,19 @@ import tomllib
 
 import numpy as np
 
-from . import primitives
-from .camera import Camera
-from .errors import RasterError, SceneFileError
-from .framebuffer import check_size
+from ..model import primitives
+from ..model.camera import Camera
+from ..errors import RasterError, SceneFileError
+from ..pipeline.framebuffer import check_size
 from .inputs import InputError, read_input
-from .light import Light
-from .limits import MAX_SCENE_FILE_BYTES
-from .material import Material
-from .asset import AssetPart, load_asset, load_mesh
-from .mesh import NORMAL_MODES, Mesh
-from .renderer import Renderer
-from .scene import Scene
-from .texture import FILTERS, WRAPS, Texture
+from ..model.light import Light
+from ..pipeline.limits import MAX_SCENE_FILE_BYTES
+from ..model.material import Material
+from ..model.asset import AssetPart, load_asset, load_mesh
+from ..model.mesh import NORMAL_MODES, Mesh
+from ..renderer import Renderer
+from ..model.scene import Scene
+from ..model.texture import FILTERS, WRAPS, Texture
 
 DEFAULT_SIZE = 512
 PROJECTIONS = {"perspective": Camera.perspective, "orthographic": Camera.orthographic, "frustum": Camera.frustum}

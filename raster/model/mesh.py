@@ -31,10 +31,10 @@ import os
 
 import numpy as np
 
-from .errors import MeshError, RasterTypeError, warn_dropped
-from .limits import MAX_ELEMENTS, MAX_FACES, MAX_UV, MAX_VALUE
+from ..errors import MeshError, RasterTypeError, warn_dropped
+from ..pipeline.limits import MAX_ELEMENTS, MAX_FACES, MAX_UV, MAX_VALUE
 from .material import Material, material_from_trimesh
-from .validate import bounded, choice, frozen, real, real_array, show
+from ..validate import bounded, choice, frozen, real, real_array, show
 
 NORMAL_MODES = ("auto", "vertex", "face")
 DEFAULT_CREASE_ANGLE = 30.0

@@ -11,9 +11,9 @@ moving with the camera like a headlight).
 
 import numpy as np
 
-from .errors import LightError, RasterTypeError
-from .limits import MAX_SHADOW_RESOLUTION, MAX_SHADOW_SOFTNESS, MIN_SHADOW_RESOLUTION
-from .validate import Checked, checked, choice, real, rgb, show, vector
+from ..errors import LightError, RasterTypeError
+from ..pipeline.limits import MAX_SHADOW_RESOLUTION, MAX_SHADOW_SOFTNESS, MIN_SHADOW_RESOLUTION
+from ..validate import Checked, checked, choice, real, rgb, show, vector
 
 SPACES = ("world", "camera")
 

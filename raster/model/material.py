@@ -16,12 +16,12 @@ import math
 
 import numpy as np
 
-from .errors import MaterialError, RasterError, RasterTypeError
-from .lighting import MODELS as MODEL_IDS
-from .limits import MAX_SHININESS
-from .shading import KERNELS
+from ..errors import MaterialError, RasterError, RasterTypeError
+from ..pipeline.lighting import MODELS as MODEL_IDS
+from ..pipeline.limits import MAX_SHININESS
+from ..pipeline.shading import KERNELS
 from .texture import Texture
-from .validate import Checked, checked, choice, real, rgb, show
+from ..validate import Checked, checked, choice, real, rgb, show
 
 # the names of shading.py's kernel table and lighting.py's reflection models
 SHADINGS = tuple(KERNELS)

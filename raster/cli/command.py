@@ -39,14 +39,14 @@ import traceback
 
 import numpy as np
 
-from . import _numba_cache, dataset, viewer
-from .limits import MAX_SIZE
+from .. import _numba_cache, dataset, viewer
+from ..pipeline.limits import MAX_SIZE
 from .options import MAX_PROCESSES_PER_CORE, integer, number
-from ._version import __version__
-from .errors import RasterError
+from .._version import __version__
+from ..errors import RasterError
 from .jobs import (IMAGE_SUFFIXES, MAX_FRAMES, Pool, UsageError, cores, error_message, expand_inputs, load_input, plan,
                    run_job)
-from .output import AOVS, EXIT_SIGNAL, FPS_RANGE, interrupts, write_image
+from ..io.output import AOVS, EXIT_SIGNAL, FPS_RANGE, interrupts, write_image
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 EXIT_BROKEN_PIPE = 128 + 13  # what a shell shows for a process ended by SIGPIPE (13 on every Unix)

@@ -29,9 +29,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _numba_cache
-from .errors import RasterError
-from .output import (EXIT_SIGNAL, FPS_RANGE, Animation, aov_paths, atomic_output, interrupts, remove_temporaries,
+from .. import _numba_cache
+from ..errors import RasterError
+from ..io.output import (EXIT_SIGNAL, FPS_RANGE, Animation, aov_paths, atomic_output, interrupts, remove_temporaries,
                      write_aovs, write_image)
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
@@ -94,8 +94,8 @@ def expand_inputs(arguments):
 def load_input(item, width=None, height=None, options=None):
     """(scene, width, height, Renderer options) for an Input; width, height and `options` (samples,
     color_space, alpha) override the scene file's."""
-    from .asset import load_asset
-    from .scenefile import load_scene
+    from ..model.asset import load_asset
+    from ..io.scenefile import load_scene
 
     options = options or {}
     if item.kind == "scene":
@@ -113,9 +113,9 @@ def mesh_scene(parts, width, height):
     Each part keeps its own material (OBJ/MTL, glTF), texture and colours; a part without one is a neutral
     grey. All are drawn double-sided, since meshes from files are often open or inconsistently wound.
     """
-    from .light import Light
-    from .material import Material
-    from .scene import Scene
+    from ..model.light import Light
+    from ..model.material import Material
+    from ..model.scene import Scene
 
     toward_eye = np.array([0.5, 0.35, 1.0]) / np.linalg.norm([0.5, 0.35, 1.0])  # a three-quarter view from above
     up = np.array([0.0, 1.0, 0.0])
@@ -301,8 +301,8 @@ def render_options(args):
 
 def run_job(job, on_image):
     """Render every shot of `job`, calling on_image() after each; returns a Result (errors are caught)."""
-    from .framebuffer import check_memory
-    from .renderer import Renderer
+    from ..pipeline.framebuffer import check_memory
+    from ..renderer import Renderer
 
     result = Result()
     writing = None

@@ -30,7 +30,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .matrices import look_at, orthographic, perspective
+from ..matrices import look_at, orthographic, perspective
 from .layout import Shadows, Transforms
 
 # cube faces of a point light: looking along +x, -x, +y, -y, +z, -z (world), each with an up across it

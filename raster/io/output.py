@@ -29,7 +29,7 @@ import tempfile
 
 import numpy as np
 
-from .errors import RasterError
+from ..errors import RasterError
 
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
 # The files each AOV writes beside IMAGE.png, as suffixes replacing .png

@@ -13,16 +13,16 @@ import numpy as np
 
 from .asset import AssetPart, load_asset
 from .camera import Camera
-from .matrices import unit
-from .errors import CameraError, RasterError, RasterTypeError, RasterValueError
-from .layout import FrameData, Geometry, Lights, Materials, Textures, Transforms
+from ..matrices import unit
+from ..errors import CameraError, RasterError, RasterTypeError, RasterValueError
+from ..pipeline.layout import FrameData, Geometry, Lights, Materials, Textures, Transforms
 from .light import Light
-from .lighting import LIGHT_KINDS, MODELS
-from .limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX_VALUE, SCALE_RANGE
+from ..pipeline.lighting import LIGHT_KINDS, MODELS
+from ..pipeline.limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX_VALUE, SCALE_RANGE
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, Mesh
-from .shading import KERNELS, MODULATED_KERNELS
-from .validate import Checked, checked, matrix4, rgb
+from ..pipeline.shading import KERNELS, MODULATED_KERNELS
+from ..validate import Checked, checked, matrix4, rgb
 
 
 def _object_mesh(value):
