@@ -44,9 +44,10 @@ import os
 
 import numpy as np
 
-from raster.pipeline.lighting import MODELS, POINT
+from raster.pipeline.kernels import MODELS
+from raster.pipeline.lighting import POINT
 from raster.pipeline.rasterize import SAMPLE_POSITIONS
-from raster.pipeline.shading import KERNEL_TABLE, KERNELS, MODULATED, MODULATED_KERNELS
+from raster.pipeline.kernels import KERNEL_TABLE, KERNELS, MODULATED, MODULATED_KERNELS
 from raster.model.texture import FILTERS, WRAPS
 
 # Vertex layout: object-space position, normal (a flat object's vertices carry the face's
@@ -73,6 +74,12 @@ GL_FILTERS = {"nearest": (GL_NEAREST, GL_NEAREST, False), "bilinear": (GL_LINEAR
               "trilinear": (GL_LINEAR_MIPMAP_LINEAR, GL_LINEAR, True)}
 GL_WRAPS = {"repeat": GL_REPEAT, "clamp": GL_CLAMP_TO_EDGE, "mirror": GL_MIRRORED_REPEAT}
 assert set(GL_FILTERS) == set(FILTERS) and set(GL_WRAPS) == set(WRAPS), "a filter or wrap mode without GL's"
+
+# what the GLSL below implements; prepare() refuses a scene with any other kernel or model (a new row of
+# raster's tables is drawn by no branch here until one is written)
+GLSL_KERNELS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
+GLSL_MODULATED_KERNELS = ("flat", "gouraud", "phong", "unlit")
+GLSL_MODELS = ("blinn-phong", "phong")
 
 _DEFINES = "".join(f"#define {name.upper()} {value}\n" for name, value in KERNELS.items())
 _DEFINES += "".join(f"#define {name.upper()}_MODULATED {value}\n" for name, value in MODULATED_KERNELS.items())
@@ -123,7 +130,7 @@ void lit_parts(vec3 p, vec3 n, out vec3 ad, out vec3 sp) {
         float ln = dot(l, n);
         float s = 0.0;
         if (ln >= 0.0) {
-            float base = mode.y == MODEL_BLINN_PHONG ? dot(n, normalize(l + v)) : dot(2.0 * ln * n - l, v);
+            float base = mode.y == MODEL_BLINN_PHONG ? dot(n, normalize(l + v)) : dot(2.0 * ln * n - l, v);  // or MODEL_PHONG
             if (base > 0.0) {
                 s = pow(base, ambient.w);
             }
@@ -452,11 +459,19 @@ class Peer:
             raise PeerCannotDraw(reason)
         if casts_shadows(scene):
             raise PeerCannotDraw("its lights cast shadows: this peer draws no shadow maps")
+        check_materials(scene)
         with self.ctx:
             try:
                 return PeerScene(self, scene, width, height, samples, color_space == "srgb")
             except self.moderngl.Error as exc:
                 raise PeerCannotDraw(f"llvmpipe failed on this scene: {exc}") from None
+
+
+def check_materials(scene):
+    """Raise PeerCannotDraw for a material whose kernel or reflection model the GLSL here does not draw."""
+    for obj in scene.objects:
+        if obj.material.shading not in GLSL_KERNELS or obj.material.model not in GLSL_MODELS:
+            raise PeerCannotDraw(f"no GLSL for shading {obj.material.shading!r} with model {obj.material.model!r}")
 
 
 def _object_records(frame):

@@ -36,7 +36,7 @@ from importlib import metadata
 
 import numpy as np
 
-from raster.pipeline.shading import KERNELS
+from raster.pipeline.kernels import KERNELS
 
 from .peer import PeerCannotDraw, PeerUnavailable, casts_shadows, id_colour, object_ids
 

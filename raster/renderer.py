@@ -25,7 +25,8 @@ from .pipeline.layout import Bins, Projected, Setup, Vertices
 from .pipeline.limits import BIN_CHUNKS, TILE
 from .pipeline.parallel import num_threads, run
 from .model.scene import Scene
-from .pipeline.shading import VERTEX_LIT, Shaded
+from .pipeline.kernels import VERTEX_LIT
+from .pipeline.shading import Shaded
 from .pipeline.shadows import ShadowCache
 from .pipeline.rasterize import SAMPLE_POSITIONS, sample_offsets
 from .pipeline.tiles import _depth_stage, _tile_stage, band_scratch

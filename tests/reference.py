@@ -26,7 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from raster.pipeline.kernels import MODULATED_KERNELS
 from tolerances import ROUNDING_SLACK
+
+# the kernels drawn with a texture or vertex colours by their modulated variant (raster's kernel table)
+MODULATED_SHADINGS = tuple(MODULATED_KERNELS)
 
 SUBPIXEL = 256
 HALF = SUBPIXEL // 2
@@ -73,9 +77,11 @@ def lighting(points, normals, material, lights):
         ln = np.sum(l * normals, axis=1)
         if material.model == "blinn-phong":
             base = np.sum(normals * normalize(l + v), axis=1)
-        else:
+        elif material.model == "phong":
             r = 2.0 * ln[:, None] * normals - l
             base = np.sum(r * v, axis=1)
+        else:
+            raise ValueError(f"reference: no reflection model {material.model!r}")
         s = np.where(ln < 0.0, 0.0, np.maximum(base, 0.0) ** material.shininess)
         colour += (material.ambient * light.ambient
                    + f[:, None] * (material.diffuse * light.diffuse * np.maximum(ln, 0.0)[:, None]
@@ -299,8 +305,10 @@ def render(scene, width, height):
             colour = np.broadcast_to(material.diffuse, points.shape)
         elif material.shading == "normals":
             colour = 0.5 * smooth + 0.5
-        else:
+        elif material.shading == "depth":
             colour = np.repeat(zbuf[rows, cols].astype(np.float64)[:, None], 3, axis=1)
+        else:
+            raise ValueError(f"reference: no shading kernel {material.shading!r}")
         linear[rows, cols] = colour
         # clamped as the renderer clamps it: a pixel centre just past a clipped edge extrapolates beyond the range
         depth[rows, cols] = np.clip(-points[:, 2], scene.camera.near, scene.camera.far)
@@ -480,7 +488,7 @@ def render_textured(scene, width, height):
     for key in np.unique(keys, axis=0):
         o, f, is_back = int(key[0]), int(key[1]), bool(key[2])
         obj = scene.objects[o]
-        if obj.material.shading not in ("flat", "gouraud", "phong", "unlit") or (
+        if obj.material.shading not in MODULATED_SHADINGS or (
                 obj.mesh.colors is None and obj.material.diffuse_texture is None):
             continue
         rows, cols = drawn[np.all(keys == key, axis=1)].T
@@ -538,7 +546,7 @@ def face_colour(scene, vertices, lights, key, rows, cols, width, height, window_
     obj, ov = scene.objects[o], vertices[o]
     material = obj.material
     modulated = obj.mesh.colors is not None or material.diffuse_texture is not None
-    if modulated and material.shading in ("flat", "gouraud", "phong", "unlit"):
+    if modulated and material.shading in MODULATED_SHADINGS:
         return surface_colour(scene, o, f, is_back, rows, cols, vertices, width, height, lights, decode)
     index = obj.mesh.faces[f]
     sign = -1.0 if is_back else 1.0
@@ -556,7 +564,9 @@ def face_colour(scene, vertices, lights, key, rows, cols, width, height, window_
         return np.broadcast_to(material.diffuse, (len(rows), 3))
     if material.shading == "normals":
         return 0.5 * smooth + 0.5
-    return np.repeat(np.asarray(window_depth, dtype=np.float64)[:, None], 3, axis=1)
+    if material.shading == "depth":
+        return np.repeat(np.asarray(window_depth, dtype=np.float64)[:, None], 3, axis=1)
+    raise ValueError(f"reference: no shading kernel {material.shading!r}")
 
 
 def render_samples(scene, width, height, samples=1, color_space="linear", alpha=False):

@@ -14,9 +14,9 @@ import pytest
 
 import raster
 from raster import Camera, Light, Material, Renderer, Scene, primitives
-from raster.pipeline.lighting import LIGHT_KINDS, MODELS
+from raster.pipeline.lighting import LIGHT_KINDS
 from raster.model.material import MODELS as MATERIAL_MODELS, SHADINGS
-from raster.pipeline.shading import KERNEL_TABLE, KERNELS, MODULATED_KERNELS, PIXEL_LIT, VERTEX_LIT
+from raster.pipeline.kernels import KERNEL_TABLE, KERNELS, MODELS, MODULATED_KERNELS, PIXEL_LIT, VERTEX_LIT
 
 PACKAGE = pathlib.Path(raster.__file__).parent
 # "no kernel over about 10 arguments" (the review of issue 8)
@@ -164,3 +164,23 @@ def test_the_modules_that_moved_are_still_imported_by_their_old_names_with_a_dep
             assert len(messages) == 1 and new in messages[0], (old, messages)
     with pytest.warns(DeprecationWarning, match="raster.pipeline.shading"):
         assert raster.shading is importlib.import_module("raster.pipeline.shading")
+
+
+def test_the_reference_and_the_glsl_peer_refuse_a_kernel_or_model_they_do_not_draw():
+    import sys
+    import reference
+    sys.path.insert(0, str(PACKAGE.parent))
+    from bench import peer
+    # every row of the tables is drawn by both
+    assert set(peer.GLSL_KERNELS) == set(KERNELS) and set(peer.GLSL_MODULATED_KERNELS) == set(MODULATED_KERNELS)
+    assert set(peer.GLSL_MODELS) == set(MODELS)
+    reference.render(_lit_sphere_scene("phong"), 16, 16)
+    peer.check_materials(_lit_sphere_scene("phong"))
+    for attribute, name in (("_shading", "toon"), ("_model", "cook-torrance")):
+        scene = _lit_sphere_scene("phong")
+        # a material naming what no branch draws, as a new row of a table without its branches would
+        setattr(scene.objects[0].material, attribute, name)
+        with pytest.raises(ValueError, match=name):
+            reference.render(scene, 16, 16)
+        with pytest.raises(peer.PeerCannotDraw, match=name):
+            peer.check_materials(scene)

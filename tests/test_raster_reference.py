@@ -13,11 +13,11 @@ import pytest
 import raster
 import reference
 from raster import primitives
+from raster.pipeline.kernels import MODELS as MODEL_IDS, SHADINGS
 
 # Image sizes that are not multiples of the 64 px tile, one spanning several tiles
 SIZES = [(97, 75), (160, 130)]
-SHADINGS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
-MODELS = ("blinn-phong", "phong")
+MODELS = tuple(MODEL_IDS)
 # Triangle soups stay within this distance of the origin, so that with the
 # cameras below (eye 4 from the origin, near 0.5, far 20) nothing is clipped
 # by near or far and the comparison can be exact.

@@ -17,14 +17,12 @@ import math
 import numpy as np
 
 from ..errors import MaterialError, RasterError, RasterTypeError
-from ..pipeline.lighting import MODELS as MODEL_IDS
 from ..pipeline.limits import MAX_SHININESS
-from ..pipeline.shading import KERNELS
+from ..pipeline.kernels import MODELS as MODEL_IDS, SHADINGS
 from .texture import Texture
 from ..validate import Checked, checked, choice, real, rgb, show
 
 # the names of shading.py's kernel table and lighting.py's reflection models
-SHADINGS = tuple(KERNELS)
 MODELS = tuple(MODEL_IDS)
 
 

@@ -17,11 +17,11 @@ from ..matrices import unit
 from ..errors import CameraError, RasterError, RasterTypeError, RasterValueError
 from ..pipeline.layout import FrameData, Geometry, Lights, Materials, Textures, Transforms
 from .light import Light
-from ..pipeline.lighting import LIGHT_KINDS, MODELS
+from ..pipeline.lighting import LIGHT_KINDS
 from ..pipeline.limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX_VALUE, SCALE_RANGE
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, Mesh
-from ..pipeline.shading import KERNELS, MODULATED_KERNELS
+from ..pipeline.kernels import KERNELS, MODELS, MODULATED_KERNELS
 from ..validate import Checked, checked, matrix4, rgb
 
 

@@ -57,8 +57,8 @@ class Materials(NamedTuple):
     diffuse: np.ndarray       # (O, 3)    float64  k_d
     specular: np.ndarray      # (O, 3)    float64  k_s
     shininess: np.ndarray     # (O,)      float64
-    kernel: np.ndarray        # (O,)      int32    shading kernel id (shading.KERNELS)
-    model: np.ndarray         # (O,)      int32    reflection model id (lighting.MODELS)
+    kernel: np.ndarray        # (O,)      int32    shading kernel id (kernels.KERNEL_TABLE)
+    model: np.ndarray         # (O,)      int32    reflection model id (kernels.REFLECTION_MODELS)
     double_sided: np.ndarray  # (O,)      bool
     texture: np.ndarray       # (O,)      int32    its diffuse texture in Textures, -1 for none
     lit_ambient: np.ndarray   # (O, 3)    float64  k_a * (sum over lights of I_a)
@@ -105,7 +105,7 @@ class Vertices(NamedTuple):
     eye_position: np.ndarray  # (V, 3)    float64
     eye_normal: np.ndarray    # (V, 3)    float64  unit
     lit: np.ndarray           # (V, 2, 3) float64  linear colour of the front [0] and back [1] side, for
-    #                                              vertex-lit kernels (shading.VERTEX_LIT); else untouched.
+    #                                              vertex-lit kernels (kernels.VERTEX_LIT); else untouched.
     #                                              A modulated kernel's: its k_a, k_d part only, times the
     #                                              vertex colour
     lit_specular: np.ndarray  # (V, 2, 3) float64  a modulated vertex-lit kernel's k_s part; else untouched

@@ -13,8 +13,8 @@ Inputs are the per-frame data of layout.py: the Lights, and the Materials with
 their per-object products lit_ambient, lit_diffuse and lit_specular. The vertex
 stage lights vertices and the shading stage pixels with the same `light_batch`.
 
-A light kind or a reflection model is an id in its table below and a branch in
-`light_terms`.
+A light kind is an id in its table below and a reflection model a row of
+kernels.REFLECTION_MODELS; each is a branch in `light_terms`.
 """
 
 import math
@@ -25,13 +25,12 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from .kernels import BLINN_PHONG_MODEL
+
 # Light kinds: name -> id
 DIRECTIONAL, POINT = range(2)
 LIGHT_KINDS = {"directional": DIRECTIONAL, "point": POINT}
 
-# Reflection models: name -> id
-BLINN_PHONG_MODEL, PHONG_MODEL = range(2)
-MODELS = {"blinn-phong": BLINN_PHONG_MODEL, "phong": PHONG_MODEL}
 
 SQRT2 = math.sqrt(2.0)
 LN2 = math.log(2.0)

@@ -1,16 +1,8 @@
 """Shading: the shading-kernel table, and every visible pixel of a band shaded once.
 
-The kernel table: a material's `shading` names a row of KERNEL_TABLE, and an
-object with a diffuse texture or vertex colours is drawn by the row's
-modulated variant; the row's index is the kernel id packed per object
-(layout.Materials.kernel, chosen by Scene.pack_frame). Each row says where the
-kernel's colour comes from:
-  "vertex"  lit per vertex by the vertex stage (vertex.py), the colour interpolated here
-  "pixel"   lit per pixel by lighting.py's light_batch, at the point and normal found here
-  "none"    not lit: the colour found here
+The kernels are the rows of kernels.KERNEL_TABLE, drawn by id (layout.Materials.kernel).
 Pixel-lit and modulated kernels go through a batch (_flush); the others are
-coloured pixel by pixel in the run loop of _shade_band. A new kernel is a row
-in KERNEL_TABLE, its id named below the table, and its branch there.
+coloured pixel by pixel in the run loop of _shade_band.
 
 Inputs (layout.py): a band's zbuf and vis from the tile rasterizer
 (rasterize.py), a Shaded (the Geometry, this frame's Materials, Lights and
@@ -25,6 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .kernels import FLAT, FLAT_MOD, GOURAUD, GOURAUD_MOD, MODULATED, NORMALS, PIXEL_LIT, UNLIT, UNLIT_MOD
 from .lighting import ALL_LIGHTS, light_batch, normalize, pow01
 from .limits import TILE, TILE_SHIFT
 from .sampler import sample_batch
@@ -34,34 +27,6 @@ from .shadows import shadow_batch
 BATCH = 512
 
 
-class Kernel(NamedTuple):
-    name: str        # Material.shading
-    lit: str         # "vertex", "pixel" or "none" (see the module docstring)
-    modulated: bool  # the variant for a textured or vertex-coloured object: texel and vertex colour
-    #                  multiply k_a and k_d (tests/reference.py states the contract)
-
-
-KERNEL_TABLE = (
-    Kernel("flat", "pixel", False),      # once per triangle in effect: its centroid and geometric normal
-    Kernel("gouraud", "vertex", False),  # lit at the vertices, the colour interpolated
-    Kernel("phong", "pixel", False),     # lit per pixel with the interpolated position and normal
-    Kernel("unlit", "none", False),      # the diffuse colour k_d
-    Kernel("normals", "none", False),    # the eye-space normal as 0.5 n + 0.5
-    Kernel("depth", "none", False),      # the window depth as grey
-    Kernel("flat", "pixel", True),       # T mean(C) AD + S at the centroid
-    Kernel("gouraud", "vertex", True),   # T interp(C AD) + interp(S), AD and S lit at the vertices
-    Kernel("phong", "pixel", True),      # T C AD + S at the pixel
-    Kernel("unlit", "none", True),       # k_d C T
-)
-KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE) if not kernel.modulated}
-MODULATED_KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE) if kernel.modulated}
-FLAT, GOURAUD, PHONG, UNLIT, NORMALS, DEPTH = (KERNELS[name] for name in
-                                               ("flat", "gouraud", "phong", "unlit", "normals", "depth"))
-FLAT_MOD, GOURAUD_MOD, PHONG_MOD, UNLIT_MOD = (MODULATED_KERNELS[name] for name in
-                                               ("flat", "gouraud", "phong", "unlit"))
-VERTEX_LIT = tuple(i for i, kernel in enumerate(KERNEL_TABLE) if kernel.lit == "vertex")
-PIXEL_LIT = tuple(i for i, kernel in enumerate(KERNEL_TABLE) if kernel.lit == "pixel")
-MODULATED = tuple(MODULATED_KERNELS.values())
 
 
 # Per-pixel helpers take and return floats only: in the pixel loop, a helper given arrays costs

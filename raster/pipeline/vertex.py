@@ -8,14 +8,14 @@ perpendicular under non-uniform scale; its Materials and Lights for the
 vertex-lit kernels.
 
 Output, written in place: layout.Vertices (clip, eye_position, eye_normal and,
-for vertices of a kernel in shading.VERTEX_LIT, the lit colour of both sides).
+for vertices of a kernel in kernels.VERTEX_LIT, the lit colour of both sides).
 """
 
 from numba import njit
 
 from .lighting import UNSHADOWED, light_batch, new_batch, normalize
 from .parallel import next_item
-from .shading import GOURAUD_MOD, VERTEX_LIT
+from .kernels import GOURAUD_MOD, VERTEX_LIT
 
 # Vertices per parallel work item; a run of one object within it is lit as a batch
 VERTEX_BLOCK = 1024

@@ -35,11 +35,13 @@ import json
 import math
 import struct
 
+from ..pipeline import kernels
+
 AOVS = ("color", "depth", "normals", "ids")
 NORMALS = ("true", "face", "vertex")
 SPACES = ("world", "camera")
-SHADINGS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
-MODELS = ("blinn-phong", "phong")
+SHADINGS = kernels.SHADINGS
+MODELS = tuple(kernels.MODELS)
 MAX_MESSAGE = 64 * 1024
 MIN_SIZE, MAX_SIZE = 16, 4096  # canvas pixels per side
 MAX_SUBDIVISIONS = 7  # tetra_sphere: 65,536 triangles; icosphere: 327,680
