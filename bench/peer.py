@@ -75,12 +75,6 @@ GL_FILTERS = {"nearest": (GL_NEAREST, GL_NEAREST, False), "bilinear": (GL_LINEAR
 GL_WRAPS = {"repeat": GL_REPEAT, "clamp": GL_CLAMP_TO_EDGE, "mirror": GL_MIRRORED_REPEAT}
 assert set(GL_FILTERS) == set(FILTERS) and set(GL_WRAPS) == set(WRAPS), "a filter or wrap mode without GL's"
 
-# what the GLSL below implements; prepare() refuses a scene with any other kernel or model (a new row of
-# raster's tables is drawn by no branch here until one is written)
-GLSL_KERNELS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
-GLSL_MODULATED_KERNELS = ("flat", "gouraud", "phong", "unlit")
-GLSL_MODELS = ("blinn-phong", "phong")
-
 _DEFINES = "".join(f"#define {name.upper()} {value}\n" for name, value in KERNELS.items())
 _DEFINES += "".join(f"#define {name.upper()}_MODULATED {value}\n" for name, value in MODULATED_KERNELS.items())
 _DEFINES += "".join(f"#define MODEL_{name.upper().replace('-', '_')} {value}\n" for name, value in MODELS.items())
@@ -130,7 +124,12 @@ void lit_parts(vec3 p, vec3 n, out vec3 ad, out vec3 sp) {
         float ln = dot(l, n);
         float s = 0.0;
         if (ln >= 0.0) {
-            float base = mode.y == MODEL_BLINN_PHONG ? dot(n, normalize(l + v)) : dot(2.0 * ln * n - l, v);  // or MODEL_PHONG
+            float base = 0.0;
+            if (mode.y == MODEL_BLINN_PHONG) {
+                base = dot(n, normalize(l + v));
+            } else if (mode.y == MODEL_PHONG) {
+                base = dot(2.0 * ln * n - l, v);
+            }
             if (base > 0.0) {
                 s = pow(base, ambient.w);
             }
@@ -266,9 +265,13 @@ void main() {
 }
 """
 
-# every row of raster's kernel table has its branch in the fragment shader (one not drawn fails to compile)
-assert all(f"KERNEL == {kernel.name.upper()}{'_MODULATED' if kernel.modulated else ''}\n" in _FRAGMENT
-           for kernel in KERNEL_TABLE), "a kernel of raster's KERNEL_TABLE without its GLSL branch"
+# what the GLSL above draws (its fragment shader's branches); prepare() refuses a scene with another kernel
+# or model (a new row of raster's tables, until its branch is written here), rather than drawing Phong
+GLSL_KERNELS = tuple(kernel.name for kernel in KERNEL_TABLE
+                     if not kernel.modulated and f"KERNEL == {kernel.name.upper()}\n" in _FRAGMENT)
+GLSL_MODULATED_KERNELS = tuple(kernel.name for kernel in KERNEL_TABLE
+                               if kernel.modulated and f"KERNEL == {kernel.name.upper()}_MODULATED\n" in _FRAGMENT)
+GLSL_MODELS = tuple(name for name in MODELS if f"MODEL_{name.upper().replace('-', '_')}" in _LIGHTING)
 
 _ID_VERTEX = """
 void main() {
@@ -470,7 +473,9 @@ class Peer:
 def check_materials(scene):
     """Raise PeerCannotDraw for a material whose kernel or reflection model the GLSL here does not draw."""
     for obj in scene.objects:
-        if obj.material.shading not in GLSL_KERNELS or obj.material.model not in GLSL_MODELS:
+        modulated = obj.mesh.colors is not None or obj.material.diffuse_texture is not None
+        kernels = GLSL_MODULATED_KERNELS if modulated and obj.material.shading in MODULATED_KERNELS else GLSL_KERNELS
+        if obj.material.shading not in kernels or obj.material.model not in GLSL_MODELS:
             raise PeerCannotDraw(f"no GLSL for shading {obj.material.shading!r} with model {obj.material.model!r}")
 
 
