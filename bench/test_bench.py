@@ -30,7 +30,7 @@ from .__main__ import BACK_TO_BACK_FRAMES, back_to_back, covered_samples, format
 from .peer import SAMPLING_DIFFERENCES
 from .peers import PEERS, PeerCannotDraw, PeerUnavailable
 
-STAGES = ("vertex", "clip_setup", "binning", "tiles")
+STAGES = ("vertex", "clip_setup", "binning", "shadow_maps", "tiles")
 # How far each peer's coverage may stray from raster's: the largest share of pixels whose object differs,
 # and how many pixels (in x or y) from an edge between objects in raster's image such a pixel may lie.
 # llvmpipe and pyrender sample pixel centres by OpenGL's rules, as raster does; pixerise snaps vertices

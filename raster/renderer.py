@@ -1,9 +1,15 @@
-"""Renderer: runs the pipeline stages over a scene and returns a Frame.
+"""Renderer: runs the pipeline's stages over a scene and returns a Frame.
 
-scene (packed by scene.py) -> vertex stage (vertex.py) -> clip and setup
-(clip.py) -> binning (binning.py) -> tiles (tiles.py: tile rasterization,
-rasterize.py, and shading, shading.py, one tile at a time) -> framebuffer
-(framebuffer.py) -> Frame (image.py).
+The stages (raster/pipeline/, each module's entry point):
+  the scene, packed (model/scene.py)
+  -> "vertex"       vertex.transform (and vertex.light for vertex-lit objects)
+  -> "clip_setup"   clip.project, clip.set_up
+  -> "binning"      binning.bin_triangles
+  -> "shadow_maps"  shadows.ShadowCache.pack: each shadow-casting light's maps, drawn by renderers of
+                    their own (Renderer.depth_map: the three stages above, then tiles.draw_depth)
+  -> "tiles"        tiles.draw: each band's tiles rasterized (rasterize.py) and shaded (shading.py)
+                    into the framebuffer's images (framebuffer.py)
+  -> Frame (image.py).
 
 A Renderer is tied to one width x height and keeps its buffers between
 frames: the output pool, and scratch arrays sized by the scene that grow when
@@ -16,26 +22,21 @@ import threading
 
 import numpy as np
 
+from .pipeline import clip, tiles, vertex
 from .pipeline.binning import bin_triangles
-from .pipeline.clip import FACE_CHUNK, VERTEX_CHUNK, _count_fans, _fan_offsets, _project_vertices, _setup_clipped, _setup_faces
 from .errors import RasterTypeError, RenderError
 from .pipeline.framebuffer import Framebuffer, check_memory, render_bytes
 from .image import Frame
 from .pipeline.layout import Bins, Projected, Setup, Vertices
 from .pipeline.limits import BIN_CHUNKS, TILE
-from .pipeline.parallel import num_threads, run
+from .pipeline.parallel import num_threads
 from .model.scene import Scene
 from .pipeline.kernels import VERTEX_LIT
 from .pipeline.shading import Shaded
 from .pipeline.shadows import ShadowCache
 from .pipeline.rasterize import SAMPLE_POSITIONS, sample_offsets
-from .pipeline.tiles import _depth_stage, _tile_stage, band_scratch
+from .pipeline.tiles import band_scratch
 from .validate import choice, show
-from .pipeline.vertex import VERTEX_BLOCK, _light_vertices, _vertex_stage
-
-
-def _items(count, per_item):
-    return -(-count // per_item)
 
 
 COLOR_SPACES = ("linear", "srgb")
@@ -85,9 +86,9 @@ class Renderer:
         # the sample positions' reach into a pixel, for the set-up triangles' pixel bounds
         self._extent = (int(self._offsets.min()), int(self._offsets.max()))
         tiles_x = (self.width + TILE - 1) // TILE
-        tiles = tiles_x * ((self.height + TILE - 1) // TILE)
-        self._counts = np.zeros((BIN_CHUNKS, tiles), dtype=np.int64)
-        self._bins = Bins(np.zeros(tiles + 1, dtype=np.int64), np.zeros(1024, dtype=np.int32))
+        tile_count = tiles_x * ((self.height + TILE - 1) // TILE)
+        self._counts = np.zeros((BIN_CHUNKS, tile_count), dtype=np.int64)
+        self._bins = Bins(np.zeros(tile_count + 1, dtype=np.int64), np.zeros(1024, dtype=np.int32))
         self._scratch = {}
         self._bands = None  # tiles.BandScratch, made for the number of threads of the first frame
         self._shadows = ShadowCache()
@@ -140,8 +141,10 @@ class Renderer:
 
         Each `run()` executes one stage on what the earlier ones left in the
         renderer's buffers, and may be called again on its own (the benchmark
-        harness times every stage this way). The last, "tiles", rasterizes and
-        shades tile by tile and returns the Frame.
+        harness times every stage this way): "vertex", "clip_setup",
+        "binning", "shadow_maps" (each shadow-casting light's maps, drawn or
+        kept from the last frame) and "tiles", which rasterizes and shades tile
+        by tile and returns the Frame.
         """
         if not isinstance(scene, Scene):
             raise RasterTypeError(f"Renderer.render scene must be a raster.Scene; got {type(scene).__name__}")
@@ -154,9 +157,9 @@ class Renderer:
         near, far = scene.camera.near, scene.camera.far
         transforms, materials, lights = scene.pack_frame(width, height)
         textures = scene.pack_textures()
-        vertex_count = len(geometry.positions)
+        shadow_lights = int(lights.shadow.max(initial=-1)) + 1
         state = {"done": -1}
-        names = ("vertex", "clip_setup", "binning", "tiles")
+        names = ("vertex", "clip_setup", "binning", "shadow_maps", "tiles")
 
         def guarded(k, work):
             """Stage k, run holding the renderer, once the stages before it have left their buffers."""
@@ -176,9 +179,9 @@ class Renderer:
             return stage
 
         def vertex_stage():
-            state["vertices"] = vertices = self._transform(geometry, transforms, int(lights.shadow.max(initial=-1)) + 1)
+            state["vertices"] = vertices = self._transform(geometry, transforms, shadow_lights)
             if np.isin(materials.kernel, VERTEX_LIT).any():
-                run(_light_vertices, _items(vertex_count, VERTEX_BLOCK), geometry, materials, lights, vertices)
+                vertex.light(geometry, materials, lights, vertices)
 
         def clip_and_setup():
             state["setup"] = self._set_up(geometry, state["vertices"].clip, materials.double_sided)
@@ -186,27 +189,27 @@ class Renderer:
         def binning():
             state["bins"] = self._bin(state["setup"])
 
-        def tiles():
-            bins = state["bins"]
-            outputs = self._framebuffer.outputs(normals)
-            bands = -(-height // TILE)
-            scratch = self._band_scratch()
+        def shadow_maps():
             shadows, _ = self._shadows.pack(scene, geometry, scene.camera.view_from_world,
                                             scene.camera.clip_from_view(width, height),
                                             lambda size: Renderer(size, size))
-            if len(shadows.first) != int(lights.shadow.max(initial=-1)) + 1 and vertex_count:
+            if len(shadows.first) != shadow_lights and len(geometry.positions):
                 # the maps are drawn from the scene as it is now, the lights were packed by stages(): the
                 # kernels would index maps that are not there
                 raise RenderError("Renderer: the scene's shadow-casting lights changed between Renderer.stages and "
-                                  "its 'tiles' stage; call stages again")
-            frame = Shaded(geometry, materials, lights, textures, shadows, scene.background,
+                                  "its 'shadow_maps' stage; call stages again")
+            state["shadows"] = shadows
+
+        def tiles_stage():
+            outputs = self._framebuffer.outputs(normals)
+            frame = Shaded(geometry, materials, lights, textures, state["shadows"], scene.background,
                            DECODE[self.color_space], self.color_space == "srgb", self.alpha, near, far)
-            run(_tile_stage, bands, bins, frame, state["vertices"], state["setup"], outputs, scratch)
+            tiles.draw(state["bins"], frame, state["vertices"], state["setup"], outputs, self._band_scratch())
             return Frame(outputs.color, outputs.depth, outputs.object_id, outputs.normals if normals else None,
                          outputs.alpha)
 
-        return [(name, guarded(k, work))
-                for k, (name, work) in enumerate(zip(names, (vertex_stage, clip_and_setup, binning, tiles)))]
+        works = (vertex_stage, clip_and_setup, binning, shadow_maps, tiles_stage)
+        return [(name, guarded(k, work)) for k, (name, work) in enumerate(zip(names, works))]
 
     def _transform(self, geometry, transforms, shadow_lights=0):
         """The vertex stage's transforms: a layout.Vertices in this renderer's buffers."""
@@ -215,32 +218,27 @@ class Renderer:
             Vertices, count, clip=((4,), np.float64), eye_position=((3,), np.float64),
             eye_normal=((3,), np.float64), lit=((2, 3), np.float64), lit_specular=((2, 3), np.float64),
             lit_shadow=((2, shadow_lights, 3), np.float64), lit_shadow_specular=((2, shadow_lights, 3), np.float64))
-        run(_vertex_stage, _items(count, VERTEX_BLOCK), geometry, transforms, vertices)
+        vertex.transform(geometry, transforms, vertices)
         return vertices
 
-    def _set_up(self, geometry, clip, double_sided):
+    def _set_up(self, geometry, clip_positions, double_sided):
         """Clip and set-up of every face: a layout.Setup in this renderer's buffers."""
         width, height = self.width, self.height
         vertex_count, face_count = len(geometry.positions), len(geometry.faces)
         projected = self._buffers(Projected, vertex_count, outcode=((), np.int32), screen=((2,), np.int64),
                                   window_z=((), np.float64))
-        run(_project_vertices, _items(vertex_count, VERTEX_CHUNK), clip, width, height, projected)
+        clip.project(clip_positions, width, height, projected)
         setup = self._buffers(
             Setup, face_count, tri_xy=((6,), np.int32), tri_z=((3,), np.float64), tri_bbox=((4,), np.int32),
             tri_face=((), np.int32), face_count=((), np.int32), face_clipped=((), np.uint8),
             face_back=((), np.uint8), face_bary=((3, 3), np.float64), fan_start=((), np.int64))
-        run(_setup_faces, _items(face_count, FACE_CHUNK), clip, projected, geometry, double_sided, width, height,
-            setup, self._extent)
-        clipped = np.flatnonzero(setup.face_clipped).astype(np.int32)
-        if len(clipped):
-            # only a frame with faces to clip compiles and runs the clipper
-            run(_count_fans, len(clipped), clip, geometry.faces, width, height, clipped, setup)
-            fans = _fan_offsets(setup)
+
+        def grow(setup, rows):
             # the raster-triangle arrays grow to hold the fans after the F per-face slots
-            setup = setup._replace(**{name: self._grown(f"Setup.{name}", getattr(setup, name), face_count + fans)
-                                      for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face")})
-            run(_setup_clipped, len(clipped), clip, geometry.faces, width, height, clipped, setup, self._extent)
-        return setup
+            return setup._replace(**{name: self._grown(f"Setup.{name}", getattr(setup, name), rows)
+                                     for name in ("tri_xy", "tri_z", "tri_bbox", "tri_face")})
+        return clip.set_up(clip_positions, projected, geometry, double_sided, width, height, setup, self._extent,
+                           grow)
 
     def _bin(self, setup):
         self._bins = bin_triangles(setup, self.width, self.height, self._counts, self._bins)
@@ -251,7 +249,6 @@ class Renderer:
         threads = min(num_threads(), -(-self.height // TILE))
         if self._bands is None or len(self._bands.zbuf) < threads:
             self._bands = band_scratch(threads, self.width, self._offsets)
-        self._bands.slot[0] = 0
         return self._bands
 
     def depth_map(self, geometry, transforms, out, projection):
@@ -264,7 +261,7 @@ class Renderer:
             setup = self._set_up(geometry, vertices.clip, np.ones(int(geometry.face_object.max(initial=-1)) + 1,
                                                                   dtype=np.bool_))
             bins = self._bin(setup)
-            run(_depth_stage, -(-self.height // TILE), bins, setup, out, self._band_scratch(), projection)
+            tiles.draw_depth(bins, setup, out, self._band_scratch(), projection)
 
     def _check_memory(self, scene, normals):
         """Refuse, before packing or allocating anything, a scene whose buffers would not fit in memory.

@@ -130,7 +130,7 @@ def test_stages_of_a_shared_renderer_refuse_buffers_another_render_overwrote():
         print(np.array_equal(frame.color, raster.render(first, 48, 32).color))
         # a full pass, another render's stages, then this render's first stage again: its later ones are stale
         ours, theirs = dict(renderer.stages(first)), dict(renderer.stages(second))
-        for name in ("vertex", "clip_setup", "binning", "tiles"):
+        for name in ("vertex", "clip_setup", "binning", "shadow_maps", "tiles"):
             ours[name]()
         theirs["vertex"](), theirs["clip_setup"]()
         ours["vertex"]()

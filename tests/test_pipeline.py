@@ -7,6 +7,7 @@ a packed scene is never stale.
 
 import ast
 import importlib
+import os
 import pathlib
 
 import numpy as np
@@ -184,3 +185,80 @@ def test_the_reference_and_the_glsl_peer_refuse_a_kernel_or_model_they_do_not_dr
             reference.render(scene, 16, 16)
         with pytest.raises(peer.PeerCannotDraw, match=name):
             peer.check_materials(scene)
+
+
+def test_the_renderer_calls_no_other_modules_private_function():
+    tree = ast.parse((PACKAGE / "renderer.py").read_text())
+    imported = {alias.asname or alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                for alias in node.names}
+    assert not [name for name in imported if name.startswith("_")]
+    modules = {alias.asname or alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+               for alias in node.names if node.module in (None, "pipeline")}
+    private = [ast.unparse(node) for node in ast.walk(tree) if isinstance(node, ast.Attribute)
+               and isinstance(node.value, ast.Name) and node.value.id in modules and node.attr.startswith("_")]
+    assert not private, private
+
+
+# the review of issue 19: small functions and modules a newcomer can read
+MAX_FUNCTION_LINES = 120
+MAX_MODULE_LINES = 600
+
+
+def test_no_function_or_module_of_raster_is_longer_than_a_newcomer_can_read():
+    for name, tree in _modules().items():
+        lines = len((PACKAGE / (name.replace(".", "/") + ".py")).read_text().splitlines())
+        assert lines <= MAX_MODULE_LINES, f"{name}.py has {lines} lines"
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                length = node.end_lineno - node.lineno + 1
+                assert length <= MAX_FUNCTION_LINES, f"{name}.{node.name} is {length} lines long"
+
+
+# The recipe "add a kernel" (docs, Architecture): its row in kernels.py, its branch in shading.py
+KERNEL_RECIPE = {
+    "pipeline/kernels.py": [('    Kernel("unlit", "none", True),       # k_d C T\n',
+                             '    Kernel("unlit", "none", True),       # k_d C T\n'
+                             '    Kernel("half", "none", False),       # a toy: half the diffuse colour\n')],
+    "pipeline/shading.py": [("# Pixels lit together at most", 'HALF = KERNELS["half"]\n\n# Pixels lit together at most'),
+                            ("from .kernels import ", "from .kernels import KERNELS, "),
+                            ("    if kernel == UNLIT:\n",
+                             "    if kernel == HALF:\n        diffuse = frame.materials.diffuse\n"
+                             "        return 0.5 * diffuse[o, 0], 0.5 * diffuse[o, 1], 0.5 * diffuse[o, 2]\n"
+                             "    if kernel == UNLIT:\n")],
+}
+
+
+def _with_recipe(tmp_path, recipe):
+    """A copy of the package with the recipe's text edits made (each anchor found exactly once)."""
+    import shutil
+    copy = tmp_path / "raster"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    for name, edits in recipe.items():
+        path = copy / name
+        text = path.read_text()
+        for anchor, replacement in edits:
+            assert text.count(anchor) == 1, (name, anchor)
+            text = text.replace(anchor, replacement)
+        path.write_text(text)
+    changed = sorted(str(p.relative_to(copy)) for p in copy.rglob("*.py")
+                     if p.read_bytes() != (PACKAGE / p.relative_to(copy)).read_bytes())
+    assert changed == sorted(recipe)
+    return copy.parent
+
+
+@pytest.mark.slow
+def test_a_new_kernel_is_a_row_of_the_table_and_a_branch_of_the_shading(tmp_path):
+    import subprocess
+    import sys
+    root = _with_recipe(tmp_path, KERNEL_RECIPE)
+    program = ("import numpy as np, raster\n"
+               "s = raster.Scene(camera=raster.Camera.perspective(40.0, eye=(0, 0, 3.5)))\n"
+               "s.add(raster.primitives.icosphere(2), raster.Material(diffuse=(0.2, 0.6, 1.0), shading='half'))\n"
+               "f = raster.render(s, 32, 32)\n"
+               "drawn = f.object_id >= 0\n"
+               "print(int(drawn.sum()), sorted({tuple(c) for c in f.color[drawn].tolist()}))\n")
+    env = dict(os.environ, PYTHONPATH=str(root), XDG_CACHE_HOME=str(tmp_path / "cache"))
+    out = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, env=env, check=True,
+                         cwd=tmp_path).stdout.split(" ", 1)
+    assert int(out[0]) > 200
+    assert out[1].strip() == "[(26, 77, 128)]"  # round(255 * 0.5 * k_d)

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from .limits import GUARD_PIXELS, MAX_POLYGON, SUBPIXEL
-from .parallel import next_item
+from .parallel import next_item, run
 
 # Vertices and faces per work item: small enough that a busy core delays little, large
 # enough that taking an item costs nothing
@@ -361,3 +361,30 @@ def _setup_clipped(counter, clip, faces, width, height, clipped, setup, extent):
         if j >= clipped.shape[0]:
             break
         _setup_fan(clipped[j], clip, faces, width, height, setup, extent)
+
+
+def _items(count, per_item):
+    return -(-count // per_item)
+
+
+def project(clip, width, height, projected):
+    """Classify every vertex against the clip planes and project those inside them all: fills `projected`
+    (a layout.Projected of len(clip) rows) from clip (V, 4) float64."""
+    run(_project_vertices, _items(len(clip), VERTEX_CHUNK), clip, width, height, projected)
+
+
+def set_up(clip, projected, geometry, double_sided, width, height, setup, extent, grow):
+    """Every face set up into `setup` (a layout.Setup of F rows), the faces to clip clipped into fans
+    after the F per-face slots; returns the Setup, whose raster-triangle arrays `grow(setup, rows)`
+    (the caller's buffers) lengthened when there are fans. extent: (min, max) of the sample offsets'
+    reach into a pixel, in 1/SUBPIXEL px; double_sided (O,) bool per object."""
+    face_count = len(geometry.faces)
+    run(_setup_faces, _items(face_count, FACE_CHUNK), clip, projected, geometry, double_sided, width, height,
+        setup, extent)
+    clipped = np.flatnonzero(setup.face_clipped).astype(np.int32)
+    if len(clipped):
+        # only a frame with faces to clip compiles and runs the clipper
+        run(_count_fans, len(clipped), clip, geometry.faces, width, height, clipped, setup)
+        setup = grow(setup, face_count + _fan_offsets(setup))
+        run(_setup_clipped, len(clipped), clip, geometry.faces, width, height, clipped, setup, extent)
+    return setup

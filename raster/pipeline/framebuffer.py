@@ -1,10 +1,17 @@
-"""Framebuffer: the per-pixel output images a Renderer owns and reuses frame after frame.
+"""Framebuffer: the per-pixel output images a Renderer owns and reuses frame after frame, and how pixels
+are written into them.
 
 Each frame's outputs (layout.Outputs: color uint8 x 3, depth float32,
 object_id int32) come from a small pool: a set is reused only once no Frame or
 view refers to it, so a returned Frame never changes. That is BYTES_PER_PIXEL
 bytes per pixel, plus 12 for the optional normals image. Depth and visibility
 buffers are a band's of tiles (tiles.py), one per thread.
+
+Writing (compiled, called by the shading of each band, shading.py): a row's
+runs of one face and its multisampled pixels' other faces found (row_segments,
+which writes background pixels), each shaded colour clamped, encoded (linear or
+sRGB) and stored (put_pixel with one sample; add_batch into the row's colour,
+then write_row, with several), the normals AOV (put_normals).
 
 The sizes are checked against the memory the system has available before
 anything is allocated: on Linux an allocation larger than that usually
@@ -14,10 +21,12 @@ succeeds and the process is killed later, when the pages are first written.
 import sys
 
 import numpy as np
+from numba import njit
 
 from ..errors import RenderError
 from .layout import Outputs
-from .limits import BIN_CHUNKS, MAX_SIZE, TILE
+from .lighting import pow01
+from .limits import BIN_CHUNKS, MAX_SIZE, TILE, TILE_SHIFT
 from .parallel import num_threads
 from ..validate import positive_int
 
@@ -156,3 +165,183 @@ class Framebuffer:
         except MemoryError:
             raise RenderError(f"{what} need {needed:,} bytes, which could not be allocated") from None
         return Outputs(color, depth, object_id, normals, alpha)
+
+
+# ---------------------------------------------------------------- writing pixels
+
+@njit(cache=True, inline="always", error_model="numpy")
+def unorm8(value):
+    """round(255 * clamp(value, 0, 1)) as an integer."""
+    if value <= 0.0:
+        return 0
+    if value >= 1.0:
+        return 255
+    return int(value * 255.0 + 0.5)
+
+
+@njit(cache=True, inline="always")
+def add_batch(n, batch, column, weight, rgb, single, outputs, y, srgb):
+    """Add each batched pixel's colour, clamped, times its share of the pixel, to the row's colour; with
+    one sample (`single`), write it to row y of the outputs at once (put_pixel)."""
+    if single:
+        color, alpha = outputs.color, outputs.alpha
+        for j in range(n):
+            put_pixel(color, alpha, y, column[j], batch.r[j], batch.g[j], batch.b[j], srgb)
+        return
+    for j in range(n):
+        x = column[j]
+        rgb[x, 0] += weight[j] * clamp01(batch.r[j])
+        rgb[x, 1] += weight[j] * clamp01(batch.g[j])
+        rgb[x, 2] += weight[j] * clamp01(batch.b[j])
+
+
+@njit(cache=True, inline="always")
+def put_normals(normals, y, x, count, batch, n):
+    """The normals AOV of `count` pixels from x on in row y: the batch's normals from entry n on."""
+    for j in range(count):
+        normals[y, x + j, 0] = batch.nx[n + j]
+        normals[y, x + j, 1] = batch.ny[n + j]
+        normals[y, x + j, 2] = batch.nz[n + j]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def put_pixel(color, alpha, y, x, r, g, b, srgb):
+    """A pixel covered by one face at its one sample, as write_row would write it (the sum of its one
+    share, 1 x the clamped colour, is that colour): the row's colour buffer is skipped."""
+    color[y, x, 0] = encoded(clamp01(r), srgb)
+    color[y, x, 1] = encoded(clamp01(g), srgb)
+    color[y, x, 2] = encoded(clamp01(b), srgb)
+    alpha[y, x] = 255
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def clamp01(value):
+    """A colour as a sample holds it: OpenGL clamps each sample's colour to [0, 1] before the samples are
+    averaged (with one sample, the clamp the output applies anyway)."""
+    return min(max(value, 0.0), 1.0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def encoded(value, srgb):
+    """A linear colour channel as written: round(255 clamp(c)), after the sRGB transfer function when asked."""
+    if srgb and value > 0.0:
+        value = min(value, 1.0)
+        # IEC 61966-2-1
+        value = 12.92 * value if value <= 0.0031308 else 1.055 * pow01(value, 1.0 / 2.4) - 0.055
+    return unorm8(value)
+
+
+@njit(cache=True, error_model="numpy")
+def row_segments(ty, buffers, background, straight, outputs, y, fill):
+    """A row's bookkeeping before it is shaded; returns how many segments buffers.segment holds.
+
+    The pixel centre's face (layer 0) decides the pixel's depth, object id and
+    normal, written here for background; its share of the pixel's samples
+    is counted (1 with one sample: layer 0 is then the only one), and each
+    other face among the samples gets a segment of its own with its share. A
+    row's runs of one centre face (or background) come first. Background's
+    share goes into the row's colour here (none when `straight`). With one
+    sample a pixel is its centre's face or background, written at once:
+    background pixels get `fill`, the encoded background (or 0), and alpha 0.
+    """
+    depth, object_id, normals = outputs.depth, outputs.object_id, outputs.normals
+    vis, empty, rgb, covered, share = buffers.vis, buffers.empty, buffers.rgb, buffers.covered, buffers.share
+    segment, segment_weight = buffers.segment, buffers.segment_weight
+    layers, _, width = vis.shape
+    samples = layers - 1 if layers > 1 else 1
+    want_normals = normals.size > 0
+    count = 0
+    start = 0
+    while start < width:
+        f = -1 if empty[start >> TILE_SHIFT] else vis[0, ty, start]
+        end = start + 1
+        while end < width and (-1 if empty[end >> TILE_SHIFT] else vis[0, ty, end]) == f:
+            end += 1
+        if f < 0:
+            for x in range(start, end):
+                depth[y, x] = 0.0
+                object_id[y, x] = -1
+            if layers == 1:
+                for x in range(start, end):
+                    outputs.color[y, x, 0], outputs.color[y, x, 1], outputs.color[y, x, 2] = fill
+                    outputs.alpha[y, x] = 0
+            if want_normals:
+                for x in range(start, end):
+                    normals[y, x, 0] = 0.0
+                    normals[y, x, 1] = 0.0
+                    normals[y, x, 2] = 0.0
+        else:
+            segment[count, 0] = start
+            segment[count, 1] = end
+            segment[count, 2] = f
+            segment_weight[count] = -1.0
+            count += 1
+        start = end
+    if layers == 1:
+        return count
+    inverse = 1.0 / samples
+    for x in range(width):
+        rgb[x, 0] = rgb[x, 1] = rgb[x, 2] = 0.0
+        tile_empty = empty[x >> TILE_SHIFT]
+        centre = -1 if tile_empty else vis[0, ty, x]
+        if layers == 1:
+            covered[x] = 1 if centre >= 0 else 0
+            share[x] = 1.0
+        else:
+            own = 0
+            hit = 0
+            first = count
+            for layer in range(1, layers):
+                g = -1 if tile_empty else vis[layer, ty, x]
+                if g < 0:
+                    continue
+                hit += 1
+                if g == centre:
+                    own += 1
+                    continue
+                # another face: one segment per face of the pixel, counting its samples
+                seen = False
+                for k in range(first, count):
+                    if segment[k, 2] == g:
+                        segment_weight[k] += inverse
+                        seen = True
+                if not seen:
+                    segment[count, 0] = x
+                    segment[count, 1] = x + 1
+                    segment[count, 2] = g
+                    segment_weight[count] = inverse
+                    count += 1
+            covered[x] = hit
+            share[x] = own * inverse
+        if not straight:
+            background_share = (samples - covered[x]) * inverse
+            if background_share > 0.0:
+                rgb[x, 0] += background_share * background[0]
+                rgb[x, 1] += background_share * background[1]
+                rgb[x, 2] += background_share * background[2]
+    return count
+
+
+@njit(cache=True, error_model="numpy")
+def write_row(buffers, frame, outputs, y):
+    """The row's colour and alpha as written: encoded, and with straight alpha divided by the coverage."""
+    color, alpha = outputs.color, outputs.alpha
+    rgb, covered = buffers.rgb, buffers.covered
+    layers = buffers.vis.shape[0]
+    samples = layers - 1 if layers > 1 else 1
+    srgb, straight = frame.srgb, frame.straight
+    # a pixel of background alone is the background's colour, encoded once a row
+    background_r = encoded(frame.background[0], srgb)
+    background_g = encoded(frame.background[1], srgb)
+    background_b = encoded(frame.background[2], srgb)
+    for x in range(rgb.shape[0]):
+        c = covered[x]
+        if c == 0 and not straight:
+            color[y, x, 0], color[y, x, 1], color[y, x, 2] = background_r, background_g, background_b
+            alpha[y, x] = 0
+            continue
+        scale = samples / c if straight and c > 0 else 1.0
+        color[y, x, 0] = encoded(scale * rgb[x, 0], srgb)
+        color[y, x, 1] = encoded(scale * rgb[x, 1], srgb)
+        color[y, x, 2] = encoded(scale * rgb[x, 2], srgb)
+        alpha[y, x] = (255 * c + samples // 2) // samples

@@ -151,3 +151,19 @@ class Outputs(NamedTuple):
     normals: np.ndarray    # (H, W, 3) float32  eye-space unit normals, 0 for background; (0, 0, 3) when
     #                                           the frame was not asked for normals
     alpha: np.ndarray      # (H, W)    uint8    the share of the pixel's samples covered, round(255 share)
+
+
+class BandBuffers(NamedTuple):
+    """One thread's scratch for a band (a row of tiles): its depth and visibility buffers, a layer per
+    sample position (layer 0 the pixel centre), which of its tiles are empty (rasterize.py
+    fills these three), and the shading's scratch."""
+    zbuf: np.ndarray     # (L, TILE, W) float32
+    vis: np.ndarray      # (L, TILE, W) int32
+    empty: np.ndarray    # (tiles across,) bool: nothing was binned to the tile; zbuf and vis are stale there
+    column: np.ndarray   # (BATCH,) int64    a batched pixel's column
+    weight: np.ndarray   # (BATCH,) float64  and the share of the pixel's samples its colour counts for
+    rgb: np.ndarray      # (W, 3) float64    the row's linear colour, summed over its faces' shares
+    covered: np.ndarray  # (W,) int64        the row's pixels' samples covered by some face
+    share: np.ndarray    # (W,) float64      the share of the pixel's samples the centre's face has
+    segment: np.ndarray  # (W * (L + 1), 3) int64: a row's runs (start, end, face), then its pixels' other faces
+    segment_weight: np.ndarray  # (W * (L + 1),) float64: an other face's share (-1: a run, per pixel `share`)

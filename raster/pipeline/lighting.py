@@ -197,17 +197,17 @@ def light_batch(n, batch, o, materials, lights, split, only):
         ks_b = materials.lit_specular[o, i, 2]
         apart = 1.0 if split else 0.0
         kept = 1.0 - apart
-        ko_r, ko_g, ko_b = kept * ks_r, kept * ks_g, kept * ks_b
-        ka_r, ka_g, ka_b = apart * ks_r, apart * ks_g, apart * ks_b
+        ks_kept_r, ks_kept_g, ks_kept_b = kept * ks_r, kept * ks_g, kept * ks_b
+        ks_apart_r, ks_apart_g, ks_apart_b = apart * ks_r, apart * ks_g, apart * ks_b
         for j in range(n):
             view = normalize(-px[j], -py[j], -pz[j])
             fd, fs = light_terms((px[j], py[j], pz[j]), (nx[j], ny[j], nz[j]), view, kind, light, attenuation, model,
                                  shininess)
             fd *= seen[j]
             fs *= seen[j]
-            out_r[j] += kd_r * fd + ko_r * fs
-            out_g[j] += kd_g * fd + ko_g * fs
-            out_b[j] += kd_b * fd + ko_b * fs
-            spec_r[j] += ka_r * fs
-            spec_g[j] += ka_g * fs
-            spec_b[j] += ka_b * fs
+            out_r[j] += kd_r * fd + ks_kept_r * fs
+            out_g[j] += kd_g * fd + ks_kept_g * fs
+            out_b[j] += kd_b * fd + ks_kept_b * fs
+            spec_r[j] += ks_apart_r * fs
+            spec_g[j] += ks_apart_g * fs
+            spec_b[j] += ks_apart_b * fs

@@ -1,14 +1,27 @@
-"""Shading: the shading-kernel table, and every visible pixel of a band shaded once.
+"""Shading: every visible pixel of a band shaded once, by its object's kernel.
 
-The kernels are the rows of kernels.KERNEL_TABLE, drawn by id (layout.Materials.kernel).
-Pixel-lit and modulated kernels go through a batch (_flush); the others are
-coloured pixel by pixel in the run loop of _shade_band.
+The kernels are the rows of kernels.KERNEL_TABLE, drawn by the id packed per
+object (layout.Materials.kernel). A band is shaded row by row, a row segment by
+segment (framebuffer.row_segments: each run of pixels whose centre shows one
+face, then each other face a multisampled pixel's samples show). A face is
+shaded once per pixel, at the pixel centre (its attributes extrapolated when the
+centre is outside it, the normal renormalised), as OpenGL does without sample
+shading; its colour counts for its share of the pixel's samples. A segment goes
+one of two ways:
+  batched    a kernel lit per face or per pixel, a modulated one, or a vertex-lit one
+             under a shadow-casting light: the surface at its pixels is gathered into a
+             batch of up to BATCH pixels of one object (_gather_plain, the branch-free
+             common case, which vectorises; _gather for the rest), and the batch is
+             coloured together (_batch_colour) and written;
+  per pixel  the others (Gouraud without shadows, unlit, normals, depth): _pixel_colour.
+The kernels' formulas are _batch_colour and _pixel_colour: a new kernel is its row
+in kernels.py and its branch in one of them.
 
-Inputs (layout.py): a band's zbuf and vis from the tile rasterizer
-(rasterize.py), a Shaded (the Geometry, this frame's Materials, Lights and
-Textures, the background), the Vertices from the vertex stage and the Setup's
-per-face data (face_back, face_bary). Output: the band's pixels of
-layout.Outputs.
+Inputs (layout.py): a band's BandBuffers from the tile rasterizer (rasterize.py),
+a Shaded (the Geometry, this frame's Materials, Lights, Textures and Shadows, the
+background), the Vertices from the vertex stage and the Setup's per-face data
+(face_back, face_bary). Output: the band's pixels of layout.Outputs, written
+through framebuffer.py.
 """
 
 import math
@@ -17,16 +30,16 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .kernels import FLAT, FLAT_MOD, GOURAUD, GOURAUD_MOD, MODULATED, NORMALS, PIXEL_LIT, UNLIT, UNLIT_MOD
-from .lighting import ALL_LIGHTS, light_batch, normalize, pow01
-from .limits import TILE, TILE_SHIFT
+from .framebuffer import add_batch, clamp01, put_normals, put_pixel, row_segments, encoded, write_row
+from .kernels import GOURAUD_MOD, IS_FACE_LIT, IS_MODULATED, IS_PIXEL_LIT, IS_VERTEX_LIT, NORMALS, UNLIT, UNLIT_MOD
+from .layout import BandBuffers
+from .lighting import ALL_LIGHTS, Batch, light_batch, normalize
+from .limits import TILE
 from .sampler import sample_batch
 from .shadows import shadow_batch
 
 # Pixels lit together at most: a batch's arrays (about 30 x 8 bytes a pixel) stay in the L2 cache
 BATCH = 512
-
-
 
 
 # Per-pixel helpers take and return floats only: in the pixel loop, a helper given arrays costs
@@ -110,13 +123,11 @@ def _row(values, i):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _unorm8(value):
-    """round(255 * clamp(value, 0, 1)) as an integer."""
-    if value <= 0.0:
-        return 0
-    if value >= 1.0:
-        return 255
-    return int(value * 255.0 + 0.5)
+def _derivative(planes, axis, values, value, inverse):
+    """d(value)/d(axis) of a perspective-correct attribute: (sum_k p_k a_k - value sum_k p_k) / sum_k r_k,
+    p_k the barycentric planes' slopes along the axis (x: 0, y: 1) and a_k the corner values."""
+    p0, p1, p2 = planes[0][axis], planes[1][axis], planes[2][axis]
+    return (p0 * values[0] + p1 * values[1] + p2 * values[2] - value * (p0 + p1 + p2)) * inverse
 
 
 class Shaded(NamedTuple):
@@ -132,22 +143,6 @@ class Shaded(NamedTuple):
     straight: bool          # alpha output: an edge pixel's colour is its covered samples' only
     near: float             # the camera's depth range: the depth output is clamped to it, since snapping can
     far: float              # move a clipped face's coverage a fraction of a pixel past its clipped edge
-
-
-class BandBuffers(NamedTuple):
-    """One thread's scratch for a band (a row of tiles): its depth and visibility buffers, a layer per
-    sample position (layer 0 the pixel centre), which of its tiles are empty (rasterize._raster_band
-    fills these three), and the shading's scratch."""
-    zbuf: np.ndarray     # (L, TILE, W) float32
-    vis: np.ndarray      # (L, TILE, W) int32
-    empty: np.ndarray    # (tiles across,) bool: nothing was binned to the tile; zbuf and vis are stale there
-    column: np.ndarray   # (BATCH,) int64    a batched pixel's column
-    weight: np.ndarray   # (BATCH,) float64  and the share of the pixel's samples its colour counts for
-    rgb: np.ndarray      # (W, 3) float64    the row's linear colour, summed over its faces' shares
-    covered: np.ndarray  # (W,) int64        the row's pixels' samples covered by some face
-    share: np.ndarray    # (W,) float64      the share of the pixel's samples the centre's face has
-    segment: np.ndarray  # (W * (L + 1), 3) int64: a row's runs (start, end, face), then its pixels' other faces
-    segment_weight: np.ndarray  # (W * (L + 1),) float64: an other face's share (-1: a run, per pixel `share`)
 
 
 class Surface(NamedTuple):
@@ -188,23 +183,304 @@ def new_surface(size, shadow_lights):
                    np.empty((shadow_lights, size, 3)))
 
 
+class Face(NamedTuple):
+    """A face as a segment's pixels read it: numbers and tuples of numbers, taken out of the arrays once."""
+    f: int              # its index
+    o: int              # its object
+    kernel: int         # the object's kernel id
+    back: int           # 1 when seen from its back (Vertices.lit's side), else 0
+    sign: float         # -1.0 for a back face (its normals flip), else 1.0
+    corners: tuple      # (i0, i1, i2) its vertices
+    planes: tuple       # ((a0, a1, a2), (b0, b1, b2), (c0, c1, c2)): Setup.face_bary
+    points: tuple       # (p0, p1, p2) eye-space corners
+    normals: tuple      # (n0, n1, n2) eye-space corner normals
+    flat: bool          # lit once per face (kernels "face"): at its centroid with its geometric normal
+    face_normal: tuple  # the geometric normal and the centroid, for a flat kernel (else zeros)
+    centroid: tuple
+
+
+class Segment(NamedTuple):
+    """Pixels start .. end - 1 of row y (row ty of the band) drawn by one face: segment k of the row."""
+    start: int
+    end: int
+    k: int
+    centre: bool  # a run of the pixels' centre face: it writes the AOVs and counts for each pixel's `share`
+    y: int
+    ty: int
+    cy: float     # the row's pixel centres' y
+
+
+class Work(NamedTuple):
+    """What one thread shades a band with and into: its band buffers, batch scratch and the outputs."""
+    buffers: BandBuffers
+    batch: Batch
+    surface: tuple  # Surface
+    outputs: tuple  # layout.Outputs
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _face(f, frame, vertices, setup):
+    """Face f's record (Face) for the segments it draws."""
+    plane = setup.face_bary
+    faces, eye_position, eye_normal = frame.geometry.faces, vertices.eye_position, vertices.eye_normal
+    planes = ((plane[f, 0, 0], plane[f, 0, 1], plane[f, 0, 2]),
+              (plane[f, 1, 0], plane[f, 1, 1], plane[f, 1, 2]),
+              (plane[f, 2, 0], plane[f, 2, 1], plane[f, 2, 2]))
+    i0 = faces[f, 0]
+    i1 = faces[f, 1]
+    i2 = faces[f, 2]
+    p0 = _row(eye_position, i0)
+    p1 = _row(eye_position, i1)
+    p2 = _row(eye_position, i2)
+    n0 = _row(eye_normal, i0)
+    n1 = _row(eye_normal, i1)
+    n2 = _row(eye_normal, i2)
+    o = frame.geometry.face_object[f]
+    kernel = frame.materials.kernel[o]
+    back = np.int64(setup.face_back[f])
+    sign = -1.0 if back else 1.0
+    flat = IS_FACE_LIT[kernel]
+    face_normal = centroid = (0.0, 0.0, 0.0)
+    if flat:
+        face_normal = _face_normal(p0, p1, p2, sign)
+        third = 1.0 / 3.0
+        centroid = _blend((third, third, third), p0, p1, p2)
+    return Face(f, o, kernel, back, sign, (i0, i1, i2), planes, (p0, p1, p2), (n0, n1, n2), flat, face_normal,
+                centroid)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _weight(seg, buffers, x):
+    """The share of pixel x's samples the segment's face counts for."""
+    return buffers.share[x] if seg.centre else buffers.segment_weight[seg.k]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _gather_plain(n, x, stop, face, seg, work, frame):
+    """Pixels x .. stop - 1 into the batch from entry n on: point, normal, column, weight; and the depth
+    and id AOVs of a centre run. The common case (lit per face or pixel, one material colour, no shadow
+    lookups): apart and free of other branches, so that it vectorises."""
+    batch, buffers, outputs = work.batch, work.buffers, work.outputs
+    p0, p1, p2 = face.points
+    for j in range(stop - x):
+        _, _, _, weights, normal, point = _surface_at(x + j + 0.5, seg.cy, face.planes, face.flat, face.face_normal,
+                                                      face.centroid, face.points, face.normals, face.sign)
+        batch.px[n + j], batch.py[n + j], batch.pz[n + j] = point
+        batch.nx[n + j], batch.ny[n + j], batch.nz[n + j] = normal
+        buffers.column[n + j] = x + j
+        buffers.weight[n + j] = _weight(seg, buffers, x + j)
+        if seg.centre:
+            outputs.depth[seg.y, x + j] = _depth(weights, p0, p1, p2, frame.near, frame.far)
+            outputs.object_id[seg.y, x + j] = face.o
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _corner_values(face, frame, vertices):
+    """The corner values a general gather interpolates: (u, v) when textured; the vertex colours, or a
+    vertex-lit kernel's lit k_a, k_d part (a modulated one's times the colours) and its k_s part; a
+    flat kernel's the centroid's, the mean of the three. Returns (textured, u_k, v_k, c_r, c_g, c_b, s_r,
+    s_g, s_b), each a 3-tuple over the corners."""
+    i0, i1, i2 = face.corners
+    o, back, kernel = face.o, face.back, face.kernel
+    uv, colors, lit, lit_specular = frame.geometry.uv, frame.geometry.colors, vertices.lit, vertices.lit_specular
+    modulated, vertex_lit = IS_MODULATED[kernel], IS_VERTEX_LIT[kernel]
+    textured = modulated and frame.materials.texture[o] >= 0
+    u_k = v_k = c_r = c_g = c_b = s_r = s_g = s_b = (0.0, 0.0, 0.0)
+    if textured:
+        u_k = (uv[i0, 0], uv[i1, 0], uv[i2, 0])
+        v_k = (uv[i0, 1], uv[i1, 1], uv[i2, 1])
+    if vertex_lit:
+        c_r = (lit[i0, back, 0], lit[i1, back, 0], lit[i2, back, 0])
+        c_g = (lit[i0, back, 1], lit[i1, back, 1], lit[i2, back, 1])
+        c_b = (lit[i0, back, 2], lit[i1, back, 2], lit[i2, back, 2])
+        if modulated:
+            s_r = (lit_specular[i0, back, 0], lit_specular[i1, back, 0], lit_specular[i2, back, 0])
+            s_g = (lit_specular[i0, back, 1], lit_specular[i1, back, 1], lit_specular[i2, back, 1])
+            s_b = (lit_specular[i0, back, 2], lit_specular[i1, back, 2], lit_specular[i2, back, 2])
+    elif colors.shape[0] > 0:
+        c_r = (colors[i0, 0], colors[i1, 0], colors[i2, 0])
+        c_g = (colors[i0, 1], colors[i1, 1], colors[i2, 1])
+        c_b = (colors[i0, 2], colors[i1, 2], colors[i2, 2])
+    else:
+        c_r = c_g = c_b = (1.0, 1.0, 1.0)
+    if face.flat and modulated:
+        third = 1.0 / 3.0
+        mean_r = third * (c_r[0] + c_r[1] + c_r[2])
+        mean_g = third * (c_g[0] + c_g[1] + c_g[2])
+        mean_b = third * (c_b[0] + c_b[1] + c_b[2])
+        c_r, c_g, c_b = (mean_r, mean_r, mean_r), (mean_g, mean_g, mean_g), (mean_b, mean_b, mean_b)
+    return textured, u_k, v_k, c_r, c_g, c_b, s_r, s_g, s_b
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _gather(n, x, stop, face, values, seg, work, frame, vertices):
+    """As _gather_plain, with what the other batched kernels need besides: the shadow lookups' point and
+    normal (and a vertex-lit kernel's terms of each shadow-casting light), the interpolated corner
+    `values` (_corner_values) and the texture coordinates with their screen-space derivatives."""
+    batch, surface, buffers, outputs = work.batch, work.surface, work.buffers, work.outputs
+    textured, u_k, v_k, c_r, c_g, c_b, s_r, s_g, s_b = values
+    i0, i1, i2 = face.corners
+    p0, p1, p2 = face.points
+    back = face.back
+    vertex_lit, modulated = IS_VERTEX_LIT[face.kernel], IS_MODULATED[face.kernel]
+    lit_shadow, lit_shadow_specular = vertices.lit_shadow, vertices.lit_shadow_specular
+    shadow_lights = frame.shadows.first.shape[0]
+    for j in range(stop - x):
+        r0, r1, r2, weights, normal, point = _surface_at(x + j + 0.5, seg.cy, face.planes, face.flat,
+                                                         face.face_normal, face.centroid, face.points,
+                                                         face.normals, face.sign)
+        batch.px[n + j], batch.py[n + j], batch.pz[n + j] = point
+        batch.nx[n + j], batch.ny[n + j], batch.nz[n + j] = normal
+        buffers.column[n + j] = x + j
+        buffers.weight[n + j] = _weight(seg, buffers, x + j)
+        if shadow_lights > 0:
+            # the shadow lookups at the pixel's own surface point, whatever it is lit at
+            surface.qx[n + j], surface.qy[n + j], surface.qz[n + j] = _blend(weights, p0, p1, p2) if face.flat \
+                else point
+            surface.qnx[n + j], surface.qny[n + j], surface.qnz[n + j] = normal
+            if vertex_lit:
+                for sh in range(shadow_lights):
+                    for channel in range(3):
+                        surface.shadowed[sh, n + j, channel] = _blend_one(
+                            weights, lit_shadow[i0, back, sh, channel], lit_shadow[i1, back, sh, channel],
+                            lit_shadow[i2, back, sh, channel])
+                        surface.shadowed_specular[sh, n + j, channel] = _blend_one(
+                            weights, lit_shadow_specular[i0, back, sh, channel],
+                            lit_shadow_specular[i1, back, sh, channel],
+                            lit_shadow_specular[i2, back, sh, channel]) if modulated else 0.0
+        if modulated or vertex_lit:
+            surface.cr[n + j], surface.cg[n + j], surface.cb[n + j] = _blend(
+                weights, (c_r[0], c_g[0], c_b[0]), (c_r[1], c_g[1], c_b[1]), (c_r[2], c_g[2], c_b[2]))
+            surface.sr[n + j], surface.sg[n + j], surface.sb[n + j] = _blend(
+                weights, (s_r[0], s_g[0], s_b[0]), (s_r[1], s_g[1], s_b[1]), (s_r[2], s_g[2], s_b[2]))
+        if textured:
+            inverse = 1.0 / (r0 + r1 + r2)
+            inverse = inverse if abs(inverse) < math.inf else 0.0
+            u = weights[0] * u_k[0] + weights[1] * u_k[1] + weights[2] * u_k[2]
+            v = weights[0] * v_k[0] + weights[1] * v_k[1] + weights[2] * v_k[2]
+            surface.u[n + j] = u
+            surface.v[n + j] = v
+            surface.du_dx[n + j] = _derivative(face.planes, 0, u_k, u, inverse)
+            surface.dv_dx[n + j] = _derivative(face.planes, 0, v_k, v, inverse)
+            surface.du_dy[n + j] = _derivative(face.planes, 1, u_k, u, inverse)
+            surface.dv_dy[n + j] = _derivative(face.planes, 1, v_k, v, inverse)
+        if seg.centre:
+            outputs.depth[seg.y, x + j] = _depth(weights, p0, p1, p2, frame.near, frame.far)
+            outputs.object_id[seg.y, x + j] = face.o
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _flush(n, kernel, o, work, frame, y):
+    """Colour the batch's n pixels (object o's, drawn by `kernel`) and write them into row y; returns 0,
+    the batch's new length."""
+    if n > 0:  # (kernel and o are -1 before a row's first batch)
+        buffers = work.buffers
+        _batch_colour(n, work.batch, work.surface, kernel, o, frame)
+        add_batch(n, work.batch, buffers.column, buffers.weight, buffers.rgb, buffers.vis.shape[0] == 1,
+                  work.outputs, y, frame.srgb)
+    return np.int64(0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _batched_run(n, face, seg, work, frame, vertices, plain):
+    """The segment's pixels gathered into the batch, which is coloured and written whenever it fills;
+    returns the batch's length after them. plain: the common case's branch-free gather."""
+    values = _corner_values(face, frame, vertices) if not plain else (
+        False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    want_normals = work.outputs.normals.size > 0
+    x = seg.start
+    while x < seg.end:
+        if n == BATCH:
+            n = _flush(n, face.kernel, face.o, work, frame, seg.y)
+        stop = min(seg.end, x + BATCH - n)
+        if plain:
+            _gather_plain(n, x, stop, face, seg, work, frame)
+        else:
+            _gather(n, x, stop, face, values, seg, work, frame, vertices)
+        if seg.centre and want_normals:
+            put_normals(work.outputs.normals, seg.y, x, stop - x, work.batch, n)
+        n += stop - x
+        x = stop
+    return n
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _pixel_run(face, seg, work, frame, vertices):
+    """The segment's pixels coloured one by one (_pixel_colour) and written."""
+    buffers, outputs = work.buffers, work.outputs
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = face.planes
+    n0, n1, n2 = face.normals
+    p0, p1, p2 = face.points
+    want_normals = outputs.normals.size > 0
+    smooth = want_normals or _uses_normal(face.kernel)
+    single = buffers.vis.shape[0] == 1
+    y, cy = seg.y, seg.cy
+    for x in range(seg.start, seg.end):
+        cx = x + 0.5
+        weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
+        normal = _smooth_normal(weights, n0, n1, n2, face.sign) if smooth else face.face_normal
+        if seg.centre:
+            outputs.depth[y, x] = _depth(weights, p0, p1, p2, frame.near, frame.far)
+            outputs.object_id[y, x] = face.o
+            if want_normals:
+                outputs.normals[y, x, 0] = normal[0]
+                outputs.normals[y, x, 1] = normal[1]
+                outputs.normals[y, x, 2] = normal[2]
+        r, g, b = _pixel_colour(face, weights, normal, x, seg.ty, frame, vertices, buffers)
+        if single:
+            put_pixel(outputs.color, outputs.alpha, y, x, r, g, b, frame.srgb)
+            continue
+        w = _weight(seg, buffers, x)
+        buffers.rgb[x, 0] += w * clamp01(r)
+        buffers.rgb[x, 1] += w * clamp01(g)
+        buffers.rgb[x, 2] += w * clamp01(b)
+
+
+# ---------------------------------------------------------------- the kernels' formulas
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _uses_normal(kernel):
+    """Whether a kernel coloured pixel by pixel reads the interpolated normal."""
+    return kernel == NORMALS
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _pixel_colour(face, weights, normal, x, ty, frame, vertices, buffers):
+    """The linear colour of a kernel coloured pixel by pixel at pixel x of row ty of the band."""
+    kernel, o = face.kernel, face.o
+    if IS_VERTEX_LIT[kernel]:  # gouraud: the vertex stage's colours, interpolated
+        lit, back = vertices.lit, face.back
+        i0, i1, i2 = face.corners
+        return _blend(weights, (lit[i0, back, 0], lit[i0, back, 1], lit[i0, back, 2]),
+                      (lit[i1, back, 0], lit[i1, back, 1], lit[i1, back, 2]),
+                      (lit[i2, back, 0], lit[i2, back, 1], lit[i2, back, 2]))
+    if kernel == UNLIT:
+        diffuse = frame.materials.diffuse
+        return diffuse[o, 0], diffuse[o, 1], diffuse[o, 2]
+    if kernel == NORMALS:
+        return 0.5 * normal[0] + 0.5, 0.5 * normal[1] + 0.5, 0.5 * normal[2] + 0.5
+    # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from the table). The window depth
+    # where the face was drawn: at the centre, or at its first sample
+    layer = 0
+    while buffers.vis[layer, ty, x] != face.f:
+        layer += 1
+    depth = buffers.zbuf[layer, ty, x]
+    return depth, depth, depth
+
+
 @njit(cache=True, error_model="numpy")
-def _flush(n, batch, surface, kernel, o, frame):
+def _batch_colour(n, batch, surface, kernel, o, frame):
     """Colour the batch's n pixels of object o, drawn by `kernel`: into batch.r, g, b (linear)."""
     materials = frame.materials
-    modulated = False
-    for k in MODULATED:
-        modulated = modulated or kernel == k
-    pixel_lit = False
-    for k in PIXEL_LIT:
-        pixel_lit = pixel_lit or kernel == k
+    modulated, pixel_lit, vertex_lit = IS_MODULATED[kernel], IS_PIXEL_LIT[kernel], IS_VERTEX_LIT[kernel]
     shadow_lights = frame.shadows.first.shape[0]
     if shadow_lights > 0 and n > 0:
         shadow_batch(n, (surface.qx, surface.qy, surface.qz), (surface.qnx, surface.qny, surface.qnz),
                      frame.shadows, batch.visibility)
     if pixel_lit:
         light_batch(n, batch, o, materials, frame.lights, modulated, ALL_LIGHTS)
-    if kernel == GOURAUD or kernel == GOURAUD_MOD:
+    if vertex_lit:
         # the vertex stage's terms: the unshadowed ones' and each shadow-casting light's times its visibility
         for j in range(n):
             for s in range(shadow_lights):
@@ -215,12 +491,12 @@ def _flush(n, batch, surface, kernel, o, frame):
                 surface.sr[j] += seen * surface.shadowed_specular[s, j, 0]
                 surface.sg[j] += seen * surface.shadowed_specular[s, j, 1]
                 surface.sb[j] += seen * surface.shadowed_specular[s, j, 2]
-    if kernel == GOURAUD:
-        for j in range(n):
-            batch.r[j] = surface.cr[j]
-            batch.g[j] = surface.cg[j]
-            batch.b[j] = surface.cb[j]
-    if not modulated:
+        if not modulated:  # gouraud
+            for j in range(n):
+                batch.r[j] = surface.cr[j]
+                batch.g[j] = surface.cg[j]
+                batch.b[j] = surface.cb[j]
+    if not modulated:  # flat, phong: light_batch's colour as it is
         return
     r, g, b, t_r, t_g, t_b = batch.r, batch.g, batch.b, surface.tr, surface.tg, surface.tb
     texture = materials.texture[o]
@@ -250,421 +526,47 @@ def _flush(n, batch, surface, kernel, o, frame):
             b[j] = t_b[j] * c_b[j] * b[j] + p_b[j]
 
 
-@njit(cache=True, inline="always")
-def _add(n, batch, column, weight, rgb, single, outputs, y, srgb):
-    """Add each batched pixel's colour, clamped, times its share of the pixel, to the row's colour; with
-    one sample (`single`), write it to row y of the outputs at once (_put)."""
-    if single:
-        color, alpha = outputs.color, outputs.alpha
-        for j in range(n):
-            _put(color, alpha, y, column[j], batch.r[j], batch.g[j], batch.b[j], srgb)
-        return
-    for j in range(n):
-        x = column[j]
-        rgb[x, 0] += weight[j] * _clamp01(batch.r[j])
-        rgb[x, 1] += weight[j] * _clamp01(batch.g[j])
-        rgb[x, 2] += weight[j] * _clamp01(batch.b[j])
-
-
-@njit(cache=True, inline="always")
-def _put_normals(normals, y, x, count, batch, n):
-    """The normals AOV of `count` pixels from x on in row y: the batch's normals from entry n on."""
-    for j in range(count):
-        normals[y, x + j, 0] = batch.nx[n + j]
-        normals[y, x + j, 1] = batch.ny[n + j]
-        normals[y, x + j, 2] = batch.nz[n + j]
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _put(color, alpha, y, x, r, g, b, srgb):
-    """A pixel covered by one face at its one sample, as _write_row would write it (the sum of its one
-    share, 1 x the clamped colour, is that colour): the row's colour buffer is skipped."""
-    color[y, x, 0] = _encoded(_clamp01(r), srgb)
-    color[y, x, 1] = _encoded(_clamp01(g), srgb)
-    color[y, x, 2] = _encoded(_clamp01(b), srgb)
-    alpha[y, x] = 255
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _clamp01(value):
-    """A colour as a sample holds it: OpenGL clamps each sample's colour to [0, 1] before the samples are
-    averaged (with one sample, the clamp the output applies anyway)."""
-    return min(max(value, 0.0), 1.0)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _encoded(value, srgb):
-    """A linear colour channel as written: round(255 clamp(c)), after the sRGB transfer function when asked."""
-    if srgb and value > 0.0:
-        value = min(value, 1.0)
-        # IEC 61966-2-1
-        value = 12.92 * value if value <= 0.0031308 else 1.055 * pow01(value, 1.0 / 2.4) - 0.055
-    return _unorm8(value)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _derivative(planes, axis, values, value, inverse):
-    """d(value)/d(axis) of a perspective-correct attribute: (sum_k p_k a_k - value sum_k p_k) / sum_k r_k,
-    p_k the barycentric planes' slopes along the axis (x: 0, y: 1) and a_k the corner values."""
-    p0, p1, p2 = planes[0][axis], planes[1][axis], planes[2][axis]
-    return (p0 * values[0] + p1 * values[1] + p2 * values[2] - value * (p0 + p1 + p2)) * inverse
-
-
-@njit(cache=True, error_model="numpy")
-def _row_segments(ty, buffers, background, straight, outputs, y, fill):
-    """A row's bookkeeping before it is shaded; returns how many segments buffers.segment holds.
-
-    The pixel centre's face (layer 0) decides the pixel's depth, object id and
-    normal, written here for background; its share of the pixel's samples
-    is counted (1 with one sample: layer 0 is then the only one), and each
-    other face among the samples gets a segment of its own with its share. A
-    row's runs of one centre face (or background) come first. Background's
-    share goes into the row's colour here (none when `straight`). With one
-    sample a pixel is its centre's face or background, written at once:
-    background pixels get `fill`, the encoded background (or 0), and alpha 0.
-    """
-    depth, object_id, normals = outputs.depth, outputs.object_id, outputs.normals
-    vis, empty, rgb, covered, share = buffers.vis, buffers.empty, buffers.rgb, buffers.covered, buffers.share
-    segment, segment_weight = buffers.segment, buffers.segment_weight
-    layers, _, width = vis.shape
-    samples = layers - 1 if layers > 1 else 1
-    want_normals = normals.size > 0
-    count = 0
-    start = 0
-    while start < width:
-        f = -1 if empty[start >> TILE_SHIFT] else vis[0, ty, start]
-        end = start + 1
-        while end < width and (-1 if empty[end >> TILE_SHIFT] else vis[0, ty, end]) == f:
-            end += 1
-        if f < 0:
-            for x in range(start, end):
-                depth[y, x] = 0.0
-                object_id[y, x] = -1
-            if layers == 1:
-                for x in range(start, end):
-                    outputs.color[y, x, 0], outputs.color[y, x, 1], outputs.color[y, x, 2] = fill
-                    outputs.alpha[y, x] = 0
-            if want_normals:
-                for x in range(start, end):
-                    normals[y, x, 0] = 0.0
-                    normals[y, x, 1] = 0.0
-                    normals[y, x, 2] = 0.0
-        else:
-            segment[count, 0] = start
-            segment[count, 1] = end
-            segment[count, 2] = f
-            segment_weight[count] = -1.0
-            count += 1
-        start = end
-    if layers == 1:
-        return count
-    inverse = 1.0 / samples
-    for x in range(width):
-        rgb[x, 0] = rgb[x, 1] = rgb[x, 2] = 0.0
-        tile_empty = empty[x >> TILE_SHIFT]
-        centre = -1 if tile_empty else vis[0, ty, x]
-        if layers == 1:
-            covered[x] = 1 if centre >= 0 else 0
-            share[x] = 1.0
-        else:
-            own = 0
-            hit = 0
-            first = count
-            for layer in range(1, layers):
-                g = -1 if tile_empty else vis[layer, ty, x]
-                if g < 0:
-                    continue
-                hit += 1
-                if g == centre:
-                    own += 1
-                    continue
-                # another face: one segment per face of the pixel, counting its samples
-                seen = False
-                for k in range(first, count):
-                    if segment[k, 2] == g:
-                        segment_weight[k] += inverse
-                        seen = True
-                if not seen:
-                    segment[count, 0] = x
-                    segment[count, 1] = x + 1
-                    segment[count, 2] = g
-                    segment_weight[count] = inverse
-                    count += 1
-            covered[x] = hit
-            share[x] = own * inverse
-        if not straight:
-            background_share = (samples - covered[x]) * inverse
-            if background_share > 0.0:
-                rgb[x, 0] += background_share * background[0]
-                rgb[x, 1] += background_share * background[1]
-                rgb[x, 2] += background_share * background[2]
-    return count
-
-
-@njit(cache=True, error_model="numpy")
-def _write_row(buffers, frame, outputs, y):
-    """The row's colour and alpha as written: encoded, and with straight alpha divided by the coverage."""
-    color, alpha = outputs.color, outputs.alpha
-    rgb, covered = buffers.rgb, buffers.covered
-    layers = buffers.vis.shape[0]
-    samples = layers - 1 if layers > 1 else 1
-    srgb, straight = frame.srgb, frame.straight
-    # a pixel of background alone is the background's colour, encoded once a row
-    background_r = _encoded(frame.background[0], srgb)
-    background_g = _encoded(frame.background[1], srgb)
-    background_b = _encoded(frame.background[2], srgb)
-    for x in range(rgb.shape[0]):
-        c = covered[x]
-        if c == 0 and not straight:
-            color[y, x, 0], color[y, x, 1], color[y, x, 2] = background_r, background_g, background_b
-            alpha[y, x] = 0
-            continue
-        scale = samples / c if straight and c > 0 else 1.0
-        color[y, x, 0] = _encoded(scale * rgb[x, 0], srgb)
-        color[y, x, 1] = _encoded(scale * rgb[x, 1], srgb)
-        color[y, x, 2] = _encoded(scale * rgb[x, 2], srgb)
-        alpha[y, x] = (255 * c + samples // 2) // samples
-
+# ---------------------------------------------------------------- a band
 
 @njit(cache=True, error_model="numpy")
 def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
     """Shade band `band` from its rasterized buffers into `outputs`, row by row.
 
     Rows are written left to right across the image, as memory is laid out
-    (tile by tile, the same writes took three times as long here). A row is
-    shaded segment by segment (_row_segments): each run of pixels whose centre
-    shows one face, then each other face a pixel's samples show. A face is
-    shaded once per pixel, at the pixel centre (its attributes extrapolated
-    when the centre is outside it, the normal renormalised), as OpenGL does
-    without sample shading; its colour counts for its share of the pixel's
-    samples. The face's data is read and branched on once a segment. Pixels
-    of one object whose kernel is lit per pixel or modulated are gathered
-    into `batch` (up to BATCH at a time, within a row) and coloured together
-    (_flush).
+    (tile by tile, the same writes took three times as long here). The face's
+    data is read once a segment (_face); pixels of one object that are
+    batched are coloured together, up to BATCH at a time within a row.
     """
-    depth, object_id, normals = outputs.depth, outputs.object_id, outputs.normals
-    height, width = depth.shape
-    want_normals = normals.size > 0
+    work = Work(buffers, batch, surface, outputs)
+    height = outputs.depth.shape[0]
     y0 = band * TILE
-    # the arrays are taken out of their tuples once (see the per-pixel helpers)
-    geometry, materials = frame.geometry, frame.materials
-    faces, face_object, uv, colors = geometry.faces, geometry.face_object, geometry.uv, geometry.colors
-    eye_position, eye_normal, lit, lit_specular = (vertices.eye_position, vertices.eye_normal, vertices.lit,
-                                                   vertices.lit_specular)
-    plane, face_back = setup.face_bary, setup.face_back
-    kernels, diffuse, textures = materials.kernel, materials.diffuse, materials.texture
-    zbuf, vis, column, weight = buffers.zbuf, buffers.vis, buffers.column, buffers.weight
-    rgb, share = buffers.rgb, buffers.share
-    segment, segment_weight = buffers.segment, buffers.segment_weight
-    px, py, pz, bnx, bny, bnz = batch.px, batch.py, batch.pz, batch.nx, batch.ny, batch.nz
-    su, sv, du_dx, dv_dx, du_dy, dv_dy = surface.u, surface.v, surface.du_dx, surface.dv_dx, surface.du_dy, \
-        surface.dv_dy
-    cr, cg, cb, sr, sg, sb = surface.cr, surface.cg, surface.cb, surface.sr, surface.sg, surface.sb
-    qx, qy, qz, qnx, qny, qnz = surface.qx, surface.qy, surface.qz, surface.qnx, surface.qny, surface.qnz
-    shadowed, shadowed_specular = surface.shadowed, surface.shadowed_specular
-    lit_shadow, lit_shadow_specular = vertices.lit_shadow, vertices.lit_shadow_specular
+    srgb = frame.srgb
     shadow_lights = frame.shadows.first.shape[0]
-    has_colors = colors.shape[0] > 0
-    near, far = frame.near, frame.far
-    third = 1.0 / 3.0
-    color, alpha, srgb = outputs.color, outputs.alpha, frame.srgb
-    # one sample: each pixel is written as it is shaded, not gathered in the row's colour first
-    single = vis.shape[0] == 1
     fill = (np.uint8(0), np.uint8(0), np.uint8(0)) if frame.straight else (
-        _encoded(frame.background[0], srgb), _encoded(frame.background[1], srgb), _encoded(frame.background[2], srgb))
+        encoded(frame.background[0], srgb), encoded(frame.background[1], srgb), encoded(frame.background[2], srgb))
     for ty in range(min(TILE, height - y0)):
         y = y0 + ty
-        cy = y + 0.5
-        segments = _row_segments(ty, buffers, frame.background, frame.straight, outputs, y, fill)
+        segments = row_segments(ty, buffers, frame.background, frame.straight, outputs, y, fill)
         # not plain 0 and -1: a literal reaching light_batch would compile it a second time for that constant
         n = np.int64(0)
         batch_object = np.int64(-1)
         batch_kernel = np.int64(-1)
         for k in range(segments):
-            start, end, f = segment[k, 0], segment[k, 1], segment[k, 2]
-            # a run of the centre's face writes the AOVs and counts for each pixel's `share`
-            centre = segment_weight[k] < 0.0
-            planes = ((plane[f, 0, 0], plane[f, 0, 1], plane[f, 0, 2]),
-                      (plane[f, 1, 0], plane[f, 1, 1], plane[f, 1, 2]),
-                      (plane[f, 2, 0], plane[f, 2, 1], plane[f, 2, 2]))
-            (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = planes
-            i0 = faces[f, 0]
-            i1 = faces[f, 1]
-            i2 = faces[f, 2]
-            p0 = _row(eye_position, i0)
-            p1 = _row(eye_position, i1)
-            p2 = _row(eye_position, i2)
-            n0 = _row(eye_normal, i0)
-            n1 = _row(eye_normal, i1)
-            n2 = _row(eye_normal, i2)
-            corners, corner_normals = (p0, p1, p2), (n0, n1, n2)
-            o = face_object[f]
-            kernel = kernels[o]
-            back = np.int64(face_back[f])
-            sign = -1.0 if back else 1.0
-            flat = kernel == FLAT or kernel == FLAT_MOD
-            face_normal = centroid = (0.0, 0.0, 0.0)
-            if flat:
-                face_normal = _face_normal(p0, p1, p2, sign)
-                centroid = _blend((third, third, third), p0, p1, p2)
-            pixel_lit = False
-            for kk in PIXEL_LIT:
-                pixel_lit = pixel_lit or kernel == kk
-            modulated = False
-            for kk in MODULATED:
-                modulated = modulated or kernel == kk
-            vertex_lit = kernel == GOURAUD or kernel == GOURAUD_MOD
-            plain = pixel_lit and not modulated and shadow_lights == 0
+            start, end, f = buffers.segment[k, 0], buffers.segment[k, 1], buffers.segment[k, 2]
+            seg = Segment(start, end, k, buffers.segment_weight[k] < 0.0, y, ty, y + 0.5)
+            face = _face(f, frame, vertices, setup)
+            kernel = face.kernel
+            pixel_lit, modulated = IS_PIXEL_LIT[kernel], IS_MODULATED[kernel]
             # a Gouraud object under a shadow-casting light is batched too: its visibility is looked up there
-            if pixel_lit or modulated or (vertex_lit and shadow_lights > 0):
-                if o != batch_object:
-                    _flush(n, batch, surface, batch_kernel, batch_object, frame)
-                    _add(n, batch, column, weight, rgb, single, outputs, y, srgb)
-                    n = 0
-                    batch_object = o
+            if pixel_lit or modulated or (IS_VERTEX_LIT[kernel] and shadow_lights > 0):
+                if face.o != batch_object:
+                    n = _flush(n, batch_kernel, batch_object, work, frame, y)
+                    batch_object = face.o
                     batch_kernel = kernel
-                if plain:
-                    # the common case (phong or flat, one material colour, no shadow lookups), apart and
-                    # free of other branches so that it vectorises
-                    x = start
-                    while x < end:
-                        if n == BATCH:
-                            _flush(n, batch, surface, batch_kernel, batch_object, frame)
-                            _add(n, batch, column, weight, rgb, single, outputs, y, srgb)
-                            n = 0
-                        stop = min(end, x + BATCH - n)
-                        for j in range(stop - x):
-                            _, _, _, weights, normal, point = _surface_at(x + j + 0.5, cy, planes, flat, face_normal,
-                                                                          centroid, corners, corner_normals, sign)
-                            px[n + j], py[n + j], pz[n + j] = point
-                            bnx[n + j], bny[n + j], bnz[n + j] = normal
-                            column[n + j] = x + j
-                            weight[n + j] = share[x + j] if centre else segment_weight[k]
-                            if centre:
-                                depth[y, x + j] = _depth(weights, p0, p1, p2, near, far)
-                                object_id[y, x + j] = o
-                        if centre and want_normals:
-                            _put_normals(normals, y, x, stop - x, batch, n)
-                        n += stop - x
-                        x = stop
-                    continue
-                textured = modulated and textures[o] >= 0
-                # corner values of the modulated kernels: uv, and the vertex colours (a modulated
-                # Gouraud's are its lit k_a, k_d part, times the colours; and its k_s part)
-                u_k = v_k = c_r = c_g = c_b = s_r = s_g = s_b = (0.0, 0.0, 0.0)
-                if textured:
-                    u_k = (uv[i0, 0], uv[i1, 0], uv[i2, 0])
-                    v_k = (uv[i0, 1], uv[i1, 1], uv[i2, 1])
-                if vertex_lit:
-                    c_r = (lit[i0, back, 0], lit[i1, back, 0], lit[i2, back, 0])
-                    c_g = (lit[i0, back, 1], lit[i1, back, 1], lit[i2, back, 1])
-                    c_b = (lit[i0, back, 2], lit[i1, back, 2], lit[i2, back, 2])
-                    if kernel == GOURAUD_MOD:
-                        s_r = (lit_specular[i0, back, 0], lit_specular[i1, back, 0], lit_specular[i2, back, 0])
-                        s_g = (lit_specular[i0, back, 1], lit_specular[i1, back, 1], lit_specular[i2, back, 1])
-                        s_b = (lit_specular[i0, back, 2], lit_specular[i1, back, 2], lit_specular[i2, back, 2])
-                elif has_colors:
-                    c_r = (colors[i0, 0], colors[i1, 0], colors[i2, 0])
-                    c_g = (colors[i0, 1], colors[i1, 1], colors[i2, 1])
-                    c_b = (colors[i0, 2], colors[i1, 2], colors[i2, 2])
-                else:
-                    c_r = c_g = c_b = (1.0, 1.0, 1.0)
-                if kernel == FLAT_MOD:
-                    # flat: the centroid's colour, the mean of the three
-                    mean_r = third * (c_r[0] + c_r[1] + c_r[2])
-                    mean_g = third * (c_g[0] + c_g[1] + c_g[2])
-                    mean_b = third * (c_b[0] + c_b[1] + c_b[2])
-                    c_r, c_g, c_b = (mean_r, mean_r, mean_r), (mean_g, mean_g, mean_g), (mean_b, mean_b, mean_b)
-                x = start
-                while x < end:
-                    if n == BATCH:
-                        _flush(n, batch, surface, batch_kernel, batch_object, frame)
-                        _add(n, batch, column, weight, rgb, single, outputs, y, srgb)
-                        n = 0
-                    stop = min(end, x + BATCH - n)
-                    for j in range(stop - x):
-                        r0, r1, r2, weights, normal, point = _surface_at(x + j + 0.5, cy, planes, flat, face_normal,
-                                                                         centroid, corners, corner_normals, sign)
-                        px[n + j], py[n + j], pz[n + j] = point
-                        bnx[n + j], bny[n + j], bnz[n + j] = normal
-                        column[n + j] = x + j
-                        weight[n + j] = share[x + j] if centre else segment_weight[k]
-                        if shadow_lights > 0:
-                            # the shadow lookups at the pixel's own surface point, whatever it is lit at
-                            qx[n + j], qy[n + j], qz[n + j] = _blend(weights, p0, p1, p2) if flat else point
-                            qnx[n + j], qny[n + j], qnz[n + j] = normal
-                            if vertex_lit:
-                                modulated_specular = kernel == GOURAUD_MOD
-                                for sh in range(shadow_lights):
-                                    for channel in range(3):
-                                        shadowed[sh, n + j, channel] = _blend_one(
-                                            weights, lit_shadow[i0, back, sh, channel],
-                                            lit_shadow[i1, back, sh, channel], lit_shadow[i2, back, sh, channel])
-                                        shadowed_specular[sh, n + j, channel] = _blend_one(
-                                            weights, lit_shadow_specular[i0, back, sh, channel],
-                                            lit_shadow_specular[i1, back, sh, channel],
-                                            lit_shadow_specular[i2, back, sh, channel]) if modulated_specular \
-                                            else 0.0
-                        if modulated or vertex_lit:
-                            cr[n + j], cg[n + j], cb[n + j] = _blend(weights, (c_r[0], c_g[0], c_b[0]),
-                                                                     (c_r[1], c_g[1], c_b[1]),
-                                                                     (c_r[2], c_g[2], c_b[2]))
-                            sr[n + j], sg[n + j], sb[n + j] = _blend(weights, (s_r[0], s_g[0], s_b[0]),
-                                                                     (s_r[1], s_g[1], s_b[1]),
-                                                                     (s_r[2], s_g[2], s_b[2]))
-                        if textured:
-                            inverse = 1.0 / (r0 + r1 + r2)
-                            inverse = inverse if abs(inverse) < math.inf else 0.0
-                            u = weights[0] * u_k[0] + weights[1] * u_k[1] + weights[2] * u_k[2]
-                            v = weights[0] * v_k[0] + weights[1] * v_k[1] + weights[2] * v_k[2]
-                            su[n + j] = u
-                            sv[n + j] = v
-                            du_dx[n + j] = _derivative(planes, 0, u_k, u, inverse)
-                            dv_dx[n + j] = _derivative(planes, 0, v_k, v, inverse)
-                            du_dy[n + j] = _derivative(planes, 1, u_k, u, inverse)
-                            dv_dy[n + j] = _derivative(planes, 1, v_k, v, inverse)
-                        if centre:
-                            depth[y, x + j] = _depth(weights, p0, p1, p2, near, far)
-                            object_id[y, x + j] = o
-                    if centre and want_normals:
-                        _put_normals(normals, y, x, stop - x, batch, n)
-                    n += stop - x
-                    x = stop
-                continue
-            smooth = kernel == NORMALS or want_normals
-            for x in range(start, end):
-                cx = x + 0.5
-                weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
-                normal = _smooth_normal(weights, n0, n1, n2, sign) if smooth else face_normal
-                if centre:
-                    depth[y, x] = _depth(weights, p0, p1, p2, near, far)
-                    object_id[y, x] = o
-                    if want_normals:
-                        normals[y, x, 0] = normal[0]
-                        normals[y, x, 1] = normal[1]
-                        normals[y, x, 2] = normal[2]
-                if kernel == GOURAUD:
-                    r, g, b = _blend(weights, (lit[i0, back, 0], lit[i0, back, 1], lit[i0, back, 2]),
-                                     (lit[i1, back, 0], lit[i1, back, 1], lit[i1, back, 2]),
-                                     (lit[i2, back, 0], lit[i2, back, 1], lit[i2, back, 2]))
-                elif kernel == UNLIT:
-                    r, g, b = diffuse[o, 0], diffuse[o, 1], diffuse[o, 2]
-                elif kernel == NORMALS:
-                    r, g, b = 0.5 * normal[0] + 0.5, 0.5 * normal[1] + 0.5, 0.5 * normal[2] + 0.5
-                else:  # DEPTH: no other id is ever packed (Scene.pack_frame takes ids from the tables)
-                    # the window depth where the face was drawn: at the centre, or at its first sample
-                    layer = 0
-                    while vis[layer, ty, x] != f:
-                        layer += 1
-                    r = g = b = zbuf[layer, ty, x]
-                if single:
-                    _put(color, alpha, y, x, r, g, b, srgb)
-                    continue
-                w = share[x] if centre else segment_weight[k]
-                rgb[x, 0] += w * _clamp01(r)
-                rgb[x, 1] += w * _clamp01(g)
-                rgb[x, 2] += w * _clamp01(b)
-        _flush(n, batch, surface, batch_kernel, batch_object, frame)
-        _add(n, batch, column, weight, rgb, single, outputs, y, srgb)
-        if not single:
-            _write_row(buffers, frame, outputs, y)
+                plain = pixel_lit and not modulated and shadow_lights == 0
+                n = _batched_run(n, face, seg, work, frame, vertices, plain)
+            else:
+                _pixel_run(face, seg, work, frame, vertices)
+        _flush(n, batch_kernel, batch_object, work, frame, y)
+        if buffers.vis.shape[0] > 1:
+            write_row(buffers, frame, outputs, y)

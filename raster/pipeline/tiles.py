@@ -16,9 +16,10 @@ from numba import njit
 
 from .lighting import new_batch
 from .limits import TILE, TILE_SHIFT
-from .parallel import next_item
+from .parallel import next_item, run
 from .rasterize import _raster_band
-from .shading import BATCH, BandBuffers, _shade_band, new_surface
+from .layout import BandBuffers
+from .shading import BATCH, _shade_band, new_surface
 
 
 class BandScratch(NamedTuple):
@@ -102,3 +103,18 @@ def _depth_stage(counter, bins, setup, out, scratch, projection):
                     distance = (2.0 * far * near / ((far + near) - ndc * (far - near)) if perspective
                                 else 0.5 * (ndc + 1.0) * (far - near) + near)
                     out[y, x] = np.inf if ndc >= 1.0 else distance
+
+
+def draw(bins, frame, vertices, setup, outputs, scratch):
+    """Every band of tiles rasterized and shaded into `outputs` (layout.Outputs): frame is a
+    shading.Shaded, scratch a BandScratch (band_scratch) of at least as many threads as run."""
+    scratch.slot[0] = 0
+    run(_tile_stage, -(-outputs.depth.shape[0] // TILE), bins, frame, vertices, setup,
+        outputs, scratch)
+
+
+def draw_depth(bins, setup, out, scratch, projection):
+    """Every band rasterized, depth only, into out (H, W) float32: the distance along the view axis, inf
+    where nothing is drawn (a shadow map). projection = (perspective, near, far)."""
+    scratch.slot[0] = 0
+    run(_depth_stage, -(-out.shape[0] // TILE), bins, setup, out, scratch, projection)

@@ -14,7 +14,7 @@ for vertices of a kernel in kernels.VERTEX_LIT, the lit colour of both sides).
 from numba import njit
 
 from .lighting import UNSHADOWED, light_batch, new_batch, normalize
-from .parallel import next_item
+from .parallel import next_item, run
 from .kernels import GOURAUD_MOD, VERTEX_LIT
 
 # Vertices per parallel work item; a run of one object within it is lit as a batch
@@ -143,3 +143,16 @@ def _light_vertices(counter, geometry, materials, lights, vertices):
         if block >= blocks:
             break
         _light_block(block, geometry, materials, lights, vertices, batch)
+
+
+def transform(geometry, transforms, vertices):
+    """Every vertex of `geometry` to clip and eye space by this frame's `transforms`: fills `vertices`'s
+    clip, eye_position and eye_normal (a layout.Vertices of len(geometry.positions) rows)."""
+    run(_vertex_stage, -(-len(geometry.positions) // VERTEX_BLOCK), geometry, transforms, vertices)
+
+
+def light(geometry, materials, lights, vertices):
+    """The vertex-lit objects' vertices (kernels.VERTEX_LIT) lit: fills `vertices`'s lit, lit_specular,
+    lit_shadow and lit_shadow_specular for them. A frame without such objects need not call it (and
+    never compiles it)."""
+    run(_light_vertices, -(-len(geometry.positions) // VERTEX_BLOCK), geometry, materials, lights, vertices)
