@@ -17,43 +17,8 @@ CI runs the fast profile (FUZZ_EXAMPLES examples per test). A long campaign runs
 the same tests with RASTER_FUZZ_EXAMPLES set, in parts of distinct seeds, with numpy's
 RuntimeWarnings as errors (none may reach the user), e.g.
   RASTER_FUZZ_EXAMPLES=2000 python -m pytest -W error::RuntimeWarning --hypothesis-seed=1010 tests/test_fuzz.py
-The campaign was run with 2,000 examples per test: 8,000 passing examples in 2.7 minutes, no
-failure. An earlier run of the same size found a 1e-249 light direction that the reference
-normalised to zero (fixed in tests/reference.py) and fans seen edge-on, which fold over (now
-excluded by the fan test's precondition). A later run of 400 per test found a collinear face
-that snapping gave a pixel and whose depth came out NaN (now shaded at its centroid, with a
-regression test in test_hard_geometry.py); after the fix, 1,600 and then 8,000 examples
-(2,000 per test, 2 minutes) passed.
-
-Issue 9's campaign (2,000 examples per property and part, five properties, one niced process
-on a shared 2-core machine), counting only the properties that passed in each part:
-  seed 1000  8,000 passed (4 properties); arbitrary arguments failed on the test's own float32
-             cast of far = 3.4e38 (the check now rounds with numpy's warnings off)
-  seed 1001  6,000 passed (3); the same test fault, in two properties
-  seed 1002  6,000 passed (3); attributes failed on the test's bound for near = 1.2e-207, which
-             float32 rounds to 0 (now compared as float32 rounds it); reference failed once with
-             "needs 768 bytes, but only 0 bytes of memory are available" while the machine was
-             out of memory (another process), and passed when Hypothesis ran it again
-  seed 1010  10,000 passed (all 5)
-  seed 1011  4,000 passed (reference, ranges); closed fans reported a failure that was not
-             printed before the part was stopped at the time limit, and did not replay from the
-             database; it ran while another process held 23 of the machine's 24 GB (renders then
-             fail their memory check), and closed fans alone with this seed then passed 2,000
-             examples (`-k closed_fan`, 44 s)
-  seed 1020  10,000 passed (all 5), 3.9 minutes, beside seed 1021 on the other core
-  seed 1021  10,000 passed (all 5), 3.9 minutes
-  seeds 1030, 1031 at 8,000 per property: the reference property failed in both, not yet fixed:
-             1030, a flat Blinn-Phong face lying in the plane x = 0 (vertex x of 0, 2.6e-103 and
-             2.2e-313) under a point light at the origin, in that plane: n.l is a rounding error
-             whose sign the engine and the reference round apart, so 7 of 64 pixels get the
-             specular term (151) in the reference and not in the engine; 1031, a face in the plane
-             y = 0 (vertex y of 4.9e-110, 7.6e-40, 2.9e-227) seen edge-on by a camera at y = 0: one
-             pixel's depth 6.02 in the engine and 7.0 (far) in the reference, and for another such
-             face the reference's own barycentric solve fails (numpy LinAlgError: singular matrix).
-             Both are faces degenerate to within rounding (the fan test excludes edge-on fans for
-             this reason); the reference needs the same exclusion or a solve that survives them.
-That is 56,000 passing examples, not the 10^6 the issue asks for (at about 43 examples a second
-on one core, 10^6 is six and a half hours of one core).
+The campaigns run so far, seed by seed, and what each found, are logged in docs/fuzzing.md
+(the site's Fuzzing log): add each new part there.
 """
 
 import copy
