@@ -10,7 +10,22 @@ import warnings
 
 
 class RasterError(Exception):
-    """Base class of every error raster raises for bad input."""
+    """Base class of every error raster raises for bad input.
+
+    Raised at the API boundary, before any compiled code runs. Each concrete class also derives from
+    ValueError or TypeError, so ``except ValueError`` works too.
+
+    Examples
+    --------
+    >>> import raster
+    >>> try:
+    ...     raster.Mesh([(0, 0, 0), (1, 0, 0), (0, 1, 0)], [(0, 1, 3)])
+    ... except raster.RasterError as error:
+    ...     print(type(error).__name__, isinstance(error, ValueError))
+    ...     print(error)
+    MeshError True
+    Mesh faces[0][2] = 3 is out of range: expected 0 <= index < 3 (the number of positions); 1 indices are out of range
+    """
 
 
 class RasterValueError(RasterError, ValueError):
@@ -50,11 +65,19 @@ class TextureError(RasterValueError):
 
 
 class SceneFileError(RasterValueError):
-    """A scene file is missing, malformed or holds an invalid value."""
+    """A scene file is missing, malformed or holds an invalid value.
+
+    Its message lists every error found in the file, one per line ("FILE: KEY: reason"), and its
+    ``errors`` attribute holds the lines.
+    """
 
 
 class AssetWarning(UserWarning):
-    """Something a mesh file (or trimesh) holds is dropped or approximated: said once per file."""
+    """Something a mesh file (or trimesh) holds is dropped or approximated: said once per file.
+
+    A warning, not an error: the file is drawn without what it lists (``warnings.simplefilter("error",
+    raster.AssetWarning)`` makes it one).
+    """
 
 
 def warn_dropped(where, notes):

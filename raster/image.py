@@ -23,7 +23,57 @@ SAVE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp")
 
 
 class Frame:
-    """The colour, depth and object-id images of one render."""
+    """The images of one render, as plain numpy arrays, row 0 at the top.
+
+    Made by `Renderer.render`; the arrays are the frame's own (a later render does not change them).
+    A Frame shows itself in a notebook (as a PNG).
+
+    Parameters
+    ----------
+    color : numpy.ndarray
+        (H, W, 3) uint8.
+    depth : numpy.ndarray
+        (H, W) float32.
+    object_id : numpy.ndarray
+        (H, W) int32.
+    normals : numpy.ndarray, optional
+        (H, W, 3) float32, or None.
+    alpha : numpy.ndarray, optional
+        (H, W) uint8; None: 255 where `object_id` >= 0, else 0.
+
+    Attributes
+    ----------
+    color : numpy.ndarray
+        (H, W, 3) uint8: round(255 clamp(colour, 0, 1)), no gamma (sRGB-encoded when the renderer's
+        color_space is "srgb"); the average of the pixel's samples' colours, each clamped.
+    alpha : numpy.ndarray
+        (H, W) uint8: the share of the pixel's samples some face covers, round(255 share).
+    depth : numpy.ndarray
+        (H, W) float32: eye-space distance along the view axis, 0.0 where nothing was drawn.
+    object_id : numpy.ndarray
+        (H, W) int32: the index of the object seen (`Scene.add`'s return), -1 for background.
+    normals : numpy.ndarray or None
+        (H, W, 3) float32 eye-space unit normals (zero for background), or None unless asked for.
+    rgba : numpy.ndarray
+        (H, W, 4) uint8: `color` and `alpha` together.
+    width, height : int
+        The image size in pixels.
+
+    Examples
+    --------
+    >>> import raster
+    >>> scene = raster.Scene(lights=[raster.Light()])
+    >>> scene.add(raster.primitives.icosphere(2))
+    0
+    >>> camera = scene.frame()
+    >>> frame = raster.render(scene, 40, 30)
+    >>> frame.width, frame.height, frame.rgba.shape
+    (40, 30, (30, 40, 4))
+    >>> int(frame.alpha[0, 0]), int(frame.alpha[15, 20])      # background, and the sphere's centre
+    (0, 255)
+    >>> bool(frame.depth[15, 20] > 0), float(frame.depth[0, 0])
+    (True, 0.0)
+    """
 
     def __init__(self, color, depth, object_id, normals=None, alpha=None):
         self.color = color
@@ -35,21 +85,57 @@ class Frame:
 
     @property
     def rgba(self):
-        """(H, W, 4) uint8: the colour and alpha (straight colour if the renderer was made with alpha=True)."""
+        """(H, W, 4) uint8: the colour and alpha (straight colour if the renderer was made with alpha=True).
+
+        Returns
+        -------
+        numpy.ndarray
+            A new array: `color` with `alpha` as its fourth channel.
+        """
         return np.concatenate([self.color, self.alpha[:, :, None]], axis=2)
 
     @property
     def width(self):
+        """The image width in pixels."""
         return self.color.shape[1]
 
     @property
     def height(self):
+        """The image height in pixels."""
         return self.color.shape[0]
 
     def save(self, path, alpha=False):
-        """Write the colour image, whole or not at all; the format follows the suffix (SAVE_SUFFIXES).
+        """Write the colour image, whole or not at all; the format follows the suffix.
 
-        alpha=True writes RGBA, to a .png (rgba: for straight colour, render with Renderer(..., alpha=True)).
+        The image is encoded in memory and written under a temporary name, fsynced and renamed, so
+        that a failure (a full disk) leaves nothing under `path`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file to write: .png, .jpg, .jpeg or .bmp (``SAVE_SUFFIXES``).
+        alpha : bool
+            Write RGBA (`rgba`), to a .png only. For straight colour, render with
+            ``Renderer(..., alpha=True)``.
+
+        Raises
+        ------
+        RasterValueError
+            Another suffix (the supported ones are listed), `alpha` with a suffix other than .png, a NUL
+            byte in `path`.
+        RasterTypeError
+            `path` is not a str or os.PathLike of str, or `alpha` not a bool.
+        OSError
+            The file could not be written (naming `path`); nothing is left under that name.
+
+        Examples
+        --------
+        >>> import os, tempfile, raster
+        >>> frame = raster.render(raster.Scene(), 8, 8)
+        >>> folder = tempfile.mkdtemp()
+        >>> frame.save(os.path.join(folder, "out.png"), alpha=True)
+        >>> sorted(os.listdir(folder))
+        ['out.png']
         """
         from .io.output import encode_image, write_bytes
 

@@ -61,14 +61,66 @@ def _fixed(name, get):
 class Renderer:
     """Renders scenes at width x height, reusing its buffers from frame to frame.
 
-    samples: 1 (the lecture's one sample per pixel), 2, 4, 8 or 16: multisample anti-aliasing at the
-    standard sample positions (rasterize.SAMPLE_POSITIONS), each face shaded once per pixel at its
-    centre and the pixel's colour the average of its samples' (each clamped to [0, 1]). color_space: "linear" (the lecture's:
-    round(255 clamp(c))) or "srgb" (lighting in linear light, the output sRGB-encoded, diffuse textures
-    sRGB-decoded). alpha: a frame's colour for compositing: an edge pixel's colour is that of its covered
-    samples only, and background pixels are black (with frame.alpha 0); else it is the average over
-    the pixel with the background. Depth, object ids and normals are those of the pixel centre
-    whatever the samples.
+    A renderer owns its output images (a small pool: a returned Frame never changes) and scratch arrays
+    sized by the largest scene it has drawn, so rendering frame after frame allocates nothing new. Its
+    settings are fixed when it is made: make another renderer for another size or setting.
+
+    Parameters
+    ----------
+    width, height : int
+        The image size in pixels, 1 to 32,768 each (the rasterizer's fixed-point range).
+    samples : {1, 2, 4, 8, 16}
+        Samples per pixel. 1 is the lecture's one sample per pixel; more is multisample anti-aliasing
+        at the standard sample positions (``rasterize.SAMPLE_POSITIONS``): coverage and depth per
+        sample, each face shaded once per pixel at its centre, the pixel's colour the average of its
+        samples' colours, each clamped to [0, 1] first.
+    color_space : {"linear", "srgb"}
+        ``"linear"`` writes round(255 clamp(c)), the lecture's; ``"srgb"`` keeps the lighting in linear
+        light, encodes the output with the sRGB transfer function and decodes diffuse textures from sRGB.
+    alpha : bool
+        For compositing: an edge pixel's colour is that of its covered samples only, and background
+        pixels are black (``frame.alpha`` 0). Otherwise a pixel's colour is the average over the pixel,
+        background included. ``frame.alpha`` is the coverage either way.
+
+    Attributes
+    ----------
+    width, height, samples, color_space, alpha
+        The settings, read-only.
+
+    Raises
+    ------
+    RenderError
+        A size, ``samples`` or ``color_space`` out of range; a renderer whose output images cannot fit in
+        the memory available; assigning a setting after the renderer is made.
+    RasterTypeError
+        A size or ``samples`` that is not an integer, ``alpha`` that is not a bool.
+
+    See Also
+    --------
+    render : one frame with a renderer of its own.
+
+    Notes
+    -----
+    Depth, object ids and normals are those of the pixel centre whatever the samples, so turning
+    anti-aliasing on changes no AOV. A renderer may be shared by threads: each render holds it for the
+    whole frame, so renders of one renderer run one at a time (use a renderer per thread to render in
+    parallel).
+
+    Examples
+    --------
+    >>> import raster
+    >>> scene = raster.Scene(lights=[raster.Light(position=(1, 1, 1, 0))], background=(1, 1, 1))
+    >>> scene.add(raster.primitives.icosphere(2), raster.Material(diffuse=(1.0, 0.5, 0.2)))
+    0
+    >>> camera = scene.frame()          # a camera that sees the whole sphere
+    >>> renderer = raster.Renderer(64, 48, samples=4)
+    >>> frame = renderer.render(scene)
+    >>> frame.color.shape, frame.color.dtype
+    ((48, 64, 3), dtype('uint8'))
+    >>> int(frame.object_id[24, 32]), int(frame.object_id[0, 0])    # the sphere at the centre; background
+    (0, -1)
+    >>> frame.color[0, 0].tolist()                                   # the background colour, white
+    [255, 255, 255]
     """
 
     def __init__(self, width, height, samples=1, color_space="linear", alpha=False):
@@ -124,10 +176,44 @@ class Renderer:
                       for name, (shape, dtype) in columns.items()})
 
     def render(self, scene, normals=False):
-        """Draw `scene`; returns a Frame (color, depth, object_id, and normals when normals=True).
+        """Draw `scene` into a new Frame.
 
-        A renderer may be shared by threads: its renders run one at a time (each holds the
-        renderer for the whole frame), so that none overwrites another's buffers.
+        Parameters
+        ----------
+        scene : Scene
+            What to draw: its camera, lights, background and objects, as they are now.
+        normals : bool
+            Also fill ``frame.normals`` with eye-space unit normals.
+
+        Returns
+        -------
+        Frame
+            The colour, alpha, depth and object-id images (and normals when asked for), row 0 at the
+            top. Its arrays are its own: a later render does not change them.
+
+        Raises
+        ------
+        RasterTypeError
+            `scene` is not a Scene, or `normals` not a bool.
+        RasterValueError
+            The scene's coordinates in eye or clip space could exceed raster's range (10^60), or a
+            textured material's mesh has no uv.
+        RenderError
+            The buffers the scene needs would not fit in the memory available (said in bytes before
+            anything is allocated).
+
+        Examples
+        --------
+        >>> import raster
+        >>> scene = raster.Scene(lights=[raster.Light()])
+        >>> scene.add(raster.primitives.box())
+        0
+        >>> camera = scene.frame()
+        >>> frame = raster.Renderer(32, 32).render(scene, normals=True)
+        >>> frame.normals.shape, frame.normals.dtype
+        ((32, 32, 3), dtype('float32'))
+        >>> frame.normals[0, 0].tolist()        # zero where nothing was drawn
+        [0.0, 0.0, 0.0]
         """
         with self._lock:
             frame = None
@@ -136,12 +222,43 @@ class Renderer:
             return frame
 
     def stages(self, scene, normals=False):
-        """The pipeline for `scene` as [(name, run)], in order; `render` runs them all.
+        """The pipeline for `scene` as a list of (name, run) pairs, in order; `render` runs them all.
 
-        Each `run()` executes one stage on what the earlier ones left in the
-        renderer's buffers, and may be called again on its own (the benchmark
-        harness times every stage this way). The last, "tiles", rasterizes and
-        shades tile by tile and returns the Frame.
+        Each ``run()`` executes one stage on what the earlier ones left in the renderer's buffers, and
+        may be called again on its own (the benchmark harness times every stage this way). The last,
+        ``"tiles"``, rasterizes and shades tile by tile and returns the Frame.
+
+        Parameters
+        ----------
+        scene : Scene
+            The scene, packed when the stages are made.
+        normals : bool
+            As for `render`.
+
+        Returns
+        -------
+        list of (str, callable)
+            ``[("vertex", run), ("clip_setup", run), ("binning", run), ("tiles", run)]``.
+
+        Raises
+        ------
+        RenderError
+            From a ``run()``: its earlier stages have not run since, or another render of this renderer
+            came between, or the scene's shadow-casting lights changed since the stages were made.
+
+        Examples
+        --------
+        >>> import raster
+        >>> scene = raster.Scene()
+        >>> scene.add(raster.primitives.icosphere(1))
+        0
+        >>> stages = raster.Renderer(16, 16).stages(scene)
+        >>> [name for name, run in stages]
+        ['vertex', 'clip_setup', 'binning', 'tiles']
+        >>> for name, run in stages:
+        ...     result = run()
+        >>> result
+        <Frame 16x16, ... pixels drawn>
         """
         if not isinstance(scene, Scene):
             raise RasterTypeError(f"Renderer.render scene must be a raster.Scene; got {type(scene).__name__}")
@@ -255,9 +372,20 @@ class Renderer:
         return self._bands
 
     def depth_map(self, geometry, transforms, out, projection):
-        """Draw `geometry` seen by `transforms` (its clip_from_object; every face, front or back) depth only:
-        out (height, width) float32 gets the nearest surface's distance along the view axis, inf where there
-        is none; projection = (perspective, near, far) of the projection it was seen through."""
+        """Draw packed geometry depth only, every face front or back: what shadow maps are made of.
+
+        Parameters
+        ----------
+        geometry : layout.Geometry
+            Packed meshes (``Scene.pack_geometry``).
+        transforms : layout.Transforms
+            Their ``clip_from_object`` for the map's view.
+        out : numpy.ndarray
+            (height, width) float32, filled with the nearest surface's distance along the view axis,
+            inf where there is none.
+        projection : tuple
+            ``(perspective, near, far)`` of the projection the geometry was seen through.
+        """
         with self._lock:
             self._owner = None  # no stages() may continue on what this leaves in the buffers
             vertices = self._transform(geometry, transforms)
@@ -300,7 +428,40 @@ class Renderer:
 
 
 def render(scene, width, height, normals=False, samples=1, color_space="linear", alpha=False):
-    """Render `scene` once at width x height; see Renderer and Renderer.render."""
+    """Render `scene` once at width x height, with a renderer of its own.
+
+    Parameters
+    ----------
+    scene : Scene
+        What to draw.
+    width, height : int
+        The image size in pixels.
+    normals : bool
+        Also fill ``frame.normals``.
+    samples, color_space, alpha
+        As for `Renderer`.
+
+    Returns
+    -------
+    Frame
+        The rendered images.
+
+    Raises
+    ------
+    RasterError
+        What `Renderer` and `Renderer.render` raise.
+
+    See Also
+    --------
+    Renderer : keeps its buffers between frames: use one to render many.
+
+    Examples
+    --------
+    >>> import raster
+    >>> scene = raster.Scene(background=(0.0, 0.0, 1.0))
+    >>> raster.render(scene, 8, 4).color[0, 0].tolist()    # nothing added: all background
+    [0, 0, 255]
+    """
     return Renderer(width, height, samples, color_space, alpha).render(scene, normals=normals)
 
 

@@ -23,7 +23,13 @@ MAX_THREADS = 1024  # render threads of a task (Numba launches no more than NUMB
 
 
 def add_dataset_parser(commands):
-    """Add `dataset` to the subparsers `commands` of raster's parser."""
+    """Add `dataset` to the subparsers `commands` of raster's parser.
+
+    Parameters
+    ----------
+    commands : argparse._SubParsersAction
+        What ``parser.add_subparsers()`` returned.
+    """
     from ..cli.jobs import cores
     from ..cli.options import MAX_PROCESSES_PER_CORE, integer, number
     from .run import DEFAULT_CHUNK, DEFAULT_TIMEOUT
@@ -76,7 +82,19 @@ def _usage(args):
 
 
 def run_dataset(args):
-    """Run `raster dataset` with parsed `args`; returns the exit status."""
+    """Run `raster dataset` with parsed `args`.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status: 0 every image rendered, 1 some input failed, 2 nothing could start, 130 / 143
+        interrupted.
+    """
     from ..io.output import EXIT_SIGNAL, interrupts
     from .run import SINGLE_PROCESS, DatasetError, render
     from .spec import SpecError

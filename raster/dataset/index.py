@@ -81,8 +81,43 @@ def write_failures(out, failures):
 
 
 def load_index(out):
-    """OUT's index as a pandas DataFrame, a row per image (see COLUMNS); from index.parquet, or from
-    index.jsonl where pyarrow is not installed."""
+    """OUT's index as a pandas DataFrame, a row per image (see COLUMNS).
+
+    Read from index.parquet, or from index.jsonl where pyarrow is not installed.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        A folder `raster dataset` wrote.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The columns of ``COLUMNS`` in order: input, name, view, the files (image, depth,
+        depth_preview, normal, id; relative to OUT, missing for an AOV not asked for), width, height, K
+        (3x3 numpy array, OpenCV convention), world_from_camera (4x4 numpy array, OpenGL axes), near,
+        far, seed and object_names (a dict: object id -> the part's name).
+
+    Raises
+    ------
+    FileNotFoundError
+        OUT has no index (not a dataset's folder, or the run has not finished).
+
+    Examples
+    --------
+    >>> import os, tempfile, trimesh, raster.dataset
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = trimesh.creation.icosphere().export(os.path.join(folder, "ball.obj"))
+    >>> with open(os.path.join(folder, "spec.toml"), "w") as file:
+    ...     _ = file.write('[dataset]\\ninputs = ["ball.obj"]\\nwidth = 32\\nheight = 24\\n[views]\\ncount = 2\\n')
+    >>> _ = raster.dataset.render(os.path.join(folder, "spec.toml"), os.path.join(folder, "out"),
+    ...                           client="single-process")
+    >>> index = raster.dataset.load_index(os.path.join(folder, "out"))
+    >>> list(index.view), index.image[1], index.K[0].shape, index.world_from_camera[0].shape
+    ([0, 1], 'ball/0001.png', (3, 3), (4, 4))
+    >>> bool(index.depth.isna().all())      # no AOV asked for: missing
+    True
+    """
     import pandas as pd
 
     out = os.fspath(out)

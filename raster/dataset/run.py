@@ -36,11 +36,36 @@ SINGLE_PROCESS = "single-process"
 
 
 class DatasetError(RasterError):
-    """A dataset run that cannot start: Dask missing, a scheduler that does not answer."""
+    """A dataset run that cannot start: Dask missing, a scheduler that does not answer.
+
+    Also a bad argument of `render` (a chunk, workers or threads that are not positive integers) and an
+    output folder that cannot be made.
+    """
 
 
 @dataclass
 class Summary:
+    """What a dataset run did, as `render` returns it.
+
+    Attributes
+    ----------
+    rendered : int
+        Images rendered by this run.
+    skipped : int
+        Images complete before it (and left as they were).
+    failures : list of dict
+        The records of OUT/failures.jsonl: per input that failed, its ``input``, ``name``, the
+        ``views`` not rendered and the ``error`` (with ``details``, the traceback, for an internal
+        error).
+    elapsed : float
+        Seconds.
+    index : list of str
+        The index files written (index.parquet where pyarrow is installed, and index.jsonl).
+    workers : str or None
+        The cluster's shape, e.g. "2 workers x 1 thread"; None in a single process.
+    failed : int
+        Images not rendered, over every failure.
+    """
     rendered: int  # images rendered by this run
     skipped: int  # images complete before it
     failures: list  # the records of failures.jsonl
@@ -50,6 +75,7 @@ class Summary:
 
     @property
     def failed(self):
+        """Images not rendered, over every failure."""
         return sum(len(f["views"]) for f in self.failures)
 
 
@@ -199,16 +225,71 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
            progress=False):
     """Render the dataset a spec describes into the folder `out`; returns a Summary.
 
-    spec_or_path: a spec file's path (or a Spec from spec.read_spec).
-    client: a distributed.Client; None starts a LocalCluster of `workers` processes of
-    `threads_per_worker` render threads (workers x threads = this machine's cores unless given);
-    "tcp://HOST:PORT" connects to a running scheduler within `timeout` seconds; "single-process"
-    renders here, without Dask. On a cluster not started here, each task renders on
-    `threads_per_worker` threads (default 1: Dask runs a task per worker thread, a thread per core).
-    gather: the workers send the files back and this process writes them (OUT need not be shared);
-    ship_inputs: the input files' bytes go to the workers with the tasks (the inputs need not be shared).
-    progress: a progress bar (on a terminal) and notes on stderr.
-    Raises SpecError for a bad spec, DatasetError when the run cannot start.
+    A view whose files all exist and whose json holds its current recipe token is skipped (its index
+    row read back) unless `overwrite`; the rest is cut into units of `chunk` views of one input and run.
+    Every file is written whole under its own name; OUT/index.parquet, OUT/index.jsonl and
+    OUT/failures.jsonl are written at the end. The same spec and seed give byte-identical files
+    however they ran.
+
+    Parameters
+    ----------
+    spec_or_path : str, os.PathLike or Spec
+        A spec file's path, or a Spec from `read_spec`.
+    out : str or os.PathLike
+        The output folder, made if missing.
+    client : distributed.Client, str or None
+        A ``distributed.Client``; None starts a LocalCluster of `workers` processes of
+        `threads_per_worker` render threads (workers x threads = this machine's cores unless given),
+        stopped at the end; ``"tcp://HOST:PORT"`` connects to a running scheduler within `timeout`
+        seconds; ``"single-process"`` renders here, without Dask.
+    workers : int, optional
+        The LocalCluster's worker processes.
+    threads_per_worker : int, optional
+        Render threads per task. On a cluster not started here the default is 1 (Dask runs a task per
+        worker thread, a thread per core).
+    overwrite : bool
+        Render every view again.
+    gather : bool
+        The workers send the files back and this process writes them (OUT need not be shared).
+    ship_inputs : bool
+        The input files' bytes go to the workers with the tasks (the inputs need not be shared).
+    chunk : int
+        Views per task.
+    timeout : float
+        Seconds to reach a scheduler.
+    dashboard : bool
+        Serve the LocalCluster's dashboard (on 127.0.0.1).
+    progress : bool
+        A progress bar (on a terminal) and notes on stderr.
+
+    Returns
+    -------
+    Summary
+        What was rendered, skipped and failed.
+
+    Raises
+    ------
+    SpecError
+        A bad spec: every error in it, one line each.
+    DatasetError
+        The run cannot start: Dask not installed, a scheduler that does not answer, a bad argument, an
+        output folder that cannot be made.
+
+    Examples
+    --------
+    >>> import os, tempfile, trimesh, raster.dataset
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = trimesh.creation.box().export(os.path.join(folder, "box.obj"))
+    >>> with open(os.path.join(folder, "spec.toml"), "w") as file:
+    ...     _ = file.write('[dataset]\\ninputs = ["*.obj"]\\nwidth = 32\\nheight = 32\\naov = ["depth", "id"]\\n'
+    ...                    '[views]\\nkind = "orbit"\\ncount = 4\\n')
+    >>> summary = raster.dataset.render(os.path.join(folder, "spec.toml"), os.path.join(folder, "out"),
+    ...                                 client="single-process")
+    >>> summary.rendered, summary.skipped, summary.failures
+    (4, 0, [])
+    >>> raster.dataset.render(os.path.join(folder, "spec.toml"), os.path.join(folder, "out"),
+    ...                       client="single-process").skipped          # run again: all complete
+    4
     """
     from tqdm import tqdm
 

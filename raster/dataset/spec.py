@@ -58,7 +58,10 @@ DEFAULT_ELEVATION = (20.0,)
 
 
 class SpecError(SceneFileError):
-    """A dataset spec is missing, malformed or holds an invalid value; `errors` holds one line per error."""
+    """A dataset spec is missing, malformed or holds an invalid value; `errors` holds one line per error.
+
+    A SceneFileError (and so a RasterError and a ValueError).
+    """
 
 
 @dataclass(frozen=True)
@@ -101,6 +104,19 @@ class Recipe:
 
 @dataclass(frozen=True)
 class Spec:
+    """A dataset spec, read and checked (`read_spec`).
+
+    Attributes
+    ----------
+    path : str
+        The spec file.
+    inputs : tuple of SourceFile
+        Each input (its absolute ``path``, its ``key`` relative to the spec's folder, its ``name``:
+        its folder in OUT), in the order the globs list them, each once.
+    recipe : Recipe
+        Everything but the inputs that decides an image's pixels: size, AOVs, seed, background, how
+        mesh files are read, the views, the lighting and the materials.
+    """
     path: str
     inputs: tuple  # SourceFile, in the order the globs list them, each once
     recipe: Recipe
@@ -375,5 +391,34 @@ class _SpecLoader(_Loader):
 
 
 def read_spec(path):
-    """The Spec of the dataset spec file at `path`; SpecError listing every error in it."""
+    """The Spec of the dataset spec file at `path` (the module docstring lists its tables and keys).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The spec file (TOML); its inputs' globs are relative to its folder.
+
+    Returns
+    -------
+    Spec
+        Its ``inputs`` (SourceFile, in the order the globs list them, each once) and the ``recipe``
+        every image follows.
+
+    Raises
+    ------
+    SpecError
+        Every error in the file, one line each ("FILE: KEY: reason"): unknown keys (the valid ones
+        listed), wrong types, out-of-range values, a glob that matches no file.
+
+    Examples
+    --------
+    >>> import os, tempfile, raster.dataset
+    >>> folder = tempfile.mkdtemp()
+    >>> with open(os.path.join(folder, "spec.toml"), "w") as file:
+    ...     _ = file.write('[dataset]\\ninputs = ["meshes/*.obj"]\\n[views]\\ncount = 0\\n')
+    >>> raster.dataset.read_spec(os.path.join(folder, "spec.toml"))
+    Traceback (most recent call last):
+    ...
+    raster.dataset.spec.SpecError: ...
+    """
     return _SpecLoader(os.fspath(path)).load()

@@ -83,7 +83,17 @@ MAX_ERRORS = 20  # reported from one file; a file with more is likely not a scen
 
 class LoadedScene(tuple):
     """What a scene file describes: the Scene, the size to render it at, and how ([render]'s samples,
-    color_space and alpha: Renderer's arguments). It unpacks as (scene, width, height)."""
+    color_space and alpha: Renderer's arguments). It unpacks as (scene, width, height).
+
+    Attributes
+    ----------
+    scene : Scene
+        The scene.
+    width, height : int
+        ``[render]``'s size (512 x 512 unless given).
+    samples, color_space, alpha
+        ``[render]``'s Renderer settings.
+    """
 
     def __new__(cls, scene, width, height, samples=1, color_space="linear", alpha=False):
         loaded = super().__new__(cls, (scene, width, height))
@@ -95,7 +105,18 @@ class LoadedScene(tuple):
     height = property(lambda self: self[2])
 
     def renderer(self, width=None, height=None):
-        """A Renderer for the scene as the file asks (its size unless given)."""
+        """A Renderer for the scene as the file asks (its size unless given).
+
+        Parameters
+        ----------
+        width, height : int, optional
+            Another size to render at.
+
+        Returns
+        -------
+        Renderer
+            With the file's samples, color_space and alpha.
+        """
         return Renderer(width or self.width, height or self.height, samples=self.samples,
                         color_space=self.color_space, alpha=self.alpha)
 
@@ -512,5 +533,55 @@ def _rotation(axis, degrees):
 
 
 def load_scene(path):
-    """Read the scene file at `path`; returns LoadedScene(scene, width, height). See the module docstring."""
+    """Read the scene file at `path` (TOML; the module docstring lists its tables and keys).
+
+    The file mirrors the library API: each table holds the keyword arguments of one constructor, and
+    every key left out takes that constructor's default. Paths in it are relative to the file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The scene file, at most 4 MiB.
+
+    Returns
+    -------
+    LoadedScene
+        Unpacks as ``(scene, width, height)``; ``.renderer()`` makes the Renderer its ``[render]``
+        table asks for.
+
+    Raises
+    ------
+    SceneFileError
+        Every error in the file, one line each ("FILE: KEY: reason", up to 20; also in the error's
+        ``errors``): an unknown key (the valid ones listed), a wrong type, a value a constructor
+        refuses, a mesh file that cannot be read, a TOML syntax error (its line and column).
+
+    Examples
+    --------
+    >>> import os, tempfile, raster
+    >>> path = os.path.join(tempfile.mkdtemp(), "sphere.toml")
+    >>> with open(path, "w") as file:
+    ...     _ = file.write('''
+    ... [render]
+    ... width = 64
+    ... height = 48
+    ... samples = 4
+    ... [[lights]]
+    ... position = [1.0, 1.0, 1.0, 0.0]
+    ... [[objects]]
+    ... mesh = { primitive = "tetra_sphere", subdivisions = 3 }
+    ... [objects.material]
+    ... shading = "gouraud"
+    ... ''')
+    >>> loaded = raster.load_scene(path)
+    >>> scene, width, height = loaded
+    >>> width, height, scene.objects[0].material.shading, loaded.renderer().samples
+    (64, 48, 'gouraud', 4)
+    >>> with open(path, "a") as file:
+    ...     _ = file.write("shininess = 0\\n")
+    >>> raster.load_scene(path)
+    Traceback (most recent call last):
+    ...
+    raster.errors.SceneFileError: ...sphere.toml: objects[0].material.shininess: must be > 0 and at most 1e+06; got 0
+    """
     return _Loader(path).load()

@@ -45,7 +45,20 @@ from ..validate import choice
 
 
 class AssetPart(NamedTuple):
-    """One drawn piece of an asset: `scene.add(part.mesh, part.material, part.world_from_object)`."""
+    """One drawn piece of an asset: `scene.add(part.mesh, part.material, part.world_from_object)`.
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The piece's mesh (shared by every part that draws it).
+    material : Material
+        Its material: the file's, or ``Material()``; white (k_a = k_d = 1) for a part with colours and
+        no material, so that its colours are the surface's.
+    world_from_object : numpy.ndarray
+        (4, 4) float64, read-only: where the file places it.
+    name : str
+        Its name in the file (a glTF node, an OBJ material group).
+    """
     mesh: Mesh
     material: Material
     world_from_object: np.ndarray  # (4, 4) float64, read-only
@@ -55,9 +68,48 @@ class AssetPart(NamedTuple):
 def load_asset(asset, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
     """The parts of a mesh file, trimesh.Scene or trimesh.Trimesh (see the module docstring).
 
-    normals: "auto" (the file's normals, else crease normals at `crease_angle`
-    degrees), "vertex" or "face" (raster.mesh explains each).
-    Bad files raise MeshFileError naming the file and the reason.
+    glTF / GLB gives one part per node and primitive of its scene, placed by the node transforms; OBJ
+    one part per material (``usemtl``); PLY, STL and OFF one part. Each mesh carries the file's
+    normals, uv and colours, and each part its file's material.
+
+    Parameters
+    ----------
+    asset : str, os.PathLike, trimesh.Scene or trimesh.Trimesh
+        A mesh file (any format trimesh reads) or a trimesh object.
+    normals : {"auto", "vertex", "face"}
+        ``"auto"``: the file's normals, else crease normals at `crease_angle` degrees; ``"vertex"`` or
+        ``"face"`` (`Mesh.from_trimesh` explains each).
+    crease_angle : float
+        Degrees, in [0, 180].
+
+    Returns
+    -------
+    list of AssetPart
+        In the order of trimesh's scene graph.
+
+    Raises
+    ------
+    MeshFileError
+        A missing file, a folder, an unsupported suffix, a file trimesh cannot parse or holding no
+        triangles, a node graph with a cycle or a node with two parents, a file beyond the size bound;
+        the message names the file and the reason.
+    MeshError
+        An unknown `normals`, a `crease_angle` out of range.
+
+    Warns
+    -----
+    AssetWarning
+        Once per file, listing what is dropped or approximated (a PBR material as Phong, a texture
+        slot, transparency, glTF extensions, lights, cameras, animations, an unreadable texture).
+
+    Examples
+    --------
+    >>> import os, tempfile, trimesh, raster
+    >>> path = os.path.join(tempfile.mkdtemp(), "pair.glb")
+    >>> _ = trimesh.Scene({"box": trimesh.creation.box(), "ball": trimesh.creation.icosphere()}).export(path)
+    >>> parts = raster.load_asset(path)
+    >>> len(parts), sorted(len(part.mesh.faces) for part in parts)
+    (2, [12, 1280])
     """
     parts, notes, where = _load("load_asset", asset, normals, crease_angle)
     warn_dropped(where, notes)
@@ -73,6 +125,31 @@ def load_mesh(path, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
     raster.load_asset when the file holds several materials, textures or meshes
     that should stay apart (each its own material and object id): load_mesh says
     so in an AssetWarning when it merges different materials.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The mesh file.
+    normals, crease_angle
+        As `load_asset`.
+
+    Returns
+    -------
+    Mesh
+        Named after the file, its ``material`` the first part's (or None when the file declares none).
+
+    Raises
+    ------
+    MeshFileError, MeshError
+        As `load_asset`.
+
+    Examples
+    --------
+    >>> import os, tempfile, trimesh, raster
+    >>> path = os.path.join(tempfile.mkdtemp(), "ball.obj")
+    >>> _ = trimesh.creation.icosphere(subdivisions=2).export(path)
+    >>> raster.load_mesh(path).faces.shape
+    (320, 3)
     """
     parts, notes, where = _load("load_mesh", path, normals, crease_angle)
     name = os.path.splitext(os.path.basename(os.fspath(path)))[0]

@@ -160,7 +160,55 @@ class Camera:
     """A placed camera with a perspective or orthographic projection.
 
     Build one with `Camera.perspective(...)`, `Camera.orthographic(...)`, `Camera.frustum(...)`,
-    `Camera.from_pose(world_from_camera, ...)` or `Camera.from_intrinsics(fx, fy, cx, cy, ...)`.
+    `Camera.from_pose(world_from_camera, ...)` or `Camera.from_intrinsics(fx, fy, cx, cy, ...)`;
+    `Camera.framing(...)` (and `Scene.frame`) fits one to what it should see. The matrices follow
+    OpenGL: the eye looks down -z in view space, and clip space maps the view volume to [-1, 1]^3.
+
+    Parameters
+    ----------
+    projection : {"perspective", "orthographic", "frustum"}
+        The kind of projection.
+    params : mapping
+        Exactly the projection's parameters (``PARAMETERS``): perspective fovy, near, far;
+        orthographic and frustum left, right, bottom, top, near, far.
+    eye, target, up : sequence of 3 float
+        gluLookAt's: where the eye is, the point it looks at, and which way is up (not parallel to
+        target - eye).
+    aspect : float, optional
+        A perspective's width / height; None uses each render's.
+
+    Attributes
+    ----------
+    projection, params, eye, target, up, aspect
+        As given, each checked with the whole camera when assigned; ``eye``, ``target`` and ``up``
+        are read-only (3,) float64.
+    near, far : float
+        ``params["near"]`` and ``params["far"]``.
+    view_from_world : numpy.ndarray
+        (4, 4) float64: gluLookAt's matrix.
+    world_from_camera : numpy.ndarray
+        (4, 4) float64: the camera's pose, OpenGL axes.
+
+    Raises
+    ------
+    CameraError
+        eye equal to target, up zero or parallel to the view direction, fovy outside (0, 180), near <=
+        0 for a perspective, near >= far, an empty orthographic or frustum window, a view or projection
+        matrix that cannot be finite at some render size, params without exactly the projection's names.
+
+    Examples
+    --------
+    >>> import raster
+    >>> camera = raster.Camera.perspective(fovy=60.0, near=0.5, far=20.0, eye=(0, 1, 4), target=(0, 0, 0))
+    >>> camera.view_from_world.shape, camera.clip_from_view(640, 480).shape
+    ((4, 4), (4, 4))
+    >>> camera.near = 1.0          # checked with the rest of the camera
+    >>> camera.params["near"]
+    1.0
+    >>> raster.Camera.perspective(eye=(0, 0, 0), target=(0, 0, 0))
+    Traceback (most recent call last):
+    ...
+    raster.errors.CameraError: Camera eye and target must differ; both are [0.0, 0.0, 0.0]
     """
 
     def __init__(self, projection, params, eye, target, up, aspect=None):
@@ -183,14 +231,65 @@ class Camera:
                     aspect=None):
         """gluPerspective(fovy, aspect, near, far) from `eye` looking at `target`.
 
-        aspect=None uses the render's width / height.
+        Parameters
+        ----------
+        fovy : float
+            The vertical field of view in degrees, in (0, 180).
+        near, far : float
+            The clip planes' distances along the view axis, 0 < near < far.
+        eye, target, up : sequence of 3 float
+            gluLookAt's placement.
+        aspect : float, optional
+            width / height; None uses the render's.
+
+        Returns
+        -------
+        Camera
+
+        Raises
+        ------
+        CameraError
+            As `Camera`.
+
+        Examples
+        --------
+        >>> import raster
+        >>> camera = raster.Camera.perspective(fovy=90.0, near=1.0, far=10.0)
+        >>> round(float(camera.clip_from_view(100, 100)[0, 0]), 12)      # cot(fovy / 2) / aspect
+        1.0
         """
         return cls("perspective", dict(fovy=fovy, near=near, far=far), eye, target, up, aspect)
 
     @classmethod
     def orthographic(cls, left=-1.0, right=1.0, bottom=-1.0, top=1.0, near=0.1, far=100.0, eye=(0, 0, 3),
                      target=(0, 0, 0), up=(0, 1, 0)):
-        """glOrtho(left, right, bottom, top, near, far) from `eye` looking at `target`."""
+        """glOrtho(left, right, bottom, top, near, far) from `eye` looking at `target`.
+
+        Parameters
+        ----------
+        left, right, bottom, top : float
+            The view window in view-space units (left != right, bottom != top).
+        near, far : float
+            The clip planes' distances along the view axis (near < far; near may be negative).
+        eye, target, up : sequence of 3 float
+            gluLookAt's placement.
+
+        Returns
+        -------
+        Camera
+
+        Raises
+        ------
+        CameraError
+            As `Camera`.
+
+        Examples
+        --------
+        >>> import raster
+        >>> camera = raster.Camera.orthographic(-3, 3, -3, 3, -10, 10, eye=(0, 0, 1.5))
+        >>> camera.projection
+        'orthographic'
+        """
         return cls("orthographic", dict(left=left, right=right, bottom=bottom, top=top, near=near, far=far), eye,
                    target, up)
 
@@ -198,16 +297,46 @@ class Camera:
     def framing(cls, bounds_or_mesh, fovy=30.0, direction=(0.5, 0.35, 1.0), aspect=None, up=(0, 1, 0)):
         """A perspective camera whose view holds the bounding sphere of `bounds_or_mesh`.
 
-        bounds_or_mesh: a raster.Mesh, its `bounds` (2, 3), or any (N, 3) points (world space).
-        The sphere is centred on the middle of their bounding box and reaches the farthest point.
-        direction: where the eye is seen from that centre (it looks back along -direction); the
-        default is a three-quarter view from the front, right and above. The eye is placed where the
-        sphere just touches the narrower sides of the view: those of a view `aspect` (width / height)
-        wide, or, with aspect=None (the render's width / height), of a square one, so a portrait
-        render should pass its aspect. near and far enclose the sphere with 10% to spare.
+        The sphere is centred on the middle of the points' bounding box and reaches the farthest point.
+        The eye is placed where the sphere just touches the narrower sides of the view: those of a view
+        `aspect` (width / height) wide, or, with aspect=None (the render's width / height), of a square
+        one, so a portrait render should pass its aspect. near and far enclose the sphere with 10% to
+        spare. Placed near the coordinate limit (10^30), the eye goes no farther than that limit allows
+        and fovy is widened to hold the sphere.
 
-        Placed near the coordinate limit (10^30), the eye goes no farther than that limit allows
-        and fovy is widened to hold the sphere; CameraError if no camera within it can.
+        Parameters
+        ----------
+        bounds_or_mesh : Mesh or array_like
+            A raster.Mesh, its `bounds` (2, 3), or any (N, 3) points (world space).
+        fovy : float
+            Degrees, in (0, 180).
+        direction : sequence of 3 float
+            Where the eye is seen from the centre (it looks back along -direction); the default is a
+            three-quarter view from the front, right and above.
+        aspect : float, optional
+            The width / height to fit; None fits a square view and renders at each render's.
+        up : sequence of 3 float
+            The camera's up.
+
+        Returns
+        -------
+        Camera
+            A perspective camera.
+
+        Raises
+        ------
+        CameraError
+            No points, a bad `fovy`, `direction` or `aspect`, or a sphere no camera within the
+            coordinate limit can see whole.
+
+        Examples
+        --------
+        >>> import raster
+        >>> camera = raster.Camera.framing([(-1, -1, -1), (1, 1, 1)], fovy=30.0, direction=(0, 0, 1))
+        >>> camera.target.tolist()
+        [0.0, 0.0, 0.0]
+        >>> round(float(camera.eye[2]), 3)        # sqrt(3) / sin(15 degrees)
+        6.692
         """
         name = "Camera.framing"
         if isinstance(bounds_or_mesh, Mesh):
@@ -265,7 +394,30 @@ class Camera:
                 target=(0, 0, 0), up=(0, 1, 0)):
         """glFrustum(left, right, bottom, top, near, far) from `eye` looking at `target`: an off-axis perspective.
 
-        The window [left, right] x [bottom, top] is on the near plane, in view-space units.
+        Parameters
+        ----------
+        left, right, bottom, top : float
+            The window [left, right] x [bottom, top] on the near plane, in view-space units (left <
+            right, bottom < top).
+        near, far : float
+            0 < near < far.
+        eye, target, up : sequence of 3 float
+            gluLookAt's placement.
+
+        Returns
+        -------
+        Camera
+
+        Raises
+        ------
+        CameraError
+            As `Camera`.
+
+        Examples
+        --------
+        >>> import raster
+        >>> raster.Camera.frustum(-0.1, 0.3, -0.1, 0.1, 0.1, 100.0).projection
+        'frustum'
         """
         return cls("frustum", dict(left=left, right=right, bottom=bottom, top=top, near=near, far=far), eye,
                    target, up)
@@ -274,8 +426,30 @@ class Camera:
     def from_pose(cls, world_from_camera, fovy=45.0, near=0.1, far=100.0, aspect=None):
         """A perspective camera placed by a 4x4 pose (OpenGL convention: looking down -z, y up).
 
-        world_from_camera is a rigid transform, as pyrender's camera node pose; fovy in
-        degrees and aspect (None: the render's width / height) as Camera.perspective.
+        Parameters
+        ----------
+        world_from_camera : array_like
+            (4, 4) rigid transform (a rotation and a translation), as pyrender's camera node pose.
+        fovy, near, far, aspect
+            As `Camera.perspective`.
+
+        Returns
+        -------
+        Camera
+
+        Raises
+        ------
+        CameraError
+            A pose that is not rigid (its singular values and determinant are given).
+
+        Examples
+        --------
+        >>> import numpy as np, raster
+        >>> pose = np.eye(4)
+        >>> pose[:3, 3] = (0, 0, 5)          # at z = 5, looking down -z
+        >>> camera = raster.Camera.from_pose(pose)
+        >>> camera.eye.tolist(), np.allclose(camera.world_from_camera, pose)
+        ([0.0, 0.0, 5.0], True)
         """
         pose = _rigid("Camera.from_pose world_from_camera", world_from_camera)
         return cls.perspective(fovy, near, far, *_placement(pose), aspect=aspect)
@@ -285,11 +459,40 @@ class Camera:
                         convention="opencv"):
         """A pinhole camera from intrinsics in pixels (OpenCV's K, see the module docstring).
 
-        width x height is the image the intrinsics are for (render at that size, or the
-        picture is scaled to the render's). world_from_camera (identity when None) is the
-        camera's pose, its axes in `convention`: "opencv" (x right, y down, z forward) or
-        "opengl" (x right, y up, looking down -z). An off-centre principal point gives an
-        off-axis (glFrustum) projection.
+        An off-centre principal point gives an off-axis (glFrustum) projection.
+
+        Parameters
+        ----------
+        fx, fy : float
+            Focal lengths in pixels, > 0.
+        cx, cy : float
+            The principal point in pixels, the centre of the top-left pixel at (0, 0).
+        width, height : int
+            The image the intrinsics are for: render at that size (or the picture is scaled to the
+            render's).
+        near, far : float
+            0 < near < far.
+        world_from_camera : array_like, optional
+            (4, 4) rigid pose (identity when None), its axes in `convention`.
+        convention : {"opencv", "opengl"}
+            ``"opencv"``: x right, y down, z forward; ``"opengl"``: x right, y up, looking down -z.
+
+        Returns
+        -------
+        Camera
+            A ``"frustum"`` camera.
+
+        Raises
+        ------
+        CameraError
+            fx or fy <= 0, a bad size, near or far, a pose that is not rigid, an unknown `convention`.
+
+        Examples
+        --------
+        >>> import numpy as np, raster
+        >>> camera = raster.Camera.from_intrinsics(500.0, 500.0, 319.5, 239.5, 640, 480)
+        >>> np.round(camera.intrinsics(640, 480), 6).tolist()      # K back
+        [[500.0, 0.0, 319.5], [0.0, 500.0, 239.5], [0.0, 0.0, 1.0]]
         """
         name = "Camera.from_intrinsics"
         convention = choice(f"{name} convention", convention, CONVENTIONS, CameraError)
@@ -317,6 +520,11 @@ class Camera:
         """The camera's 4x4 pose in OpenGL convention (x right, y up, looking down -z); its inverse is view_from_world.
 
         The OpenCV pose (x right, y down, z forward) is world_from_camera @ diag(1, -1, -1, 1).
+
+        Returns
+        -------
+        numpy.ndarray
+            (4, 4) float64: the camera's axes and position in world space, as columns.
         """
         view_from_world = self.view_from_world
         pose = np.eye(4)
@@ -325,7 +533,30 @@ class Camera:
         return pose
 
     def intrinsics(self, width, height):
-        """The 3x3 K (OpenCV convention, pixels) of this camera rendering width x height pixels."""
+        """The 3x3 K (OpenCV convention, pixels) of this camera rendering width x height pixels.
+
+        Parameters
+        ----------
+        width, height : int
+            The render's size.
+
+        Returns
+        -------
+        numpy.ndarray
+            (3, 3) float64 ``[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]``: u = fx X / Z + cx (right),
+            v = fy Y / Z + cy (down), pixel centres at integers.
+
+        Raises
+        ------
+        CameraError
+            An orthographic camera (it has no pinhole intrinsics), or a bad size.
+
+        Examples
+        --------
+        >>> import numpy as np, raster
+        >>> np.round(raster.Camera.perspective(fovy=90.0).intrinsics(200, 100), 9).tolist()
+        [[50.0, 0.0, 99.5], [0.0, 50.0, 49.5], [0.0, 0.0, 1.0]]
+        """
         width = positive_int("Camera.intrinsics width", width, CameraError)
         height = positive_int("Camera.intrinsics height", height, CameraError)
         if self.projection == "orthographic":
@@ -338,6 +569,7 @@ class Camera:
 
     @property
     def view_from_world(self):
+        """(4, 4) float64: world space to view space, gluLookAt(eye, target, up)."""
         return _matrices(self._state, 1, 1)[0]
 
     near = property(lambda self: self.params["near"], lambda self, value: setattr(
@@ -346,11 +578,40 @@ class Camera:
         self, "params", dict(self.params, far=value)), doc="params['far']; assigned as params with it changed")
 
     def clip_from_view(self, width, height):
-        """The projection for a render of width x height pixels."""
+        """The projection for a render of width x height pixels.
+
+        Parameters
+        ----------
+        width, height : int
+            The render's size (a perspective with aspect=None uses width / height).
+
+        Returns
+        -------
+        numpy.ndarray
+            (4, 4) float64: view space to clip space (gluPerspective, glOrtho or glFrustum).
+        """
         return _matrices(self._state, width, height)[1]
 
     def orbited(self, degrees):
-        """This camera with its eye turned by `degrees` about the up axis through the target."""
+        """This camera with its eye turned by `degrees` about the up axis through the target.
+
+        Parameters
+        ----------
+        degrees : float
+            The turn, counter-clockwise seen from above (from +up).
+
+        Returns
+        -------
+        Camera
+            A new camera; this one is unchanged.
+
+        Examples
+        --------
+        >>> import numpy as np, raster
+        >>> camera = raster.Camera.perspective(eye=(0, 0, 3))
+        >>> np.round(camera.orbited(90).eye, 6).tolist()
+        [3.0, 0.0, 0.0]
+        """
         axis = self.up / np.linalg.norm(self.up)
         offset = self.eye - self.target
         angle = math.radians(degrees)

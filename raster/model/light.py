@@ -68,6 +68,57 @@ class Light(Checked):
     shadows=True: the light's diffuse and specular terms are zero where it cannot see the point
     (shadows.py: a shadow map of shadow_resolution texels a side, a cube of six for a point light,
     filtered over shadow_softness texels); its ambient term stays.
+
+    Parameters
+    ----------
+    position : sequence of 4 float
+        (x, y, z, w): w = 0 is a directional light shining from direction (x, y, z), which must not be
+        zero; w = 1 is a point light at (x, y, z).
+    ambient, diffuse, specular : sequence of 3 float
+        I_a, I_d, I_s: RGB intensities, finite and non-negative.
+    attenuation : sequence of 3 float
+        (a, b, c) of f = min(1, 1 / (a + b d + c d^2)) at distance d, point lights only; a > 0.
+    space : {"world", "camera"}
+        Where `position` lives: ``"world"`` (moved into eye space by the camera every frame) or
+        ``"camera"`` (eye space already: the light turns with the camera, like a headlight).
+    shadows : bool
+        Whether the light is blocked by the scene's faces (shadow maps); False is the lecture's local
+        lighting.
+    shadow_resolution : int
+        Texels a side of each shadow map, a power of two from 16 to 8192.
+    shadow_softness : float
+        The percentage-closer filter's radius in texels, 0 to 8 (0: a bilinear filter of the
+        comparisons).
+
+    Attributes
+    ----------
+    kind : str
+        ``"directional"`` or ``"point"``, from w.
+    position : numpy.ndarray
+        (4,) float64, read-only; the other colours and attenuation likewise (3,).
+
+    Raises
+    ------
+    LightError
+        w other than 0 or 1, a directional light with no direction, a colour or attenuation that is
+        not three finite non-negative numbers, a = 0, an unknown `space`, a shadow resolution or
+        softness out of range.
+    RasterTypeError
+        `shadows` that is not a bool, a resolution that is not an integer.
+
+    Examples
+    --------
+    >>> import raster
+    >>> sun = raster.Light(position=(-1, 0.9, -0.45, 0), shadows=True)
+    >>> sun.kind
+    'directional'
+    >>> lamp = raster.Light(position=(1.6, 3.2, 1.6, 1), diffuse=(1.0, 0.9, 0.7), attenuation=(1, 0.05, 0.01))
+    >>> lamp.kind
+    'point'
+    >>> raster.Light(position=(0, 0, 1, 0.5))
+    Traceback (most recent call last):
+    ...
+    raster.errors.LightError: Light.position w must be 0 (directional) or 1 (point); got 0.5
     """
 
     position = checked("position", _position)

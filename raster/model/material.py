@@ -51,7 +51,65 @@ def _double_sided(value):
 class Material(Checked):
     """Surface reflectances and the shading kernel that applies them.
 
-    Every attribute is checked when set, in the constructor or later.
+    Every attribute is checked when set, in the constructor or later; a refused assignment leaves the
+    material as it was.
+
+    Parameters
+    ----------
+    ambient, diffuse, specular : sequence of 3 float
+        k_a, k_d, k_s of the lighting contract: RGB reflectances, finite and non-negative.
+    shininess : float
+        The specular exponent, > 0 and at most 10^6.
+    shading : {"flat", "gouraud", "phong", "unlit", "normals", "depth"}
+        Where the lighting is evaluated: ``"flat"`` once per triangle at its centroid with its
+        geometric normal, ``"gouraud"`` at each vertex with the colour interpolated, ``"phong"`` at each
+        pixel with the position and normal interpolated; ``"unlit"`` draws k_d, ``"normals"`` the
+        eye-space normal as 0.5 n + 0.5, ``"depth"`` the window depth as grey (the names are the rows
+        of ``kernels.KERNEL_TABLE``).
+    model : {"blinn-phong", "phong"}
+        The reflection model's specular term (``kernels.REFLECTION_MODELS``).
+    double_sided : bool
+        Draw back faces too, lit with the flipped normal (else they are culled).
+    diffuse_texture : Texture, optional
+        A texture whose texel colour multiplies k_a and k_d at each point (k_s untouched), as a
+        vertex colour does; or what `Texture` takes (an image array or a file path). The mesh needs uv.
+
+    Attributes
+    ----------
+    ambient, diffuse, specular : numpy.ndarray
+        (3,) float64, read-only (assign new values).
+    shininess : float
+        The specular exponent.
+    shading, model : str
+        The kernel's and the reflection model's names.
+    double_sided : bool
+        Whether back faces are drawn.
+    diffuse_texture : Texture or None
+        The texture, made from what was given.
+
+    Raises
+    ------
+    MaterialError
+        A colour that is not three finite non-negative numbers, a shininess out of range, an unknown
+        `shading` or `model` (the valid names are listed).
+    RasterTypeError
+        `double_sided` that is not a bool.
+    TextureError
+        A `diffuse_texture` that `Texture` refuses.
+
+    Examples
+    --------
+    >>> import raster
+    >>> gold = raster.Material(ambient=(0.25, 0.2, 0.07), diffuse=(0.75, 0.6, 0.23),
+    ...                        specular=(0.63, 0.56, 0.37), shininess=51.2, shading="gouraud")
+    >>> gold.model
+    'blinn-phong'
+    >>> gold.shininess = 0
+    Traceback (most recent call last):
+    ...
+    raster.errors.MaterialError: Material.shininess must be > 0 and at most 1e+06; got 0
+    >>> gold.shininess
+    51.2
     """
 
     ambient = checked("ambient", lambda v: rgb("Material.ambient", v, MaterialError))
@@ -65,7 +123,6 @@ class Material(Checked):
 
     def __init__(self, ambient=(0.2, 0.2, 0.2), diffuse=(0.8, 0.8, 0.8), specular=(0.0, 0.0, 0.0),
                  shininess=32.0, shading="phong", model="blinn-phong", double_sided=False, diffuse_texture=None):
-        """diffuse_texture: a Texture, or what Texture() takes (an image array or file path), or None."""
         self.ambient = ambient
         self.diffuse = diffuse
         self.specular = specular

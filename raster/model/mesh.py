@@ -299,6 +299,66 @@ class Mesh:
     Empty meshes (no faces) and degenerate, zero-area faces are allowed and draw
     nothing; positions must be finite and at most MAX_VALUE (1e30) in size, uv
     finite and at most MAX_UV (2^20), colours floats in [0, 1] or uint8.
+
+    Parameters
+    ----------
+    positions : array_like
+        (N, 3) real numbers: object-space vertex positions.
+    faces : array_like
+        (M, 3) integers: indices into `positions`, counter-clockwise seen from the front (OpenGL's
+        default front face).
+    normals : array_like, optional
+        (N, 3) per-vertex normals, normalised here; None: the area-weighted average of the faces'
+        normals at each vertex.
+    uv : array_like, optional
+        (N, 2) texture coordinates, OpenGL's (v = 0 at the image's bottom row).
+    colors : array_like, optional
+        (N, 3) or (N, 4) vertex colours: floats in [0, 1] or uint8 (value / 255); RGB gets alpha 1.
+    material : Material, optional
+        The material the mesh's file declared, used by `Scene.add` when it is given none.
+    name : str, optional
+        A name, shown in messages (a file's, a glTF node's).
+
+    Attributes
+    ----------
+    positions : numpy.ndarray
+        (N, 3) float64, read-only.
+    faces : numpy.ndarray
+        (M, 3) int32, read-only.
+    normals : numpy.ndarray
+        (N, 3) float64 unit normals, read-only.
+    uv : numpy.ndarray or None
+        (N, 2) float64, read-only.
+    colors : numpy.ndarray or None
+        (N, 4) float64 RGBA in [0, 1], read-only.
+    extent : float
+        The largest absolute position component (0 when empty).
+    bounds : numpy.ndarray
+        (2, 3): the minimum and the maximum corner of the positions.
+
+    Raises
+    ------
+    RasterTypeError
+        An array of the wrong shape or dtype (faces that are not integers, colours of another integer
+        type than uint8).
+    MeshError
+        A face index out of range (face and corner named), a position, normal or uv that is not finite
+        or too large, a zero-length normal, a colour outside [0, 1], more than 2^31 - 1 vertices or
+        195,225,786 faces.
+
+    Examples
+    --------
+    >>> import raster
+    >>> square = raster.Mesh([(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)], [(0, 1, 2), (0, 2, 3)],
+    ...                      uv=[(0, 0), (1, 0), (1, 1), (0, 1)])
+    >>> square
+    <Mesh: 4 vertices, 2 faces, uv>
+    >>> square.normals[0].tolist()       # both faces are counter-clockwise seen from +z
+    [0.0, 0.0, 1.0]
+    >>> square.bounds.tolist()
+    [[0.0, 0.0, 0.0], [1.0, 1.0, 0.0]]
+    >>> square.positions.flags.writeable
+    False
     """
 
     def __init__(self, positions, faces, normals=None, uv=None, colors=None, *, material=None, name=None):
@@ -339,7 +399,13 @@ class Mesh:
 
     @property
     def bounds(self):
-        """(2, 3) array: the minimum and maximum corner of the positions (zeros when empty)."""
+        """(2, 3) array: the minimum and maximum corner of the positions (zeros when empty).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``[minimum, maximum]``, float64.
+        """
         if len(self.positions) == 0:
             return np.zeros((2, 3))
         return np.array([self.positions.min(axis=0), self.positions.max(axis=0)])
@@ -348,15 +414,50 @@ class Mesh:
     def from_trimesh(cls, tm, normals="auto", *, crease_angle=DEFAULT_CREASE_ANGLE, material=None, name=None):
         """A Mesh from a `trimesh.Trimesh`, with its texture coordinates, colours and material.
 
-        normals: "auto" (the trimesh's own vertex normals when it has them, as loaded
-        from its file, else crease normals), "vertex" or "face" (the module docstring
-        says what each does); crease_angle in degrees, for "auto".
-        The trimesh's visual gives uv (TextureVisuals), vertex or face colours
-        (ColorVisuals, or glTF's COLOR_0 beside a texture) and, unless `material`
-        is given, the material its file declared (raster.material.material_from_trimesh);
-        what cannot be carried over is said in one raster.AssetWarning.
-        `scene.add(tm)` calls this. For a trimesh.Scene, or a file of several parts, use
-        raster.load_asset.
+        The trimesh's visual gives uv (TextureVisuals), vertex or face colours (ColorVisuals, or glTF's
+        COLOR_0 beside a texture) and, unless `material` is given, the material its file declared
+        (``raster.model.material.material_from_trimesh``). ``scene.add(tm)`` calls this. For a
+        trimesh.Scene, or a file of several parts, use `raster.load_asset`.
+
+        Parameters
+        ----------
+        tm : trimesh.Trimesh
+            The mesh.
+        normals : {"auto", "vertex", "face"}
+            ``"auto"``: the trimesh's own vertex normals when it has them (as loaded from its file),
+            else crease normals; ``"vertex"``: every vertex the area-weighted average of its faces';
+            ``"face"``: every face its own normal (faceted). The module docstring says more.
+        crease_angle : float
+            Degrees, for ``"auto"``: faces meeting at a sharper angle do not share a normal.
+        material : Material, optional
+            The material to carry instead of the file's.
+        name : str, optional
+            The mesh's name.
+
+        Returns
+        -------
+        Mesh
+            The mesh, its vertices split where normals or face colours differ.
+
+        Raises
+        ------
+        RasterTypeError
+            `tm` is not a trimesh.Trimesh (a path, a trimesh.Scene, a PointCloud: what to use instead
+            is said).
+        MeshError
+            An unknown `normals` mode, a `crease_angle` outside [0, 180], or geometry Mesh refuses.
+
+        Warns
+        -----
+        AssetWarning
+            Once, listing what could not be carried over.
+
+        Examples
+        --------
+        >>> import trimesh, raster
+        >>> mesh = raster.Mesh.from_trimesh(trimesh.creation.box(), normals="auto")
+        >>> len(mesh.faces), len(mesh.positions)     # the corners split at the 90-degree edges
+        (12, 24)
         """
         notes = []
         mesh = convert_trimesh(cls, tm, normals, crease_angle, material, name, notes)

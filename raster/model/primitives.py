@@ -99,8 +99,34 @@ def _sphere_normals(name, positions, faces, normals):
 def tetra_sphere(subdivisions=3, normals="true"):
     """The lecture's unit sphere: a tetrahedron subdivided `subdivisions` times (4 * 4^n faces).
 
-    normals="true": n = p at every vertex (the sphere's true normals, ShadedSphere1/2).
-    normals="face": every triangle its own normal (a faceted sphere, ShadedSphere3/4).
+    Angel's ShadedSphere examples: each face split into four, every new vertex pushed out to the unit
+    sphere.
+
+    Parameters
+    ----------
+    subdivisions : int
+        0 to 10.
+    normals : {"true", "face"}
+        ``"true"``: n = p at every vertex (the sphere's true normals, ShadedSphere1/2); ``"face"``:
+        every triangle its own normal (a faceted sphere, ShadedSphere3/4).
+
+    Returns
+    -------
+    Mesh
+        Centred on the origin, faces counter-clockwise seen from outside.
+
+    Raises
+    ------
+    MeshError
+        `subdivisions` out of range, an unknown `normals`.
+
+    Examples
+    --------
+    >>> import raster
+    >>> raster.primitives.tetra_sphere(3)
+    <Mesh: 130 vertices, 256 faces>
+    >>> raster.primitives.tetra_sphere(3, normals="face")    # three vertices of its own per face
+    <Mesh: 768 vertices, 256 faces>
     """
     subdivisions = _non_negative_int("tetra_sphere subdivisions", subdivisions)
     if subdivisions > 10:
@@ -118,7 +144,31 @@ def tetra_sphere(subdivisions=3, normals="true"):
 
 
 def icosphere(subdivisions=3, normals="true"):
-    """A unit sphere from a subdivided icosahedron (20 * 4^n faces)."""
+    """A unit sphere from a subdivided icosahedron (20 * 4^n faces).
+
+    Parameters
+    ----------
+    subdivisions : int
+        0 to 9.
+    normals : {"true", "face"}
+        As `tetra_sphere`.
+
+    Returns
+    -------
+    Mesh
+        Centred on the origin, faces counter-clockwise seen from outside.
+
+    Raises
+    ------
+    MeshError
+        `subdivisions` out of range, an unknown `normals`.
+
+    Examples
+    --------
+    >>> import raster
+    >>> raster.primitives.icosphere(2)
+    <Mesh: 162 vertices, 320 faces>
+    """
     subdivisions = _non_negative_int("icosphere subdivisions", subdivisions)
     if subdivisions > 9:
         raise MeshError(f"icosphere subdivisions must be <= 9 (20 * 4^9 faces); got {subdivisions}")
@@ -134,7 +184,33 @@ def icosphere(subdivisions=3, normals="true"):
 
 
 def uv_sphere(rings=16, segments=32, normals="true"):
-    """A unit sphere of `rings` latitude bands and `segments` longitude slices."""
+    """A unit sphere of `rings` latitude bands and `segments` longitude slices.
+
+    Parameters
+    ----------
+    rings : int
+        At least 2.
+    segments : int
+        At least 3.
+    normals : {"true", "face"}
+        As `tetra_sphere`.
+
+    Returns
+    -------
+    Mesh
+        2 segments (rings - 1) faces about the y axis, its poles at y = +1 and -1.
+
+    Raises
+    ------
+    MeshError
+        Too few rings or segments, or more faces than a mesh may hold or memory can build.
+
+    Examples
+    --------
+    >>> import raster
+    >>> raster.primitives.uv_sphere(rings=4, segments=8)
+    <Mesh: 26 vertices, 48 faces>
+    """
     rings = positive_int("uv_sphere rings", rings, MeshError)
     segments = positive_int("uv_sphere segments", segments, MeshError)
     if rings < 2 or segments < 3:
@@ -161,7 +237,29 @@ def uv_sphere(rings=16, segments=32, normals="true"):
 
 
 def box(size=(1.0, 1.0, 1.0)):
-    """An axis-aligned box with sides `size`, each face flat (12 triangles, each with its own 3 vertices)."""
+    """An axis-aligned box with sides `size`, each face flat (12 triangles, each with its own 3 vertices).
+
+    Parameters
+    ----------
+    size : sequence of 3 float
+        The sides along x, y and z, positive.
+
+    Returns
+    -------
+    Mesh
+        Centred on the origin.
+
+    Raises
+    ------
+    MeshError
+        A side that is not positive.
+
+    Examples
+    --------
+    >>> import raster
+    >>> raster.primitives.box((2, 0.1, 2)).bounds.tolist()
+    [[-1.0, -0.05, -1.0], [1.0, 0.05, 1.0]]
+    """
     half = vector("box size", size, 3, MeshError) / 2.0
     if not np.all(half > 0):
         raise MeshError(f"box size must be three positive numbers; got {size!r}")
@@ -180,7 +278,33 @@ def box(size=(1.0, 1.0, 1.0)):
 
 
 def plane(size=(2.0, 2.0), divisions=(1, 1)):
-    """A flat grid in the xz-plane facing +y, `size` wide, cut into `divisions` quads."""
+    """A flat grid in the xz-plane facing +y, `size` wide, cut into `divisions` quads.
+
+    Parameters
+    ----------
+    size : sequence of 2 float
+        Its extent along x and z, positive.
+    divisions : sequence of 2 int
+        Quads along x and z (two triangles each).
+
+    Returns
+    -------
+    Mesh
+        Centred on the origin, every normal +y.
+
+    Raises
+    ------
+    MeshError
+        A size that is not positive, or more faces than a mesh may hold or memory can build.
+    RasterTypeError
+        `divisions` that are not two integers.
+
+    Examples
+    --------
+    >>> import raster
+    >>> raster.primitives.plane((10, 10), divisions=(4, 2))
+    <Mesh: 15 vertices, 16 faces>
+    """
     width, depth = vector("plane size", size, 2, MeshError)
     if not (width > 0 and depth > 0):
         raise MeshError(f"plane size must be two positive numbers; got {size!r}")
@@ -199,7 +323,33 @@ def plane(size=(2.0, 2.0), divisions=(1, 1)):
 
 
 def torus(major_radius=1.0, minor_radius=0.35, major_segments=48, minor_segments=24):
-    """A torus around the y axis with smooth (true) normals."""
+    """A torus around the y axis with smooth (true) normals.
+
+    Parameters
+    ----------
+    major_radius : float
+        The distance from the centre to the middle of the tube.
+    minor_radius : float
+        The tube's radius, 0 < minor_radius < major_radius.
+    major_segments, minor_segments : int
+        Segments around the ring and around the tube, at least 3 each.
+
+    Returns
+    -------
+    Mesh
+        2 major_segments minor_segments faces, centred on the origin.
+
+    Raises
+    ------
+    MeshError
+        Radii or segments out of range, or more faces than a mesh may hold or memory can build.
+
+    Examples
+    --------
+    >>> import raster
+    >>> raster.primitives.torus(major_segments=8, minor_segments=4)
+    <Mesh: 32 vertices, 64 faces>
+    """
     big = real("torus major_radius", major_radius, MeshError)
     small = real("torus minor_radius", minor_radius, MeshError)
     n_major = positive_int("torus major_segments", major_segments, MeshError)

@@ -92,7 +92,58 @@ def _restored_scene(cls, camera, lights, background, objects):
 
 
 class Scene:
-    """What to draw: a camera, lights, a background colour and objects (see `add`)."""
+    """What to draw: a camera, lights, a background colour and objects drawn in the order added.
+
+    Every attribute is checked when it is set, in the constructor or later; the Scene is also where
+    the renderer packs Python objects into the arrays its compiled stages read (`pack_geometry`,
+    `pack_frame`, `pack_textures`), checked again as packed.
+
+    Parameters
+    ----------
+    camera : Camera, optional
+        The camera; None is ``Camera.perspective()`` (from (0, 0, 3) looking at the origin). `frame`
+        sets one that sees everything added.
+    lights : sequence of Light
+        The lights, kept as a tuple (assign a new sequence to change them).
+    background : sequence of 3 float
+        The background colour, linear RGB in [0, 1].
+
+    Attributes
+    ----------
+    camera : Camera
+        The camera.
+    lights : tuple of Light
+        The lights.
+    background : numpy.ndarray
+        (3,) float64, read-only.
+    objects : tuple
+        The objects added, each with its ``mesh``, ``material`` and ``transform`` (world_from_object),
+        which may be assigned (and are checked when they are).
+    triangle_count : int
+        Faces over every object.
+
+    Raises
+    ------
+    RasterTypeError
+        A camera that is not a Camera, a light that is not a Light.
+    RasterValueError
+        A background that is not three numbers in [0, 1].
+
+    Examples
+    --------
+    >>> import numpy as np, raster
+    >>> scene = raster.Scene(lights=[raster.Light(position=(0, 2, 2, 1), attenuation=(1, 0.1, 0))],
+    ...                      background=(0.1, 0.1, 0.1))
+    >>> scene.add(raster.primitives.box((2, 0.1, 2)))               # a floor
+    0
+    >>> scene.add(raster.primitives.icosphere(2), raster.Material(diffuse=(0.9, 0.2, 0.2)),
+    ...           transform=np.array([[1, 0, 0, 0], [0, 1, 0, 1.05], [0, 0, 1, 0], [0, 0, 0, 1.0]]))
+    1
+    >>> len(scene.objects), scene.triangle_count
+    (2, 332)
+    >>> scene.objects[1].transform[:3, 3].tolist()
+    [0.0, 1.05, 0.0]
+    """
 
     def __init__(self, camera=None, lights=(), background=(0.0, 0.0, 0.0)):
         self.camera = Camera.perspective() if camera is None else camera
@@ -115,13 +166,40 @@ class Scene:
                                  [(o.mesh, o.material, o.transform) for o in self._objects])
 
     def add(self, mesh, material=None, transform=None):
-        """Add `mesh` drawn with `material` placed by the 4x4 `transform` (world_from_object).
+        """Add `mesh` drawn with `material`, placed by the 4x4 `transform` (world_from_object).
 
-        mesh: a raster.Mesh, or a trimesh.Trimesh (converted by Mesh.from_trimesh, with
-        its uv, colours and material; for a file or trimesh.Scene of several parts use
-        add_asset). material=None takes the mesh file's material if it had one, else
-        `Material()`. Returns the object's index, the value `Frame.object_id` reports
-        for its pixels.
+        Parameters
+        ----------
+        mesh : Mesh or trimesh.Trimesh
+            The mesh; a trimesh is converted by `Mesh.from_trimesh`, with its uv, colours and material.
+            For a file or trimesh.Scene of several parts use `add_asset`.
+        material : Material, optional
+            None takes the mesh file's material if it had one, else ``Material()``.
+        transform : array_like, optional
+            (4, 4) world_from_object, affine, invertible (condition number at most 10^12, scale within
+            [10^-30, 10^30]); None is the identity.
+
+        Returns
+        -------
+        int
+            The object's index: the value `Frame.object_id` holds for its pixels.
+
+        Raises
+        ------
+        RasterTypeError
+            `mesh` or `material` of the wrong class.
+        RasterValueError
+            A bad transform; a material with a diffuse texture on a mesh without uv; a scene beyond
+            195,225,786 faces or 2^31 - 1 vertices.
+
+        Examples
+        --------
+        >>> import numpy as np, raster
+        >>> scene = raster.Scene()
+        >>> scene.add(raster.primitives.tetra_sphere(2), transform=np.diag([1.0, 2.0, 1.0, 1.0]))
+        0
+        >>> scene.objects[0].material.shading       # Material() when none is given
+        'phong'
         """
         if not isinstance(mesh, Mesh):
             if type(mesh).__module__.split(".")[0] != "trimesh":
@@ -147,13 +225,44 @@ class Scene:
         return len(self._objects) - 1
 
     def add_asset(self, asset, transform=None, *, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
-        """Add every part of an asset, each its own object; returns their indices (a list).
+        """Add every part of an asset, each its own object in its own material.
 
-        asset: a mesh file path, a trimesh.Scene or trimesh.Trimesh (read by raster.load_asset
-        with `normals` and `crease_angle`), or a list of raster.AssetPart as load_asset returns.
-        Each part is placed by transform @ part.world_from_object (transform: world_from_asset,
-        identity when None) in its own material. Either every part is added or, on an error,
-        none is.
+        Either every part is added or, on an error, none is.
+
+        Parameters
+        ----------
+        asset : str, os.PathLike, trimesh.Scene, trimesh.Trimesh, AssetPart or list of AssetPart
+            A mesh file, or a trimesh object (read by `load_asset` with `normals` and `crease_angle`),
+            or the parts `load_asset` returned.
+        transform : array_like, optional
+            (4, 4) world_from_asset: each part is placed by ``transform @ part.world_from_object``;
+            None is the identity.
+        normals : {"auto", "vertex", "face"}
+            How a file's normals are made (`load_asset`).
+        crease_angle : float
+            Degrees, for ``normals="auto"``.
+
+        Returns
+        -------
+        list of int
+            The objects' indices, one per part, in order.
+
+        Raises
+        ------
+        MeshFileError
+            A file that cannot be read (`load_asset`).
+        RasterTypeError
+            A list holding something other than AssetPart.
+        RasterValueError
+            As `add`.
+
+        Examples
+        --------
+        >>> import trimesh, raster
+        >>> assembly = trimesh.Scene([trimesh.creation.box(), trimesh.creation.icosphere()])
+        >>> scene = raster.Scene()
+        >>> scene.add_asset(assembly)
+        [0, 1]
         """
         if isinstance(asset, AssetPart):
             parts = [asset]
@@ -176,12 +285,53 @@ class Scene:
 
     @property
     def objects(self):
-        """The objects in the order added (a tuple: add them with `add`)."""
+        """The objects in the order added (a tuple: add them with `add`).
+
+        Each has a ``mesh``, a ``material`` and a ``transform`` (world_from_object), which may be
+        assigned and are checked when they are.
+        """
         return tuple(self._objects)
 
     def frame(self, fovy=30.0, direction=(0.5, 0.35, 1.0), aspect=None, up=(0, 1, 0)):
-        """Point the camera at everything added so far: `Camera.framing` of the objects' world-space
-        vertices (each placed by its transform). Sets `scene.camera` and returns it."""
+        """Point the camera at everything added so far.
+
+        The camera is `Camera.framing` of the objects' world-space vertices (each placed by its
+        transform): a perspective camera looking at their bounding sphere from `direction`, close enough
+        that the sphere touches the narrower sides of the view, near and far just around it.
+
+        Parameters
+        ----------
+        fovy : float
+            The vertical field of view in degrees, in (0, 180).
+        direction : sequence of 3 float
+            Where the eye is, seen from the sphere's centre; the default is a three-quarter view from
+            the front, right and above.
+        aspect : float, optional
+            The width / height the view is fitted for; None uses each render's and fits a square or
+            wider image (pass it for a portrait one).
+        up : sequence of 3 float
+            The camera's up direction.
+
+        Returns
+        -------
+        Camera
+            The camera, also set as `scene.camera`.
+
+        Raises
+        ------
+        CameraError
+            No vertices to frame, a vertex beyond 10^30, or a bad `fovy`, `direction` or `aspect`.
+
+        Examples
+        --------
+        >>> import raster
+        >>> scene = raster.Scene()
+        >>> scene.add(raster.primitives.icosphere(1))
+        0
+        >>> camera = scene.frame(fovy=45.0, direction=(0, 0, 1))
+        >>> camera.target.tolist(), bool(camera.eye[2] > 1)
+        ([0.0, 0.0, 0.0], True)
+        """
         points = [o.mesh.positions @ o.transform[:3, :3].T + o.transform[:3, 3] for o in self.objects]
         points = np.concatenate(points) if points else np.zeros((0, 3))
         if len(points) == 0:
@@ -195,10 +345,23 @@ class Scene:
 
     @property
     def triangle_count(self):
+        """The number of faces over every object."""
         return sum(len(o.mesh.faces) for o in self.objects)
 
     def pack_geometry(self):
-        """The scene's meshes concatenated into a layout.Geometry; cached until an object's mesh changes."""
+        """The scene's meshes concatenated, as the compiled stages read them; cached until an object's mesh changes.
+
+        Returns
+        -------
+        layout.Geometry
+            Positions, normals, faces (offset per object), the object of each vertex and face, and uv
+            and colours when some mesh has them (raster/pipeline/layout.py).
+
+        Raises
+        ------
+        RasterValueError
+            The meshes as they are now hold more than 195,225,786 faces or 2^31 - 1 vertices.
+        """
         meshes = tuple(o.mesh for o in self.objects)
         if (self._geometry is None or len(meshes) != len(self._packed_meshes)
                 or any(a is not b for a, b in zip(meshes, self._packed_meshes))):
@@ -227,8 +390,14 @@ class Scene:
         return self._geometry
 
     def pack_textures(self):
-        """Every distinct diffuse texture of the objects' materials, as a layout.Textures; cached until the
-        set of textures changes (a Texture never changes)."""
+        """Every distinct diffuse texture of the objects' materials, packed; cached until the set of textures
+        changes (a Texture never changes).
+
+        Returns
+        -------
+        layout.Textures
+            Every texture's mipmap levels concatenated (raster/model/texture.py's layout).
+        """
         textures = self._distinct_textures()
         if self._textures is None or len(textures) != len(self._packed_textures) or any(
                 a is not b for a, b in zip(textures, self._packed_textures)):
@@ -273,7 +442,26 @@ class Scene:
         return result
 
     def pack_frame(self, width, height):
-        """This frame's matrices, materials and eye-space lights, as a layout.FrameData."""
+        """This frame's matrices, materials and eye-space lights, as the compiled stages read them.
+
+        Parameters
+        ----------
+        width, height : int
+            The render's size, for the camera's projection.
+
+        Returns
+        -------
+        layout.FrameData
+            Transforms (clip_from_object, view_from_object, normal_from_object per object), Materials
+            (names replaced by kernel and model ids, reflectances times the lights' intensities) and
+            Lights (in eye space).
+
+        Raises
+        ------
+        RasterValueError
+            An object whose eye- or clip-space coordinates could exceed 10^60, or a textured material on
+            a mesh without uv.
+        """
         view_from_world = self.camera.view_from_world
         clip_from_view = self.camera.clip_from_view(width, height)
         count = len(self.objects)

@@ -176,11 +176,52 @@ def _restored_texture(image, filter, wrap, source):
 class Texture:
     """An image, its mipmap and how it is sampled (see the module docstring); read-only once built.
 
-    image: an (H, W, 3 | 4) array (also (H, W) grey and (H, W, 2) grey + alpha) of uint8, uint16 or
-           floats in [0, 1], row 0 at the top as images are stored; a file path read with imageio
-           (PNG, JPEG, ...); a PIL image; or another Texture, whose packed levels are shared.
-    filter: "nearest", "bilinear" (both level 0 only) or "trilinear" (mipmapped).
-    wrap:   "repeat", "clamp" (to the edge texel) or "mirror" (mirrored repeat), for u and v alike.
+    Stored as 8-bit RGBA, as an OpenGL ``GL_RGBA8`` texture, and sampled as OpenGL samples it (texel
+    centres at (i + 0.5) / size, v = 0 at the image's bottom row); the mipmap is built once, each level
+    the box filter of the one before.
+
+    Parameters
+    ----------
+    image : array_like, str, os.PathLike, PIL.Image.Image or Texture
+        An (H, W, 3 | 4) array (also (H, W) grey and (H, W, 2) grey + alpha) of uint8, uint16 or
+        floats in [0, 1], row 0 at the top as images are stored; a file path read with imageio
+        (PNG, JPEG, ...); a PIL image; or another Texture, whose packed levels are shared.
+    filter : {"trilinear", "bilinear", "nearest"}
+        ``"nearest"`` is GL_NEAREST and ``"bilinear"`` GL_LINEAR, both on the full-size image;
+        ``"trilinear"`` is GL_LINEAR_MIPMAP_LINEAR.
+    wrap : {"repeat", "clamp", "mirror"}
+        GL_REPEAT, GL_CLAMP_TO_EDGE, GL_MIRRORED_REPEAT, for u and v alike.
+
+    Attributes
+    ----------
+    image : numpy.ndarray
+        Level 0, (H, W, 4) uint8, row 0 at the top.
+    width, height, level_count : int
+        Level 0's size, and the number of mipmap levels (down to 1 x 1).
+    filter, wrap : str
+        How it is sampled.
+    source : str or None
+        The file it was read from.
+    texels, level_offsets, level_shape : numpy.ndarray
+        The packed levels a kernel reads (the module docstring gives the layout).
+
+    Raises
+    ------
+    TextureError
+        A missing or unreadable file, a path that is not a regular file, a float image outside [0, 1]
+        or NaN (the texel named), a size of 0 or above 16,384, an unknown `filter` or `wrap`.
+    RasterTypeError
+        An array of the wrong shape or dtype.
+
+    Examples
+    --------
+    >>> import numpy as np, raster
+    >>> checker = np.kron([[1, 0] * 4, [0, 1] * 4] * 4, np.ones((8, 8))).astype(np.float32)
+    >>> texture = raster.Texture(checker, filter="nearest", wrap="clamp")
+    >>> texture.width, texture.height, texture.level_count     # 64 x 64: levels 64, 32, ..., 1
+    (64, 64, 7)
+    >>> texture.image[0, 0].tolist(), texture.image[0, 8].tolist()   # grey becomes RGBA
+    ([255, 255, 255, 255], [0, 0, 0, 255])
     """
 
     def __init__(self, image, filter="trilinear", wrap="repeat"):
@@ -225,18 +266,32 @@ class Texture:
 
     @property
     def level_count(self):
+        """The number of mipmap levels, down to 1 x 1."""
         return len(self._shape)
 
     @property
     def height(self):
+        """Level 0's height in texels."""
         return int(self._shape[0, 0])
 
     @property
     def width(self):
+        """Level 0's width in texels."""
         return int(self._shape[0, 1])
 
     def level(self, k):
-        """Mipmap level k as an (h, w, 4) uint8 image, row 0 at the top (a read-only view of texels)."""
+        """Mipmap level k as an image.
+
+        Parameters
+        ----------
+        k : int
+            0 (the image as given) to ``level_count - 1`` (1 x 1).
+
+        Returns
+        -------
+        numpy.ndarray
+            (h, w, 4) uint8, row 0 at the top: a read-only view of `texels`.
+        """
         height, width = (int(n) for n in self._shape[k])
         start = int(self._offsets[k])
         return self._texels[start:start + height * width].reshape(height, width, 4)[::-1]
