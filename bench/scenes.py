@@ -265,7 +265,7 @@ def copy(scene, shadows=True):
 SCENES = {"sphere": sphere, "dense": dense, "many": many, "overdraw": overdraw, "sphere_4k": sphere_4k,
           "sphere_4x": sphere, "sphere_srgb": sphere, "checker": checker, "textured": textured,
           "textured_srgb": textured, "shadows": shadows}
-# the five scenes of the README's speed table (the thread sweep's)
+# the five scenes of the speed table in docs/performance.md (the thread sweep's)
 STANDARD = ("sphere", "dense", "many", "overdraw", "sphere_4k")
 OPTIONS = {"sphere_4x": {"samples": 4}, "sphere_srgb": {"color_space": "srgb"},
            "textured_srgb": {"samples": 4, "color_space": "srgb"}}

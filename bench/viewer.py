@@ -1,4 +1,4 @@
-"""`python -m bench.viewer`: what raster view costs at 800x600 on this machine, and the README's screenshots.
+"""`python -m bench.viewer`: what raster view costs at 800x600 on this machine, and the docs' screenshots.
 
   encode   JPEG (quality 90) against PNG (zlib level 1, the viewer's; level 6, zlib's default) for the
            frames of each scene: median ms over --rounds and KiB, from raster.viewer.frames.encode's choices.
@@ -142,7 +142,7 @@ def main(argv=None):
     parser.add_argument("--height", type=int, default=600)
     parser.add_argument("--rounds", type=int, default=21, help="encodings timed per format (default 21)")
     parser.add_argument("--seconds", type=float, default=4.0, help="length of each drag (default 4)")
-    parser.add_argument("--screenshots", type=pathlib.Path, metavar="DIR", help="write the README's screenshots")
+    parser.add_argument("--screenshots", type=pathlib.Path, metavar="DIR", help="write the docs' screenshots")
     args = parser.parse_args(argv)
     names = args.scenes.split(",")
     print(f"load average before: {os.getloadavg()[0]:.2f}")

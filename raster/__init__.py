@@ -3,7 +3,8 @@
 Flat, Gouraud and Phong shading with the Phong and Blinn-Phong reflection
 models, point and directional lights with distance attenuation, computed as
 OpenGL computes them; meshes from files with their parts, materials, textures
-and vertex colours (load_asset). See README.md for the quick start and the API.
+and vertex colours (load_asset). README.md has the quick start; docs/ (an mkdocs
+site: `mkdocs build`) the guide, the API reference and the architecture.
 """
 
 from ._version import __version__

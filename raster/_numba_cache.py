@@ -46,7 +46,7 @@ PACKAGE = os.path.dirname(os.path.abspath(__file__))
 # the engine: every module holding compiled code, and what their kernels read
 ENGINE = os.path.join(PACKAGE, "pipeline")
 KEEP = 8  # cache folders kept (about 1.5 MB each): one per raster version or source tree used lately
-# The first render of a fresh install on the 2-core development machine (README, Quick start)
+# The first render of a fresh install on the 2-core development machine (docs/getting-started.md)
 COLD_COMPILE_SECONDS = 10
 _FOLDER_NAME = re.compile(r"^[0-9A-Za-z.+!_-]+-[0-9a-f]{16}$")
 

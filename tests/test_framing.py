@@ -47,7 +47,7 @@ def test_the_sphere_touches_the_narrower_sides_of_the_view(fovy, direction, widt
     half_width = math.atan(math.tan(half_height) * width / height)
     assert math.asin(radius / distance) == pytest.approx(min(half_height, half_width), rel=1e-12)
     assert camera.near < distance - radius and camera.far > distance + radius  # near and far enclose it
-    assert camera.far / camera.near < 1e5  # depth precision stays usable (README, Ranges)
+    assert camera.far / camera.near < 1e5  # depth precision stays usable (docs/errors-and-limits.md, Ranges)
 
 
 def test_a_mesh_its_bounds_and_its_points_are_all_accepted():

@@ -4,8 +4,8 @@ Determinism: a frame is bit-identical across renders, renderers, thread counts
 set at run time, and processes started with different NUMBA_NUM_THREADS.
 
 Memory: tracemalloc sees every numpy allocation; the peak a render adds beyond
-its inputs must stay under raster.pipeline.framebuffer.render_bytes, the formula the
-README states, and not far under it either (a stale formula fails both ways).
+its inputs must stay under raster.pipeline.framebuffer.render_bytes, the formula
+docs/errors-and-limits.md states, and not far under it either (a stale formula fails both ways).
 """
 
 import hashlib

@@ -1,5 +1,5 @@
 """raster.primitives refuse sizes beyond raster's limits before allocating anything: the face limit
-(limits.MAX_FACES, the README's 195,225,786) and the memory the system has available."""
+(limits.MAX_FACES, the 195,225,786 of docs/errors-and-limits.md) and the memory the system has available."""
 
 import tracemalloc
 

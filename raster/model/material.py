@@ -22,7 +22,7 @@ from ..pipeline.kernels import MODELS as MODEL_IDS, SHADINGS
 from .texture import Texture
 from ..validate import Checked, checked, choice, real, rgb, show
 
-# the names of shading.py's kernel table and lighting.py's reflection models
+# the names of kernels.py's reflection models (its KERNEL_TABLE gives SHADINGS)
 MODELS = tuple(MODEL_IDS)
 
 

@@ -11,8 +11,10 @@ and holds every level of its mipmap packed for a kernel, read-only:
   level_shape   (L, 2) int64   (height, width) of each level
   filter_id, wrap_id   int     FILTERS[filter], WRAPS[wrap]
 
-Colours are stored as 8-bit values and sampled as value / 255 (an RGBA8 texture;
-no sRGB decoding yet). An RGB image gets alpha 255, a grey one R = G = B. Floats
+Colours are stored as 8-bit values and sampled as value / 255 (an RGBA8 texture),
+or, when the Renderer's color_space is "srgb", decoded from sRGB to linear light
+first, before filtering, as a GL_SRGB8_ALPHA8 texture is (renderer.DECODE: the
+table the sampler reads). An RGB image gets alpha 255, a grey one R = G = B. Floats
 in [0, 1] are stored as round(255 v), 16-bit values as round(255 v / 65535).
 
 Mipmap levels. Level k + 1 is max(1, floor(h_k / 2)) x max(1, floor(w_k / 2))

@@ -23,8 +23,12 @@ from ..validate import positive_int
 
 BYTES_PER_PIXEL = 3 + 4 + 4 + 1  # color, depth, object_id, alpha
 NORMALS_BYTES_PER_PIXEL = 12
-# a thread's scratch: zbuf and vis of a band, TILE rows (per pixel of its width), and a batch of 512 pixels
-# (12 float64 of lighting, 15 of surface, a column each)
+# a thread's scratch: zbuf and vis of a band, TILE rows (per pixel of its width), and a batch of 512 pixels.
+# A batched pixel has 34 float64 (lighting.Batch: 12 and its visibility's last row of ones; shading.Surface:
+# 21), the band's column (int64) and weight (float64), and 7 float64 more per shadow-casting light (a
+# visibility row, Surface.shadowed and shadowed_specular, 3 each). BATCH_BYTES still counts 27 float64 and
+# one column (12 of lighting, 15 of surface, from before uv, colours and shadows): 32 KiB a thread short,
+# and 28 KiB a thread per shadow-casting light.
 BAND_BYTES_PER_COLUMN = TILE * (4 + 4)
 BATCH_BYTES = 512 * (27 * 8 + 8)
 
@@ -38,8 +42,8 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
       per thread    512 W L + 72 W + 48 W (L + 1) + 114,688 + T / 64, L = 1 + samples (1 for one
                     sample): a band's depth and visibility buffers (64 W float32 and int32 a layer,
                     a layer per sample and the centre), its row's colour, coverage and shares and
-                    segments, a batch of 512 pixels (lighting 12 and surface 15 float64, a
-                    column), a flag per tile across
+                    segments, a batch of 512 pixels (BATCH_BYTES, which undercounts the batch: see
+                    its comment), a flag per tile across
       per tile      520: per-chunk bin counts 64 x int64, bin start int64
       per vertex    256: packed positions, normals 2 x 24, object 4; clip 32, eye position 24,
                     eye normal 24, lit colours 48 and their k_s parts 48, outcode 4, snapped xy 16,

@@ -7,12 +7,13 @@ V vertices, F faces, O objects, L lights, T raster-triangle slots (F, plus a
 fan of slots for every clipped face), H x W pixels. Eye space is OpenGL's: the
 eye at the origin looking down -z.
 
-Two faults of Numba's parallel loops (0.68) shape how kernels use these: a
-tuple of tuples cannot be used in a prange body (it fails to compile), so the
-tuples here are flat; and an array of a tuple argument written in a prange body
-(`t.x[i] = v`, or after `x, y = t` before the loop) silently keeps the old
-values. So every parallel kernel is a driver, `for i in prange(n): _item(i,
-...)`, whose work item function receives the tuples whole.
+A stage's compiled kernel runs on raster's own worker threads (parallel.py, not
+Numba's prange): it is `kernel(counter, ...)`, takes work items by
+`next_item(counter)` until none are left, and receives these tuples whole, so
+that its signature names what it reads and writes and stays short
+(tests/test_pipeline.py bounds a compiled function at about ten arguments).
+Each work item writes only its own part of the outputs, so the result does not
+depend on the number of threads.
 """
 
 from typing import NamedTuple
@@ -51,8 +52,8 @@ class Transforms(NamedTuple):
 
 
 class Materials(NamedTuple):
-    """One row per object: its Material, names replaced by the ids of shading.py's and lighting.py's
-    tables, and its reflectances multiplied by this frame's lights' intensities."""
+    """One row per object: its Material, names replaced by the ids of kernels.py's tables (KERNEL_TABLE,
+    REFLECTION_MODELS), and its reflectances multiplied by this frame's lights' intensities."""
     ambient: np.ndarray       # (O, 3)    float64  k_a
     diffuse: np.ndarray       # (O, 3)    float64  k_d
     specular: np.ndarray      # (O, 3)    float64  k_s

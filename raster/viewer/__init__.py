@@ -9,9 +9,14 @@
   command.py      `raster view` on the command line
   static/         index.html, viewer.js, viewer.css: the page, no build step, nothing from the network
 
-Built on raster's public API only (Scene, Renderer, Camera, Light, Material,
-primitives, load_scene, load_mesh). Importing this package is cheap: aiohttp
-is imported when the server is.
+Built on raster's public API (Scene, Renderer, Camera, Light, Material, Mesh,
+primitives, load_scene, load_mesh, the errors) and a few internals: the kernel
+and reflection-model names of raster.pipeline.kernels (the protocol's choices),
+raster.io.scenefile.PRIMITIVES (the primitive names INPUT may be),
+raster.io.inputs.read_input and raster.pipeline.limits.MAX_SCENE_FILE_BYTES (a
+scene file read as `raster render` reads it) and raster.cli.options.integer
+(the command's number options). Importing this package is cheap: aiohttp is
+imported when the server is.
 """
 
 from .command import add_view_parser, run_view

@@ -13,8 +13,8 @@ size. `render(spec)` returns a raster.Frame; `shown(frame, aov)` the
 
 `encode(image, fmt)`: "jpeg" (quality JPEG_QUALITY) for frames while the user
 drags, "png" (zlib level PNG_LEVEL, lossless) once the view is still and for
-saved images. At 800x600 JPEG costs a fraction of PNG's encoding time (README,
-Viewer: `python -m bench.viewer`).
+saved images. At 800x600 JPEG costs a fraction of PNG's encoding time (docs/viewer.md,
+Interactive first: `python -m bench.viewer`).
 """
 
 import io
