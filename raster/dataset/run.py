@@ -65,6 +65,20 @@ class Summary:
         The cluster's shape, e.g. "2 workers x 1 thread"; None in a single process.
     failed : int
         Images not rendered, over every failure.
+
+    Examples
+    --------
+    >>> import os, tempfile, trimesh, raster.dataset
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = trimesh.creation.box().export(os.path.join(folder, "box.obj"))
+    >>> with open(os.path.join(folder, "spec.toml"), "w") as file:
+    ...     _ = file.write('[dataset]\\ninputs = ["box.obj", "*.ply"]\\nwidth = 16\\nheight = 16\\n[views]\\ncount = 2\\n')
+    >>> with open(os.path.join(folder, "broken.ply"), "w") as file:
+    ...     _ = file.write("not a mesh")
+    >>> summary = raster.dataset.render(os.path.join(folder, "spec.toml"), os.path.join(folder, "out"),
+    ...                                 client="single-process")
+    >>> summary.rendered, summary.failed, [failure["name"] for failure in summary.failures]
+    (2, 2, ['broken'])
     """
     rendered: int  # images rendered by this run
     skipped: int  # images complete before it

@@ -116,6 +116,18 @@ class Spec:
     recipe : Recipe
         Everything but the inputs that decides an image's pixels: size, AOVs, seed, background, how
         mesh files are read, the views, the lighting and the materials.
+
+    Examples
+    --------
+    >>> import os, tempfile, trimesh, raster.dataset
+    >>> folder = tempfile.mkdtemp()
+    >>> for name in ("b.obj", "a.obj"):
+    ...     _ = trimesh.creation.box().export(os.path.join(folder, name))
+    >>> with open(os.path.join(folder, "spec.toml"), "w") as file:
+    ...     _ = file.write('[dataset]\\ninputs = ["*.obj"]\\naov = ["id"]\\n[views]\\ncount = 6\\n')
+    >>> spec = raster.dataset.read_spec(os.path.join(folder, "spec.toml"))
+    >>> [source.key for source in spec.inputs], spec.recipe.width, spec.recipe.aovs, spec.recipe.views.count
+    (['a.obj', 'b.obj'], 256, ('id',), 6)
     """
     path: str
     inputs: tuple  # SourceFile, in the order the globs list them, each once

@@ -58,6 +58,18 @@ class AssetPart(NamedTuple):
         (4, 4) float64, read-only: where the file places it.
     name : str
         Its name in the file (a glTF node, an OBJ material group).
+
+    Examples
+    --------
+    >>> import numpy as np, trimesh, raster
+    >>> moved = trimesh.Scene()
+    >>> _ = moved.add_geometry(trimesh.creation.box(), node_name="crate", transform=np.diag([1.0, 1.0, 1.0, 1.0]))
+    >>> (part,) = raster.load_asset(moved)
+    >>> part.name, part.world_from_object.shape
+    ('crate', (4, 4))
+    >>> scene = raster.Scene()
+    >>> scene.add(part.mesh, part.material, part.world_from_object)
+    0
     """
     mesh: Mesh
     material: Material
