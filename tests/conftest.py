@@ -33,7 +33,10 @@ def compare_to_reference(frame, ref):
     reference says an exact answer is undecidable (a rounding-boundary depth
     tie) and, for clipped triangles, on the edge pixels of the visible faces
     next to a clipped one. Where both drew the same object, colour, depth and
-    (when rendered) normals must agree within the tolerances above.
+    (when rendered) normals must agree within the tolerances above, except
+    where the reference says the colour and normal are undecided (a face seen
+    edge-on, a light in the surface's plane); a face seen edge-on may write
+    any depth within its corners' (reference.render's depth_low, depth_high).
     """
     assert frame.color.shape == ref.color.shape
     ref_drawn = ref.object_id >= 0
@@ -51,14 +54,16 @@ def compare_to_reference(frame, ref):
 
     same = (frame.object_id == ref.object_id) & ~ref.ambiguous
     colour_error = np.abs(frame.color.astype(int) - ref.color.astype(int)).max(axis=2)
-    bad = same & (colour_error > np.where(ref_drawn, COLOUR_TOL, 0))
+    bad = same & ~ref.undecided & (colour_error > np.where(ref_drawn, COLOUR_TOL, 0))
     assert not bad.any(), (
         f"{bad.sum()} pixels differ in colour by more than {COLOUR_TOL}, e.g. (row, col) {_where(bad)}: "
         f"engine {[frame.color[p].tolist() for p in _where(bad)]}, "
         f"reference {[ref.color[p].tolist() for p in _where(bad)]}")
 
     both = same & ref_drawn
-    depth_ok = np.isclose(frame.depth, ref.depth, rtol=DEPTH_RTOL, atol=DEPTH_ATOL)
+    depth_ok = (np.isclose(frame.depth, ref.depth, rtol=DEPTH_RTOL, atol=DEPTH_ATOL)
+                | ((frame.depth >= ref.depth_low * (1 - DEPTH_RTOL) - DEPTH_ATOL)
+                   & (frame.depth <= ref.depth_high * (1 + DEPTH_RTOL) + DEPTH_ATOL)))
     bad = (both & ~depth_ok) | (~ref_drawn & same & (frame.depth != 0))
     assert not bad.any(), (
         f"{bad.sum()} pixels differ in depth, e.g. {_where(bad)}: engine {[float(frame.depth[p]) for p in _where(bad)]}, "
@@ -66,7 +71,7 @@ def compare_to_reference(frame, ref):
 
     if frame.normals is not None:
         normal_error = np.abs(frame.normals - ref.normals).max(axis=2)
-        bad = same & (normal_error > NORMAL_ATOL)
+        bad = same & ~ref.undecided & (normal_error > NORMAL_ATOL)
         assert not bad.any(), (
             f"{bad.sum()} pixels differ in normal, e.g. {_where(bad)}: "
             f"engine {[frame.normals[p].tolist() for p in _where(bad)]}, "

@@ -17,8 +17,14 @@ numpy, one triangle at a time over its pixel bounding box:
 
 The result also says which pixels an exact comparison cannot speak for:
 `ambiguous` (two fragments compete and one's float32 depth sits on a rounding
-boundary) and `clipped` (a clipped triangle was there, whose exact coverage
-depends on the engine's clipped vertex positions).
+boundary), `clipped` (a clipped triangle was there, whose exact coverage
+depends on the engine's clipped vertex positions) and `undecided` (the colour
+and normal are a rounding error's: a face seen edge-on, its plane through the
+eye, or a light in the surface's plane, its n.l within rounding of 0). A face
+seen edge-on still has its coverage decided (snapping is exact), and its
+depth may be any within [depth_low, depth_high], its corners' depths clamped
+to [near, far]: the ray through a pixel lies in its plane and meets it along
+a segment (tests/tolerances.py's EDGE_ON_SLACK).
 """
 
 import math
@@ -27,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from raster.pipeline.kernels import MODULATED_KERNELS
-from tolerances import ROUNDING_SLACK
+from tolerances import EDGE_ON_SLACK, LIGHT_GATE_SLACK, ROUNDING_SLACK
 
 # the kernels drawn with a texture or vertex colours by their modulated variant (raster's kernel table)
 MODULATED_SHADINGS = tuple(MODULATED_KERNELS)
@@ -56,6 +62,20 @@ def eye_space_lights(scene):
     view_from_world = scene.camera.view_from_world
     return [(light.position if light.space == "camera" else view_from_world @ light.position, light)
             for light in scene.lights]
+
+
+def light_gate_undecided(points, normals, material, lights):
+    """(N,) bool: a light's n.l at a point is within rounding of 0 and the material has a specular term,
+    which counts only where n.l > 0 (LIGHT_GATE_SLACK)."""
+    points = np.atleast_2d(points)
+    normals = np.atleast_2d(normals)
+    undecided = np.zeros(len(points), dtype=bool)
+    if not np.any(np.asarray(material.specular) > 0):
+        return undecided
+    for position, _ in lights:
+        l = normalize(position[:3]) if position[3] == 0.0 else normalize(position[:3] - points)
+        undecided |= np.abs(np.sum(l * normals, axis=1)) < LIGHT_GATE_SLACK
+    return undecided
 
 
 def lighting(points, normals, material, lights):
@@ -221,6 +241,17 @@ def raster_triangles(scene, width, height, vertices=None, offset=(HALF, HALF)):
                     yield tri
 
 
+def edge_on(eye):
+    """Is the eye-space triangle `eye` (3, 3) seen edge-on: its plane within EDGE_ON_SLACK of the eye,
+    relative to its size (a zero-area triangle too)?"""
+    scale = np.max(np.abs(eye))
+    if scale == 0:
+        return True
+    corners = eye / scale  # scaled first: tiny coordinates (1e-288) would underflow in the cross product
+    normal = normalize(np.cross(corners[1] - corners[0], corners[2] - corners[0]))
+    return not normal.any() or abs(float(normal @ corners[0])) < EDGE_ON_SLACK
+
+
 def perspective_barycentrics(clip, width, height, px, py):
     """Barycentrics (N, 3) of the point of clip-space triangle `clip` (3, 4) seen at pixel positions px, py.
 
@@ -247,6 +278,9 @@ class ReferenceFrame:
     back: np.ndarray  # (H, W) bool, a back face (double-sided material) is seen
     ambiguous: np.ndarray  # (H, W) bool
     clipped: np.ndarray  # (H, W) bool
+    undecided: np.ndarray  # (H, W) bool: colour and normal a rounding error's (edge-on face, n.l ~ 0)
+    depth_low: np.ndarray  # (H, W) float64: the depth the engine may write, from depth_low
+    depth_high: np.ndarray  # (H, W) float64: to depth_high (both `depth` but for a face seen edge-on)
 
 
 def _fragile(depth):
@@ -280,7 +314,11 @@ def render(scene, width, height):
     linear = np.zeros((height, width, 3))
     linear[:] = scene.background
     depth = np.zeros((height, width))
+    depth_low = np.zeros((height, width))
+    depth_high = np.zeros((height, width))
     normals = np.zeros((height, width, 3))
+    undecided = np.zeros((height, width), dtype=bool)
+    near, far = scene.camera.near, scene.camera.far
     drawn = np.argwhere(object_id >= 0)
     keys = np.stack([object_id[tuple(drawn.T)], face_id[tuple(drawn.T)], back[tuple(drawn.T)]], axis=1)
     for key in np.unique(keys, axis=0):
@@ -290,31 +328,43 @@ def render(scene, width, height):
         material = obj.material
         index = obj.mesh.faces[f]
         sign = -1.0 if is_back else 1.0
-        lam = perspective_barycentrics(ov.clip[index], width, height, cols + 0.5, rows + 0.5)
         eye = ov.eye[index]
+        seen_edge_on = edge_on(eye)
+        # edge-on, the barycentric solve is singular: any point of the face stands for the pixel (centroid)
+        lam = (np.full((len(rows), 3), 1.0 / 3.0) if seen_edge_on
+               else perspective_barycentrics(ov.clip[index], width, height, cols + 0.5, rows + 0.5))
         points = lam @ eye
         smooth = sign * normalize(lam @ ov.normals[index])
         geometric = sign * normalize(np.cross(eye[1] - eye[0], eye[2] - eye[0]))
         if material.shading == "flat":
             colour = np.broadcast_to(lighting(eye.mean(axis=0), geometric, material, lights), points.shape)
+            gate = light_gate_undecided(eye.mean(axis=0), geometric, material, lights).any()
         elif material.shading == "gouraud":
             colour = lam @ lighting(eye, sign * ov.normals[index], material, lights)
+            gate = seen_edge_on or light_gate_undecided(eye, sign * ov.normals[index], material, lights).any()
         elif material.shading == "phong":
             colour = lighting(points, smooth, material, lights)
+            gate = seen_edge_on | light_gate_undecided(points, smooth, material, lights)
         elif material.shading == "unlit":
-            colour = np.broadcast_to(material.diffuse, points.shape)
+            colour, gate = np.broadcast_to(material.diffuse, points.shape), False
         elif material.shading == "normals":
-            colour = 0.5 * smooth + 0.5
+            colour, gate = 0.5 * smooth + 0.5, seen_edge_on
         elif material.shading == "depth":
-            colour = np.repeat(zbuf[rows, cols].astype(np.float64)[:, None], 3, axis=1)
+            colour, gate = np.repeat(zbuf[rows, cols].astype(np.float64)[:, None], 3, axis=1), False
         else:
             raise ValueError(f"reference: no shading kernel {material.shading!r}")
         linear[rows, cols] = colour
-        # clamped as the renderer clamps it: a pixel centre just past a clipped edge extrapolates beyond the range
-        depth[rows, cols] = np.clip(-points[:, 2], scene.camera.near, scene.camera.far)
+        undecided[rows, cols] = gate
+        # clamped as the renderer clamps it: a pixel centre just past a clipped edge extrapolates beyond the
+        # camera's range; and to the face's corners' depths: the engine's rule, which only edge-on faces (and a pixel's
+        # worth of extrapolation past an edge) can meet
+        corners = np.clip(-eye[:, 2], near, far)
+        depth[rows, cols] = np.clip(-points[:, 2], corners.min(), corners.max())
+        depth_low[rows, cols] = corners.min() if seen_edge_on else depth[rows, cols]
+        depth_high[rows, cols] = corners.max() if seen_edge_on else depth[rows, cols]
         normals[rows, cols] = geometric if material.shading == "flat" else smooth
     return ReferenceFrame(to_unorm8(linear), linear, depth, zbuf, object_id, face_id, normals, back,
-                          fragile & (fragments >= 2), clipped)
+                          fragile & (fragments >= 2), clipped, undecided, depth_low, depth_high)
 
 
 # ---- Textures and vertex colours ----

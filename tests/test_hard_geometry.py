@@ -384,3 +384,69 @@ def test_a_collinear_face_that_snapping_gives_a_pixel_shades_finitely():
     # shaded at the face's centroid: its depth lies between the corners' depths
     eye = (scene.camera.view_from_world @ transform @ np.column_stack([corners, np.ones(3)]).T)[2]
     assert np.all((-eye.max() <= frame.depth[drawn]) & (frame.depth[drawn] <= -eye.min()))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_faces_through_the_eye_match_the_reference_under_its_edge_on_rule(seed, assert_matches_reference):
+    # found by the fuzz campaign (seeds 1031, 4343): a face in the plane y = 0 (corner y of 4e-288, 0,
+    # 1.4e-45) seen by a camera at y = 0, rolled so that the plane projects onto a slanted line that
+    # snapping gives a pixel or two; the reference's barycentric solve is singular there. The point seen
+    # is any of a segment of the face: its depth lies between the corners' (the rule tests/reference.py
+    # states), checked here by hand as well.
+    rng = np.random.default_rng(seed)
+    drawn_any = 0
+    for _ in range(200):
+        camera = Camera.perspective(50.0, 0.375, 7.0, eye=(0.0, 0.0, 3.0), target=(rng.uniform(-1, 1), 0.0, 0.0),
+                                    up=tuple(rng.normal(size=3)))
+        corners = np.column_stack([rng.uniform(-2, 2, 3), [4e-288, 0.0, 1.4e-45], rng.uniform(-2, 2, 3)])
+        scene = Scene(camera=camera, lights=[Light(position=(1, 1, 1, 0))])
+        scene.add(Mesh(corners, [[0, 1, 2]]), Material(shading=("phong", "gouraud", "flat")[seed % 3],
+                                                       double_sided=True))
+        width, height = int(rng.integers(4, 40)), int(rng.integers(4, 40))
+        frame = Renderer(width, height).render(scene, normals=True)
+        drawn = frame.object_id == 0
+        if not drawn.any():
+            continue
+        drawn_any += 1
+        eye_depth = -(camera.view_from_world @ np.column_stack([corners, np.ones(3)]).T)[2]
+        low, high = np.clip([eye_depth.min(), eye_depth.max()], camera.near, camera.far)
+        assert np.all((low * (1 - DEPTH_RTOL) <= frame.depth[drawn]) & (frame.depth[drawn] <= high * (1 + DEPTH_RTOL)))
+        assert np.all(np.isfinite(frame.normals))
+        ref = reference.render(scene, width, height)
+        assert ref.undecided[drawn].all() or scene.objects[0].material.shading == "flat"
+        assert_matches_reference(frame, ref)
+    assert drawn_any >= 1  # the search found faces the engine draws: the check above ran
+
+
+def test_a_light_in_a_faces_plane_lights_it_with_or_without_the_specular_term(assert_matches_reference):
+    # found by the fuzz campaign (seed 1030): a flat Blinn-Phong face in the plane x = 0 (corner x of 0,
+    # 2.6e-103, 2.2e-313) under a point light at the origin, in that plane: n.l is a rounding error whose
+    # sign two float orders round apart, so the specular term may count or not. The colour is one of the
+    # two, each computed here from the lighting contract by hand.
+    corners = np.array([[0.0, -1.0, -1.0], [2.6e-103, 1.0, -1.5], [2.2e-313, 0.2, 1.0]])
+    light = Light(position=(0, 0, 0, 1), ambient=(0.1, 0.1, 0.1), diffuse=(0.5, 0.5, 0.5), specular=(1, 1, 1))
+    material = Material(shading="flat", model="blinn-phong", ambient=(0.2, 0.2, 0.2), diffuse=(0.6, 0.6, 0.6),
+                        specular=(0.6, 0.6, 0.6), shininess=1.0, double_sided=True)
+    scene = Scene(camera=Camera.perspective(60.0, 0.5, 20.0, eye=(4, 0.5, 0.2), target=(0, 0, 0), up=(0, 1, 0)),
+                  lights=[light])
+    scene.add(Mesh(corners, [[0, 1, 2]]), material)
+    frame = Renderer(32, 32).render(scene, normals=True)
+    drawn = frame.object_id == 0
+    assert drawn.sum() > 20
+    # n.l ~ 0: no diffuse; ambient 0.02; the specular term at the centroid (f = 1: attenuation 1, 0, 0)
+    centroid = corners.mean(axis=0)
+    view = scene.camera.view_from_world
+    p = (view @ np.append(centroid, 1))[:3]
+    to_light = (view @ [0, 0, 0, 1])[:3] - p
+    normal = view[:3, :3] @ np.cross(corners[1] - corners[0], corners[2] - corners[0])
+    normal /= np.linalg.norm(normal)
+    normal *= np.sign(normal @ -p)  # the side the camera sees
+    h = to_light / np.linalg.norm(to_light) - p / np.linalg.norm(p)
+    specular = 0.6 * max(normal @ (h / np.linalg.norm(h)), 0.0)
+    without, with_ = round(255 * 0.02), round(255 * (0.02 + specular))
+    assert with_ - without > 5  # the two readings are far apart: the rule decides something
+    colours = frame.color[drawn][:, 0].astype(int)
+    assert np.all((np.abs(colours - without) <= 1) | (np.abs(colours - with_) <= 1)), np.unique(colours)
+    ref = reference.render(scene, width=32, height=32)
+    assert ref.undecided[drawn].all()
+    assert_matches_reference(frame, ref)
