@@ -576,3 +576,299 @@ def test_an_output_that_is_a_file_or_bad_options_are_refused_before_anything_ren
     with pytest.raises(dataset.DatasetError, match="chunk must be a positive integer; got 0"):
         dataset.render(spec, tmp_path / "out", client="single-process", chunk=0)
     assert not list(tmp_path.glob("out/*/*.png"))
+
+
+# ---------------------------------------------------------------- nothing written outside OUT
+
+def files_under(folder):
+    return {p for p in pathlib.Path(folder).rglob("*") if p.is_file()}
+
+
+def test_clashing_inputs_above_the_spec_get_folders_inside_out(tmp_path):
+    spec_folder = tmp_path / "spec"
+    for folder in ("elsewhere", "spec/b", "spec/c"):
+        (tmp_path / folder).mkdir(parents=True)
+    write_box_obj(tmp_path / "elsewhere" / "model.obj")
+    write_box_obj(tmp_path / "spec" / "b" / "model.obj")
+    # model.obj, model.ply and model.obj.ply: the stems clash, then "model.obj" twice
+    write_box_obj(tmp_path / "spec" / "c" / "model.obj")
+    trimesh.creation.box().export(tmp_path / "spec" / "c" / "model.ply")
+    trimesh.creation.box().export(tmp_path / "spec" / "c" / "model.obj.ply")
+    (tmp_path / "spec" / "c" / "index.jsonl.ply").write_bytes((tmp_path / "spec" / "c" / "model.ply").read_bytes())
+    spec = spec_folder / "spec.toml"
+    spec.write_text('[dataset]\ninputs = ["../elsewhere/model.obj", "b/model.obj", "c/*"]\nwidth = 16\nheight = 16\n'
+                    '[views]\ncount = 1\n')
+    inputs = dataset.read_spec(spec).inputs
+    names = [s.name for s in inputs]
+    assert len(set(names)) == len(names) == 6
+    assert all(".." not in name.split("/") and not name.startswith("/") for name in names), names
+    assert names[:2] == ["elsewhere/model", "spec/b/model"]
+    assert "index.jsonl" not in names  # OUT's own index file
+    before = files_under(tmp_path)
+    out = tmp_path / "out"
+    summary = dataset.render(spec, out, client="single-process")
+    assert summary.rendered == 6 and not summary.failures
+    new = files_under(tmp_path) - before
+    assert new and all(out in p.parents for p in new), sorted(map(str, new - files_under(out)))
+    assert len(dataset.load_index(out)) == 6 and (out / "index.jsonl").is_file()
+
+
+def test_a_link_in_out_to_elsewhere_is_refused_before_anything_is_written(tmp_path, capsys):
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\nwidth = 16\nheight = 16\n[views]\ncount = 2\n")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "box").symlink_to(elsewhere)
+    with pytest.raises(dataset.DatasetError, match=r"refusing to write .*out/box/view: its folder resolves to "
+                                                  r".*elsewhere, outside"):
+        dataset.render(spec, out, client="single-process")
+    assert not list(elsewhere.iterdir())
+    assert main(["dataset", str(spec), "-o", str(out), "--single-process"]) == 2
+    assert "outside" in capsys.readouterr().err
+    # a folder deeper down linked out, and a link up out of OUT
+    (out / "box").unlink()
+    (out / "box").mkdir()
+    (out / "nested").symlink_to(tmp_path)
+    from raster.dataset import paths
+
+    assert paths.inside(str(out), "box/0000.png") == str(out / "box" / "0000.png")
+    for relative in ("nested/elsewhere/0000.png", "../elsewhere/0000.png", "box/../../x.png"):
+        with pytest.raises(dataset.DatasetError, match="outside"):
+            paths.inside(str(out), relative)
+    assert not list(elsewhere.iterdir())
+
+
+# ---------------------------------------------------------------- one run per OUT
+
+HOLD_LOCK = ("import sys; from raster.dataset import lock\n"
+             "with lock.held(sys.argv[1]):\n    print('held', flush=True)\n    sys.stdin.read()\n")
+
+
+def test_a_second_run_into_a_locked_out_is_refused_naming_the_holder(tmp_path, capsys):
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\nwidth = 16\nheight = 16\n[views]\ncount = 2\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    holder = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(out)], stdin=subprocess.PIPE,
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline() == "held\n"
+        lock_file = out / ".raster-dataset.lock"
+        record = json.loads(lock_file.read_text())
+        assert record["pid"] == holder.pid and record["host"] == socket.gethostname()
+        with pytest.raises(dataset.DatasetError) as caught:
+            dataset.render(spec, out, client="single-process")
+        message = str(caught.value)
+        assert f"pid {holder.pid} on {socket.gethostname()}" in message and str(lock_file) in message
+        assert main(["dataset", str(spec), "-o", str(out), "--single-process"]) == 2
+        err = capsys.readouterr().err
+        assert f"pid {holder.pid}" in err and "Traceback" not in err
+        assert not list(out.glob("*/*")) and not (out / "index.jsonl").exists()
+    finally:
+        holder.communicate("")
+    assert not (out / ".raster-dataset.lock").exists()  # released on the way out
+    assert dataset.render(spec, out, client="single-process").rendered == 2
+    assert not (out / ".raster-dataset.lock").exists()
+
+
+def test_a_stale_lock_of_a_dead_process_here_is_broken_and_others_are_not(tmp_path, capsys):
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\nwidth = 16\nheight = 16\n[views]\ncount = 1\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    lock_file = out / ".raster-dataset.lock"
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()  # its pid is free (and not reused within this test, as Linux counts pids up)
+    lock_file.write_text(json.dumps({"pid": dead.pid, "host": socket.gethostname(), "process_start": None,
+                                     "started": "2020-01-01 00:00:00 +0000", "command": "raster dataset"}))
+    assert main(["dataset", str(spec), "-o", str(out), "--single-process"]) == 0
+    assert f"broke the lock of pid {dead.pid}, which is no longer running" in capsys.readouterr().err
+    assert not lock_file.exists()
+    # a live pid whose start time is not the recorded one: the pid was reused, the holder is gone
+    lock_file.write_text(json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "process_start": 1,
+                                     "started": "2020-01-01 00:00:00 +0000"}))
+    assert dataset.render(spec, out, client="single-process", overwrite=True).rendered == 1
+    # another host's holder cannot be checked, and a lock that names no holder is no one's to break
+    for text, reason in ((json.dumps({"pid": dead.pid, "host": "render-node-7.example"}),
+                          f"pid {dead.pid} on render-node-7.example.*remove {lock_file}"),
+                         ("[" * 100_000, "names no holder that can be read; remove it"),
+                         ("", "names no holder")):
+        lock_file.write_text(text)
+        with pytest.raises(dataset.DatasetError, match=reason):
+            dataset.render(spec, out, client="single-process")
+        assert lock_file.read_text() == text
+
+
+# ---------------------------------------------------------------- absurd sizes
+
+def test_view_counts_beyond_the_index_are_spec_errors(tmp_path):
+    for views, error in (("count = 4000000000000", "views.count: 4,000,000,000,000 is more than the "
+                                                   "2,147,483,647 views an input may have (the index's view "
+                                                   "column is int32)"),
+                         ("count = 1073741824\nelevation = [0.0, 10.0, 20.0]",
+                          "views.count: 1,073,741,824 x 3 elevations = 3,221,225,472 views is more than"),
+                         ("kind = 'random'\ncount = 2147483648", "is more than the 2,147,483,647 views")):
+        spec = bad_spec(tmp_path, f"[dataset]\ninputs = 'meshes/*.obj'\n[views]\n{views}\n")
+        start = time.monotonic()
+        with pytest.raises(dataset.SpecError) as caught:
+            dataset.read_spec(spec)
+        assert time.monotonic() - start < 10
+        assert any(error in line for line in caught.value.errors), caught.value.errors
+
+
+def test_more_images_than_the_memory_or_the_disk_can_hold_are_refused_before_anything_runs(tmp_path, capsys):
+    from raster.pipeline.framebuffer import available_memory
+
+    out = tmp_path / "out"
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = 2000000000\n")
+    start = time.monotonic()
+    assert main(["dataset", str(spec), "-o", str(out), "--single-process"]) == 2
+    err = capsys.readouterr().err
+    assert time.monotonic() - start < 30
+    assert "2,000,000,000 images: their index rows alone need about 16,384,000,000,000 bytes of memory" in err
+    assert not out.exists()
+    # The disk: more 32768 x 32768 views with depth and ids (8.6 GB each, exactly, in .npy files alone) than
+    # tmp_path's filesystem has free, but few enough for the memory
+    disk = os.statvfs(tmp_path)
+    free = disk.f_bavail * disk.f_frsize
+    count = free // (2 * 4 * 32768 * 32768) + 1
+    assert count * 8192 < available_memory()
+    spec = bad_spec(tmp_path, f"[dataset]\ninputs = 'meshes/*.obj'\nwidth = 32768\nheight = 32768\n"
+                              f"aov = ['depth', 'id']\n[views]\ncount = {count}\n")
+    assert main(["dataset", str(spec), "-o", str(out), "--single-process"]) == 2
+    err = capsys.readouterr().err
+    assert f"{count:,} images to render need at least" in err and "bytes free" in err, err
+    assert not list(out.glob("*/*")) and not (out / ".raster-dataset.lock").exists()
+
+
+@pytest.mark.slow  # a run of a few seconds on a terminal
+def test_checking_a_large_out_shows_progress_on_a_terminal(tmp_path):
+    import pty
+
+    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\nwidth = 8\nheight = 8\n[views]\n"
+                              "count = 400000\n")
+    out = tmp_path / "out"
+    (out / "box").mkdir(parents=True)  # so that every view's files are looked for
+    leader, follower = pty.openpty()
+    process = subprocess.Popen([sys.executable, "-m", "raster", "dataset", str(spec), "-o", str(out),
+                                "--single-process"], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                               stderr=follower)
+    os.close(follower)
+    seen = b""
+    try:
+        deadline = time.monotonic() + 120
+        while b"checking OUT" not in seen and time.monotonic() < deadline:
+            try:
+                seen += os.read(leader, 4096)
+            except OSError:
+                break
+    finally:
+        process.kill()
+        process.wait()
+        os.close(leader)
+    assert b"raster dataset: checking OUT" in seen and b"view" in seen, seen[-500:]
+
+
+# ---------------------------------------------------------------- junk files
+
+@pytest.mark.parametrize("name, content, reason", [
+    ("poses.json", "[[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 1" + "0" * 400 + "], [0, 0, 0, 1]]]",
+     "poses.json: pose 0[2][3] = an integer of 401 digits is beyond the float range"),
+    ("poses.json", "[" * 100_000, "poses.json: JSON arrays nested too deeply to read"),
+    ("poses.json", "[[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 1e999], [0, 0, 0, 1]]]",
+     "poses.json: pose 0[2][3] must be finite"),
+    ("poses.json", '[[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, "5"], [0, 0, 0, 1]]]',
+     "poses.json: pose 0[2][3] must be a number; got '5' (string)"),
+    ("poses.json", "[[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 5]]]", "poses.json: pose 0 must be 4 rows of 4 numbers"),
+    ("poses.json", '{"poses": []}', "poses.json must hold a non-empty list of 4x4 matrices"),
+    ("poses.json", b"\xff\xfe[]", "poses.json is not UTF-8 text"),
+    ("poses.json", "[[1, 2", "poses.json is not JSON: Expecting"),
+    ("poses.json", "[" + "1" * 5000 + "]", "poses.json is not JSON: Exceeds the limit"),
+    ("poses.npy", "complex", "poses.npy must hold an (N, 4, 4) array of numbers (world_from_camera); got shape "
+                             "(2, 4, 4), dtype complex128"),
+    ("poses.npy", "object", "poses.npy must hold an (N, 4, 4) array of numbers"),
+    ("poses.npy", "truncated", "poses.npy holds 100 bytes of data, not the 256 its header says"),
+    ("poses.npy", "header", "poses.npy is not a .npy file numpy can read"),
+    ("poses.npy", b"not numpy at all", "poses.npy is not a .npy file numpy can read"),
+    ("missing.json", None, "views.poses: no such file: "),
+])
+def test_a_poses_file_that_is_not_poses_is_a_spec_error_naming_it(tmp_path, capsys, name, content, reason):
+    spec = bad_spec(tmp_path, f"[dataset]\ninputs = 'meshes/*.obj'\n[views]\nkind = 'poses'\nposes = '{name}'\n")
+    path = tmp_path / name
+    pose = np.eye(4)
+    pose[2, 3] = 5.0
+    if content == "complex":
+        np.save(path, np.stack([pose, pose]).astype(complex))
+    elif content == "object":
+        np.save(path, np.array([[None] * 4] * 4, dtype=object)[None], allow_pickle=True)
+    elif content in ("truncated", "header"):
+        np.save(path, np.stack([pose, pose]))  # a 128-byte header and 256 bytes of float64
+        data = path.read_bytes()
+        assert len(data) == 128 + 256
+        if content == "truncated":
+            path.write_bytes(data[:228])
+        else:
+            path.write_bytes(data.replace(b"'shape': (2, 4, 4)", b"'shape': (2, 4, (4"))
+    elif content is not None:
+        path.write_bytes(content.encode() if isinstance(content, str) else content)
+    with pytest.raises(dataset.SpecError) as caught:
+        dataset.read_spec(spec)
+    assert any(reason in line and (name in line) for line in caught.value.errors), caught.value.errors
+    assert main(["dataset", str(spec), "-o", str(tmp_path / "out"), "--single-process"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and reason in err
+
+
+def test_a_views_json_in_out_that_is_junk_is_rendered_again(corpus, tmp_path):
+    spec, reference = corpus
+    out = tmp_path / "out"
+    assert dataset.render(spec, out, client="single-process").rendered == 24
+    token = json.loads((out / "box" / "0001.json").read_text())["recipe"]
+    junk = {"0000": "[" * 100_000, "0001": json.dumps({"recipe": token, "view": 1}),  # its token, not a row
+            "0002": json.dumps({**json.loads((out / "box" / "0002.json").read_text()), "view": "two"}),
+            "0003": b"\xff" * 10}
+    for stem, text in junk.items():
+        (out / "box" / f"{stem}.json").write_bytes(text.encode() if isinstance(text, str) else text)
+    summary = dataset.render(spec, out, client="single-process")
+    assert (summary.rendered, summary.skipped) == (4, 20)
+    assert_same_tree(out, reference)
+
+
+# ---------------------------------------------------------------- globs over link loops
+
+def test_a_recursive_glob_over_link_loops_ends_and_takes_each_file_once(tmp_path):
+    meshes = tmp_path / "meshes"
+    (meshes / "sub").mkdir(parents=True)
+    write_box_obj(meshes / "box.obj")
+    write_box_obj(meshes / "sub" / "deep.obj")
+    (meshes / "a").symlink_to(".")  # two loops back to meshes: 2^40 paths for a walk that follows them
+    (meshes / "b").symlink_to(".")
+    (meshes / "sub" / "up").symlink_to("..")
+    outside = tmp_path / "linked"
+    outside.mkdir()
+    write_box_obj(outside / "far.obj")
+    (meshes / "far").symlink_to(outside)  # a link to a folder elsewhere is walked, once
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[dataset]\ninputs = ["meshes/**/*.obj", "meshes/*/*.obj"]\n[views]\ncount = 1\n')
+    program = ("import sys; from raster import dataset; "
+               "print([s.key for s in dataset.read_spec(sys.argv[1]).inputs])")
+    done = subprocess.run([sys.executable, "-c", program, str(spec)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    keys = eval(done.stdout)
+    assert sorted(keys) == ["meshes/box.obj", "meshes/far/far.obj", "meshes/sub/deep.obj"], keys
+
+
+def test_expand_matches_what_glob_matches_where_there_is_no_loop(tmp_path):
+    import glob
+
+    from raster.dataset import paths
+
+    for folder in ("a/b/c", "a/.hidden", "d", ".top"):
+        (tmp_path / folder).mkdir(parents=True)
+    for name in ("a/x.obj", "a/b/y.obj", "a/b/c/z.OBJ", "a/.hidden/h.obj", "a/.dot.obj", "d/w.glb", ".top/t.obj",
+                 "v1.ply", "v2.ply", "v10.ply"):
+        (tmp_path / name).write_text("")
+    for pattern in ("**/*.obj", "**", "a/**", "a/**/*.obj", "*/*.obj", "v?.ply", "v[0-9]*.ply", "a/.*",
+                    "**/.hidden/*", ".top/*", "a/b/y.obj", "missing/*.obj", "a/**/**/z.OBJ", "*/b"):
+        absolute = str(tmp_path / pattern)
+        files = [p for p in paths.expand(absolute) if os.path.isfile(p)]  # the inputs are the files matched
+        assert files == sorted(p for p in set(glob.glob(absolute, recursive=True)) if os.path.isfile(p)), pattern

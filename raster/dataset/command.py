@@ -7,14 +7,16 @@
 `add_dataset_parser(commands)` adds the subcommand to raster's argparse subparsers; `run_dataset(args)` runs
 it and returns the exit status: 0 every image rendered (or complete already), 1 some input failed (see
 OUT/failures.jsonl), 2 nothing could be rendered (a bad spec, Dask not installed, no scheduler at the
-address), 130 / 143 interrupted by SIGINT / SIGTERM (rerun the same command to resume). Importing this
+address, another run holding OUT's lock, more images than the memory or the disk can hold), 3 the
+scheduler was lost mid-run (the views not rendered are in OUT/failures.jsonl; rerun the same command to
+resume), 130 / 143 interrupted by SIGINT / SIGTERM (rerun the same command to resume). Importing this
 module is cheap: Dask is imported when the command runs.
 """
 
 import signal
 import sys
 
-EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_LOST = 0, 1, 2, 3
 
 
 MAX_CHUNK = 100_000  # views per task: more only delays the first results
@@ -125,6 +127,11 @@ def run_dataset(args):
         if summary.failures:
             parts.append(f"{len(summary.failures)} input{'s' if len(summary.failures) != 1 else ''} failed "
                          f"({summary.failed} image{'s' if summary.failed != 1 else ''}; see {args.output.rstrip('/')}/failures.jsonl)")
+        if summary.lost:
+            parts.append(f"{summary.not_rendered} image{'s' if summary.not_rendered != 1 else ''} not rendered "
+                         f"(the scheduler was lost: rerun to resume)")
         parts.append(f"index: {', '.join(summary.index)}")
         say("; ".join(parts))
+    if summary.lost:
+        return EXIT_LOST
     return EXIT_FAILED if summary.failures else EXIT_OK

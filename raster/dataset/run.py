@@ -21,10 +21,12 @@ import sys
 import time
 from dataclasses import dataclass
 
-from ..errors import RasterError
 from ..cli.jobs import cores
 from ..io.output import remove_temporaries, write_bytes
+from ..pipeline.framebuffer import available_memory
+from . import lock, paths
 from . import work
+from .errors import DatasetError
 from .index import FAILURES, INDEX, INDEX_LINES, write_failures, write_index
 from .spec import Spec, read_spec
 
@@ -33,10 +35,9 @@ DEFAULT_TIMEOUT = 30.0  # seconds to reach a scheduler
 DASHBOARD = "127.0.0.1:8787"  # the embedded cluster's dashboard: this machine only (another port if taken)
 INSTALL_HINT = 'pip install "raster[cluster]"'
 SINGLE_PROCESS = "single-process"
-
-
-class DatasetError(RasterError):
-    """A dataset run that cannot start: Dask missing, a scheduler that does not answer."""
+# Memory the client needs per image for its index row: 3.6 KB held (measured with tracemalloc, 20,000 rows as
+# read back from their json), 6.4 KB at the peak of writing the index, plus pyarrow's own buffers
+ROW_BYTES = 8 * 1024
 
 
 @dataclass
@@ -47,30 +48,76 @@ class Summary:
     elapsed: float  # seconds
     index: list  # the index files written
     workers: str = None  # e.g. "2 workers x 1 thread", or None in a single process
+    lost: str = None  # what was lost mid-run (the scheduler), or None
+    unrendered: list = None  # with `lost`: the records of failures.jsonl of the views it left unrendered
 
     @property
     def failed(self):
         return sum(len(f["views"]) for f in self.failures)
 
+    @property
+    def not_rendered(self):
+        return sum(len(f["views"]) for f in self.unrendered or [])
 
-def _plan(spec, out, overwrite, chunk):
-    """({(input number, view): row} of complete views, [Unit] to run, images skipped)."""
+
+def _plan(spec, out, overwrite, chunk, bar):
+    """({(input number, view): row} of complete views, [Unit] to run, images skipped); `bar` counts the
+    views checked."""
     done, units = {}, []
+    count = spec.recipe.views.count
     for number, source in enumerate(spec.inputs):
         todo = []
-        for view in range(spec.recipe.views.count):
-            files = work.view_files(spec.recipe, source.name, view)
-            row = None
-            if not overwrite and all(os.path.exists(os.path.join(out, f)) for f in files.values()):
-                row = work.read_row(os.path.join(out, files["json"]),
-                                    work.recipe_token(spec.recipe, source.key, view))
-            if row is None:
-                todo.append(view)
-            else:
-                done[number, view] = row
+        if overwrite or not os.path.isdir(os.path.join(out, *source.name.split("/"))):
+            todo = list(range(count))  # nothing of it is there: no file to look at
+            bar.update(count)
+        else:
+            for view in range(count):
+                files = work.view_files(spec.recipe, source.name, view)
+                row = None
+                if all(os.path.exists(os.path.join(out, f)) for f in files.values()):
+                    row = work.read_row(os.path.join(out, files["json"]),
+                                        work.recipe_token(spec.recipe, source.key, view))
+                if row is None:
+                    todo.append(view)
+                else:
+                    done[number, view] = row
+                bar.update(1)
         for start in range(0, len(todo), chunk):
             units.append(work.Unit(source, tuple(todo[start:start + chunk]), spec.recipe, out))
     return done, units, len(done)
+
+
+def _check_memory(spec):
+    """Refuse a dataset whose index rows the client cannot hold: it keeps every row until the end."""
+    images = len(spec.inputs) * spec.recipe.views.count
+    available = available_memory()
+    if available is not None and images * ROW_BYTES > available:
+        raise DatasetError(f"{len(spec.inputs):,} input{'s' if len(spec.inputs) != 1 else ''} x "
+                           f"{spec.recipe.views.count:,} views = {images:,} images: their index rows alone need "
+                           f"about {images * ROW_BYTES:,} bytes of memory ({ROW_BYTES:,} an image), but "
+                           f"{available:,} are available; split the spec into datasets of at most "
+                           f"{available // ROW_BYTES:,} images")
+
+
+def _check_disk(spec, out, images):
+    """Refuse `images` more images that OUT's filesystem cannot hold: fewer bytes or files free than their
+    smallest possible files take."""
+    if not images:
+        return
+    try:
+        disk = os.statvfs(out)
+    except (OSError, AttributeError):  # no statvfs (Windows): the writes say it when the disk fills
+        return
+    files, least = work.least_view_bytes(spec.recipe)
+    free = disk.f_bavail * disk.f_frsize
+    if images * least > free:
+        raise DatasetError(f"{images:,} images to render need at least {images * least:,} bytes ({least:,} an "
+                           f"image: {files} files at {spec.recipe.width} x {spec.recipe.height}, the .npy "
+                           f"arrays exactly, the PNGs at their best compression), but {out} has {free:,} bytes "
+                           f"free")
+    if disk.f_files and images * files > disk.f_favail:  # f_files 0: no fixed number of files
+        raise DatasetError(f"{images:,} images to render are {images * files:,} files ({files} an image), but "
+                           f"the filesystem of {out} has room for {disk.f_favail:,} more files (inodes)")
 
 
 def _import_distributed():
@@ -154,32 +201,95 @@ def _dashboard(client):
         return None
 
 
+class _SchedulerLost(Exception):
+    """The connection to the scheduler is gone: what was not consumed yet will not come."""
+
+
+def _is_lost(client, exc):
+    """Whether an exception of a task (or of the client) means the scheduler is gone, not that the task failed."""
+    from concurrent.futures import CancelledError
+
+    if getattr(exc, "reason", None) == "scheduler-connection-lost":
+        return True
+    return isinstance(exc, (CancelledError, OSError, TimeoutError)) and client.status != "running"
+
+
+def _reason(exc):
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+
+
 def _run_dask(client, units, ship_inputs, threads):
-    """(unit, UnitResult) for every unit, as they finish."""
+    """(unit, UnitResult) for every unit, as they finish; _SchedulerLost when the scheduler is gone."""
     from dask.base import tokenize
     from distributed import as_completed
 
     shipped, futures = {}, {}
-    for unit in units:
-        payload = None
-        if ship_inputs:
-            if unit.source.path not in shipped:
-                shipped[unit.source.path] = client.scatter(work.ship(unit.source.path), hash=True)
-            payload = shipped[unit.source.path]
-        # the key is the unit's: where and on how many threads it runs does not change its files
-        key = f"raster-dataset-{tokenize(unit, payload.key if payload is not None else None)}"
-        futures[client.submit(work.render_unit, unit, payload, threads, key=key)] = unit
     try:
+        try:
+            for unit in units:
+                payload = None
+                if ship_inputs:
+                    if unit.source.path not in shipped:
+                        shipped[unit.source.path] = client.scatter(work.ship(unit.source.path), hash=True)
+                    payload = shipped[unit.source.path]
+                # the key is the unit's: where and on how many threads it runs does not change its files
+                key = f"raster-dataset-{tokenize(unit, payload.key if payload is not None else None)}"
+                futures[client.submit(work.render_unit, unit, payload, threads, key=key)] = unit
+        except Exception as exc:
+            if _is_lost(client, exc):
+                raise _SchedulerLost(_reason(exc)) from None
+            raise
         for future, result in as_completed(futures, with_results=True, raise_errors=False):
             unit = futures[future]
             if not isinstance(result, work.UnitResult):  # the task itself failed: e.g. its workers kept dying
-                reason = str(result) or type(result).__name__
+                if _is_lost(client, result):
+                    raise _SchedulerLost("the connection was lost")
                 result = work.UnitResult(rows=[], files={}, error=f"{unit.source.key}: {type(result).__name__}: "
-                                                                  f"{reason}")
+                                                                  f"{_reason(result)}")
             future.release()
             yield unit, result
     finally:  # interrupted: the tasks still to run are dropped (a running one finishes on its worker)
-        client.cancel([future for future in futures if not future.done()])
+        if client.status == "running":
+            client.cancel([future for future in futures if not future.done()])
+
+
+class _LostNoise:
+    """A logging filter that drops what Dask and tornado log about a connection to the scheduler that is gone
+    (tracebacks of gathers and reconnections cut short), from the moment the client is not connected or
+    `lost` is set: raster says it once instead."""
+
+    NAMES = ("distributed", "distributed.client", "tornado.application", "asyncio")
+
+    def __init__(self):
+        self.client, self.lost = None, False  # the client, once connected
+
+    def filter(self, record):
+        if self.lost or getattr(self.client, "status", "running") != "running":
+            return False
+        error = record.exc_info[1] if record.exc_info else None
+        while error is not None:  # a closed comm, anywhere in the chain: the scheduler went away
+            if type(error).__name__ in ("CommClosedError", "StreamClosedError"):
+                return False
+            error = error.__cause__ or error.__context__
+        return True
+
+
+@contextlib.contextmanager
+def _filtered(noise):
+    """`noise` installed on the loggers it names and on their handlers, for the block."""
+    import logging
+
+    targets = []
+    for name in noise.NAMES:
+        logger = logging.getLogger(name)
+        targets += [logger] + list(logger.handlers)
+    for target in targets:
+        target.addFilter(noise)
+    try:
+        yield noise
+    finally:
+        for target in targets:
+            target.removeFilter(noise)
 
 
 def _run_here(units):
@@ -207,28 +317,53 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
     `threads_per_worker` threads (default 1: Dask runs a task per worker thread, a thread per core).
     gather: the workers send the files back and this process writes them (OUT need not be shared);
     ship_inputs: the input files' bytes go to the workers with the tasks (the inputs need not be shared).
-    progress: a progress bar (on a terminal) and notes on stderr.
-    Raises SpecError for a bad spec, DatasetError when the run cannot start.
+    progress: progress bars (on a terminal: of checking OUT when that takes a while, then of the images)
+    and notes on stderr.
+    One run at a time writes into `out`: it holds OUT/.raster-dataset.lock (lock.py) while it runs.
+    When the scheduler is lost mid-run, the views it did not render are listed in failures.jsonl and in
+    Summary.unrendered, and Summary.lost says what was lost; a rerun resumes.
+    Raises SpecError for a bad spec, DatasetError when the run cannot start: LockError when another run
+    holds OUT, OutsideError when an input's folder in OUT resolves outside it, too many images for the
+    memory or the disk.
     """
-    from tqdm import tqdm
-
     spec = spec_or_path if isinstance(spec_or_path, Spec) else read_spec(spec_or_path)
     for name, value in (("chunk", chunk), ("workers", workers), ("threads_per_worker", threads_per_worker)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value <= 0):
             raise DatasetError(f"{name} must be a positive integer; got {value!r}")
+    _check_memory(spec)
     out = os.path.abspath(os.fspath(out))
     try:
         os.makedirs(out, exist_ok=True)
     except OSError as exc:
         raise DatasetError(f"cannot make the output folder {out}: {exc.strerror or exc}") from None
+    with lock.held(out) as broken:
+        return _render_locked(spec, out, client, broken, workers=workers, threads_per_worker=threads_per_worker,
+                              overwrite=overwrite, gather=gather, ship_inputs=ship_inputs, chunk=chunk,
+                              timeout=timeout, dashboard=dashboard, progress=progress)
+
+
+def _render_locked(spec, out, client, broken, *, workers, threads_per_worker, overwrite, gather, ship_inputs, chunk,
+                   timeout, dashboard, progress):
+    """render() once OUT is locked."""
+    from tqdm import tqdm
+
     start = time.perf_counter()
+    for source in spec.inputs:  # a link in OUT to elsewhere would take the writes with it
+        paths.inside(out, source.name + "/view")
+    bars = dict(file=sys.stderr, dynamic_ncols=True, disable=None if progress else True)
+    if progress and broken is not None:
+        tqdm.write(f"raster dataset: broke the lock of pid {broken['pid']}, which is no longer running",
+                   file=sys.stderr)
     _remove_leftovers(out, spec, stale_only=True)
-    rows, units, skipped = _plan(spec, out, overwrite, chunk)
+    total = len(spec.inputs) * spec.recipe.views.count
+    with tqdm(total=total, unit="view", desc="raster dataset: checking OUT", delay=1.0, **bars) as checking:
+        rows, units, skipped = _plan(spec, out, overwrite, chunk, checking)
     todo = sum(len(unit.views) for unit in units)
+    _check_disk(spec, out, todo)
     order = {source.key: number for number, source in enumerate(spec.inputs)}
     failed = {}  # input number -> failure record
-    bar = tqdm(total=todo, unit="img", desc="raster dataset", file=sys.stderr, dynamic_ncols=True,
-               disable=None if progress else True)
+    consumed = set()  # ids of the units whose results came
+    bar = tqdm(total=todo, unit="img", desc="raster dataset", **bars)
 
     def say(text):
         if progress:
@@ -236,9 +371,10 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
 
     def consume(results):
         for unit, result in results:
+            consumed.add(id(unit))
             number = order[unit.source.key]
             for relative, data in result.files.items():  # gathered: image and AOVs before the json
-                write_bytes(os.path.join(out, relative), data)
+                write_bytes(paths.inside(out, relative), data)
             for row in result.rows:
                 rows[number, row["view"]] = row
             if result.error:
@@ -250,7 +386,7 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
                 say(f"raster dataset: {result.error}")
             bar.update(len(unit.views))
 
-    description = None
+    description = lost = None
     try:
         if skipped:
             say(f"raster dataset: {skipped} image{'s' if skipped != 1 else ''} already complete in {out} "
@@ -265,19 +401,62 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
                 workers = min(workers or max(1, cores() // threads), len(units))
             else:  # as Dask counts: a task per worker thread, each thread a core
                 threads = threads_per_worker or 1
-            with _connected(client, workers, threads, dashboard, timeout) as (connected, description):
+            # the filter outlives the client: closing a client whose scheduler is gone logs its retries
+            with _filtered(_LostNoise()) as noise, \
+                    _connected(client, workers, threads, dashboard, timeout) as (connected, description):
+                noise.client = connected
                 link = _dashboard(connected) if dashboard or client is not None else None
                 if link:
                     say(f"raster dataset: Dask dashboard at {link}")
-                consume(_run_dask(connected, units, ship_inputs, threads))
+                try:
+                    consume(_run_dask(connected, units, ship_inputs, threads))
+                except _SchedulerLost as exc:
+                    noise.lost = True
+                    lost = f"lost the Dask scheduler{_address(connected, client)}: {exc}"
     finally:
         bar.close()
     failures = [failed[n] for n in sorted(failed)]
+    unrendered = []
+    if lost is not None:
+        unrendered = _unrendered(spec, out, [u for u in units if id(u) not in consumed], order, rows, lost)
+        count = sum(len(record["views"]) for record in unrendered)
+        say(f"raster dataset: {lost}; {count:,} image{'s' if count != 1 else ''} of {len(unrendered)} "
+            f"input{'s' if len(unrendered) != 1 else ''} not rendered (listed in {FAILURES}): rerun the same "
+            f"command to resume")
     index = write_index(out, [rows[key] for key in sorted(rows)])
-    write_failures(out, failures)
-    _remove_leftovers(out, spec, stale_only=False)
+    write_failures(out, failures + unrendered)
+    if lost is None:  # a lost scheduler's workers may still be writing: their temporaries are theirs
+        _remove_leftovers(out, spec, stale_only=False)
     return Summary(rendered=len(rows) - skipped, skipped=skipped, failures=failures,
-                   elapsed=time.perf_counter() - start, index=index, workers=description)
+                   elapsed=time.perf_counter() - start, index=index, workers=description, lost=lost,
+                   unrendered=unrendered)
+
+
+def _address(connected, client):
+    address = client if isinstance(client, str) else getattr(connected, "scheduler_address", None) or getattr(
+        getattr(connected, "scheduler", None), "address", None)
+    return f" at {address}" if address else ""
+
+
+def _unrendered(spec, out, units, order, rows, lost):
+    """Failure records of the views of `units`, whose results a lost scheduler never sent: a view a worker
+    wrote whole before the loss is complete (its row joins `rows`), the rest are listed."""
+    views = {}
+    for unit in units:
+        number = order[unit.source.key]
+        for view in unit.views:
+            row = None
+            if unit.out is not None:
+                files = work.view_files(spec.recipe, unit.source.name, view)
+                if all(os.path.exists(os.path.join(out, f)) for f in files.values()):
+                    row = work.read_row(os.path.join(out, files["json"]),
+                                        work.recipe_token(spec.recipe, unit.source.key, view))
+            if row is not None:
+                rows[number, view] = row
+            else:
+                views.setdefault(number, []).append(view)
+    return [{"input": spec.inputs[n].key, "name": spec.inputs[n].name, "views": sorted(views[n]),
+             "error": f"not rendered: {lost}"} for n in sorted(views)]
 
 
 __all__ = ["render", "Summary", "DatasetError", "INDEX", "INDEX_LINES", "FAILURES", "SINGLE_PROCESS"]

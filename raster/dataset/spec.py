@@ -24,10 +24,11 @@ file, each line "FILE: KEY: reason", as scene files do: unknown keys (the valid 
 out-of-range values, a glob that matches no file.
 """
 
-import glob
+import io
 import json
 import math
 import os
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,7 +38,11 @@ from ..errors import RasterError, SceneFileError
 from ..pipeline.framebuffer import check_size
 from ..model.mesh import NORMAL_MODES
 from ..io.output import AOVS
-from ..io.scenefile import _describe, _Failed, _is_number, _Loader
+from ..io.inputs import InputError, file_limit, read_input
+from ..io.scenefile import _describe, _digits, _Failed, _is_number, _Loader
+from . import paths
+from .index import FAILURES, INDEX, INDEX_LINES
+from .lock import LOCK_FILE
 
 TOP_KEYS = ("dataset", "views", "lighting", "materials")
 DATASET_KEYS = ("inputs", "width", "height", "aov", "seed", "background", "normals", "crease_angle")
@@ -55,6 +60,10 @@ MESH_SUFFIXES_HINT = "mesh files (.obj, .glb, .ply, ...) or scene files (.toml)"
 DEFAULT_SIZE = 256
 DEFAULT_FOVY = 30.0
 DEFAULT_ELEVATION = (20.0,)
+# Views of an input are numbered 0 to count - 1 in the index's int32 view column
+MAX_VIEWS = 2**31 - 1
+# The files OUT keeps at its top: no input's folder may take their names
+RESERVED_NAMES = (INDEX, INDEX_LINES, FAILURES, LOCK_FILE)
 
 
 class SpecError(SceneFileError):
@@ -128,59 +137,94 @@ def _range(loader, key, value, low=None, high=None, allow_number=True):
     return values[0] if len(values) == 1 else tuple(values)
 
 
+def _pose_file(loader, key, path):
+    """The poses in a .npy or .json file, as nested lists; a SpecError at `key` naming the file otherwise."""
+    try:
+        data = read_input(path, "a poses file", file_limit())
+    except InputError as exc:
+        loader.fail(key, f"no such file: {path}" if exc.missing else f"{path} {exc.reason}")
+    if path.lower().endswith(".npy"):
+        stream = io.BytesIO(data)
+        try:  # the header first: a shape or dtype that is not poses is refused before numpy allocates for it
+            version = np.lib.format.read_magic(stream)
+            header = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+            shape, _, dtype = header(stream)
+        except Exception as exc:  # numpy parses the header with ast.literal_eval: any error of a bad one
+            loader.fail(key, f"{path} is not a .npy file numpy can read: {_first_line(exc)}")
+        if dtype.kind not in "iuf" or len(shape) != 3 or shape[1:] != (4, 4) or not shape[0]:
+            loader.fail(key, f"{path} must hold an (N, 4, 4) array of numbers (world_from_camera); got shape "
+                             f"{shape}, dtype {dtype}")
+        if shape[0] * 16 * dtype.itemsize != len(data) - stream.tell():
+            loader.fail(key, f"{path} holds {len(data) - stream.tell():,} bytes of data, not the "
+                             f"{shape[0] * 16 * dtype.itemsize:,} its header says")
+        return np.load(io.BytesIO(data), allow_pickle=False).tolist()
+    try:
+        return json.loads(data.decode("utf-8"))
+    except UnicodeDecodeError:
+        loader.fail(key, f"{path} is not UTF-8 text (a .json file of poses must be)")
+    except RecursionError:
+        loader.fail(key, f"{path}: JSON arrays nested too deeply to read (poses are lists of 4 rows of 4)")
+    except ValueError as exc:  # JSONDecodeError, or an integer of more than 4,300 digits
+        loader.fail(key, f"{path} is not JSON: {_first_line(exc)}")
+
+
+def _first_line(exc):
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+
+
+def _pose_matrix(pose):
+    """(4x4 float64 array, None) of a pose as nested lists, or (None, the reason it is not one)."""
+    if not (isinstance(pose, list) and len(pose) == 4 and all(isinstance(r, list) and len(r) == 4 for r in pose)):
+        got = _describe(pose) if not isinstance(pose, list) else (
+            f"{len(pose)} rows of {', '.join(str(len(r)) for r in pose[:5])}{' ...' if len(pose) > 5 else ''}"
+            if all(isinstance(r, list) for r in pose) else f"a list of {len(pose)} items, not all rows")
+        return None, f"must be 4 rows of 4 numbers; got {got}"
+    values = []
+    for i, row in enumerate(pose):
+        for j, value in enumerate(row):
+            if not _is_number(value):
+                return None, f"[{i}][{j}] must be a number; got {_describe(value)}"
+            try:
+                values.append(float(value))
+            except OverflowError:
+                return None, f"[{i}][{j}] = {_digits(value)} is beyond the float range"
+    return np.array(values, dtype=np.float64).reshape(4, 4), None
+
+
 def _pose_rows(loader, key, value):
     """A list of 4x4 poses (from the spec or the file it names) as tuples of 4 rows."""
+    source = None
     if isinstance(value, str):
-        path = os.path.join(os.path.dirname(loader.path), value)
-        if not os.path.isfile(path):
-            loader.fail(key, f"no such file: {path}")
-        try:
-            if path.lower().endswith(".npy"):
-                value = np.load(path, allow_pickle=False).tolist()
-            else:
-                with open(path, encoding="utf-8") as file:
-                    value = json.load(file)
-        except (OSError, ValueError) as exc:
-            loader.fail(key, f"cannot read {path}: {exc}")
+        source = os.path.join(os.path.dirname(loader.path), value)
+        value = _pose_file(loader, key, source)
     if not isinstance(value, list) or not value:
+        got = _describe(value) if not isinstance(value, list) else "an empty list"
         loader.fail(key, f"must be a non-empty list of 4x4 matrices (world_from_camera), or a .npy or .json file "
-                         f"of them; got {_describe(value)}")
+                         f"of them; got {got}" if source is None else
+                         f"{source} must hold a non-empty list of 4x4 matrices (world_from_camera); got {got}")
+    if len(value) > MAX_VIEWS:
+        loader.fail(key, f"holds {len(value):,} poses; at most {MAX_VIEWS:,} (the index's view column is int32)")
+    def note(i, reason):  # a pose of a file is named by the file and its number in it
+        if source is None:
+            loader.note(f"{key}[{i}]", reason)
+        else:
+            loader.note(key, f"{source}: pose {i} {reason}" if reason.startswith(("must", "is")) else
+                        f"{source}: pose {i}{reason}" if reason.startswith("[") else f"{source}: pose {i}: {reason}")
     poses = []
     for i, pose in enumerate(value):
-        try:
-            matrix = np.array(pose, dtype=np.float64)
-        except (TypeError, ValueError):
-            matrix = None
-        if matrix is None or matrix.shape != (4, 4):
-            loader.note(f"{key}[{i}]", f"must be 4 rows of 4 numbers; got {_describe(pose)}")
+        matrix, reason = _pose_matrix(pose)
+        if matrix is None:
+            note(i, reason)
             continue
         try:
             Camera.from_pose(matrix)
         except RasterError as exc:
-            loader.note(f"{key}[{i}]", str(exc).removeprefix("Camera.from_pose world_from_camera "))
+            note(i, re.sub(r"^Camera\.from_pose world_from_camera ?", "", str(exc)))
             continue
         poses.append(tuple(tuple(row) for row in matrix.tolist()))
     if len(poses) < len(value):
         raise _Failed
     return tuple(poses)
-
-
-def output_names(keys):
-    """Each input's folder in OUT: its file name without the suffix, unless two inputs share that; then
-    the path from their common folder (without the suffix, or with it if that still clashes)."""
-    stems = [os.path.splitext(os.path.basename(key))[0] for key in keys]
-    names = list(stems)
-    for stem in set(stems):
-        group = [i for i, s in enumerate(stems) if s == stem]
-        if len(group) < 2:
-            continue
-        common = os.path.commonpath([os.path.dirname(keys[i]) or "." for i in group]) if all(
-            os.path.dirname(keys[i]) for i in group) else ""
-        relative = [os.path.relpath(keys[i], common or ".").replace(os.sep, "/") for i in group]
-        short = [os.path.splitext(r)[0] for r in relative]
-        for i, r, s in zip(group, relative, short):
-            names[i] = s if len(set(short)) == len(short) else r
-    return names
 
 
 class _SpecLoader(_Loader):
@@ -241,9 +285,9 @@ class _SpecLoader(_Loader):
         for i, pattern in enumerate(patterns):
             where = f"dataset.inputs[{i}]" if isinstance(dataset["inputs"], list) else "dataset.inputs"
             absolute = os.path.join(folder, pattern)
-            matches = sorted(p for p in glob.glob(absolute, recursive=True) if os.path.isfile(p))
+            matches = [p for p in paths.expand(absolute) if os.path.isfile(p)]
             others = len(matches)
-            if glob.has_magic(pattern):
+            if paths.has_magic(pattern):
                 matches = [p for p in matches if p.lower().endswith(suffixes)]
             if not matches:
                 self.note(where, f"{pattern!r} matches no file (relative to {folder or '.'})" if not others else
@@ -256,7 +300,8 @@ class _SpecLoader(_Loader):
         if not found:
             raise _Failed
         keys = [os.path.relpath(path, folder).replace(os.sep, "/") for path in found]
-        return tuple(SourceFile(path, key, name) for path, key, name in zip(found, keys, output_names(keys)))
+        names = paths.output_names(found, reserved=RESERVED_NAMES)
+        return tuple(SourceFile(path, key, name) for path, key, name in zip(found, keys, names))
 
     def size(self, dataset):
         width, height = dataset.get("width", DEFAULT_SIZE), dataset.get("height", DEFAULT_SIZE)
@@ -339,6 +384,10 @@ class _SpecLoader(_Loader):
         if self.errors:
             raise _Failed
         total = count * (len(elevations) if kind == "orbit" else 1)
+        if total > MAX_VIEWS:
+            rings = f" x {len(elevations)} elevations = {total:,} views" if kind == "orbit" and len(elevations) > 1 else ""
+            self.fail("views.count", f"{count:,}{rings} is more than the {MAX_VIEWS:,} views an input may have (the "
+                                     f"index's view column is int32)")
         return Views(kind, total, elevations, distance if distance == "fit" else float(distance), float(fovy), ())
 
     def lighting(self, spec):

@@ -17,6 +17,7 @@ import collections
 import dataclasses
 import hashlib
 import json
+import math
 import os
 import shutil
 import tempfile
@@ -29,10 +30,19 @@ import numpy as np
 from ..errors import RasterError, SceneFileError
 from ..cli.jobs import error_message, mesh_scene
 from ..io.output import AOV_FILES, AOVS, write_aovs, write_bytes, write_image
+from . import paths
 from . import views as drawn
 from .spec import Recipe, SourceFile
 
 CACHED_INPUTS = 2  # loaded inputs a worker thread keeps (each holds its meshes and packed arrays)
+MAX_INT32, MAX_INT64 = 2**31 - 1, 2**63 - 1
+MAX_ROW_BYTES = 16 * 2**20  # a view's json is a few hundred bytes and its objects' names; more is not one
+# The smallest files a view can have (least_view_bytes): a PNG's signature, IHDR, one IDAT and IEND chunk
+# and zlib's header and checksum; an .npy's header (numpy pads it to 128 bytes for these arrays); a json row
+# with single-digit numbers and one-letter names (a real one is about 600 bytes)
+PNG_OVERHEAD = 8 + 25 + 12 + 6 + 12
+NPY_HEADER = 128
+MIN_ROW_BYTES = 300
 
 
 @dataclass(frozen=True)
@@ -88,16 +98,56 @@ def row_json(row, token):
 
 
 def read_row(path, token):
-    """The row of a view's json if it holds `token`, else None (written for another recipe, or unreadable)."""
+    """The row of a view's json if it holds `token` and a row of the index's columns, else None (written for
+    another recipe, unreadable, or not a row: the view is rendered again)."""
     try:
-        with open(path, encoding="utf-8") as file:
-            data = json.load(file)
-    except (OSError, ValueError):
+        with open(path, "rb") as file:
+            data = json.loads(file.read(MAX_ROW_BYTES + 1).decode("utf-8"))
+    except (OSError, ValueError, RecursionError):
         return None
-    if not isinstance(data, dict) or data.pop("recipe", None) != token:
+    if not isinstance(data, dict) or data.pop("recipe", None) != token or not _is_row(data):
         return None
     data["object_names"] = {int(k): v for k, v in data["object_names"].items()}
     return data
+
+
+def _is_row(data):
+    """Whether a json object holds an index row: each column of the index, of its type."""
+    from .index import COLUMNS
+
+    if set(data) != set(COLUMNS):
+        return False
+
+    def integer(value, low, high):
+        return isinstance(value, int) and not isinstance(value, bool) and low <= value <= high
+
+    def matrix(value, n):
+        return (isinstance(value, list) and len(value) == n and all(
+            isinstance(row, list) and len(row) == n and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row)
+            for row in value))
+    names = data["object_names"]
+    return (all(isinstance(data[c], str) for c in ("input", "name", "image"))
+            and all(data[c] is None or isinstance(data[c], str) for _, _, c in aov_columns())
+            and integer(data["view"], 0, MAX_INT32) and integer(data["width"], 1, MAX_INT32)
+            and integer(data["height"], 1, MAX_INT32) and integer(data["seed"], 0, MAX_INT64)
+            and all(isinstance(data[c], (int, float)) and not isinstance(data[c], bool) for c in ("near", "far"))
+            and matrix(data["K"], 3) and matrix(data["world_from_camera"], 4)
+            and isinstance(names, dict) and all(isinstance(v, str) and k.lstrip("-").isdigit()
+                                                and -2**31 <= int(k) < 2**31 for k, v in names.items()))
+
+
+def least_view_bytes(recipe):
+    """(files, bytes): the files of a view and the fewest bytes they can take: the .npy arrays exactly, each
+    PNG at deflate's best ratio (1032:1) plus its chunks, the json at its shortest."""
+    width, height = recipe.width, recipe.height
+
+    def png(channels):
+        return PNG_OVERHEAD + -(-height * (1 + width * channels) // 1032)
+    sizes = {"image": png(3), "depth": NPY_HEADER + 4 * width * height, "depth_preview": png(2),
+             "normal": png(3), "id": NPY_HEADER + 4 * width * height, "json": MIN_ROW_BYTES}
+    files = view_files(recipe, "", 0)
+    return len(files), sum(sizes[column] for column in files)
 
 
 # ---------------------------------------------------------------- inputs
@@ -257,7 +307,7 @@ def _render_view(loaded, renderer, unit, view, root):
         placed.material = material
     frame = renderer.render(scene, normals="normal" in recipe.aovs)
     files = view_files(recipe, source.name, view)
-    image = os.path.join(root, files["image"])
+    image = paths.inside(root, files["image"])
     write_aovs(image, frame, recipe.aovs)
     write_image(image, frame.color)
     row = {"input": source.key, "name": source.name, "view": view,
@@ -267,7 +317,7 @@ def _render_view(loaded, renderer, unit, view, root):
            "world_from_camera": camera.world_from_camera.tolist(),
            "near": float(camera.near), "far": float(camera.far), "seed": recipe.seed,
            "object_names": dict(loaded.names)}
-    write_bytes(os.path.join(root, files["json"]), row_json(row, recipe_token(recipe, source.key, view)).encode())
+    write_bytes(paths.inside(root, files["json"]), row_json(row, recipe_token(recipe, source.key, view)).encode())
     return row
 
 
