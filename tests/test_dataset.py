@@ -339,6 +339,41 @@ def test_killing_the_client_ends_its_local_cluster_and_the_rerun_completes(long_
     assert_same_tree(out, reference)
 
 
+@pytest.mark.slow  # real Dask processes
+def test_a_scheduler_killed_mid_run_is_said_once_its_views_listed_and_a_rerun_resumes(long_corpus, tmp_path):
+    spec, reference = long_corpus
+    processes = DaskProcesses(tmp_path / "dask", workers=1)
+    out = tmp_path / "out"
+    try:
+        process = subprocess.Popen([sys.executable, "-m", "raster", "dataset", str(spec), "-o", str(out),
+                                    "--scheduler", processes.address, "--chunk", "1"], stderr=subprocess.PIPE,
+                                   text=True)
+        deadline = time.monotonic() + 120
+        while not list(out.glob("*/*.json")):
+            assert process.poll() is None and time.monotonic() < deadline, process.stderr.read()
+            time.sleep(0.01)
+        processes.scheduler.send_signal(signal.SIGKILL)
+        err = process.communicate(timeout=120)[1]
+    finally:
+        processes.stop()
+    assert process.returncode == 3, err
+    lines = err.strip().splitlines()
+    assert sum("lost the Dask scheduler at tcp://127.0.0.1:" in line for line in lines) == 1, err
+    assert "Traceback" not in err and "Cancelled" not in err and len(lines) <= 4, err
+    assert "rerun the same command to resume" in err
+    listed = [json.loads(line) for line in (out / "failures.jsonl").read_text().splitlines()]
+    assert listed and all(record["error"].startswith("not rendered: lost the Dask scheduler") for record in listed)
+    frame = dataset.load_index(out)
+    indexed = set(zip(frame["input"], frame["view"]))
+    missing = {(record["input"], view) for record in listed for view in record["views"]}
+    assert not indexed & missing and len(indexed) + len(missing) == 144  # each view indexed or listed, once
+    assert all((out / path).is_file() for path in frame["image"])
+    status, err = run_cli(spec, "-o", out, "--single-process")
+    assert status == 0, err
+    assert f"skipped {len(indexed)} complete" in err and f"rendered {len(missing)} images" in err
+    assert_same_tree(out, reference)
+
+
 # ---------------------------------------------------------------- resuming, the tasks on their own
 
 def test_a_rerun_skips_complete_views_redoes_missing_files_and_a_changed_spec(corpus, tmp_path):
