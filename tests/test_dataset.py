@@ -411,6 +411,87 @@ def test_a_task_renders_from_shipped_bytes_and_gathers_its_files_without_touchin
     assert len(result.files) == 2 * 6
 
 
+
+def triangle_gltf(images):
+    """A .gltf of one textured triangle reading tri.bin, with `images` (dicts) as its images."""
+    return json.dumps({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 0}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [1, 1, 0]},
+                      {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                        {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
+        "buffers": [{"uri": "tri.bin", "byteLength": 60}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+        "textures": [{"source": i} for i in range(len(images))], "images": images})
+
+
+def shipped_names(path):
+    return [name for name, _ in work.ship(str(path)).files]
+
+
+def test_ship_inputs_sends_exactly_the_files_the_loader_reads_and_nothing_it_refuses(tmp_path):
+    import imageio.v3 as iio
+    import warnings
+
+    import raster
+
+    secret = tmp_path / "private" / "secret.txt"
+    secret.parent.mkdir()
+    secret.write_text("the owner's secret")
+    model = tmp_path / "data" / "model"
+    model.mkdir(parents=True)
+    (model / "tri.bin").write_bytes(np.array([0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 1], np.float32).tobytes())
+    red, blue = np.full((2, 2, 3), (255, 0, 0), np.uint8), np.full((2, 2, 3), (0, 0, 255), np.uint8)
+    (model / "tex.png").write_bytes(iio.imwrite("<bytes>", red, extension=".png"))
+    os.symlink(secret, model / "link.png")
+    # glTF: its buffer and an image in its folder are read; a uri climbing out, an absolute one, a link
+    # leading out and a data uri are not files it reads
+    (model / "scene.gltf").write_text(triangle_gltf([{"uri": "tex.png"}, {"uri": "../../private/secret.txt"},
+                                                     {"uri": str(secret)}, {"uri": "link.png"},
+                                                     {"uri": "data:image/png;base64,AAAA"}]))
+    assert shipped_names(model / "scene.gltf") == ["scene.gltf", "tri.bin", "tex.png"]
+    assert all(b"the owner's secret" not in data for _, data in work.ship(str(model / "scene.gltf")).files)
+    # OBJ: an absolute mtllib outside the folder reads nothing (trimesh would take a red.mtl beside the OBJ)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "red.mtl").write_text(MTL)
+    vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+    (model / "absolute.obj").write_text(f"mtllib {elsewhere / 'red.mtl'}\nusemtl red\n{vertices}f 1/1 2/2 3/3\n")
+    (model / "climbs.obj").write_text(f"mtllib ../../elsewhere/red.mtl\nusemtl red\n{vertices}f 1/1 2/2 3/3\n")
+    assert shipped_names(model / "absolute.obj") == ["absolute.obj"]
+    assert shipped_names(model / "climbs.obj") == ["climbs.obj"]
+    # an MTL in a subfolder: its map_Kd is found from the OBJ's folder, as trimesh's resolver finds it, not
+    # from the MTL's (a decoy there); a map_Kd that climbs out is not read
+    (model / "mats" / "tex").mkdir(parents=True)
+    (model / "tex" / "wood.png").parent.mkdir()
+    (model / "tex" / "wood.png").write_bytes(iio.imwrite("<bytes>", red, extension=".png"))
+    (model / "mats" / "tex" / "wood.png").write_bytes(iio.imwrite("<bytes>", blue, extension=".png"))
+    (model / "mats" / "m.mtl").write_text("newmtl wood\nKd 1 1 1\nmap_Kd tex/wood.png\n"
+                                          "newmtl stolen\nmap_Kd ../../private/secret.txt\n")
+    (model / "wood.obj").write_text(f"mtllib mats/m.mtl\nusemtl wood\n{vertices}f 1/1 2/2 3/3\n")
+    assert shipped_names(model / "wood.obj") == ["wood.obj", os.path.join("mats", "m.mtl"),
+                                                 os.path.join("tex", "wood.png")]
+    # the shipped files alone load as the originals do: the red texture, not the decoy
+    copy = tmp_path / "copy"
+    for relative, data in work.ship(str(model / "wood.obj")).files:
+        (copy / relative).parent.mkdir(parents=True, exist_ok=True)
+        (copy / relative).write_bytes(data)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for path in (model / "wood.obj", copy / "wood.obj"):
+            (part,) = raster.load_asset(path)
+            assert part.material.diffuse_texture.image[0, 0].tolist() == [255, 0, 0, 255], path
+    # a scene file's own paths are joined to its folder, and what its meshes read is found by their rules
+    (tmp_path / "data" / "scene.toml").write_text('[[objects]]\nmesh = "model/wood.obj"\n'
+                                                  '[[objects]]\nmesh = { path = "model/climbs.obj" }\n'
+                                                  '[objects.material]\ndiffuse_texture = "model/tex.png"\n')
+    assert shipped_names(tmp_path / "data" / "scene.toml") == [
+        "scene.toml", os.path.join("model", "wood.obj"), os.path.join("model", "climbs.obj"),
+        os.path.join("model", "tex.png"), os.path.join("model", "mats", "m.mtl"),
+        os.path.join("model", "tex", "wood.png")]
+
 # ---------------------------------------------------------------- the cameras in the index
 
 def test_a_vertex_projected_with_the_rows_K_and_pose_lands_where_the_render_draws_it(corpus):

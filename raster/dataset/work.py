@@ -153,46 +153,54 @@ def least_view_bytes(recipe):
 # ---------------------------------------------------------------- inputs
 
 def companion_files(path):
-    """The files a mesh or scene file refers to by relative path (an OBJ's MTL and its textures, a .gltf's
-    buffers and images, a scene file's meshes and textures), found recursively: what --ship-inputs sends."""
-    import tomllib
-
+    """The files the loader reads for the input at `path` besides itself (an OBJ's MTL and its textures, a
+    glTF's buffers and images, a scene file's meshes and textures, and theirs), by the loader's own rules
+    (raster.io.references for mesh files): what --ship-inputs sends. A reference the loader refuses (one
+    that leaves a mesh file's folder, a file that is not a regular file) is not read, so not sent."""
     found, todo = [], [path]
     while todo:
-        current = todo.pop()
-        folder = os.path.dirname(current)
-        lower = current.lower()
-        named = []
-        try:
-            if lower.endswith((".obj", ".mtl")):
-                with open(current, encoding="utf-8", errors="replace") as file:
-                    for line in file:
-                        words = line.split()
-                        if len(words) >= 2 and (words[0] == "mtllib" or words[0].lower().startswith(("map_", "bump",
-                                                                                                    "disp", "norm"))):
-                            named.append(words[-1] if not words[0] == "mtllib" else line.split(None, 1)[1].strip())
-            elif lower.endswith(".gltf"):
-                with open(current, encoding="utf-8") as file:
-                    header = json.load(file)
-                named = [item["uri"] for key in ("buffers", "images") for item in header.get(key, [])
-                         if isinstance(item, dict) and isinstance(item.get("uri"), str)
-                         and not item["uri"].startswith("data:")]
-            elif lower.endswith(".toml"):
-                with open(current, "rb") as file:
-                    document = tomllib.load(file)
-                for item in document.get("objects", []) if isinstance(document.get("objects"), list) else []:
-                    mesh = item.get("mesh") if isinstance(item, dict) else None
-                    mesh = mesh.get("path") if isinstance(mesh, dict) else mesh
-                    texture = (item.get("material") or {}).get("diffuse_texture") if isinstance(item, dict) else None
-                    named += [n for n in (mesh, texture) if isinstance(n, str)]
-        except (OSError, ValueError, AttributeError):
-            continue  # the loader on the worker says what is wrong with the file
-        for name in named:
-            target = os.path.normpath(os.path.join(folder, name))
-            if os.path.isfile(target) and target != path and target not in found:
+        for target in filter(None, _read_by(todo.pop())):  # None: a reference that reads nothing
+            target = os.path.normpath(target)
+            if target != path and target not in found and os.path.isfile(target):
                 found.append(target)
                 todo.append(target)
     return found
+
+
+def _read_by(path):
+    """The paths the loader reads for the one file at `path` (not recursively); [] when it cannot be read
+    (the loader on the worker says why)."""
+    import tomllib
+
+    from ..io import references
+    from ..io.inputs import InputError, file_limit, read_input
+
+    folder, lower = os.path.dirname(path), path.lower()
+    if not lower.endswith((".obj", ".gltf", ".glb", ".toml")):
+        return []
+    try:
+        data = read_input(path, "an input", file_limit())
+        if lower.endswith(".toml"):  # a scene file's paths are joined to its folder (raster.io.scenefile)
+            document = tomllib.loads(data.decode("utf-8"))
+            named = []
+            objects = document.get("objects")
+            for item in (item for item in objects if isinstance(item, dict)) if isinstance(objects, list) else ():
+                mesh, material = item.get("mesh"), item.get("material")
+                mesh = mesh.get("path") if isinstance(mesh, dict) else mesh
+                texture = material.get("diffuse_texture") if isinstance(material, dict) else None
+                named += [os.path.join(folder, n) for n in (mesh, texture) if isinstance(n, str)]
+            return named
+        if lower.endswith(".obj"):  # its one MTL, and the MTL's textures, both found from the OBJ's folder
+            library = references.obj_library(data.decode("utf-8", errors="replace"))
+            mtl = references.resolve(folder, library) if library is not None else None
+            if mtl is None or mtl.path is None:
+                return []
+            text = read_input(mtl.path, "a material file", file_limit()).decode("utf-8", errors="replace")
+            return [mtl.path] + [references.resolve(folder, name).path for _, name in references.mtl_textures(text)]
+        parsed = references.gltf_header(data)
+        return [references.resolve(folder, uri).path for _, uri in references.gltf_files(parsed[0])] if parsed else []
+    except (InputError, UnicodeDecodeError, ValueError, AttributeError):
+        return []
 
 
 def ship(path):

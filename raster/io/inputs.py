@@ -12,7 +12,8 @@ than read without end.
 `file_limit()` is the bound for mesh and image files and the files a mesh file references (buffers,
 materials, textures): what parsing them may take must fit in the memory the system has available.
 `trimesh_resolver(path, kind, limit)` is what trimesh is given to read a mesh file's references
-(a glTF buffer or image uri, an OBJ's mtllib and map_Kd), so that they go through read_input too.
+(a glTF buffer or image uri, an OBJ's mtllib and map_Kd), so that they go through read_input too; which
+file a reference reads is references.resolve's rule, the one --ship-inputs ships by.
 """
 
 import functools
@@ -20,6 +21,7 @@ import os
 import stat
 
 from ..errors import RasterValueError
+from . import references
 from ..pipeline.framebuffer import available_memory
 from ..pipeline.limits import PARSE_BYTES_PER_FILE_BYTE
 
@@ -111,15 +113,12 @@ def _resolver_class():
             self.kind, self.limit = kind, limit
 
         def get(self, name):
-            # the names FilePathResolver.get tries, in its order, each kept inside the resolver's root
-            for candidate in (name.strip(), name.strip().lstrip("/"), os.path.split(name)[-1]):
-                try:
-                    path = self.absolute(candidate)
-                except ValueError:
-                    continue
-                if os.path.lexists(path):
-                    return read_input(path, self.kind, self.limit)
-            self.absolute(name)  # a name that escapes the root: trimesh's own error says so
+            # what FilePathResolver.get reads (references.resolve follows its rule), read with read_input
+            reference = references.resolve(self.parent, name)
+            if reference.path is not None:
+                return read_input(reference.path, self.kind, self.limit)
+            if reference.reason.startswith("outside"):
+                raise ValueError(f"{name!r} is {reference.reason}")
             raise FileNotFoundError(name)
 
         def namespaced(self, namespace):
