@@ -103,12 +103,14 @@ CASES = {  # name: (code run in the child, folder-relative paths formatted in; w
                      "Texture: {f}/pipe.png is a FIFO (named pipe), not a regular file"),
     "glTF buffer uri FIFO": ("raster.load_mesh('{f}/buffer_pipe.gltf')", "MeshFileError",
                              "load_mesh: cannot read {f}/buffer_pipe.gltf: {f}/pipe.bin is a FIFO (named pipe)"),
-    # trimesh drops a texture it cannot read; the triangle is still drawn
-    "glTF image uri FIFO": ("assert len(raster.load_mesh('{f}/image_pipe.gltf').faces) == 1", "ok", ""),
+    # trimesh drops a texture it cannot read; the triangle is still drawn, and the loss is said
+    "glTF image uri FIFO": ("assert len(raster.load_mesh('{f}/image_pipe.gltf').faces) == 1", "ok",
+                            "'pipe.png': is a FIFO (named pipe), not a regular file (drawn untextured)"),
     "OBJ mtllib FIFO": ("raster.load_asset('{f}/mtl_pipe.obj')", "ok",
                         "mtllib pipe.mtl: is a FIFO (named pipe), not a regular file (materials dropped)"),
     "OBJ map_Kd FIFO": ("raster.load_asset('{f}/texture_pipe.obj')", "ok",
-                        "map_Kd pipe.png of material 'painted': cannot be read (drawn untextured)"),
+                        "map_Kd pipe.png of material 'painted': cannot be read: is a FIFO (named pipe), not a regular "
+                        "file (drawn untextured)"),
     "scene's mesh FIFO": ("raster.load_scene('{f}/mesh_pipe.toml')", "SceneFileError",
                           "objects[0].mesh: {f}/pipe.obj is a FIFO (named pipe), not a regular file"),
     "scene's texture FIFO": ("raster.load_scene('{f}/texture_pipe.toml')", "SceneFileError",

@@ -28,10 +28,7 @@ transforms and concatenated, in the first part's material.
 import bz2
 import gzip
 import io
-import json
 import os
-import re
-import struct
 import zipfile
 from typing import NamedTuple
 
@@ -39,6 +36,7 @@ import numpy as np
 
 from ..errors import MeshError, MeshFileError, RasterTypeError, warn_dropped
 from ..io.inputs import InputError, file_limit, read_input, trimesh_resolver
+from . import gltf, obj
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, NORMAL_MODES, Mesh, checked_crease_angle, convert_trimesh
 from ..validate import choice
@@ -134,9 +132,9 @@ def _load(caller, asset, normals, crease_angle):
     if isinstance(loaded, trimesh.Trimesh):
         pieces = [(label or "mesh", loaded, np.eye(4), label or "mesh")]
     elif isinstance(loaded, trimesh.Scene):
-        # a Scene built in Python, or a zip's glTF, has not been through _check_gltf: trimesh's own walk of a
+        # a Scene built in Python, or a zip's glTF, has not been through gltf.check: trimesh's own walk of a
         # cyclic graph fails with a bare ValueError ("Iteration limit exceeded!")
-        _check_forest(where, [tuple(edge[:2]) for edge in loaded.graph.to_edgelist()], "scene graph nodes")
+        gltf.check_forest(where, [tuple(edge[:2]) for edge in loaded.graph.to_edgelist()], "scene graph nodes")
         pieces = []
         for node in loaded.graph.nodes_geometry:
             matrix, geometry_name = loaded.graph[node]
@@ -210,7 +208,9 @@ def _read(caller, path, notes):
     file_type = max(matching, key=len)  # "x.tar.bz2" is a tar.bz2, not a bz2
     _check_archive(caller, path, file_type, data, limit)
     if file_type in ("gltf", "glb"):
-        _check_gltf(caller, path, data, limit, notes)
+        gltf.check(f"{caller}: {path}", path, data, limit, notes)
+    elif file_type == "obj":
+        data = obj.checked_faces(f"{caller}: {path}", data)
     # trimesh reads what the file references (buffers, materials, textures) through read_input as well
     resolver = trimesh_resolver(path, "a file a mesh file references", limit)
     stream = io.BytesIO(data)
@@ -223,7 +223,7 @@ def _read(caller, path, notes):
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise MeshFileError(f"{caller}: cannot read {path}: {reason}") from None
     if file_type == "obj":
-        _check_mtl(path, data, loaded, limit, notes)
+        obj.note_materials(path, data, loaded, limit, notes)
     return loaded
 
 
@@ -255,119 +255,3 @@ def _check_archive(caller, path, file_type, data, limit):
     if total > limit:
         raise MeshFileError(f"{caller}: {path}: {declared} {total:,} bytes of contents; an archive may hold at "
                             f"most {limit:,} bytes here (the memory available to parse them)")
-
-
-def _gltf_header(data):
-    """The JSON of a .gltf or .glb file's bytes and the GLB's BIN chunk size (None for a .gltf), or None
-    when it cannot be parsed (trimesh then says why)."""
-    binary = None
-    try:
-        if data[:4] == b"glTF":
-            length, kind = struct.unpack_from("<I4s", data, 12)
-            if kind != b"JSON":
-                return None
-            end = 20 + length
-            if len(data) >= end + 8:
-                binary = min(struct.unpack_from("<I", data, end)[0], len(data) - end - 8)
-            data = data[20:end]
-        header = json.loads(data.decode("utf-8"))
-    except (ValueError, struct.error, RecursionError):
-        return None
-    return (header, binary) if isinstance(header, dict) else None
-
-
-def _check_gltf(caller, path, data, limit, notes):
-    """Refuse a glTF node graph that is not a forest, and buffers larger than the file (a GLB's BIN chunk)
-    or `limit`; note what the file holds that raster does not draw."""
-    parsed = _gltf_header(data)
-    if parsed is None:
-        return
-    header, binary = parsed
-    buffers = header.get("buffers", [])
-    for i, buffer in enumerate(buffers if isinstance(buffers, list) else []):
-        size = buffer.get("byteLength") if isinstance(buffer, dict) else None
-        if not isinstance(size, int) or isinstance(size, bool):
-            continue  # trimesh reports a malformed buffer
-        embedded = binary is not None and i == 0 and "uri" not in buffer
-        bound, where = (binary, "the file's BIN chunk holds") if embedded else (limit, "a buffer may have here")
-        if not 0 <= size <= bound:
-            raise MeshFileError(f"{caller}: {path}: buffers[{i}].byteLength must be at most {bound:,} ({where}); "
-                                f"got {size:,}")
-    nodes = header.get("nodes", [])
-    if not isinstance(nodes, list):
-        return
-    edges = []
-    for i, node in enumerate(nodes):
-        children = node.get("children", []) if isinstance(node, dict) else []
-        for child in children if isinstance(children, list) else []:
-            if not (isinstance(child, int) and 0 <= child < len(nodes)):
-                raise MeshFileError(f"{caller}: {path}: node {i} lists child {child!r}, but the file has "
-                                    f"{len(nodes)} nodes")
-            edges.append((i, child))
-    _check_forest(f"{caller}: {path}", edges, "glTF nodes")
-    scenes = header.get("scenes", [])
-    if isinstance(scenes, list) and len(scenes) > 1:
-        notes.append(f"{len(scenes)} scenes (only scene {header.get('scene', 0)} is loaded)")
-    for key, what in (("animations", "animations (drawn in the rest pose)"), ("skins", "skins (drawn unskinned)"),
-                      ("cameras", "cameras (dropped)")):
-        if header.get(key):
-            notes.append(what)
-    for extension in header.get("extensionsUsed", []) or []:
-        notes.append(f"glTF extension {extension} (ignored)")
-    for sampler in header.get("samplers", []) or []:
-        if isinstance(sampler, dict) and any(sampler.get(k, 10497) != 10497 for k in ("wrapS", "wrapT")):
-            notes.append("texture wrap modes of the file's samplers (sampled with repeat)")
-            break
-    for mesh in header.get("meshes", []) or []:
-        for primitive in (mesh.get("primitives", []) if isinstance(mesh, dict) else []):
-            if isinstance(primitive, dict) and primitive.get("targets"):
-                notes.append("morph targets (dropped)")
-
-
-def _check_forest(where, edges, what):
-    """Refuse a graph of (parent, child) edges that is not a forest: a node with two parents, or a cycle."""
-    parent = {}
-    for above, child in edges:
-        if child in parent:
-            raise MeshFileError(f"{where}: node {child} is a child of both node {parent[child]} and node {above}; "
-                                f"{what} must form trees")
-        parent[child] = above
-    for start in parent:
-        seen, node = [], start
-        while node in parent and node not in seen:
-            seen.append(node)
-            node = parent[node]
-        if node in seen:
-            cycle = seen[seen.index(node):] + [node]
-            raise MeshFileError(f"{where}: the node hierarchy has a cycle (node "
-                                f"{' -> '.join(str(n) for n in reversed(cycle))}); {what} must form trees")
-
-
-def _check_mtl(path, data, loaded, limit, notes):
-    """Note the map_Kd textures an OBJ's MTL names that trimesh could not read, and MTL files that cannot
-    be read (missing, or not a regular file)."""
-    import trimesh
-
-    text = data.decode("utf-8", errors="replace")
-    folder = os.path.dirname(path)
-    wanted = {}
-    for library in re.findall(r"^\s*mtllib\s+(.+?)\s*$", text, flags=re.MULTILINE):
-        try:
-            mtl = read_input(os.path.join(folder, library), "a material file", limit)
-        except InputError as exc:
-            reason = "no such file" if exc.missing else exc.reason
-            notes.append(f"mtllib {library}: {reason} (materials dropped)")
-            continue
-        current = None
-        for line in mtl.decode("utf-8", errors="replace").splitlines():
-            words = line.strip().split(None, 1)
-            if len(words) == 2 and words[0] == "newmtl":
-                current = words[1].strip()
-            elif len(words) == 2 and words[0].lower() == "map_kd" and current is not None:
-                wanted[current] = words[1].strip().split()[-1]
-    geometries = loaded.geometry.values() if isinstance(loaded, trimesh.Scene) else [loaded]
-    for geometry in geometries:
-        material = getattr(getattr(geometry, "visual", None), "material", None)
-        name = getattr(material, "name", None)
-        if name in wanted and getattr(material, "image", None) is None:
-            notes.append(f"map_Kd {wanted[name]} of material {name!r}: cannot be read (drawn untextured)")

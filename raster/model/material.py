@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ..errors import MaterialError, RasterError, RasterTypeError
+from ..errors import MaterialError, RasterError, RasterTypeError, TextureError
 from ..pipeline.limits import MAX_SHININESS
 from ..pipeline.kernels import MODELS as MODEL_IDS, SHADINGS
 from .texture import Texture
@@ -120,7 +120,11 @@ def material_from_trimesh(tm, notes):
         if getattr(visual, "uv", None) is None:
             notes.append("a texture on a mesh without texture coordinates (dropped)")
         else:
-            material.diffuse_texture = Texture(image)
+            try:
+                material.diffuse_texture = Texture(image)
+            except TextureError as exc:  # trimesh opens an image's header only: its pixels may still be bad
+                label = f" of material {source.name!r}" if getattr(source, "name", None) else ""
+                notes.append(f"the texture{label}: {exc} (drawn untextured)")
     return material
 
 
@@ -193,7 +197,10 @@ def _from_simple(source, notes):
 
 def _is_placeholder(image):
     """Whether a PIL image is the 2 x 2 grey (100, 100, 100, 255) trimesh makes when it was given no texture."""
-    return image.size == (2, 2) and np.all(np.asarray(image.convert("RGBA")) == (100, 100, 100, 255))
+    try:
+        return image.size == (2, 2) and np.all(np.asarray(image.convert("RGBA")) == (100, 100, 100, 255))
+    except (OSError, ValueError):  # pixels that cannot be decoded: Texture says why
+        return False
 
 
 def _from_pbr(source, notes):

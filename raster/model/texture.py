@@ -41,6 +41,7 @@ Sampling (OpenGL 4.6, section 8.14; the kernels and tests/reference.py follow it
                      floor(lambda) and floor(lambda) + 1, mixed by frac(lambda).
 """
 
+import io
 import math
 import os
 
@@ -158,6 +159,19 @@ def _read(name, path):
     except Exception as exc:  # imageio's plugins raise many kinds for unreadable files
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise TextureError(f"{name}: cannot read {path} as an image: {reason}") from None
+
+
+def unreadable(data):
+    """Why Pillow cannot open `data` as an image (what trimesh needs to keep a mesh file's texture), or None."""
+    import PIL.Image
+
+    try:
+        with PIL.Image.open(io.BytesIO(data)):
+            return None
+    except PIL.Image.UnidentifiedImageError:  # its message names only the BytesIO
+        return f"not an image (its {len(data):,} bytes are in no format Pillow reads)"
+    except Exception as exc:  # Pillow's plugins raise many kinds for a malformed header
+        return f"not an image Pillow can read ({(str(exc).strip().splitlines() or [type(exc).__name__])[0]})"
 
 
 def _from_pil(image):

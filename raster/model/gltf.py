@@ -1,0 +1,304 @@
+"""glTF / GLB files checked before trimesh parses them: what they may make it allocate, and what they lose.
+
+`check(where, path, data, limit, notes)` takes a .gltf or .glb file's bytes and raises MeshFileError
+(`where` first in the message) for:
+  buffers      a byteLength longer than the GLB's BIN chunk (the embedded buffer) or than `limit`
+  bufferViews  a view that is not inside its buffer (byteOffset + byteLength <= the buffer's byteLength)
+  accessors    a count, componentType or type that is not glTF's; an accessor that reads past its view
+               (byteOffset + stride x (count - 1) + element size > the view's byteLength); a bufferless
+               or sparse accessor (trimesh fills it with zeros: count x element bytes) larger than
+               `limit`; accessors decoding to more than `limit` bytes in all. Each is bounded before
+               trimesh allocates a byte for it: a 592-byte GLB may declare a 99M-vertex accessor.
+  nodes        a child that is not a node; a graph that is not a forest (check_forest)
+and appends to `notes` what raster does not draw as the file has it: scenes beyond the first, animations,
+skins, cameras, extensions, sampler wrap modes, morph targets, sparse values (trimesh leaves them zero),
+and each baseColorTexture trimesh will not read, and why: a texture or image index that does not exist,
+a KTX2 image or one given only by an extension, a uri that is missing, outside the file's folder or not
+a regular file (raster.io.references' rule, the loader's), bytes that are not an image Pillow opens.
+
+A file whose JSON cannot be parsed is left to trimesh, which says why.
+"""
+
+import base64
+import binascii
+import os
+
+from ..errors import MeshFileError
+from ..io import references
+from ..io.inputs import InputError, read_input
+from .texture import unreadable
+
+COMPONENT_BYTES = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
+TYPE_COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+SPARSE_INDEX_TYPES = (5121, 5123, 5125)
+REPEAT = 10497
+
+
+def _integer(value):
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _list(header, key):
+    value = header.get(key, [])
+    return value if isinstance(value, list) else []
+
+
+def check(where, path, data, limit, notes):
+    """Check a glTF / GLB file's bytes (see the module docstring)."""
+    parsed = references.gltf_header(data)
+    if parsed is None:
+        return
+    header, binary = parsed
+    sizes = _check_buffers(where, header, binary, limit)
+    views = _check_views(where, header, sizes)
+    _check_accessors(where, header, views, limit, notes)
+    nodes = header.get("nodes", [])
+    if isinstance(nodes, list):
+        edges = []
+        for i, node in enumerate(nodes):
+            children = node.get("children", []) if isinstance(node, dict) else []
+            for child in children if isinstance(children, list) else []:
+                if not (_integer(child) and 0 <= child < len(nodes)):
+                    raise MeshFileError(f"{where}: node {i} lists child {child!r}, but the file has "
+                                        f"{len(nodes)} nodes")
+                edges.append((i, child))
+        check_forest(where, edges, "glTF nodes")
+    _note_dropped(header, notes)
+    _note_lost_textures(path, header, binary, limit, notes)
+
+
+def _check_buffers(where, header, binary, limit):
+    """{buffer index: declared byteLength} of the buffers whose length is an integer, each within its bound."""
+    sizes = {}
+    for i, buffer in enumerate(_list(header, "buffers")):
+        size = buffer.get("byteLength") if isinstance(buffer, dict) else None
+        if not _integer(size):
+            continue  # trimesh reports a malformed buffer
+        embedded = binary is not None and i == 0 and "uri" not in buffer
+        bound, what = (len(binary), "the file's BIN chunk holds") if embedded else (limit, "a buffer may have here")
+        if not 0 <= size <= bound:
+            raise MeshFileError(f"{where}: buffers[{i}].byteLength must be at most {bound:,} ({what}); "
+                                f"got {size:,}")
+        sizes[i] = size
+    return sizes
+
+
+def _check_views(where, header, sizes):
+    """{view index: (byteLength, byteStride or None)} of the buffer views, each inside its buffer."""
+    views = {}
+    for i, view in enumerate(_list(header, "bufferViews")):
+        if not isinstance(view, dict):
+            raise MeshFileError(f"{where}: bufferViews[{i}] must be an object; got {view!r:.40}")
+        buffer, length, offset = view.get("buffer"), view.get("byteLength"), view.get("byteOffset", 0)
+        if not (_integer(buffer) and buffer in sizes):
+            raise MeshFileError(f"{where}: bufferViews[{i}].buffer must be the index of a buffer with a byteLength "
+                                f"(the file has {len(_list(header, 'buffers'))}); got {buffer!r:.40}")
+        if not (_integer(length) and length >= 1 and _integer(offset) and offset >= 0):
+            raise MeshFileError(f"{where}: bufferViews[{i}] needs a byteLength >= 1 and a byteOffset >= 0; got "
+                                f"{length!r:.40} and {offset!r:.40}")
+        if offset + length > sizes[buffer]:
+            raise MeshFileError(f"{where}: bufferViews[{i}] spans bytes {offset:,} to {offset + length:,} of "
+                                f"buffers[{buffer}], which has {sizes[buffer]:,}")
+        stride = view.get("byteStride")
+        if stride is not None and not (_integer(stride) and 4 <= stride <= 252):
+            raise MeshFileError(f"{where}: bufferViews[{i}].byteStride must be 4 to 252 bytes; got {stride!r:.40}")
+        views[i] = (length, stride)
+    return views
+
+
+def _check_accessors(where, header, views, limit, notes):
+    """Bound each accessor by what it reads and what trimesh allocates for it (see the module docstring)."""
+    total = 0
+    for i, accessor in enumerate(_list(header, "accessors")):
+        name = f"accessors[{i}]"
+        if not isinstance(accessor, dict):
+            raise MeshFileError(f"{where}: {name} must be an object; got {accessor!r:.40}")
+        count, component, kind = accessor.get("count"), accessor.get("componentType"), accessor.get("type")
+        if not (_integer(count) and count >= 0):
+            raise MeshFileError(f"{where}: {name}.count must be an integer >= 0; got {count!r:.40}")
+        if component not in COMPONENT_BYTES or isinstance(component, bool):
+            raise MeshFileError(f"{where}: {name}.componentType must be one of "
+                                f"{', '.join(map(str, COMPONENT_BYTES))}; got {component!r:.40}")
+        if kind not in TYPE_COMPONENTS:
+            raise MeshFileError(f"{where}: {name}.type must be one of {', '.join(TYPE_COMPONENTS)}; "
+                                f"got {kind!r:.40}")
+        element = COMPONENT_BYTES[component] * TYPE_COMPONENTS[kind]
+        decoded = count * element
+        if "bufferView" in accessor:
+            view, offset = accessor["bufferView"], accessor.get("byteOffset", 0)
+            if not (_integer(view) and view in views):
+                raise MeshFileError(f"{where}: {name}.bufferView must be the index of a buffer view (the file has "
+                                    f"{len(views)}); got {view!r:.40}")
+            if not (_integer(offset) and offset >= 0):
+                raise MeshFileError(f"{where}: {name}.byteOffset must be an integer >= 0; got {offset!r:.40}")
+            length, stride = views[view]
+            stride = stride or element
+            reads = offset + stride * (count - 1) + element if count else 0
+            if reads > length:
+                raise MeshFileError(f"{where}: {name} reads {reads:,} bytes of bufferViews[{view}] ({count:,} "
+                                    f"{kind} of {element} bytes, {stride} apart, from byte {offset:,}), which "
+                                    f"holds {length:,}")
+        elif decoded > limit:  # trimesh allocates count x element bytes of zeros for it
+            raise MeshFileError(f"{where}: {name} has no bufferView and a count of {count:,} {kind}: "
+                                f"{decoded:,} bytes of zeros to allocate; an accessor may decode to at most "
+                                f"{limit:,} bytes here (the memory available to parse it)")
+        if "sparse" in accessor:
+            _check_sparse(where, name, accessor["sparse"], count, element, views)
+            notes.append(f"sparse accessors (their values are not applied: {name} is drawn as its base values)")
+        total += decoded
+    if total > limit:
+        raise MeshFileError(f"{where}: its accessors decode to {total:,} bytes in all; at most {limit:,} here "
+                            f"(the memory available to parse them)")
+
+
+def _check_sparse(where, name, sparse, count, element, views):
+    """A sparse accessor's indices and values within its count and their views."""
+    given = sparse.get("count") if isinstance(sparse, dict) else None
+    if not (_integer(given) and 1 <= given <= count):
+        raise MeshFileError(f"{where}: {name}.sparse.count must be 1 to the accessor's count {count:,}; "
+                            f"got {given!r:.40}")
+    for part, size in (("indices", None), ("values", element)):
+        spec = sparse.get(part)
+        if not isinstance(spec, dict):
+            raise MeshFileError(f"{where}: {name}.sparse.{part} must be an object")
+        if size is None:
+            component = spec.get("componentType")
+            if component not in SPARSE_INDEX_TYPES or isinstance(component, bool):
+                raise MeshFileError(f"{where}: {name}.sparse.indices.componentType must be one of "
+                                    f"{', '.join(map(str, SPARSE_INDEX_TYPES))}; got {component!r:.40}")
+            size = COMPONENT_BYTES[component]
+        view, offset = spec.get("bufferView"), spec.get("byteOffset", 0)
+        if not (_integer(view) and view in views and _integer(offset) and offset >= 0):
+            raise MeshFileError(f"{where}: {name}.sparse.{part} needs a bufferView of the file and a byteOffset "
+                                f">= 0; got {view!r:.40} and {offset!r:.40}")
+        if offset + given * size > views[view][0]:
+            raise MeshFileError(f"{where}: {name}.sparse.{part} reads {offset + given * size:,} bytes of "
+                                f"bufferViews[{view}], which holds {views[view][0]:,}")
+
+
+def check_forest(where, edges, what):
+    """Refuse a graph of (parent, child) edges that is not a forest: a node with two parents, or a cycle."""
+    parent = {}
+    for above, child in edges:
+        if child in parent:
+            raise MeshFileError(f"{where}: node {child} is a child of both node {parent[child]} and node {above}; "
+                                f"{what} must form trees")
+        parent[child] = above
+    for start in parent:
+        seen, node = [], start
+        while node in parent and node not in seen:
+            seen.append(node)
+            node = parent[node]
+        if node in seen:
+            cycle = seen[seen.index(node):] + [node]
+            raise MeshFileError(f"{where}: the node hierarchy has a cycle (node "
+                                f"{' -> '.join(str(n) for n in reversed(cycle))}); {what} must form trees")
+
+
+def _note_dropped(header, notes):
+    scenes = header.get("scenes", [])
+    if isinstance(scenes, list) and len(scenes) > 1:
+        notes.append(f"{len(scenes)} scenes (only scene {header.get('scene', 0)} is loaded)")
+    for key, what in (("animations", "animations (drawn in the rest pose)"), ("skins", "skins (drawn unskinned)"),
+                      ("cameras", "cameras (dropped)")):
+        if header.get(key):
+            notes.append(what)
+    for extension in _list(header, "extensionsUsed"):
+        notes.append(f"glTF extension {extension} (ignored)")
+    for sampler in _list(header, "samplers"):
+        if isinstance(sampler, dict) and any(sampler.get(k, REPEAT) != REPEAT for k in ("wrapS", "wrapT")):
+            notes.append("texture wrap modes of the file's samplers (sampled with repeat)")
+            break
+    for mesh in _list(header, "meshes"):
+        for primitive in (mesh.get("primitives", []) if isinstance(mesh, dict) else []):
+            if isinstance(primitive, dict) and primitive.get("targets"):
+                notes.append("morph targets (dropped)")
+
+
+def _note_lost_textures(path, header, binary, limit, notes):
+    """Note each material's baseColorTexture that trimesh will not read, and why (see the module docstring)."""
+    folder = os.path.dirname(path)
+    buffers = {}
+
+    def buffer_bytes(i):  # a buffer's bytes, read as the loader reads them, or a reason it has none
+        if i not in buffers:
+            items = _list(header, "buffers")
+            item = items[i] if _integer(i) and 0 <= i < len(items) and isinstance(items[i], dict) else {}
+            uri = item.get("uri")
+            if uri is None:
+                buffers[i] = binary if binary is not None and i == 0 else f"buffers[{i}] has no data"
+            else:
+                buffers[i] = _uri_bytes(folder, f"buffers[{i}]", uri, limit)
+        return buffers[i]
+
+    textures, images = _list(header, "textures"), _list(header, "images")
+    for m, material in enumerate(_list(header, "materials")):
+        if not isinstance(material, dict):
+            continue
+        pbr = material.get("pbrMetallicRoughness")
+        info = pbr.get("baseColorTexture") if isinstance(pbr, dict) else None
+        if not isinstance(info, dict):
+            continue
+        reason = _texture_reason(info.get("index"), textures, images, header, buffer_bytes, folder, limit)
+        if reason:
+            label = repr(material["name"]) if isinstance(material.get("name"), str) else str(m)
+            notes.append(f"baseColorTexture of material {label}: {reason} (drawn untextured)")
+
+
+def _texture_reason(index, textures, images, header, buffer_bytes, folder, limit):
+    """Why trimesh will not read texture `index`'s image, or None when it will."""
+    if not (_integer(index) and 0 <= index < len(textures) and isinstance(textures[index], dict)):
+        return f"texture {index!r:.40} does not exist (the file has {len(textures)} textures)"
+    texture = textures[index]
+    source = texture.get("source")
+    if source is None:
+        extensions = [name for name, value in (texture.get("extensions") or {}).items()
+                      if isinstance(value, dict) and "source" in value] if isinstance(texture.get("extensions"),
+                                                                                     dict) else []
+        return (f"texture {index}'s image is given only by {', '.join(extensions)} (not read)" if extensions
+                else f"texture {index} has no image")
+    if not (_integer(source) and 0 <= source < len(images) and isinstance(images[source], dict)):
+        return f"texture {index}'s image {source!r:.40} does not exist (the file has {len(images)} images)"
+    image = images[source]
+    what = f"images[{source}]"
+    if image.get("mimeType") == "image/ktx2":
+        return f"{what} is a KTX2 image (not read)"
+    if "bufferView" in image:
+        views = _list(header, "bufferViews")
+        view = image["bufferView"]
+        if not (_integer(view) and 0 <= view < len(views) and isinstance(views[view], dict)):
+            return f"{what}.bufferView {view!r:.40} does not exist"
+        data = buffer_bytes(views[view].get("buffer"))
+        if isinstance(data, str):
+            return f"{what}: {data}"
+        start = views[view].get("byteOffset", 0)
+        data = data[start:start + views[view].get("byteLength", 0)]
+        what += f" (bufferViews[{view}])"
+    elif isinstance(image.get("uri"), str):
+        data = _uri_bytes(folder, what, image["uri"], limit)
+        if isinstance(data, str):
+            return data
+        what += f" ({image['uri'][:60]!r})" if "base64," not in image["uri"] else " (a data uri)"
+    else:
+        return f"{what} has neither a uri nor a bufferView"
+    reason = unreadable(data)
+    if reason:
+        return f"{what} is {reason}"
+    return None
+
+
+def _uri_bytes(folder, what, uri, limit):
+    """The bytes a uri gives (a data uri's, or the file's by references.resolve), or the reason it gives none."""
+    index = uri.find("base64,")
+    if index >= 0:
+        try:
+            return base64.b64decode(uri[index + 7:])
+        except (binascii.Error, ValueError) as exc:
+            return f"{what}'s data uri is not base64 ({exc})"
+    reference = references.resolve(folder, uri)
+    if reference.path is None:
+        return f"{what} uri {uri[:80]!r}: {reference.reason}"
+    try:
+        return read_input(reference.path, "a file a mesh file references", limit)
+    except InputError as exc:
+        return f"{what} uri {uri[:80]!r}: {'no such file' if exc.missing else exc.reason}"
