@@ -242,6 +242,7 @@ def test_a_lost_gltf_texture_is_said_once_with_why(tmp_path, case):
 
 @pytest.mark.parametrize("image, reason", [
     (b"\x89PNG\r\n\x1a\n" + bytes(40), r"images\[0\] \(bufferViews\[2\]\) is not an image \(its 48 bytes"),
+    (PNG_NOISE[:len(PNG_NOISE) // 2], r"its pixels cannot be decoded"),  # a header Pillow opens, pixels cut off
     (b"GIF89a" + bytes(7), r"images\[0\] \(bufferViews\[2\]\) is not an image"),
 ])
 def test_an_embedded_texture_of_garbage_is_said_once_with_why(tmp_path, image, reason):

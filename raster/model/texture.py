@@ -1,6 +1,6 @@
 """Textures: images sampled by texture coordinates as OpenGL samples an 8-bit RGBA texture.
 
-A `Texture` is built once from an image (an array or a file read with imageio)
+A `Texture` is built once from an image (an array, a PIL image or a file read with Pillow)
 and holds every level of its mipmap packed for a kernel, read-only:
 
   texels        (T, 4) uint8   RGBA of all levels, level 0 first. Within a level, row-major with
@@ -14,6 +14,12 @@ and holds every level of its mipmap packed for a kernel, read-only:
 Colours are stored as 8-bit values and sampled as value / 255 (an RGBA8 texture;
 no sRGB decoding yet). An RGB image gets alpha 255, a grey one R = G = B. Floats
 in [0, 1] are stored as round(255 v), 16-bit values as round(255 v / 65535).
+An image file or PIL image is taken by its Pillow mode: L, LA, RGB, RGBA as they
+are; 1 as 0 or 255; P and PA through their palette, with the file's transparency
+as alpha; CMYK, YCbCr, HSV and RGBX as Pillow converts them to RGB; RGBa and La
+un-premultiplied; I;16 (either byte order) and I holding 0-65535 as 16-bit
+values; F holding floats in [0, 1] as floats. Any other mode, or I or F values
+outside those ranges, is a TextureError naming the mode.
 
 Mipmap levels. Level k + 1 is max(1, floor(h_k / 2)) x max(1, floor(w_k / 2))
 (OpenGL's level sizes), down to 1 x 1, and is the box filter of level k: each
@@ -116,9 +122,7 @@ def _as_rgba8(name, image):
         raise RasterTypeError(f"{name} must have shape (H, W), (H, W, 3) or (H, W, 4) (grey, RGB, RGBA; "
                               f"also (H, W, 1) grey and (H, W, 2) grey + alpha); got {array.shape}")
     height, width = array.shape[:2]
-    if not (1 <= height <= MAX_TEXTURE_SIZE and 1 <= width <= MAX_TEXTURE_SIZE):
-        raise TextureError(f"{name} must be 1 to {MAX_TEXTURE_SIZE} texels high and wide; "
-                           f"got {height} x {width}")
+    _check_size(name, height, width)
     if array.dtype == np.uint8:
         values = array
     elif array.dtype == np.uint16:
@@ -147,12 +151,23 @@ def _as_rgba8(name, image):
 def _read(name, path):
     """The image array of the file at `path` (its first frame), or a TextureError naming the file."""
     import imageio.v3 as iio
+    import PIL.Image
 
     try:
         data = read_input(path, "an image file", file_limit())
     except InputError as exc:
         raise TextureError(f"{name}: {exc}") from None
-    # the bytes, with the name's suffix to pick the plugin by, as imageio would from the path
+    # Pillow first, so that an image is taken by its mode (a CMYK JPEG's channels are not RGBA, a 1-bit PNG's
+    # values not booleans); imageio for what Pillow does not know, with the name's suffix to pick its plugin
+    try:
+        image = PIL.Image.open(io.BytesIO(data))
+    except PIL.Image.UnidentifiedImageError:
+        image = None
+    except Exception as exc:  # Pillow's plugins raise many kinds for a malformed header
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise TextureError(f"{name}: cannot read {path} as an image: {reason}") from None
+    if image is not None:
+        return _from_pil(f"{name} {path}", image)
     suffix = os.path.splitext(path)[1]
     try:
         return iio.imread(data, index=0, extension=suffix or None)
@@ -174,11 +189,49 @@ def unreadable(data):
         return f"not an image Pillow can read ({(str(exc).strip().splitlines() or [type(exc).__name__])[0]})"
 
 
-def _from_pil(image):
-    """A PIL image (as trimesh loads textures) as an array, 16-bit and palette modes converted."""
-    if image.mode not in ("L", "LA", "RGB", "RGBA"):
-        image = image.convert("RGBA")
-    return np.asarray(image)
+def _check_size(name, height, width):
+    if not (1 <= height <= MAX_TEXTURE_SIZE and 1 <= width <= MAX_TEXTURE_SIZE):
+        raise TextureError(f"{name} must be 1 to {MAX_TEXTURE_SIZE} texels high and wide; "
+                           f"got {height} x {width}")
+
+
+# Pillow modes and the mode each is converted to first (the module docstring's rules); None: as it is
+_CONVERTED = {"L": None, "LA": None, "RGB": None, "RGBA": None, "1": "L", "P": "RGBA", "PA": "RGBA", "La": "LA",
+          "RGBa": "RGBA", "CMYK": "RGB", "YCbCr": "RGB", "HSV": "RGB", "RGBX": "RGB"}
+
+
+def _from_pil(name, image):
+    """A PIL image (a file's, or a mesh file's texture as trimesh opened it) as an array _as_rgba8 takes:
+    converted by its mode (see the module docstring), its size checked before its pixels are decoded."""
+    width, height = image.size
+    _check_size(name, height, width)
+    mode = image.mode
+    try:
+        if mode in _CONVERTED:
+            return np.asarray(image if _CONVERTED[mode] is None else image.convert(_CONVERTED[mode]))
+        if mode in ("I", "F") or mode.startswith("I;16"):
+            values = np.asarray(image)
+        else:
+            values = None
+    except (OSError, ValueError, SyntaxError, EOFError) as exc:  # Pillow decodes only now: truncated, corrupt
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise TextureError(f"{name}: its pixels cannot be decoded ({reason})") from None
+    if values is None:
+        raise TextureError(f"{name} is an image of Pillow mode {mode!r}, which has no conversion to RGBA8 "
+                           f"texels here (modes taken: {', '.join(sorted(_CONVERTED))}, I;16, I, F); convert it "
+                           f"to RGB or RGBA first")
+    if mode == "F":
+        bad = ~((values >= 0.0) & (values <= 1.0))
+        if bad.any():
+            row, column = (int(i) for i in np.argwhere(bad)[0])
+            raise TextureError(f"{name} is a float image (Pillow mode 'F') whose texel [{row}][{column}] is "
+                               f"{float(values[row, column])!r}; its values must be in [0, 1]")
+        return values
+    low, high = int(values.min()), int(values.max())
+    if low < 0 or high > 65535:
+        raise TextureError(f"{name} is an integer image (Pillow mode {mode!r}) with values {low} to {high}; "
+                           f"its values must be 0 to 65535, 16-bit")
+    return values.astype(np.uint16)
 
 
 def _restored_texture(image, filter, wrap, source):
@@ -191,8 +244,9 @@ class Texture:
     """An image, its mipmap and how it is sampled (see the module docstring); read-only once built.
 
     image: an (H, W, 3 | 4) array (also (H, W) grey and (H, W, 2) grey + alpha) of uint8, uint16 or
-           floats in [0, 1], row 0 at the top as images are stored; a file path read with imageio
-           (PNG, JPEG, ...); a PIL image; or another Texture, whose packed levels are shared.
+           floats in [0, 1], row 0 at the top as images are stored; a file path read with Pillow
+           (PNG, JPEG, ...; imageio for formats Pillow does not read); a PIL image (either taken by
+           its mode, see the module docstring); or another Texture, whose packed levels are shared.
     filter: "nearest", "bilinear" (both level 0 only) or "trilinear" (mipmapped).
     wrap:   "repeat", "clamp" (to the edge texel) or "mirror" (mirrored repeat), for u and v alike.
     """
@@ -210,8 +264,8 @@ class Texture:
             image = _read("Texture", self.source)
             name = f"Texture {self.source}"
         elif hasattr(image, "mode") and hasattr(image, "convert"):
-            image = _from_pil(image)
             name = "Texture image"
+            image = _from_pil(name, image)
         else:
             name = "Texture image"
         level = _as_rgba8(name, image)[::-1]  # bottom row first, as OpenGL stores it
