@@ -18,8 +18,10 @@ whose transform mirrors (negative determinant) gets its faces reversed, so that
 its front faces stay counter-clockwise on screen, as glTF requires.
 
 What is not drawn as the file has it (a PBR material approximated, a texture
-slot, transparency, glTF extensions, lights, cameras, animations, a texture file
-that cannot be read) is said in one raster.AssetWarning per file.
+slot, transparency, glTF extensions, lights, cameras, animations, and each lost
+texture or MTL file with why: raster.model.gltf and raster.model.obj find them)
+is said in one raster.AssetWarning per file. Those modules also check a glTF's
+accessors and an OBJ's face indices before trimesh parses the file.
 
 `load_mesh(path)` is the same file as one mesh: the parts moved by their
 transforms and concatenated, in the first part's material.
