@@ -351,10 +351,10 @@ def test_a_cyclic_graph_is_refused_on_every_route(tmp_path):
     glb = tmp_path / "cycle.glb"
     assets.write_glb(glb, [dict(positions=assets.TETRA, indices=assets.TETRA_FACES)],
                      [{"mesh": 0, "children": [1]}, {"mesh": 0, "children": [0]}], [0])
-    with zipfile.ZipFile(tmp_path / "cycle.zip", "w") as archive:  # trimesh loads the zip's glTF itself
+    with zipfile.ZipFile(tmp_path / "cycle.zip", "w") as archive:  # a zip's glTF is checked as the file itself
         archive.write(glb, "cycle.glb")
-    with pytest.raises(MeshFileError, match=r"load_mesh: .*cycle.zip: node 0 is a child of both node world and "
-                                            r"node 1; scene graph nodes must form trees"):
+    with pytest.raises(MeshFileError, match=r"load_mesh: .*cycle.zip: cycle.glb: the node hierarchy has a cycle "
+                                            r"\(node 1 -> 0 -> 1\); glTF nodes must form trees"):
         quiet(raster.load_mesh, tmp_path / "cycle.zip")
     with pytest.raises(MeshFileError, match=r"load_asset\(Scene\): node a is a child of both node world and node b"):
         load_asset(cyclic_scene())

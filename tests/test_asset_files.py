@@ -1,17 +1,21 @@
 """Asset files under attack: glTF accessors that would make trimesh allocate without bound or read past their
-buffers, textures and MTL files that are lost (each said once, with why), references that leave the model's
+buffers (in a file or an archive), textures and MTL files that are lost (each said once, with why), references that leave the model's
 folder (never opened), and OBJ face indices that name no vertex.
 
 Every file is written here, byte by byte from the formats' specifications; the expected messages, bounds and
 positions are worked out by hand from what each file declares.
 """
 
+import bz2
+import io
 import json
 import os
 import re
 import struct
+import tarfile
 import time
 import warnings
+import zipfile
 
 import numpy as np
 import pytest
@@ -124,6 +128,31 @@ def test_the_592_byte_glb_of_99_million_vertices_is_refused_at_once_without_allo
         load_asset(path)
     assert time.monotonic() - start < 5.0
     assert not any(np.prod(shape) >= 99_000_000 for shape in allocated)
+
+
+@pytest.mark.parametrize("archive", ["zip", "tar.gz", "bz2"])
+def test_an_archived_glb_or_obj_is_checked_as_the_file_itself_would_be(tmp_path, monkeypatch, archive):
+    # trimesh skips an archive member that fails to load, so an unchecked member's allocation goes unsaid
+    glb = bufferless_glb(tmp_path / "zeros.glb", 1_000_000).read_bytes()
+    obj = FOUR.encode() + b"f 1 2 3\nf 0 2 3\n"
+    limit = bounded_memory(monkeypatch, 20 * 10_000_000)
+    for name, data, pattern in (("zeros.glb", glb, rf"accessors\[0\] has no bufferView and a count of 1,000,000 VEC3: "
+                                                   rf"12,000,000 bytes of zeros to allocate; an accessor may decode to "
+                                                   rf"at most {limit:,} bytes"),
+                                ("zero.obj", obj, r"line 6 \('f 0 2 3'\): position index 0")):
+        path = tmp_path / f"{name}.{archive}"
+        if archive == "zip":
+            with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as file:
+                file.writestr(f"inner/{name}", data)
+        elif archive == "bz2":
+            path.write_bytes(bz2.compress(data))
+        else:
+            with tarfile.open(path, "w:gz") as file:
+                info = tarfile.TarInfo(f"inner/{name}")
+                info.size = len(data)
+                file.addfile(info, io.BytesIO(data))
+        with pytest.raises(MeshFileError, match=rf"load_asset: .*{name}.{archive}: (inner/)?{name}: {pattern}"):
+            quiet(load_asset, path)
 
 
 @pytest.mark.parametrize("accessors, views, pattern", [

@@ -134,7 +134,7 @@ def _load(caller, asset, normals, crease_angle):
     if isinstance(loaded, trimesh.Trimesh):
         pieces = [(label or "mesh", loaded, np.eye(4), label or "mesh")]
     elif isinstance(loaded, trimesh.Scene):
-        # a Scene built in Python, or a zip's glTF, has not been through gltf.check: trimesh's own walk of a
+        # a Scene built in Python has not been through gltf.check: trimesh's own walk of a
         # cyclic graph fails with a bare ValueError ("Iteration limit exceeded!")
         gltf.check_forest(where, [tuple(edge[:2]) for edge in loaded.graph.to_edgelist()], "scene graph nodes")
         pieces = []
@@ -208,8 +208,9 @@ def _read(caller, path, notes):
     except InputError as exc:
         raise MeshFileError(f"{caller}: {exc}") from None
     file_type = max(matching, key=len)  # "x.tar.bz2" is a tar.bz2, not a bz2
-    _check_archive(caller, path, file_type, data, limit)
-    if file_type in ("gltf", "glb"):
+    if _check_archive(caller, path, file_type, data, limit):
+        _check_members(f"{caller}: {path}", path, file_type, data, limit, notes)
+    elif file_type in ("gltf", "glb"):
         gltf.check(f"{caller}: {path}", path, data, limit, notes)
     elif file_type == "obj":
         data = obj.checked_faces(f"{caller}: {path}", data)
@@ -234,7 +235,7 @@ def _check_archive(caller, path, file_type, data, limit):
 
     A zip's directory declares each member's size (and zipfile reads no more than that); a gzip or bzip2
     stream declares nothing, so it is decompressed here a chunk at a time, up to the limit, and dropped.
-    An archive that cannot be read is left to trimesh to say why.
+    An archive that cannot be read is left to trimesh to say why. Returns whether `file_type` is an archive's.
     """
     if file_type == "zip":
         try:
@@ -244,9 +245,9 @@ def _check_archive(caller, path, file_type, data, limit):
         declared = "its directory declares"
     elif file_type in ("bz2", "tar.bz2", "tar.gz"):
         total = 0
-        opener = gzip.GzipFile if file_type == "tar.gz" else bz2.BZ2File
-        try:
-            with opener(io.BytesIO(data)) as stream:
+        stream = io.BytesIO(data)
+        try:  # GzipFile's first argument is a file name: its stream goes by keyword
+            with gzip.GzipFile(fileobj=stream) if file_type == "tar.gz" else bz2.BZ2File(stream) as stream:
                 while total <= limit and (chunk := stream.read(2**20)):
                     total += len(chunk)
         except (OSError, EOFError, ValueError):
@@ -257,3 +258,26 @@ def _check_archive(caller, path, file_type, data, limit):
     if total > limit:
         raise MeshFileError(f"{caller}: {path}: {declared} {total:,} bytes of contents; an archive may hold at "
                             f"most {limit:,} bytes here (the memory available to parse them)")
+    return True
+
+
+def _check_members(where, path, file_type, data, limit, notes):
+    """Check an archive's glTF, GLB and OBJ members as files of their own are checked, before trimesh loads
+    them (it skips a member that fails, so a member's MemoryError would be silent): decompressed as trimesh
+    decompresses them, within `limit` (_check_archive). An OBJ member's negative indices are checked but not
+    rewritten."""
+    import trimesh
+
+    stream = io.BytesIO(data)
+    stream.name = path  # a bz2's member is named by its archive's name, as trimesh names it
+    try:
+        members = trimesh.util.decompress(stream, file_type)
+    except Exception:  # an archive trimesh cannot read: trimesh says why
+        return
+    for name, member in members.items():
+        suffix = name.lower().rsplit(".", 1)[-1]
+        name = os.path.basename(name) if file_type == "bz2" else name  # the archive's path, less ".bz2"
+        if suffix in ("gltf", "glb"):
+            gltf.check(f"{where}: {name}", None, member.read(), limit, notes)
+        elif suffix == "obj":
+            obj.checked_faces(f"{where}: {name}", member.read())

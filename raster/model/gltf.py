@@ -1,7 +1,8 @@
 """glTF / GLB files checked before trimesh parses them: what they may make it allocate, and what they lose.
 
-`check(where, path, data, limit, notes)` takes a .gltf or .glb file's bytes and raises MeshFileError
-(`where` first in the message) for:
+`check(where, path, data, limit, notes)` takes a .gltf or .glb file's bytes (`path` None for an archive's
+member: its lost textures are then not looked for) and raises MeshFileError (`where` first in the message)
+for:
   buffers      a byteLength longer than the GLB's BIN chunk (the embedded buffer) or than `limit`
   bufferViews  a view that is not inside its buffer (byteOffset + byteLength <= the buffer's byteLength)
   accessors    a count, componentType or type that is not glTF's; an accessor that reads past its view
@@ -64,7 +65,8 @@ def check(where, path, data, limit, notes):
                 edges.append((i, child))
         check_forest(where, edges, "glTF nodes")
     _note_dropped(header, notes)
-    _note_lost_textures(path, header, binary, limit, notes)
+    if path is not None:  # None: an archive's member, whose references are in the archive, not beside it
+        _note_lost_textures(path, header, binary, limit, notes)
 
 
 def _check_buffers(where, header, binary, limit):
