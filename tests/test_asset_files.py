@@ -1,6 +1,6 @@
 """Asset files under attack: glTF accessors that would make trimesh allocate without bound or read past their
-buffers (in a file or an archive), textures and MTL files that are lost (each said once, with why), references that leave the model's
-folder (never opened), and OBJ face indices that name no vertex.
+buffers (in a file or an archive), textures and MTL files that are lost (each said once, with why),
+references that leave the model's folder (never opened), and OBJ face indices that name no vertex.
 
 Every file is written here, byte by byte from the formats' specifications; the expected messages, bounds and
 positions are worked out by hand from what each file declares.
