@@ -453,6 +453,12 @@ def test_ship_inputs_sends_exactly_the_files_the_loader_reads_and_nothing_it_ref
                                                      {"uri": "data:image/png;base64,AAAA"}]))
     assert shipped_names(model / "scene.gltf") == ["scene.gltf", "tri.bin", "tex.png"]
     assert all(b"the owner's secret" not in data for _, data in work.ship(str(model / "scene.gltf")).files)
+    # a GLB's uris likewise (its embedded buffer is no file)
+    import assets
+
+    assets.write_glb(model / "embedded.glb", [dict(positions=assets.TETRA, indices=assets.TETRA_FACES)],
+                     [{"mesh": 0}], [0], extra={"images": [{"uri": "../../private/secret.txt"}, {"uri": "tex.png"}]})
+    assert shipped_names(model / "embedded.glb") == ["embedded.glb", "tex.png"]
     # OBJ: an absolute mtllib outside the folder reads nothing (trimesh would take a red.mtl beside the OBJ)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
