@@ -17,6 +17,7 @@ import collections
 import dataclasses
 import hashlib
 import json
+import math
 import os
 import shutil
 import tempfile
@@ -29,10 +30,19 @@ import numpy as np
 from ..errors import RasterError, SceneFileError
 from ..cli.jobs import error_message, mesh_scene
 from ..io.output import AOV_FILES, AOVS, write_aovs, write_bytes, write_image
+from . import paths
 from . import views as drawn
 from .spec import Recipe, SourceFile
 
 CACHED_INPUTS = 2  # loaded inputs a worker thread keeps (each holds its meshes and packed arrays)
+MAX_INT32, MAX_INT64 = 2**31 - 1, 2**63 - 1
+MAX_ROW_BYTES = 16 * 2**20  # a view's json is a few hundred bytes and its objects' names; more is not one
+# The smallest files a view can have (least_view_bytes): a PNG's signature, IHDR, one IDAT and IEND chunk
+# and zlib's header and checksum; an .npy's header (numpy pads it to 128 bytes for these arrays); a json row
+# with single-digit numbers and one-letter names (a real one is about 600 bytes)
+PNG_OVERHEAD = 8 + 25 + 12 + 6 + 12
+NPY_HEADER = 128
+MIN_ROW_BYTES = 300
 
 
 @dataclass(frozen=True)
@@ -88,61 +98,109 @@ def row_json(row, token):
 
 
 def read_row(path, token):
-    """The row of a view's json if it holds `token`, else None (written for another recipe, or unreadable)."""
+    """The row of a view's json if it holds `token` and a row of the index's columns, else None (written for
+    another recipe, unreadable, or not a row: the view is rendered again)."""
     try:
-        with open(path, encoding="utf-8") as file:
-            data = json.load(file)
-    except (OSError, ValueError):
+        with open(path, "rb") as file:
+            data = json.loads(file.read(MAX_ROW_BYTES + 1).decode("utf-8"))
+    except (OSError, ValueError, RecursionError):
         return None
-    if not isinstance(data, dict) or data.pop("recipe", None) != token:
+    if not isinstance(data, dict) or data.pop("recipe", None) != token or not _is_row(data):
         return None
     data["object_names"] = {int(k): v for k, v in data["object_names"].items()}
     return data
 
 
+def _is_row(data):
+    """Whether a json object holds an index row: each column of the index, of its type."""
+    from .index import COLUMNS
+
+    if set(data) != set(COLUMNS):
+        return False
+
+    def integer(value, low, high):
+        return isinstance(value, int) and not isinstance(value, bool) and low <= value <= high
+
+    def matrix(value, n):
+        return (isinstance(value, list) and len(value) == n and all(
+            isinstance(row, list) and len(row) == n and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row)
+            for row in value))
+    names = data["object_names"]
+    return (all(isinstance(data[c], str) for c in ("input", "name", "image"))
+            and all(data[c] is None or isinstance(data[c], str) for _, _, c in aov_columns())
+            and integer(data["view"], 0, MAX_INT32) and integer(data["width"], 1, MAX_INT32)
+            and integer(data["height"], 1, MAX_INT32) and integer(data["seed"], 0, MAX_INT64)
+            and all(isinstance(data[c], (int, float)) and not isinstance(data[c], bool) for c in ("near", "far"))
+            and matrix(data["K"], 3) and matrix(data["world_from_camera"], 4)
+            and isinstance(names, dict) and all(isinstance(v, str) and k.lstrip("-").isdigit()
+                                                and -2**31 <= int(k) < 2**31 for k, v in names.items()))
+
+
+def least_view_bytes(recipe):
+    """(files, bytes): the files of a view and the fewest bytes they can take: the .npy arrays exactly, each
+    PNG at deflate's best ratio (1032:1) plus its chunks, the json at its shortest."""
+    width, height = recipe.width, recipe.height
+
+    def png(channels):
+        return PNG_OVERHEAD + -(-height * (1 + width * channels) // 1032)
+    sizes = {"image": png(3), "depth": NPY_HEADER + 4 * width * height, "depth_preview": png(2),
+             "normal": png(3), "id": NPY_HEADER + 4 * width * height, "json": MIN_ROW_BYTES}
+    files = view_files(recipe, "", 0)
+    return len(files), sum(sizes[column] for column in files)
+
+
 # ---------------------------------------------------------------- inputs
 
 def companion_files(path):
-    """The files a mesh or scene file refers to by relative path (an OBJ's MTL and its textures, a .gltf's
-    buffers and images, a scene file's meshes and textures), found recursively: what --ship-inputs sends."""
-    import tomllib
-
+    """The files the loader reads for the input at `path` besides itself (an OBJ's MTL and its textures, a
+    glTF's buffers and images, a scene file's meshes and textures, and theirs), by the loader's own rules
+    (raster.io.references for mesh files): what --ship-inputs sends. A reference the loader refuses (one
+    that leaves a mesh file's folder, a file that is not a regular file) is not read, so not sent."""
     found, todo = [], [path]
     while todo:
-        current = todo.pop()
-        folder = os.path.dirname(current)
-        lower = current.lower()
-        named = []
-        try:
-            if lower.endswith((".obj", ".mtl")):
-                with open(current, encoding="utf-8", errors="replace") as file:
-                    for line in file:
-                        words = line.split()
-                        if len(words) >= 2 and (words[0] == "mtllib" or words[0].lower().startswith(("map_", "bump",
-                                                                                                    "disp", "norm"))):
-                            named.append(words[-1] if not words[0] == "mtllib" else line.split(None, 1)[1].strip())
-            elif lower.endswith(".gltf"):
-                with open(current, encoding="utf-8") as file:
-                    header = json.load(file)
-                named = [item["uri"] for key in ("buffers", "images") for item in header.get(key, [])
-                         if isinstance(item, dict) and isinstance(item.get("uri"), str)
-                         and not item["uri"].startswith("data:")]
-            elif lower.endswith(".toml"):
-                with open(current, "rb") as file:
-                    document = tomllib.load(file)
-                for item in document.get("objects", []) if isinstance(document.get("objects"), list) else []:
-                    mesh = item.get("mesh") if isinstance(item, dict) else None
-                    mesh = mesh.get("path") if isinstance(mesh, dict) else mesh
-                    texture = (item.get("material") or {}).get("diffuse_texture") if isinstance(item, dict) else None
-                    named += [n for n in (mesh, texture) if isinstance(n, str)]
-        except (OSError, ValueError, AttributeError):
-            continue  # the loader on the worker says what is wrong with the file
-        for name in named:
-            target = os.path.normpath(os.path.join(folder, name))
-            if os.path.isfile(target) and target != path and target not in found:
+        for target in filter(None, _read_by(todo.pop())):  # None: a reference that reads nothing
+            target = os.path.normpath(target)
+            if target != path and target not in found and os.path.isfile(target):
                 found.append(target)
                 todo.append(target)
     return found
+
+
+def _read_by(path):
+    """The paths the loader reads for the one file at `path` (not recursively); [] when it cannot be read
+    (the loader on the worker says why)."""
+    import tomllib
+
+    from ..io import references
+    from ..io.inputs import InputError, file_limit, read_input
+
+    folder, lower = os.path.dirname(path), path.lower()
+    if not lower.endswith((".obj", ".gltf", ".glb", ".toml")):
+        return []
+    try:
+        data = read_input(path, "an input", file_limit())
+        if lower.endswith(".toml"):  # a scene file's paths are joined to its folder (raster.io.scenefile)
+            document = tomllib.loads(data.decode("utf-8"))
+            named = []
+            objects = document.get("objects")
+            for item in (item for item in objects if isinstance(item, dict)) if isinstance(objects, list) else ():
+                mesh, material = item.get("mesh"), item.get("material")
+                mesh = mesh.get("path") if isinstance(mesh, dict) else mesh
+                texture = material.get("diffuse_texture") if isinstance(material, dict) else None
+                named += [os.path.join(folder, n) for n in (mesh, texture) if isinstance(n, str)]
+            return named
+        if lower.endswith(".obj"):  # its one MTL, and the MTL's textures, both found from the OBJ's folder
+            library = references.obj_library(data.decode("utf-8", errors="replace"))
+            mtl = references.resolve(folder, library) if library is not None else None
+            if mtl is None or mtl.path is None:
+                return []
+            text = read_input(mtl.path, "a material file", file_limit()).decode("utf-8", errors="replace")
+            return [mtl.path] + [references.resolve(folder, name).path for _, name in references.mtl_textures(text)]
+        parsed = references.gltf_header(data)
+        return [references.resolve(folder, uri).path for _, uri in references.gltf_files(parsed[0])] if parsed else []
+    except (InputError, UnicodeDecodeError, ValueError, AttributeError):
+        return []
 
 
 def ship(path):
@@ -257,7 +315,7 @@ def _render_view(loaded, renderer, unit, view, root):
         placed.material = material
     frame = renderer.render(scene, normals="normal" in recipe.aovs)
     files = view_files(recipe, source.name, view)
-    image = os.path.join(root, files["image"])
+    image = paths.inside(root, files["image"])
     write_aovs(image, frame, recipe.aovs)
     write_image(image, frame.color)
     row = {"input": source.key, "name": source.name, "view": view,
@@ -267,7 +325,7 @@ def _render_view(loaded, renderer, unit, view, root):
            "world_from_camera": camera.world_from_camera.tolist(),
            "near": float(camera.near), "far": float(camera.far), "seed": recipe.seed,
            "object_names": dict(loaded.names)}
-    write_bytes(os.path.join(root, files["json"]), row_json(row, recipe_token(recipe, source.key, view)).encode())
+    write_bytes(paths.inside(root, files["json"]), row_json(row, recipe_token(recipe, source.key, view)).encode())
     return row
 
 

@@ -18,8 +18,10 @@ whose transform mirrors (negative determinant) gets its faces reversed, so that
 its front faces stay counter-clockwise on screen, as glTF requires.
 
 What is not drawn as the file has it (a PBR material approximated, a texture
-slot, transparency, glTF extensions, lights, cameras, animations, a texture file
-that cannot be read) is said in one raster.AssetWarning per file.
+slot, transparency, glTF extensions, lights, cameras, animations, and each lost
+texture or MTL file with why: raster.model.gltf and raster.model.obj find them)
+is said in one raster.AssetWarning per file. Those modules also check a glTF's
+accessors and an OBJ's face indices before trimesh parses the file.
 
 `load_mesh(path)` is the same file as one mesh: the parts moved by their
 transforms and concatenated, in the first part's material.
@@ -28,10 +30,7 @@ transforms and concatenated, in the first part's material.
 import bz2
 import gzip
 import io
-import json
 import os
-import re
-import struct
 import zipfile
 from typing import NamedTuple
 
@@ -39,6 +38,7 @@ import numpy as np
 
 from ..errors import MeshError, MeshFileError, RasterTypeError, warn_dropped
 from ..io.inputs import InputError, file_limit, read_input, trimesh_resolver
+from . import gltf, obj
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, NORMAL_MODES, Mesh, checked_crease_angle, convert_trimesh
 from ..validate import choice
@@ -223,9 +223,9 @@ def _load(caller, asset, normals, crease_angle):
     if isinstance(loaded, trimesh.Trimesh):
         pieces = [(label or "mesh", loaded, np.eye(4), label or "mesh")]
     elif isinstance(loaded, trimesh.Scene):
-        # a Scene built in Python, or a zip's glTF, has not been through _check_gltf: trimesh's own walk of a
+        # a Scene built in Python has not been through gltf.check: trimesh's own walk of a
         # cyclic graph fails with a bare ValueError ("Iteration limit exceeded!")
-        _check_forest(where, [tuple(edge[:2]) for edge in loaded.graph.to_edgelist()], "scene graph nodes")
+        gltf.check_forest(where, [tuple(edge[:2]) for edge in loaded.graph.to_edgelist()], "scene graph nodes")
         pieces = []
         for node in loaded.graph.nodes_geometry:
             matrix, geometry_name = loaded.graph[node]
@@ -297,9 +297,12 @@ def _read(caller, path, notes):
     except InputError as exc:
         raise MeshFileError(f"{caller}: {exc}") from None
     file_type = max(matching, key=len)  # "x.tar.bz2" is a tar.bz2, not a bz2
-    _check_archive(caller, path, file_type, data, limit)
-    if file_type in ("gltf", "glb"):
-        _check_gltf(caller, path, data, limit, notes)
+    if _check_archive(caller, path, file_type, data, limit):
+        _check_members(f"{caller}: {path}", path, file_type, data, limit, notes)
+    elif file_type in ("gltf", "glb"):
+        gltf.check(f"{caller}: {path}", path, data, limit, notes)
+    elif file_type == "obj":
+        data = obj.checked_faces(f"{caller}: {path}", data)
     # trimesh reads what the file references (buffers, materials, textures) through read_input as well
     resolver = trimesh_resolver(path, "a file a mesh file references", limit)
     stream = io.BytesIO(data)
@@ -312,7 +315,7 @@ def _read(caller, path, notes):
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise MeshFileError(f"{caller}: cannot read {path}: {reason}") from None
     if file_type == "obj":
-        _check_mtl(path, data, loaded, limit, notes)
+        obj.note_materials(path, data, loaded, limit, notes)
     return loaded
 
 
@@ -321,7 +324,7 @@ def _check_archive(caller, path, file_type, data, limit):
 
     A zip's directory declares each member's size (and zipfile reads no more than that); a gzip or bzip2
     stream declares nothing, so it is decompressed here a chunk at a time, up to the limit, and dropped.
-    An archive that cannot be read is left to trimesh to say why.
+    An archive that cannot be read is left to trimesh to say why. Returns whether `file_type` is an archive's.
     """
     if file_type == "zip":
         try:
@@ -331,9 +334,9 @@ def _check_archive(caller, path, file_type, data, limit):
         declared = "its directory declares"
     elif file_type in ("bz2", "tar.bz2", "tar.gz"):
         total = 0
-        opener = gzip.GzipFile if file_type == "tar.gz" else bz2.BZ2File
-        try:
-            with opener(io.BytesIO(data)) as stream:
+        stream = io.BytesIO(data)
+        try:  # GzipFile's first argument is a file name: its stream goes by keyword
+            with gzip.GzipFile(fileobj=stream) if file_type == "tar.gz" else bz2.BZ2File(stream) as stream:
                 while total <= limit and (chunk := stream.read(2**20)):
                     total += len(chunk)
         except (OSError, EOFError, ValueError):
@@ -344,119 +347,26 @@ def _check_archive(caller, path, file_type, data, limit):
     if total > limit:
         raise MeshFileError(f"{caller}: {path}: {declared} {total:,} bytes of contents; an archive may hold at "
                             f"most {limit:,} bytes here (the memory available to parse them)")
+    return True
 
 
-def _gltf_header(data):
-    """The JSON of a .gltf or .glb file's bytes and the GLB's BIN chunk size (None for a .gltf), or None
-    when it cannot be parsed (trimesh then says why)."""
-    binary = None
-    try:
-        if data[:4] == b"glTF":
-            length, kind = struct.unpack_from("<I4s", data, 12)
-            if kind != b"JSON":
-                return None
-            end = 20 + length
-            if len(data) >= end + 8:
-                binary = min(struct.unpack_from("<I", data, end)[0], len(data) - end - 8)
-            data = data[20:end]
-        header = json.loads(data.decode("utf-8"))
-    except (ValueError, struct.error, RecursionError):
-        return None
-    return (header, binary) if isinstance(header, dict) else None
-
-
-def _check_gltf(caller, path, data, limit, notes):
-    """Refuse a glTF node graph that is not a forest, and buffers larger than the file (a GLB's BIN chunk)
-    or `limit`; note what the file holds that raster does not draw."""
-    parsed = _gltf_header(data)
-    if parsed is None:
-        return
-    header, binary = parsed
-    buffers = header.get("buffers", [])
-    for i, buffer in enumerate(buffers if isinstance(buffers, list) else []):
-        size = buffer.get("byteLength") if isinstance(buffer, dict) else None
-        if not isinstance(size, int) or isinstance(size, bool):
-            continue  # trimesh reports a malformed buffer
-        embedded = binary is not None and i == 0 and "uri" not in buffer
-        bound, where = (binary, "the file's BIN chunk holds") if embedded else (limit, "a buffer may have here")
-        if not 0 <= size <= bound:
-            raise MeshFileError(f"{caller}: {path}: buffers[{i}].byteLength must be at most {bound:,} ({where}); "
-                                f"got {size:,}")
-    nodes = header.get("nodes", [])
-    if not isinstance(nodes, list):
-        return
-    edges = []
-    for i, node in enumerate(nodes):
-        children = node.get("children", []) if isinstance(node, dict) else []
-        for child in children if isinstance(children, list) else []:
-            if not (isinstance(child, int) and 0 <= child < len(nodes)):
-                raise MeshFileError(f"{caller}: {path}: node {i} lists child {child!r}, but the file has "
-                                    f"{len(nodes)} nodes")
-            edges.append((i, child))
-    _check_forest(f"{caller}: {path}", edges, "glTF nodes")
-    scenes = header.get("scenes", [])
-    if isinstance(scenes, list) and len(scenes) > 1:
-        notes.append(f"{len(scenes)} scenes (only scene {header.get('scene', 0)} is loaded)")
-    for key, what in (("animations", "animations (drawn in the rest pose)"), ("skins", "skins (drawn unskinned)"),
-                      ("cameras", "cameras (dropped)")):
-        if header.get(key):
-            notes.append(what)
-    for extension in header.get("extensionsUsed", []) or []:
-        notes.append(f"glTF extension {extension} (ignored)")
-    for sampler in header.get("samplers", []) or []:
-        if isinstance(sampler, dict) and any(sampler.get(k, 10497) != 10497 for k in ("wrapS", "wrapT")):
-            notes.append("texture wrap modes of the file's samplers (sampled with repeat)")
-            break
-    for mesh in header.get("meshes", []) or []:
-        for primitive in (mesh.get("primitives", []) if isinstance(mesh, dict) else []):
-            if isinstance(primitive, dict) and primitive.get("targets"):
-                notes.append("morph targets (dropped)")
-
-
-def _check_forest(where, edges, what):
-    """Refuse a graph of (parent, child) edges that is not a forest: a node with two parents, or a cycle."""
-    parent = {}
-    for above, child in edges:
-        if child in parent:
-            raise MeshFileError(f"{where}: node {child} is a child of both node {parent[child]} and node {above}; "
-                                f"{what} must form trees")
-        parent[child] = above
-    for start in parent:
-        seen, node = [], start
-        while node in parent and node not in seen:
-            seen.append(node)
-            node = parent[node]
-        if node in seen:
-            cycle = seen[seen.index(node):] + [node]
-            raise MeshFileError(f"{where}: the node hierarchy has a cycle (node "
-                                f"{' -> '.join(str(n) for n in reversed(cycle))}); {what} must form trees")
-
-
-def _check_mtl(path, data, loaded, limit, notes):
-    """Note the map_Kd textures an OBJ's MTL names that trimesh could not read, and MTL files that cannot
-    be read (missing, or not a regular file)."""
+def _check_members(where, path, file_type, data, limit, notes):
+    """Check an archive's glTF, GLB and OBJ members as files of their own are checked, before trimesh loads
+    them (it skips a member that fails, so a member's MemoryError would be silent): decompressed as trimesh
+    decompresses them, within `limit` (_check_archive). An OBJ member's negative indices are checked but not
+    rewritten."""
     import trimesh
 
-    text = data.decode("utf-8", errors="replace")
-    folder = os.path.dirname(path)
-    wanted = {}
-    for library in re.findall(r"^\s*mtllib\s+(.+?)\s*$", text, flags=re.MULTILINE):
-        try:
-            mtl = read_input(os.path.join(folder, library), "a material file", limit)
-        except InputError as exc:
-            reason = "no such file" if exc.missing else exc.reason
-            notes.append(f"mtllib {library}: {reason} (materials dropped)")
-            continue
-        current = None
-        for line in mtl.decode("utf-8", errors="replace").splitlines():
-            words = line.strip().split(None, 1)
-            if len(words) == 2 and words[0] == "newmtl":
-                current = words[1].strip()
-            elif len(words) == 2 and words[0].lower() == "map_kd" and current is not None:
-                wanted[current] = words[1].strip().split()[-1]
-    geometries = loaded.geometry.values() if isinstance(loaded, trimesh.Scene) else [loaded]
-    for geometry in geometries:
-        material = getattr(getattr(geometry, "visual", None), "material", None)
-        name = getattr(material, "name", None)
-        if name in wanted and getattr(material, "image", None) is None:
-            notes.append(f"map_Kd {wanted[name]} of material {name!r}: cannot be read (drawn untextured)")
+    stream = io.BytesIO(data)
+    stream.name = path  # a bz2's member is named by its archive's name, as trimesh names it
+    try:
+        members = trimesh.util.decompress(stream, file_type)
+    except Exception:  # an archive trimesh cannot read: trimesh says why
+        return
+    for name, member in members.items():
+        suffix = name.lower().rsplit(".", 1)[-1]
+        name = os.path.basename(name) if file_type == "bz2" else name  # the archive's path, less ".bz2"
+        if suffix in ("gltf", "glb"):
+            gltf.check(f"{where}: {name}", None, member.read(), limit, notes)
+        elif suffix == "obj":
+            obj.checked_faces(f"{where}: {name}", member.read())

@@ -23,10 +23,10 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import CameraError, RasterTypeError
-from ..pipeline.limits import MAX_SIZE, MAX_VALUE
+from ..pipeline.limits import MAX_SIZE
 from ..matrices import frustum, look_at, orthographic, perspective, unit
-from .mesh import Mesh
-from ..validate import bounded, choice, frozen, matrix4, positive_int, real, real_array, vector
+from . import framing
+from ..validate import choice, frozen, matrix4, positive_int, real, vector
 
 PROJECTIONS = ("perspective", "orthographic", "frustum")
 CONVENTIONS = ("opencv", "opengl")
@@ -339,18 +339,7 @@ class Camera:
         6.692
         """
         name = "Camera.framing"
-        if isinstance(bounds_or_mesh, Mesh):
-            points = bounds_or_mesh.positions
-            if len(points) == 0:
-                raise CameraError(f"{name}: the mesh has no vertices to frame")
-        else:
-            points = real_array(f"{name} bounds_or_mesh", bounds_or_mesh,
-                                "a raster.Mesh, its bounds (2, 3) or (N, 3) points", CameraError)
-            if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
-                raise RasterTypeError(f"{name} bounds_or_mesh must be a raster.Mesh, its bounds (2, 3) or "
-                                      f"(N, 3) points with N >= 1; got shape {points.shape}")
-            points = np.asarray(points, dtype=np.float64)
-            bounded(f"{name} bounds_or_mesh", points, CameraError)
+        points = framing.points(name, bounds_or_mesh)
         fovy = real(f"{name} fovy", fovy, CameraError)
         if not 0.0 < fovy < 180.0:
             raise CameraError(f"{name} fovy must be in (0, 180) degrees; got {fovy!r}")
@@ -363,31 +352,8 @@ class Camera:
             if not aspect > 0:
                 raise CameraError(f"{name} aspect must be > 0 (or None for width/height); got {aspect!r}")
 
-        # Bounding sphere; a point, or points closer than 1e-6 of their distance from the origin, get a
-        # radius the eye can stand off at without centre + distance rounding back to the centre.
-        centre = (points.min(axis=0) + points.max(axis=0)) / 2.0
-        radius = float(np.sqrt(((points - centre) ** 2).sum(axis=1).max()))
-        radius = max(radius, 1e-6 * float(np.abs(centre).max())) or 1.0
-
-        # The sphere touches the narrower sides: sin(half angle) = radius / distance
-        fit_aspect = 1.0 if aspect is None else aspect
-        half_height = math.radians(fovy) / 2.0
-        half_narrow = min(half_height, math.atan(math.tan(half_height) * fit_aspect))
-        distance = radius / math.sin(half_narrow)
-
-        # Keep the eye inside the coordinate limit; widen the view to make up for a shorter distance
-        room = min((MAX_VALUE - c * math.copysign(1.0, u)) / abs(u) for c, u in zip(centre, toward_eye) if u)
-        room *= 1.0 - 1e-9  # rounding of centre + distance * direction
-        if distance > room:
-            if not radius < room:
-                raise CameraError(f"{name}: a sphere of radius {radius:g} about {centre.tolist()} cannot be "
-                                  f"seen whole from a camera within +-{MAX_VALUE:g}; scale the scene down")
-            distance = room
-            half_narrow = math.asin(radius / distance)
-            half_height = half_narrow if fit_aspect >= 1.0 else math.atan(math.tan(half_narrow) / fit_aspect)
-            fovy = math.degrees(2.0 * half_height)
-        return cls.perspective(fovy=fovy, near=(distance - radius) * 0.9, far=(distance + radius) * 1.1,
-                               eye=centre + distance * toward_eye, target=centre, up=up, aspect=aspect)
+        fovy, near, far, eye, centre = framing.sphere_view(name, points, fovy, toward_eye, aspect)
+        return cls.perspective(fovy=fovy, near=near, far=far, eye=eye, target=centre, up=up, aspect=aspect)
 
     @classmethod
     def frustum(cls, left=-0.1, right=0.1, bottom=-0.1, top=0.1, near=0.1, far=100.0, eye=(0, 0, 3),
