@@ -1,16 +1,28 @@
 """raster view without a browser: the server started on 127.0.0.1 by each test module and stopped after it,
 driven through its WebSocket as the page drives it (tests/viewer_client.py). Every frame is compared with
-raster.render of a scene the test builds itself with the public API; the camera moves are checked against
-their geometric meaning. A few tests run `raster view` as a real process (URL, token, Ctrl-C)."""
+raster.render of a scene the test builds itself with the public API, or with `raster render` of the input
+and of the saved scene; the camera moves are checked against their geometric meaning. A few tests run
+`raster view` as a real process (URL, token, the browser it starts, Ctrl-C, a flood of idle sockets).
+Every wait is for a message or a state (a frame of a version, a state that has handled the input), never
+for a length of time."""
 
 import asyncio
+import contextlib
+import json
+import logging
 import math
+import os
 import pathlib
 import re
+import resource
 import signal
+import socket
+import stat
 import subprocess
 import sys
+import time
 import tomllib
+import warnings
 
 import aiohttp
 import imageio.v3 as iio
@@ -18,10 +30,14 @@ import numpy as np
 import pytest
 
 import raster
+from assets import BOX, BOX_FACES, QUADRANTS, png_bytes, write_three_meshes_glb, write_two_material_obj
+from raster.cli import main as raster_main
+from raster.viewer.browser import RedirectFile
+from raster.viewer.connections import Gate
 from raster.viewer.inputs import open_input
-from raster.viewer.protocol import MAX_MESSAGE
-from raster.viewer.server import ServerThread
-from viewer_client import Tab, run, ws_url
+from raster.viewer.protocol import MAX_MESSAGE, MESSAGES, MessageError, parse
+from raster.viewer.server import ServerThread, host_allowed, host_names
+from viewer_client import Tab, decode, run, ws_url
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SPHERE2 = ROOT / "scenes" / "shaded_sphere2.toml"
@@ -85,6 +101,307 @@ def test_the_page_and_the_websocket_need_the_token(server):
             rebound = await http.get(server.url, headers={"Host": "attacker.example"})
             assert rebound.status == 403
     run(scenario())
+
+
+def _request(port, hosts, path="/", address="127.0.0.1"):
+    """(status, body) of `GET path` sent byte for byte with one Host line per item of `hosts` (none: HTTP/1.0
+    without a Host), so that no client library tidies the header first."""
+    version = "HTTP/1.1" if hosts else "HTTP/1.0"
+    head = f"GET {path} {version}\r\n" + "".join(f"Host: {h}\r\n" for h in hosts) + "Connection: close\r\n\r\n"
+    with socket.create_connection((address, port), timeout=30) as connection:
+        connection.sendall(head.encode("latin-1"))
+        data = b""
+        while chunk := connection.recv(65536):
+            data += chunk
+    status, _, rest = data.partition(b"\r\n")
+    return int(status.split()[1]), rest.partition(b"\r\n\r\n")[2].decode("utf-8", "replace")
+
+
+# A DNS-rebound name, a look-alike, another loopback spelling, another port: none is this server's name.
+REFUSED_HOSTS = ["127.attacker.example:{port}", "127.0.0.1.attacker.example:{port}", "127.0.0.1.nip.io:{port}",
+                 "localhost.attacker.example:{port}", "attacker.example:{port}", "localhost.:{port}",
+                 "127.0.0.2:{port}", "127.1:{port}", "2130706433:{port}", "0x7f.0.0.1:{port}", "0.0.0.0:{port}",
+                 "[::ffff:127.0.0.1]:{port}", "[0:0:0:0:0:0:0:1]:{port}", "::1:{port}", "127.0.0.1:{other}",
+                 "localhost:{other}", "[::1]:{other}", "127.0.0.1:0{port}", "127.0.0.1:+{port}", "127.0.0.1",
+                 "localhost", "[::1]", "127.0.0.1:", "localhost:{port}:{port}", "user@localhost:{port}",
+                 "localhost:{port}/x", "[::1]{port}", "127.0.0.1:{port}0", ""]
+ACCEPTED_HOSTS = ["127.0.0.1:{port}", "localhost:{port}", "LocalHost:{port}", "[::1]:{port}"]
+
+
+def test_only_requests_naming_this_server_and_its_port_are_answered(server, caplog):
+    port, token = server.server.port, server.server.token
+    fill = dict(port=port, other=port + 1 if port < 65535 else port - 1)
+    for path in (f"/?token={token}", "/viewer.js"):
+        for host in ACCEPTED_HOSTS:
+            status, _ = _request(port, [host.format(**fill)], path)
+            assert status == 200, (host, path)
+        for host in REFUSED_HOSTS:
+            status, body = _request(port, [host.format(**fill)], path)
+            assert status in (400, 403), (host, path, status)
+            if status == 403:  # refused by raster (400: aiohttp's parser refused the header first)
+                assert "answers only to Host" in body and len(body) < 400, (host, body)
+        assert _request(port, [f"127.0.0.1:{port}", f"attacker.example:{port}"], path)[0] in (400, 403)
+        assert _request(port, [], path)[0] == 403  # HTTP/1.0 without a Host
+
+    async def websocket(host):
+        async with aiohttp.ClientSession() as http:
+            try:
+                async with http.ws_connect(ws_url(server.url), headers={"Host": host}):
+                    return 101
+            except aiohttp.WSServerHandshakeError as refused:
+                return refused.status
+
+    for host in ("127.attacker.example:{port}", "localhost:{other}", "127.0.0.2:{port}"):
+        assert run(websocket(host.format(**fill))) == 403, host
+    assert run(websocket(f"127.0.0.1:{port}")) == 101
+    assert run(websocket(f"localhost:{port}")) == 101  # another of its names (no Origin: not a browser)
+    # nothing logged for any of them: a client's bad request is answered, not reported with a traceback
+    assert [r for r in caplog.records if r.levelno >= logging.WARNING] == []
+
+
+def test_the_host_names_follow_the_address_listened_on():
+    names = host_names("127.0.0.2")
+    assert host_allowed("127.0.0.2:8000", names, 8000) and host_allowed("127.0.0.1:8000", names, 8000)
+    assert not host_allowed("127.0.0.3:8000", names, 8000) and not host_allowed("127.0.0.2:8001", names, 8000)
+    assert host_allowed("[::1]:9", host_names("::1"), 9) and not host_allowed("[::2]:9", host_names("::1"), 9)
+    assert host_allowed("viewer.example:8000", host_names("viewer.example"), 8000)
+    assert not host_allowed("viewer.example.attacker.example:8000", host_names("viewer.example"), 8000)
+    for wildcard in ("0.0.0.0", "::", ""):  # every interface: any name, but still the port
+        assert host_allowed("workstation.lan:8000", host_names(wildcard), 8000)
+        assert not host_allowed("workstation.lan:8001", host_names(wildcard), 8000)
+    assert host_allowed("localhost", host_names("127.0.0.1"), 80)  # a browser leaves out port 80
+    # and a server on 127.0.0.2 answers to its own address, not to the other loopback ones it does not name
+    with ServerThread(open_input("sphere"), host="127.0.0.2") as other:
+        port = other.server.port
+        assert _request(port, [f"127.0.0.2:{port}"], f"/?token={other.server.token}", "127.0.0.2")[0] == 200
+        assert _request(port, [f"127.0.0.3:{port}"], f"/?token={other.server.token}", "127.0.0.2")[0] == 403
+
+
+def _redirect_target(text):
+    refresh = re.search(r'<meta http-equiv="refresh" content="0;url=([^"]+)">', text)
+    return refresh and refresh[1].replace("&amp;", "&")
+
+
+def test_the_redirect_file_is_private_and_redirects_to_the_url():
+    url = "http://127.0.0.1:8123/?token=abc-DEF_123&x=<'\">"
+    redirect = RedirectFile(url)
+    try:
+        folder, path = os.stat(redirect.folder), os.stat(redirect.path)
+        assert stat.S_IMODE(folder.st_mode) == 0o700 and stat.S_IMODE(path.st_mode) == 0o600
+        assert folder.st_uid == path.st_uid == os.getuid() and stat.S_ISREG(path.st_mode)
+        assert redirect.uri == pathlib.Path(redirect.path).as_uri() and "token" not in redirect.uri
+        text = pathlib.Path(redirect.path).read_text()
+        assert "<'\"" not in text  # the URL is escaped in the page
+        assert _redirect_target(text) == url.replace("<", "&lt;").replace(">", "&gt;").replace("'", "&#x27;") \
+            .replace('"', "&quot;")
+    finally:
+        redirect.remove()
+    assert not os.path.exists(redirect.folder)
+    plain = RedirectFile("http://127.0.0.1:8123/?token=abc")  # a URL raster prints: nothing to escape
+    try:
+        assert _redirect_target(pathlib.Path(plain.path).read_text()) == "http://127.0.0.1:8123/?token=abc"
+    finally:
+        plain.remove()
+
+
+def _processes_whose_command_line_holds(text):
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                if text.encode() in pathlib.Path(f"/proc/{entry}/cmdline").read_bytes():
+                    found.append(int(entry))
+            except OSError:
+                pass  # ended meanwhile
+    return found
+
+
+@pytest.mark.slow
+def test_the_browser_is_started_on_the_redirect_file_never_with_the_token(tmp_path):
+    record = tmp_path / "browser-arguments.json"
+    fake = tmp_path / "fake-browser"
+    # The fake browser records its command line and copies the file it was given while the server runs.
+    fake.write_text(f"#!{sys.executable}\nimport json, shutil, sys, urllib.parse\n"
+                    "path = urllib.parse.unquote(urllib.parse.urlsplit(sys.argv[1]).path)\n"
+                    f"shutil.copy(path, {str(tmp_path / 'seen.html')!r})\n"
+                    f"open({str(record) + '.tmp'!r}, 'w').write(json.dumps(sys.argv))\n"
+                    f"import os; os.rename({str(record) + '.tmp'!r}, {str(record)!r})\n")
+    fake.chmod(0o700)
+    env = dict(os.environ, BROWSER=str(fake))
+    process = subprocess.Popen([sys.executable, "-m", "raster", "view", "sphere", "--port", "0"], env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = process.stdout.readline()
+        url = re.search(r"(http://127\.0\.0\.1:\d+/\?token=([\w-]{20,}))", line)
+        assert url, line
+        token = url[2]
+        deadline = time.monotonic() + 60
+        while not record.exists():  # the state waited for: the fake browser has run
+            assert time.monotonic() < deadline and process.poll() is None, "the browser was not started"
+            time.sleep(0.05)
+        arguments = json.loads(record.read_text())
+        redirect = pathlib.Path(arguments[1].removeprefix("file://"))
+        # the browser's command line holds a file, and no process's command line holds the token
+        assert len(arguments) == 2 and arguments[1].startswith("file:///") and token not in arguments[1]
+        assert _processes_whose_command_line_holds(token) == []
+        assert stat.S_IMODE(redirect.stat().st_mode) == 0o600
+        assert stat.S_IMODE(redirect.parent.stat().st_mode) == 0o700 and redirect.stat().st_uid == os.getuid()
+        assert _redirect_target((tmp_path / "seen.html").read_text()) == url[1]
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=60)
+    finally:
+        process.kill() if process.poll() is None else None
+    assert process.returncode == 0 and "Traceback" not in err, err
+    assert not redirect.exists() and not redirect.parent.exists()  # removed when the server stopped
+
+
+# ---------------------------------------------------------------- connections
+
+class _Transport:
+    def __init__(self, name):
+        self.name, self.aborted = name, False
+
+    def abort(self):
+        self.aborted = True
+
+
+class _Handler:
+    def __init__(self):
+        self.calls = []
+
+    def __getattr__(self, name):
+        return lambda *args: self.calls.append(name)
+
+
+def test_the_gate_closes_the_idlest_untrusted_socket_first_and_never_a_held_one():
+    said = []
+    gate = Gate(3, say=said.append)
+    tab, page, idle, fresh = (_Transport(name) for name in ("tab", "page", "idle", "fresh"))
+    protocols = {}
+    for transport in (tab, page, idle):
+        protocols[transport.name] = gate.protocol(_Handler())
+        protocols[transport.name].connection_made(transport)
+    gate.trust(tab), gate.trust(page)
+    with gate.hold(tab):
+        protocols["tab"].data_received(b"x")  # the most recently active, and held
+        gate.protocol(_Handler()).connection_made(fresh)  # at the cap: the untrusted idle socket goes first
+        assert idle.aborted and not page.aborted and not tab.aborted and len(gate) == 3
+        assert said and "said once" in said[0]
+        newest = _Transport("newest")
+        gate.protocol(_Handler()).connection_made(newest)  # then the untrusted fresh one, though newer than page
+        assert fresh.aborted and not page.aborted
+        protocols["tab"].data_received(b"y")
+        gate.trust(newest)
+        later = _Transport("later")
+        gate.protocol(_Handler()).connection_made(later)  # all trusted: the idlest one not held (page)
+        assert page.aborted and not newest.aborted and not tab.aborted
+    gate2 = Gate(1, say=said.append)
+    held, refused = _Transport("held"), _Transport("refused")
+    gate2.protocol(_Handler()).connection_made(held)
+    refused_handler = _Handler()
+    with gate2.hold(held):
+        protocol = gate2.protocol(refused_handler)
+        protocol.connection_made(refused)  # every socket held: the new one is refused, its handler never told
+        protocol.data_received(b"GET / HTTP/1.1\r\n")
+        protocol.connection_lost(None)
+    assert refused.aborted and not held.aborted and refused_handler.calls == [] and gate2.closed == 1
+    assert len(said) == 2  # once per gate, however many are refused
+
+
+def test_a_socket_that_does_not_finish_its_request_in_time_is_closed_and_a_tab_stays():
+    with ServerThread(open_input(str(SPHERE2)), refine_delay=0.03, request_timeout=0.5) as running:
+        port = running.server.port
+
+        def closed_by_server(connection):
+            connection.settimeout(30)
+            try:
+                return connection.recv(1024) == b""  # EOF: the server closed it
+            except ConnectionResetError:
+                return True
+
+        async def scenario():
+            async with Tab(running.url) as tab:
+                half = socket.create_connection(("127.0.0.1", port))
+                half.sendall(f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n".encode())  # never finished
+                silent = socket.create_connection(("127.0.0.1", port))  # never says anything
+                idle = socket.create_connection(("127.0.0.1", port))  # a whole request, then keeps the socket
+                idle.sendall(f"GET /viewer.css HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+                loop = asyncio.get_running_loop()
+                results = [await loop.run_in_executor(None, closed_by_server, c) for c in (half, silent)]
+                idle.settimeout(30)
+                response = idle.recv(65536)
+                results.append(await loop.run_in_executor(None, closed_by_server, idle))
+                for connection in (half, silent, idle):
+                    connection.close()
+                # the tab, open all along, still works
+                _, pixels = await tab.still(await tab.change(type="resize", width=WIDTH, height=HEIGHT))
+                return results, response, pixels
+
+        results, response, pixels = run(scenario())
+    assert results == [True, True, True] and response.startswith(b"HTTP/1.1 200")
+    np.testing.assert_array_equal(pixels, raster.render(expected_scene(), WIDTH, HEIGHT).color)
+
+
+FLOOD_LIMIT = 256  # the server's file limit in the flood test: its cap is about a third of it
+FLOOD = 700  # idle and half-sent sockets, well beyond the cap and the server's file limit
+
+
+def _lower_file_limit():
+    resource.setrlimit(resource.RLIMIT_NOFILE, (FLOOD_LIMIT, FLOOD_LIMIT))
+
+
+@pytest.mark.slow
+def test_a_flood_of_idle_and_half_sent_sockets_does_not_keep_a_user_out():
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if soft < FLOOD + 100:  # this test's own sockets
+        resource.setrlimit(resource.RLIMIT_NOFILE, (min(hard, FLOOD + 200), hard))
+    process = subprocess.Popen([sys.executable, "-m", "raster", "view", "sphere", "--no-browser", "--port", "0"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=_lower_file_limit)
+    flood = []
+    try:
+        url = re.search(r"http://127\.0\.0\.1:(\d+)/\?token=[\w-]+", process.stdout.readline())
+        port = int(url[1])
+        failed = 0
+        for i in range(FLOOD):
+            try:
+                connection = socket.create_connection(("127.0.0.1", port), timeout=2)
+            except OSError:  # the server stopped accepting (before the fix: out of file descriptors)
+                failed += 1
+                if failed == 10:
+                    break
+                continue
+            if i % 3:  # two in three send half a request; the rest say nothing at all
+                with contextlib.suppress(OSError):
+                    connection.sendall(f"GET /?token=guess{i} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n".encode())
+            flood.append(connection)
+
+        async def user():
+            async with aiohttp.ClientSession(timeout=aiohttp.ClientTimeout(total=60)) as http:
+                page = await http.get(url[0])
+                status = page.status
+            async with Tab(url[0]) as tab:
+                _, pixels = await tab.still(await tab.change(type="resize", width=64, height=48))
+                # more flooding while the tab is open does not close it
+                loop = asyncio.get_running_loop()
+                more = [await loop.run_in_executor(None, lambda: socket.create_connection(("127.0.0.1", port),
+                                                                                           timeout=10))
+                        for _ in range(300)]
+                flood.extend(more)
+                _, turned = await tab.still(await tab.change(type="orbit", yaw=30.0))
+                return status, pixels, turned
+
+        status, pixels, turned = run(user())
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=60)
+    finally:
+        for connection in flood:
+            connection.close()
+        process.kill() if process.poll() is None else None
+    assert status == 200 and pixels.shape == (48, 64, 3) and not np.array_equal(pixels, turned)
+    assert process.returncode == 0 and "Traceback" not in err, err[-2000:]
+    lines = err.splitlines()
+    assert len(lines) <= 3, err[-2000:]  # said once, not once a connection (or once a second)
 
 
 # ---------------------------------------------------------------- frames against raster.render
@@ -293,6 +610,84 @@ def test_bad_messages_get_an_error_and_change_nothing(server):
         assert after_state[key] == state[key], key
 
 
+# Every field of every message, valid (the battery's starting points); checked complete against MESSAGES.
+VALID = {
+    "resize": dict(width=64, height=48), "orbit": dict(yaw=1.5, pitch=-2.0), "pan": dict(x=0.1, y=-0.1),
+    "zoom": dict(factor=1.5), "reset": {},
+    "material": dict(object=0, shading="flat", model="phong", shininess=5.0, ambient=[0.1, 0.2, 0.3],
+                     diffuse=[0.5, 0.5, 0.5], specular=[1.0, 1.0, 1.0], double_sided=True),
+    "mesh": dict(object=0, subdivisions=2, normals="face"),
+    "light": dict(light=0, enabled=True, position=[1.0, 1.0, 1.0, 0.0], space="world", ambient=[0.1, 0.1, 0.1],
+                  diffuse=[1.0, 1.0, 1.0], specular=[1.0, 1.0, 1.0], attenuation=[1.0, 0.1, 0.0], shadows=False),
+    "display": dict(aov="depth", samples=2), "ack": dict(seq=1), "save_image": {}, "save_scene": {},
+}
+COMMON = dict(t=12.5, preview=False, input=7)
+# Valid JSON numbers no float holds (401 digits, 10^500 negative, beyond Python's 4,300-digit conversion
+# limit, exponents past 1.8e308), alone and nested in lists and objects.
+HUGE = ["1" + "0" * 400, "-1" + "0" * 500, "9" * 5000, "1e400", "-1E+400", "123456789e999"]
+NESTED = ["[{}]", "[[{}]]", '{{"a": {}}}', "[1, {}]"]
+
+
+def _huge_messages(huge_values=HUGE, nested=NESTED):
+    """(name, text) of every message with one field, or one element of a list field, made huge."""
+    for kind, fields in VALID.items():
+        for field, value in {**fields, **COMMON}.items():
+            places = [None] + (list(range(len(value))) if isinstance(value, list) else [])
+            for place in places:
+                for huge in huge_values:
+                    for shape in ["{}"] + (list(nested) if place is None else []):
+                        message = {"type": kind, **fields}
+                        if place is None:
+                            message[field] = "@"
+                        else:
+                            message[field] = [*value[:place], "@", *value[place + 1:]]
+                        text = json.dumps(message).replace('"@"', shape.format(huge))
+                        yield f"{kind}.{field}{'' if place is None else f'[{place}]'} = {shape.format(huge)[:12]}", text
+
+
+def test_the_battery_of_messages_covers_every_field_and_its_examples_are_valid():
+    assert set(VALID) == set(MESSAGES)
+    for kind, (required, optional) in MESSAGES.items():
+        assert set(VALID[kind]) == set(required) | set(optional), kind
+        parse(json.dumps({"type": kind, **VALID[kind], **COMMON}))
+
+
+def test_a_huge_or_odd_number_in_any_field_is_a_message_error():
+    count = 0
+    for name, text in _huge_messages():
+        with pytest.raises(MessageError) as refused:
+            parse(text)
+        field = name.split(" = ")[0].split("[")[0]
+        assert field in str(refused.value) or field.split(".")[1] in ("t", "preview", "input"), (name, refused.value)
+        count += 1
+    assert count > 1000
+
+
+def test_huge_numbers_get_error_replies_and_the_tab_keeps_working(server, capfd):
+    # every field and list element, with a 401-digit integer and one beyond conversion (the parse test above
+    # has the whole battery)
+    texts = [text for name, text in _huge_messages((HUGE[0], HUGE[2]), NESTED[:1])
+             if not text.startswith('{"type": "ack"')]
+
+    async def scenario():
+        async with Tab(server.url) as tab:
+            await tab.change(type="resize", width=WIDTH, height=HEIGHT)
+            _, before = await tab.still()
+            replies = []
+            for text in texts:
+                await tab.send_text(text)
+                replies.append((await tab.next("error", timeout=30))["message"])
+            _, after = await tab.still(await tab.change(type="material", object=0, shading="flat"))
+            return replies, before, after
+
+    replies, before, after = run(scenario())
+    assert len(replies) == len(texts) and not any("internal error" in reply for reply in replies)
+    np.testing.assert_array_equal(before, raster.render(expected_scene(), WIDTH, HEIGHT).color)
+    np.testing.assert_array_equal(after, raster.render(expected_scene(shading="flat"), WIDTH, HEIGHT).color)
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "OverflowError" not in err, err[-2000:]
+
+
 def test_two_tabs_have_their_own_views(server):
     async def scenario():
         first, second = await opened(server.url), await opened(server.url, width=96, height=72)
@@ -331,25 +726,30 @@ def test_dragging_gives_coarse_jpeg_frames_then_a_full_size_png_without_asking()
     assert not still["preview"] and (still["width"], still["height"]) == (WIDTH, HEIGHT)
 
 
-def test_a_page_that_falls_behind_gets_only_the_newest_frame(server):
-    async def scenario():
-        async with Tab(server.url, ack=False) as tab:
-            await tab.change(type="resize", width=WIDTH, height=HEIGHT)
-            first, _ = await tab.next("frame")
-            for _ in range(30):  # the page is busy: none of these frames is acknowledged yet
-                version = await tab.change(type="orbit", yaw=1.0)
-            await asyncio.sleep(0.5)
-            await tab.send(type="ack", seq=first["seq"])
-            newest, _ = await tab.next("frame")
-            return first, newest, version, len(tab.frames)
+def test_a_page_that_falls_behind_gets_only_the_newest_frame():
+    # No frame is sent on a timer here (a page that stops acknowledging gets one every ack_timeout): what the
+    # server sends follows only from the messages.
+    with ServerThread(open_input(str(SPHERE2)), refine_delay=0.03, ack_timeout=3600.0) as running:
+        async def scenario():
+            async with Tab(running.url, ack=False) as tab:
+                await tab.change(type="resize", width=WIDTH, height=HEIGHT)
+                first, _ = await tab.next("frame")
+                for _ in range(30):  # the page is busy: none of these frames is acknowledged yet
+                    await tab.change(type="orbit", yaw=1.0)
+                # answered in order: once this change's state comes, all 30 turns have been applied
+                version = await tab.change(type="display", aov="color")
+                await tab.send(type="ack", seq=first["seq"])
+                newest, _ = await tab.next("frame")
+                return first, newest, version, len(tab.frames)
 
-    first, newest, version, received = run(scenario())
+        first, newest, version, received = run(scenario())
     assert newest["seq"] == first["seq"] + 1 and newest["version"] == version
     assert received == 2
 
 
 # ---------------------------------------------------------------- saving
 
+@pytest.mark.slow
 def test_save_scene_is_a_scene_file_raster_render_draws_to_the_same_pixels(server, tmp_path):
     async def scenario():
         async with Tab(server.url) as tab:
@@ -388,13 +788,12 @@ def test_a_mesh_file_opens_framed_and_can_switch_to_face_normals(tmp_path):
                 await tab.change(type="resize", width=WIDTH, height=HEIGHT)
                 _, smooth = await tab.still()
                 _, faceted = await tab.still(await tab.change(type="mesh", object=0, normals="face"))
-                await tab.send(type="save_scene")
-                return smooth, faceted, (await tab.next("file"))["text"], tab.state
+                return smooth, faceted, await tab.save_scene(), tab.state
 
         smooth, faceted, text, state = run(scenario())
-    assert state["objects"][0]["normal_modes"] == ["vertex", "face"]
+    assert state["objects"][0]["normal_modes"] == ["auto", "vertex", "face"]
     mesh = tomllib.loads(text)["objects"][0]["mesh"]
-    assert mesh == {"path": str(KNOT), "normals": "face"}
+    assert mesh == {"path": str(KNOT), "asset": True, "normals": "face", "crease_angle": 30.0}
     path = tmp_path / "knot.toml"
     path.write_text(text)
     scene, width, height = raster.load_scene(path)
@@ -402,7 +801,7 @@ def test_a_mesh_file_opens_framed_and_can_switch_to_face_normals(tmp_path):
     assert not np.array_equal(smooth, faceted)
     drawn = (faceted != 255).any(axis=2)
     rows, columns = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
-    # framed: the whole knot in view, well away from the edges, filling much of the height
+    # framed: the whole knot in view, away from the edges, filling much of the height
     assert rows[0] > 0 and rows[-1] < HEIGHT - 1 and columns[0] > 0 and columns[-1] < WIDTH - 1
     assert rows[-1] - rows[0] > HEIGHT / 3
 
@@ -431,6 +830,253 @@ def test_a_lights_shadows_switch_off_and_on_and_are_saved(tmp_path):
     assert [(light["shadows"], light["shadow_softness"]) for light in saved] == [(False, 1.0), (True, 2.0)]
 
 
+# ---------------------------------------------------------------- the view, its saved scene and raster render
+
+def _rows(matrix):
+    return "[" + ", ".join("[" + ", ".join(repr(float(v)) for v in row) + "]" for row in matrix) + "]"
+
+
+def _write_obj(path, positions, faces):
+    path.write_text("".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in positions.tolist())
+                    + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces.tolist()))
+
+
+LOOK = raster.Camera.perspective(eye=(2.4, 1.7, 3.6), target=(0.1, -0.2, 0.0), up=(0.0, 1.0, 0.0))
+GL_POSE = LOOK.world_from_camera  # OpenGL axes
+CV_POSE = GL_POSE @ np.diag([1.0, -1.0, -1.0, 1.0])  # OpenCV axes: y down, looking down +z
+PLACED = 'eye = [2.4, 1.7, 3.6]\ntarget = [0.1, -0.2, 0.0]\nup = [0.0, 1.0, 0.0]\n'
+CAMERAS = {
+    "perspective": 'fovy = 40.0\n' + PLACED,
+    "fixed-aspect": 'fovy = 35.0\naspect = 2.1\n' + PLACED,
+    "orthographic": 'projection = "orthographic"\nleft = -2.3\nright = 1.7\nbottom = -1.6\ntop = 1.3\n'
+                    'near = 0.1\nfar = 20.0\n' + PLACED,
+    "mirrored": 'projection = "orthographic"\nleft = 2.0\nright = -2.0\nbottom = -1.5\ntop = 1.5\n'
+                'near = -10.0\nfar = 10.0\n' + PLACED,
+    "frustum": 'projection = "frustum"\nleft = -0.06\nright = 0.09\nbottom = -0.05\ntop = 0.045\nnear = 0.1\n'
+               'far = 30.0\n' + PLACED,
+    "pose": f'pose = {_rows(GL_POSE)}\nfovy = 50.0\nnear = 0.5\nfar = 40.0\n',
+    "intrinsics": f'intrinsics = {{ fx = 110.0, fy = 100.0, cx = 52.5, cy = 31.0 }}\npose = {_rows(CV_POSE)}\n'
+                  'near = 0.5\nfar = 30.0\n',
+    "intrinsics-opengl": 'intrinsics = { fx = 220.0, fy = 230.0, cx = 90.0, cy = 80.0, width = 192, height = 144 }\n'
+                         f'convention = "opengl"\npose = {_rows(GL_POSE)}\n',
+}
+LIGHTS = """
+[[lights]]
+position = [1.0, 2.0, 3.0, 1.0]
+diffuse = [0.9, 0.85, 0.8]
+specular = [0.7, 0.7, 0.7]
+attenuation = [1.0, 0.05, 0.01]
+
+[[lights]]
+position = [-0.3, 0.4, 1.0, 0.0]
+ambient = [0.15, 0.15, 0.15]
+space = "camera"
+"""
+OBJECTS = """
+[[objects]]
+mesh = "box.obj"
+rotate = [1.0, 1.0, 0.0, 30.0]
+
+[objects.material]
+diffuse = [0.8, 0.3, 0.2]
+specular = [0.5, 0.5, 0.5]
+shininess = 12.0
+
+[[objects]]
+mesh = { primitive = "torus", major_segments = 20, minor_segments = 10 }
+translate = [0.0, -0.9, 0.0]
+scale = 0.8
+
+[objects.material]
+shading = "gouraud"
+"""
+MESH_OPTIONS = """
+[[objects]]
+mesh = { path = "box.obj", normals = "vertex" }
+translate = [-1.3, 0.0, 0.0]
+
+[[objects]]
+mesh = { path = "box.obj", normals = "face" }
+
+[[objects]]
+mesh = { path = "box.obj", crease_angle = 100.0 }
+translate = [1.3, 0.0, 0.0]
+
+[[objects]]
+mesh = { path = "three.glb", asset = true, normals = "vertex" }
+scale = 0.5
+translate = [0.0, 0.7, -1.0]
+
+[objects.material]
+specular = [0.3, 0.3, 0.3]
+
+[[objects]]
+mesh = "three.glb"
+scale = 0.4
+translate = [0.0, -1.2, 0.0]
+"""
+TEXTURES = """
+[[objects]]
+mesh = { path = "two.obj", asset = true }
+translate = [-1.5, -0.5, 0.0]
+
+[[objects]]
+mesh = { path = "two.obj", asset = true }
+translate = [-1.5, -1.7, 0.0]
+
+[objects.material]
+shininess = 9.0
+
+[[objects]]
+mesh = "quad.obj"
+translate = [0.5, -0.5, 0.0]
+
+[objects.material]
+diffuse_texture = "quadrants.png"
+
+[objects.material.texture]
+filter = "nearest"
+wrap = "mirror"
+"""
+SETTINGS = """
+[[objects]]
+mesh = { primitive = "tetra_sphere", subdivisions = 2, normals = "face" }
+
+[[objects]]
+mesh = { primitive = "torus", major_segments = 12, minor_segments = 6 }
+rotate = [1.0, 0.0, 0.0, 70.0]
+"""
+ODD_NAME = 'odd "name"\n[render]\nwidth = 1 #'  # a scene file name that would inject TOML if written raw
+ODD_MESH = 'box "odd"\\\n#[x] = 1.obj'
+
+
+def _case_files(folder):
+    """{case: (input path, the size the viewer shows it at)}: scene files for every camera kind, every mesh
+    option and the render settings, and mesh files given as INPUT."""
+    _write_obj(folder / "box.obj", BOX, BOX_FACES)  # no normals: "auto" creases it, "vertex" smooths it
+    _write_obj(folder / ODD_MESH, BOX, BOX_FACES)
+    (folder / "quad.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 2 0\nvt 2 2\nvt 0 2\n"
+                                     "f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n")  # uv up to 2: the wrap shows
+    write_two_material_obj(folder)  # two.obj, two.mtl, quadrants.png
+    write_three_meshes_glb(folder / "three.glb")
+    render = '[render]\nwidth = {}\nheight = {}\nbackground = [0.9, 0.95, 1.0]\n'
+    cases = {}
+
+    def scene(name, text, size=(96, 72)):
+        path = folder / f"{name}.toml"
+        path.write_text(render.format(*size) + text)
+        cases[name] = (path, size)
+
+    for name, camera in CAMERAS.items():
+        scene(name, f"\n[camera]\n{camera}" + LIGHTS + OBJECTS)
+    scene("mesh-options", f"\n[camera]\n{CAMERAS['perspective']}" + LIGHTS + MESH_OPTIONS, (160, 120))
+    scene("textures", f"\n[camera]\n{CAMERAS['perspective']}" + LIGHTS + TEXTURES, (160, 120))
+    scene("settings", 'samples = 4\ncolor_space = "srgb"\nalpha = true\n'
+          f"\n[camera]\n{CAMERAS['orthographic']}" + LIGHTS + SETTINGS)
+    scene(ODD_NAME, f"\n[camera]\n{CAMERAS['perspective']}" + LIGHTS
+          + f"\n[[objects]]\nmesh = {json.dumps(ODD_MESH)}\n")
+    for name in ("box.obj", "two.obj", "three.glb"):  # mesh files as `raster view FILE` opens them
+        cases[name] = (folder / name, (512, 512))  # raster render's size for a mesh file
+    return cases
+
+
+MOVES = [dict(type="orbit", yaw=25.0), dict(type="orbit", pitch=-12.0), dict(type="zoom", factor=0.85),
+         dict(type="pan", x=0.04, y=-0.03)]
+
+
+def _view(path, size, changes=()):
+    """The viewer's full-size frame of `path` at `size` and its saved scene, before and after MOVES and
+    `changes`."""
+    with ServerThread(open_input(str(path)), size=size, refine_delay=0.01) as running:
+        async def scenario():
+            async with Tab(running.url) as tab:
+                _, home = await tab.still(await tab.change(type="resize", width=size[0], height=size[1]))
+                home_text = await tab.save_scene()
+                for message in [*MOVES, *changes]:
+                    await tab.change(**message)
+                _, moved = await tab.still()
+                return home, home_text, moved, await tab.save_scene(), tab.state
+
+        return run(scenario())
+
+
+def _render_all(paths, out):
+    """`raster render` (its own code, in this process) of every path into out/."""
+    status = raster_main(["render", *map(str, paths), "-o", f"{out}/", "--quiet"])
+    assert status == 0
+    return {pathlib.Path(p).stem if not str(p).endswith(".toml") else pathlib.Path(p).name[:-5]: iio.imread(
+        out / f"{pathlib.Path(p).stem}.png") for p in paths}
+
+
+def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_mesh_option(tmp_path):
+    warnings.simplefilter("ignore", raster.AssetWarning)  # the glTF's PBR materials, approximated
+    cases = _case_files(tmp_path)
+    changes = {"mesh-options": [dict(type="mesh", object=4, normals="face")],  # an asset's parts, all three
+               "textures": [dict(type="material", object=4, shininess=3.0)],  # the textured quad keeps its texture
+               "three.glb": [dict(type="mesh", object=1, normals="auto")],
+               "two.obj": [dict(type="material", object=0, diffuse=[0.2, 0.9, 0.4]),
+                           dict(type="material", object=1, diffuse=[0.2, 0.9, 0.4])]}
+    shown, saved, states = {}, [], {}
+    for name, (path, size) in cases.items():
+        home, home_text, moved, moved_text, states[name] = _view(path, size, changes.get(name, ()))
+        shown[name] = (home, moved)
+        for kind, text in (("home", home_text), ("moved", moved_text)):
+            document = tomllib.loads(text)  # each saved file is TOML, whatever the names in it
+            assert set(document) == {"render", "camera", "lights", "objects"}, name
+            assert (document["render"]["width"], document["render"]["height"]) == size
+            saved_path = tmp_path / f"saved-{kind}-{len(saved)}.toml"
+            saved_path.write_text(text)
+            saved.append((name, kind, saved_path))
+    rendered = _render_all([path for path, _ in cases.values()] + [p for _, _, p in saved], tmp_path / "out")
+    for name, (path, size) in cases.items():
+        original = rendered[path.name[:-5] if path.suffix == ".toml" else path.stem]
+        assert original.shape[:2] == size[::-1] and original.shape[2] == (4 if name == "settings" else 3)
+        np.testing.assert_array_equal(shown[name][0], original, err_msg=f"{name}: the view is not raster render's")
+        assert not np.array_equal(shown[name][0], shown[name][1]), f"{name}: the moves changed nothing"
+    for name, kind, path in saved:
+        np.testing.assert_array_equal(rendered[path.stem], shown[name][kind == "moved"],
+                                      err_msg=f"{name}: raster render of the {kind} saved scene")
+    # an asset's normals change together, as its scene-file entry has one; a mesh file's are "auto"
+    assert [o["normals"] for o in states["mesh-options"]["objects"][3:6]] == ["face"] * 3
+    assert states["box.obj"]["objects"][0]["normals"] == "auto"
+    assert states["settings"]["samples"] == 4
+
+
+def test_a_saved_scene_says_the_mesh_options_the_view_used_and_escapes_every_name(tmp_path):
+    warnings.simplefilter("ignore", raster.AssetWarning)
+    cases = _case_files(tmp_path)
+    _, box_text, _, _, _ = _view(*cases["box.obj"])
+    assert tomllib.loads(box_text)["objects"][0]["mesh"] == {"path": str(tmp_path / "box.obj"), "asset": True,
+                                                            "normals": "auto", "crease_angle": 30.0}
+    _, options_text, _, _, _ = _view(*cases["mesh-options"])
+    meshes = [o["mesh"] for o in tomllib.loads(options_text)["objects"]]
+    assert [(m.get("normals"), m.get("crease_angle"), m.get("asset", False)) for m in meshes] == [
+        ("vertex", 30.0, False), ("face", 30.0, False), ("auto", 100.0, False), ("vertex", 30.0, True),
+        ("auto", 30.0, False)]
+    _, odd_text, _, _, _ = _view(*cases[ODD_NAME])
+    first = odd_text.splitlines()[0]
+    assert first.startswith("# ") and "\\u000a" in first and '"' not in first.replace('\\"', "")
+    assert tomllib.loads(odd_text)["objects"][0]["mesh"]["path"] == str(tmp_path / ODD_MESH)
+
+
+def test_the_parts_of_one_asset_given_different_colours_cannot_be_saved_as_one_entry(tmp_path):
+    warnings.simplefilter("ignore", raster.AssetWarning)
+    path = write_two_material_obj(tmp_path)
+    with ServerThread(open_input(str(path)), refine_delay=0.01) as running:
+        async def scenario():
+            async with Tab(running.url) as tab:
+                await tab.change(type="material", object=0, diffuse=[0.1, 0.2, 0.3])
+                await tab.send(type="save_scene")
+                refused = await tab.next(("error", "file"))
+                await tab.change(type="material", object=1, diffuse=[0.1, 0.2, 0.3])
+                return refused, await tab.save_scene()
+
+        refused, text = run(scenario())
+    assert refused["type"] == "error" and "parts of one asset" in refused["message"]
+    assert "diffuses differ" in refused["message"]
+    assert tomllib.loads(text)["objects"][0]["material"]["diffuse"] == [0.1, 0.2, 0.3]
+
+
 # ---------------------------------------------------------------- the command
 
 def _start(*arguments):
@@ -439,6 +1085,7 @@ def _start(*arguments):
     return process
 
 
+@pytest.mark.slow
 def test_raster_view_prints_a_loopback_url_with_a_token_and_stops_on_ctrl_c():
     process = _start("sphere", "--no-browser", "--port", "0")
     try:
@@ -463,6 +1110,7 @@ def test_raster_view_prints_a_loopback_url_with_a_token_and_stops_on_ctrl_c():
     assert "stopping" in out and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_raster_view_warns_before_listening_beyond_loopback_and_reports_bad_input():
     # 192.0.2.1 (TEST-NET-1) is no address of this machine: the warning comes, then binding fails, no traffic.
     result = subprocess.run([sys.executable, "-m", "raster", "view", "sphere", "--no-browser", "--host", "192.0.2.1"],

@@ -4,8 +4,12 @@
 does, and keeps the newest "state". `change(**message)` sends a message and
 returns the version the change will be drawn at; `still(version)` waits for
 the full-size lossless frame of that version (or later) and returns its header
-and pixels. Expected images come from raster.render of scenes the tests build
-with the public API, never from the viewer.
+and pixels (RGB, or RGBA for a scene rendered with alpha); `save_scene()` the
+saved scene's text. Every wait is for a message the server sends in answer
+(a state of the version, a frame of it), never for a length of time; the
+timeouts only end a test that would otherwise hang. Expected images come from
+raster.render of scenes the tests build with the public API, never from the
+viewer.
 """
 
 import asyncio
@@ -52,8 +56,10 @@ class Tab:
         await self.ws.send_str(text)
 
     async def next(self, kind, timeout=TIMEOUT):
-        """The next message of `kind` ("state", "error", "file", "frame" or "image"); returns (header, payload)
-        for binary ones, the dict for text ones. Frames on the way are acknowledged and recorded."""
+        """The next message of `kind` ("state", "error", "file", "frame" or "image", or a tuple of them); returns
+        (header, payload) for binary ones, the dict for text ones. Frames on the way are acknowledged and
+        recorded."""
+        kinds = (kind,) if isinstance(kind, str) else kind
         while True:
             message = await asyncio.wait_for(self.ws.receive(), timeout)
             if message.type == aiohttp.WSMsgType.TEXT:
@@ -64,7 +70,7 @@ class Tab:
                     self.errors.append(value)
                 elif value["type"] == "file":
                     self.files.append(value)
-                if value["type"] == kind:
+                if value["type"] in kinds:
                     return value
             elif message.type == aiohttp.WSMsgType.BINARY:
                 header, payload = unpack_binary(message.data)
@@ -72,9 +78,9 @@ class Tab:
                     self.frames.append(header)
                     if self.ack:
                         await self.send(type="ack", seq=header["seq"])
-                    if kind == "frame":
+                    if "frame" in kinds:
                         return header, payload
-                elif kind == "image":
+                elif "image" in kinds:
                     return header, payload
             else:
                 raise ConnectionError(f"the viewer closed the WebSocket: {message.type} {message.data}")
@@ -94,6 +100,13 @@ class Tab:
                 f"the change {message} was refused: {self.errors[errors:]}"
         return version
 
+    async def save_scene(self):
+        """The text of the view's saved scene; raises AssertionError with the server's reason if refused."""
+        await self.send(type="save_scene")
+        reply = await self.next(("file", "error"))
+        assert reply["type"] == "file", f"save_scene was refused: {reply['message']}"
+        return reply["text"]
+
     async def still(self, version=None):
         """(header, (H, W, 3) uint8 pixels) of the first full-size PNG frame at `version` or later."""
         version = self.state["version"] if version is None else version
@@ -104,7 +117,8 @@ class Tab:
 
 
 def decode(payload):
-    return iio.imread(io.BytesIO(payload), extension=".png")[..., :3]
+    """A PNG frame's pixels: (H, W, 3) uint8, or (H, W, 4) for a frame with alpha."""
+    return iio.imread(io.BytesIO(payload), extension=".png")
 
 
 def run(coroutine):

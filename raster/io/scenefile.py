@@ -2,7 +2,8 @@
 
 `load_scene(path)` returns a `LoadedScene`, which unpacks as (scene, width, height) and also holds
 the render settings of [render] (samples, color_space, alpha; `loaded.renderer()` makes a Renderer
-with them).
+with them) and, in `origins`, the index of the [[objects]] entry each of scene.objects was made from
+(an asset's parts all come from one entry).
 The file mirrors the library API one to one, and every key left out takes the
 API's default (the defaults are not repeated here: only the keys written are
 passed on):
@@ -85,9 +86,11 @@ class LoadedScene(tuple):
     """What a scene file describes: the Scene, the size to render it at, and how ([render]'s samples,
     color_space and alpha: Renderer's arguments). It unpacks as (scene, width, height)."""
 
-    def __new__(cls, scene, width, height, samples=1, color_space="linear", alpha=False):
+    def __new__(cls, scene, width, height, samples=1, color_space="linear", alpha=False, origins=None):
         loaded = super().__new__(cls, (scene, width, height))
         loaded.samples, loaded.color_space, loaded.alpha = samples, color_space, alpha
+        # for each of scene.objects, the index of the [[objects]] entry it came from
+        loaded.origins = tuple(range(len(scene.objects))) if origins is None else tuple(origins)
         return loaded
 
     scene = property(lambda self: self[0])
@@ -124,6 +127,7 @@ class _Loader:
         self.folder = os.path.dirname(self.path)
         self.meshes = {}  # one Mesh per distinct mesh spec, so objects drawing it share its packed arrays
         self.errors = []
+        self.origins = []  # the [[objects]] index of each object added to the scene
 
     def note(self, key, reason):
         """Record an error at `key` (a key path, or None for the whole file) and go on checking."""
@@ -256,10 +260,12 @@ class _Loader:
         with self.part():
             for i, spec in enumerate(self.tables("objects", document.get("objects", []), "objects")):
                 with self.part():
+                    added = len(scene.objects)
                     self.add_object(scene, f"objects[{i}]", spec)
+                    self.origins += [i] * (len(scene.objects) - added)
         if self.errors:
             raise self.error()
-        return LoadedScene(scene, width, height, **options)
+        return LoadedScene(scene, width, height, **options, origins=self.origins)
 
     def camera(self, spec, width, height):
         if spec is None:

@@ -3,15 +3,17 @@
 `FrameRenderer` belongs to one tab and is used from the render thread only: it
 keeps that tab's raster.Scene (updated from each FrameSpec, so the scene's packed
 geometry is reused while the meshes stay the same) and a Renderer per frame
-size. `render(spec)` returns a raster.Frame; `shown(frame, aov)` the
-(H, W, 3) uint8 image of an AOV:
+size and render settings (samples, color_space, alpha: the scene file's, as
+`raster render` uses them). `render(spec)` returns a raster.Frame;
+`shown(frame, aov, alpha)` the (H, W, 3) uint8 image of an AOV, (H, W, 4) for
+colour with alpha:
 
-  color    frame.color as raster renders it
+  color    frame.color as raster renders it; with alpha, frame.rgba (what `raster render` writes to a PNG)
   depth    nearest drawn pixel white, farthest 20% grey, linear in eye-space depth; background black
   normals  eye-space normals as 0.5 n + 0.5; background black
   ids      one colour per object id (hues a golden angle apart); background black
 
-`encode(image, fmt)`: "jpeg" (quality JPEG_QUALITY) for frames while the user
+`encode(image, fmt)`: "jpeg" (quality JPEG_QUALITY, colour only) for frames while the user
 drags, "png" (zlib level PNG_LEVEL, lossless) once the view is still and for
 saved images. At 800x600 JPEG costs a fraction of PNG's encoding time (README,
 Viewer: `python -m bench.viewer`).
@@ -56,10 +58,11 @@ class FrameRenderer:
                 placed.transform = transform
         return scene
 
-    def renderer(self, width, height, samples=1):
-        key = (width, height, samples)
+    def renderer(self, width, height, samples=1, color_space="linear", alpha=False):
+        key = (width, height, samples, color_space, alpha)
         if key not in self._renderers:
-            self._renderers[key] = raster.Renderer(width, height, samples=samples)
+            self._renderers[key] = raster.Renderer(width, height, samples=samples, color_space=color_space,
+                                                   alpha=alpha)
             while len(self._renderers) > RENDERERS_KEPT:
                 self._renderers.popitem(last=False)
         self._renderers.move_to_end(key)
@@ -67,7 +70,8 @@ class FrameRenderer:
 
     def render(self, spec):
         scene = self.scene(spec)
-        return self.renderer(spec.width, spec.height, spec.samples).render(scene, normals=spec.aov == "normals")
+        renderer = self.renderer(spec.width, spec.height, spec.samples, spec.color_space, spec.alpha)
+        return renderer.render(scene, normals=spec.aov == "normals")
 
 
 def _id_colours(count):
@@ -78,10 +82,10 @@ def _id_colours(count):
     return np.round(255 * 0.95 * (1.0 - 0.65 + 0.65 * channels)).astype(np.uint8)
 
 
-def shown(frame, aov):
-    """The (H, W, 3) uint8 image of `aov` (see the module docstring)."""
+def shown(frame, aov, alpha=False):
+    """The (H, W, 3) uint8 image of `aov`, (H, W, 4) for colour with `alpha` (see the module docstring)."""
     if aov == "color":
-        return frame.color
+        return frame.rgba if alpha else frame.color
     drawn = frame.object_id >= 0
     image = np.zeros(frame.color.shape, dtype=np.uint8)
     if aov == "depth":
@@ -105,7 +109,7 @@ def encode(image, fmt):
     """`image` as JPEG or PNG bytes."""
     buffer = io.BytesIO()
     if fmt == "jpeg":
-        Image.fromarray(image).save(buffer, "JPEG", quality=JPEG_QUALITY)
+        Image.fromarray(np.ascontiguousarray(image[..., :3])).save(buffer, "JPEG", quality=JPEG_QUALITY)
     else:
         Image.fromarray(image).save(buffer, "PNG", compress_level=PNG_LEVEL)
     return buffer.getvalue()

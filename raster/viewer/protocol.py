@@ -3,9 +3,11 @@
 Browser -> server: one JSON object per text message, at most MAX_MESSAGE bytes,
 with a "type" and that type's fields (MESSAGES below). Every message may also
 carry "t" (the browser's performance.now() in ms when the input happened,
-echoed in the next frame's header to measure latency) and "preview" (true while
+echoed in the next frame's header to measure latency), "preview" (true while
 the user drags: the server may answer with faster, coarser frames and refines
-once the motion stops).
+once the motion stops) and "input" (the page's count of the messages it has
+sent: echoed in every "state" message, so the page, and a test, can tell the
+state, and the frames of its version, that follow all of its input).
 
   resize     width, height              the canvas size in pixels (ignored with --width/--height)
   orbit      yaw, pitch                 degrees about the up axis and across it (the eye moves up for pitch > 0)
@@ -22,23 +24,30 @@ once the motion stops).
 
 `parse(text)` returns the message as a dict of checked Python values (floats,
 ints, bools, str, lists of floats), with the optional common fields filled in;
-anything else raises MessageError naming the field and what was expected.
+anything else raises MessageError naming the field and what was expected: an
+integer too large for a float (10**400, valid JSON) or out of range in any
+field, at any depth, gets the same error as any other value out of range.
 Whether an object or light index exists, and the ranges raster itself enforces
 (a shininess, an attenuation), are checked by the state, against the scene.
 
 Server -> browser: text messages {"type": "state" | "error" | "file", ...} and
 binary frames: a 4-byte big-endian header length, a UTF-8 JSON header, then
 the payload (a JPEG or PNG image). `pack_binary(header, payload)` builds one.
+A "state" carries "version" (the count of changes applied) and "input" (the
+newest "input" handled, or null); a frame's header its "version".
 """
 
 import json
 import math
 import struct
+import sys
 
+from ..model.mesh import NORMAL_MODES
+from ..model.primitives import SPHERE_NORMALS
 from ..pipeline import kernels
 
 AOVS = ("color", "depth", "normals", "ids")
-NORMALS = ("true", "face", "vertex")
+NORMALS = tuple(dict.fromkeys((*SPHERE_NORMALS, *NORMAL_MODES)))  # a primitive's, a mesh file's (the state checks which)
 SPACES = ("world", "camera")
 SHADINGS = kernels.SHADINGS
 MODELS = tuple(kernels.MODELS)
@@ -49,25 +58,52 @@ MAX_COORDINATE = 1e12  # light positions, colours and attenuation: finite, and f
 
 
 class MessageError(ValueError):
-    """A message from the browser that cannot be carried out; the reply names the field and the reason."""
+    """A message from the browser that cannot be carried out; the reply names the field and the reason.
+
+    `input`: the message's own "input" number when that much of it could be read (else None), so that
+    the refusal, too, can be counted as handled."""
+
+    input = None
+
+
+class _LongInteger:
+    """A JSON integer with more digits than Python converts (sys.get_int_max_str_digits): out of every range."""
+
+    def __init__(self, text):
+        self.negative, self.digits = text.startswith("-"), len(text.lstrip("-"))
+
+    def __repr__(self):
+        return f"{'a negative' if self.negative else 'an'} integer of {self.digits:,} digits"
+
+
+def _integer_literal(text):
+    limit = sys.get_int_max_str_digits()
+    return _LongInteger(text) if limit and len(text.lstrip("-")) > limit else int(text)
+
+
+def _out_of_range(value):
+    return isinstance(value, _LongInteger)
 
 
 def _number(low, high, *, low_open=False):
     def check(name, value):
+        interval = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+        if _out_of_range(value):
+            raise MessageError(f"{name} must be in {interval}; got {_show(value)}")
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise MessageError(f"{name} must be a number; got {_show(value)}")
-        value = float(value)
+        # compared before float(): Python compares an int of any size with a float exactly, and float() of
+        # one beyond 1.8e308 raises OverflowError
         below = value <= low if low_open else value < low
-        if not math.isfinite(value) or below or value > high:
-            interval = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+        if (isinstance(value, float) and not math.isfinite(value)) or below or value > high:
             raise MessageError(f"{name} must be in {interval}; got {_show(value)}")
-        return value
+        return float(value)
     return check
 
 
 def _integer(low, high):
     def check(name, value):
-        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        if _out_of_range(value) or isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
             raise MessageError(f"{name} must be an integer from {low} to {high}; got {_show(value)}")
         return value
     return check
@@ -97,7 +133,8 @@ def _numbers(count, element):
 
 _index = _integer(0, 1 << 20)
 _colour = _numbers(3, _number(0.0, MAX_COORDINATE))
-_common = {"t": _number(0.0, 1e15), "preview": _boolean}
+MAX_INPUT = 1 << 53  # the page's message count: an integer a JavaScript number holds exactly
+_common = {"t": _number(0.0, 1e15), "preview": _boolean, "input": _integer(0, MAX_INPUT)}
 
 # type -> (required fields, optional fields); each field name -> its check.
 MESSAGES = {
@@ -132,13 +169,24 @@ def parse(text):
     if len(text.encode("utf-8", "surrogatepass")) > MAX_MESSAGE:
         raise MessageError(f"message too long: at most {MAX_MESSAGE} bytes")
     try:
-        message = json.loads(text, parse_constant=_reject_constant)
+        message = json.loads(text, parse_constant=_reject_constant, parse_int=_integer_literal)
     except MessageError:
         raise
     except (ValueError, RecursionError) as exc:
         raise MessageError(f"not valid JSON: {exc}") from None
     if not isinstance(message, dict):
         raise MessageError(f"a message must be a JSON object with a \"type\"; got {_show(message)}")
+    try:
+        return _checked(message)
+    except MessageError as exc:
+        try:
+            exc.input = _common["input"]("input", message["input"])
+        except (KeyError, MessageError):
+            pass
+        raise
+
+
+def _checked(message):
     kind = message.get("type")
     if kind not in MESSAGES or not isinstance(kind, str):
         raise MessageError(f"type must be one of {', '.join(MESSAGES)}; got {_show(kind)}")
@@ -148,7 +196,7 @@ def parse(text):
     if unknown:
         raise MessageError(f"{kind}: unknown field {_show(unknown[0])}; expected "
                            f"{', '.join(sorted(valid - {'type'})) or 'no fields'}")
-    checked = {"type": kind, "t": None, "preview": False}
+    checked = {"type": kind, "t": None, "preview": False, "input": None}
     for name, check in {**required, **optional, **_common}.items():
         if name in message:
             checked[name] = check(f"{kind}.{name}", message[name])
@@ -172,5 +220,14 @@ def unpack_binary(data):
 
 
 def _show(value):
-    text = json.dumps(value) if isinstance(value, (dict, list, str, bool, type(None))) else repr(value)
+    if isinstance(value, _LongInteger):
+        return repr(value)
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 20:
+        # str() of an int beyond 4,300 digits raises ValueError; the digit count says enough
+        return f"{'a negative' if value < 0 else 'an'} integer of {math.floor(math.log10(abs(value))) + 1} digits"
+    try:
+        text = (json.dumps(value, default=repr) if isinstance(value, (dict, list, str, bool, type(None)))
+                else repr(value))
+    except (ValueError, RecursionError):  # holding an integer too long to print, or nested too deeply
+        text = f"a {'list' if isinstance(value, list) else 'JSON object'} of {len(value)}"
     return text if len(text) <= 80 else text[:77] + "..."

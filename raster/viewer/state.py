@@ -5,15 +5,22 @@ only through `apply(message)`, a message checked by protocol.py; it raises
 MessageError or a RasterError (from raster's own constructors) and then leaves
 the state as it was. Every change bumps `version`. Materials, lights and meshes
 are replaced, never changed in place, so `frame_spec()` can hand the render
-thread a consistent FrameSpec without copying.
+thread a consistent FrameSpec without copying. The render settings (samples,
+color_space, alpha) start as the input's.
 
-The camera is an OrbitCamera: the input's raster.Camera turned about its target
-(yaw about its up axis, pitch across it, kept 1 degree off the poles), dollied
-(perspective: eye distance, near and far scaled together, so the depth
-precision stays the input's; orthographic: the extents scaled) and panned in the
-view plane. The aspect follows the frame: perspective cameras use the frame's
-width / height, orthographic ones keep their vertical extent and widen or narrow
-the horizontal one about its centre.
+The camera is an OrbitCamera: the input's raster.Camera, of any projection
+(perspective, with or without a fixed aspect; orthographic; frustum, as
+Camera.from_intrinsics makes for pinhole intrinsics; placed by eye, target and
+up or by a pose), turned about its target (yaw about its up axis, pitch across
+it, kept 1 degree off the poles), zoomed (perspective and frustum: the eye
+dollied, near, far and the frustum's near-plane window scaled together, so the
+angles and depth precision stay the input's; orthographic: the extents scaled)
+and panned in the view plane. At the input's own size and before any move, the
+camera is the input's, parameter for parameter, so the frame is `raster
+render`'s. For a frame of another aspect the vertical extent stays and the
+horizontal one follows the frame: a perspective camera without aspect uses the
+frame's width / height; a fixed aspect, an orthographic or a frustum window's
+width is scaled by (frame aspect) / (input aspect) about its centre.
 """
 
 import math
@@ -37,27 +44,36 @@ def _unit(v):
     return v / np.linalg.norm(v)
 
 
-class OrbitCamera:
-    """The input's camera, turned, dollied and panned about its target (see the module docstring)."""
+def _scaled(low, high, factor):
+    """The interval [low, high] scaled by `factor` about its centre; exactly itself for a factor of 1."""
+    if factor == 1.0:
+        return low, high
+    centre, half = (low + high) / 2.0, (high - low) / 2.0
+    return centre - half * factor, centre + half * factor
 
-    def __init__(self, camera):
+
+class OrbitCamera:
+    """The input's camera, turned, zoomed and panned about its target (see the module docstring).
+
+    camera: the input's raster.Camera; width, height: the size the input is drawn at (its aspect is the
+    one the camera's window was made for).
+    """
+
+    def __init__(self, camera, width, height):
         self._home = camera
+        self._home_size = (int(width), int(height))
         self.reset()
 
     def reset(self):
         home = self._home
         self.projection = home.projection
-        self.eye, self.target, self.up = home.eye.copy(), home.target.copy(), _unit(home.up)
-        p = home.params
-        self.near, self.far = p["near"], p["far"]
-        if self.projection == "perspective":
-            self.fovy = p["fovy"]
-        else:
-            self.centre = ((p["left"] + p["right"]) / 2.0, (p["bottom"] + p["top"]) / 2.0)
-            self.half_height = (p["top"] - p["bottom"]) / 2.0
-            self.x_sign = 1.0 if p["right"] > p["left"] else -1.0  # a mirrored input stays mirrored
+        # the input's own vectors (up not normalised): at home the view matrix is the input's, bit for bit
+        self.eye, self.target, self.up = home.eye.copy(), home.target.copy(), home.up.copy()
+        self.window = dict(home.params)  # the input's parameters: fovy, or left, right, bottom, top
+        self.near, self.far = self.window.pop("near"), self.window.pop("far")
+        self.aspect = home.aspect
+        self.scale = 1.0  # orthographic and frustum: the window as a multiple of the input's
         self._home_distance = self.distance
-        self._home_half_height = getattr(self, "half_height", None)
 
     @property
     def distance(self):
@@ -65,61 +81,72 @@ class OrbitCamera:
 
     def camera(self, width, height):
         """The raster.Camera for a width x height frame."""
-        placement = dict(eye=self.eye, target=self.target, up=self.up)
+        home_width, home_height = self._home_size
+        same_aspect = width * home_height == height * home_width
+        stretch = 1.0 if same_aspect else (width / height) / (home_width / home_height)
+        placement = dict(near=self.near, far=self.far, eye=self.eye, target=self.target, up=self.up)
         if self.projection == "perspective":
-            return raster.Camera.perspective(fovy=self.fovy, near=self.near, far=self.far, **placement)
-        half_width = abs(self.half_height) * width / height * self.x_sign
-        (cx, cy), hh = self.centre, self.half_height
-        return raster.Camera.orthographic(left=cx - half_width, right=cx + half_width, bottom=cy - hh, top=cy + hh,
-                                          near=self.near, far=self.far, **placement)
+            aspect = None if self.aspect is None else self.aspect * stretch
+            return raster.Camera.perspective(fovy=self.window["fovy"], aspect=aspect, **placement)
+        w = self.window
+        left, right = _scaled(w["left"], w["right"], self.scale * stretch)
+        bottom, top = _scaled(w["bottom"], w["top"], self.scale)
+        make = raster.Camera.orthographic if self.projection == "orthographic" else raster.Camera.frustum
+        return make(left=left, right=right, bottom=bottom, top=top, **placement)
 
     def view_from_world(self):
-        return self.camera(1, 1).view_from_world
+        return self.camera(*self._home_size).view_from_world
 
     def orbit(self, yaw, pitch):
         if yaw:
-            self.eye = self.camera(1, 1).orbited(yaw).eye
+            # Camera.orbited's rotation (only eye, target and up matter to it)
+            self.eye = raster.Camera.perspective(eye=self.eye, target=self.target, up=self.up).orbited(yaw).eye
         if pitch:
+            up = _unit(self.up)
             offset = self.eye - self.target
             distance = np.linalg.norm(offset)
-            height = offset @ self.up
-            across = offset - height * self.up
+            height = offset @ up
+            across = offset - height * up
             if not np.linalg.norm(across) > 1e-12 * distance:
-                across = np.cross(self.up, np.eye(3)[np.argmin(np.abs(self.up))])
+                across = np.cross(up, np.eye(3)[np.argmin(np.abs(up))])
             across = _unit(across)
             polar = math.acos(max(-1.0, min(1.0, height / distance)))
             polar = min(max(polar - math.radians(pitch), POLE_MARGIN), math.pi - POLE_MARGIN)
-            self.eye = self.target + distance * (math.cos(polar) * self.up + math.sin(polar) * across)
+            self.eye = self.target + distance * (math.cos(polar) * up + math.sin(polar) * across)
 
     def zoom(self, factor):
-        if self.projection == "perspective":
-            low, high = (self._home_distance * z for z in ZOOM_RANGE)
-            factor = min(max(self.distance * factor, low), high) / self.distance
-            self.eye = self.target + (self.eye - self.target) * factor
-            self.near, self.far = self.near * factor, self.far * factor
-        else:
-            low, high = (abs(self._home_half_height) * z for z in ZOOM_RANGE)
-            self.half_height = math.copysign(min(max(abs(self.half_height) * factor, low), high), self.half_height)
+        if self.projection == "orthographic":
+            self.scale = min(max(self.scale * factor, ZOOM_RANGE[0]), ZOOM_RANGE[1])
+            return
+        low, high = (self._home_distance * z for z in ZOOM_RANGE)
+        factor = min(max(self.distance * factor, low), high) / self.distance
+        self.eye = self.target + (self.eye - self.target) * factor
+        self.near, self.far = self.near * factor, self.far * factor
+        self.scale *= factor  # a frustum's window is on the near plane: it moves, and grows, with it
 
     def pan(self, x, y):
         """Move eye and target so the scene follows the pointer: x, y in fractions of the view's height."""
+        up = _unit(self.up)
         forward = _unit(self.target - self.eye)
-        side = _unit(np.cross(forward, self.up))
+        side = _unit(np.cross(forward, up))
         true_up = np.cross(side, forward)
+        w = self.window
         if self.projection == "perspective":
-            view_height = 2.0 * self.distance * math.tan(math.radians(self.fovy) / 2.0)
+            view_height = 2.0 * self.distance * math.tan(math.radians(w["fovy"]) / 2.0)
+        elif self.projection == "frustum":  # the window's height at the target's distance
+            view_height = self.distance * abs(w["top"] - w["bottom"]) * self.scale / self.near
         else:
-            view_height = 2.0 * abs(self.half_height)
+            view_height = abs(w["top"] - w["bottom"]) * self.scale
         shift = (-x * side + y * true_up) * view_height
         self.eye, self.target = self.eye + shift, self.target + shift
 
-    def describe(self):
+    def describe(self, width, height):
+        """The camera of a width x height frame, as the page and tests read it."""
+        camera = self.camera(width, height)
         described = dict(projection=self.projection, eye=self.eye.tolist(), target=self.target.tolist(),
-                         up=self.up.tolist(), near=self.near, far=self.far)
-        if self.projection == "perspective":
-            described["fovy"] = self.fovy
-        else:
-            described.update(centre=list(self.centre), half_height=self.half_height)
+                         up=self.up.tolist(), **camera.params)
+        if camera.aspect is not None:
+            described["aspect"] = camera.aspect
         return described
 
 
@@ -129,6 +156,8 @@ class ObjectState:
     mesh: raster.Mesh
     material: raster.Material
     transform: np.ndarray  # world_from_object
+    group: int  # the index of its inputs.ObjectGroup (an asset's parts change their normals together)
+    initial: raster.Material  # the input's material (a saved scene writes what changed from it)
 
 
 @dataclass
@@ -149,11 +178,14 @@ class FrameSpec(NamedTuple):
     height: int
     aov: str
     samples: int
+    color_space: str
+    alpha: bool
     triangles: int
     input_time: float  # the browser's timestamp of the newest input this frame shows, or None
 
 
 def material_fields(material):
+    """The fields the viewer shows and changes (a texture is kept as it is, never changed)."""
     return {name: getattr(material, name) for name in MATERIAL_FIELDS}
 
 
@@ -175,16 +207,18 @@ class ViewState:
     def __init__(self, template, fixed_size=None, samples_available=(1,)):
         scene = template.scene
         self.template = template
-        self.camera = OrbitCamera(scene.camera)
+        self.camera = OrbitCamera(scene.camera, template.width, template.height)
         self.background = tuple(scene.background.tolist())
-        self.objects = [ObjectState(source, o.mesh, o.material, o.transform)
-                        for source, o in zip(template.sources, scene.objects)]
+        group_of = {k: g for g, group in enumerate(template.groups) for k in group.objects}
+        self.objects = [ObjectState(source, o.mesh, o.material, o.transform, group_of[i], o.material)
+                        for i, (source, o) in enumerate(zip(template.sources, scene.objects))]
         self.lights = [LightState(light) for light in scene.lights]
         self.fixed_size = fixed_size
         self.width, self.height = fixed_size or (template.width, template.height)
         self.aov = "color"
-        self.samples = 1
-        self.samples_available = tuple(samples_available)
+        self.samples_available = tuple(dict.fromkeys((*samples_available, template.samples)))
+        self.samples = template.samples
+        self.color_space, self.alpha = template.color_space, template.alpha
         self.version = 0
         self.input_time = None
         self._handlers = {"resize": self._resize, "orbit": self._orbit, "pan": self._pan, "zoom": self._zoom,
@@ -201,8 +235,9 @@ class ViewState:
             self.input_time = message["t"]
 
     def prepare(self, message):
-        """Build, off the event loop, the mesh a "mesh" message asks for (apply then finds it built)."""
-        self._mesh_source(message)
+        """Build, off the event loop, the meshes a "mesh" message asks for (apply then finds them built)."""
+        if message["type"] == "mesh":
+            self._mesh_sources(message)
 
     def _resize(self, m):
         if self.fixed_size is None:
@@ -230,9 +265,12 @@ class ViewState:
     def _material(self, m):
         target = self._object(m)
         changes = {name: m[name] for name in MATERIAL_FIELDS if name in m}
-        target.material = raster.Material(**(material_fields(target.material) | changes))
+        target.material = raster.Material(**(material_fields(target.material) | changes),
+                                          diffuse_texture=target.material.diffuse_texture)
 
-    def _mesh_source(self, m):
+    def _mesh_sources(self, m):
+        """[(object, its new source, its mesh)] for a "mesh" message: the object, or every part of its asset
+        (a scene file reads an asset's parts with one normals and crease angle)."""
         target = self._object(m)
         source = target.source
         editable = source.editable()
@@ -249,12 +287,16 @@ class ViewState:
                                    f"{', '.join(map(repr, modes)) or '(none: it cannot be rebuilt)'}; "
                                    f"got {m['normals']!r}")
             changes["normals"] = m["normals"]
-        source = source.changed(**changes)
-        return target, source, self.template.library.get(source)
+        targets = [o for o in self.objects if o.group == target.group] if source.kind == "asset" else [target]
+        rebuilt = []
+        for o in targets:
+            changed = o.source.changed(**changes)
+            rebuilt.append((o, changed, self.template.library.get(changed)))
+        return rebuilt
 
     def _mesh(self, m):
-        target, source, mesh = self._mesh_source(m)
-        target.source, target.mesh = source, mesh
+        for target, source, mesh in self._mesh_sources(m):
+            target.source, target.mesh = source, mesh
 
     def _light(self, m):
         index = m["light"]
@@ -298,7 +340,7 @@ class ViewState:
             materials=tuple(o.material for o in self.objects),
             transforms=tuple(o.transform for o in self.objects),
             background=self.background, width=width, height=height, aov=self.aov, samples=self.samples,
-            triangles=self.triangles, input_time=self.input_time)
+            color_space=self.color_space, alpha=self.alpha, triangles=self.triangles, input_time=self.input_time)
 
     def describe(self):
         """The state as the page shows it (a JSON-able "state" message)."""
@@ -315,7 +357,7 @@ class ViewState:
                   for s in self.lights]
         return dict(type="state", version=self.version, name=self.template.name, width=self.width, height=self.height,
                     fixed_size=self.fixed_size is not None, triangles=self.triangles,
-                    camera=self.camera.describe(), objects=objects, lights=lights,
+                    camera=self.camera.describe(self.width, self.height), objects=objects, lights=lights,
                     aov=self.aov, aovs=list(AOVS), samples=self.samples,
                     samples_available=list(self.samples_available), shadings=list(SHADINGS), models=list(MODELS),
                     savable=all(o.source.kind != "python" for o in self.objects))

@@ -7,6 +7,10 @@
 // the next: the server renders only the newest state, so the view never queues stale frames.
 // Input is coalesced to one message per kind per task and carries the time of the
 // input (performance.now()), which the frame showing it echoes: the overlay's latency.
+// Every message but "ack" and the saves is numbered ("input": the count sent so far), and each
+// "state" says the newest number the server has handled: the view is settled when nothing is
+// queued, the state has handled the last number sent and the canvas shows a full-size frame of
+// that state's version (rasterView.settled(), which tests wait for instead of waiting for time).
 // window.rasterView exposes counters for tests and measurements.
 
 const ORBIT_DEGREES_PER_PIXEL = 0.4;
@@ -22,7 +26,7 @@ const decoder = new TextDecoder();
 
 const view = window.rasterView = {
   framesShown: 0, lastHeader: null, latencies: [], errors: [], downloads: [], state: null, connected: false,
-  send,
+  inputs: 0, send, settled,
 };
 
 // ------------------------------------------------------------------ connection
@@ -44,8 +48,19 @@ socket.addEventListener("message", (event) => {
   else receivedBinary(event.data);
 });
 
+const UNNUMBERED = ["ack", "save_image", "save_scene"];  // they change nothing shown
+
 function send(message) {
-  if (socket.readyState === WebSocket.OPEN) socket.send(JSON.stringify(message));
+  if (socket.readyState !== WebSocket.OPEN) return;
+  if (!UNNUMBERED.includes(message.type)) message = { ...message, input: ++view.inputs };
+  socket.send(JSON.stringify(message));
+}
+
+// All input sent is handled and the canvas shows the full-size frame of the state that follows it.
+function settled() {
+  const s = view.state, h = view.lastHeader;
+  return pending.size === 0 && !flushScheduled && s !== null && s.input === (view.inputs || null) &&
+         h !== null && h.format === "png" && h.version >= s.version;
 }
 
 function received(message) {
@@ -75,6 +90,7 @@ async function drawFrame(header, payload) {
     canvas.height = header.full_height;
   }
   context.imageSmoothingEnabled = header.width !== header.full_width;
+  context.clearRect(0, 0, canvas.width, canvas.height);  // a frame with alpha replaces the last, not over it
   context.drawImage(bitmap, 0, 0, canvas.width, canvas.height);
   bitmap.close();
   send({ type: "ack", seq: header.seq });
