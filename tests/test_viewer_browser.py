@@ -3,7 +3,10 @@ viewer's server started here on 127.0.0.1. What the canvas shows is read back an
 of the same state, built by the test with the public API. Skipped only where Chromium is not installed."""
 
 import math
+import os
 import pathlib
+import re
+import signal
 import subprocess
 import sys
 import time
@@ -46,12 +49,15 @@ def page(browser):
         browser.get("about:blank")
 
 
-def still(driver, after=None):
-    """Wait for a full-size frame of the newest state (newer than version `after`) on the canvas; its header."""
-    condition = ("(h => h && h.format === 'png' && h.version >= window.rasterView.state.version"
-                 + (f" && h.version > {after}" if after is not None else "") + ")(window.rasterView.lastHeader)")
-    wait_for(driver, condition, what="a full-size frame of the newest state")
-    return driver.execute_script("return window.rasterView.lastHeader")
+def still(driver):
+    """Wait until the view is settled: every input the page sent is handled by the server (the newest "state"
+    echoes the page's last input number), and the canvas shows the full-size frame of that state's version
+    (rasterView.settled()); returns that frame's header. A wait for the state checked, never for a time: a
+    frame of an older view, however late the newer one comes on a busy machine, does not end it."""
+    wait_for(driver, "window.rasterView.settled()", what="the full-size frame of the view after every input")
+    header = driver.execute_script("return window.rasterView.lastHeader")
+    assert header["input"] == driver.execute_script("return window.rasterView.inputs"), header
+    return header
 
 
 def state(driver):
@@ -96,9 +102,8 @@ def test_a_drag_turns_the_view(page):
     from selenium.webdriver.common.by import By
 
     before = canvas_pixels(page)
-    version = state(page)["version"]
     drag(page, page.find_element(By.ID, "view"), 60, 0)
-    still(page, after=version)
+    still(page)
     eye = np.array(state(page)["camera"]["eye"])
     after = canvas_pixels(page)
     assert not np.array_equal(before, after)
@@ -113,9 +118,8 @@ def test_switching_gouraud_to_phong_changes_the_highlight(page):
     from selenium.webdriver.common.by import By
 
     gouraud = canvas_pixels(page)
-    version = state(page)["version"]
     page.find_element(By.CSS_SELECTOR, "[data-object='0'] [data-control=shading] [data-value=phong]").click()
-    still(page, after=version)
+    still(page)
     phong = canvas_pixels(page)
     assert state(page)["objects"][0]["material"]["shading"] == "phong"
     np.testing.assert_array_equal(gouraud, expected(page, "gouraud"))
@@ -132,26 +136,23 @@ def test_the_panel_changes_subdivisions_light_and_what_is_shown(page):
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select
 
-    version = state(page)["version"]
     page.find_element(By.CSS_SELECTOR, "[data-control=increase-subdivisions]").click()
-    still(page, after=version)
+    still(page)
     assert state(page)["objects"][0]["subdivisions"] == 4 and state(page)["triangles"] == 1024
-    before, version = canvas_pixels(page), state(page)["version"]
+    before = canvas_pixels(page)
     drag(page, page.find_element(By.CSS_SELECTOR, "[data-light='0'] [data-control=pad]"), -30, 20)
-    still(page, after=version)
+    still(page)
     x, y, z, w = state(page)["lights"][0]["position"]
     assert w == 0 and x < 0 and math.isclose(x * x + y * y + z * z, 1.0, rel_tol=1e-4)
     assert not np.array_equal(before, canvas_pixels(page))
     # the light's shadows checkbox (a lone sphere casts on nothing: only the state shows it)
-    version = state(page)["version"]
     checkbox = page.find_element(By.CSS_SELECTOR, "[data-light='0'] [data-control=shadows]")
     assert not checkbox.is_selected()
     checkbox.click()
-    still(page, after=version)
+    still(page)
     assert state(page)["lights"][0]["shadows"] is True and checkbox.is_selected()
-    version = state(page)["version"]
     Select(page.find_element(By.ID, "aov")).select_by_value("depth")
-    header = still(page, after=version)
+    header = still(page)
     depth = canvas_pixels(page)
     assert header["aov"] == "depth" and depth.max() == 255 and (depth[..., 0] == depth[..., 2]).all()
 
@@ -159,10 +160,9 @@ def test_the_panel_changes_subdivisions_light_and_what_is_shown(page):
 def test_save_scene_round_trips_through_raster_render_and_save_image_matches(page, downloads, tmp_path):
     from selenium.webdriver.common.by import By
 
-    version = state(page)["version"]
     drag(page, page.find_element(By.ID, "view"), -40, 30)
     page.find_element(By.CSS_SELECTOR, "[data-object='0'] [data-control=shading] [data-value=flat]").click()
-    still(page, after=version)
+    still(page)
     shown = canvas_pixels(page)
     for button, name in (("save-scene", "shaded_sphere1-view.toml"), ("save-image", "shaded_sphere1.png")):
         (downloads / name).unlink(missing_ok=True)
@@ -177,3 +177,44 @@ def test_save_scene_round_trips_through_raster_render_and_save_image_matches(pag
     assert result.returncode == 0, result.stderr
     np.testing.assert_array_equal(iio.imread(out)[..., :3], shown)
     np.testing.assert_array_equal(iio.imread(downloads / "shaded_sphere1.png")[..., :3], shown)
+
+
+def test_a_stalled_server_does_not_end_the_wait_on_an_older_view(browser):
+    # A busy machine, made certain: the server stopped (SIGSTOP) between a drag and a click. The canvas then
+    # holds the drag's full-size frame, of the newest state the page has heard of: a wait for "a full-size
+    # frame newer than before" (as this file once had) ends there, on a view without the click (the 4.48%
+    # of pixels of issue 22). The page knows its input is not handled yet; still() waits until it is.
+    from selenium.webdriver.common.by import By
+
+    process = subprocess.Popen([sys.executable, "-m", "raster", "view", str(SPHERE1), "--no-browser", "--port", "0"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        url = re.search(r"http://127\.0\.0\.1:\d+/\?token=[\w-]+", process.stdout.readline())
+        assert url, "raster view printed no URL"
+        browser.get(url[0])
+        wait_for(browser, "window.rasterView && window.rasterView.state", what="the state")
+        before = still(browser)["version"]
+        drag(browser, browser.find_element(By.ID, "view"), -40, 30)
+        still(browser)
+        dragged = canvas_pixels(browser)
+        os.kill(process.pid, signal.SIGSTOP)
+        try:
+            browser.find_element(By.CSS_SELECTOR, "[data-object='0'] [data-control=shading] [data-value=flat]").click()
+            older_view_ends_a_time_based_wait = browser.execute_script(
+                "const h = rasterView.lastHeader; return h.format === 'png' && h.version > arguments[0] && "
+                "h.version >= rasterView.state.version", before)
+            settled_while_stopped = browser.execute_script("return rasterView.settled()")
+        finally:
+            os.kill(process.pid, signal.SIGCONT)
+        assert older_view_ends_a_time_based_wait and not settled_while_stopped
+        still(browser)
+        shown = canvas_pixels(browser)
+        assert state(browser)["objects"][0]["material"]["shading"] == "flat"
+        np.testing.assert_array_equal(shown, expected(browser, "flat"))
+        assert not np.array_equal(shown, dragged)
+        browser.get("about:blank")
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+    finally:
+        process.kill() if process.poll() is None else None
+    assert process.returncode == 0 and "Traceback" not in err, err
