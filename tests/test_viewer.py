@@ -342,63 +342,94 @@ def test_a_socket_that_does_not_finish_its_request_in_time_is_closed_and_a_tab_s
     np.testing.assert_array_equal(pixels, raster.render(expected_scene(), WIDTH, HEIGHT).color)
 
 
-FLOOD_LIMIT = 256  # the server's file limit in the flood test: its cap is about a third of it
-FLOOD = 700  # idle and half-sent sockets, well beyond the cap and the server's file limit
+MORE = 300  # sockets opened while the tab is open
 
 
-def _lower_file_limit():
-    resource.setrlimit(resource.RLIMIT_NOFILE, (FLOOD_LIMIT, FLOOD_LIMIT))
+def _flood_socket(port, i):
+    """One idle socket of the flood, of three kinds in turn: silent, half a request (no token), and a whole
+    request whose keep-alive socket then idles (its response never read)."""
+    connection = socket.create_connection(("127.0.0.1", port), timeout=5)
+    with contextlib.suppress(OSError):
+        if i % 3 == 1:
+            connection.sendall(f"GET /?token=guess{i} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n".encode())
+        elif i % 3 == 2:
+            connection.sendall(f"GET /viewer.css HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
+    return connection
+
+
+@contextlib.contextmanager
+def _file_limit_at_least(count):
+    """This process's soft RLIMIT_NOFILE raised to `count` for the block (skipped where the hard limit is
+    lower), then restored."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if hard != resource.RLIM_INFINITY and hard < count:
+        pytest.skip(f"the flood needs {count} file descriptors in this process; the hard RLIMIT_NOFILE is {hard}")
+    if soft != resource.RLIM_INFINITY and soft < count:
+        resource.setrlimit(resource.RLIMIT_NOFILE, (count, hard))
+    try:
+        yield
+    finally:
+        resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
+
+
+# (the server's RLIMIT_NOFILE, idle sockets): issue 22's example (the usual 1024 and 1,100 sockets), and a
+# lower limit, so that the cap follows the limit rather than one number
+FLOODS = [(1024, 1100), (256, 700)]
 
 
 @pytest.mark.slow
-def test_a_flood_of_idle_and_half_sent_sockets_does_not_keep_a_user_out():
-    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
-    if soft < FLOOD + 100:  # this test's own sockets
-        resource.setrlimit(resource.RLIMIT_NOFILE, (min(hard, FLOOD + 200), hard))
-    process = subprocess.Popen([sys.executable, "-m", "raster", "view", "sphere", "--no-browser", "--port", "0"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               preexec_fn=_lower_file_limit)
-    flood = []
-    try:
-        url = re.search(r"http://127\.0\.0\.1:(\d+)/\?token=[\w-]+", process.stdout.readline())
-        port = int(url[1])
-        failed = 0
-        for i in range(FLOOD):
-            try:
-                connection = socket.create_connection(("127.0.0.1", port), timeout=2)
-            except OSError:  # the server stopped accepting (before the fix: out of file descriptors)
-                failed += 1
-                if failed == 10:
-                    break
-                continue
-            if i % 3:  # two in three send half a request; the rest say nothing at all
-                with contextlib.suppress(OSError):
-                    connection.sendall(f"GET /?token=guess{i} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n".encode())
-            flood.append(connection)
+@pytest.mark.parametrize("limit, flood", FLOODS, ids=[f"{n}-sockets-at-limit-{limit}" for limit, n in FLOODS])
+def test_a_flood_of_idle_and_half_sent_sockets_does_not_keep_a_user_out(limit, flood):
+    def server_limit():  # in the server's process, before it starts
+        resource.setrlimit(resource.RLIMIT_NOFILE, (limit, limit))
 
-        async def user():
-            async with aiohttp.ClientSession(timeout=aiohttp.ClientTimeout(total=60)) as http:
-                page = await http.get(url[0])
-                status = page.status
-            async with Tab(url[0]) as tab:
-                _, pixels = await tab.still(await tab.change(type="resize", width=64, height=48))
-                # more flooding while the tab is open does not close it
-                loop = asyncio.get_running_loop()
-                more = [await loop.run_in_executor(None, lambda: socket.create_connection(("127.0.0.1", port),
-                                                                                           timeout=10))
-                        for _ in range(300)]
-                flood.extend(more)
-                _, turned = await tab.still(await tab.change(type="orbit", yaw=30.0))
-                return status, pixels, turned
+    flood_sockets = []
+    with _file_limit_at_least(flood + MORE + 200):
+        process = subprocess.Popen([sys.executable, "-m", "raster", "view", "sphere", "--no-browser", "--port",
+                                    "0"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                   preexec_fn=server_limit)
+        try:
+            url = re.search(r"http://127\.0\.0\.1:(\d+)/\?token=[\w-]+", process.stdout.readline())
+            assert url, "raster view printed no URL"
+            port = int(url[1])
+            refused = 0
+            for i in range(flood):
+                try:
+                    flood_sockets.append(_flood_socket(port, i))
+                except OSError:  # the server stopped accepting (before the fix: out of file descriptors)
+                    refused += 1
+                    if refused == 10:
+                        break
 
-        status, pixels, turned = run(user())
-        process.send_signal(signal.SIGINT)
-        out, err = process.communicate(timeout=60)
-    finally:
-        for connection in flood:
-            connection.close()
-        process.kill() if process.poll() is None else None
-    assert status == 200 and pixels.shape == (48, 64, 3) and not np.array_equal(pixels, turned)
+            async def user():
+                async with aiohttp.ClientSession(timeout=aiohttp.ClientTimeout(total=60)) as http:
+                    page = await http.get(url[0])
+                    status = page.status
+                async with Tab(url[0]) as tab:
+                    _, pixels = await tab.still(await tab.change(type="resize", width=64, height=48))
+                    # more flooding while the tab is open does not close it
+                    loop = asyncio.get_running_loop()
+                    for i in range(MORE):
+                        flood_sockets.append(await loop.run_in_executor(None, _flood_socket, port, i))
+                    _, turned = await tab.still(await tab.change(type="orbit", yaw=30.0))
+                    return status, pixels, turned
+
+            status, pixels, turned = run(user())
+            process.send_signal(signal.SIGINT)
+            out, err = process.communicate(timeout=60)
+        finally:
+            for connection in flood_sockets:
+                connection.close()
+            process.kill() if process.poll() is None else None
+    # what raster render draws for `raster view sphere` at that size, before and after the turn
+    template = open_input("sphere")
+    camera = template.scene.camera
+    expected = raster.render(template.scene, 64, 48).color
+    template.scene.camera = camera.orbited(30.0)
+    expected_turned = raster.render(template.scene, 64, 48).color
+    assert status == 200 and refused == 0
+    np.testing.assert_array_equal(pixels, expected)
+    np.testing.assert_array_equal(turned, expected_turned)
     assert process.returncode == 0 and "Traceback" not in err, err[-2000:]
     lines = err.splitlines()
     assert len(lines) <= 3, err[-2000:]  # said once, not once a connection (or once a second)
