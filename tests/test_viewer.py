@@ -20,6 +20,7 @@ import socket
 import stat
 import subprocess
 import sys
+import tempfile
 import time
 import tomllib
 import warnings
@@ -30,7 +31,8 @@ import numpy as np
 import pytest
 
 import raster
-from assets import BOX, BOX_FACES, QUADRANTS, png_bytes, write_three_meshes_glb, write_two_material_obj
+from assets import (BOX, BOX_FACES, QUADRANTS, png_bytes, write_colored_ply, write_face_colored_ply,
+                    write_three_meshes_glb, write_two_material_obj)
 from raster.cli import main as raster_main
 from raster.viewer.browser import RedirectFile
 from raster.viewer.connections import Gate
@@ -204,6 +206,30 @@ def test_the_redirect_file_is_private_and_redirects_to_the_url():
         plain.remove()
 
 
+def test_the_redirect_file_is_private_whatever_the_umask_and_in_the_runtime_folder(tmp_path, monkeypatch):
+    runtime = tmp_path / "runtime"
+    runtime.mkdir(mode=0o700)
+    for folder, umask in ((runtime, 0), (tmp_path / "missing", 0o002), (None, 0)):
+        if folder is None:
+            monkeypatch.delenv("XDG_RUNTIME_DIR", raising=False)
+        else:
+            monkeypatch.setenv("XDG_RUNTIME_DIR", str(folder))
+        previous = os.umask(umask)  # 0: every file made readable by all, unless raster says otherwise
+        try:
+            redirect = RedirectFile("http://127.0.0.1:8123/?token=abc")
+        finally:
+            os.umask(previous)
+        try:
+            where = pathlib.Path(redirect.folder).parent
+            # in $XDG_RUNTIME_DIR when it is a folder, else the temporary folder
+            assert where == (runtime if folder == runtime else pathlib.Path(tempfile.gettempdir())), (folder, where)
+            assert stat.S_IMODE(os.stat(redirect.folder).st_mode) == 0o700, (folder, umask)
+            assert stat.S_IMODE(os.stat(redirect.path).st_mode) == 0o600, (folder, umask)
+        finally:
+            redirect.remove()
+        assert not os.path.exists(redirect.folder)
+
+
 def _processes_whose_command_line_holds(text):
     found = []
     for entry in os.listdir("/proc"):
@@ -319,6 +345,17 @@ def test_a_socket_that_does_not_finish_its_request_in_time_is_closed_and_a_tab_s
             except ConnectionResetError:
                 return True
 
+        def trickled_until_closed():
+            request = f"GET /viewer.css HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nX-Padding: ".encode() + b"a" * 4000
+            with socket.create_connection(("127.0.0.1", port)) as connection:
+                for byte in request:  # 0.05 s apart: 200 s in all, far beyond the 0.5 s allowed
+                    try:
+                        connection.sendall(bytes([byte]))
+                    except OSError:  # the server closed it
+                        return True
+                    time.sleep(0.05)
+                return closed_by_server(connection)
+
         async def scenario():
             async with Tab(running.url) as tab:
                 half = socket.create_connection(("127.0.0.1", port))
@@ -328,6 +365,8 @@ def test_a_socket_that_does_not_finish_its_request_in_time_is_closed_and_a_tab_s
                 idle.sendall(f"GET /viewer.css HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n".encode())
                 loop = asyncio.get_running_loop()
                 results = [await loop.run_in_executor(None, closed_by_server, c) for c in (half, silent)]
+                # a request trickled a byte at a time (slowloris): the time counts from the socket's start
+                results.append(await loop.run_in_executor(None, trickled_until_closed))
                 idle.settimeout(30)
                 response = idle.recv(65536)
                 results.append(await loop.run_in_executor(None, closed_by_server, idle))
@@ -338,7 +377,7 @@ def test_a_socket_that_does_not_finish_its_request_in_time_is_closed_and_a_tab_s
                 return results, response, pixels
 
         results, response, pixels = run(scenario())
-    assert results == [True, True, True] and response.startswith(b"HTTP/1.1 200")
+    assert results == [True, True, True, True] and response.startswith(b"HTTP/1.1 200")
     np.testing.assert_array_equal(pixels, raster.render(expected_scene(), WIDTH, HEIGHT).color)
 
 
@@ -697,8 +736,7 @@ def test_a_huge_or_odd_number_in_any_field_is_a_message_error():
 def test_huge_numbers_get_error_replies_and_the_tab_keeps_working(server, capfd):
     # every field and list element, with a 401-digit integer and one beyond conversion (the parse test above
     # has the whole battery)
-    texts = [text for name, text in _huge_messages((HUGE[0], HUGE[2]), NESTED[:1])
-             if not text.startswith('{"type": "ack"')]
+    texts = [text for name, text in _huge_messages((HUGE[0], HUGE[2]), NESTED[:1])]
 
     async def scenario():
         async with Tab(server.url) as tab:
@@ -867,6 +905,13 @@ def _rows(matrix):
     return "[" + ", ".join("[" + ", ".join(repr(float(v)) for v in row) + "]" for row in matrix) + "]"
 
 
+def _write_stl(path, positions, faces):
+    """An ASCII STL (normals left zero: readers compute them from the winding)."""
+    path.write_text("solid box\n" + "".join(
+        "facet normal 0 0 0\nouter loop\n" + "".join(f"vertex {x!r} {y!r} {z!r}\n" for x, y, z in positions[face].tolist())
+        + "endloop\nendfacet\n" for face in faces) + "endsolid box\n")
+
+
 def _write_obj(path, positions, faces):
     path.write_text("".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in positions.tolist())
                     + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces.tolist()))
@@ -977,7 +1022,26 @@ mesh = { primitive = "tetra_sphere", subdivisions = 2, normals = "face" }
 mesh = { primitive = "torus", major_segments = 12, minor_segments = 6 }
 rotate = [1.0, 0.0, 0.0, 70.0]
 """
+FORMATS = """
+[[objects]]
+mesh = { path = "tetra.ply", normals = "face" }
+translate = [-1.2, 0.0, 0.0]
+
+[[objects]]
+mesh = "brick.stl"
+rotate = [0.0, 1.0, 0.0, 20.0]
+
+[[objects]]
+mesh = { path = "block.off", asset = true, crease_angle = 10.0, normals = "vertex" }
+translate = [1.2, 0.0, 0.0]
+
+[[objects]]
+mesh = { path = "faces.ply", asset = true }
+translate = [0.0, 1.0, -0.5]
+"""
 ODD_NAME = 'odd "name"\n[render]\nwidth = 1 #'  # a scene file name that would inject TOML if written raw
+# other characters a TOML comment cannot hold raw, and some it can (a tab, a line separator, a backslash)
+ODD_NAME_2 = "cr\rdel\x7fesc\x1b\ttab\u2028ls\\back ünï"
 ODD_MESH = 'box "odd"\\\n#[x] = 1.obj'
 
 
@@ -989,6 +1053,12 @@ def _case_files(folder):
     (folder / "quad.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 2 0\nvt 2 2\nvt 0 2\n"
                                      "f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n")  # uv up to 2: the wrap shows
     write_two_material_obj(folder)  # two.obj, two.mtl, quadrants.png
+    write_colored_ply(folder / "tetra.ply")  # vertex colours
+    write_face_colored_ply(folder / "faces.ply")
+    _write_stl(folder / "brick.stl", BOX, BOX_FACES)
+    (folder / "block.off").write_text(f"OFF\n{len(BOX)} {len(BOX_FACES)} 0\n"
+                                    + "".join(f"{x!r} {y!r} {z!r}\n" for x, y, z in BOX.tolist())
+                                    + "".join(f"3 {a} {b} {c}\n" for a, b, c in BOX_FACES.tolist()))
     write_three_meshes_glb(folder / "three.glb")
     render = '[render]\nwidth = {}\nheight = {}\nbackground = [0.9, 0.95, 1.0]\n'
     cases = {}
@@ -1004,9 +1074,12 @@ def _case_files(folder):
     scene("textures", f"\n[camera]\n{CAMERAS['perspective']}" + LIGHTS + TEXTURES, (160, 120))
     scene("settings", 'samples = 4\ncolor_space = "srgb"\nalpha = true\n'
           f"\n[camera]\n{CAMERAS['orthographic']}" + LIGHTS + SETTINGS)
-    scene(ODD_NAME, f"\n[camera]\n{CAMERAS['perspective']}" + LIGHTS
-          + f"\n[[objects]]\nmesh = {json.dumps(ODD_MESH)}\n")
-    for name in ("box.obj", "two.obj", "three.glb"):  # mesh files as `raster view FILE` opens them
+    scene("formats", f"\n[camera]\n{CAMERAS['fixed-aspect']}" + LIGHTS + FORMATS, (160, 120))
+    for odd in (ODD_NAME, ODD_NAME_2):
+        scene(odd, f"\n[camera]\n{CAMERAS['perspective']}" + LIGHTS
+              + f"\n[[objects]]\nmesh = {json.dumps(ODD_MESH)}\n")
+    # mesh files as `raster view FILE` opens them, in each format
+    for name in ("box.obj", "two.obj", "three.glb", "tetra.ply", "faces.ply", "brick.stl", "block.off"):
         cases[name] = (folder / name, (512, 512))  # raster render's size for a mesh file
     return cases
 
@@ -1045,6 +1118,9 @@ def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_m
     changes = {"mesh-options": [dict(type="mesh", object=4, normals="face")],  # an asset's parts, all three
                "textures": [dict(type="material", object=4, shininess=3.0)],  # the textured quad keeps its texture
                "three.glb": [dict(type="mesh", object=1, normals="auto")],
+               "formats": [dict(type="mesh", object=1, normals="face"), dict(type="mesh", object=2, normals="auto")],
+               "brick.stl": [dict(type="mesh", object=0, normals="vertex")],
+               "tetra.ply": [dict(type="material", object=0, shading="flat")],
                "two.obj": [dict(type="material", object=0, diffuse=[0.2, 0.9, 0.4]),
                            dict(type="material", object=1, diffuse=[0.2, 0.9, 0.4])]}
     shown, saved, states = {}, [], {}
@@ -1088,6 +1164,23 @@ def test_a_saved_scene_says_the_mesh_options_the_view_used_and_escapes_every_nam
     first = odd_text.splitlines()[0]
     assert first.startswith("# ") and "\\u000a" in first and '"' not in first.replace('\\"', "")
     assert tomllib.loads(odd_text)["objects"][0]["mesh"]["path"] == str(tmp_path / ODD_MESH)
+    # control characters (CR, DEL, ESC) a TOML comment cannot hold, a tab and a line separator: escaped in the
+    # comment, which reads back (as a TOML string) as the name; the downloaded files' names have none of them
+    with ServerThread(open_input(str(cases[ODD_NAME_2][0])), refine_delay=0.01) as running:
+        async def scenario():
+            async with Tab(running.url) as tab:
+                text = await tab.save_scene()
+                await tab.send(type="save_image")
+                image, _ = await tab.next("image")
+                return text, tab.files[-1]["filename"], image["filename"]
+
+        odd_text, scene_name, image_name = run(scenario())
+    tomllib.loads(odd_text)
+    first = odd_text.splitlines()[0]
+    written = first[2:first.index(", saved by raster view")]
+    assert first.isprintable() and tomllib.loads(f'name = "{written}"')["name"] == ODD_NAME_2
+    safe = "cr_del_esc__tab_ls_back ünï"  # each unprintable character and separator as "_"
+    assert (scene_name, image_name) == (f"{safe}-view.toml", f"{safe}.png")
 
 
 def test_the_parts_of_one_asset_given_different_colours_cannot_be_saved_as_one_entry(tmp_path):
