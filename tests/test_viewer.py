@@ -242,7 +242,6 @@ def _processes_whose_command_line_holds(text):
     return found
 
 
-@pytest.mark.slow
 def test_the_browser_is_started_on_the_redirect_file_never_with_the_token(tmp_path):
     record = tmp_path / "browser-arguments.json"
     fake = tmp_path / "fake-browser"
@@ -416,7 +415,7 @@ def _file_limit_at_least(count):
 FLOODS = [(1024, 1100), (256, 700)]
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # a process and 1,400 sockets: 7 to 15 s each
 @pytest.mark.parametrize("limit, flood", FLOODS, ids=[f"{n}-sockets-at-limit-{limit}" for limit, n in FLOODS])
 def test_a_flood_of_idle_and_half_sent_sockets_does_not_keep_a_user_out(limit, flood):
     def server_limit():  # in the server's process, before it starts
@@ -818,7 +817,6 @@ def test_a_page_that_falls_behind_gets_only_the_newest_frame():
 
 # ---------------------------------------------------------------- saving
 
-@pytest.mark.slow
 def test_save_scene_is_a_scene_file_raster_render_draws_to_the_same_pixels(server, tmp_path):
     async def scenario():
         async with Tab(server.url) as tab:
@@ -1209,7 +1207,6 @@ def _start(*arguments):
     return process
 
 
-@pytest.mark.slow
 def test_raster_view_prints_a_loopback_url_with_a_token_and_stops_on_ctrl_c():
     process = _start("sphere", "--no-browser", "--port", "0")
     try:
@@ -1234,7 +1231,7 @@ def test_raster_view_prints_a_loopback_url_with_a_token_and_stops_on_ctrl_c():
     assert "stopping" in out and "Traceback" not in err
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # five processes of raster view: 5 to 15 s
 def test_raster_view_warns_before_listening_beyond_loopback_and_reports_bad_input():
     # 192.0.2.1 (TEST-NET-1) is no address of this machine: the warning comes, then binding fails, no traffic.
     result = subprocess.run([sys.executable, "-m", "raster", "view", "sphere", "--no-browser", "--host", "192.0.2.1"],
