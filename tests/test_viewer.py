@@ -1231,6 +1231,25 @@ def test_raster_view_prints_a_loopback_url_with_a_token_and_stops_on_ctrl_c():
     assert "stopping" in out and "Traceback" not in err
 
 
+def test_ctrl_c_stops_raster_view_at_once_while_it_compiles_for_the_first_time(tmp_path):
+    # A cold cache: the server compiles the renderer in its render thread as soon as it listens (minutes on a
+    # busy machine). Ctrl-C must not wait for that: before, the process ended 217 s after it here.
+    process = subprocess.Popen([sys.executable, "-m", "raster", "view", "sphere", "--no-browser", "--port", "0"],
+                               env=dict(os.environ, XDG_CACHE_HOME=str(tmp_path / "cold-cache")),
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert "serving sphere at http://127.0.0.1:" in process.stdout.readline()
+        notice = process.stderr.readline()  # the state waited for: the first compile has begun
+        assert notice.startswith("raster: compiling"), notice
+        process.send_signal(signal.SIGINT)
+        # far less than the compile takes; only a process that waits for the compile runs into it
+        out, err = process.communicate(timeout=30)
+    finally:
+        process.kill() if process.poll() is None else None
+    assert process.returncode == 0 and "Traceback" not in err, err
+    assert "stopping" in out and "left unfinished" in out, out
+
+
 @pytest.mark.slow  # five processes of raster view: 5 to 15 s
 def test_raster_view_warns_before_listening_beyond_loopback_and_reports_bad_input():
     # 192.0.2.1 (TEST-NET-1) is no address of this machine: the warning comes, then binding fails, no traffic.

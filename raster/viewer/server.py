@@ -46,6 +46,7 @@ import contextlib
 import hmac
 import ipaddress
 import logging
+import os
 import re
 import secrets
 import signal
@@ -315,6 +316,33 @@ class Session:
         await self.ws.send_bytes(pack_binary(header, data))
 
 
+class _RenderThread(concurrent.futures.ThreadPoolExecutor):
+    """The one render thread, knowing whether it is running something (`busy`): at a stop, a render in
+    progress (most often a first compile: seconds, minutes on a busy machine) cannot be interrupted."""
+
+    def __init__(self):
+        super().__init__(1, thread_name_prefix="raster-view-render")
+        self._lock = threading.Lock()
+        self._running = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        return super().submit(self._counted, fn, args, kwargs)
+
+    def _counted(self, fn, args, kwargs):
+        with self._lock:
+            self._running += 1
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            with self._lock:
+                self._running -= 1
+
+    @property
+    def busy(self):
+        with self._lock:
+            return self._running > 0
+
+
 class ViewerServer:
     """Serves one Template to any number of tabs (see the module docstring)."""
 
@@ -332,7 +360,7 @@ class ViewerServer:
         self.gate = None
         self.accept_failures = 0  # accept() out of file descriptors
         self.sessions = set()
-        self.executor = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="raster-view-render")
+        self.executor = _RenderThread()
         folder = resources.files(__package__) / "static"
         self._files = {name: (folder / name).read_bytes() for name in ("index.html", *STATIC_FILES)}
         self._runner = self._listener = self._loop = None
@@ -495,10 +523,14 @@ class ServerThread:
 
 
 def serve(template, host="127.0.0.1", port=0, size=None, open_browser=True, out=sys.stdout):
-    """Run the viewer until SIGINT or SIGTERM: print the URL, open the browser on a redirect to it; returns 0."""
+    """Run the viewer until SIGINT or SIGTERM: print the URL, open the browser on a redirect to it; returns 0.
+
+    `raster view`'s main loop: when it stops while a render is still running (a first compile), it ends the
+    process at once (status 0) rather than let the interpreter's exit wait for that thread; Numba writes each
+    compiled kernel to its cache whole (a temporary file renamed), so what was compiled is kept."""
+    server = ViewerServer(template, size=size)
 
     async def main():
-        server = ViewerServer(template, size=size)
         url = await server.start(host, port)
         print(f"raster view: serving {template.name} at {url}", file=out, flush=True)
         print("raster view: press Ctrl-C to stop", file=out, flush=True)
@@ -517,4 +549,9 @@ def serve(template, host="127.0.0.1", port=0, size=None, open_browser=True, out=
                 redirect.remove()
 
     asyncio.run(main())
+    if server.executor.busy:
+        print("raster view: stopped; the render in progress (a first compile) was left unfinished", file=out,
+              flush=True)
+        sys.stderr.flush()
+        os._exit(0)
     return 0
