@@ -96,9 +96,13 @@ def test_the_page_and_the_websocket_need_the_token(server):
                 await http.ws_connect(ws_url(server.url) + "x")
             assert refused.value.status == 403
             # another web page's script cannot use the token-bearing URL either
-            with pytest.raises(aiohttp.WSServerHandshakeError) as refused:
-                await http.ws_connect(ws_url(server.url), origin="http://evil.example")
-            assert refused.value.status == 403
+            port = server.server.port
+            for origin in ("http://evil.example", f"http://127.attacker.example:{port}", "null",
+                           f"http://127.0.0.1:{port + 1 if port < 65535 else port - 1}",
+                           f"http://127.0.0.1.attacker.example:{port}"):
+                with pytest.raises(aiohttp.WSServerHandshakeError) as refused:
+                    await http.ws_connect(ws_url(server.url), origin=origin)
+                assert refused.value.status == 403, origin
             # a DNS-rebound name for 127.0.0.1 is not this server's name
             rebound = await http.get(server.url, headers={"Host": "attacker.example"})
             assert rebound.status == 403
@@ -1145,6 +1149,25 @@ def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_m
     assert [o["normals"] for o in states["mesh-options"]["objects"][3:6]] == ["face"] * 3
     assert states["box.obj"]["objects"][0]["normals"] == "auto"
     assert states["settings"]["samples"] == 4
+
+
+def test_at_another_size_the_view_and_raster_render_of_its_saved_scene_agree_for_every_camera(tmp_path):
+    # The frame's aspect differs from the one the input's window was made for (wider, then taller): the
+    # saved camera is the one the view used, so its render is the view's frame, before and after moves.
+    warnings.simplefilter("ignore", raster.AssetWarning)
+    cases = _case_files(tmp_path)
+    saved, shown = [], {}
+    for name in CAMERAS:
+        for size in ((130, 70), (60, 90)):
+            home, home_text, moved, moved_text, _ = _view(cases[name][0], size)
+            for kind, frame, text in (("home", home, home_text), ("moved", moved, moved_text)):
+                path = tmp_path / f"resized-{len(saved)}.toml"
+                path.write_text(text)
+                saved.append(path)
+                shown[path.stem] = (f"{name} at {size[0]}x{size[1]}, {kind}", frame)
+    rendered = _render_all(saved, tmp_path / "out")
+    for stem, (what, frame) in shown.items():
+        np.testing.assert_array_equal(rendered[stem], frame, err_msg=f"{what}: raster render of the saved scene")
 
 
 def test_a_saved_scene_says_the_mesh_options_the_view_used_and_escapes_every_name(tmp_path):
