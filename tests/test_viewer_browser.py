@@ -19,6 +19,7 @@ import raster
 from chromium import available, canvas_pixels, chromium, wait_for
 from raster.viewer.inputs import open_input
 from raster.viewer.server import ServerThread
+from viewer_client import TIMEOUT
 
 pytestmark = pytest.mark.skipif(not available(), reason="Debian's chromium and chromium-driver are not installed "
                                                         "(apt-get install -y chromium chromium-driver)")
@@ -54,7 +55,8 @@ def still(driver):
     echoes the page's last input number), and the canvas shows the full-size frame of that state's version
     (rasterView.settled()); returns that frame's header. A wait for the state checked, never for a time: a
     frame of an older view, however late the newer one comes on a busy machine, does not end it."""
-    wait_for(driver, "window.rasterView.settled()", what="the full-size frame of the view after every input")
+    wait_for(driver, "window.rasterView.settled()", timeout=TIMEOUT,
+             what="the full-size frame of the view after every input")
     header = driver.execute_script("return window.rasterView.lastHeader")
     assert header["input"] == driver.execute_script("return window.rasterView.inputs"), header
     return header

@@ -22,7 +22,10 @@ import imageio.v3 as iio
 from raster.viewer.protocol import unpack_binary
 from raster.viewer.server import MOTION
 
-TIMEOUT = 60.0  # seconds: the first frame of a fresh install waits for Numba to compile
+# Seconds before a wait is taken for a hang. Only a guard, never what a test waits for: the first frame of a
+# fresh install waits for Numba to compile the renderer, which took 217 s on this 2-core machine while other
+# work shared it (about 10 s when idle).
+TIMEOUT = 600.0
 
 
 def ws_url(url, token=True):
