@@ -165,6 +165,42 @@ def test_only_requests_naming_this_server_and_its_port_are_answered(server, capl
     assert [r for r in caplog.records if r.levelno >= logging.WARNING] == []
 
 
+def _malformed_requests(port):
+    host = f"Host: 127.0.0.1:{port}\r\n"
+    return {"a 100 kB header": f"GET / HTTP/1.1\r\n{host}X-Big: {'a' * 100_000}\r\n\r\n",
+            "a 100 kB path": f"GET /{'a' * 100_000} HTTP/1.1\r\n{host}\r\n",
+            "5,000 headers": f"GET / HTTP/1.1\r\n{host}" + "".join(f"X-{i}: v\r\n" for i in range(5000)) + "\r\n",
+            "not HTTP": "BREW / HTCPCP/1.0\r\n\r\n",
+            "a TLS hello": "\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03" + "\x00" * 50,
+            "a negative length": f"GET / HTTP/1.1\r\n{host}Content-Length: -5\r\n\r\n",
+            "a bad chunk": f"POST / HTTP/1.1\r\n{host}Transfer-Encoding: chunked\r\n\r\nzz\r\n"}
+
+
+def test_malformed_and_oversized_requests_get_400_and_nothing_is_logged(server, caplog, capfd):
+    port = server.server.port
+
+    def status_of(request):
+        with socket.create_connection(("127.0.0.1", port), timeout=30) as connection:
+            connection.sendall(request.encode("latin-1"))
+            return connection.recv(64).split(b"\r\n")[0]
+
+    replies = {name: status_of(request) for name, request in _malformed_requests(port).items()}
+    for _ in range(20):  # repeated, as a flood would: still nothing on stderr
+        status_of(_malformed_requests(port)["not HTTP"])
+
+    async def scenario():
+        async with Tab(server.url) as tab:
+            return (await tab.still(await tab.change(type="resize", width=WIDTH, height=HEIGHT)))[1]
+
+    pixels = run(scenario())
+    for name, reply in replies.items():
+        assert reply.split()[1:2] == [b"400"], (name, reply)
+    assert [r for r in caplog.records if r.levelno >= logging.WARNING] == []
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "Error handling request" not in err, err[-2000:]
+    np.testing.assert_array_equal(pixels, raster.render(expected_scene(), WIDTH, HEIGHT).color)
+
+
 def test_the_host_names_follow_the_address_listened_on():
     names = host_names("127.0.0.2")
     assert host_allowed("127.0.0.2:8000", names, 8000) and host_allowed("127.0.0.1:8000", names, 8000)
