@@ -31,15 +31,15 @@ import numpy as np
 import pytest
 
 import raster
-from assets import (BOX, BOX_FACES, QUADRANTS, png_bytes, write_colored_ply, write_face_colored_ply,
-                    write_three_meshes_glb, write_two_material_obj)
+from assets import (BOX, BOX_FACES, write_colored_ply, write_face_colored_ply, write_three_meshes_glb,
+                    write_two_material_obj)
 from raster.cli import main as raster_main
 from raster.viewer.browser import RedirectFile
 from raster.viewer.connections import Gate
 from raster.viewer.inputs import open_input
 from raster.viewer.protocol import MAX_MESSAGE, MESSAGES, MessageError, parse
 from raster.viewer.server import ServerThread, host_allowed, host_names
-from viewer_client import Tab, decode, run, ws_url
+from viewer_client import Tab, run, ws_url
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SPHERE2 = ROOT / "scenes" / "shaded_sphere2.toml"
