@@ -54,7 +54,7 @@ def compare_to_reference(frame, ref):
 
     same = (frame.object_id == ref.object_id) & ~ref.ambiguous
     colour_error = np.abs(frame.color.astype(int) - ref.color.astype(int)).max(axis=2)
-    bad = same & ~ref.undecided & (colour_error > np.where(ref_drawn, COLOUR_TOL, 0))
+    bad = same & ~ref.undecided_colour & (colour_error > np.where(ref_drawn, COLOUR_TOL, 0))
     assert not bad.any(), (
         f"{bad.sum()} pixels differ in colour by more than {COLOUR_TOL}, e.g. (row, col) {_where(bad)}: "
         f"engine {[frame.color[p].tolist() for p in _where(bad)]}, "
@@ -71,7 +71,7 @@ def compare_to_reference(frame, ref):
 
     if frame.normals is not None:
         normal_error = np.abs(frame.normals - ref.normals).max(axis=2)
-        bad = same & ~ref.undecided & (normal_error > NORMAL_ATOL)
+        bad = same & ~ref.undecided_normal & (normal_error > NORMAL_ATOL)
         assert not bad.any(), (
             f"{bad.sum()} pixels differ in normal, e.g. {_where(bad)}: "
             f"engine {[frame.normals[p].tolist() for p in _where(bad)]}, "

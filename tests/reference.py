@@ -18,9 +18,10 @@ numpy, one triangle at a time over its pixel bounding box:
 The result also says which pixels an exact comparison cannot speak for:
 `ambiguous` (two fragments compete and one's float32 depth sits on a rounding
 boundary), `clipped` (a clipped triangle was there, whose exact coverage
-depends on the engine's clipped vertex positions) and `undecided` (the colour
-and normal are a rounding error's: a face seen edge-on, its plane through the
-eye, or a light in the surface's plane, its n.l within rounding of 0). A face
+depends on the engine's clipped vertex positions), `undecided_colour` and
+`undecided_normal` (a rounding error's: a face seen edge-on, its plane through
+the eye, or for the colour a light in the surface's plane, its n.l within
+rounding of 0). A face
 seen edge-on still has its coverage decided (snapping is exact), and its
 depth may be any within [depth_low, depth_high], its corners' depths clamped
 to [near, far]: the ray through a pixel lies in its plane and meets it along
@@ -241,15 +242,26 @@ def raster_triangles(scene, width, height, vertices=None, offset=(HALF, HALF)):
                     yield tri
 
 
-def edge_on(eye):
-    """Is the eye-space triangle `eye` (3, 3) seen edge-on: its plane within EDGE_ON_SLACK of the eye,
-    relative to its size (a zero-area triangle too)?"""
+def centre_of_projection(clip_from_view):
+    """The eye-space point (4,) homogeneous, unit length, every pixel's ray passes through: the eye
+    (0, 0, 0, 1) of a perspective or frustum camera, the point at infinity down the view axis
+    (0, 0, +-1, 0) of an orthographic one (the null vector of the projection's x, y and w rows)."""
+    return np.linalg.svd(clip_from_view[[0, 1, 3]])[2][-1]
+
+
+def edge_on(eye, centre):
+    """Is the eye-space triangle `eye` (3, 3) seen edge-on: its plane through the centre of projection
+    `centre` to within EDGE_ON_SLACK, relative to its size (a zero-area triangle too)? Then every ray
+    through it lies in its plane, and perspective_barycentrics' matrix is singular."""
     scale = np.max(np.abs(eye))
     if scale == 0:
         return True
     corners = eye / scale  # scaled first: tiny coordinates (1e-288) would underflow in the cross product
     normal = normalize(np.cross(corners[1] - corners[0], corners[2] - corners[0]))
-    return not normal.any() or abs(float(normal @ corners[0])) < EDGE_ON_SLACK
+    plane = np.append(normal, -normal @ corners[0])
+    # the centre in the scaled coordinates: (c, w) stands for c / w, which scaled is c / (w scale)
+    scaled = normalize(centre * [1.0, 1.0, 1.0, scale])
+    return not normal.any() or abs(float(plane @ scaled)) < EDGE_ON_SLACK
 
 
 def perspective_barycentrics(clip, width, height, px, py):
@@ -278,7 +290,8 @@ class ReferenceFrame:
     back: np.ndarray  # (H, W) bool, a back face (double-sided material) is seen
     ambiguous: np.ndarray  # (H, W) bool
     clipped: np.ndarray  # (H, W) bool
-    undecided: np.ndarray  # (H, W) bool: colour and normal a rounding error's (edge-on face, n.l ~ 0)
+    undecided_colour: np.ndarray  # (H, W) bool: the colour a rounding error's (edge-on face, n.l ~ 0)
+    undecided_normal: np.ndarray  # (H, W) bool: the normal a rounding error's (edge-on face)
     depth_low: np.ndarray  # (H, W) float64: the depth the engine may write, from depth_low
     depth_high: np.ndarray  # (H, W) float64: to depth_high (both `depth` but for a face seen edge-on)
 
@@ -317,8 +330,10 @@ def render(scene, width, height):
     depth_low = np.zeros((height, width))
     depth_high = np.zeros((height, width))
     normals = np.zeros((height, width, 3))
-    undecided = np.zeros((height, width), dtype=bool)
+    undecided_colour = np.zeros((height, width), dtype=bool)
+    undecided_normal = np.zeros((height, width), dtype=bool)
     near, far = scene.camera.near, scene.camera.far
+    centre = centre_of_projection(scene.camera.clip_from_view(width, height))
     drawn = np.argwhere(object_id >= 0)
     keys = np.stack([object_id[tuple(drawn.T)], face_id[tuple(drawn.T)], back[tuple(drawn.T)]], axis=1)
     for key in np.unique(keys, axis=0):
@@ -329,7 +344,7 @@ def render(scene, width, height):
         index = obj.mesh.faces[f]
         sign = -1.0 if is_back else 1.0
         eye = ov.eye[index]
-        seen_edge_on = edge_on(eye)
+        seen_edge_on = edge_on(eye, centre)
         # edge-on, the barycentric solve is singular: any point of the face stands for the pixel (centroid)
         lam = (np.full((len(rows), 3), 1.0 / 3.0) if seen_edge_on
                else perspective_barycentrics(ov.clip[index], width, height, cols + 0.5, rows + 0.5))
@@ -354,7 +369,9 @@ def render(scene, width, height):
         else:
             raise ValueError(f"reference: no shading kernel {material.shading!r}")
         linear[rows, cols] = colour
-        undecided[rows, cols] = gate
+        undecided_colour[rows, cols] = gate
+        # the interpolated normal of a face seen edge-on is any of the segment's (flat: the face's own)
+        undecided_normal[rows, cols] = seen_edge_on and material.shading != "flat"
         # clamped as the renderer clamps it: a pixel centre just past a clipped edge extrapolates beyond the
         # camera's range; and to the face's corners' depths: the engine's rule, which only edge-on faces (and a pixel's
         # worth of extrapolation past an edge) can meet
@@ -364,7 +381,8 @@ def render(scene, width, height):
         depth_high[rows, cols] = corners.max() if seen_edge_on else depth[rows, cols]
         normals[rows, cols] = geometric if material.shading == "flat" else smooth
     return ReferenceFrame(to_unorm8(linear), linear, depth, zbuf, object_id, face_id, normals, back,
-                          fragile & (fragments >= 2), clipped, undecided, depth_low, depth_high)
+                          fragile & (fragments >= 2), clipped, undecided_colour, undecided_normal, depth_low,
+                          depth_high)
 
 
 # ---- Textures and vertex colours ----

@@ -413,7 +413,7 @@ def test_faces_through_the_eye_match_the_reference_under_its_edge_on_rule(seed, 
         assert np.all((low * (1 - DEPTH_RTOL) <= frame.depth[drawn]) & (frame.depth[drawn] <= high * (1 + DEPTH_RTOL)))
         assert np.all(np.isfinite(frame.normals))
         ref = reference.render(scene, width, height)
-        assert ref.undecided[drawn].all() or scene.objects[0].material.shading == "flat"
+        assert ref.undecided_normal[drawn].all() or scene.objects[0].material.shading == "flat"
         assert_matches_reference(frame, ref)
     assert drawn_any >= 1  # the search found faces the engine draws: the check above ran
 
@@ -448,5 +448,25 @@ def test_a_light_in_a_faces_plane_lights_it_with_or_without_the_specular_term(as
     colours = frame.color[drawn][:, 0].astype(int)
     assert np.all((np.abs(colours - without) <= 1) | (np.abs(colours - with_) <= 1)), np.unique(colours)
     ref = reference.render(scene, width=32, height=32)
-    assert ref.undecided[drawn].all()
+    assert ref.undecided_colour[drawn].all()
+    assert_matches_reference(frame, ref)
+
+
+def test_edge_on_is_judged_from_the_cameras_centre_of_projection(assert_matches_reference):
+    # found by the fuzz campaign (seed 4343): an orthographic camera's eye lies in this face's plane, but
+    # its rays run parallel down the view axis, so the face is seen at an angle, not edge-on; the
+    # reference first took the eye as every camera's centre and compared the face's normals as if edge-on
+    perspective = Camera.perspective(50.0, 0.5, 20.0).clip_from_view(8, 8)
+    ortho = Camera.orthographic(-1, 1, -1, 1, 0.0, 3.0).clip_from_view(8, 8)
+    assert np.allclose(np.abs(reference.centre_of_projection(perspective)), [0, 0, 0, 1])
+    assert np.allclose(np.abs(reference.centre_of_projection(ortho)), [0, 0, 1, 0])
+    camera = Camera.orthographic(-1.0, 1.0, -1.0, 1.0, 0.0, 3.0, eye=(0.0, 0.0, 3.0), target=(0.0, 1.0, 0.0),
+                                 up=(0.0, 0.0, 1.0))
+    scene = Scene(camera=camera, lights=[])
+    corners = [[0.65625, 0.0078125, 0.015625], [5.4e-31, 1.2e-38, -2.0], [-1.0, 0.6875, 0.625], [2.2e-311, 1.8e-156, 0.5]]
+    scene.add(Mesh(corners, [[0, 1, 2], [2, 1, 3]]), Material(shading="unlit"))
+    frame = Renderer(8, 8).render(scene, normals=True)
+    ref = reference.render(scene, 8, 8)
+    face = (ref.object_id == 0) & (ref.face_id == 1)
+    assert face.any() and not ref.undecided_normal[face].any()
     assert_matches_reference(frame, ref)
