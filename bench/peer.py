@@ -45,7 +45,7 @@ import os
 import numpy as np
 
 from raster.pipeline.kernels import MODELS
-from raster.pipeline.lighting import POINT
+from raster.pipeline.light_kinds import NAMES as LIGHT_KIND_NAMES, POINT
 from raster.pipeline.rasterize import SAMPLE_POSITIONS
 from raster.pipeline.kernels import KERNEL_TABLE, KERNELS, MODULATED, MODULATED_KERNELS
 from raster.model.texture import FILTERS, WRAPS
@@ -112,9 +112,9 @@ void lit_parts(vec3 p, vec3 n, out vec3 ad, out vec3 sp) {
         vec4 position = lights[i].position;
         vec3 l;
         float f = 1.0;
-        if (position.w == 0.0) {
+        if (position.w == 0.0) {  // light kind directional
             l = normalize(position.xyz);
-        } else {
+        } else {  // light kind point
             vec3 to_light = position.xyz - p;
             float d = length(to_light);
             l = to_light / d;
@@ -272,6 +272,8 @@ GLSL_KERNELS = tuple(kernel.name for kernel in KERNEL_TABLE
 GLSL_MODULATED_KERNELS = tuple(kernel.name for kernel in KERNEL_TABLE
                                if kernel.modulated and f"KERNEL == {kernel.name.upper()}_MODULATED\n" in _FRAGMENT)
 GLSL_MODELS = tuple(name for name in MODELS if f"MODEL_{name.upper().replace('-', '_')}" in _LIGHTING)
+# the light kinds lit_parts draws, by the marks of its branches (w = 0 directional, else point)
+GLSL_LIGHT_KINDS = tuple(name for name in LIGHT_KIND_NAMES if f"// light kind {name}\n" in _LIGHTING)
 
 _ID_VERTEX = """
 void main() {
@@ -471,7 +473,11 @@ class Peer:
 
 
 def check_materials(scene):
-    """Raise PeerCannotDraw for a material whose kernel or reflection model the GLSL here does not draw."""
+    """Raise PeerCannotDraw for a material whose kernel or reflection model, or a light whose kind, the GLSL
+    here does not draw."""
+    for light in scene.lights:
+        if light.kind not in GLSL_LIGHT_KINDS:
+            raise PeerCannotDraw(f"no GLSL for light kind {light.kind!r}")
     for obj in scene.objects:
         modulated = obj.mesh.colors is not None or obj.material.diffuse_texture is not None
         kernels = GLSL_MODULATED_KERNELS if modulated and obj.material.shading in MODULATED_KERNELS else GLSL_KERNELS

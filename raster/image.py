@@ -1,6 +1,7 @@
 """Image: the finished frame handed to the user.
 
-`Frame` holds the render's outputs as plain arrays, row 0 at the top:
+`Frame` holds the render's outputs as plain arrays, row 0 at the top, an attribute per row of
+raster/aovs.py's AOV_TABLE (None for an AOV the render was not asked for); today:
   color     (H, W, 3) uint8    round(255 * clamp(colour, 0, 1)), no gamma (sRGB-encoded when the renderer's
                                color_space is "srgb"); the average of the pixel's samples' colours, each clamped
   alpha     (H, W)    uint8    the share of the pixel's samples some face covers, round(255 share)
@@ -16,10 +17,12 @@ import os
 
 import numpy as np
 
+from .aovs import AOV_TABLE
 from .errors import RasterTypeError, RasterValueError
+from .io.output import ALPHA_SUFFIXES, IMAGE_SUFFIXES, encode_image, image_format, listed, write_bytes
 
-# The formats Frame.save writes (encoded by Pillow through imageio).
-SAVE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp")
+# The formats Frame.save writes: the still images of output.IMAGE_FORMATS
+SAVE_SUFFIXES = IMAGE_SUFFIXES
 
 
 class Frame:
@@ -40,6 +43,9 @@ class Frame:
         (H, W, 3) float32, or None.
     alpha : numpy.ndarray, optional
         (H, W) uint8; None: 255 where `object_id` >= 0, else 0.
+    aovs : numpy.ndarray, optional
+        Keyword arguments: any other row of ``raster.aovs.AOV_TABLE``, by its attribute (None when not
+        made).
 
     Attributes
     ----------
@@ -75,13 +81,19 @@ class Frame:
     (True, 0.0)
     """
 
-    def __init__(self, color, depth, object_id, normals=None, alpha=None):
-        self.color = color
-        self.depth = depth
-        self.object_id = object_id
-        self.normals = normals
-        # without samples to count, a pixel is covered wholly or not at all
-        self.alpha = alpha if alpha is not None else np.where(object_id >= 0, 255, 0).astype(np.uint8)
+    def __init__(self, color, depth, object_id, normals=None, alpha=None, **aovs):
+        # an AOV of the table beyond these is given by its attribute's name
+        attributes = {aov.attribute for aov in AOV_TABLE}
+        unknown = sorted(set(aovs) - attributes)
+        if unknown:
+            raise RasterTypeError(f"Frame got {unknown[0]!r}, which is no AOV's attribute; expected any of "
+                                  f"{', '.join(sorted(attributes))}")
+        aovs.update(color=color, depth=depth, object_id=object_id, normals=normals, alpha=alpha)
+        for aov in AOV_TABLE:
+            setattr(self, aov.attribute, aovs.get(aov.attribute))
+        if self.alpha is None:
+            # without samples to count, a pixel is covered wholly or not at all
+            self.alpha = np.where(object_id >= 0, 255, 0).astype(np.uint8)
 
     @property
     def rgba(self):
@@ -113,7 +125,8 @@ class Frame:
         Parameters
         ----------
         path : str or os.PathLike
-            The file to write: .png, .jpg, .jpeg or .bmp (``SAVE_SUFFIXES``).
+            The file to write: a still format of ``raster.io.output.IMAGE_FORMATS`` (``SAVE_SUFFIXES``:
+            .png, .jpg, .jpeg, .bmp), the ones ``raster render -o`` writes too.
         alpha : bool
             Write RGBA (`rgba`), to a .png only. For straight colour, render with
             ``Renderer(..., alpha=True)``.
@@ -137,8 +150,6 @@ class Frame:
         >>> sorted(os.listdir(folder))
         ['out.png']
         """
-        from .io.output import encode_image, write_bytes
-
         if not isinstance(path, (str, os.PathLike)):
             raise RasterTypeError(f"Frame.save path must be a str or os.PathLike; got {type(path).__name__}")
         path = os.fspath(path)
@@ -146,13 +157,15 @@ class Frame:
             raise RasterTypeError(f"Frame.save path must be a str or os.PathLike of str; got {path!r}")
         extension = os.path.splitext(path)[1].lower()
         if extension not in SAVE_SUFFIXES:
+            animation = image_format(path) is not None
             raise RasterValueError(f"Frame.save: {path!r} has {f'the suffix {extension}' if extension else 'no suffix'}"
-                                   f"; expected one of {', '.join(SAVE_SUFFIXES)}")
+                                   f"{', an animation of many frames' if animation else ''}; expected one of "
+                                   f"{', '.join(SAVE_SUFFIXES)}")
         if not isinstance(alpha, (bool, np.bool_)):
             raise RasterTypeError(f"Frame.save alpha must be True or False; got {alpha!r}")
-        if alpha and extension != ".png":
-            holder = "JPEG has" if extension in (".jpg", ".jpeg") else f"{extension} here has"
-            raise RasterValueError(f"Frame.save: {path!r}: alpha=True needs a .png ({holder} no alpha channel)")
+        if alpha and extension not in ALPHA_SUFFIXES:
+            raise RasterValueError(f"Frame.save: {path!r}: alpha=True needs a {listed(ALPHA_SUFFIXES)} "
+                                   f"({image_format(path).name} has no alpha channel)")
         if "\0" in path:
             raise RasterValueError(f"Frame.save: {path!r} holds a NUL byte, which no file name can")
         write_bytes(path, encode_image(self.rgba if alpha else self.color, extension))

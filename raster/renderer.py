@@ -19,9 +19,11 @@ orchestrates; every loop runs in a compiled stage, on every core
 """
 
 import threading
+import warnings
 
 import numpy as np
 
+from .aovs import AOV_TABLE, canonical
 from .pipeline import clip, tiles, vertex
 from .pipeline.binning import bin_triangles
 from .errors import RasterTypeError, RenderError
@@ -32,6 +34,7 @@ from .pipeline.limits import BIN_CHUNKS, TILE
 from .pipeline.parallel import num_threads
 from .model.scene import Scene
 from .pipeline.kernels import VERTEX_LIT
+from .pipeline.light_kinds import KINDS
 from .pipeline.shading import Shaded
 from .pipeline.shadows import ShadowCache
 from .pipeline.rasterize import SAMPLE_POSITIONS, sample_offsets
@@ -176,32 +179,36 @@ class Renderer:
         return cls(**{name: self._buffer(f"{cls.__name__}.{name}", (rows,) + shape, dtype)
                       for name, (shape, dtype) in columns.items()})
 
-    def render(self, scene, normals=False):
+    def render(self, scene, aovs=(), normals=None):
         """Draw `scene` into a new Frame.
 
         Parameters
         ----------
         scene : Scene
             What to draw: its camera, lights, background and objects, as they are now.
-        normals : bool
-            Also fill ``frame.normals`` with eye-space unit normals.
+        aovs : sequence of str
+            The AOVs to make beside those every frame has (color, alpha, depth, object_id): names or
+            aliases of rows of ``raster.aovs.AOV_TABLE``, e.g. ``("normals",)``. Naming one every
+            frame has is allowed.
+        normals : bool, optional
+            Deprecated: ``normals=True`` is ``aovs=("normals",)`` (a DeprecationWarning).
 
         Returns
         -------
         Frame
-            The colour, alpha, depth and object-id images (and normals when asked for), row 0 at the
+            The colour, alpha, depth and object-id images (and the AOVs asked for), row 0 at the
             top. Its arrays are its own: a later render does not change them.
 
         Raises
         ------
         RasterTypeError
-            `scene` is not a Scene, or `normals` not a bool.
+            `scene` is not a Scene, `aovs` not a sequence of names, or `normals` not a bool.
         RasterValueError
             The scene's coordinates in eye or clip space could exceed raster's range (10^60), or a
             textured material's mesh has no uv.
         RenderError
-            The buffers the scene needs would not fit in the memory available (said in bytes before
-            anything is allocated).
+            A name in `aovs` that is no AOV; the buffers the scene needs would not fit in the memory
+            available (said in bytes before anything is allocated).
 
         Examples
         --------
@@ -210,19 +217,20 @@ class Renderer:
         >>> scene.add(raster.primitives.box())
         0
         >>> camera = scene.frame()
-        >>> frame = raster.Renderer(32, 32).render(scene, normals=True)
+        >>> frame = raster.Renderer(32, 32).render(scene, aovs=("normals",))
         >>> frame.normals.shape, frame.normals.dtype
         ((32, 32, 3), dtype('float32'))
         >>> frame.normals[0, 0].tolist()        # zero where nothing was drawn
         [0.0, 0.0, 0.0]
         """
+        aovs = _asked(aovs, normals, "Renderer.render")
         with self._lock:
             frame = None
-            for _, stage in self.stages(scene, normals=normals):
+            for _, stage in self.stages(scene, aovs=aovs):
                 frame = stage()
             return frame
 
-    def stages(self, scene, normals=False):
+    def stages(self, scene, aovs=(), normals=None):
         """The pipeline for `scene` as a list of (name, run) pairs, in order; `render` runs them all.
 
         Each ``run()`` executes one stage on what the earlier ones left in the renderer's buffers, and
@@ -235,7 +243,7 @@ class Renderer:
         ----------
         scene : Scene
             The scene, packed when the stages are made.
-        normals : bool
+        aovs, normals
             As for `render`.
 
         Returns
@@ -265,11 +273,10 @@ class Renderer:
         """
         if not isinstance(scene, Scene):
             raise RasterTypeError(f"Renderer.render scene must be a raster.Scene; got {type(scene).__name__}")
-        if not isinstance(normals, (bool, np.bool_)):
-            raise RasterTypeError(f"Renderer.render normals must be True or False; got {normals!r}")
+        aovs = _asked(aovs, normals, "Renderer.stages")
         width, height = self.width, self.height
         with self._lock:
-            self._check_memory(scene, normals)
+            self._check_memory(scene, aovs)
         geometry = scene.pack_geometry()
         near, far = scene.camera.near, scene.camera.far
         transforms, materials, lights = scene.pack_frame(width, height)
@@ -318,12 +325,12 @@ class Renderer:
             state["shadows"] = shadows
 
         def tiles_stage():
-            outputs = self._framebuffer.outputs(normals)
+            outputs = self._framebuffer.outputs(aovs)
             frame = Shaded(geometry, materials, lights, textures, state["shadows"], scene.background,
                            DECODE[self.color_space], self.color_space == "srgb", self.alpha, near, far)
             tiles.draw(state["bins"], frame, state["vertices"], state["setup"], outputs, self._band_scratch())
-            return Frame(outputs.color, outputs.depth, outputs.object_id, outputs.normals if normals else None,
-                         outputs.alpha)
+            return Frame(**{aov.attribute: image if aov.always or aov.name in aovs else None
+                            for aov, image in zip(AOV_TABLE, outputs)})
 
         works = (vertex_stage, clip_and_setup, binning, shadow_maps, tiles_stage)
         return [(name, guarded(k, work)) for k, (name, work) in enumerate(zip(names, works))]
@@ -391,7 +398,7 @@ class Renderer:
             bins = self._bin(setup)
             tiles.draw_depth(bins, setup, out, self._band_scratch(), projection)
 
-    def _check_memory(self, scene, normals):
+    def _check_memory(self, scene, aovs):
         """Refuse, before packing or allocating anything, a scene whose buffers would not fit in memory.
 
         Checked only when the scene (or its shadow maps) is larger than what this renderer last drew,
@@ -399,7 +406,7 @@ class Renderer:
         """
         vertices = sum(len(o.mesh.positions) for o in scene.objects)
         faces = scene.triangle_count
-        shadow_maps = [(1 if light.kind == "directional" else 6, light.shadow_resolution) for light in scene.lights
+        shadow_maps = [(KINDS[light.kind].shadow_maps, light.shadow_resolution) for light in scene.lights
                        if light.shadows]
         shadow_texels = sum(maps * resolution ** 2 for maps, resolution in shadow_maps)
         if vertices <= self._checked[0] and faces <= self._checked[1] and shadow_texels <= self._checked[2]:
@@ -409,7 +416,7 @@ class Renderer:
         textures = {id(o.material.diffuse_texture): o.material.diffuse_texture for o in scene.objects}
         texels = sum(t.texels.nbytes for t in textures.values() if t is not None)
         needed = render_bytes(self.width, self.height, vertices, faces, faces, objects=len(scene.objects),
-                              lights=len(scene.lights), normals=normals, attributes=attributes, texels=texels,
+                              lights=len(scene.lights), aovs=aovs, attributes=attributes, texels=texels,
                               samples=self.samples, shadow_maps=shadow_maps)
         check_memory(needed, f"a {self.width}x{self.height} render of {faces:,} faces and {vertices:,} vertices")
         self._checked = (vertices, faces, shadow_texels)
@@ -424,7 +431,7 @@ class Renderer:
         return array[:rows]
 
 
-def render(scene, width, height, normals=False, samples=1, color_space="linear", alpha=False):
+def render(scene, width, height, normals=None, samples=1, color_space="linear", alpha=False, *, aovs=()):
     """Render `scene` once at width x height, with a renderer of its own.
 
     Parameters
@@ -433,10 +440,12 @@ def render(scene, width, height, normals=False, samples=1, color_space="linear",
         What to draw.
     width, height : int
         The image size in pixels.
-    normals : bool
-        Also fill ``frame.normals``.
+    normals : bool, optional
+        Deprecated: ``normals=True`` is ``aovs=("normals",)`` (a DeprecationWarning).
     samples, color_space, alpha
         As for `Renderer`.
+    aovs : sequence of str
+        As for `Renderer.render`.
 
     Returns
     -------
@@ -459,7 +468,22 @@ def render(scene, width, height, normals=False, samples=1, color_space="linear",
     >>> raster.render(scene, 8, 4).color[0, 0].tolist()    # nothing added: all background
     [0, 0, 255]
     """
-    return Renderer(width, height, samples, color_space, alpha).render(scene, normals=normals)
+    aovs = _asked(aovs, normals, "render")
+    return Renderer(width, height, samples, color_space, alpha).render(scene, aovs=aovs)
+
+
+def _asked(aovs, normals, where):
+    """The canonical names of the AOVs asked for (aovs.canonical), with the deprecated `normals` flag: a
+    DeprecationWarning pointing at the caller of `where`. A bool for `aovs` is an old positional `normals`."""
+    if isinstance(aovs, (bool, np.bool_)) and normals is None:
+        aovs, normals = (), aovs
+    if normals is not None:
+        if not isinstance(normals, (bool, np.bool_)):
+            raise RasterTypeError(f"{where} normals must be True or False; got {show(normals)!r}")
+        warnings.warn(f"{where}: normals={bool(normals)} is deprecated; ask for aovs=(\"normals\",) instead, or "
+                      f"leave it out", DeprecationWarning, stacklevel=3)
+    asked = canonical(aovs, f"{where} aovs", RenderError)
+    return canonical(asked + ("normals",), f"{where} aovs", RenderError) if normals else asked
 
 
 def _samples(value):

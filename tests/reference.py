@@ -86,15 +86,17 @@ def lighting(points, normals, material, lights):
     v = normalize(-points)
     colour = np.zeros(points.shape)
     for position, light in lights:
-        if position[3] == 0.0:
+        if light.kind == "directional":
             l = np.broadcast_to(normalize(position[:3]), points.shape)
             f = np.ones(len(points))
-        else:
+        elif light.kind == "point":
             to_light = position[:3] - points
             d = np.linalg.norm(to_light, axis=1)
             l = normalize(to_light)
             a, b, c = light.attenuation
             f = np.minimum(1.0, 1.0 / (a + b * d + c * d * d))
+        else:
+            raise ValueError(f"reference: no light kind {light.kind!r}")
         ln = np.sum(l * normals, axis=1)
         if material.model == "blinn-phong":
             base = np.sum(normals * normalize(l + v), axis=1)

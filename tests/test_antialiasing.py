@@ -68,8 +68,8 @@ def test_multisampled_frames_match_the_reference_sample_for_sample(samples):
 @pytest.mark.parametrize("samples", [4, 16])
 def test_anti_aliasing_changes_no_aov(samples):
     scene = mixed_scene()
-    one = raster.render(scene, WIDTH, HEIGHT, normals=True)
-    many = raster.render(scene, WIDTH, HEIGHT, normals=True, samples=samples)
+    one = raster.render(scene, WIDTH, HEIGHT, aovs=("normals",))
+    many = raster.render(scene, WIDTH, HEIGHT, samples=samples, aovs=("normals",))
     assert np.array_equal(many.object_id, one.object_id)
     assert np.array_equal(many.depth, one.depth)
     assert np.array_equal(many.normals, one.normals)

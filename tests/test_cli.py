@@ -86,7 +86,7 @@ def api_render(path, degrees=0.0, **size):
     scene, width, height = raster.load_scene(path)
     if degrees:
         scene.camera = scene.camera.orbited(degrees)
-    return raster.Renderer(size.get("width", width), size.get("height", height)).render(scene, normals=True)
+    return raster.Renderer(size.get("width", width), size.get("height", height)).render(scene, aovs=("normals",))
 
 
 def leftovers(folder):
@@ -326,7 +326,7 @@ def test_a_scene_with_a_missing_mesh_writes_nothing(tmp_path, capsys):
     (["--aov", "depth", "-o", "{name}" + "x" * 242 + ".png"], "of 256 bytes; expected at most 255"),  # .depth.npy
     (["--aov", "depth,albedo"], "--aov"),
     (["--bogus"], "unrecognized arguments: --bogus"),
-    (["-o", "{name}.bmp"], "cannot write .bmp"),
+    (["-o", "{name}.tiff"], "cannot write .tiff; use .png, .jpg, .jpeg or .bmp, or .gif or .mp4 for an animation"),
     (["-o", "{name}"], "without a suffix"),
     (["-o", "{scene}.png"], "unknown field {scene}"),
     (["-o", "{frame:q}.png"], "Unknown format code"),

@@ -92,13 +92,13 @@ def test_one_renderer_shared_by_threads_draws_each_frame_as_alone():
             return s
         scenes = [sized(k) for k in range(6)]
         shared = raster.Renderer(80, 60, samples=4)
-        expected = [raster.Renderer(80, 60, samples=4).render(s, normals=True) for s in scenes]
+        expected = [raster.Renderer(80, 60, samples=4).render(s, aovs=("normals",)) for s in scenes]
         wrong = []
         def work(k):
             for i in range(8):
                 j = (k + i) % len(scenes)
                 try:
-                    frame = shared.render(scenes[j], normals=k % 2 == 0)
+                    frame = shared.render(scenes[j], aovs=("normals",) if k % 2 == 0 else ())
                 except Exception as error:  # a thread's exception would not reach the test otherwise
                     wrong.append((k, i, repr(error)))
                     continue

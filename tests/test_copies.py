@@ -136,12 +136,12 @@ def test_the_issues_example_a_copied_mesh_cannot_be_given_an_out_of_range_index(
 @pytest.mark.parametrize("how", COPIES)
 def test_copies_of_a_scene_and_a_renderer_draw_exactly_as_the_originals(how):
     original, renderer = scene(), Renderer(40, 32, samples=4, color_space="srgb")
-    expected = renderer.render(original, normals=True)
+    expected = renderer.render(original, aovs=("normals",))
     assert (expected.object_id == 0).sum() > 50 and (expected.object_id == 1).sum() > 50
     duplicate, renderer_copy = COPIES[how](original), COPIES[how](renderer)
     assert (renderer_copy.width, renderer_copy.height, renderer_copy.samples, renderer_copy.color_space,
             renderer_copy.alpha) == (40, 32, 4, "srgb", False)
-    for frame in (renderer_copy.render(duplicate, normals=True), renderer.render(duplicate, normals=True)):
+    for frame in (renderer_copy.render(duplicate, aovs=("normals",)), renderer.render(duplicate, aovs=("normals",))):
         for name in ("color", "depth", "object_id", "normals", "alpha"):
             assert np.array_equal(getattr(frame, name), getattr(expected, name)), name
 
@@ -149,12 +149,12 @@ def test_copies_of_a_scene_and_a_renderer_draw_exactly_as_the_originals(how):
 @pytest.mark.parametrize("how", COPIES)
 def test_a_copied_frame_holds_the_same_images_and_keeps_them(how):
     renderer = Renderer(24, 16)
-    frame = renderer.render(scene(), normals=True)
+    frame = renderer.render(scene(), aovs=("normals",))
     duplicate = COPIES[how](frame)
     assert isinstance(duplicate, Frame) and (duplicate.width, duplicate.height) == (24, 16)
     images = {name: np.array(getattr(frame, name)) for name in ("color", "depth", "object_id", "normals", "alpha")}
     del frame
-    renderer.render(Scene(background=(1, 0, 0)), normals=True)  # may reuse the original's arrays, never a deep copy's
+    renderer.render(Scene(background=(1, 0, 0)), aovs=("normals",))  # may reuse the original's arrays, never a deep copy's
     if how != "copy":
         for name, image in images.items():
             assert np.array_equal(getattr(duplicate, name), image), name

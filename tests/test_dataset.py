@@ -602,7 +602,7 @@ def test_a_bad_spec_reports_every_error_with_its_key_before_anything_renders(tmp
     errors = caught.value.errors
     expected = ["dataset.colour: unknown key; expected one of inputs, width, height, aov",
                 "dataset.inputs[1]: 'missing/*.glb' matches no file", "dataset.width: must be a positive integer",
-                "dataset.aov: must be a list of 'depth', 'normal', 'id'", "views.zoom: unknown key",
+                "dataset.aov: must be a list of any of depth, normals (or normal), object_id (or id)", "views.zoom: unknown key",
                 "views.count: must be a positive integer; got 0", "views.elevation: must be a number of degrees in",
                 "lighting.key_intensity: low must be <= high", "materials.glossy: unknown key"]
     for text in expected:

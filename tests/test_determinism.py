@@ -45,7 +45,7 @@ for k, shading in enumerate(("flat", "gouraud", "phong", "unlit", "normals", "de
                                double_sided=bool(k % 2), diffuse=rng.uniform(0, 1, 3))
     scene.add(raster.Mesh(positions, faces, normals), material)
 scene.add(primitives.icosphere(3), raster.Material(shading="gouraud"), np.diag([0.5, 0.5, 0.5, 1.0]))
-frame = raster.Renderer(203, 141).render(scene, normals=True)
+frame = raster.Renderer(203, 141).render(scene, aovs=("normals",))
 np.savez(sys.argv[1], color=frame.color, depth=frame.depth, object_id=frame.object_id, normals=frame.normals)
 """
 

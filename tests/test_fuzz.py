@@ -168,7 +168,7 @@ def needs_near_far_clipping(scene, width, height):
 @given(scene=scenes(), size=sizes)
 def test_random_scenes_match_the_reference(scene, size):
     width, height = size
-    frame = Renderer(width, height).render(scene, normals=True)
+    frame = Renderer(width, height).render(scene, aovs=("normals",))
     ref = reference.render(scene, width, height)
     if (ref.object_id >= 0).any():
         assume(ref.ambiguous.mean() <= MAX_AMBIGUOUS_FRACTION)
@@ -182,7 +182,7 @@ def test_random_scenes_match_the_reference(scene, size):
 @given(scene=scenes(), size=sizes)
 def test_depth_and_colours_stay_in_range(scene, size):
     width, height = size
-    frame = Renderer(width, height).render(scene, normals=True)
+    frame = Renderer(width, height).render(scene, aovs=("normals",))
     camera = scene.camera
     ids = frame.object_id
     assert ids.min() >= -1 and ids.max() < len(scene.objects)
@@ -323,7 +323,7 @@ def test_arbitrary_arguments_raise_only_documented_errors(call):
         event(f"refused: {type(error).__name__}")
         return
     try:
-        frame = renderer.render(scene, normals=True)
+        frame = renderer.render(scene, aovs=("normals",))
     except RasterError as error:
         # the only error a render of valid parts may raise: coordinates beyond the transformed range
         assert "reach coordinates of" in str(error)
@@ -429,7 +429,7 @@ def test_attributes_set_later_are_checked_atomically_and_copies_draw_the_same(sc
         else:
             event(f"accepted: {kind}.{attribute}")
     try:
-        frame = renderer.render(scene, normals=True)
+        frame = renderer.render(scene, aovs=("normals",))
     except RasterError as error:
         # what a render of checked parts may still refuse: coordinates beyond the transformed range, and a
         # material's texture on a mesh without uv (both depend on parts set apart)
@@ -438,7 +438,7 @@ def test_attributes_set_later_are_checked_atomically_and_copies_draw_the_same(sc
         return
     check_frame(frame, renderer, scene)
     duplicate, renderer_copy = how(scene), how(renderer)
-    again = renderer_copy.render(duplicate, normals=True)
+    again = renderer_copy.render(duplicate, aovs=("normals",))
     for name in ("color", "depth", "object_id", "normals", "alpha"):
         assert np.array_equal(getattr(again, name), getattr(frame, name)), name
     copied = how(frame)

@@ -15,10 +15,10 @@ REQUIRED = ["shaded_sphere1", "shaded_sphere2", "shaded_sphere3", "shaded_sphere
             "phong_vs_blinn_phong", "point_lights", "nonuniform_scale", "inside_room"]
 
 
-def render_small(name, normals=False):
+def render_small(name, aovs=()):
     """The scene at a quarter of its size in each direction (the gallery's are 256 to 768 pixels wide)."""
     scene, width, height = raster.load_scene(SCENES / f"{name}.toml")
-    return scene, raster.Renderer(width // 4, height // 4).render(scene, normals=normals)
+    return scene, raster.Renderer(width // 4, height // 4).render(scene, aovs=aovs)
 
 
 def test_the_gallery_has_every_required_scene():

@@ -94,7 +94,7 @@ def test_normal_matrix_under_non_uniform_scale(shading):
     mesh = primitives.icosphere(3)
     scene = raster.Scene(camera=camera, lights=[raster.Light((0, 0, 1, 0))])
     scene.add(mesh, raster.Material(shading=shading), transform)
-    frame = raster.Renderer(width, height).render(scene, normals=True)
+    frame = raster.Renderer(width, height).render(scene, aovs=("normals",))
 
     rows, cols = np.mgrid[0:height, 0:width] + 0.5
     x = (cols / width * 2 - 1) * 2
@@ -182,7 +182,7 @@ def test_near_plane_clipping_against_ray_casting(corners, side):
     camera = raster.Camera.perspective(fovy, near, far, **EYE_CAMERA)
     scene = raster.Scene(camera=camera)
     scene.add(raster.Mesh(corners, [(0, 1, 2)]), raster.Material(shading="unlit", double_sided=side != "back-culled"))
-    frame = raster.Renderer(width, height).render(scene, normals=True)
+    frame = raster.Renderer(width, height).render(scene, aovs=("normals",))
     if side == "back-culled":
         assert np.all(frame.object_id == -1)
         return
@@ -264,7 +264,7 @@ def test_double_sided_back_face(shading):
         scene.add(back_facing(shading == "flat"),
                   raster.Material(ambient=(0.3, 0.5, 0.7), diffuse=(0.6, 0.4, 0.2), specular=(0.2, 0.3, 0.1),
                                   shininess=4, shading=shading, double_sided=double_sided))
-        frames[double_sided] = raster.Renderer(9, 9).render(scene, normals=True)
+        frames[double_sided] = raster.Renderer(9, 9).render(scene, aovs=("normals",))
     culled, lit = frames[False], frames[True]
     assert np.all(culled.object_id == -1) and np.all(culled.color == (51, 102, 153))
     assert np.all(lit.object_id == 0)
@@ -400,6 +400,6 @@ def test_near_and_far_planes_exactly():
 
 
 def test_empty_scene_is_background():
-    frame = raster.Renderer(10, 7).render(raster.Scene(background=(0.2, 0.4, 2.0)), normals=True)
+    frame = raster.Renderer(10, 7).render(raster.Scene(background=(0.2, 0.4, 2.0)), aovs=("normals",))
     assert np.all(frame.color == (51, 102, 255)) and np.all(frame.object_id == -1)
     assert np.all(frame.depth == 0) and np.all(frame.normals == 0)

@@ -377,7 +377,7 @@ def test_a_collinear_face_that_snapping_gives_a_pixel_shades_finitely():
     scene = Scene(camera=Camera.perspective(fovy=112.141653825251, target=(-0.542919237923066, 0.0, 0.0)),
                   lights=[Light()])
     scene.add(Mesh(corners, [[0, 2, 1]]), Material(), transform)
-    frame = Renderer(9, 38).render(scene, normals=True)
+    frame = Renderer(9, 38).render(scene, aovs=("normals",))
     drawn = frame.object_id == 0
     assert drawn.sum() <= 1
     assert np.all(np.isfinite(frame.depth)) and np.all(np.isfinite(frame.normals))
@@ -403,7 +403,7 @@ def test_faces_through_the_eye_match_the_reference_under_its_edge_on_rule(seed, 
         scene.add(Mesh(corners, [[0, 1, 2]]), Material(shading=("phong", "gouraud", "flat")[seed % 3],
                                                        double_sided=True))
         width, height = int(rng.integers(4, 40)), int(rng.integers(4, 40))
-        frame = Renderer(width, height).render(scene, normals=True)
+        frame = Renderer(width, height).render(scene, aovs=("normals",))
         drawn = frame.object_id == 0
         if not drawn.any():
             continue
@@ -430,7 +430,7 @@ def test_a_light_in_a_faces_plane_lights_it_with_or_without_the_specular_term(as
     scene = Scene(camera=Camera.perspective(60.0, 0.5, 20.0, eye=(4, 0.5, 0.2), target=(0, 0, 0), up=(0, 1, 0)),
                   lights=[light])
     scene.add(Mesh(corners, [[0, 1, 2]]), material)
-    frame = Renderer(32, 32).render(scene, normals=True)
+    frame = Renderer(32, 32).render(scene, aovs=("normals",))
     drawn = frame.object_id == 0
     assert drawn.sum() > 20
     # n.l ~ 0: no diffuse; ambient 0.02; the specular term at the centroid (f = 1: attenuation 1, 0, 0)
@@ -465,7 +465,7 @@ def test_edge_on_is_judged_from_the_cameras_centre_of_projection(assert_matches_
     scene = Scene(camera=camera, lights=[])
     corners = [[0.65625, 0.0078125, 0.015625], [5.4e-31, 1.2e-38, -2.0], [-1.0, 0.6875, 0.625], [2.2e-311, 1.8e-156, 0.5]]
     scene.add(Mesh(corners, [[0, 1, 2], [2, 1, 3]]), Material(shading="unlit"))
-    frame = Renderer(8, 8).render(scene, normals=True)
+    frame = Renderer(8, 8).render(scene, aovs=("normals",))
     ref = reference.render(scene, 8, 8)
     face = (ref.object_id == 0) & (ref.face_id == 1)
     assert face.any() and not ref.undecided_normal[face].any()

@@ -69,15 +69,15 @@ SIZE = (203, 141)  # not a multiple of the 64 px tile
 def test_a_frame_is_identical_across_renders_and_renderers():
     scene = busy_scene()
     renderer = Renderer(*SIZE)
-    first = renderer.render(scene, normals=True)
+    first = renderer.render(scene, aovs=("normals",))
     assert (first.object_id >= 0).mean() > 0.5 and len(np.unique(first.object_id)) >= 9
-    assert digest(renderer.render(scene, normals=True)) == digest(first)
-    assert digest(Renderer(*SIZE).render(busy_scene(), normals=True)) == digest(first)
+    assert digest(renderer.render(scene, aovs=("normals",))) == digest(first)
+    assert digest(Renderer(*SIZE).render(busy_scene(), aovs=("normals",))) == digest(first)
     # a renderer that drew a larger scene in between (scratch arrays grown, holding old data) too
     bigger = Scene(camera=scene.camera)
     bigger.add(primitives.icosphere(5))
     renderer.render(bigger)
-    assert digest(renderer.render(scene, normals=True)) == digest(first)
+    assert digest(renderer.render(scene, aovs=("normals",))) == digest(first)
 
 
 def test_a_frame_is_identical_across_thread_counts():
@@ -87,7 +87,7 @@ def test_a_frame_is_identical_across_thread_counts():
         digests = set()
         for threads in range(1, numba.config.NUMBA_NUM_THREADS + 1):
             numba.set_num_threads(threads)
-            digests.add(digest(Renderer(*SIZE).render(scene, normals=True)))
+            digests.add(digest(Renderer(*SIZE).render(scene, aovs=("normals",))))
     finally:
         numba.set_num_threads(previous)
     assert len(digests) == 1
@@ -99,13 +99,13 @@ sys.path.insert(0, {tests!r})
 import numba
 import test_limits
 from raster import Renderer
-frame = Renderer(*test_limits.SIZE).render(test_limits.busy_scene(), normals=True)
+frame = Renderer(*test_limits.SIZE).render(test_limits.busy_scene(), aovs=("normals",))
 print(numba.config.NUMBA_NUM_THREADS, test_limits.digest(frame))
 """
 
 
 def test_a_frame_is_identical_across_numba_num_threads():
-    expected = digest(Renderer(*SIZE).render(busy_scene(), normals=True))
+    expected = digest(Renderer(*SIZE).render(busy_scene(), aovs=("normals",)))
     for threads in ("1", "3"):
         env = dict(os.environ, NUMBA_NUM_THREADS=threads)
         out = subprocess.run([sys.executable, "-c", SUBPROCESS.format(tests=str(HERE))], env=env, check=True,
@@ -115,15 +115,15 @@ def test_a_frame_is_identical_across_numba_num_threads():
 
 # ---- memory ----
 
-def measured_peak(make_scene, width, height, normals):
+def measured_peak(make_scene, width, height, aovs=()):
     """Bytes a fresh Renderer's first render of a fresh scene allocates at its peak, beyond the scene itself."""
     # the first call of each compiled stage in a process loads it, allocating tens of MB once: not render memory
-    Renderer(64, 64).render(make_scene(), normals=normals)
+    Renderer(64, 64).render(make_scene(), aovs=aovs)
     scene = make_scene()
     tracemalloc.start()
     try:
         before = tracemalloc.get_traced_memory()[0]
-        Renderer(width, height).render(scene, normals=normals)
+        Renderer(width, height).render(scene, aovs=aovs)
         return tracemalloc.get_traced_memory()[1] - before
     finally:
         tracemalloc.stop()
@@ -161,7 +161,7 @@ def test_peak_memory_of_a_large_render_stays_under_the_formula():
     entries = bin_entries_bound(screen, mesh.faces, width, height)
     assert len(mesh.faces) <= entries <= 1.2 * len(mesh.faces)
     bound = render_bytes(width, height, len(mesh.positions), len(mesh.faces), entries)
-    peak = measured_peak(make_scene, width, height, normals=False)
+    peak = measured_peak(make_scene, width, height)
     assert 0.9 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
 
 
@@ -193,9 +193,9 @@ def test_peak_memory_of_a_clipped_render_with_normals_stays_under_the_formula():
                               (0.5 - y / np.where(in_front, w, 1) * 0.5) * height])
     tiles = math.ceil(width / 64) * math.ceil(height / 64)
     entries = bin_entries_bound(screen, mesh.faces[~needs_clipping & ~rejected], width, height) + 7 * clipped * tiles
-    bound = render_bytes(width, height, len(mesh.positions), len(mesh.faces), entries, normals=True,
+    bound = render_bytes(width, height, len(mesh.positions), len(mesh.faces), entries, aovs=("normals",),
                          clipped=clipped, fan_triangles=7 * clipped)
-    peak = measured_peak(make_scene, width, height, normals=True)
+    peak = measured_peak(make_scene, width, height, aovs=("normals",))
     assert 0.8 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
 
 
@@ -214,7 +214,7 @@ def test_many_objects_and_lights_stay_under_the_formula():
 
     # each triangle lies within one tile: 4 px cells never straddle a 64 px tile boundary
     bound = render_bytes(width, height, 3 * 5000, 5000, 5000, objects=5000, lights=8)
-    peak = measured_peak(make_scene, width, height, normals=False)
+    peak = measured_peak(make_scene, width, height)
     assert 0.6 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
 
 
@@ -244,5 +244,5 @@ def test_shadow_maps_stay_under_the_formula():
                                 mesh.faces, 1024, 1024)
     bound = render_bytes(width, height, len(mesh.positions), len(mesh.faces), entries, lights=2,
                          shadow_maps=[(6, 1024), (1, 512)])
-    peak = measured_peak(make_scene, width, height, normals=False)
+    peak = measured_peak(make_scene, width, height)
     assert 0.7 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"

@@ -7,15 +7,20 @@ a packed scene is never stale.
 
 import ast
 import importlib
+import json
 import os
 import pathlib
+import re
 
+import imageio.v3 as iio
 import numpy as np
 import pytest
 
 import raster
-from raster import Camera, Light, Material, Renderer, Scene, primitives
-from raster.pipeline.lighting import LIGHT_KINDS
+from raster import Camera, Light, Material, Renderer, Scene, aovs, primitives
+from raster.io.output import IMAGE_FORMATS
+from raster.pipeline import light_kinds
+from raster.pipeline.light_kinds import LIGHT_KIND_TABLE, LIGHT_KINDS
 from raster.model.material import MODELS as MATERIAL_MODELS, SHADINGS
 from raster.pipeline.kernels import KERNEL_TABLE, KERNELS, MODELS, MODULATED_KERNELS, PIXEL_LIT, VERTEX_LIT
 
@@ -167,7 +172,7 @@ def test_the_modules_that_moved_are_still_imported_by_their_old_names_with_a_dep
         assert raster.shading is importlib.import_module("raster.pipeline.shading")
 
 
-def test_the_reference_and_the_glsl_peer_refuse_a_kernel_or_model_they_do_not_draw():
+def test_the_reference_and_the_glsl_peer_refuse_a_kernel_model_or_light_kind_they_do_not_draw():
     import sys
     import reference
     sys.path.insert(0, str(PACKAGE.parent))
@@ -185,6 +190,14 @@ def test_the_reference_and_the_glsl_peer_refuse_a_kernel_or_model_they_do_not_dr
             reference.render(scene, 16, 16)
         with pytest.raises(peer.PeerCannotDraw, match=name):
             peer.check_materials(scene)
+    # and a light of a kind neither has a branch for, as a new row of light_kinds.py would be
+    assert set(peer.GLSL_LIGHT_KINDS) == set(LIGHT_KINDS)
+    scene = _lit_sphere_scene("phong")
+    scene.lights[1]._kind = "spot"
+    with pytest.raises(ValueError, match="no light kind 'spot'"):
+        reference.render(scene, 16, 16)
+    with pytest.raises(peer.PeerCannotDraw, match="no GLSL for light kind 'spot'"):
+        peer.check_materials(scene)
 
 
 def test_the_renderer_calls_no_other_modules_private_function():
@@ -262,3 +275,519 @@ def test_a_new_kernel_is_a_row_of_the_table_and_a_branch_of_the_shading(tmp_path
                          cwd=tmp_path).stdout.split(" ", 1)
     assert int(out[0]) > 200
     assert out[1].strip() == "[(26, 77, 128)]"  # round(255 * 0.5 * k_d)
+
+
+# ---------------------------------------------------------------- the registries: AOVs, light kinds, formats
+
+def _scene_file(folder, text):
+    """A scene file of the sphere test scene plus `text` (more [[lights]] or keys)."""
+    path = folder / "scene.toml"
+    path.write_text('[render]\nwidth = 24\nheight = 16\n[camera]\neye = [0, 0, 3.5]\nfovy = 40\n'
+                    '[[objects]]\nmesh = { primitive = "icosphere", subdivisions = 2 }\n' + text)
+    return path
+
+
+def test_every_name_list_of_the_aov_table_is_derived_from_it():
+    from raster.cli.command import _aov_list
+    from raster.dataset.index import COLUMNS
+    from raster.io import output
+    from raster.pipeline.layout import Outputs
+    from raster.viewer import protocol
+    rows = aovs.AOV_TABLE
+    spellings = [spelling for aov in rows for spelling in (aov.name,) + aov.aliases]
+    assert len(spellings) == len(set(spellings)) == len(aovs.AOVS)
+    assert aovs.NAMES == tuple(aov.name for aov in rows)
+    # the engine's outputs are the table's, field for field; the Frame has an attribute for each
+    assert Outputs._fields == tuple(aov.attribute for aov in rows)
+    frame = Renderer(8, 8).render(_lit_sphere_scene("phong"))
+    assert all(hasattr(frame, aov.attribute) for aov in rows)
+    # files: a stem of its own, suffixes IMAGE.STEM.*, each a .npy or an image format's, a column each
+    stems = [aov.stem for aov in rows if aov.files]
+    assert len(stems) == len(set(stems)) and all((aov.stem is None) == (not aov.files) for aov in rows)
+    for aov in rows:
+        for file in aov.files:
+            assert file.suffix.startswith(f".{aov.stem}."), file
+            assert file.suffix.endswith(".npy") or pathlib.Path(file.suffix).suffix in output.IMAGE_SUFFIXES, file
+    assert len(set(aovs.FILE_COLUMNS)) == len(aovs.FILE_COLUMNS)
+    assert COLUMNS[COLUMNS.index("image") + 1:][:len(aovs.FILE_COLUMNS)] == aovs.FILE_COLUMNS
+    # every spelling is taken by every reader, as its canonical name
+    for spelling in spellings:
+        name = aovs.AOVS[spelling].name
+        assert Renderer(8, 8).render(_lit_sphere_scene("phong"), aovs=(spelling,)) is not None
+        if name in aovs.FILE_AOVS:
+            assert _aov_list(f"{spelling}") == (name,)
+        if name in aovs.SHOWN:
+            assert protocol.parse(json.dumps({"type": "display", "aov": spelling}))["aov"] == spelling
+    assert protocol.AOVS == tuple(aov.name for aov in rows if aov.display is not None)
+    assert _aov_list(",".join(reversed(aovs.FILE_AOVS))) == aovs.FILE_AOVS  # in the table's order
+
+
+def test_every_aov_is_made_with_its_rows_dtype_shape_and_background(tmp_path):
+    from raster.io.output import write_aovs
+    from raster.viewer.frames import shown
+    scene = _lit_sphere_scene("phong")
+    frame = Renderer(40, 30).render(scene, aovs=aovs.NAMES)
+    background = frame.object_id < 0
+    assert background.any() and not background.all()
+    for aov in aovs.AOV_TABLE:
+        image = getattr(frame, aov.attribute)
+        assert image.dtype == aov.dtype and image.shape == (30, 40) + aov.shape, aov.name
+        # the scene's background colour, round(255 c) (tests/reference.py's to_unorm8)
+        expected = aov.background if aov.background is not None else np.floor(
+            255 * np.array(scene.background) + 0.5)
+        assert (image[background] == expected).all(), aov.name
+        assert not (image[~background] == expected).all(), f"{aov.name}: the sphere is drawn as background"
+        if aov.display is not None:
+            picture = shown(frame, aov.name)
+            assert picture.dtype == np.uint8 and picture.shape == (30, 40, 3), aov.name
+    # asked for or not: those not always made are None in a frame that did not ask for them
+    plain = Renderer(40, 30).render(scene)
+    for aov in aovs.AOV_TABLE:
+        image = getattr(plain, aov.attribute)
+        assert (image is None) == (not aov.always), aov.name
+        if image is not None:
+            assert np.array_equal(image, getattr(frame, aov.attribute)), aov.name
+    # each file holds what its row's content gives, a .npy as the array, a .png as the image
+    write_aovs(str(tmp_path / "a.png"), frame, aovs.FILE_AOVS)
+    written = sorted(path.name for path in tmp_path.iterdir())
+    assert written == sorted("a" + file.suffix for aov in aovs.AOV_TABLE for file in aov.files)
+    for aov in aovs.AOV_TABLE:
+        for file in aov.files:
+            path = tmp_path / ("a" + file.suffix)
+            back = np.load(path) if file.suffix.endswith(".npy") else iio.imread(path)
+            content = file.content(frame)
+            assert back.dtype == content.dtype and np.array_equal(back, content), file
+
+
+def test_normals_true_is_the_deprecated_spelling_of_aovs_normals():
+    scene = _lit_sphere_scene("gouraud")
+    renderer = Renderer(32, 24)
+    expected = renderer.render(scene, aovs=("normals",))
+    assert expected.normals is not None
+    for spelled in (lambda: renderer.render(scene, normals=True), lambda: renderer.render(scene, True),
+                    lambda: raster.render(scene, 32, 24, normals=True),
+                    lambda: [stage() for _, stage in renderer.stages(scene, normals=True)][-1]):
+        with pytest.warns(DeprecationWarning, match=r'normals=True is deprecated; ask for aovs=\("normals",\)') \
+                as caught:
+            frame = spelled()
+        assert [w.filename for w in caught] == [__file__]  # it points at the caller
+        for name in ("color", "depth", "object_id", "normals", "alpha"):
+            assert np.array_equal(getattr(frame, name), getattr(expected, name)), name
+    with pytest.warns(DeprecationWarning, match="normals=False"):
+        assert renderer.render(scene, normals=False).normals is None
+    # the short names of the files are other spellings
+    aliased = renderer.render(scene, aovs=["normal", "id"])
+    assert np.array_equal(aliased.normals, expected.normals)
+    with pytest.raises(raster.RasterTypeError, match=r"Renderer.render aovs must be a sequence of AOV names, e.g. "
+                                                     r"\('depth', 'normals'\); got 'normals'"):
+        renderer.render(scene, aovs="normals")
+    with pytest.raises(raster.RenderError, match=r"Renderer.render aovs: 'albedo' is not an AOV; expected any of "
+                                                 r"color, alpha, depth, normals \(or normal\), object_id \(or id\)"):
+        renderer.render(scene, aovs=("depth", "albedo"))
+    with pytest.raises(raster.RasterTypeError, match="Renderer.render normals must be True or False; got 'yes'"):
+        renderer.render(scene, normals="yes")
+
+
+def test_every_name_list_of_the_light_kind_table_is_derived_from_it(tmp_path):
+    from raster.pipeline import lighting, shadows
+    from raster.viewer import protocol
+    names = [kind.name for kind in LIGHT_KIND_TABLE]
+    assert len(names) == len(set(names)) and light_kinds.NAMES == tuple(names)
+    assert list(LIGHT_KINDS.values()) == list(range(len(names)))
+    assert (lighting.DIRECTIONAL, lighting.POINT) == (LIGHT_KINDS["directional"], LIGHT_KINDS["point"])
+    # the lecture's w says the kind: the first row with it
+    assert light_kinds.KIND_OF_W == {0.0: "directional", 1.0: "point"}
+    for kind in LIGHT_KIND_TABLE:
+        assert kind.w in (0.0, 1.0) and light_kinds.KIND_OF_W[kind.w] == next(
+            k.name for k in LIGHT_KIND_TABLE if k.w == kind.w)
+        assert shadows.FITS[kind.name] is getattr(shadows, kind.fit)
+        light = Light(kind=kind.name, position=(0.5, 2.0, 1.0))
+        assert light.kind == kind.name and light.position.tolist() == [0.5, 2.0, 1.0, kind.w]
+        assert protocol.parse(json.dumps({"type": "light", "light": 0, "kind": kind.name}))["kind"] == kind.name
+        loaded = raster.load_scene(_scene_file(tmp_path, f'[[lights]]\nkind = "{kind.name}"\nposition = [0.5, 2, 1]\n'))
+        assert loaded.scene.lights[0].kind == kind.name
+    assert protocol.LIGHT_KINDS == light_kinds.NAMES
+
+
+def test_each_light_kind_packs_its_id_and_casts_its_rows_number_of_shadow_maps():
+    from raster.pipeline.shadows import ShadowCache
+    scene = _lit_sphere_scene("phong")
+    floor = np.eye(4)
+    floor[1, 3] = -1.2
+    scene.add(primitives.box(size=(4, 0.2, 4)), Material(), floor)
+    scene.lights = [Light(kind=kind.name, position=(0.5, 2.0, 1.5), shadows=True, shadow_resolution=16)
+                    for kind in LIGHT_KIND_TABLE]
+    packed = scene.pack_frame(32, 24).lights
+    assert packed.kind.tolist() == list(range(len(LIGHT_KIND_TABLE)))
+    for i, kind in enumerate(LIGHT_KIND_TABLE):
+        if kind.w == 0.0:
+            np.testing.assert_allclose(np.linalg.norm(packed.position[i]), 1.0)  # a direction, unit length
+    camera = scene.camera
+    maps, index = ShadowCache().pack(scene, scene.pack_geometry(), camera.view_from_world, camera.clip_from_view(32, 24),
+                                     lambda size: Renderer(size, size))
+    counts = np.diff(np.append(maps.first, len(maps.kind))).tolist()
+    assert counts == [kind.shadow_maps for kind in LIGHT_KIND_TABLE] and index == {i: i for i in range(len(counts))}
+    assert Renderer(32, 24).render(scene).color.any()
+
+
+def test_a_light_kind_is_explicit_and_a_contradicting_w_names_both():
+    assert Light(position=(0, 2, 0, 1)).kind == "point" and Light(position=(0, 2, 0, 0)).kind == "directional"
+    assert Light().kind == "directional"
+    with pytest.raises(raster.LightError, match=r"Light: kind 'directional' has w = 0, but position \[0.0, 2.0, 0.0, "
+                                                r"1.0\] has w = 1 \('point'\)"):
+        Light(kind="directional", position=(0, 2, 0, 1))
+    with pytest.raises(raster.LightError, match=r"Light.kind must be one of 'directional', 'point'; got 'spot'"):
+        Light(kind="spot")
+    with pytest.raises(raster.RasterTypeError, match=r"Light.position must be 3 real numbers \(x, y, z\), or 4"):
+        Light(kind="point", position=(1, 2))
+    with pytest.raises(raster.RasterTypeError, match=r"Light.position must be 4 real numbers; got \(0, 0, 1\) \(or 3"):
+        Light(position=(0, 0, 1))
+    with pytest.raises(raster.LightError, match="a directional light needs a non-zero direction"):
+        Light(kind="directional", position=(0, 0, 0))
+    # the kind decides w: set later, it keeps (x, y, z); a position whose w contradicts it is refused
+    light = Light(position=(1, 2, 3, 0), ambient=(0.1, 0.2, 0.3))
+    light.kind = "point"
+    assert light.position.tolist() == [1, 2, 3, 1] and light.kind == "point"
+    with pytest.raises(raster.LightError, match=r"kind 'point' has w = 1, but position .* has w = 0 .* set Light.kind"):
+        light.position = (1, 2, 3, 0)
+    light.position = (4, 5, 6)
+    assert light.position.tolist() == [4, 5, 6, 1] and light.kind == "point"
+    import copy
+    import pickle
+    for again in (copy.deepcopy(light), pickle.loads(pickle.dumps(light))):
+        assert again.kind == "point" and again.position.tolist() == [4, 5, 6, 1]
+        assert again.ambient.tolist() == [0.1, 0.2, 0.3]
+
+
+def test_a_scene_file_and_the_viewer_take_a_lights_kind(tmp_path):
+    from raster.viewer.inputs import open_input
+    from raster.viewer.state import ViewState
+    loaded = raster.load_scene(_scene_file(tmp_path, '[[lights]]\nkind = "point"\nposition = [0, 2, 1]\n'))
+    assert loaded.scene.lights[0].kind == "point" and loaded.scene.lights[0].position.tolist() == [0, 2, 1, 1]
+    with pytest.raises(raster.SceneFileError, match=r"lights\[0\]: Light: kind 'directional' has w = 0, but .* "
+                                                    r"has w = 1 \('point'\)"):
+        raster.load_scene(_scene_file(tmp_path, '[[lights]]\nkind = "directional"\nposition = [0, 2, 1, 1]\n'))
+    state = ViewState(open_input(str(_scene_file(tmp_path, '[[lights]]\nposition = [0, 2, 1, 0]\n'))))
+    assert [k["name"] for k in state.describe()["light_kinds"]] == list(light_kinds.NAMES)
+    state.apply({"type": "light", "light": 0, "kind": "point", "t": None, "preview": False})
+    light = state.lights[0].light
+    assert light.kind == "point" and light.position.tolist() == [0, 2, 1, 1]
+    # the lecture's form, a position whose w says the kind
+    state.apply({"type": "light", "light": 0, "position": [1.0, 1.0, 1.0, 0.0], "t": None, "preview": False})
+    assert state.lights[0].light.kind == "directional"
+    assert state.describe()["lights"][0]["kind"] == "directional"
+
+
+def test_every_image_format_of_the_table_is_written_as_its_row_says(tmp_path, capsys):
+    from raster.cli import main
+    from raster.io import output
+    suffixes = [suffix for row in output.IMAGE_FORMATS for suffix in row.suffixes]
+    assert len(suffixes) == len(set(suffixes)) and all(s == s.lower() and s.startswith(".") for s in suffixes)
+    assert raster.image.SAVE_SUFFIXES == output.IMAGE_SUFFIXES == tuple(
+        s for row in output.IMAGE_FORMATS if not row.animation for s in row.suffixes)
+    scene = _scene_file(tmp_path, '[[lights]]\nposition = [1, 1, 1, 0]\n')
+    frame = raster.load_scene(scene).renderer().render(raster.load_scene(scene).scene)
+    for row in output.IMAGE_FORMATS:
+        assert bool(row.fps) == row.animation and row.encoder in ("imageio", "ffmpeg")
+        for suffix in row.suffixes:
+            path = tmp_path / f"save{suffix}"
+            argv = ["render", str(scene), "-o", str(tmp_path / f"cli{{frame}}{suffix}" if not row.animation
+                                                     else tmp_path / f"cli{suffix}"), "--frames", "2", "--quiet"]
+            if row.animation:
+                with pytest.raises(raster.RasterValueError, match="an animation of many frames; expected one of"):
+                    frame.save(path)
+                assert main(argv) == 0
+                assert iio.imread(tmp_path / f"cli{suffix}", index=None).shape[1:3] == (16, 24)
+                assert main(argv + ["--alpha", "--overwrite"]) == (0 if row.alpha else 2)
+                continue
+            frame.save(path)
+            back = iio.imread(path)
+            assert back.shape == (16, 24, 3)
+            assert main(argv) == 0
+            same = np.array_equal(iio.imread(tmp_path / f"cli0{suffix}"), back)
+            assert same, f"raster render -o x{suffix} and Frame.save write the same file"
+            if row.alpha:
+                frame.save(path, alpha=True)
+                assert np.array_equal(iio.imread(path), frame.rgba)
+                assert main(argv + ["--alpha", "--overwrite"]) == 0
+                assert iio.imread(tmp_path / f"cli0{suffix}").shape == (16, 24, 4)
+            else:
+                with pytest.raises(raster.RasterValueError, match=f"alpha=True needs a .png \\({row.name} has no alpha"):
+                    frame.save(path, alpha=True)
+                assert main(argv + ["--alpha", "--overwrite"]) == 2
+            assert main(["demo", "-o", str(tmp_path / f"demo{suffix}"), "--size", "16"]) == 0
+    capsys.readouterr()
+
+
+# ---------------------------------------------------------------- no module copies a registry's names
+
+# each registry's module and its names (every spelling)
+REGISTRIES = {
+    "pipeline/kernels.py": set(KERNELS) | set(MODELS),
+    "aovs.py": set(aovs.AOVS),
+    "pipeline/light_kinds.py": set(light_kinds.NAMES),
+    "io/output.py": {suffix for row in IMAGE_FORMATS for suffix in row.suffixes},
+}
+# the files read besides raster/: the float64 twin, and the viewer's page
+TWIN = PACKAGE.parent / "tests" / "reference.py"
+VIEWER_SCRIPT = PACKAGE / "viewer" / "static" / "viewer.js"
+
+
+def copied_name_lists(sources):
+    """[(file, line, registry, names)] of each literal list, tuple, set or dict of strings in `sources`
+    ({file: Python source}) that holds two or more names of a registry, outside that registry's module. A
+    literal is the registry's whose names it holds most of, or of each that ties ("depth" and "normals" are
+    both kernels and AOVs)."""
+    found = []
+    for name, source in sources.items():
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, (ast.Tuple, ast.List, ast.Set, ast.Dict)):
+                items = node.keys if isinstance(node, ast.Dict) else node.elts
+                strings = {item.value for item in items if isinstance(item, ast.Constant) and isinstance(item.value, str)}
+                held = {registry: strings & names for registry, names in REGISTRIES.items()}
+                most = max(len(names) for names in held.values())
+                owners = [registry for registry, names in held.items() if len(names) == most]
+                if most >= 2 and name not in owners:
+                    found.append((name, node.lineno, owners[0], sorted(held[owners[0]])))
+    return found
+
+
+def test_no_module_copies_a_registrys_name_list():
+    sources = {path.relative_to(PACKAGE).as_posix(): path.read_text() for path in PACKAGE.rglob("*.py")}
+    sources["tests/reference.py"] = TWIN.read_text()
+    assert copied_name_lists(sources) == []
+    # the viewer's page takes its lists from the state message: no array of two names in its script
+    script = VIEWER_SCRIPT.read_text()
+    for registry, names in REGISTRIES.items():
+        for array in re.findall(r"\[([^\[\]]*)\]", script):
+            quoted = set(re.findall(r"\"([^\"]*)\"", array)) | set(re.findall(r"'([^']*)'", array))
+            assert len(quoted & names) < 2, f"viewer.js copies {registry}'s names: [{array}]"
+
+
+def test_the_scan_for_copied_name_lists_finds_one():
+    # the lists this change replaced, as they were: each is found, and attributed to its registry
+    old = {"viewer/protocol.py": 'AOVS = ("color", "depth", "normals", "ids")\n',
+           "io/output.py": 'AOV_FILES = {"depth": (".depth.npy", ".depth.png"), "normal": (".normal.png",), '
+                           '"id": (".id.npy",)}\n',
+           "cli/jobs.py": 'IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")\n',
+           "pipeline/lighting.py": 'LIGHT_KINDS = {"directional": 0, "point": 1}\n',
+           "pipeline/kernels.py": 'ALIASES = ("normal", "id")\n'}
+    assert [(name, registry) for name, _, registry, _ in copied_name_lists(old)] == [
+        ("viewer/protocol.py", "aovs.py"), ("io/output.py", "aovs.py"), ("cli/jobs.py", "io/output.py"),
+        ("pipeline/lighting.py", "pipeline/light_kinds.py"), ("pipeline/kernels.py", "aovs.py")]
+    # a registry's own list, and a kernels' list that holds two AOV names among more kernel names, are not copies
+    assert copied_name_lists({"pipeline/kernels.py": 'X = ("flat", "gouraud", "phong", "normals", "depth")\n',
+                              "aovs.py": 'Y = ("depth", "normals")\n'}) == []
+
+
+# ---------------------------------------------------------------- the recipes, each proved by a toy
+#
+# A copy of the package gets, as text edits, a new AOV (face_id: the face seen at each pixel), a new light
+# kind (lamp: a point light without attenuation) and a new image format (TIFF), each in the files its
+# recipe names and nowhere else; one process then renders with the copy and checks each toy against an
+# answer that does not come from it: the float64 reference's faces, the point light of attenuation
+# (1, 0, 0), and the pixels Frame holds.
+
+def _edit(path, pattern, replacement, count=None):
+    """Replace `pattern` (a regular expression, multi-line) in the file; the number of matches must be
+    `count`, or at least one: a file reorganised so that the anchor is gone fails here, by name."""
+    text = path.read_text()
+    new, made = re.subn(pattern, replacement, text, flags=re.MULTILINE)
+    assert made and (count is None or made == count), f"{path}: {pattern!r} matched {made} times"
+    path.write_text(new)
+
+
+def _add_face_id_aov(root):
+    """The AOV recipe: a row (and its file and display functions) in aovs.py, its line in framebuffer.py's
+    put_aovs and put_background."""
+    _edit(root / "raster" / "aovs.py", r"^(# In the order of their files)", '''def face_id_array(frame):
+    return frame.face_id.astype(np.int32)
+
+
+def show_face_id(frame):
+    drawn = frame.face_id >= 0
+    image = np.zeros(frame.face_id.shape + (3,), dtype=np.uint8)
+    image[drawn] = id_colours(int(frame.face_id.max(initial=0)) + 1)[frame.face_id[drawn]]
+    return image
+
+
+\\1''', count=1)
+    _edit(root / "raster" / "aovs.py", r"^(AOV_TABLE = \((?:\n    .*)*)\n\)$", '''\\1
+    Aov("face_id", ("face",), "face_id", np.int32, (), -1, True, "face",
+        (AovFile(".face.npy", "face", face_id_array),), show_face_id),
+)''', count=1)
+    # its line in each of the framebuffer's AOV writers: the face seen at a pixel's centre, -1 for background
+    framebuffer = root / "raster" / "pipeline" / "framebuffer.py"
+    _edit(framebuffer, r"^(    outputs\.object_id\[y, x\] = o)$", "\\1\n    outputs.face_id[y, x] = f", count=1)
+    _edit(framebuffer, r"^(        outputs\.object_id\[y, x\] = -1)$", "\\1\n        outputs.face_id[y, x] = -1", count=1)
+    return {"raster/aovs.py", "raster/pipeline/framebuffer.py"}
+
+
+def _add_lamp_light_kind(root):
+    """The light-kind recipe: a row and its id in light_kinds.py, its branch in lighting.py and in the
+    float64 reference (its shadow maps are fitted by cube_maps, which shadows.py has)."""
+    kinds = root / "raster" / "pipeline" / "light_kinds.py"
+    _edit(kinds, r"^(LIGHT_KIND_TABLE = \((?:\n    .*)*)\n\)$", '''\\1
+    LightKind("lamp", 1.0, 6, "cube_maps", "l = normalize(position - P), f = 1"),
+)''', count=1)
+    _edit(kinds, r"^(DIRECTIONAL, POINT = .*)$", '\\1\nLAMP = LIGHT_KINDS["lamp"]', count=1)
+    lighting = root / "raster" / "pipeline" / "lighting.py"
+    _edit(lighting, r"^from \.light_kinds import DIRECTIONAL, ", "from .light_kinds import DIRECTIONAL, LAMP, ", count=1)
+    _edit(lighting, r"^( *)else:  # POINT$", '''\\1elif kind == LAMP:
+\\1    lx, ly, lz = normalize(light[0] - px, light[1] - py, light[2] - pz)
+\\g<0>''', count=1)
+    _edit(root / "tests" / "reference.py", r'^( *)elif light.kind == "point":$', '''\\1elif light.kind == "lamp":
+\\1    l = normalize(position[:3] - points)
+\\1    f = np.ones(len(points))
+\\g<0>''', count=1)
+    return {"raster/pipeline/light_kinds.py", "raster/pipeline/lighting.py", "tests/reference.py"}
+
+
+def _add_tiff_format(root):
+    """The format recipe: a row of output.IMAGE_FORMATS (Pillow writes it, through imageio)."""
+    _edit(root / "raster" / "io" / "output.py", r'^(    ImageFormat\("BMP".*)$',
+          '\\1\n    ImageFormat("TIFF", (".tif", ".tiff"), "imageio", (), True, False, ()),', count=1)
+    return {"raster/io/output.py"}
+
+
+TOY_PROGRAM = r'''
+import json, os, sys
+import numpy as np
+import imageio.v3 as iio
+import raster, reference
+from raster import Light, Material, Renderer, Scene, primitives
+from raster.cli import main
+out = sys.argv[1]
+checks = {}
+
+def scene(light=None):
+    s = Scene(camera=raster.Camera.perspective(40.0, eye=(0.6, 1.2, 3.6)), background=(0.1, 0.2, 0.3))
+    s.lights = [light or Light(position=(1, 1, 1, 0), ambient=(0.2, 0.2, 0.2))]
+    s.add(primitives.icosphere(2), Material(diffuse=(0.8, 0.5, 0.2), shininess=20.0))
+    floor = np.eye(4)
+    floor[1, 3] = -1.1
+    s.add(primitives.box(size=(4, 0.2, 4)), Material(diffuse=(0.4, 0.6, 0.7)), floor)
+    return s
+
+# the AOV: made by every render, its files written by --aov, shown by the viewer, a column of the index
+s = scene()
+frame = Renderer(64, 48).render(s, aovs=("face",))
+np.savez(os.path.join(out, "frame.npz"), color=frame.color, depth=frame.depth, object_id=frame.object_id)
+ref = reference.render(s, 64, 48)
+first = np.cumsum([0] + [len(o.mesh.faces) for o in s.objects])[:-1]
+drawn, sure = frame.object_id >= 0, ~ref.ambiguous
+local = np.where(drawn, frame.face_id - first[np.maximum(frame.object_id, 0)], -1)
+checks["aov: dtype, shape"] = frame.face_id.dtype == np.int32 and frame.face_id.shape == (48, 64)
+checks["aov: background -1"] = bool(((frame.face_id >= 0) == drawn).all())
+checks["aov: the reference's faces"] = bool(np.array_equal(local[sure], ref.face_id[sure])) and len(np.unique(local)) > 20
+scene_file = os.path.join(out, "toy.toml")
+with open(scene_file, "w") as f:
+    f.write('[render]\nwidth = 32\nheight = 24\n[camera]\neye = [0, 0, 3.5]\n[[lights]]\nkind = "lamp"\n'
+            'position = [0.5, 2, 1]\nattenuation = [1, 0.5, 0.2]\n'
+            '[[objects]]\nmesh = { primitive = "icosphere", subdivisions = 2 }\n')
+status = main(["render", scene_file, "-o", os.path.join(out, "cli.png"), "--aov", "face,depth", "--quiet"])
+again = raster.load_scene(scene_file)
+checks["aov: --aov writes its file"] = status == 0 and np.array_equal(
+    np.load(os.path.join(out, "cli.face.npy")), again.renderer().render(again.scene).face_id)
+from raster.viewer import protocol
+from raster.viewer.frames import shown
+checks["aov: the viewer shows it"] = "face_id" in protocol.AOVS and shown(frame, "face_id").shape == (48, 64, 3)
+from raster.dataset.index import COLUMNS
+checks["aov: the dataset's index"] = "face" in COLUMNS
+
+# the light kind: a point light whose attenuation is ignored draws as a point light of (1, 0, 0)
+for shadows in (False, True):
+    lamp = Light(kind="lamp", position=(0.5, 2, 1.5), attenuation=(1, 0.5, 0.2), shadows=shadows, shadow_resolution=64)
+    point = Light(kind="point", position=(0.5, 2, 1.5), attenuation=(1, 0, 0), shadows=shadows, shadow_resolution=64)
+    a, b = Renderer(64, 48).render(scene(lamp)).color, Renderer(64, 48).render(scene(point)).color
+    checks[f"light: as a point light, shadows={shadows}"] = bool(np.array_equal(a, b)) and a.std() > 10
+ra, rb = reference.render(scene(Light(kind="lamp", position=(0.5, 2, 1.5), attenuation=(1, 0.5, 0.2))), 32, 24), \
+    reference.render(scene(Light(kind="point", position=(0.5, 2, 1.5))), 32, 24)
+checks["light: the reference's branch"] = bool(np.array_equal(ra.linear, rb.linear))
+checks["light: a scene file"] = again.scene.lights[0].kind == "lamp"
+checks["light: the viewer's protocol"] = protocol.parse('{"type": "light", "light": 0, "kind": "lamp"}')["kind"] == "lamp"
+from raster.cli.command import describe
+from raster.cli.jobs import Input
+checks["light: raster info"] = any("lamp at (0.5, 2, 1)" in line for line in
+                                   describe(Input(scene_file, "scene"), again.scene, 32, 24))
+
+# the format: Frame.save with and without alpha, raster render -o, raster demo
+alpha = Renderer(64, 48, alpha=True).render(s)
+for suffix in (".tif", ".tiff"):
+    alpha.save(os.path.join(out, "save" + suffix), alpha=True)
+    alpha.save(os.path.join(out, "rgb" + suffix))
+    checks[f"format: Frame.save {suffix}"] = (
+        np.array_equal(iio.imread(os.path.join(out, "save" + suffix)), alpha.rgba)
+        and np.array_equal(iio.imread(os.path.join(out, "rgb" + suffix)), alpha.color))
+    status = main(["render", scene_file, "-o", os.path.join(out, "cli" + suffix), "--alpha", "--quiet"])
+    checks[f"format: raster render -o {suffix}"] = status == 0 and iio.imread(os.path.join(out, "cli" + suffix)).shape == (24, 32, 4)
+    checks[f"format: raster demo -o {suffix}"] = main(["demo", "-o", os.path.join(out, "demo" + suffix), "--size", "16"]) == 0
+print(json.dumps({name: bool(passed) for name, passed in checks.items()}))
+'''
+
+
+@pytest.fixture(scope="module")
+def toy_package(tmp_path_factory):
+    """(the checks the toys passed or failed, {recipe: the files its edits changed}, the folder)."""
+    import shutil
+    import subprocess
+    import sys
+    root = tmp_path_factory.mktemp("toys")
+    shutil.copytree(PACKAGE, root / "raster", ignore=shutil.ignore_patterns("__pycache__"))
+    (root / "tests").mkdir()
+    for name in ("reference.py", "tolerances.py"):
+        shutil.copy(TWIN.parent / name, root / "tests" / name)
+    before = {path: path.read_bytes() for path in root.rglob("*.py")}
+    recipes = {}
+    for recipe, edit in (("aov", _add_face_id_aov), ("light kind", _add_lamp_light_kind), ("format", _add_tiff_format)):
+        snapshot = {path: path.read_bytes() for path in root.rglob("*.py")}
+        claimed = edit(root)
+        changed = {path.relative_to(root).as_posix() for path in root.rglob("*.py")
+                   if snapshot.get(path) != path.read_bytes()}
+        recipes[recipe] = (claimed, changed)
+    assert set(before) == set(root.rglob("*.py")), "a recipe added a file"
+    out = root / "out"
+    out.mkdir()
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), str(root / "tests")]),
+               XDG_CACHE_HOME=str(root / "cache"))
+    result = subprocess.run([sys.executable, "-c", TOY_PROGRAM, str(out)], cwd=root, env=env, capture_output=True,
+                            text=True, timeout=1800)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return json.loads(result.stdout.strip().splitlines()[-1]), recipes, out
+
+
+def _checks(toys, prefix):
+    checks = {name: passed for name, passed in toys[0].items() if name.startswith(prefix)}
+    assert checks and all(checks.values()), checks
+
+
+@pytest.mark.slow
+def test_a_new_aov_is_a_table_row_and_its_framebuffer_writes(toy_package):
+    claimed, changed = toy_package[1]["aov"]
+    assert changed == claimed == {"raster/aovs.py", "raster/pipeline/framebuffer.py"}
+    _checks(toy_package, "aov:")
+    # and the images the package drew before are drawn the same with it
+    scene = Scene(camera=Camera.perspective(40.0, eye=(0.6, 1.2, 3.6)), background=(0.1, 0.2, 0.3),
+                  lights=[Light(position=(1, 1, 1, 0), ambient=(0.2, 0.2, 0.2))])
+    scene.add(primitives.icosphere(2), Material(diffuse=(0.8, 0.5, 0.2), shininess=20.0))
+    floor = np.eye(4)
+    floor[1, 3] = -1.1
+    scene.add(primitives.box(size=(4, 0.2, 4)), Material(diffuse=(0.4, 0.6, 0.7)), floor)
+    frame, toy = Renderer(64, 48).render(scene), np.load(toy_package[2] / "frame.npz")
+    for name in ("color", "depth", "object_id"):
+        assert np.array_equal(toy[name], getattr(frame, name)), name
+
+
+@pytest.mark.slow
+def test_a_new_light_kind_is_a_table_row_and_its_two_lighting_branches(toy_package):
+    claimed, changed = toy_package[1]["light kind"]
+    assert changed == claimed == {"raster/pipeline/light_kinds.py", "raster/pipeline/lighting.py",
+                                  "tests/reference.py"}
+    _checks(toy_package, "light:")
+
+
+@pytest.mark.slow
+def test_a_new_image_format_is_a_table_row(toy_package):
+    claimed, changed = toy_package[1]["format"]
+    assert changed == claimed == {"raster/io/output.py"}
+    _checks(toy_package, "format:")

@@ -138,7 +138,7 @@ def test_random_soup_matches_reference(seed, camera, assert_matches_reference):
     scene = raster.Scene(camera=CAMERAS[camera](), lights=random_lights(rng), background=rng.uniform(0, 1, 3))
     for _ in range(3):
         scene.add(random_soup(rng, 40), random_material(rng), random_transform(rng))
-    frame = raster.Renderer(width, height).render(scene, normals=True)
+    frame = raster.Renderer(width, height).render(scene, aovs=("normals",))
     ref = reference.render(scene, width, height)
     assert not ref.clipped.any()
     compared = assert_matches_reference(frame, ref)
@@ -152,7 +152,7 @@ def test_odd_image_sizes_match_reference(width, height, assert_matches_reference
     scene = raster.Scene(camera=perspective_camera(), lights=random_lights(rng))
     for _ in range(3):
         scene.add(random_soup(rng, 60), random_material(rng, double_sided=True), random_transform(rng))
-    assert_matches_reference(raster.Renderer(width, height).render(scene, normals=True),
+    assert_matches_reference(raster.Renderer(width, height).render(scene, aovs=("normals",)),
                              reference.render(scene, width, height))
 
 
@@ -186,7 +186,7 @@ def structured_scene(camera, shading, model, double_sided=False, plane_tilt=80):
 def test_structured_scene_matches_reference(shading, model, assert_matches_reference):
     width, height = SIZES[1]
     scene = structured_scene(perspective_camera(), shading, model)
-    frame = raster.Renderer(width, height).render(scene, normals=True)
+    frame = raster.Renderer(width, height).render(scene, aovs=("normals",))
     assert_matches_reference(frame, reference.render(scene, width, height))
 
 
@@ -195,7 +195,7 @@ def test_double_sided_structured_scene_matches_reference(shading, assert_matches
     """Orthographic, double-sided, the plane turned away: its back faces show, lit with flipped normals."""
     width, height = SIZES[0]
     scene = structured_scene(orthographic_camera(), shading, "blinn-phong", double_sided=True, plane_tilt=-100)
-    frame = raster.Renderer(width, height).render(scene, normals=True)
+    frame = raster.Renderer(width, height).render(scene, aovs=("normals",))
     ref = reference.render(scene, width, height)
     assert ref.back.sum() > 500, "the plane's back should be in view"
     assert_matches_reference(frame, ref)
@@ -212,7 +212,7 @@ def test_renderer_reuse_matches_reference(assert_matches_reference):
     small.add(random_soup(rng, 12), random_material(rng, shading="phong", double_sided=True))
     renderer = raster.Renderer(width, height)
     for scene in (large, small, large):
-        assert_matches_reference(renderer.render(scene, normals=True), reference.render(scene, width, height))
+        assert_matches_reference(renderer.render(scene, aovs=("normals",)), reference.render(scene, width, height))
 
 
 def test_clipped_scene_matches_reference_away_from_clipped_edges(assert_matches_reference):
@@ -225,7 +225,7 @@ def test_clipped_scene_matches_reference_away_from_clipped_edges(assert_matches_
     width, height = SIZES[0]
     ref = reference.render(scene, width, height)
     assert ref.clipped.mean() > 0.2, "the scene should exercise near/far clipping"
-    assert_matches_reference(raster.Renderer(width, height).render(scene, normals=True), ref)
+    assert_matches_reference(raster.Renderer(width, height).render(scene, aovs=("normals",)), ref)
 
 
 def pixel_camera(width, height):
@@ -248,7 +248,7 @@ def test_pixel_grid_soup_matches_reference(seed, assert_matches_reference):
         normals = np.tile((0.0, 0.0, 1.0), (len(positions), 1)) + rng.normal(0, 0.3, positions.shape)
         mesh = raster.Mesh(positions, np.arange(len(positions)).reshape(-1, 3), normals)
         scene.add(mesh, random_material(rng, shading=shading, double_sided=True))
-    frame = raster.Renderer(width, height).render(scene, normals=True)
+    frame = raster.Renderer(width, height).render(scene, aovs=("normals",))
     assert_matches_reference(frame, reference.render(scene, width, height))
 
 
@@ -271,4 +271,4 @@ def test_specular_exponents_match_reference(shininess, assert_matches_reference)
         ref = reference.render(scene, width, height)
         s = ref.linear[..., 0]
         assert np.all(ref.object_id == 0) and s.max() > 0.9 and (spread == 1.0 or s.min() < 0.2)
-        assert_matches_reference(raster.Renderer(width, height).render(scene, normals=True), ref)
+        assert_matches_reference(raster.Renderer(width, height).render(scene, aovs=("normals",)), ref)

@@ -88,8 +88,8 @@ def test_the_shadow_of_a_sphere_is_its_silhouette_cast_on_the_floor(light, expec
 
 def test_a_lit_sphere_shows_no_acne():
     light = (0.3, 1.0, 0.6, 0.0)
-    on = raster.render(floor_scene(light), WIDTH, HEIGHT, normals=True)
-    off = raster.render(floor_scene(light, shadows=False), WIDTH, HEIGHT, normals=True)
+    on = raster.render(floor_scene(light), WIDTH, HEIGHT, aovs=("normals",))
+    off = raster.render(floor_scene(light, shadows=False), WIDTH, HEIGHT, aovs=("normals",))
     # the sphere's pixels facing the light (away from the terminator) are as lit as without shadows
     world_normals = on.normals @ CAMERA.view_from_world[:3, :3]
     direction = np.array(light[:3]) / np.linalg.norm(light[:3])

@@ -596,12 +596,12 @@ def test_the_aovs_show_depth_normals_and_ids_of_the_frame(server):
         async with Tab(server.url) as tab:
             await tab.change(type="resize", width=WIDTH, height=HEIGHT)
             shown = {}
-            for aov in ("depth", "normals", "ids"):
+            for aov in ("depth", "normals", "object_id"):
                 _, shown[aov] = await tab.still(await tab.change(type="display", aov=aov))
             return shown
 
     shown = run(scenario())
-    frame = raster.render(expected_scene(), WIDTH, HEIGHT, normals=True)
+    frame = raster.render(expected_scene(), WIDTH, HEIGHT, aovs=("normals",))
     drawn = frame.object_id >= 0
     for aov, image in shown.items():
         assert not image[~drawn].any(), f"{aov}: the background is black"
@@ -612,7 +612,7 @@ def test_the_aovs_show_depth_normals_and_ids_of_the_frame(server):
     assert np.all(np.diff(depth[HEIGHT // 2, WIDTH // 2:WIDTH // 2 + 20].astype(int)) <= 0)
     expected_normals = np.round(255 * (0.5 * frame.normals + 0.5))
     np.testing.assert_allclose(shown["normals"][drawn], expected_normals[drawn], atol=1)
-    assert len(np.unique(shown["ids"][drawn], axis=0)) == 1 and shown["ids"][drawn].max() > 0
+    assert len(np.unique(shown["object_id"][drawn], axis=0)) == 1 and shown["object_id"][drawn].max() > 0
 
 
 # ---------------------------------------------------------------- camera moves
@@ -726,8 +726,9 @@ VALID = {
     "material": dict(object=0, shading="flat", model="phong", shininess=5.0, ambient=[0.1, 0.2, 0.3],
                      diffuse=[0.5, 0.5, 0.5], specular=[1.0, 1.0, 1.0], double_sided=True),
     "mesh": dict(object=0, subdivisions=2, normals="face"),
-    "light": dict(light=0, enabled=True, position=[1.0, 1.0, 1.0, 0.0], space="world", ambient=[0.1, 0.1, 0.1],
-                  diffuse=[1.0, 1.0, 1.0], specular=[1.0, 1.0, 1.0], attenuation=[1.0, 0.1, 0.0], shadows=False),
+    "light": dict(light=0, enabled=True, kind="directional", position=[1.0, 1.0, 1.0, 0.0], space="world",
+                  ambient=[0.1, 0.1, 0.1], diffuse=[1.0, 1.0, 1.0], specular=[1.0, 1.0, 1.0],
+                  attenuation=[1.0, 0.1, 0.0], shadows=False),
     "display": dict(aov="depth", samples=2), "ack": dict(seq=1), "save_image": {}, "save_scene": {},
 }
 COMMON = dict(t=12.5, preview=False, input=7)

@@ -1,7 +1,7 @@
 """Command line: `raster render`, `raster info`, `raster demo` and `raster --version` (also `python -m raster`).
 
   raster render INPUT... [-o OUT] [--width W] [--height H] [--frames N] [--orbit DEGREES] [--fps F]
-                [--aov depth,normal,id] [--overwrite] [--quiet] [--jobs N] [--debug]
+                [--aov depth,normals,object_id] [--overwrite] [--quiet] [--jobs N] [--debug]
   raster info INPUT... [--debug]
   raster demo [-o demo.png] [--size 512]
 
@@ -9,13 +9,14 @@ INPUT is a scene file (.toml), a folder of scene files, a glob of them, or a
 mesh file trimesh reads (it gets a framing camera, a key and a fill light).
 -o is a file or a pattern with {name} (the input's stem) and {frame} (e.g.
 {frame:04d}), or a folder; the default is {name}.png, or {name}_{frame:04d}.png
-for several frames. .png and .jpg write one image per frame; .gif and .mp4 collect every
-frame of an input into one animation. --frames N turns the camera by --orbit
-degrees (360 unless given) about its up axis over the N frames, numbered
-from 0. --aov writes, beside each image IMAGE.png: IMAGE.depth.npy (float32,
-0 = background) and IMAGE.depth.png (16-bit, nearest brightest), IMAGE.normal.png
-(eye-space normals as 0.5 n + 0.5) and IMAGE.id.npy (int32 object ids, -1 =
-background).
+for several frames. .png, .jpg and .bmp write one image per frame; .gif and .mp4 collect
+every frame of an input into one animation (output.IMAGE_FORMATS). --frames N turns
+the camera by --orbit degrees (360 unless given) about its up axis over the N frames,
+numbered from 0. --aov writes, beside each image IMAGE.png, the files of each AOV
+named (raster/aovs.py; "normal" and "id" are other names of normals and object_id):
+IMAGE.depth.npy (float32, 0 = background) and IMAGE.depth.png (16-bit, nearest
+brightest), IMAGE.normal.png (eye-space normals as 0.5 n + 0.5) and IMAGE.id.npy
+(int32 object ids, -1 = background).
 
 Every file is written to a temporary name and renamed, so an interrupted run
 leaves no partial file; outputs that exist are skipped unless --overwrite, so
@@ -44,9 +45,10 @@ from ..pipeline.limits import MAX_SIZE
 from .options import MAX_PROCESSES_PER_CORE, integer, number
 from .._version import __version__
 from ..errors import RasterError
-from .jobs import (IMAGE_SUFFIXES, MAX_FRAMES, Pool, UsageError, cores, error_message, expand_inputs, load_input, plan,
-                   run_job)
-from ..io.output import AOVS, EXIT_SIGNAL, FPS_RANGE, interrupts, write_image
+from .jobs import MAX_FRAMES, Pool, UsageError, cores, error_message, expand_inputs, load_input, plan, run_job
+from ..aovs import FILE_AOVS, canonical, spellings
+from ..io.output import EXIT_SIGNAL, IMAGE_FORMATS, IMAGE_SUFFIXES, interrupts, listed, write_image
+from ..pipeline.light_kinds import KINDS
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 EXIT_BROKEN_PIPE = 128 + 13  # what a shell shows for a process ended by SIGPIPE (13 on every Unix)
@@ -68,11 +70,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _aov_list(text):
+    """The AOVs of --aov's comma-separated names (canonical or aliases) as canonical names, in the table's order."""
     names = [name.strip() for name in text.split(",") if name.strip()]
-    unknown = [name for name in names if name not in AOVS]
-    if unknown or not names:
-        raise argparse.ArgumentTypeError(f"expected a comma-separated list of {', '.join(AOVS)}; got {text!r}")
-    return tuple(dict.fromkeys(names))
+    try:
+        if names:
+            return canonical(names, "--aov", ValueError, among=FILE_AOVS)
+    except ValueError:
+        pass
+    raise argparse.ArgumentTypeError(f"expected a comma-separated list of {spellings(FILE_AOVS)}; got {text!r}")
 
 
 def _version_line():
@@ -103,10 +108,11 @@ def build_parser():
     render.add_argument("--orbit", type=number(-MAX_ORBIT, MAX_ORBIT), metavar="DEGREES",
                         help="turn the camera this far about its up axis over the frames (default 360 when "
                              "--frames > 1)")
-    render.add_argument("--fps", type=number(0.0, max(high for _, high in FPS_RANGE.values()), above=True),
+    render.add_argument("--fps", type=number(0.0, max(f.fps[1] for f in IMAGE_FORMATS if f.fps), above=True),
                         default=24.0, help="frame rate of a .gif (at most 100) or .mp4 (0.001 to 1000; default 24)")
     render.add_argument("--aov", type=_aov_list, default=(), metavar="LIST",
-                        help="also write depth, normal and/or id images beside each image, e.g. depth,normal,id")
+                        help=f"also write the files of these AOVs beside each image: any of {spellings(FILE_AOVS)}, "
+                             f"e.g. depth,normals,object_id")
     render.add_argument("--samples", type=int, choices=(1, 2, 4, 8, 16), metavar="N",
                         help="anti-aliasing samples per pixel: 1, 2, 4, 8 or 16 (default: the scene's, 1)")
     render.add_argument("--alpha", action="store_true", default=None,
@@ -320,11 +326,13 @@ def describe(item, scene, width, height):
              + f", eye {_vector(camera.eye)}, target {_vector(camera.target)}, up {_vector(camera.up)}",
              f"  lights: {len(scene.lights)}"]
     for i, light in enumerate(scene.lights):
-        where = (f"directional from {_vector(light.position[:3])}" if light.kind == "directional"
-                 else f"point at {_vector(light.position[:3])}, attenuation {_vector(light.attenuation)}")
-        shadows = (f"; shadows: {light.shadow_resolution}x{light.shadow_resolution} "
-                   f"{'map' if light.kind == 'directional' else 'cube map'}, softness {_number(light.shadow_softness)}"
-                   if light.shadows else "; no shadows")
+        kind = KINDS[light.kind]
+        # w = 0: a direction toward the light, which attenuation does not touch
+        where = (f"{light.kind} from {_vector(light.position[:3])}" if kind.w == 0.0
+                 else f"{light.kind} at {_vector(light.position[:3])}, attenuation {_vector(light.attenuation)}")
+        maps = "map" if kind.shadow_maps == 1 else "cube map" if kind.shadow_maps == 6 else f"{kind.shadow_maps} maps"
+        shadows = (f"; shadows: {light.shadow_resolution}x{light.shadow_resolution} {maps}, "
+                   f"softness {_number(light.shadow_softness)}" if light.shadows else "; no shadows")
         lines.append(f"    [{i}] {where}, {light.space} space; ambient {_vector(light.ambient)}, "
                      f"diffuse {_vector(light.diffuse)}, specular {_vector(light.specular)}{shadows}")
     vertices = sum(len(o.mesh.positions) for o in scene.objects)
@@ -366,7 +374,8 @@ def demo_command(args):
 
     extension = os.path.splitext(args.output)[1].lower()
     if extension not in IMAGE_SUFFIXES:
-        raise UsageError(f"-o {args.output!r}: cannot write {extension or 'a file without a suffix'}; use .png or .jpg")
+        raise UsageError(f"-o {args.output!r}: cannot write {extension or 'a file without a suffix'}; use "
+                         f"{listed(IMAGE_SUFFIXES)}")
     try:
         write_image(args.output, shaded_spheres(args.size))
     except OSError as exc:

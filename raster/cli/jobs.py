@@ -31,11 +31,9 @@ import numpy as np
 
 from .. import _numba_cache
 from ..errors import RasterError
-from ..io.output import (EXIT_SIGNAL, FPS_RANGE, Animation, aov_paths, atomic_output, interrupts, remove_temporaries,
-                     write_aovs, write_image)
+from ..io.output import (ALPHA_SUFFIXES, ANIMATION_SUFFIXES, EXIT_SIGNAL, IMAGE_SUFFIXES, Animation, aov_paths,
+                         atomic_output, image_format, interrupts, listed, remove_temporaries, write_aovs, write_image)
 
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
-VIDEO_SUFFIXES = (".gif", ".mp4")
 SCENE_SUFFIX = ".toml"
 MESH_SIZE = 512
 MESH_FOVY = 30.0
@@ -200,10 +198,11 @@ def _check_pattern(pattern, frames, aovs):
     except (ValueError, IndexError) as exc:
         raise UsageError(f"-o {pattern!r}: {exc}") from None
     suffix = os.path.splitext(sample)[1].lower()
-    if suffix not in IMAGE_SUFFIXES + VIDEO_SUFFIXES:
+    format = image_format(sample)
+    if format is None:
         raise UsageError(f"-o {pattern!r}: cannot write {suffix or 'a file without a suffix'}; "
-                         f"use .png or .jpg, or .gif or .mp4 for an animation")
-    if suffix in VIDEO_SUFFIXES:
+                         f"use {listed(IMAGE_SUFFIXES)}, or {listed(ANIMATION_SUFFIXES)} for an animation")
+    if format.animation:
         if "frame" in fields:
             raise UsageError(f"-o {pattern!r}: a {suffix} holds every frame, so {{frame}} has no value to take")
         if aovs:
@@ -211,8 +210,8 @@ def _check_pattern(pattern, frames, aovs):
                              f"write numbered frames, e.g. -o {{name}}_{{frame:04d}}.png")
     elif frames > 1 and "frame" not in fields:
         raise UsageError(f"-o {pattern!r}: --frames {frames} would write every frame to one file; put {{frame}} "
-                         f"in the pattern (e.g. {{name}}_{{frame:04d}}.png) or write a .gif or .mp4")
-    return suffix
+                         f"in the pattern (e.g. {{name}}_{{frame:04d}}.png) or write {listed(ANIMATION_SUFFIXES)}")
+    return format
 
 
 def plan(inputs, args):
@@ -222,19 +221,20 @@ def plan(inputs, args):
     pattern = args.output or default
     if pattern.endswith(("/", os.sep)) or os.path.isdir(pattern):  # -o renders/: the default names in there
         pattern = os.path.join(pattern, default)
-    suffix = _check_pattern(pattern, frames, args.aov)
-    if args.alpha and suffix != ".png":
+    format = _check_pattern(pattern, frames, args.aov)
+    suffix = os.path.splitext(pattern.format(name="scene", frame=0))[1].lower()
+    if args.alpha and not format.alpha:
         raise UsageError(f"--alpha writes the coverage as an alpha channel, which {suffix} does not have; "
-                         f"write .png images")
-    if suffix in FPS_RANGE:
-        low, high = FPS_RANGE[suffix]
+                         f"write {listed(ALPHA_SUFFIXES)} images")
+    if format.fps:
+        low, high = format.fps
         if not low <= args.fps <= high:
             raise UsageError(f"--fps {args.fps:g}: a {suffix} holds frame rates from {low:.4g} to {high:g} per second")
     angles = orbit_angles(frames, args.orbit if args.orbit is not None else 360.0 if frames > 1 else 0.0)
     writers = {}  # every output file -> the input writing it
     jobs, skipped = [], 0
     for item in inputs:
-        if suffix in VIDEO_SUFFIXES:
+        if format.animation:
             video = pattern.format(name=item.name)
             outputs = [[video]]
             shots = [Shot(angle, video) for angle in angles]
@@ -309,7 +309,7 @@ def run_job(job, on_image):
     try:
         scene, width, height, options = load_input(job.item, job.width, job.height, job.options)
         renderer = Renderer(width, height, **options)
-        if job.video is not None and job.video.lower().endswith(".gif"):
+        if job.video is not None and image_format(job.video).encoder != "ffmpeg":
             # A GIF is encoded at the end from every frame, held and then stacked: twice the frames' bytes
             check_memory(2 * 3 * width * height * len(job.shots),
                          f"{job.video}: a .gif of {len(job.shots)} frames of {width}x{height}, held until written,")
@@ -319,19 +319,19 @@ def run_job(job, on_image):
             if job.video is not None:
                 writing = job.video
                 temporary = stack.enter_context(atomic_output(job.video))
-                animation = Animation(temporary, job.fps, width, height)
+                animation = Animation(temporary, job.fps, width, height, os.path.splitext(job.video)[1])
                 stack.callback(animation.abandon)  # stop ffmpeg before the temporary file is removed
             for shot in job.shots:
                 # Unturned frames keep the scene's own camera: orbited(0) could round the eye.
                 scene.camera = camera.orbited(shot.degrees) if shot.degrees else camera
-                frame = renderer.render(scene, normals="normal" in job.aovs)
+                frame = renderer.render(scene, aovs=job.aovs)
                 if animation is not None:
                     animation.add(frame.color)
                 else:
                     writing = shot.image
                     write_aovs(shot.image, frame, job.aovs)
                     # alpha goes where there is a channel for it (a .png); elsewhere the straight colour alone
-                    with_alpha = renderer.alpha and shot.image.lower().endswith(".png")
+                    with_alpha = renderer.alpha and image_format(shot.image).alpha
                     write_image(shot.image, frame.rgba if with_alpha else frame.color)
                     result.rendered += 1
                 on_image()

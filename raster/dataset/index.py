@@ -31,14 +31,16 @@ import os
 
 import numpy as np
 
+from ..aovs import FILE_COLUMNS
 from ..io.output import write_bytes
 
 
 INDEX = "index.parquet"
 INDEX_LINES = "index.jsonl"
 FAILURES = "failures.jsonl"
-COLUMNS = ("input", "name", "view", "image", "depth", "depth_preview", "normal", "id", "width", "height", "K",
-           "world_from_camera", "near", "far", "seed", "object_names")
+# the AOVs' files' columns are their rows' (raster/aovs.py)
+COLUMNS = ("input", "name", "view", "image") + FILE_COLUMNS + ("width", "height", "K", "world_from_camera", "near",
+                                                               "far", "seed", "object_names")
 MATRICES = {"K": 3, "world_from_camera": 4}
 
 

@@ -1,7 +1,8 @@
 """Dataset specs: the TOML file `raster dataset` renders, read and checked into a `Spec`.
 
   [dataset]    inputs (globs of mesh or scene files, relative to the spec; required), width, height (256),
-               aov (any of "depth", "normal", "id"; colour always), seed (0), background (the input's),
+               aov (any of the AOVs with files, raster/aovs.py: "depth", "normals" or "normal",
+               "object_id" or "id"; colour always), seed (0), background (the input's),
                normals ("auto"), crease_angle (30): how mesh files are read (raster.load_asset)
   [views]      kind = "orbit": count views per elevation, azimuths 360 k / count, elevation = a number or a
                                list of them (degrees; default [20.0])
@@ -37,7 +38,7 @@ from ..model.camera import Camera
 from ..errors import RasterError, SceneFileError
 from ..pipeline.framebuffer import check_size
 from ..model.mesh import NORMAL_MODES
-from ..io.output import AOVS
+from ..aovs import AOVS, FILE_AOVS, canonical, spellings
 from ..io.inputs import InputError, file_limit, read_input
 from ..io.scenefile import _describe, _digits, _Failed, _is_number, _Loader
 from . import paths
@@ -136,7 +137,7 @@ class Spec:
     ...     _ = file.write('[dataset]\\ninputs = ["*.obj"]\\naov = ["id"]\\n[views]\\ncount = 6\\n')
     >>> spec = raster.dataset.read_spec(os.path.join(folder, "spec.toml"))
     >>> [source.key for source in spec.inputs], spec.recipe.width, spec.recipe.aovs, spec.recipe.views.count
-    (['a.obj', 'b.obj'], 256, ('id',), 6)
+    (['a.obj', 'b.obj'], 256, ('object_id',), 6)
     """
     path: str
     inputs: tuple  # SourceFile, in the order the globs list them, each once
@@ -344,8 +345,9 @@ class _SpecLoader(_Loader):
 
     def settings(self, dataset):
         aovs = dataset.get("aov", [])
-        if not (isinstance(aovs, list) and all(isinstance(a, str) and a in AOVS for a in aovs)):
-            self.note("dataset.aov", f"must be a list of {', '.join(repr(a) for a in AOVS)} (colour is always "
+        if not (isinstance(aovs, list) and all(isinstance(a, str) and a in AOVS and AOVS[a].name in FILE_AOVS
+                                                for a in aovs)):
+            self.note("dataset.aov", f"must be a list of any of {spellings(FILE_AOVS)} (colour is always "
                                      f"written); got {_describe(aovs)}")
             aovs = []
         seed = dataset.get("seed", 0)
@@ -362,7 +364,7 @@ class _SpecLoader(_Loader):
         crease_angle = dataset.get("crease_angle", 30.0)
         if not (_is_number(crease_angle) and 0 <= crease_angle <= 180):
             self.note("dataset.crease_angle", f"must be a number of degrees in [0, 180]; got {_describe(crease_angle)}")
-        return dict(aovs=tuple(a for a in AOVS if a in aovs), seed=seed,
+        return dict(aovs=canonical(aovs, "dataset.aov", SpecError, among=FILE_AOVS), seed=seed,
                     background=tuple(float(v) for v in background) if background is not None else None,
                     normals=normals, crease_angle=float(crease_angle) if _is_number(crease_angle) else 30.0)
 

@@ -29,7 +29,8 @@ import numpy as np
 
 from ..errors import RasterError, SceneFileError
 from ..cli.jobs import error_message, mesh_scene
-from ..io.output import AOV_FILES, AOVS, write_aovs, write_bytes, write_image
+from ..aovs import AOVS, FILE_COLUMNS
+from ..io.output import write_aovs, write_bytes, write_image
 from . import paths
 from . import views as drawn
 from .spec import Recipe, SourceFile
@@ -70,26 +71,25 @@ class UnitResult:
 
 # ---------------------------------------------------------------- files of a view
 
-def aov_columns():
-    """The index's columns for AOV files, in the order AOV_FILES lists them: depth, depth_preview, normal, id."""
-    return [(aov, i, aov if i == 0 else f"{aov}_preview") for aov in AOVS for i in range(len(AOV_FILES[aov]))]
-
-
 def view_files(recipe, name, view):
-    """{column: path relative to OUT, with /} of a view's files: image, the AOVs asked for, json."""
+    """{column: path relative to OUT, with /} of a view's files: image, the AOVs asked for (their rows' files,
+    raster/aovs.py), json."""
     digits = max(4, len(str(recipe.views.count - 1)))
     stem = f"{name}/{view:0{digits}d}"
     files = {"image": stem + ".png"}
-    for aov, i, column in aov_columns():
-        if aov in recipe.aovs:
-            files[column] = stem + AOV_FILES[aov][i]
+    for aov in recipe.aovs:
+        files.update({file.column: stem + file.suffix for file in AOVS[aov].files})
     files["json"] = stem + ".json"
     return files
 
 
 def recipe_token(recipe, key, view):
-    """A digest of everything that decides a view's files: a rerun skips a view only if its json holds it."""
-    text = json.dumps([dataclasses.asdict(recipe), key, view], sort_keys=True)
+    """A digest of everything that decides a view's files: a rerun skips a view only if its json holds it.
+
+    The AOVs are digested by their files' stems ("normal", "id"), the names dataset specs had before the
+    AOVs were named after Frame's attributes: a view rendered then is still current."""
+    fields = dict(dataclasses.asdict(recipe), aovs=[AOVS[aov].stem for aov in recipe.aovs])
+    text = json.dumps([fields, key, view], sort_keys=True)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
@@ -128,7 +128,7 @@ def _is_row(data):
             for row in value))
     names = data["object_names"]
     return (all(isinstance(data[c], str) for c in ("input", "name", "image"))
-            and all(data[c] is None or isinstance(data[c], str) for _, _, c in aov_columns())
+            and all(data[c] is None or isinstance(data[c], str) for c in FILE_COLUMNS)
             and integer(data["view"], 0, MAX_INT32) and integer(data["width"], 1, MAX_INT32)
             and integer(data["height"], 1, MAX_INT32) and integer(data["seed"], 0, MAX_INT64)
             and all(isinstance(data[c], (int, float)) and not isinstance(data[c], bool) for c in ("near", "far"))
@@ -144,8 +144,11 @@ def least_view_bytes(recipe):
 
     def png(channels):
         return PNG_OVERHEAD + -(-height * (1 + width * channels) // 1032)
-    sizes = {"image": png(3), "depth": NPY_HEADER + 4 * width * height, "depth_preview": png(2),
-             "normal": png(3), "id": NPY_HEADER + 4 * width * height, "json": MIN_ROW_BYTES}
+    sizes = {"image": png(3), "json": MIN_ROW_BYTES}
+    for aov in recipe.aovs:
+        row = AOVS[aov]
+        sizes.update({file.column: NPY_HEADER + row.bytes_per_pixel * width * height if file.suffix.endswith(".npy")
+                      else png(file.pixel_bytes) for file in row.files})
     files = view_files(recipe, "", 0)
     return len(files), sum(sizes[column] for column in files)
 
@@ -313,13 +316,13 @@ def _render_view(loaded, renderer, unit, view, root):
     scene.lights = loaded.lights if lights is None else lights
     for placed, material in zip(scene.objects, drawn.materials(recipe, source.key, view, loaded.materials)):
         placed.material = material
-    frame = renderer.render(scene, normals="normal" in recipe.aovs)
+    frame = renderer.render(scene, aovs=recipe.aovs)
     files = view_files(recipe, source.name, view)
     image = paths.inside(root, files["image"])
     write_aovs(image, frame, recipe.aovs)
     write_image(image, frame.color)
     row = {"input": source.key, "name": source.name, "view": view,
-           **{column: files.get(column) for column in ["image"] + [c for _, _, c in aov_columns()]},
+           **{column: files.get(column) for column in ("image",) + FILE_COLUMNS},
            "width": recipe.width, "height": recipe.height,
            "K": camera.intrinsics(recipe.width, recipe.height).tolist(),
            "world_from_camera": camera.world_from_camera.tolist(),

@@ -7,13 +7,18 @@
   killed process left.
 - `write_bytes(path, data)`: bytes through atomic_output with unbuffered writes, so that every error (a
   full disk) is raised, none left to a close or a finaliser. Every writer encodes in memory and writes
-  through it: `write_image(path, pixels)` ((H, W, 3 | 4) or (H, W) uint8 / uint16 pixels, format from the
-  suffix: .png, .jpg with quality 95, .bmp), `write_array(path, array)` (.npy).
-- `write_aovs(image, frame, aovs)` writes the AOV files beside IMAGE.png: IMAGE.depth.npy (float32 eye-space
-  depth, 0 = background) and IMAGE.depth.png (`depth_preview`), IMAGE.normal.png (`normal_image`),
-  IMAGE.id.npy (int32 object ids, -1 = background).
+  through it: `write_image(path, pixels)` ((H, W, 3 | 4) or (H, W) uint8 / uint16 pixels, the format of
+  its suffix), `write_array(path, array)` (.npy).
+- `IMAGE_FORMATS`, the one table of the formats images and animations are written in: a row each (its
+  suffixes, encoder and options, whether it holds alpha, whether it is an animation and at what frame
+  rates). Frame.save, the command line's -o, its jobs and the dataset read it; a new format is a row (and,
+  for a new encoder, its branch in `encode_image` or `Animation`).
+- `write_aovs(image, frame, aovs)` writes the AOV files beside IMAGE.png, each AOV's `files` of its row in
+  raster/aovs.py: IMAGE.depth.npy (float32 eye-space depth, 0 = background) and IMAGE.depth.png (16-bit,
+  nearest brightest), IMAGE.normal.png (eye-space normals as 0.5 n + 0.5), IMAGE.id.npy (int32 object ids,
+  -1 = background).
 - `Animation` collects (H, W, 3) uint8 frames into a .gif (written at `close`) or streams them to ffmpeg
-  for an .mp4, whose exit status is checked; `FPS_RANGE` holds the frame rates each format can hold.
+  for an .mp4, whose exit status is checked.
 - `interrupts` turns SIGINT / SIGTERM into an exception (KeyboardInterrupt(signum) unless changed), held
   back while a file is being written; `EXIT_SIGNAL` is the exit status for each signal.
 """
@@ -27,14 +32,51 @@ import signal
 import subprocess
 import tempfile
 
+from typing import NamedTuple
+
 import numpy as np
 
+from ..aovs import AOVS
 from ..errors import RasterError
 
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
-# The files each AOV writes beside IMAGE.png, as suffixes replacing .png
-AOV_FILES = {"depth": (".depth.npy", ".depth.png"), "normal": (".normal.png",), "id": (".id.npy",)}
-AOVS = tuple(AOV_FILES)
+
+
+class ImageFormat(NamedTuple):
+    name: str         # for messages
+    suffixes: tuple   # the file suffixes (lower case) that choose it
+    encoder: str      # "imageio": Pillow through imageio.v3.imwrite; "ffmpeg": an H.264 stream (_Ffmpeg)
+    options: tuple    # the encoder's keyword arguments, (name, value) pairs
+    alpha: bool       # holds an alpha channel: RGBA pixels
+    animation: bool   # holds every frame of a render (--frames) in one file, not one image
+    fps: tuple        # an animation's frame rates, (lowest, highest) per second; () for an image
+
+
+IMAGE_FORMATS = (
+    ImageFormat("PNG", (".png",), "imageio", (), True, False, ()),
+    ImageFormat("JPEG", (".jpg", ".jpeg"), "imageio", (("quality", 95),), False, False, ()),
+    # Pillow can write a 32-bit BMP, but few readers take its alpha: raster writes BMP in RGB only
+    ImageFormat("BMP", (".bmp",), "imageio", (), False, False, ()),
+    # A GIF's frame delay is a 16-bit count of 1/100 s (0.01 to 655.35 s)
+    ImageFormat("GIF", (".gif",), "imageio", (), False, True, (100.0 / 65535.0, 100.0)),
+    # An MP4's rate is a fraction of the stream's time base: ffmpeg refuses rates below about 1.1e-5, and
+    # frames closer than a millisecond are more than any player shows
+    ImageFormat("MP4", (".mp4",), "ffmpeg", (), False, True, (0.001, 1000.0)),
+)
+FORMATS = {suffix: format for format in IMAGE_FORMATS for suffix in format.suffixes}
+IMAGE_SUFFIXES = tuple(suffix for format in IMAGE_FORMATS if not format.animation for suffix in format.suffixes)
+ANIMATION_SUFFIXES = tuple(suffix for format in IMAGE_FORMATS if format.animation for suffix in format.suffixes)
+ALPHA_SUFFIXES = tuple(suffix for format in IMAGE_FORMATS if format.alpha for suffix in format.suffixes)
+
+
+def image_format(path):
+    """The ImageFormat of `path`'s suffix (any case), or None for a suffix no row has."""
+    return FORMATS.get(os.path.splitext(path)[1].lower())
+
+
+def listed(suffixes):
+    """Suffixes for a message: ".png, .jpg or .bmp"."""
+    return ", ".join(suffixes[:-1]) + " or " + suffixes[-1] if len(suffixes) > 1 else suffixes[0]
 
 
 class _Interrupts:
@@ -176,13 +218,16 @@ def write_bytes(path, data):
 
 
 def encode_image(pixels, extension):
-    """The bytes of an image file of `pixels` in the format of `extension` (.jpg at quality 95)."""
+    """The bytes of an image file of `pixels` in the format of `extension`, an image's suffix of IMAGE_FORMATS."""
     import imageio.v3 as iio
 
-    options = {"quality": 95} if extension in (".jpg", ".jpeg") else {}
+    format = FORMATS[extension.lower()]
+    if format.animation or format.encoder != "imageio":
+        raise ValueError(f"encode_image: {extension} is not a still image format")  # a caller's bug
     # Held: an interrupt inside imageio's writer leaves its finaliser to print a traceback
     with interrupts.held():
-        return iio.imwrite("<bytes>", pixels, extension=extension, **options)
+        # Pillow named: imageio would pick its bundled tifffile for a .tif, which fails on NumPy 2
+        return iio.imwrite("<bytes>", pixels, extension=extension, plugin="pillow", **dict(format.options))
 
 
 def write_image(path, pixels):
@@ -195,55 +240,36 @@ def write_array(path, array):
     write_bytes(path, buffer.getvalue())
 
 
-def depth_preview(depth, object_id):
-    """16-bit image of a depth map: the nearest surface 65535, the farthest 6553, background 0."""
-    drawn = object_id >= 0  # not depth > 0: an orthographic camera may see surfaces behind its eye
-    preview = np.zeros(depth.shape, dtype=np.uint16)
-    if drawn.any():
-        near, far = float(depth[drawn].min()), float(depth[drawn].max())
-        scaled = (depth[drawn] - near) / (far - near) if far > near else np.zeros(int(drawn.sum()))
-        preview[drawn] = np.round(65535.0 * (1.0 - 0.9 * scaled)).astype(np.uint16)
-    return preview
-
-
-def normal_image(normals, object_id):
-    """8-bit image of eye-space normals as 0.5 n + 0.5; background black."""
-    pixels = np.round((np.clip(normals, -1.0, 1.0) * 0.5 + 0.5) * 255.0).astype(np.uint8)
-    pixels[object_id < 0] = 0
-    return pixels
-
-
 def aov_paths(image, aovs):
-    """The files `write_aovs(image, frame, aovs)` writes."""
+    """The files `write_aovs(image, frame, aovs)` writes (aovs: names of raster/aovs.py's rows)."""
     base = os.path.splitext(image)[0]
-    return [base + suffix for aov in aovs for suffix in AOV_FILES[aov]]
+    return [base + file.suffix for aov in aovs for file in AOVS[aov].files]
 
 
 def write_aovs(image, frame, aovs):
+    """Write each AOV's files of its row (raster/aovs.py) beside `image`, in order."""
     base = os.path.splitext(image)[0]
-    if "depth" in aovs:
-        write_array(base + ".depth.npy", frame.depth.astype(np.float32))
-        write_image(base + ".depth.png", depth_preview(frame.depth, frame.object_id))
-    if "normal" in aovs:
-        write_image(base + ".normal.png", normal_image(frame.normals, frame.object_id))
-    if "id" in aovs:
-        write_array(base + ".id.npy", frame.object_id.astype(np.int32))
+    for aov in aovs:
+        for file in AOVS[aov].files:
+            content = file.content(frame)
+            if file.suffix.endswith(".npy"):
+                write_array(base + file.suffix, content)
+            else:
+                write_image(base + file.suffix, content)
 
 
-# The frame rates each animation format holds. A GIF's frame delay is a 16-bit count of 1/100 s (0.01 to
-# 655.35 s); an MP4's rate, a fraction of the stream's time base: ffmpeg refuses rates below about 1.1e-5,
-# and frames closer than a millisecond are more than any player shows.
-FPS_RANGE = {".gif": (100.0 / 65535.0, 100.0), ".mp4": (0.001, 1000.0)}
 _ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EACCES, errno.EIO)
 
 
 class Animation:
-    """Frames collected into a .gif (written at `close`) or streamed into an .mp4, at a temporary path."""
+    """Frames collected into a .gif (written at `close`) or streamed into an .mp4, at a temporary path: an
+    animation of IMAGE_FORMATS, given by `suffix` (the final path's: a temporary's may be cut)."""
 
-    def __init__(self, path, fps, width, height):
+    def __init__(self, path, fps, width, height, suffix=None):
         self.path, self.fps = path, fps
+        self.format = FORMATS[(suffix or os.path.splitext(path)[1]).lower()]
         self.frames = []
-        self.encoder = _Ffmpeg(path, fps, width, height) if path.lower().endswith(".mp4") else None
+        self.encoder = _Ffmpeg(path, fps, width, height) if self.format.encoder == "ffmpeg" else None
 
     def add(self, pixels):
         if self.encoder is not None:
@@ -261,8 +287,8 @@ class Animation:
 
                 # Pillow truncates the delay to 1/100 s: give it whole hundredths, the nearest.
                 delay = 10.0 * round(100.0 / self.fps)
-                _write_all(self.path, iio.imwrite("<bytes>", np.stack(self.frames), extension=".gif",
-                                                  duration=delay, loop=0))
+                _write_all(self.path, iio.imwrite("<bytes>", np.stack(self.frames), extension=self.format.suffixes[0],
+                                                  duration=delay, loop=0, **dict(self.format.options)))
 
     def abandon(self):
         if self.encoder is not None:

@@ -17,7 +17,7 @@ from ..matrices import unit
 from ..errors import CameraError, RasterError, RasterTypeError, RasterValueError
 from ..pipeline.layout import FrameData, Geometry, Lights, Materials, Textures, Transforms
 from .light import Light
-from ..pipeline.lighting import LIGHT_KINDS
+from ..pipeline.light_kinds import KINDS, LIGHT_KINDS
 from ..pipeline.limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX_VALUE, SCALE_RANGE
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, Mesh
@@ -476,7 +476,8 @@ class Scene:
         positions = np.zeros((len(lights), 3))
         for i, light in enumerate(lights):
             position = light.position if light.space == "camera" else view_from_world @ light.position
-            positions[i] = unit(position[:3]) if light.kind == "directional" else position[:3]
+            # w = 0: a direction, packed unit length (light_kinds.py)
+            positions[i] = unit(position[:3]) if KINDS[light.kind].w == 0.0 else position[:3]
         packed_lights = Lights(
             kind=np.array([LIGHT_KINDS[light.kind] for light in lights], dtype=np.int32),
             position=positions,

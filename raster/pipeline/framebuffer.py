@@ -1,17 +1,18 @@
 """Framebuffer: the per-pixel output images a Renderer owns and reuses frame after frame, and how pixels
 are written into them.
 
-Each frame's outputs (layout.Outputs: color uint8 x 3, depth float32,
-object_id int32) come from a small pool: a set is reused only once no Frame or
-view refers to it, so a returned Frame never changes. That is BYTES_PER_PIXEL
-bytes per pixel, plus 12 for the optional normals image. Depth and visibility
+Each frame's outputs (layout.Outputs: an image per row of raster/aovs.py's
+AOV_TABLE) come from a small pool: a set is reused only once no Frame or view
+refers to it, so a returned Frame never changes. That is BYTES_PER_PIXEL bytes
+per pixel for the AOVs every frame has (color, alpha, depth, object_id), plus
+those of each AOV asked for (12 for normals). Depth and visibility
 buffers are a band's of tiles (tiles.py), one per thread.
 
 Writing (compiled, called by the shading of each band, shading.py): a row's
 runs of one face and its multisampled pixels' other faces found (row_segments,
 which writes background pixels), each shaded colour clamped, encoded (linear or
 sRGB) and stored (put_pixel with one sample; add_batch into the row's colour,
-then write_row, with several), the normals AOV (put_normals).
+then write_row, with several), the other AOVs (put_aovs, put_background, put_normals).
 
 The sizes are checked against the memory the system has available before
 anything is allocated: on Linux an allocation larger than that usually
@@ -24,14 +25,14 @@ import numpy as np
 from numba import njit
 
 from ..errors import RenderError
+from ..aovs import AOV_TABLE
 from .layout import Outputs
 from .lighting import pow01
 from .limits import BIN_CHUNKS, MAX_SIZE, TILE, TILE_SHIFT
 from .parallel import num_threads
 from ..validate import positive_int
 
-BYTES_PER_PIXEL = 3 + 4 + 4 + 1  # color, depth, object_id, alpha
-NORMALS_BYTES_PER_PIXEL = 12
+BYTES_PER_PIXEL = sum(aov.bytes_per_pixel for aov in AOV_TABLE if aov.always)  # 12: color, alpha, depth, object_id
 # a thread's scratch: zbuf and vis of a band, TILE rows (per pixel of its width), and a batch of 512 pixels.
 # A batched pixel has 34 float64 (lighting.Batch: 12 and its visibility's last row of ones; shading.Surface:
 # 21), the band's column (int64) and weight (float64), and 7 float64 more per shadow-casting light (a
@@ -42,12 +43,13 @@ BAND_BYTES_PER_COLUMN = TILE * (4 + 4)
 BATCH_BYTES = 512 * (27 * 8 + 8)
 
 
-def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=1, normals=False, clipped=0,
+def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=1, aovs=(), clipped=0,
                  fan_triangles=0, attributes=0, texels=0, samples=1, shadow_maps=()):
     """An upper bound on the bytes one render allocates: a fresh Renderer's first frame of a scene not yet packed.
 
     Derived from the arrays the stages allocate (renderer.py, scene.py):
-      per pixel     12 (color 3, depth 4, object_id 4, alpha 1), + 12 for the normals image
+      per pixel     12 (color 3, depth 4, object_id 4, alpha 1), + each AOV of `aovs` asked for (its
+                    bytes per pixel, aovs.py: 12 for normals)
       per thread    512 W L + 72 W + 48 W (L + 1) + 114,688 + T / 64, L = 1 + samples (1 for one
                     sample): a band's depth and visibility buffers (64 W float32 and int32 a layer,
                     a layer per sample and the centre), its row's colour, coverage and shares and
@@ -73,7 +75,7 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     caller's and not counted.
     """
     tiles = -(-width // TILE) * -(-height // TILE)
-    per_pixel = BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if normals else 0)
+    per_pixel = BYTES_PER_PIXEL + _asked_bytes(aovs)
     total = (per_pixel * width * height + (8 * BIN_CHUNKS + 8) * tiles
              + (256 + attributes) * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects
              + 100 * objects * lights + texels
@@ -87,6 +89,11 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
             total += render_bytes(resolution, resolution, vertices, faces, bin_entries, objects, 0, clipped=clipped,
                                   fan_triangles=fan_triangles) - BYTES_PER_PIXEL * resolution ** 2
     return total
+
+
+def _asked_bytes(aovs):
+    """Bytes per pixel of the AOVs named in `aovs` that not every frame has."""
+    return sum(aov.bytes_per_pixel for aov in AOV_TABLE if aov.name in aovs and not aov.always)
 
 
 def _thread_bytes(width, samples):
@@ -140,35 +147,35 @@ class Framebuffer:
         # a renderer that cannot hold one frame's outputs is of no use: refuse it now
         check_memory(self.width * self.height * BYTES_PER_PIXEL, f"a {self.width}x{self.height} render")
 
-    def outputs(self, want_normals):
-        """layout.Outputs for one frame (normals an empty placeholder unless want_normals).
+    def outputs(self, aovs=()):
+        """layout.Outputs for one frame: the AOVs every frame has, and those named in `aovs` (canonical
+        names, aovs.py); each other a placeholder of no pixels.
 
         A set of arrays an earlier Frame handed out is reused once nothing but this
         pool refers to any of them (the Frame and every view of its arrays are
         gone), so a returned Frame never changes and a render loop allocates and
         page-faults nothing. Otherwise a fresh set is made.
         """
+        made = tuple(aov.always or aov.name in aovs for aov in AOV_TABLE)
         for outputs in self._pool:
-            if (outputs.normals.size > 0) == want_normals and _unreferenced(outputs):
+            if tuple(image.size > 0 for image in outputs) == made and _unreferenced(outputs):
                 return outputs
-        outputs = self._allocate(want_normals)
+        outputs = self._allocate(made)
         self._pool = self._pool[-(POOL_SIZE - 1):] + [outputs]
         return outputs
 
-    def _allocate(self, want_normals):
+    def _allocate(self, made):
         shape = (self.height, self.width)
-        needed = self.width * self.height * (BYTES_PER_PIXEL + (NORMALS_BYTES_PER_PIXEL if want_normals else 0))
+        needed = self.width * self.height * sum(aov.bytes_per_pixel for aov, wanted in zip(AOV_TABLE, made)
+                                                if wanted)
         what = f"a {self.width}x{self.height} frame's output images"
         check_memory(needed, what)
         try:
-            color = np.empty(shape + (3,), dtype=np.uint8)
-            depth = np.empty(shape, dtype=np.float32)
-            object_id = np.empty(shape, dtype=np.int32)
-            normals = np.empty(shape + (3,) if want_normals else (0, 0, 3), dtype=np.float32)
-            alpha = np.empty(shape, dtype=np.uint8)
+            images = [np.empty((shape if wanted else (0, 0)) + aov.shape, dtype=aov.dtype)
+                      for aov, wanted in zip(AOV_TABLE, made)]
         except MemoryError:
             raise RenderError(f"{what} need {needed:,} bytes, which could not be allocated") from None
-        return Outputs(color, depth, object_id, normals, alpha)
+        return Outputs(*images)
 
 
 # ---------------------------------------------------------------- writing pixels
@@ -206,6 +213,30 @@ def put_normals(normals, y, x, count, batch, n):
         normals[y, x + j, 0] = batch.nx[n + j]
         normals[y, x + j, 1] = batch.ny[n + j]
         normals[y, x + j, 2] = batch.nz[n + j]
+
+
+# The AOVs beside colour and alpha (raster/aovs.py's rows) are written by these two, and the normals by
+# put_normals (a batch's) and shading._pixel_run: a new AOV of the face seen is a line in each of the two,
+# guarded by its image's size when it is not `always` made (a placeholder of no pixels otherwise).
+
+@njit(cache=True, inline="always", error_model="numpy")
+def put_aovs(outputs, y, x, depth, o, f):
+    """The AOVs of pixel x of row y, whose centre shows face f of object o at eye-space `depth`."""
+    outputs.depth[y, x] = depth
+    outputs.object_id[y, x] = o
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def put_background(outputs, y, start, end):
+    """The AOVs of pixels start .. end - 1 of row y, where no face is seen: each row's `background`."""
+    for x in range(start, end):
+        outputs.depth[y, x] = 0.0
+        outputs.object_id[y, x] = -1
+    if outputs.normals.size > 0:
+        for x in range(start, end):
+            outputs.normals[y, x, 0] = 0.0
+            outputs.normals[y, x, 1] = 0.0
+            outputs.normals[y, x, 2] = 0.0
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -248,12 +279,10 @@ def row_segments(ty, buffers, background, straight, outputs, y, fill):
     sample a pixel is its centre's face or background, written at once:
     background pixels get `fill`, the encoded background (or 0), and alpha 0.
     """
-    depth, object_id, normals = outputs.depth, outputs.object_id, outputs.normals
     vis, empty, rgb, covered, share = buffers.vis, buffers.empty, buffers.rgb, buffers.covered, buffers.share
     segment, segment_weight = buffers.segment, buffers.segment_weight
     layers, _, width = vis.shape
     samples = layers - 1 if layers > 1 else 1
-    want_normals = normals.size > 0
     count = 0
     start = 0
     while start < width:
@@ -262,18 +291,11 @@ def row_segments(ty, buffers, background, straight, outputs, y, fill):
         while end < width and (-1 if empty[end >> TILE_SHIFT] else vis[0, ty, end]) == f:
             end += 1
         if f < 0:
-            for x in range(start, end):
-                depth[y, x] = 0.0
-                object_id[y, x] = -1
+            put_background(outputs, y, start, end)
             if layers == 1:
                 for x in range(start, end):
                     outputs.color[y, x, 0], outputs.color[y, x, 1], outputs.color[y, x, 2] = fill
                     outputs.alpha[y, x] = 0
-            if want_normals:
-                for x in range(start, end):
-                    normals[y, x, 0] = 0.0
-                    normals[y, x, 1] = 0.0
-                    normals[y, x, 2] = 0.0
         else:
             segment[count, 0] = start
             segment[count, 1] = end

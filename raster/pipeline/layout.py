@@ -20,6 +20,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..aovs import AOV_TABLE
+
 
 class Geometry(NamedTuple):
     """The scene's meshes concatenated (Scene.pack_geometry), rebuilt only when its meshes change."""
@@ -69,7 +71,7 @@ class Materials(NamedTuple):
 
 class Lights(NamedTuple):
     """One row per light, in eye space for this frame."""
-    kind: np.ndarray         # (L,)   int32    light kind id (lighting.LIGHT_KINDS)
+    kind: np.ndarray         # (L,)   int32    light kind id (light_kinds.LIGHT_KINDS)
     position: np.ndarray     # (L, 3) float64  a point light's position; a directional light's unit direction
     ambient: np.ndarray      # (L, 3) float64  I_a
     diffuse: np.ndarray      # (L, 3) float64  I_d
@@ -144,14 +146,11 @@ class Bins(NamedTuple):
     tris: np.ndarray   # (>= start[-1],) int32  raster-triangle slots
 
 
-class Outputs(NamedTuple):
-    """One frame's output images, row 0 at the top (framebuffer.py's pool; image.Frame hands them out)."""
-    color: np.ndarray      # (H, W, 3) uint8    round(255 clamp(c, 0, 1)), c encoded as asked (linear or sRGB)
-    depth: np.ndarray      # (H, W)    float32  eye-space distance along the view axis, 0 for background
-    object_id: np.ndarray  # (H, W)    int32    -1 for background
-    normals: np.ndarray    # (H, W, 3) float32  eye-space unit normals, 0 for background; (0, 0, 3) when
-    #                                           the frame was not asked for normals
-    alpha: np.ndarray      # (H, W)    uint8    the share of the pixel's samples covered, round(255 share)
+# One frame's output images, row 0 at the top (framebuffer.py's pool; image.Frame hands them out): a field
+# per row of raster/aovs.py's AOV_TABLE, named by its attribute, (H, W) + the row's shape of its dtype, its
+# background value where no face is seen. An AOV the frame was not asked for (one not `always` made) is a
+# placeholder of no pixels, (0, 0) + shape: a kernel writes it only when its size is not 0.
+Outputs = NamedTuple("Outputs", [(aov.attribute, np.ndarray) for aov in AOV_TABLE])
 
 
 class BandBuffers(NamedTuple):

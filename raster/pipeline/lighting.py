@@ -13,8 +13,8 @@ Inputs are the per-frame data of layout.py: the Lights, and the Materials with
 their per-object products lit_ambient, lit_diffuse and lit_specular. The vertex
 stage lights vertices and the shading stage pixels with the same `light_batch`.
 
-A light kind is an id in its table below and a reflection model a row of
-kernels.REFLECTION_MODELS; each is a branch in `light_terms`.
+A light kind is a row of light_kinds.LIGHT_KIND_TABLE and a reflection model a
+row of kernels.REFLECTION_MODELS; each is a branch in `light_terms`.
 """
 
 import math
@@ -26,10 +26,7 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 from .kernels import BLINN_PHONG_MODEL
-
-# Light kinds: name -> id
-DIRECTIONAL, POINT = range(2)
-LIGHT_KINDS = {"directional": DIRECTIONAL, "point": POINT}
+from .light_kinds import DIRECTIONAL, LIGHT_KINDS, POINT  # noqa: F401 (LIGHT_KINDS: read here by its old readers)
 
 
 SQRT2 = math.sqrt(2.0)

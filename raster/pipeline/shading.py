@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .framebuffer import add_batch, clamp01, put_normals, put_pixel, row_segments, encoded, write_row
+from .framebuffer import add_batch, clamp01, encoded, put_aovs, put_normals, put_pixel, row_segments, write_row
 from .kernels import GOURAUD_MOD, IS_FACE_LIT, IS_MODULATED, IS_PIXEL_LIT, IS_VERTEX_LIT, NORMALS, UNLIT, UNLIT_MOD
 from .layout import BandBuffers
 from .lighting import ALL_LIGHTS, Batch, light_batch, normalize
@@ -273,8 +273,7 @@ def _gather_plain(n, x, stop, face, seg, work, frame):
         buffers.column[n + j] = x + j
         buffers.weight[n + j] = _weight(seg, buffers, x + j)
         if seg.centre:
-            outputs.depth[seg.y, x + j] = _depth(weights, p0, p1, p2, frame.near, frame.far)
-            outputs.object_id[seg.y, x + j] = face.o
+            put_aovs(outputs, seg.y, x + j, _depth(weights, p0, p1, p2, frame.near, frame.far), face.o, face.f)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -368,8 +367,7 @@ def _gather(n, x, stop, face, values, seg, work, frame, vertices):
             surface.du_dy[n + j] = _derivative(face.planes, 1, u_k, u, inverse)
             surface.dv_dy[n + j] = _derivative(face.planes, 1, v_k, v, inverse)
         if seg.centre:
-            outputs.depth[seg.y, x + j] = _depth(weights, p0, p1, p2, frame.near, frame.far)
-            outputs.object_id[seg.y, x + j] = face.o
+            put_aovs(outputs, seg.y, x + j, _depth(weights, p0, p1, p2, frame.near, frame.far), face.o, face.f)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -424,8 +422,7 @@ def _pixel_run(face, seg, work, frame, vertices):
         weights = _weights(a0 * cx + a1 * cy + a2, b0 * cx + b1 * cy + b2, c0 * cx + c1 * cy + c2)
         normal = _smooth_normal(weights, n0, n1, n2, face.sign) if smooth else face.face_normal
         if seg.centre:
-            outputs.depth[y, x] = _depth(weights, p0, p1, p2, frame.near, frame.far)
-            outputs.object_id[y, x] = face.o
+            put_aovs(outputs, y, x, _depth(weights, p0, p1, p2, frame.near, frame.far), face.o, face.f)
             if want_normals:
                 outputs.normals[y, x, 0] = normal[0]
                 outputs.normals[y, x, 1] = normal[1]

@@ -1,9 +1,10 @@
 """Shadows: shadow maps drawn by raster's own tile rasterizer, depth only, and each light's visibility.
 
 For every light with shadows=True (light.py), the nearest surface seen from the light is drawn into a
-shadow map: every face, front or back and whatever its material, casts. A directional light has one
-orthographic map looking along its direction; a point light a cube of six square 90-degree
-perspective maps, one along each world axis. Each map is R x R float32, the nearest surface's distance along the map's view
+shadow map: every face, front or back and whatever its material, casts. A light's kind
+(light_kinds.py) says how many maps it has and names the function here that fits them (`fit`): a
+directional light has one orthographic map looking along its direction (`directional_map`); a point
+light a cube of six square 90-degree perspective maps, one along each world axis (`cube_maps`). Each map is R x R float32, the nearest surface's distance along the map's view
 axis (inf where nothing is), drawn by the Renderer stages (Renderer.depth_map) in the same frame, and kept for the next frame
 while the light, the geometry and the map's fit stay as they were: a camera turning about a scene it
 sees whole re-renders no map, nor does a point light's cube for any camera.
@@ -32,6 +33,7 @@ from numba import njit
 
 from ..matrices import look_at, orthographic, perspective
 from .layout import Shadows, Transforms
+from .light_kinds import KINDS, LIGHT_KIND_TABLE
 
 # cube faces of a point light: looking along +x, -x, +y, -y, +z, -z (world), each with an up across it
 CUBE = ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
@@ -84,9 +86,10 @@ def _visible_corners(bounds, view_from_world, clip_from_view):
     return corners if np.all(np.isfinite(corners)) else None
 
 
-def directional_map(direction, bounds, view_from_world, clip_from_view, resolution, softness):
-    """(view_from_world, clip_from_view) of a directional light's orthographic map (world direction toward
-    the light)."""
+def directional_map(light, direction, bounds, view_from_world, clip_from_view):
+    """[(view_from_world, clip_from_view)] of a directional light's one orthographic map (`direction`: world,
+    toward the light), fitted to what the camera (view_from_world, clip_from_view) sees of `bounds`."""
+    resolution, softness = light.shadow_resolution, light.shadow_softness
     direction = direction / np.linalg.norm(direction)
     centre = bounds.mean(axis=0)
     radius = max(float(np.linalg.norm(bounds[1] - bounds[0])) / 2.0, 1e-30)
@@ -108,12 +111,13 @@ def directional_map(direction, bounds, view_from_world, clip_from_view, resoluti
     pad = size * (MARGIN_TEXELS + softness) / resolution
     near, far = float(-scene[:, 2].max()), float(-scene[:, 2].min())
     depth_pad = 0.01 * (far - near) + 1e-6 * radius
-    return light_view, orthographic(low[0] - pad, high[0] + pad, low[1] - pad, high[1] + pad, near - depth_pad,
-                                    far + depth_pad)
+    return [(light_view, orthographic(low[0] - pad, high[0] + pad, low[1] - pad, high[1] + pad, near - depth_pad,
+                                     far + depth_pad))]
 
 
-def cube_maps(position, bounds):
-    """[(view_from_world, clip_from_view)] of a point light's six cube faces (CUBE order)."""
+def cube_maps(light, position, bounds, view_from_world, clip_from_view):
+    """[(view_from_world, clip_from_view)] of a point light's six cube faces (CUBE order) about its world
+    `position`, reaching every corner of `bounds` (whatever the camera sees)."""
     corners = _box_corners(bounds)
     far = float(np.linalg.norm(corners - position, axis=1).max()) * 1.01
     nearest = float(np.linalg.norm(np.clip(position, bounds[0], bounds[1]) - position))
@@ -155,15 +159,8 @@ class ShadowCache:
             if not light.shadows or bounds is None:
                 continue
             resolution = light.shadow_resolution
-            if light.kind == "directional":
-                direction = light.position[:3]
-                if light.space == "camera":
-                    direction = world_from_eye[:3, :3] @ direction
-                views = [directional_map(direction, bounds, view_from_world, clip_from_view, resolution,
-                                         light.shadow_softness)]
-            else:
-                position = light.position[:3] if light.space == "world" else (world_from_eye @ light.position)[:3]
-                views = cube_maps(position, bounds)
+            views = FITS[light.kind](light, _world_xyz(light, world_from_eye), bounds, view_from_world,
+                                     clip_from_view)
             key = (resolution, geometry.positions.ctypes.data, len(geometry.positions), world_from_object.tobytes(),
                    b"".join(v.tobytes() + p.tobytes() for v, p in views))
             cached = self._maps.get(i)
@@ -185,7 +182,7 @@ class ShadowCache:
             for k, (light_view, projection) in enumerate(views):
                 maps.append(cached[1][k])
                 map_from_eye.append(projection @ light_view @ world_from_eye)
-                kinds.append(ORTHOGRAPHIC if light.kind == "directional" else PERSPECTIVE)
+                kinds.append(ORTHOGRAPHIC if projection[3, 3] == 1.0 else PERSPECTIVE)
                 nears.append(_near_far(projection)[0])
                 fars.append(_near_far(projection)[1])
                 sizes.append(resolution)
@@ -218,9 +215,18 @@ def _near_far(clip_from_view):
     return b / (a - 1.0), b / (a + 1.0)
 
 
+def _world_xyz(light, world_from_eye):
+    """The light's world-space (x, y, z): its position, or for w = 0 its direction toward the light."""
+    if light.space == "world":
+        return light.position[:3]
+    if KINDS[light.kind].w == 0.0:
+        return world_from_eye[:3, :3] @ light.position[:3]
+    return (world_from_eye @ light.position)[:3]
+
+
 def _eye_position(light, view_from_world):
-    """A point light's eye-space position (zeros for a directional light)."""
-    if light.kind == "directional":
+    """A light's eye-space position (zeros for a direction, w = 0)."""
+    if KINDS[light.kind].w == 0.0:
         return np.zeros(3)
     return (light.position if light.space == "camera" else view_from_world @ light.position)[:3]
 
@@ -243,13 +249,17 @@ def shadow_batch(n, positions, normals, shadows, visibility):
     depth, mm, kinds, sizes = shadows.depth, shadows.map_from_eye, shadows.kind, shadows.size
     rotation, eye_light, softnesses = shadows.world_from_eye, shadows.eye_light, shadows.softness
     nears, fars = shadows.near, shadows.far
-    for s in range(shadows.first.shape[0]):
+    lights = shadows.first.shape[0]
+    for s in range(lights):
         first = shadows.first[s]
+        # seen through a perspective map: from the light's position, not along a direction
         point_light = kinds[first] == PERSPECTIVE
+        # six maps are a cube about the light: the one facing the point is looked up
+        cube = (shadows.first[s + 1] if s + 1 < lights else kinds.shape[0]) - first == len(CUBE)
         lx, ly, lz = eye_light[s, 0], eye_light[s, 1], eye_light[s, 2]
         for j in range(n):
             m = first
-            if point_light:
+            if cube:
                 # the cube face the point lies in: the dominant world axis from the light to it
                 dx, dy, dz = px[j] - lx, py[j] - ly, pz[j] - lz
                 wx = rotation[0, 0] * dx + rotation[0, 1] * dy + rotation[0, 2] * dz
@@ -305,3 +315,7 @@ def shadow_batch(n, positions, normals, shadows, visibility):
                         line += left_weight if column == left else right_weight if column == right else 1.0
                 lit += row_weight * line
             visibility[s, j] = lit / ((u1 - u0) * (v1 - v0))
+
+
+# Light.kind -> the function fitting its maps, named by its row of light_kinds.py
+FITS = {kind.name: globals()[kind.fit] for kind in LIGHT_KIND_TABLE}

@@ -5,13 +5,13 @@ keeps that tab's raster.Scene (updated from each FrameSpec, so the scene's packe
 geometry is reused while the meshes stay the same) and a Renderer per frame
 size and render settings (samples, color_space, alpha: the scene file's, as
 `raster render` uses them). `render(spec)` returns a raster.Frame;
-`shown(frame, aov, alpha)` the (H, W, 3) uint8 image of an AOV, (H, W, 4) for
-colour with alpha:
+`shown(frame, aov, alpha)` the (H, W, 3) uint8 image of an AOV, its row's
+`display` (raster/aovs.py), or (H, W, 4) for colour with alpha:
 
-  color    frame.color as raster renders it; with alpha, frame.rgba (what `raster render` writes to a PNG)
-  depth    nearest drawn pixel white, farthest 20% grey, linear in eye-space depth; background black
-  normals  eye-space normals as 0.5 n + 0.5; background black
-  ids      one colour per object id (hues a golden angle apart); background black
+  color      frame.color as raster renders it; with alpha, frame.rgba (what `raster render` writes to a PNG)
+  depth      nearest drawn pixel white, farthest 20% grey, linear in eye-space depth; background black
+  normals    eye-space normals as 0.5 n + 0.5; background black
+  object_id  one colour per object id (hues a golden angle apart); background black
 
 `encode(image, fmt)`: "jpeg" (quality JPEG_QUALITY, colour only) for frames while the user
 drags, "png" (zlib level PNG_LEVEL, lossless) once the view is still and for
@@ -26,13 +26,13 @@ import numpy as np
 from PIL import Image
 
 import raster
+from ..aovs import AOVS
 
 JPEG_QUALITY = 90
 PNG_LEVEL = 1  # zlib's fastest: still frames are sent over the loopback, where size matters little
 RENDERERS_KEPT = 3  # full size and the preview sizes of one tab
 # the anti-aliasing sample counts raster.Renderer takes
 SAMPLES_AVAILABLE = (1, 2, 4, 8, 16)
-FARTHEST_GREY = 0.2
 
 
 class FrameRenderer:
@@ -71,38 +71,18 @@ class FrameRenderer:
     def render(self, spec):
         scene = self.scene(spec)
         renderer = self.renderer(spec.width, spec.height, spec.samples, spec.color_space, spec.alpha)
-        return renderer.render(scene, normals=spec.aov == "normals")
-
-
-def _id_colours(count):
-    hue = (np.arange(count) * 0.61803398875) % 1.0
-    # HSV to RGB with saturation 0.65 and value 0.95, vectorised
-    sector = hue * 6.0
-    channels = np.clip(np.abs((sector[:, None] + (0.0, 4.0, 2.0)) % 6.0 - 3.0) - 1.0, 0.0, 1.0)
-    return np.round(255 * 0.95 * (1.0 - 0.65 + 0.65 * channels)).astype(np.uint8)
+        return renderer.render(scene, aovs=(spec.aov,))
 
 
 def shown(frame, aov, alpha=False):
-    """The (H, W, 3) uint8 image of `aov`, (H, W, 4) for colour with `alpha` (see the module docstring)."""
-    if aov == "color":
-        return frame.rgba if alpha else frame.color
-    drawn = frame.object_id >= 0
-    image = np.zeros(frame.color.shape, dtype=np.uint8)
-    if aov == "depth":
-        depth = frame.depth[drawn]
-        if depth.size:
-            near, far = float(depth.min()), float(depth.max())
-            scale = (1.0 - FARTHEST_GREY) / (far - near) if far > near else 0.0
-            image[drawn] = np.round(255 * (1.0 - (depth - near) * scale)).astype(np.uint8)[:, None]
-    elif aov == "normals":
-        image[drawn] = np.round(255 * np.clip(0.5 * frame.normals[drawn] + 0.5, 0.0, 1.0)).astype(np.uint8)
-    elif aov == "ids":
-        ids = frame.object_id[drawn]
-        if ids.size:
-            image[drawn] = _id_colours(int(ids.max()) + 1)[ids]
-    else:
+    """The (H, W, 3) uint8 image of `aov`, a name the viewer shows, (H, W, 4) for colour with `alpha` (see
+    the module docstring)."""
+    if aov == "color" and alpha:
+        return frame.rgba
+    display = AOVS[aov].display if aov in AOVS else None
+    if display is None:
         raise ValueError(f"unknown AOV {aov!r}")
-    return image
+    return display(frame)
 
 
 def encode(image, fmt):

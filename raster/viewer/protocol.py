@@ -16,8 +16,10 @@ state, and the frames of its version, that follow all of its input).
   reset                                 the camera of the input again
   material   object, shading?, model?, shininess?, ambient?, diffuse?, specular?, double_sided?
   mesh       object, subdivisions?, normals?     rebuild a primitive or reload a mesh file's normals
-  light      light, enabled?, position?, space?, ambient?, diffuse?, specular?, attenuation?, shadows?
-  display    aov?, samples?             what is shown: color, depth, normals, ids; anti-aliasing samples
+  light      light, enabled?, kind?, position?, space?, ambient?, diffuse?, specular?, attenuation?, shadows?
+             (kind: a row of light_kinds.py; a position's w alone, as the lecture writes it, may change it)
+  display    aov?, samples?             what is shown: an AOV the viewer displays (raster/aovs.py: color,
+                                        depth, normals, object_id; or an alias); anti-aliasing samples
   ack        seq                        the frame numbered seq is on screen: the next may be sent
   save_image                            answered with a PNG of the current view at full size
   save_scene                            answered with a scene file raster render reproduces
@@ -42,11 +44,15 @@ import math
 import struct
 import sys
 
+from .. import aovs
 from ..model.mesh import NORMAL_MODES
 from ..model.primitives import SPHERE_NORMALS
-from ..pipeline import kernels
+from ..pipeline import kernels, light_kinds
 
-AOVS = ("color", "depth", "normals", "ids")
+# what the "Show" menu lists, and every spelling a display message may use
+AOVS = aovs.SHOWN
+AOV_SPELLINGS = tuple(name for name, aov in aovs.AOVS.items() if aov.name in AOVS)
+LIGHT_KINDS = light_kinds.NAMES
 NORMALS = tuple(dict.fromkeys((*SPHERE_NORMALS, *NORMAL_MODES)))  # a primitive's, a mesh file's (the state checks which)
 SPACES = ("world", "camera")
 SHADINGS = kernels.SHADINGS
@@ -148,10 +154,11 @@ MESSAGES = {
         "ambient": _colour, "diffuse": _colour, "specular": _colour, "double_sided": _boolean}),
     "mesh": ({"object": _index}, {"subdivisions": _integer(0, MAX_SUBDIVISIONS), "normals": _choice(NORMALS)}),
     "light": ({"light": _index}, {
-        "enabled": _boolean, "position": _numbers(4, _number(-MAX_COORDINATE, MAX_COORDINATE)),
+        "enabled": _boolean, "kind": _choice(LIGHT_KINDS),
+        "position": _numbers(4, _number(-MAX_COORDINATE, MAX_COORDINATE)),
         "space": _choice(SPACES), "ambient": _colour, "diffuse": _colour, "specular": _colour,
         "attenuation": _colour, "shadows": _boolean}),
-    "display": ({}, {"aov": _choice(AOVS), "samples": _integer(1, 64)}),
+    "display": ({}, {"aov": _choice(AOV_SPELLINGS), "samples": _integer(1, 64)}),
     "ack": ({"seq": _integer(0, 1 << 53)}, {}),
     "save_image": ({}, {}),
     "save_scene": ({}, {}),

@@ -23,6 +23,7 @@ frame's width / height; a fixed aspect, an orthographic or a frustum window's
 width is scaled by (frame aspect) / (input aspect) about its centre.
 """
 
+import inspect
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -31,13 +32,15 @@ import numpy as np
 
 import raster
 
+from ..aovs import AOVS as AOV_ROWS
+from ..pipeline.light_kinds import KIND_OF_W, KINDS, LIGHT_KIND_TABLE
 from .protocol import AOVS, MODELS, MAX_SUBDIVISIONS, SHADINGS, MessageError
 
 POLE_MARGIN = math.radians(1.0)  # the eye stays this far from the up axis, so up never meets the view direction
 ZOOM_RANGE = (1e-3, 1e3)  # the eye distance (or orthographic extent) as a multiple of the input's
 MATERIAL_FIELDS = ("ambient", "diffuse", "specular", "shininess", "shading", "model", "double_sided")
-LIGHT_FIELDS = ("position", "ambient", "diffuse", "specular", "attenuation", "space", "shadows", "shadow_resolution",
-                "shadow_softness")
+# a Light is remade from its keyword arguments, every one
+LIGHT_FIELDS = tuple(inspect.signature(raster.Light).parameters)
 
 
 def _unit(v):
@@ -306,6 +309,10 @@ class ViewState:
         target = self.lights[index]
         changes = {name: m[name] for name in LIGHT_FIELDS if name in m}
         light = target.light
+        if "kind" in changes and "position" not in changes:
+            changes["position"] = light.position[:3]  # the same (x, y, z), the new kind's w
+        elif "position" in changes and "kind" not in changes and changes["position"][3] != KINDS[light.kind].w:
+            changes["kind"] = KIND_OF_W.get(changes["position"][3])  # the lecture's form: its w says the kind
         if "space" in m and m["space"] != light.space and "position" not in m:
             # The light stays where it is now; from here on it moves with the camera, or stays in the world.
             view_from_world = self.camera.view_from_world()
@@ -321,7 +328,7 @@ class ViewState:
         if "samples" in m and m["samples"] not in self.samples_available:
             raise MessageError(f"display.samples: {m['samples']} is not available; this renderer offers "
                                f"{', '.join(map(str, self.samples_available))}")
-        self.aov = m.get("aov", self.aov)
+        self.aov = AOV_ROWS[m["aov"]].name if "aov" in m else self.aov
         self.samples = m.get("samples", self.samples)
 
     # ---------------------------------------------------------------- reading
@@ -359,5 +366,6 @@ class ViewState:
                     fixed_size=self.fixed_size is not None, triangles=self.triangles,
                     camera=self.camera.describe(self.width, self.height), objects=objects, lights=lights,
                     aov=self.aov, aovs=list(AOVS), samples=self.samples,
+                    light_kinds=[dict(name=kind.name, w=kind.w) for kind in LIGHT_KIND_TABLE],
                     samples_available=list(self.samples_available), shadings=list(SHADINGS), models=list(MODELS),
                     savable=all(o.source.kind != "python" for o in self.objects))

@@ -379,7 +379,7 @@ function drawPad(pad, light) {
 // A point light's pad spans +-reach in x and y.
 const padReach = (light) => Math.max(4, 1.5 * Math.hypot(light.position[0], light.position[1]));
 
-function buildLight(index, light) {
+function buildLight(index, light, state) {
   const change = (fields, preview = false) =>
     queue(`light${index}`, { type: "light", light: index, ...fields, preview, t: performance.now() },
           (a, b) => ({ ...a, ...b }));
@@ -389,11 +389,10 @@ function buildLight(index, light) {
   enabled.addEventListener("change", () => change({ enabled: enabled.checked }));
   card.append(element("h3", {}, element("span", {}, `Light ${index + 1}`), element("label", {}, enabled, " on")));
 
-  const kind = segmented(["directional", "point"], ["Directional", "Point"],
-                         light.position[3] === 0 ? "directional" : "point", (v) => {
-    const [x, y, z] = current.position;
-    change({ position: [x, y, z, v === "point" ? 1 : 0] });
-  });
+  // the kinds of light_kinds.py; choosing one keeps (x, y, z) and takes its w
+  const kinds = state.light_kinds.map((k) => k.name);
+  const kind = segmented(kinds, kinds.map((name) => name[0].toUpperCase() + name.slice(1)), light.kind,
+                         (v) => change({ kind: v }));
   const space = segmented(["camera", "world"], ["Camera", "World"], light.space, (v) => change({ space: v }));
   space.title = "camera: moves with the view, like a headlight; world: stays put as the view turns";
   space.dataset.control = "space";
@@ -460,7 +459,7 @@ function buildLight(index, light) {
     enabled.checked = current.enabled;
     shadows.checked = current.shadows;
     const directional = current.position[3] === 0;
-    kind.update(directional ? "directional" : "point");
+    kind.update(current.kind);
     space.update(current.space);
     positionLabel.textContent = directional ? "direction" : "position";
     axes.forEach((input, i) => { if (!busy(input)) input.value = +current.position[i].toFixed(4); });
@@ -492,7 +491,7 @@ function showState(state) {
     $("save-scene").disabled = !state.savable;
     if (!state.savable) $("save-scene").title = "meshes built in Python cannot be named in a scene file";
     state.objects.forEach((object, i) => $("objects").append(buildObject(i, object, state)));
-    state.lights.forEach((light, i) => $("lights").append(buildLight(i, light)));
+    state.lights.forEach((light, i) => $("lights").append(buildLight(i, light, state)));
     if (!state.lights.length) $("lights").append(element("p", { class: "hint" }, "The scene has no lights."));
   }
   $("aov").value = state.aov;
