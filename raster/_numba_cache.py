@@ -11,7 +11,8 @@ its kernels in a folder of its own,
                                           %LOCALAPPDATA%\\raster\\... on Windows)
 
 where KEY hashes the source files of the compiled engine (raster/pipeline/, the
-only package that holds Numba code) and Numba's version: after an edit there,
+only package that holds Numba code, and raster/aovs.py, whose table lays out the
+engine's output images) and Numba's version: after an edit there,
 or another version, the kernels compile afresh into a new folder and no stale
 kernel can run, while an edit of the command line, the viewer or the model
 reuses the kernels already compiled. A new folder prunes the least recently used ones
@@ -45,15 +46,24 @@ from ._version import __version__
 PACKAGE = os.path.dirname(os.path.abspath(__file__))
 # the engine: every module holding compiled code, and what their kernels read
 ENGINE = os.path.join(PACKAGE, "pipeline")
+# and the one module outside it that shapes the kernels' types: layout.Outputs has a field per row of its
+# AOV_TABLE, and a kernel reads a field by its position, so a row moved must compile afresh
+ENGINE_READS = (os.path.join(PACKAGE, "aovs.py"),)
 KEEP = 8  # cache folders kept (about 1.5 MB each): one per raster version or source tree used lately
 # The first render of a fresh install on the 2-core development machine (docs/getting-started.md)
 COLD_COMPILE_SECONDS = 10
 _FOLDER_NAME = re.compile(r"^[0-9A-Za-z.+!_-]+-[0-9a-f]{16}$")
 
 
-def source_key(package=ENGINE):
-    """A hash of every .py file in the folder `package` (names and contents) and of Numba's version."""
+def source_key(package=ENGINE, reads=ENGINE_READS):
+    """A hash of every .py file in the folder `package` (names and contents), of the files `reads` and of
+    Numba's version."""
     digest = hashlib.sha256(f"numba {numba.__version__}\n".encode())
+    for path in reads:
+        with open(path, "rb") as file:
+            content = file.read()
+        digest.update(f"{os.path.basename(path)}\n{len(content)}\n".encode())
+        digest.update(content)
     for folder, subfolders, files in os.walk(package):
         subfolders[:] = sorted(name for name in subfolders if name != "__pycache__")
         for name in sorted(files):

@@ -38,6 +38,16 @@ def test_the_key_changes_when_any_source_file_changes(tmp_path):
     assert _numba_cache.source_key(package) in keys
 
 
+def test_the_key_changes_when_the_aov_table_changes(tmp_path):
+    # layout.Outputs has a field per AOV row and a kernel reads a field by position: a moved row is a new key
+    table = tmp_path / "aovs.py"
+    shutil.copy(_numba_cache.ENGINE_READS[0], table)
+    assert _numba_cache.source_key(reads=(str(table),)) == _numba_cache.source_key()
+    with open(table, "a") as file:
+        file.write("\n# edited\n")
+    assert _numba_cache.source_key(reads=(str(table),)) != _numba_cache.source_key()
+
+
 def raster_kernels():
     """Every compiled function defined in raster's modules."""
     for name, module in sorted(sys.modules.items()):
