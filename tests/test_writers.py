@@ -164,22 +164,35 @@ def test_the_dataset_index_on_a_full_disk_is_not_left_truncated(small_disk):
     assert sorted(p.name for p in small_disk.path.iterdir()) == ["filler"]
 
 
-@pytest.mark.parametrize("free", [0, 64 * 1024], ids=["full", "64KiB-free"])
+@pytest.mark.parametrize("room", ["full", "64KiB", "mid-run"])
 def test_a_dataset_on_a_full_disk_fails_in_one_line_each_leaves_whole_files_and_the_rerun_completes(
-        tmp_path, small_disk, free):
+        tmp_path, small_disk, room):
+    # full: not even OUT's lock fits, nothing can start (status 2); 64 KiB: less than the images' least
+    # size, said before anything renders (status 2); mid-run: 40 KiB short of the files as written (more
+    # than their least size), so the disk fills while rendering (status 1)
     from test_dataset import assert_same_tree, bad_spec
 
     spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\naov = ['depth', 'normal', 'id']\n"
                               "width = 96\nheight = 64\n[views]\ncount = 6\n")
     reference = tmp_path / "reference"
     assert raster_process("dataset", spec, "-o", reference, "--single-process", "--quiet").returncode == 0
+    pages = sum(-(-p.stat().st_size // 4096) * 4096 for p in reference.rglob("*") if p.is_file())
     out = small_disk.path / "out"
-    small_disk.fill(free)
+    small_disk.fill({"full": 0, "64KiB": 64 * 1024, "mid-run": pages - 10 * 4096}[room])
     result = raster_process("dataset", spec, "-o", out, "--single-process", "--quiet")
-    assert result.returncode == 1, result.stderr
     lines = message_lines(result.stderr)
-    assert len(lines) == 1 and lines[0].startswith(f"raster dataset: cannot write {out}/"), result.stderr
-    assert lines[0].endswith(": No space left on device"), lines
+    assert len(lines) == 1, result.stderr
+    if room == "full":
+        assert result.returncode == 2
+        assert lines[0] == f"raster dataset: cannot write the lock {out}/.raster-dataset.lock: No space left on device"
+    elif room == "64KiB":
+        assert result.returncode == 2
+        assert lines[0].startswith("raster dataset: 6 images to render need at least ") and \
+            lines[0].endswith(f"but {out} has 61,440 bytes free"), lines
+    else:
+        assert result.returncode == 1, result.stderr
+        assert lines[0].startswith(f"raster dataset: cannot write {out}/"), lines
+        assert lines[0].endswith(": No space left on device"), lines
     for path in out.rglob("*"):  # what fitted is whole; nothing else is there
         assert output.TEMPORARY_MARK not in path.name
         if path.suffix == ".npy":

@@ -116,9 +116,9 @@ def output_names(paths, reserved=()):
             continue
         relative = _relative([paths[i] for i in group])
         short = [os.path.splitext(r)[0] for r in relative]
-        unique = len(set(short)) == len(short) and not set(short) & set(reserved)
         for i, r, s in zip(group, relative, short):
-            names[i] = s if unique else r
+            # the suffix only where the path alone still clashes (model.obj beside model.ply)
+            names[i] = s if short.count(s) == 1 and s not in reserved else r
     # what still clashes ("model.obj" of model.obj.ply beside model.obj and model.ply) gets its whole path from
     # the inputs' common folder, which no two inputs share
     clashing = {name for name in names if names.count(name) > 1 or name in reserved}
