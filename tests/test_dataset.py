@@ -864,13 +864,19 @@ def test_more_images_than_the_memory_or_the_disk_can_hold_are_refused_before_any
 
 @pytest.mark.slow  # a run of a few seconds on a terminal
 def test_checking_a_large_out_shows_progress_on_a_terminal(tmp_path):
+    import fcntl
     import pty
+    import select
+    import struct
+    import termios
 
     spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\nwidth = 8\nheight = 8\n[views]\n"
                               "count = 400000\n")
     out = tmp_path / "out"
     (out / "box").mkdir(parents=True)  # so that every view's files are looked for
     leader, follower = pty.openpty()
+    # a terminal 80 columns wide, as a user's is (a new pty has 0, which tqdm draws no bar in)
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
     process = subprocess.Popen([sys.executable, "-m", "raster", "dataset", str(spec), "-o", str(out),
                                 "--single-process"], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                stderr=follower)
@@ -879,10 +885,16 @@ def test_checking_a_large_out_shows_progress_on_a_terminal(tmp_path):
     try:
         deadline = time.monotonic() + 120
         while b"checking OUT" not in seen and time.monotonic() < deadline:
-            try:
-                seen += os.read(leader, 4096)
-            except OSError:
+            # a read that blocks only as long as the deadline allows: a silent process must not hang the test
+            if not select.select([leader], [], [], max(0.0, deadline - time.monotonic()))[0]:
                 break
+            try:
+                chunk = os.read(leader, 4096)
+            except OSError:  # the process has exited and closed its end
+                break
+            if not chunk:
+                break
+            seen += chunk
     finally:
         process.kill()
         process.wait()

@@ -730,7 +730,7 @@ def test_load_mesh_flattens_a_scene_with_its_node_transforms(tmp_path):
     ("noise.glb", b"glTF" + bytes(range(256)), r"load_mesh: cannot read .*noise.glb: "),
     ("nan.obj", b"v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n",
      r"load_mesh: .*nan.obj: Mesh positions\[1\] must be finite; got \[1.0, nan, 0.0\]"),
-    ("index.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", r"load_mesh: cannot read .*index.obj: .*out of bounds"),
+    ("index.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", r"load_mesh: .*index.obj: line 4 \('f 1 2 9'\): position index 9 is out of range: the file has 3 v lines"),
     ("mesh.foo", b"v 0 0 0\n", r"load_mesh: .*mesh.foo is not in a supported mesh format \(its suffix '.foo' is "
                                r"not one\); supported: .*\.obj, .*\.ply, .*\.stl"),
     ("mesh", b"v 0 0 0\n", r"it has no suffix to tell its format by"),
