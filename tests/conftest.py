@@ -1,79 +1,11 @@
-"""Shared comparison of an engine Frame against the reference rasterizer (tests/reference.py)."""
+"""pytest fixtures of tests/ (fixtures only: shared scenes are in scenes.py, comparisons in compare.py)."""
 
-import numpy as np
 import pytest
 
-from tolerances import COLOUR_TOL, DEPTH_ATOL, DEPTH_RTOL, MAX_AMBIGUOUS_FRACTION, NORMAL_ATOL
-
-
-def id_boundary(ids):
-    """Pixels with an 8-neighbour of a different id (edge pixels of every region)."""
-    padded = np.pad(ids, 1, mode="edge")
-    height, width = ids.shape
-    edge = np.zeros(ids.shape, dtype=bool)
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            edge |= padded[1 + dy:1 + dy + height, 1 + dx:1 + dx + width] != ids
-    return edge
-
-
-def dilate(mask):
-    """mask grown by one pixel in all 8 directions."""
-    return id_boundary(mask.astype(np.int8)) | mask
-
-
-def _where(mask, limit=5):
-    return [tuple(int(v) for v in p) for p in np.argwhere(mask)[:limit]]
-
-
-def compare_to_reference(frame, ref):
-    """Assert `frame` (engine) matches `ref` (reference.render) and return the number of pixels compared.
-
-    Coverage and object ids must agree pixel for pixel, except where the
-    reference says an exact answer is undecidable (a rounding-boundary depth
-    tie) and, for clipped triangles, on the edge pixels of the visible faces
-    next to a clipped one. Where both drew the same object, colour, depth and
-    (when rendered) normals must agree within the tolerances above.
-    """
-    assert frame.color.shape == ref.color.shape
-    ref_drawn = ref.object_id >= 0
-    assert ref_drawn.any(), "the scene draws nothing: the comparison would prove nothing"
-    assert ref.ambiguous.mean() <= MAX_AMBIGUOUS_FRACTION, f"{ref.ambiguous.sum()} ambiguous pixels"
-    face_key = np.where(ref_drawn, ref.object_id.astype(np.int64) * (1 << 32) + ref.face_id, -1)
-    loose = ref.ambiguous | (dilate(ref.clipped) & id_boundary(face_key))
-    strict = ~loose
-
-    wrong_id = strict & (frame.object_id != ref.object_id)
-    assert not wrong_id.any(), (
-        f"{wrong_id.sum()} pixels differ in coverage or object id, e.g. (row, col) {_where(wrong_id)}: "
-        f"engine {[int(frame.object_id[p]) for p in _where(wrong_id)]}, "
-        f"reference {[int(ref.object_id[p]) for p in _where(wrong_id)]}")
-
-    same = (frame.object_id == ref.object_id) & ~ref.ambiguous
-    colour_error = np.abs(frame.color.astype(int) - ref.color.astype(int)).max(axis=2)
-    bad = same & (colour_error > np.where(ref_drawn, COLOUR_TOL, 0))
-    assert not bad.any(), (
-        f"{bad.sum()} pixels differ in colour by more than {COLOUR_TOL}, e.g. (row, col) {_where(bad)}: "
-        f"engine {[frame.color[p].tolist() for p in _where(bad)]}, "
-        f"reference {[ref.color[p].tolist() for p in _where(bad)]}")
-
-    both = same & ref_drawn
-    depth_ok = np.isclose(frame.depth, ref.depth, rtol=DEPTH_RTOL, atol=DEPTH_ATOL)
-    bad = (both & ~depth_ok) | (~ref_drawn & same & (frame.depth != 0))
-    assert not bad.any(), (
-        f"{bad.sum()} pixels differ in depth, e.g. {_where(bad)}: engine {[float(frame.depth[p]) for p in _where(bad)]}, "
-        f"reference {[float(ref.depth[p]) for p in _where(bad)]}")
-
-    if frame.normals is not None:
-        normal_error = np.abs(frame.normals - ref.normals).max(axis=2)
-        bad = same & (normal_error > NORMAL_ATOL)
-        assert not bad.any(), (
-            f"{bad.sum()} pixels differ in normal, e.g. {_where(bad)}: "
-            f"engine {[frame.normals[p].tolist() for p in _where(bad)]}, "
-            f"reference {[ref.normals[p].tolist() for p in _where(bad)]}")
-    return int(both.sum())
+from compare import compare_to_reference
 
 
 @pytest.fixture
 def assert_matches_reference():
+    """compare_to_reference(frame, ref): the engine's Frame against reference.render's, pixel for pixel."""
     return compare_to_reference

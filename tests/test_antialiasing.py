@@ -9,8 +9,8 @@ import pytest
 
 import raster
 import reference
+from compare import assert_colours_match
 from raster import Camera, Light, Material, Mesh, Renderer, RasterTypeError, RenderError, Scene, Texture, primitives
-from tolerances import COLOUR_TOL
 
 WIDTH, HEIGHT = 96, 72
 
@@ -45,24 +45,23 @@ def mixed_scene():
     return scene
 
 
-def assert_colours_match(frame, ref):
-    assert frame.color.shape == ref.color.shape
-    error = np.abs(frame.color.astype(int) - ref.color.astype(int)).max(axis=2)
-    bad = error > COLOUR_TOL
-    assert not bad.any(), (f"{bad.sum()} pixels differ by more than {COLOUR_TOL}, e.g. {np.argwhere(bad)[:3].tolist()}:"
-                           f" engine {frame.color[bad][:3].tolist()}, reference {ref.color[bad][:3].tolist()}")
-
-
+@pytest.mark.slow  # the float64 reference at 96 x 72: 1.5 s (1 sample) to 7.5 s (16)
 @pytest.mark.parametrize("samples", [1, 2, 4, 8, 16])
-def test_multisampled_frames_match_the_reference_sample_for_sample(samples):
+def test_multisampled_frames_match_the_reference_sample_for_sample(samples, width=WIDTH, height=HEIGHT):
     scene = mixed_scene()
-    frame = raster.render(scene, WIDTH, HEIGHT, samples=samples)
-    ref = reference.render_samples(scene, WIDTH, HEIGHT, samples)
+    frame = raster.render(scene, width, height, samples=samples)
+    ref = reference.render_samples(scene, width, height, samples)
     # coverage per sample: the count of covered samples, and the colours they average to
     assert np.array_equal(frame.alpha, ref.alpha)
     assert_colours_match(frame, ref)
     if samples > 1:
         assert len(np.unique(frame.alpha)) > 2, "no edge pixel: the comparison would prove little"
+
+
+@pytest.mark.parametrize("samples", [1, 4, 16])
+def test_multisampled_frames_at_a_quarter_of_the_pixels_match_the_reference(samples):
+    """The fast loop's twin of the test above."""
+    test_multisampled_frames_match_the_reference_sample_for_sample(samples, WIDTH // 2, HEIGHT // 2)
 
 
 @pytest.mark.parametrize("samples", [4, 16])
@@ -147,12 +146,18 @@ def test_with_alpha_an_edge_pixel_keeps_its_own_colour():
     assert frame.rgba.shape == (16, 16, 4)
 
 
-def test_alpha_output_matches_the_reference():
+@pytest.mark.slow  # the float64 reference at 96 x 72, 4 samples: 3 s
+def test_alpha_output_matches_the_reference(width=WIDTH, height=HEIGHT):
     scene = mixed_scene()
-    frame = raster.render(scene, WIDTH, HEIGHT, samples=4, alpha=True)
-    ref = reference.render_samples(scene, WIDTH, HEIGHT, 4, alpha=True)
+    frame = raster.render(scene, width, height, samples=4, alpha=True)
+    ref = reference.render_samples(scene, width, height, 4, alpha=True)
     assert np.array_equal(frame.alpha, ref.alpha)
     assert_colours_match(frame, ref)
+
+
+def test_alpha_output_at_a_quarter_of_the_pixels_matches_the_reference():
+    """The fast loop's twin of the test above."""
+    test_alpha_output_matches_the_reference(WIDTH // 2, HEIGHT // 2)
 
 
 def test_srgb_encodes_the_output():
@@ -185,11 +190,18 @@ def test_srgb_textures_are_decoded_before_they_are_filtered():
     assert wide[1] == round(255 * reference.srgb_encode(0.25)) and mixed[1] == round(255 * 0.25)
 
 
+@pytest.mark.slow  # the float64 reference at 96 x 72: 1.3 s (1 sample), 4 s (4)
 @pytest.mark.parametrize("samples", [1, 4])
-def test_srgb_frames_match_the_reference(samples):
+def test_srgb_frames_match_the_reference(samples, width=WIDTH, height=HEIGHT):
     scene = mixed_scene()
-    frame = raster.render(scene, WIDTH, HEIGHT, samples=samples, color_space="srgb")
-    assert_colours_match(frame, reference.render_samples(scene, WIDTH, HEIGHT, samples, color_space="srgb"))
+    frame = raster.render(scene, width, height, samples=samples, color_space="srgb")
+    assert_colours_match(frame, reference.render_samples(scene, width, height, samples, color_space="srgb"))
+
+
+@pytest.mark.parametrize("samples", [1, 4])
+def test_srgb_frames_at_a_quarter_of_the_pixels_match_the_reference(samples):
+    """The fast loop's twin of the test above."""
+    test_srgb_frames_match_the_reference(samples, WIDTH // 2, HEIGHT // 2)
 
 
 @pytest.mark.parametrize("arguments, error, pattern", [

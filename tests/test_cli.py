@@ -10,7 +10,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 
 import imageio.v2 as iio2
@@ -20,33 +19,12 @@ import numpy as np
 import pytest
 
 import raster
+from commands import run
+from compare import leftovers
 from raster.cli import jobs
 from raster.cli.demo import shaded_spheres
 from raster.cli import main
-
-# An off-centre faceted sphere: every turn of the camera changes the image.
-SCENE = """
-[render]
-width = 48
-height = 40
-background = [1.0, 1.0, 1.0]
-
-[camera]
-fovy = 50.0
-eye = [0.0, 0.5, 3.0]
-
-[[lights]]
-position = [1.0, 1.0, 1.0, 0.0]
-ambient = [0.2, 0.2, 0.2]
-space = "camera"
-
-[[objects]]
-mesh = { primitive = "tetra_sphere", subdivisions = 1, normals = "face" }
-translate = [0.5, 0.0, 0.0]
-[objects.material]
-diffuse = [1.0, 0.5, 0.2]
-specular = [0.5, 0.5, 0.5]
-"""
+from scenes import BALL, scene_file
 
 # A unit octahedron with a red MTL material, as OBJ text.
 OCTAHEDRON = """mtllib red.mtl
@@ -68,30 +46,11 @@ f 1 4 6
 """
 
 
-def scene_file(folder, name="ball", text=SCENE):
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{name}.toml"
-    path.write_text(textwrap.dedent(text))
-    return path
-
-
-def run(capsys, *argv):
-    """main(argv) -> (exit status, stdout, stderr)."""
-    status = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
 def api_render(path, degrees=0.0, **size):
     scene, width, height = raster.load_scene(path)
     if degrees:
         scene.camera = scene.camera.orbited(degrees)
     return raster.Renderer(size.get("width", width), size.get("height", height)).render(scene, normals=True)
-
-
-def leftovers(folder):
-    """Temporary files an interrupted or failed write might have left."""
-    return [p.name for p in pathlib.Path(folder).rglob("*") if ".tmp" in p.name]
 
 
 # ---------------------------------------------------------------- outputs and patterns
@@ -637,7 +596,7 @@ def test_samples_alpha_and_colour_space_from_the_command_line(tmp_path, capsys):
 
 
 def test_samples_alpha_and_colour_space_from_the_scene_file(tmp_path, capsys):
-    path = scene_file(tmp_path, text=SCENE.replace("[render]\n", '[render]\nsamples = 8\nalpha = true\n'
+    path = scene_file(tmp_path, text=BALL.replace("[render]\n", '[render]\nsamples = 8\nalpha = true\n'
                                                                   'color_space = "srgb"\n'))
     loaded = raster.load_scene(path)
     assert (loaded.samples, loaded.color_space, loaded.alpha) == (8, "srgb", True)
@@ -657,7 +616,7 @@ def test_bad_anti_aliasing_settings_are_usage_errors(tmp_path, capsys):
                           (["--alpha", "-o", str(tmp_path / "x.jpg")], "--alpha writes the coverage")):
         status, _, err = run(capsys, "render", path, *argv)
         assert status == 2 and message in err, err
-    bad = scene_file(tmp_path, "bad", SCENE.replace("[render]\n", '[render]\nsamples = 5\ncolor_space = "rgb"\n'))
+    bad = scene_file(tmp_path, "bad", BALL.replace("[render]\n", '[render]\nsamples = 5\ncolor_space = "rgb"\n'))
     status, _, err = run(capsys, "render", bad, "-o", tmp_path / "bad.png")
     assert status == 1
     assert "render.samples: must be one of 1, 2, 4, 8, 16; got 5" in err

@@ -5,12 +5,10 @@ and stopped; no dashboard is served."""
 
 import json
 import os
-import pathlib
 import signal
 import socket
 import subprocess
 import sys
-import textwrap
 import threading
 import time
 
@@ -18,18 +16,17 @@ import numpy as np
 import pytest
 import trimesh
 
+from commands import descendants, running, wait_until
+from compare import assert_same_tree, tree
 from raster import dataset
 from raster.cli import main
 from raster.dataset import work
 from raster.dataset.index import COLUMNS
+from scenes import BOX_EXTENTS, BOX_ROTATION, write_box_obj
+from scenes import dataset_spec as bad_spec  # the error tests' specs: a box and the spec's text
 
 distributed = pytest.importorskip("distributed")
 
-BOX_EXTENTS = (1.0, 1.5, 0.8)
-# The box stands turned and tilted, so that no orbit view sees it face on
-BOX_ROTATION = (trimesh.transformations.rotation_matrix(np.radians(20), (1, 0, 0))
-                @ trimesh.transformations.rotation_matrix(np.radians(30), (0, 1, 0)))[:3, :3]
-MTL = "newmtl red\nKa 0.2 0.05 0.05\nKd 0.9 0.2 0.1\nKs 0.3 0.3 0.3\nNs 40\n"
 SPEC = """
 [dataset]
 inputs = ["meshes/*"]
@@ -53,15 +50,6 @@ per = "input"
 """
 
 
-def write_box_obj(path):
-    box = trimesh.creation.box(extents=BOX_EXTENTS)
-    positions = box.vertices @ BOX_ROTATION.T
-    lines = ["mtllib red.mtl", "usemtl red"] + [f"v {x!r} {y!r} {z!r}" for x, y, z in positions.tolist()]
-    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in box.faces.tolist()]
-    path.write_text("\n".join(lines) + "\n")
-    (path.parent / "red.mtl").write_text(MTL)
-
-
 def make_corpus(folder, count, elevations):
     meshes = folder / "meshes"
     meshes.mkdir(parents=True)
@@ -77,20 +65,6 @@ def make_corpus(folder, count, elevations):
     spec = folder / "spec.toml"
     spec.write_text(SPEC.format(count=count, elevations=list(elevations)))
     return spec
-
-
-def tree(folder):
-    """{relative path: bytes} of every file under `folder`."""
-    folder = pathlib.Path(folder)
-    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
-def assert_same_tree(actual, expected):
-    got, want = tree(actual), tree(expected)
-    assert sorted(got) == sorted(want), (f"files differ: extra {sorted(set(got) - set(want))[:5]}, "
-                                         f"missing {sorted(set(want) - set(got))[:5]}")
-    differ = [name for name in want if got[name] != want[name]]
-    assert not differ, f"{len(differ)} files differ in content, e.g. {differ[:5]}"
 
 
 def run_cli(*argv, timeout=300, **options):
@@ -317,8 +291,6 @@ def test_an_interrupted_run_resumes_where_it_stopped_and_ends_identical(long_cor
 @pytest.mark.slow  # real Dask processes
 @pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads processes from /proc (Linux)")
 def test_killing_the_client_ends_its_local_cluster_and_the_rerun_completes(long_corpus, tmp_path):
-    from test_jobs import descendants, running, wait_until
-
     spec, reference = long_corpus
     out = tmp_path / "out"
     process = subprocess.Popen([sys.executable, "-m", "raster", "dataset", str(spec), "-o", str(out), "--workers",
@@ -450,14 +422,6 @@ def test_inputs_with_the_same_file_name_get_folders_from_their_paths(tmp_path):
 
 
 # ---------------------------------------------------------------- bad specs, no scheduler, no Dask
-
-def bad_spec(folder, text):
-    (folder / "meshes").mkdir(exist_ok=True)
-    write_box_obj(folder / "meshes" / "box.obj")
-    path = folder / "spec.toml"
-    path.write_text(textwrap.dedent(text))
-    return path
-
 
 def test_a_bad_spec_reports_every_error_with_its_key_before_anything_renders(tmp_path, capsys):
     spec = bad_spec(tmp_path, """

@@ -18,6 +18,7 @@ from scipy.spatial import ConvexHull
 import raster
 import reference
 from raster import primitives
+from scenes import pixel_camera
 
 WIDTH, HEIGHT = 96, 80
 # Pixels between two triangles drawn in the same pass, so that neither can
@@ -185,11 +186,6 @@ def test_jittered_plane_has_no_cracks_and_no_double_draws(kind, seed):
 
 
 # Hand-checkable pixel-aligned cases: world units are pixels (see pixel_camera).
-
-def pixel_camera(width, height):
-    """Orthographic camera mapping world (x, y) to screen (x, height - y)."""
-    return raster.Camera.orthographic(0, width, 0, height, -10, 10, eye=(0, 0, 0), target=(0, 0, -1), up=(0, 1, 0))
-
 
 def screen_mesh(points, faces, height):
     """A mesh from screen-space points (x right, y down), each face turned to face the camera."""

@@ -67,7 +67,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import reference
-from conftest import compare_to_reference
+from compare import compare_to_reference
 from raster import Camera, CameraError, Light, Material, Mesh, RasterError, Renderer, Scene
 from raster.model.camera import PARAMETERS, PROJECTIONS
 from raster.model.light import SPACES

@@ -14,6 +14,7 @@ from scipy import ndimage
 
 import raster
 from raster import primitives
+from scenes import pixel_camera
 from tolerances import DEPTH_RTOL, NORMAL_ATOL
 
 # icosphere(3) facets: interpolated normals against the smooth surface's at the same point
@@ -309,11 +310,6 @@ def test_sphere_depth_against_analytic():
     slack = DEPTH_RTOL * 5
     assert np.all(frame.depth[inside] >= outer[inside] - slack) and np.all(frame.depth[inside] <= inner[inside] + slack)
     assert np.all(frame.depth[np.isnan(outer)] == 0) and np.all(frame.object_id[np.isnan(outer)] == -1)
-
-
-def pixel_camera(width, height):
-    """Orthographic camera mapping world (x, y) to screen (x, height - y): world units are pixels."""
-    return raster.Camera.orthographic(0, width, 0, height, -10, 10, **EYE_CAMERA)
 
 
 def screen_rect(cols, rows, z, height):

@@ -18,6 +18,7 @@ import pytest
 import reference
 from tolerances import DEPTH_RTOL
 from raster import Camera, Light, Material, Mesh, Renderer, Scene
+from scenes import grid_mesh
 
 WIDTH, HEIGHT = 96, 64
 FOVY = 60.0
@@ -323,17 +324,6 @@ def test_ten_thousand_objects_of_one_triangle():
     # flat, lit at l.n = 1 / |(0.2, 0.3, 1)|: 0.8 * 0.9407 = 0.7526 -> 192
     assert (frame.color[expected >= 0] == 192).all()
     assert np.allclose(frame.depth[expected >= 0], 50 + np.kron(ids, np.ones((4, 4)))[expected >= 0] * 1e-3)
-
-
-def grid_mesh(quads_per_side):
-    """The square [-1, 1]^2 at z = 0 as 2 n^2 triangles on (n + 1)^2 shared vertices, facing +z."""
-    n = quads_per_side
-    xs = np.linspace(-1.0, 1.0, n + 1)
-    gx, gy = np.meshgrid(xs, xs)
-    positions = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
-    i = (np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
-    faces = np.concatenate([np.column_stack([i, i + 1, i + n + 2]), np.column_stack([i, i + n + 2, i + n + 1])])
-    return Mesh(positions, faces, np.broadcast_to((0.0, 0.0, 1.0), positions.shape))
 
 
 @pytest.mark.slow

@@ -7,53 +7,15 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 
 import pytest
 
+from commands import descendants, running, wait_until
+from compare import leftovers
 from raster.cli import jobs
-from test_cli import leftovers, scene_file
+from scenes import scene_file
 
 pytestmark = pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads processes from /proc (Linux)")
-
-
-def children():
-    """{pid: parent pid} of every process."""
-    parents = {}
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                with open(f"/proc/{entry}/stat") as file:
-                    fields = file.read().rsplit(")", 1)[1].split()
-            except OSError:  # gone meanwhile
-                continue
-            parents[int(entry)] = int(fields[1])
-    return parents
-
-
-def descendants(pid):
-    parents = children()
-    found, frontier = set(), {pid}
-    while frontier:
-        frontier = {child for child, parent in parents.items() if parent in frontier} - found
-        found |= frontier
-    return found
-
-
-def running(pid):
-    """Alive and not a zombie (a zombie has exited; only its parent has not collected its status yet)."""
-    try:
-        with open(f"/proc/{pid}/stat") as file:
-            return file.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
-def wait_until(condition, seconds):
-    deadline = time.monotonic() + seconds
-    while not condition() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    return condition()
 
 
 def test_killing_the_parent_of_a_jobs_run_ends_its_workers(tmp_path):

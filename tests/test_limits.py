@@ -25,7 +25,7 @@ import raster
 from raster import Camera, Light, Material, Mesh, Renderer, Scene, primitives
 from raster.pipeline.clip import GUARD_PIXELS
 from raster.pipeline.framebuffer import render_bytes
-from test_hard_geometry import grid_mesh
+from scenes import grid_mesh
 
 HERE = Path(__file__).parent
 

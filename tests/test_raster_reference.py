@@ -1,6 +1,6 @@
 """The engine against the reference rasterizer on random and structured scenes.
 
-compare_to_reference (conftest.py) requires identical coverage and object ids
+compare_to_reference (compare.py) requires identical coverage and object ids
 pixel for pixel, colours within 1/255 and close depth and normals wherever
 both drew the same object.
 """
@@ -14,19 +14,16 @@ import raster
 import reference
 from raster import primitives
 from raster.pipeline.kernels import MODELS as MODEL_IDS, SHADINGS
+from scenes import perspective_camera, pixel_camera
 
 # Image sizes that are not multiples of the 64 px tile, one spanning several tiles
 SIZES = [(97, 75), (160, 130)]
 MODELS = tuple(MODEL_IDS)
 # Triangle soups stay within this distance of the origin, so that with the
-# cameras below (eye 4 from the origin, near 0.5, far 20) nothing is clipped
-# by near or far and the comparison can be exact.
+# cameras below and scenes.perspective_camera (eye 4 from the origin, near 0.5,
+# far 20) nothing is clipped by near or far and the comparison can be exact.
 SOUP_RADIUS = 2.2
 MAX_SCALE = 1.3
-
-
-def perspective_camera():
-    return raster.Camera.perspective(50.0, 0.5, 20.0, eye=(0.3, 0.4, 4.0), target=(0, 0, 0), up=(0, 1, 0))
 
 
 def orthographic_camera():
@@ -226,11 +223,6 @@ def test_clipped_scene_matches_reference_away_from_clipped_edges(assert_matches_
     ref = reference.render(scene, width, height)
     assert ref.clipped.mean() > 0.2, "the scene should exercise near/far clipping"
     assert_matches_reference(raster.Renderer(width, height).render(scene, normals=True), ref)
-
-
-def pixel_camera(width, height):
-    """Orthographic camera mapping world (x, y) to screen (x, height - y): world units are pixels."""
-    return raster.Camera.orthographic(0, width, 0, height, -10, 10, eye=(0, 0, 0), target=(0, 0, -1), up=(0, 1, 0))
 
 
 @pytest.mark.parametrize("seed", range(3))

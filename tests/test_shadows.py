@@ -106,10 +106,11 @@ def test_a_floor_with_nothing_above_it_is_lit_everywhere(light):
     assert np.abs(on.color.astype(int) - off.color.astype(int)).max() <= 1
 
 
+@pytest.mark.slow  # ray casting each pixel against the scene's 1,364 triangles: 4-6 s each
 @pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
 @pytest.mark.parametrize("light", [(0.5, 1.0, -0.3, 0.0), (0.4, 3.2, 0.3, 1.0)])
-def test_shadow_mapping_agrees_with_ray_casting(shading, light):
-    scene = floor_scene(light, shading=shading, subdivisions=3)
+def test_shadow_mapping_agrees_with_ray_casting(shading, light, subdivisions=3):
+    scene = floor_scene(light, shading=shading, subdivisions=subdivisions)
     transform = np.eye(4)
     transform[:3, 3] = (1.2, 0.45, 0.9)
     scene.add(primitives.box(size=(0.6, 0.9, 0.6)), Material(ambient=(0, 0, 0), diffuse=(0.2, 0.5, 0.9),
@@ -129,6 +130,11 @@ def test_shadow_mapping_agrees_with_ray_casting(shading, light):
     assert sure.sum() > 5000 and blocked[sure].sum() > 200
     assert (shadowed == blocked)[compared].mean() > 0.99
     assert np.array_equal(shadowed[sure], blocked[sure]), f"{(shadowed != blocked)[sure].sum()} pixels disagree"
+
+
+def test_shadow_mapping_of_a_coarse_sphere_under_a_point_light_agrees_with_ray_casting():
+    """The fast loop's twin of the test above: one light (six maps) and kernel, the sphere subdivided once."""
+    test_shadow_mapping_agrees_with_ray_casting("phong", (0.4, 3.2, 0.3, 1.0), subdivisions=1)
 
 
 def test_a_shadow_starts_where_its_caster_meets_the_floor():

@@ -20,6 +20,7 @@ import raster
 import reference
 from raster import Material, Mesh, RasterTypeError, Texture, TextureError
 from raster.model.texture import MAX_TEXTURE_SIZE
+from scenes import perspective_camera
 
 A, B, C, D = (np.array(c, dtype=np.float64) for c in ((1, 0, 0, 1), (0, 1, 0, 1), (0, 0, 1, 1), (1, 1, 1, 1)))
 # 2 x 2, row 0 at the top: A B over C D. In texture space C D is the row at v = 0.
@@ -363,8 +364,7 @@ def test_gouraud_applies_vertex_colours_at_the_vertices_and_the_texel_at_the_pix
 def random_textured_scene(seed):
     """A soup of textured, vertex-coloured triangles in the lit and unlit kernels, for the engine comparison."""
     rng = np.random.default_rng(seed)
-    camera = raster.Camera.perspective(50.0, 0.5, 20.0, eye=(0.3, 0.4, 4.0), target=(0, 0, 0))
-    scene = raster.Scene(camera=camera, lights=[raster.Light(position=(1, 2, 3, 0), ambient=(0.2, 0.2, 0.2),
+    scene = raster.Scene(camera=perspective_camera(), lights=[raster.Light(position=(1, 2, 3, 0), ambient=(0.2, 0.2, 0.2),
                                                              specular=(0.5, 0.5, 0.5))])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

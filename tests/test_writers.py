@@ -16,12 +16,14 @@ import numpy as np
 import pytest
 
 import raster
+from commands import run
+from compare import assert_same_tree, leftovers
 from raster.io import output
-from test_cli import SCENE, leftovers, run, scene_file
+from scenes import BALL, GALLERY, dataset_spec, scene_file
 
 # The test scene at 320x240: its PNG, JPEG, GIF, MP4 and AOVs are each more than a few KiB, so that a disk
 # with 4 KiB free takes part of them (the case that left a truncated file under the final name).
-BIG_SCENE = SCENE.replace("width = 48", "width = 320").replace("height = 40", "height = 240")
+BIG_SCENE = BALL.replace("width = 48", "width = 320").replace("height = 40", "height = 240")
 TMPFS_BYTES = 2 * 1024 * 1024
 
 
@@ -126,7 +128,7 @@ def test_a_full_disk_fails_the_input_leaves_nothing_and_the_rerun_renders_it(tmp
 
 
 def test_frame_save_on_a_full_disk_raises_naming_the_file_and_leaves_nothing(small_disk):
-    frame = raster.render(raster.load_scene(pathlib.Path(__file__).parent.parent / "scenes" / "shaded_sphere2.toml")
+    frame = raster.render(raster.load_scene(GALLERY / "shaded_sphere2.toml")
                           .scene, 320, 240)
     small_disk.fill(0)
     for name in ("a.png", "a.jpg", "a.bmp"):
@@ -167,9 +169,7 @@ def test_the_dataset_index_on_a_full_disk_is_not_left_truncated(small_disk):
 @pytest.mark.parametrize("free", [0, 64 * 1024], ids=["full", "64KiB-free"])
 def test_a_dataset_on_a_full_disk_fails_in_one_line_each_leaves_whole_files_and_the_rerun_completes(
         tmp_path, small_disk, free):
-    from test_dataset import assert_same_tree, bad_spec
-
-    spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\naov = ['depth', 'normal', 'id']\n"
+    spec = dataset_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\naov = ['depth', 'normal', 'id']\n"
                               "width = 96\nheight = 64\n[views]\ncount = 6\n")
     reference = tmp_path / "reference"
     assert raster_process("dataset", spec, "-o", reference, "--single-process", "--quiet").returncode == 0
@@ -257,7 +257,7 @@ def test_info_into_head_prints_the_first_line_and_stops_quietly(tmp_path):
 
 @pytest.mark.parametrize("name", ["x.txt", "x", "x.tif", "x.gif", "x.mp4"])
 def test_frame_save_of_an_unsupported_suffix_names_the_supported_ones(tmp_path, name):
-    frame = raster.render(raster.load_scene(pathlib.Path(__file__).parent.parent / "scenes" / "shaded_sphere2.toml")
+    frame = raster.render(raster.load_scene(GALLERY / "shaded_sphere2.toml")
                           .scene, 16, 16)
     with pytest.raises(raster.RasterError, match=r"expected one of \.png, \.jpg, \.jpeg, \.bmp") as caught:
         frame.save(tmp_path / name)
@@ -266,7 +266,7 @@ def test_frame_save_of_an_unsupported_suffix_names_the_supported_ones(tmp_path, 
 
 
 def test_frame_save_writes_each_supported_suffix_whole(tmp_path):
-    frame = raster.render(raster.load_scene(pathlib.Path(__file__).parent.parent / "scenes" / "shaded_sphere2.toml")
+    frame = raster.render(raster.load_scene(GALLERY / "shaded_sphere2.toml")
                           .scene, 40, 30)
     for suffix in raster.image.SAVE_SUFFIXES:
         frame.save(tmp_path / f"a{suffix}")
