@@ -7,6 +7,8 @@
   grid_mesh(n)                the square [-1, 1]^2 as 2 n^2 triangles on shared vertices
   BALL, scene_file(...)       the command line's test scene (a faceted sphere, 48 x 40) as a TOML file
   write_box_obj, dataset_spec a turned box as OBJ + MTL, and a `raster dataset` spec over it
+  every_kernel_scene()        each kernel and reflection model, textured and vertex-coloured objects, both
+                              light kinds with shadows: what conftest's warm-up renders
 
 Each function returns a new object (raster's Scene, Camera, Mesh) or the path of the file it wrote; none
 renders. Images drawn from them are compared against independent expectations in the tests, never
@@ -20,6 +22,7 @@ import numpy as np
 import trimesh
 
 import raster
+from raster.pipeline.kernels import MODELS, MODULATED_KERNELS, SHADINGS
 
 REPOSITORY = pathlib.Path(__file__).resolve().parent.parent
 GALLERY = REPOSITORY / "scenes"
@@ -60,6 +63,29 @@ def shaded_sphere(normals="true", shading="phong", width=1, height=1, model="bli
     fields = dict(ambient=(1, 0, 1), diffuse=(1, 0.8, 0), specular=(1, 1, 1), shininess=20.0) | material
     scene.add(mesh or raster.primitives.tetra_sphere(3, normals=normals),
               raster.Material(shading=shading, model=model, **fields))
+    return scene
+
+
+def every_kernel_scene():
+    """Each shading kernel in each reflection model, the modulated kernels on a textured, vertex-coloured
+    quad, under a directional and a point light that both cast shadows (small maps): small, so that
+    rendering it costs little beyond loading (or compiling) the kernels."""
+    lights = [raster.Light(position=(1, 2, 3, 0), ambient=(0.2, 0.2, 0.2), specular=(0.5, 0.5, 0.5), shadows=True,
+                           shadow_resolution=64),
+              raster.Light(position=(-2, 1, 2, 1), attenuation=(1, 0.1, 0.0), shadows=True, shadow_resolution=64)]
+    scene = raster.Scene(camera=raster.Camera.perspective(40.0, 0.5, 20.0, eye=(0, 0, 6), target=(0, 0, 0)),
+                         lights=lights)
+    sphere = raster.primitives.icosphere(0)
+    for i, shading in enumerate(SHADINGS):
+        for j, model in enumerate(MODELS):
+            transform = np.diag([0.4, 0.4, 0.4, 1.0])
+            transform[:3, 3] = (i - 2.5, j - 0.5, 0.0)
+            scene.add(sphere, raster.Material(shading=shading, model=model), transform)
+    quad = raster.Mesh([[-3, -2, -1], [3, -2, -1], [3, 2, -1], [-3, 2, -1]], [[0, 1, 2], [0, 2, 3]],
+                       uv=[[0, 0], [1, 0], [1, 1], [0, 1]], colors=np.full((4, 3), 0.8))
+    texture = raster.Texture(np.full((4, 4, 3), 200, np.uint8), filter="trilinear")
+    for shading in MODULATED_KERNELS:
+        scene.add(quad, raster.Material(shading=shading, diffuse_texture=texture))
     return scene
 
 
