@@ -374,6 +374,7 @@ def test_an_interrupted_animation_leaves_no_file(tmp_path, capsys, monkeypatch):
     assert status == 130 and list((tmp_path / "out").iterdir()) == []
 
 
+@pytest.mark.slow  # a raster process, and its workers, interrupted
 @pytest.mark.parametrize("jobs, signum", [(1, signal.SIGTERM), (2, signal.SIGTERM), (2, signal.SIGINT)],
                          ids=["sigterm", "sigterm-jobs", "ctrl-c-jobs"])
 def test_an_interrupted_process_stops_cleanly(tmp_path, jobs, signum):
@@ -403,6 +404,7 @@ def test_an_interrupted_process_stops_cleanly(tmp_path, jobs, signum):
 
 # ---------------------------------------------------------------- worker processes
 
+@pytest.mark.slow  # two worker processes
 def test_jobs_render_in_worker_processes_with_the_cores_split(tmp_path, capsys):
     scenes = [scene_file(tmp_path, name) for name in ("a", "b", "c")]
     broken = scene_file(tmp_path, "broken", "[camera]\nfovy = 500\n")
@@ -418,6 +420,7 @@ def test_jobs_render_in_worker_processes_with_the_cores_split(tmp_path, capsys):
     assert leftovers(tmp_path) == []
 
 
+@pytest.mark.slow  # a raster process and its two workers
 def test_a_users_numba_num_threads_caps_each_worker(tmp_path):
     # Each worker takes its share of the cores with numba.set_num_threads, never more threads than Numba
     # launched: with NUMBA_NUM_THREADS=1 set by the user, eight cores split two ways still give 1 each.
@@ -562,6 +565,7 @@ def test_quiet_prints_nothing_when_all_is_well(tmp_path, capsys):
 
 # ---------------------------------------------------------------- real processes
 
+@pytest.mark.slow  # two raster processes
 def test_user_errors_are_one_line_without_traceback_unless_debug(tmp_path):
     broken = scene_file(tmp_path, "broken", "[render]\nwidth = \n")
     command = [sys.executable, "-m", "raster", "render", str(broken), "-o", str(tmp_path / "{name}.png")]
@@ -573,6 +577,7 @@ def test_user_errors_are_one_line_without_traceback_unless_debug(tmp_path):
     assert list(tmp_path.glob("*.png")) == []
 
 
+@pytest.mark.slow  # two raster processes
 @pytest.mark.skipif(shutil.which("raster") is None, reason="the package is not installed (pip install -e .)")
 def test_the_console_script(tmp_path):
     result = subprocess.run(["raster", "render", str(scene_file(tmp_path)), "--quiet", "-o",

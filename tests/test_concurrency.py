@@ -11,6 +11,10 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
+
+pytestmark = pytest.mark.slow  # each case in a Python process of its own (see above)
+
 SCENE = """
 import numpy as np, raster
 

@@ -313,6 +313,7 @@ def test_killing_the_client_ends_its_local_cluster_and_the_rerun_completes(long_
 
 # ---------------------------------------------------------------- resuming, the tasks on their own
 
+@pytest.mark.slow  # 24 views rendered four times over: 3-4 s
 def test_a_rerun_skips_complete_views_redoes_missing_files_and_a_changed_spec(corpus, tmp_path):
     spec, reference = corpus
     out = tmp_path / "out"
@@ -474,6 +475,7 @@ def test_each_kind_of_bad_value_is_named(tmp_path, text, error):
     assert any(error in line for line in caught.value.errors), caught.value.errors
 
 
+@pytest.mark.slow  # a Dask client waits out its 2 s timeout, twice
 def test_a_scheduler_that_does_not_answer_is_a_clear_error_within_the_timeout(tmp_path, capsys):
     spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = 1\n")
     silent = socket.socket()
@@ -498,6 +500,7 @@ def test_a_scheduler_that_does_not_answer_is_a_clear_error_within_the_timeout(tm
     assert not list((tmp_path / "out").glob("*/*.png"))
 
 
+@pytest.mark.slow  # two raster dataset processes
 def test_without_dask_the_command_says_which_extra_to_install(tmp_path):
     spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = 1\n")
     program = ("import sys; sys.modules['distributed'] = None; from raster.cli import main; "

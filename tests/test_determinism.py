@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import raster
 
@@ -50,6 +51,7 @@ np.savez(sys.argv[1], color=frame.color, depth=frame.depth, object_id=frame.obje
 """
 
 
+@pytest.mark.slow  # two Python processes (NUMBA_NUM_THREADS is read at start)
 def test_images_identical_for_one_and_two_threads(tmp_path):
     package_parent = str(Path(raster.__file__).resolve().parent.parent)
     results = {}

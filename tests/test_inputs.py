@@ -129,6 +129,7 @@ def outcomes(special):
     return {line[0]: line[1:] for line in map(json.loads, done.splitlines())}
 
 
+@pytest.mark.slow  # one child process runs the cases, so that a hang cannot stop the suite
 @pytest.mark.parametrize("name", CASES)
 def test_special_files_are_refused_without_hanging(special, outcomes, name):
     _, kind, message = CASES[name]

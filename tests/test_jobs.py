@@ -15,7 +15,8 @@ from compare import leftovers
 from raster.cli import jobs
 from scenes import scene_file
 
-pytestmark = pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads processes from /proc (Linux)")
+pytestmark = [pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads processes from /proc (Linux)"),
+              pytest.mark.slow]  # each test starts raster and its worker processes, and kills some
 
 
 def test_killing_the_parent_of_a_jobs_run_ends_its_workers(tmp_path):

@@ -104,6 +104,7 @@ print(numba.config.NUMBA_NUM_THREADS, test_limits.digest(frame))
 """
 
 
+@pytest.mark.slow  # two Python processes (NUMBA_NUM_THREADS is read at start)
 def test_a_frame_is_identical_across_numba_num_threads():
     expected = digest(Renderer(*SIZE).render(busy_scene(), normals=True))
     for threads in ("1", "3"):
@@ -144,6 +145,7 @@ def bin_entries_bound(screen, faces, width, height):
     return int(np.prod(tiles, axis=1)[visible].sum())
 
 
+@pytest.mark.slow  # 1920 x 1080, a million triangles, its peak memory traced: 3-5 s
 def test_peak_memory_of_a_large_render_stays_under_the_formula():
     """1920 x 1080, a mesh of a million triangles on half a million vertices (about 320 MB)."""
     width, height = 1920, 1080
@@ -199,6 +201,7 @@ def test_peak_memory_of_a_clipped_render_with_normals_stays_under_the_formula():
     assert 0.8 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
 
 
+@pytest.mark.slow  # its peak memory traced over many objects and lights: 2-3 s
 def test_many_objects_and_lights_stay_under_the_formula():
     width = height = 400
     camera = Camera.orthographic(0, width, 0, height, 0.5, 100.0, eye=(0, 0, 50), target=(0, 0, 0))

@@ -129,6 +129,7 @@ def test_the_command_line_shows_the_notice_once_unless_quiet(tmp_path, capsys, m
         assert err.count("raster: compiling") == (0 if quiet else 1), err
 
 
+@pytest.mark.slow  # two worker processes
 @pytest.mark.skipif(bool(os.environ.get("NUMBA_CACHE_DIR")), reason="NUMBA_CACHE_DIR chooses the folder")
 def test_worker_processes_that_compile_show_the_notice_once(tmp_path, capsys, monkeypatch):
     # The workers find this process's cache less one small kernel, so each compiles it; the parent says it once.

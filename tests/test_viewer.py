@@ -350,6 +350,7 @@ def test_a_page_that_falls_behind_gets_only_the_newest_frame(server):
 
 # ---------------------------------------------------------------- saving
 
+@pytest.mark.slow  # raster render in a process of its own
 def test_save_scene_is_a_scene_file_raster_render_draws_to_the_same_pixels(server, tmp_path):
     async def scenario():
         async with Tab(server.url) as tab:
@@ -407,6 +408,7 @@ def test_a_mesh_file_opens_framed_and_can_switch_to_face_normals(tmp_path):
     assert rows[-1] - rows[0] > HEIGHT / 3
 
 
+@pytest.mark.slow  # a server drawing shadow maps frame after frame: 2-3 s
 def test_a_lights_shadows_switch_off_and_on_and_are_saved(tmp_path):
     shadows_scene = ROOT / "scenes" / "shadows.toml"
     with ServerThread(open_input(str(shadows_scene)), refine_delay=0.03) as running:
@@ -439,6 +441,7 @@ def _start(*arguments):
     return process
 
 
+@pytest.mark.slow  # raster view in a process of its own
 def test_raster_view_prints_a_loopback_url_with_a_token_and_stops_on_ctrl_c():
     process = _start("sphere", "--no-browser", "--port", "0")
     try:
@@ -463,6 +466,7 @@ def test_raster_view_prints_a_loopback_url_with_a_token_and_stops_on_ctrl_c():
     assert "stopping" in out and "Traceback" not in err
 
 
+@pytest.mark.slow  # raster view in processes of their own
 def test_raster_view_warns_before_listening_beyond_loopback_and_reports_bad_input():
     # 192.0.2.1 (TEST-NET-1) is no address of this machine: the warning comes, then binding fails, no traffic.
     result = subprocess.run([sys.executable, "-m", "raster", "view", "sphere", "--no-browser", "--host", "192.0.2.1"],

@@ -17,8 +17,9 @@ from chromium import available, canvas_pixels, chromium, wait_for
 from raster.viewer.inputs import open_input
 from raster.viewer.server import ServerThread
 
-pytestmark = pytest.mark.skipif(not available(), reason="Debian's chromium and chromium-driver are not installed "
-                                                        "(apt-get install -y chromium chromium-driver)")
+pytestmark = [pytest.mark.skipif(not available(), reason="Debian's chromium and chromium-driver are not installed "
+                                                         "(apt-get install -y chromium chromium-driver)"),
+              pytest.mark.slow]  # a Chromium process, driven by chromedriver (another)
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SPHERE1 = ROOT / "scenes" / "shaded_sphere1.toml"  # true normals, Gouraud

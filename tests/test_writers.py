@@ -97,6 +97,7 @@ def check_whole(path, frames):
         assert iio.imread(path).shape[:2] == (240, 320)
 
 
+@pytest.mark.slow  # full disk: a tmpfs mounted and filled (root only); two raster processes each
 @pytest.mark.parametrize("free", [0, 4096], ids=["full", "4KiB-free"])
 @pytest.mark.parametrize("kind", list(KINDS))
 def test_a_full_disk_fails_the_input_leaves_nothing_and_the_rerun_renders_it(tmp_path, small_disk, kind, free):
@@ -127,6 +128,7 @@ def test_a_full_disk_fails_the_input_leaves_nothing_and_the_rerun_renders_it(tmp
         check_whole(small_disk.path / name, frames)
 
 
+@pytest.mark.slow  # full disk: a tmpfs mounted and filled (root only)
 def test_frame_save_on_a_full_disk_raises_naming_the_file_and_leaves_nothing(small_disk):
     frame = raster.render(raster.load_scene(GALLERY / "shaded_sphere2.toml")
                           .scene, 320, 240)
@@ -139,6 +141,7 @@ def test_frame_save_on_a_full_disk_raises_naming_the_file_and_leaves_nothing(sma
         assert sorted(p.name for p in small_disk.path.iterdir()) == ["filler"]
 
 
+@pytest.mark.slow  # full disk: a tmpfs mounted and filled (root only)
 def test_every_writer_on_a_full_disk_raises_naming_its_file(small_disk):
     small_disk.fill(0)
     pixels = np.random.default_rng(0).integers(0, 255, (64, 64, 3), dtype=np.uint8)
@@ -153,6 +156,7 @@ def test_every_writer_on_a_full_disk_raises_naming_its_file(small_disk):
     assert sorted(p.name for p in small_disk.path.iterdir()) == ["filler"]
 
 
+@pytest.mark.slow  # full disk: a tmpfs mounted and filled (root only)
 def test_the_dataset_index_on_a_full_disk_is_not_left_truncated(small_disk):
     from raster.dataset.index import write_index
 
@@ -166,6 +170,7 @@ def test_the_dataset_index_on_a_full_disk_is_not_left_truncated(small_disk):
     assert sorted(p.name for p in small_disk.path.iterdir()) == ["filler"]
 
 
+@pytest.mark.slow  # full disk: a tmpfs mounted and filled (root only); three raster dataset processes
 @pytest.mark.parametrize("free", [0, 64 * 1024], ids=["full", "64KiB-free"])
 def test_a_dataset_on_a_full_disk_fails_in_one_line_each_leaves_whole_files_and_the_rerun_completes(
         tmp_path, small_disk, free):
@@ -219,6 +224,7 @@ def test_an_ffmpeg_failure_is_an_error_naming_the_file_never_output_on_the_termi
 
 # ---------------------------------------------------------------- /dev/full and closed pipes
 
+@pytest.mark.slow  # a raster process each (about 1 s)
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full here")
 @pytest.mark.parametrize("argv", [["info", "SCENE"], ["--version"], ["render", "--help"], ["info", "--help"]],
                          ids=["info", "version", "help", "info-help"])
@@ -231,6 +237,7 @@ def test_standard_output_on_a_full_device_is_one_line_and_status_1(tmp_path, arg
     assert message_lines(result.stderr) == ["raster: cannot write to standard output: No space left on device"]
 
 
+@pytest.mark.slow  # a raster process each (about 1 s)
 @pytest.mark.parametrize("argv", [["info", "SCENES"], ["--version"], ["render", "--help"]],
                          ids=["info", "version", "help"])
 def test_a_closed_pipe_ends_the_command_quietly_with_status_141(tmp_path, argv):
@@ -243,6 +250,7 @@ def test_a_closed_pipe_ends_the_command_quietly_with_status_141(tmp_path, argv):
     assert result.returncode == 141 and message_lines(result.stderr) == [], result.stderr
 
 
+@pytest.mark.slow  # a raster process behind a shell pipe
 def test_info_into_head_prints_the_first_line_and_stops_quietly(tmp_path):
     scenes = [str(scene_file(tmp_path, f"s{k}")) for k in range(40)]
     shell = subprocess.run(f"{sys.executable} -m raster info {' '.join(scenes)} | head -1; "
@@ -329,6 +337,7 @@ def test_a_rerun_removes_the_temporaries_a_killed_run_left_and_only_those(tmp_pa
         live.wait()
 
 
+@pytest.mark.slow  # two raster processes, one killed
 def test_a_killed_write_leaves_only_a_temporary_the_rerun_removes(tmp_path):
     # A process killed with SIGKILL halfway through a file: nothing under the final name, and the rerun
     # removes its temporary and writes the file.
