@@ -209,6 +209,7 @@ def assert_untextured_and_unmipmapped_agree(color, ours, scene):
     assert diff[inside].max() <= TEXTURED_EXACT, f"{np.argwhere(inside & (diff > TEXTURED_EXACT))[:5]}"
 
 
+@pytest.mark.slow  # three scenes with their stages, by raster and every installed peer: 5-8 s
 def test_compare_command(tmp_path, capsys):
     path = tmp_path / "results.json"
     assert main(["--small", "--scenes", "sphere,many,textured_srgb", "--rounds", "1", "--stages",
@@ -407,6 +408,7 @@ def test_compare_command_without_peer(tmp_path):
     assert row["peers"] == {} and row["ours_ms"] > 0
 
 
+@pytest.mark.slow  # matplotlib's import and three figures: 2-3 s
 def test_plot(tmp_path):
     pytest.importorskip("matplotlib")
     points = [{"triangles": n, "width": 64 * n, "height": 64, "ours_ms": 1.0 * n,
@@ -436,6 +438,7 @@ def test_back_to_back_draws_each_its_frames_in_a_row_every_round():
     assert calls == ["a"] * frames + ["b"] * frames + ["b"] * frames + ["a"] * frames
 
 
+@pytest.mark.slow  # two rounds of the shadows scene and its twin, by every peer: 2-3 s
 def test_compare_command_times_shadows_beside_the_scene_without(tmp_path, capsys):
     path = tmp_path / "results.json"
     assert main(["--small", "--scenes", "shadows", "--rounds", "2", "--json", str(path)]) == 0

@@ -58,10 +58,10 @@ def test_multisampled_frames_match_the_reference_sample_for_sample(samples, widt
         assert len(np.unique(frame.alpha)) > 2, "no edge pixel: the comparison would prove little"
 
 
-@pytest.mark.parametrize("samples", [1, 4, 16])
-def test_multisampled_frames_at_a_quarter_of_the_pixels_match_the_reference(samples):
-    """The fast loop's twin of the test above."""
-    test_multisampled_frames_match_the_reference_sample_for_sample(samples, WIDTH // 2, HEIGHT // 2)
+def test_a_frame_at_a_quarter_of_the_pixels_matches_the_reference_sample_for_sample():
+    """The fast loop's twin of the test above, one sample a pixel (the reference costs 2-3 s at 4 samples
+    even at this size: the fast loop checks multisampling by its properties below)."""
+    test_multisampled_frames_match_the_reference_sample_for_sample(1, WIDTH // 2, HEIGHT // 2)
 
 
 @pytest.mark.parametrize("samples", [4, 16])
@@ -155,11 +155,6 @@ def test_alpha_output_matches_the_reference(width=WIDTH, height=HEIGHT):
     assert_colours_match(frame, ref)
 
 
-def test_alpha_output_at_a_quarter_of_the_pixels_matches_the_reference():
-    """The fast loop's twin of the test above."""
-    test_alpha_output_matches_the_reference(WIDTH // 2, HEIGHT // 2)
-
-
 def test_srgb_encodes_the_output():
     scene = Scene(camera=Camera.orthographic(-1, 1, -1, 1, -1, 1, eye=(0, 0, 0), target=(0, 0, -1)))
     quad = Mesh([[-2, -2, 0], [2, -2, 0], [2, 2, 0], [-2, 2, 0]], [[0, 1, 2], [0, 2, 3]])
@@ -198,10 +193,9 @@ def test_srgb_frames_match_the_reference(samples, width=WIDTH, height=HEIGHT):
     assert_colours_match(frame, reference.render_samples(scene, width, height, samples, color_space="srgb"))
 
 
-@pytest.mark.parametrize("samples", [1, 4])
-def test_srgb_frames_at_a_quarter_of_the_pixels_match_the_reference(samples):
-    """The fast loop's twin of the test above."""
-    test_srgb_frames_match_the_reference(samples, WIDTH // 2, HEIGHT // 2)
+def test_srgb_frame_at_a_quarter_of_the_pixels_matches_the_reference():
+    """The fast loop's twin of the test above, one sample a pixel."""
+    test_srgb_frames_match_the_reference(1, WIDTH // 2, HEIGHT // 2)
 
 
 @pytest.mark.parametrize("arguments, error, pattern", [

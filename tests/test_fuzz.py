@@ -62,6 +62,7 @@ import os
 import pickle
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -199,6 +200,7 @@ def needs_near_far_clipping(scene, width, height):
     return False
 
 
+@pytest.mark.slow  # FUZZ_EXAMPLES scenes and their references: 2-3 s
 @FUZZ
 @given(scene=scenes(), size=sizes)
 def test_random_scenes_match_the_reference(scene, size):
@@ -213,6 +215,7 @@ def test_random_scenes_match_the_reference(scene, size):
         assert (frame.object_id == -1).all()
 
 
+@pytest.mark.slow  # FUZZ_EXAMPLES scenes drawn: 2-3 s
 @FUZZ
 @given(scene=scenes(), size=sizes)
 def test_depth_and_colours_stay_in_range(scene, size):
@@ -263,6 +266,7 @@ def closed_fans(draw):
     return positions, np.column_stack([np.zeros(count, dtype=int), 1 + k, 1 + (k + 1) % count])
 
 
+@pytest.mark.slow  # FUZZ_EXAMPLES fans drawn: 2-3 s
 @FUZZ
 @given(fan=closed_fans(), camera=cameras(), size=sizes)
 def test_a_closed_fan_draws_each_pixel_at_most_once(fan, camera, size):
@@ -446,6 +450,7 @@ def targets(kind, scene, renderer):
 COPIES = (copy.deepcopy, lambda value: pickle.loads(pickle.dumps(value)))
 
 
+@pytest.mark.slow  # FUZZ_EXAMPLES scenes drawn twice and more: 2-3 s
 @FUZZ
 @given(scene=scenes(), size=sizes, changes=assignments(), how=st.sampled_from(COPIES))
 def test_attributes_set_later_are_checked_atomically_and_copies_draw_the_same(scene, size, changes, how):

@@ -300,6 +300,7 @@ def test_inconsistently_wound_meshes_are_drawn_as_given():
 
 # ---- many objects, huge meshes ----
 
+@pytest.mark.slow  # 10,000 objects packed and drawn: about 2 s
 def test_ten_thousand_objects_of_one_triangle():
     """A 100 x 100 grid of one-triangle objects, each in its own 4 x 4 px cell, at a depth of its own."""
     width = height = 400

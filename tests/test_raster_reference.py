@@ -178,8 +178,15 @@ def structured_scene(camera, shading, model, double_sided=False, plane_tilt=80):
     return scene
 
 
-@pytest.mark.parametrize("model", MODELS)
-@pytest.mark.parametrize("shading", SHADINGS)
+def each_kernel_once(shading, model):
+    """(shading, model) as a parameter, marked slow but for each kernel in the first model and the phong
+    kernel in every model: the fast loop draws each kernel and each model once (they share lighting.py's
+    light_terms), CI every pair."""
+    fast = model == MODELS[0] or shading == "phong"
+    return pytest.param(shading, model, marks=[] if fast else [pytest.mark.slow])
+
+
+@pytest.mark.parametrize("shading, model", [each_kernel_once(s, m) for s in SHADINGS for m in MODELS])
 def test_structured_scene_matches_reference(shading, model, assert_matches_reference):
     width, height = SIZES[1]
     scene = structured_scene(perspective_camera(), shading, model)
@@ -187,7 +194,9 @@ def test_structured_scene_matches_reference(shading, model, assert_matches_refer
     assert_matches_reference(frame, reference.render(scene, width, height))
 
 
-@pytest.mark.parametrize("shading", ("flat", "gouraud", "phong", "normals"))
+# the fast loop: a face-lit and a pixel-lit kernel (1-1.5 s each)
+@pytest.mark.parametrize("shading", ("flat", pytest.param("gouraud", marks=pytest.mark.slow), "phong",
+                                     pytest.param("normals", marks=pytest.mark.slow)))
 def test_double_sided_structured_scene_matches_reference(shading, assert_matches_reference):
     """Orthographic, double-sided, the plane turned away: its back faces show, lit with flipped normals."""
     width, height = SIZES[0]

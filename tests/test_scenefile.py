@@ -437,6 +437,7 @@ PLACES = {  # a TOML template with {key} = {value} where the value goes
 }
 
 
+@pytest.mark.slow  # 300 scene files written and loaded: 2-3 s
 @given(st.sampled_from([(template, key) for template, keys in PLACES.items() for key in keys]),
        st.sampled_from(VALUES))
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -472,8 +473,10 @@ def test_an_integer_python_cannot_convert_is_an_error_of_the_file(tmp_path):
      "must be at most"),
     ('mesh = { primitive = "plane", divisions = [100000, 100000] }', "objects[0].mesh.divisions",
      "make 20,000,000,000 faces; at most 195,225,786 are supported"),
-    ('mesh = { primitive = "torus", major_segments = 100000, minor_segments = 100000 }', "objects[0].mesh",
-     "make 20,000,000,000 faces"),
+    # slow: to find the argument at fault the loader builds the torus with each alone, 100000 x 24 and 48 x
+    # 100000 quads (load_scene's call): 7-12 s
+    pytest.param('mesh = { primitive = "torus", major_segments = 100000, minor_segments = 100000 }',
+                 "objects[0].mesh", "make 20,000,000,000 faces", marks=pytest.mark.slow),
     ('mesh = { primitive = "uv_sphere", rings = -9223372036854775808 }', "objects[0].mesh.rings",
      "must be a positive integer"),
 ])
