@@ -2,7 +2,8 @@
 
 `load_scene(path)` returns a `LoadedScene`, which unpacks as (scene, width, height) and also holds
 the render settings of [render] (samples, color_space, alpha; `loaded.renderer()` makes a Renderer
-with them).
+with them) and, in `origins`, the index of the [[objects]] entry each of scene.objects was made from
+(an asset's parts all come from one entry).
 The file mirrors the library API one to one, and every key left out takes the
 API's default (the defaults are not repeated here: only the keys written are
 passed on):
@@ -83,11 +84,23 @@ MAX_ERRORS = 20  # reported from one file; a file with more is likely not a scen
 
 class LoadedScene(tuple):
     """What a scene file describes: the Scene, the size to render it at, and how ([render]'s samples,
-    color_space and alpha: Renderer's arguments). It unpacks as (scene, width, height)."""
+    color_space and alpha: Renderer's arguments). It unpacks as (scene, width, height).
 
-    def __new__(cls, scene, width, height, samples=1, color_space="linear", alpha=False):
+    Attributes
+    ----------
+    scene : Scene
+        The scene.
+    width, height : int
+        ``[render]``'s size (512 x 512 unless given).
+    samples, color_space, alpha
+        ``[render]``'s Renderer settings.
+    """
+
+    def __new__(cls, scene, width, height, samples=1, color_space="linear", alpha=False, origins=None):
         loaded = super().__new__(cls, (scene, width, height))
         loaded.samples, loaded.color_space, loaded.alpha = samples, color_space, alpha
+        # for each of scene.objects, the index of the [[objects]] entry it came from
+        loaded.origins = tuple(range(len(scene.objects))) if origins is None else tuple(origins)
         return loaded
 
     scene = property(lambda self: self[0])
@@ -95,7 +108,18 @@ class LoadedScene(tuple):
     height = property(lambda self: self[2])
 
     def renderer(self, width=None, height=None):
-        """A Renderer for the scene as the file asks (its size unless given)."""
+        """A Renderer for the scene as the file asks (its size unless given).
+
+        Parameters
+        ----------
+        width, height : int, optional
+            Another size to render at.
+
+        Returns
+        -------
+        Renderer
+            With the file's samples, color_space and alpha.
+        """
         return Renderer(width or self.width, height or self.height, samples=self.samples,
                         color_space=self.color_space, alpha=self.alpha)
 
@@ -124,6 +148,7 @@ class _Loader:
         self.folder = os.path.dirname(self.path)
         self.meshes = {}  # one Mesh per distinct mesh spec, so objects drawing it share its packed arrays
         self.errors = []
+        self.origins = []  # the [[objects]] index of each object added to the scene
 
     def note(self, key, reason):
         """Record an error at `key` (a key path, or None for the whole file) and go on checking."""
@@ -256,10 +281,12 @@ class _Loader:
         with self.part():
             for i, spec in enumerate(self.tables("objects", document.get("objects", []), "objects")):
                 with self.part():
+                    added = len(scene.objects)
                     self.add_object(scene, f"objects[{i}]", spec)
+                    self.origins += [i] * (len(scene.objects) - added)
         if self.errors:
             raise self.error()
-        return LoadedScene(scene, width, height, **options)
+        return LoadedScene(scene, width, height, **options, origins=self.origins)
 
     def camera(self, spec, width, height):
         if spec is None:
@@ -512,5 +539,55 @@ def _rotation(axis, degrees):
 
 
 def load_scene(path):
-    """Read the scene file at `path`; returns LoadedScene(scene, width, height). See the module docstring."""
+    """Read the scene file at `path` (TOML; the module docstring lists its tables and keys).
+
+    The file mirrors the library API: each table holds the keyword arguments of one constructor, and
+    every key left out takes that constructor's default. Paths in it are relative to the file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The scene file, at most 4 MiB.
+
+    Returns
+    -------
+    LoadedScene
+        Unpacks as ``(scene, width, height)``; ``.renderer()`` makes the Renderer its ``[render]``
+        table asks for.
+
+    Raises
+    ------
+    SceneFileError
+        Every error in the file, one line each ("FILE: KEY: reason", up to 20; also in the error's
+        ``errors``): an unknown key (the valid ones listed), a wrong type, a value a constructor
+        refuses, a mesh file that cannot be read, a TOML syntax error (its line and column).
+
+    Examples
+    --------
+    >>> import os, tempfile, raster
+    >>> path = os.path.join(tempfile.mkdtemp(), "sphere.toml")
+    >>> with open(path, "w") as file:
+    ...     _ = file.write('''
+    ... [render]
+    ... width = 64
+    ... height = 48
+    ... samples = 4
+    ... [[lights]]
+    ... position = [1.0, 1.0, 1.0, 0.0]
+    ... [[objects]]
+    ... mesh = { primitive = "tetra_sphere", subdivisions = 3 }
+    ... [objects.material]
+    ... shading = "gouraud"
+    ... ''')
+    >>> loaded = raster.load_scene(path)
+    >>> scene, width, height = loaded
+    >>> width, height, scene.objects[0].material.shading, loaded.renderer().samples
+    (64, 48, 'gouraud', 4)
+    >>> with open(path, "a") as file:
+    ...     _ = file.write("shininess = 0\\n")
+    >>> raster.load_scene(path)
+    Traceback (most recent call last):
+    ...
+    raster.errors.SceneFileError: ...sphere.toml: objects[0].material.shininess: must be > 0 and at most 1e+06; got 0
+    """
     return _Loader(path).load()
