@@ -5,6 +5,7 @@ and stopped; no dashboard is served."""
 
 import json
 import os
+import pathlib
 import signal
 import socket
 import subprocess
@@ -22,7 +23,7 @@ from raster import dataset
 from raster.cli import main
 from raster.dataset import work
 from raster.dataset.index import COLUMNS
-from scenes import BOX_EXTENTS, BOX_ROTATION, write_box_obj
+from scenes import BOX_EXTENTS, BOX_ROTATION, MTL, write_box_obj
 from scenes import dataset_spec as bad_spec  # the error tests' specs: a box and the spec's text
 
 distributed = pytest.importorskip("distributed")
@@ -924,6 +925,7 @@ def test_a_views_json_in_out_that_is_junk_is_rendered_again(corpus, tmp_path):
 
 # ---------------------------------------------------------------- globs over link loops
 
+@pytest.mark.slow  # globs walking link loops, and a run: about 3 s
 def test_a_recursive_glob_over_link_loops_ends_and_takes_each_file_once(tmp_path):
     meshes = tmp_path / "meshes"
     (meshes / "sub").mkdir(parents=True)

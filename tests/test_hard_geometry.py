@@ -377,7 +377,8 @@ def test_a_collinear_face_that_snapping_gives_a_pixel_shades_finitely():
     assert np.all((-eye.max() <= frame.depth[drawn]) & (frame.depth[drawn] <= -eye.min()))
 
 
-@pytest.mark.parametrize("seed", range(6))
+# about a second each, the reference's: the fast loop draws the first seed, CI all six
+@pytest.mark.parametrize("seed", [0] + [pytest.param(seed, marks=pytest.mark.slow) for seed in range(1, 6)])
 def test_faces_through_the_eye_match_the_reference_under_its_edge_on_rule(seed, assert_matches_reference):
     # found by the fuzz campaign (seeds 1031, 4343): a face in the plane y = 0 (corner y of 4e-288, 0,
     # 1.4e-45) seen by a camera at y = 0, rolled so that the plane projects onto a slanted line that

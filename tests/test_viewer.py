@@ -1152,6 +1152,7 @@ def _render_all(paths, out):
         out / f"{pathlib.Path(p).stem}.png") for p in paths}
 
 
+@pytest.mark.slow  # every camera and mesh option viewed, saved and rendered: 3-6 s
 def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_mesh_option(tmp_path):
     warnings.simplefilter("ignore", raster.AssetWarning)  # the glTF's PBR materials, approximated
     cases = _case_files(tmp_path)
@@ -1189,6 +1190,7 @@ def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_m
     assert states["settings"]["samples"] == 4
 
 
+@pytest.mark.slow  # every camera viewed, saved and rendered: about 2 s
 def test_at_another_size_the_view_and_raster_render_of_its_saved_scene_agree_for_every_camera(tmp_path):
     # The frame's aspect differs from the one the input's window was made for (wider, then taller): the
     # saved camera is the one the view used, so its render is the view's frame, before and after moves.
