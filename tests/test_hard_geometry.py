@@ -18,6 +18,7 @@ import pytest
 import reference
 from tolerances import DEPTH_RTOL
 from raster import Camera, Light, Material, Mesh, Renderer, Scene
+from scenes import grid_mesh
 
 WIDTH, HEIGHT = 96, 64
 FOVY = 60.0
@@ -299,6 +300,7 @@ def test_inconsistently_wound_meshes_are_drawn_as_given():
 
 # ---- many objects, huge meshes ----
 
+@pytest.mark.slow  # 10,000 objects packed and drawn: about 2 s
 def test_ten_thousand_objects_of_one_triangle():
     """A 100 x 100 grid of one-triangle objects, each in its own 4 x 4 px cell, at a depth of its own."""
     width = height = 400
@@ -323,17 +325,6 @@ def test_ten_thousand_objects_of_one_triangle():
     # flat, lit at l.n = 1 / |(0.2, 0.3, 1)|: 0.8 * 0.9407 = 0.7526 -> 192
     assert (frame.color[expected >= 0] == 192).all()
     assert np.allclose(frame.depth[expected >= 0], 50 + np.kron(ids, np.ones((4, 4)))[expected >= 0] * 1e-3)
-
-
-def grid_mesh(quads_per_side):
-    """The square [-1, 1]^2 at z = 0 as 2 n^2 triangles on (n + 1)^2 shared vertices, facing +z."""
-    n = quads_per_side
-    xs = np.linspace(-1.0, 1.0, n + 1)
-    gx, gy = np.meshgrid(xs, xs)
-    positions = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
-    i = (np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
-    faces = np.concatenate([np.column_stack([i, i + 1, i + n + 2]), np.column_stack([i, i + n + 2, i + n + 1])])
-    return Mesh(positions, faces, np.broadcast_to((0.0, 0.0, 1.0), positions.shape))
 
 
 @pytest.mark.slow
@@ -386,7 +377,8 @@ def test_a_collinear_face_that_snapping_gives_a_pixel_shades_finitely():
     assert np.all((-eye.max() <= frame.depth[drawn]) & (frame.depth[drawn] <= -eye.min()))
 
 
-@pytest.mark.parametrize("seed", range(6))
+# about a second each, the reference's: the fast loop draws the first seed, CI all six
+@pytest.mark.parametrize("seed", [0] + [pytest.param(seed, marks=pytest.mark.slow) for seed in range(1, 6)])
 def test_faces_through_the_eye_match_the_reference_under_its_edge_on_rule(seed, assert_matches_reference):
     # found by the fuzz campaign (seeds 1031, 4343): a face in the plane y = 0 (corner y of 4e-288, 0,
     # 1.4e-45) seen by a camera at y = 0, rolled so that the plane projects onto a slanted line that

@@ -1,6 +1,6 @@
 """The engine against the reference rasterizer on random and structured scenes.
 
-compare_to_reference (conftest.py) requires identical coverage and object ids
+compare_to_reference (compare.py) requires identical coverage and object ids
 pixel for pixel, colours within 1/255 and close depth and normals wherever
 both drew the same object.
 """
@@ -14,19 +14,16 @@ import raster
 import reference
 from raster import primitives
 from raster.pipeline.kernels import MODELS as MODEL_IDS, SHADINGS
+from scenes import perspective_camera, pixel_camera
 
 # Image sizes that are not multiples of the 64 px tile, one spanning several tiles
 SIZES = [(97, 75), (160, 130)]
 MODELS = tuple(MODEL_IDS)
 # Triangle soups stay within this distance of the origin, so that with the
-# cameras below (eye 4 from the origin, near 0.5, far 20) nothing is clipped
-# by near or far and the comparison can be exact.
+# cameras below and scenes.perspective_camera (eye 4 from the origin, near 0.5,
+# far 20) nothing is clipped by near or far and the comparison can be exact.
 SOUP_RADIUS = 2.2
 MAX_SCALE = 1.3
-
-
-def perspective_camera():
-    return raster.Camera.perspective(50.0, 0.5, 20.0, eye=(0.3, 0.4, 4.0), target=(0, 0, 0), up=(0, 1, 0))
 
 
 def orthographic_camera():
@@ -181,8 +178,15 @@ def structured_scene(camera, shading, model, double_sided=False, plane_tilt=80):
     return scene
 
 
-@pytest.mark.parametrize("model", MODELS)
-@pytest.mark.parametrize("shading", SHADINGS)
+def each_kernel_once(shading, model):
+    """(shading, model) as a parameter, marked slow but for each kernel in the first model and the phong
+    kernel in every model: the fast loop draws each kernel and each model once (they share lighting.py's
+    light_terms), CI every pair."""
+    fast = model == MODELS[0] or shading == "phong"
+    return pytest.param(shading, model, marks=[] if fast else [pytest.mark.slow])
+
+
+@pytest.mark.parametrize("shading, model", [each_kernel_once(s, m) for s in SHADINGS for m in MODELS])
 def test_structured_scene_matches_reference(shading, model, assert_matches_reference):
     width, height = SIZES[1]
     scene = structured_scene(perspective_camera(), shading, model)
@@ -190,7 +194,9 @@ def test_structured_scene_matches_reference(shading, model, assert_matches_refer
     assert_matches_reference(frame, reference.render(scene, width, height))
 
 
-@pytest.mark.parametrize("shading", ("flat", "gouraud", "phong", "normals"))
+# the fast loop: a face-lit and a pixel-lit kernel (1-1.5 s each)
+@pytest.mark.parametrize("shading", ("flat", pytest.param("gouraud", marks=pytest.mark.slow), "phong",
+                                     pytest.param("normals", marks=pytest.mark.slow)))
 def test_double_sided_structured_scene_matches_reference(shading, assert_matches_reference):
     """Orthographic, double-sided, the plane turned away: its back faces show, lit with flipped normals."""
     width, height = SIZES[0]
@@ -226,11 +232,6 @@ def test_clipped_scene_matches_reference_away_from_clipped_edges(assert_matches_
     ref = reference.render(scene, width, height)
     assert ref.clipped.mean() > 0.2, "the scene should exercise near/far clipping"
     assert_matches_reference(raster.Renderer(width, height).render(scene, aovs=("normals",)), ref)
-
-
-def pixel_camera(width, height):
-    """Orthographic camera mapping world (x, y) to screen (x, height - y): world units are pixels."""
-    return raster.Camera.orthographic(0, width, 0, height, -10, 10, eye=(0, 0, 0), target=(0, 0, -1), up=(0, 1, 0))
 
 
 @pytest.mark.parametrize("seed", range(3))

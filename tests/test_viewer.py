@@ -858,6 +858,7 @@ def test_a_page_that_falls_behind_gets_only_the_newest_frame():
 
 # ---------------------------------------------------------------- saving
 
+@pytest.mark.slow  # raster render in a process of its own
 def test_save_scene_is_a_scene_file_raster_render_draws_to_the_same_pixels(server, tmp_path):
     async def scenario():
         async with Tab(server.url) as tab:
@@ -914,6 +915,7 @@ def test_a_mesh_file_opens_framed_and_can_switch_to_face_normals(tmp_path):
     assert rows[-1] - rows[0] > HEIGHT / 3
 
 
+@pytest.mark.slow  # a server drawing shadow maps frame after frame: 2-3 s
 def test_a_lights_shadows_switch_off_and_on_and_are_saved(tmp_path):
     shadows_scene = ROOT / "scenes" / "shadows.toml"
     with ServerThread(open_input(str(shadows_scene)), refine_delay=0.03) as running:
@@ -1151,6 +1153,7 @@ def _render_all(paths, out):
         out / f"{pathlib.Path(p).stem}.png") for p in paths}
 
 
+@pytest.mark.slow  # every camera and mesh option viewed, saved and rendered: 3-6 s
 def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_mesh_option(tmp_path):
     warnings.simplefilter("ignore", raster.AssetWarning)  # the glTF's PBR materials, approximated
     cases = _case_files(tmp_path)
@@ -1188,6 +1191,7 @@ def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_m
     assert states["settings"]["samples"] == 4
 
 
+@pytest.mark.slow  # every camera viewed, saved and rendered: about 2 s
 def test_at_another_size_the_view_and_raster_render_of_its_saved_scene_agree_for_every_camera(tmp_path):
     # The frame's aspect differs from the one the input's window was made for (wider, then taller): the
     # saved camera is the one the view used, so its render is the view's frame, before and after moves.
@@ -1267,6 +1271,7 @@ def _start(*arguments):
     return process
 
 
+@pytest.mark.slow  # raster view in a process of its own
 def test_raster_view_prints_a_loopback_url_with_a_token_and_stops_on_ctrl_c():
     process = _start("sphere", "--no-browser", "--port", "0")
     try:
@@ -1291,6 +1296,7 @@ def test_raster_view_prints_a_loopback_url_with_a_token_and_stops_on_ctrl_c():
     assert "stopping" in out and "Traceback" not in err
 
 
+@pytest.mark.slow  # raster view in a process of its own, compiling cold
 def test_ctrl_c_stops_raster_view_at_once_while_it_compiles_for_the_first_time(tmp_path):
     # A cold cache: the server compiles the renderer in its render thread as soon as it listens (minutes on a
     # busy machine). Ctrl-C must not wait for that: before, the process ended 217 s after it here.
