@@ -15,10 +15,12 @@ MAX_AMBIGUOUS_FRACTION = 1e-3
 # A float64 depth closer than this to a float32 rounding boundary may round
 # either way under a different (equally valid) order of float operations.
 ROUNDING_SLACK = 1e-12
-# A face whose plane passes closer to the eye than this, relative to its size, is
-# seen edge-on: the pixels it covers (through snapping) look along its plane, so
-# the point seen there is any point of a segment of it. Its depth may be any
-# within its corners' depths, its Phong/Gouraud colour and normal are undecided.
+# A face whose plane passes closer to the centre of projection (the eye; for an
+# orthographic camera the point at infinity down the view axis) than this,
+# relative to its size, is seen edge-on: the pixels it covers (through snapping)
+# look along its plane, so the point seen there is any point of a segment of it.
+# Its depth may be any within its corners' depths; its interpolated colour and
+# normal are undecided.
 EDGE_ON_SLACK = 1e-6
 # |n.l| below this: whether the light is in front of the surface (and so whether
 # the specular term counts) is a rounding error's sign, which two float orders
