@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-import raster
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 README = (REPOSITORY / "README.md").read_text()

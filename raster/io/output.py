@@ -37,7 +37,6 @@ from typing import NamedTuple
 import numpy as np
 
 from ..aovs import AOVS
-from ..errors import RasterError
 
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
 

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from .lighting import new_batch
-from .limits import TILE, TILE_SHIFT
+from .limits import TILE
 from .parallel import next_item, run
 from .rasterize import _raster_band
 from .layout import BandBuffers
