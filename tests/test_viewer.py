@@ -31,6 +31,7 @@ import numpy as np
 import pytest
 
 import raster
+from scenes import shaded_sphere
 from assets import (BOX, BOX_FACES, write_colored_ply, write_face_colored_ply, write_three_meshes_glb,
                     write_two_material_obj)
 from raster.cli import main as raster_main
@@ -56,15 +57,7 @@ def server():
 def expected_scene(width=WIDTH, height=HEIGHT, shading="phong", model="blinn-phong", light=None, eye=(0, 0, 1.5),
                    mesh=None, **material):
     """shaded_sphere2.toml built with the API, its orthographic extents widened to width / height."""
-    half = 3.0 * width / height
-    camera = raster.Camera.orthographic(-half, half, -3, 3, -10, 10, eye=eye, target=(0, 0, 0), up=(0, 1, 0))
-    lights = [light] if light is not None else [raster.Light(position=(1, 1, 1, 0), ambient=(0.2, 0.2, 0.2),
-                                                             space="camera")]
-    scene = raster.Scene(camera=camera, lights=[x for x in lights if x], background=(1, 1, 1))
-    fields = dict(ambient=(1, 0, 1), diffuse=(1, 0.8, 0), specular=(1, 1, 1), shininess=20.0) | material
-    scene.add(mesh or raster.primitives.tetra_sphere(3, normals="true"),
-              raster.Material(shading=shading, model=model, **fields))
-    return scene
+    return shaded_sphere("true", shading, width, height, model, light, eye, mesh, **material)
 
 
 async def opened(url, width=WIDTH, height=HEIGHT, **options):
