@@ -528,7 +528,10 @@ def _batch_colour(n, batch, surface, kernel, o, frame):
 
 # ---------------------------------------------------------------- a band
 
-@njit(cache=True, error_model="numpy")
+# _nrt=False: the band shader borrows every array from its caller and allocates none, so it needs no
+# reference counting; with it, each array read out of a named tuple in a pixel loop took and dropped a
+# reference, 4-5x the frame's time (tests/test_codegen.py keeps them out). Numba's own kernels do the same.
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
     """Shade band `band` from its rasterized buffers into `outputs`, row by row.
 
