@@ -17,6 +17,8 @@ A row says, for one image of a Frame:
               io/output.py's image formats: uint8, or uint16 for a 16-bit PNG), and for an image its
               bytes a pixel (the dataset's bound on a view's least size)
   display     the viewer's (H, W, 3) uint8 picture of it, a function of the Frame; None: not shown
+  packed      its channels are bytes of the packed RGBA image the kernels write with one store a pixel
+              (layout.Outputs.rgba): colour's three, alpha's one; both always made
 
 Everything else reads this table: layout.Outputs has a field per row, the framebuffer allocates them
 and counts their bytes, Frame holds them, output.py writes their files, the command line's --aov, the
@@ -57,6 +59,7 @@ class Aov(NamedTuple):
     stem: str
     files: tuple
     display: Callable
+    packed: bool = False
 
     @property
     def bytes_per_pixel(self):
@@ -131,9 +134,9 @@ def show_object_id(frame):
 # In the order of their files: IMAGE.depth.*, IMAGE.normal.png, IMAGE.id.npy (the dataset index's columns
 # and the digest that tells a rerun its views are current keep that order)
 AOV_TABLE = (
-    Aov("color", (), "color", np.uint8, (3,), None, True, None, (), show_color),
+    Aov("color", (), "color", np.uint8, (3,), None, True, None, (), show_color, packed=True),
     # the share of the pixel's samples some face covers, round(255 share)
-    Aov("alpha", (), "alpha", np.uint8, (), 0, True, None, (), None),
+    Aov("alpha", (), "alpha", np.uint8, (), 0, True, None, (), None, packed=True),
     # eye-space distance along the view axis
     Aov("depth", (), "depth", np.float32, (), 0.0, True, "depth",
         (AovFile(".depth.npy", "depth", depth_array), AovFile(".depth.png", "depth_preview", depth_preview, 2)),

@@ -51,9 +51,11 @@ class Frame:
     ----------
     color : numpy.ndarray
         (H, W, 3) uint8: round(255 clamp(colour, 0, 1)), no gamma (sRGB-encoded when the renderer's
-        color_space is "srgb"); the average of the pixel's samples' colours, each clamped.
+        color_space is "srgb"); the average of the pixel's samples' colours, each clamped. A Renderer's
+        frame: a view of `rgba` (not C-contiguous: ``numpy.ascontiguousarray`` where a library needs it).
     alpha : numpy.ndarray
-        (H, W) uint8: the share of the pixel's samples some face covers, round(255 share).
+        (H, W) uint8: the share of the pixel's samples some face covers, round(255 share); a view of
+        `rgba` too.
     depth : numpy.ndarray
         (H, W) float32: eye-space distance along the view axis, 0.0 where nothing was drawn.
     object_id : numpy.ndarray
@@ -61,7 +63,7 @@ class Frame:
     normals : numpy.ndarray or None
         (H, W, 3) float32 eye-space unit normals (zero for background), or None unless asked for.
     rgba : numpy.ndarray
-        (H, W, 4) uint8: `color` and `alpha` together.
+        (H, W, 4) uint8: `color` and `alpha` together, the one image a Renderer writes (no copy).
     width, height : int
         The image size in pixels.
 
@@ -102,8 +104,14 @@ class Frame:
         Returns
         -------
         numpy.ndarray
-            A new array: `color` with `alpha` as its fourth channel.
+            `color` with `alpha` as its fourth channel: the image both are views of when they are (as a
+            Renderer's frames are: no copy, writing to it writes to them), else a new array.
         """
+        base = self.color.base
+        if (isinstance(base, np.ndarray) and base is self.alpha.base and base.ndim == 3 and base.shape[2] == 4
+                and base[..., :3].__array_interface__ == self.color.__array_interface__
+                and base[..., 3].__array_interface__ == self.alpha.__array_interface__):
+            return base
         return np.concatenate([self.color, self.alpha[:, :, None]], axis=2)
 
     @property

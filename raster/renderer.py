@@ -329,8 +329,8 @@ class Renderer:
             frame = Shaded(geometry, materials, lights, textures, state["shadows"], scene.background,
                            DECODE[self.color_space], self.color_space == "srgb", self.alpha, near, far)
             tiles.draw(state["bins"], frame, state["vertices"], state["setup"], outputs, self._band_scratch())
-            return Frame(**{aov.attribute: image if aov.always or aov.name in aovs else None
-                            for aov, image in zip(AOV_TABLE, outputs)})
+            return Frame(**{aov.attribute: getattr(outputs, aov.attribute) if aov.always or aov.name in aovs
+                            else None for aov in AOV_TABLE})
 
         works = (vertex_stage, clip_and_setup, binning, shadow_maps, tiles_stage)
         return [(name, guarded(k, work)) for k, (name, work) in enumerate(zip(names, works))]

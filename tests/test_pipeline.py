@@ -312,8 +312,9 @@ def test_every_name_list_of_the_aov_table_is_derived_from_it():
     spellings = [spelling for aov in rows for spelling in (aov.name,) + aov.aliases]
     assert len(spellings) == len(set(spellings)) == len(aovs.AOVS)
     assert aovs.NAMES == tuple(aov.name for aov in rows)
-    # the engine's outputs are the table's, field for field; the Frame has an attribute for each
-    assert Outputs._fields == tuple(aov.attribute for aov in rows)
+    # the engine's outputs are the table's, field for field, after the packed colour and alpha; the Frame
+    # has an attribute for each
+    assert Outputs._fields == ("rgba",) + tuple(aov.attribute for aov in rows)
     frame = Renderer(8, 8).render(_lit_sphere_scene("phong"))
     assert all(hasattr(frame, aov.attribute) for aov in rows)
     # files: a stem of its own, suffixes IMAGE.STEM.*, each a .npy or an image format's, a column each

@@ -127,15 +127,21 @@ def check_size(width, height):
             positive_int("height", height, RenderError, MAX_SIZE, reason))
 
 
+PACKED_ROWS = sum(aov.packed for aov in AOV_TABLE)
 # Output sets kept for reuse: two serve `frame = renderer.render(scene)` in a loop,
 # where the previous frame is still alive while the next one renders.
 POOL_SIZE = 2
 
 
 def _unreferenced(arrays):
-    """True when the pool's list entry is the only holder of every array in `arrays`."""
-    # getrefcount sees the tuple's reference, the argument's, and nothing else for a free array
-    return all(sys.getrefcount(arrays[k]) <= 2 for k in range(len(arrays)))
+    """True when the pool's list entry is the only holder of every array in `arrays` (layout.Outputs)."""
+    # getrefcount sees the tuple's reference, the argument's, and nothing else for a free array. The
+    # packed image's views (rgba and each packed row's) share one base, the RGBA image: a view a user made
+    # of any of them (and Frame.rgba) refers to that base, which when it is free only those views, this
+    # local and the argument hold
+    base = arrays.rgba.base
+    return (all(sys.getrefcount(arrays[k]) <= 2 for k in range(len(arrays)))
+            and sys.getrefcount(base) <= 2 + 1 + PACKED_ROWS)
 
 
 class Framebuffer:
@@ -171,23 +177,39 @@ class Framebuffer:
         what = f"a {self.width}x{self.height} frame's output images"
         check_memory(needed, what)
         try:
-            images = [np.empty((shape if wanted else (0, 0)) + aov.shape, dtype=aov.dtype)
-                      for aov, wanted in zip(AOV_TABLE, made)]
+            # colour and alpha are one RGBA image, each pixel's four bytes written with one store
+            rgba = np.empty(shape + (4,), dtype=np.uint8)
+            words = rgba.view(np.uint32)[:, :, 0]
+            images = {aov.attribute: np.empty((shape if wanted else (0, 0)) + aov.shape, dtype=aov.dtype)
+                      for aov, wanted in zip(AOV_TABLE, made) if not aov.packed}
         except MemoryError:
             raise RenderError(f"{what} need {needed:,} bytes, which could not be allocated") from None
-        return Outputs(*images)
+        channel = 0
+        for aov in AOV_TABLE:  # the packed rows' channels, in the table's order: colour's three, alpha's
+            if aov.packed:
+                width = int(np.prod(aov.shape, dtype=np.int64))
+                images[aov.attribute] = rgba[:, :, channel:channel + width].reshape(shape + aov.shape)
+                channel += width
+        return Outputs(words, **images)
 
 
 # ---------------------------------------------------------------- writing pixels
 
 @njit(cache=True, inline="always", error_model="numpy")
 def unorm8(value):
-    """round(255 * clamp(value, 0, 1)) as an integer."""
-    if value <= 0.0:
-        return 0
-    if value >= 1.0:
-        return 255
-    return int(value * 255.0 + 0.5)
+    """round(255 * clamp(value, 0, 1)) as an integer (branch-free, so that the writers' loops vectorise)."""
+    return np.uint32(min(max(value, 0.0), 1.0) * 255.0 + 0.5)
+
+
+# a pixel's bytes R, G, B, A in memory order, as one uint32 of layout.Outputs.rgba
+SHIFTS = (0, 8, 16, 24) if sys.byteorder == "little" else (24, 16, 8, 0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def pack(r, g, b, a):
+    """Four 8-bit values (uint32 each, below 256) as the uint32 whose bytes they are, R first in memory."""
+    return (r << np.uint32(SHIFTS[0])) | (g << np.uint32(SHIFTS[1])) | (b << np.uint32(SHIFTS[2])) \
+        | (a << np.uint32(SHIFTS[3]))
 
 
 @njit(cache=True, inline="always")
@@ -195,9 +217,9 @@ def add_batch(n, batch, column, weight, rgb, single, outputs, y, srgb):
     """Add each batched pixel's colour, clamped, times its share of the pixel, to the row's colour; with
     one sample (`single`), write it to row y of the outputs at once (put_pixel)."""
     if single:
-        color, alpha = outputs.color, outputs.alpha
+        rgba = outputs.rgba
         for j in range(n):
-            put_pixel(color, alpha, y, column[j], batch.r[j], batch.g[j], batch.b[j], srgb)
+            put_pixel(rgba, y, column[j], batch.r[j], batch.g[j], batch.b[j], srgb)
         return
     for j in range(n):
         x = column[j]
@@ -240,13 +262,11 @@ def put_background(outputs, y, start, end):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def put_pixel(color, alpha, y, x, r, g, b, srgb):
+def put_pixel(rgba, y, x, r, g, b, srgb):
     """A pixel covered by one face at its one sample, as write_row would write it (the sum of its one
     share, 1 x the clamped colour, is that colour): the row's colour buffer is skipped."""
-    color[y, x, 0] = encoded(clamp01(r), srgb)
-    color[y, x, 1] = encoded(clamp01(g), srgb)
-    color[y, x, 2] = encoded(clamp01(b), srgb)
-    alpha[y, x] = 255
+    rgba[y, x] = pack(encoded(clamp01(r), srgb), encoded(clamp01(g), srgb), encoded(clamp01(b), srgb),
+                      np.uint32(255))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -277,7 +297,7 @@ def row_segments(ty, buffers, background, straight, outputs, y, fill):
     row's runs of one centre face (or background) come first. Background's
     share goes into the row's colour here (none when `straight`). With one
     sample a pixel is its centre's face or background, written at once:
-    background pixels get `fill`, the encoded background (or 0), and alpha 0.
+    background pixels get `fill`, the packed encoded background (or 0) with alpha 0.
     """
     vis, empty, rgb, covered, share = buffers.vis, buffers.empty, buffers.rgb, buffers.covered, buffers.share
     segment, segment_weight = buffers.segment, buffers.segment_weight
@@ -293,9 +313,9 @@ def row_segments(ty, buffers, background, straight, outputs, y, fill):
         if f < 0:
             put_background(outputs, y, start, end)
             if layers == 1:
+                rgba = outputs.rgba
                 for x in range(start, end):
-                    outputs.color[y, x, 0], outputs.color[y, x, 1], outputs.color[y, x, 2] = fill
-                    outputs.alpha[y, x] = 0
+                    rgba[y, x] = fill
         else:
             segment[count, 0] = start
             segment[count, 1] = end
@@ -351,23 +371,19 @@ def row_segments(ty, buffers, background, straight, outputs, y, fill):
 @njit(cache=True, error_model="numpy")
 def write_row(buffers, frame, outputs, y):
     """The row's colour and alpha as written: encoded, and with straight alpha divided by the coverage."""
-    color, alpha = outputs.color, outputs.alpha
+    rgba = outputs.rgba
     rgb, covered = buffers.rgb, buffers.covered
     layers = buffers.vis.shape[0]
     samples = layers - 1 if layers > 1 else 1
     srgb, straight = frame.srgb, frame.straight
     # a pixel of background alone is the background's colour, encoded once a row
-    background_r = encoded(frame.background[0], srgb)
-    background_g = encoded(frame.background[1], srgb)
-    background_b = encoded(frame.background[2], srgb)
+    background = pack(encoded(frame.background[0], srgb), encoded(frame.background[1], srgb),
+                      encoded(frame.background[2], srgb), np.uint32(0))
     for x in range(rgb.shape[0]):
         c = covered[x]
         if c == 0 and not straight:
-            color[y, x, 0], color[y, x, 1], color[y, x, 2] = background_r, background_g, background_b
-            alpha[y, x] = 0
+            rgba[y, x] = background
             continue
         scale = samples / c if straight and c > 0 else 1.0
-        color[y, x, 0] = encoded(scale * rgb[x, 0], srgb)
-        color[y, x, 1] = encoded(scale * rgb[x, 1], srgb)
-        color[y, x, 2] = encoded(scale * rgb[x, 2], srgb)
-        alpha[y, x] = (255 * c + samples // 2) // samples
+        rgba[y, x] = pack(encoded(scale * rgb[x, 0], srgb), encoded(scale * rgb[x, 1], srgb),
+                          encoded(scale * rgb[x, 2], srgb), np.uint32((255 * c + samples // 2) // samples))

@@ -146,11 +146,13 @@ class Bins(NamedTuple):
     tris: np.ndarray   # (>= start[-1],) int32  raster-triangle slots
 
 
-# One frame's output images, row 0 at the top (framebuffer.py's pool; image.Frame hands them out): a field
-# per row of raster/aovs.py's AOV_TABLE, named by its attribute, (H, W) + the row's shape of its dtype, its
-# background value where no face is seen. An AOV the frame was not asked for (one not `always` made) is a
-# placeholder of no pixels, (0, 0) + shape: a kernel writes it only when its size is not 0.
-Outputs = NamedTuple("Outputs", [(aov.attribute, np.ndarray) for aov in AOV_TABLE])
+# One frame's output images, row 0 at the top (framebuffer.py's pool; image.Frame hands them out): `rgba`,
+# the (H, W) uint32 packed colour and alpha the kernels write (framebuffer.pack: a pixel's four bytes R, G,
+# B, A in memory order), then a field per row of raster/aovs.py's AOV_TABLE, named by its attribute, (H, W)
+# + the row's shape of its dtype, its background value where no face is seen. `color` and `alpha` are
+# views of `rgba`'s bytes. An AOV the frame was not asked for (one not `always` made) is a placeholder of
+# no pixels, (0, 0) + shape: a kernel writes it only when its size is not 0.
+Outputs = NamedTuple("Outputs", [("rgba", np.ndarray)] + [(aov.attribute, np.ndarray) for aov in AOV_TABLE])
 
 
 class BandBuffers(NamedTuple):

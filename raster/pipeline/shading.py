@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .framebuffer import add_batch, clamp01, encoded, put_aovs, put_normals, put_pixel, row_segments, write_row
+from .framebuffer import add_batch, clamp01, encoded, pack, put_aovs, put_normals, put_pixel, row_segments, write_row
 from .kernels import GOURAUD_MOD, IS_FACE_LIT, IS_MODULATED, IS_PIXEL_LIT, IS_VERTEX_LIT, NORMALS, UNLIT, UNLIT_MOD
 from .layout import BandBuffers
 from .lighting import ALL_LIGHTS, Batch, light_batch, normalize
@@ -429,7 +429,7 @@ def _pixel_run(face, seg, work, frame, vertices):
                 outputs.normals[y, x, 2] = normal[2]
         r, g, b = _pixel_colour(face, weights, normal, x, seg.ty, frame, vertices, buffers)
         if single:
-            put_pixel(outputs.color, outputs.alpha, y, x, r, g, b, frame.srgb)
+            put_pixel(outputs.rgba, y, x, r, g, b, frame.srgb)
             continue
         w = _weight(seg, buffers, x)
         buffers.rgb[x, 0] += w * clamp01(r)
@@ -545,8 +545,9 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
     y0 = band * TILE
     srgb = frame.srgb
     shadow_lights = frame.shadows.first.shape[0]
-    fill = (np.uint8(0), np.uint8(0), np.uint8(0)) if frame.straight else (
-        encoded(frame.background[0], srgb), encoded(frame.background[1], srgb), encoded(frame.background[2], srgb))
+    fill = np.uint32(0) if frame.straight else pack(encoded(frame.background[0], srgb),
+                                                    encoded(frame.background[1], srgb),
+                                                    encoded(frame.background[2], srgb), np.uint32(0))
     for ty in range(min(TILE, height - y0)):
         y = y0 + ty
         segments = row_segments(ty, buffers, frame.background, frame.straight, outputs, y, fill)
