@@ -5,21 +5,23 @@ none, so it is compiled without Numba's reference counting (``_nrt=False``): wit
 array out of a named tuple inside a pixel loop took and dropped a reference (about 3,700 calls in the
 function), which made every frame 4-5x slower (0dbf7e3, found with bench/ and fixed here). The band
 shader is compiled afresh (the cached copy has no assembly to inspect) for the types the tile stage
-gives it, and its assembly is read.
+gives it, and its assembly is read. So is the lighting loop's (lighting.light_batch), which runs in
+float32 on 8 lanes: one float64 value in it would halve its lanes, an int64 to float conversion or a
+helper it cannot inline make it scalar.
 """
 
 import re
 
 import numpy as np
 import pytest
-from numba import njit, typeof
+from numba import njit, typeof, types
 
 import raster
 from raster.pipeline import lighting, shading, tiles
 from raster.pipeline.layout import BandBuffers
 from scenes import shaded_sphere
 
-pytestmark = pytest.mark.slow  # compiles the band shader afresh: about 30 s
+pytestmark = pytest.mark.slow  # compiles the band shader afresh: about 60 s of CPU
 
 
 @pytest.fixture(scope="module")
@@ -39,6 +41,30 @@ def band_shader_asm():
     return fresh.inspect_asm(signature)
 
 
+@pytest.fixture(scope="module")
+def light_batch_asm():
+    raster.render(shaded_sphere(), 16, 16)
+    frame = dict(zip(shading.Shaded._fields, tiles._tile_stage.signatures[0][2].types))
+    batch = lighting.new_batch(shading.BATCH, 0)
+    signature = (types.int64, typeof(batch), types.int64, frame["materials"], frame["lights"], types.boolean,
+                 types.int64)
+    fresh = njit(**dict(lighting.light_batch.targetoptions, cache=False))(lighting.light_batch.py_func)
+    fresh.compile(signature)
+    return fresh.inspect_asm(signature)
+
+
+def packed(asm, suffix):
+    """The packed ymm arithmetic of `asm`: suffix "ps", 8 float32 lanes, or "pd", 4 float64."""
+    return re.findall(rf"^\s*v(?:add|sub|mul|div|fmadd\w*|fmsub\w*|max|min|sqrt){suffix}\s.*ymm", asm, re.M)
+
+
+def test_the_lighting_loop_runs_on_eight_float32_lanes(light_batch_asm):
+    eight, four = packed(light_batch_asm, "ps"), packed(light_batch_asm, "pd")
+    assert len(eight) > 100 and four == [], (
+        f"light_batch: {len(eight)} packed float32 and {len(four)} packed float64 operations; its loops should "
+        f"be float32 throughout (see this file's docstring)")
+
+
 def test_band_shader_takes_no_references(band_shader_asm):
     # every reference-count call site: NRT_incref / NRT_decref, and the inline check before a decref
     counted = re.findall(r"NRT_(?:incref|decref|MemInfo_call_dtor)", band_shader_asm)
@@ -46,6 +72,9 @@ def test_band_shader_takes_no_references(band_shader_asm):
 
 
 def test_band_shader_is_vectorised(band_shader_asm):
-    # packed double-precision ymm arithmetic: the batched gather's and the writers' loops (about 1,400)
-    packed = re.findall(r"^\s*v(?:add|sub|mul|div|fmadd\w*|max|min|sqrt)pd\s.*ymm", band_shader_asm, re.M)
-    assert len(packed) > 200, f"{len(packed)} packed ymm operations in the band shader: its loops stopped vectorising"
+    # the gathers' float64 loops on 4 lanes (42 packed operations when this was written), and the lighting,
+    # which LLVM inlines into the band shader, in float32 on 8 (266)
+    four, eight = packed(band_shader_asm, "pd"), packed(band_shader_asm, "ps")
+    assert len(four) >= 30 and len(eight) >= 100, (
+        f"{len(four)} packed float64 and {len(eight)} float32 operations in the band shader: its loops stopped "
+        f"vectorising")

@@ -264,3 +264,50 @@ def test_world_and_camera_space_point_lights():
         colour = side_render(light)
         expected = unorm(k_d * ln / (1 + 0.1 * d * d))
         assert np.array_equal(colour[CENTRE], expected), (space, colour[CENTRE], expected)
+
+
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("shininess", [1e3, 1e5, 1e6])
+def test_a_sharp_highlight_keeps_its_float64_value_in_float32(model, shininess):
+    """The lighting runs in float32 (8 lanes); a highlight at shininess up to 1e6 stays within 1/255 of
+    the contract in float64, pixel by pixel across its whole fall-off.
+
+    A 33 x 33 view of a patch of the plane small enough that s = base^shininess falls from 1 to a few
+    hundredths across it (the light along the view axis: the highlight at the centre). Naive float32,
+    base = n.h rounded to float32, is checked here to be much further off: this is the case that
+    needs the gap form (lighting.light_terms).
+    """
+    size = 33
+    half = 0.02 * (1e6 / shininess) ** 0.5
+    cam = raster.Camera.orthographic(-half, half, -half, half, 0.1, 10, eye=(0, 0, 2), target=(0, 0, 0), up=(0, 1, 0))
+    light = raster.Light((0, 0, 1, 0), ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(1, 1, 1))
+    scene = raster.Scene(camera=cam, lights=[light])
+    scene.add(fan_quad(), material("phong", model, specular=(1, 1, 1), shininess=shininess))
+    frame = raster.Renderer(size, size).render(scene)
+    assert np.all(frame.object_id == 0)
+    centres = -half + (np.arange(size) + 0.5) * (2 * half / size)
+    x, y = np.meshgrid(centres, centres[::-1])
+    v = np.stack([-x, -y, np.full_like(x, 2.0)], axis=-1)
+    v /= np.linalg.norm(v, axis=-1, keepdims=True)
+    if model == "blinn-phong":  # n = l = (0, 0, 1): n.h = h_z
+        h = v + (0.0, 0.0, 1.0)
+        base = h[..., 2] / np.linalg.norm(h, axis=-1)
+    else:  # r = 2 (l.n) n - l = (0, 0, 1): r.v = v_z
+        base = v[..., 2]
+    s = base ** shininess
+    assert s.min() < 0.1 and s.max() > 0.99, "the view should hold the highlight's whole fall-off"
+    expected = np.floor(255.0 * s + 0.5)
+    error = np.abs(frame.color[..., 0].astype(float) - expected)
+    assert error.max() <= 1, f"up to {error.max():.0f}/255 from float64 at shininess {shininess:g}"
+    if shininess == 1e6:
+        # the same formulas in naive float32: v, h normalised and the dot product taken in float32
+        f = np.float32
+        v32 = np.stack([-x, -y, np.full_like(x, 2.0)], axis=-1).astype(f)
+        v32 = v32 / np.sqrt((v32 * v32).sum(axis=-1, dtype=f))[..., None]
+        if model == "blinn-phong":
+            h32 = v32 + np.array([0, 0, 1], dtype=f)
+            base32 = h32[..., 2] / np.sqrt((h32 * h32).sum(axis=-1, dtype=f))
+        else:
+            base32 = v32[..., 2]
+        naive = np.floor(255.0 * base32.astype(float) ** shininess + 0.5)
+        assert np.abs(naive - expected).max() > 3, "naive float32 should fail here (else the test proves nothing)"

@@ -34,11 +34,11 @@ from ..validate import positive_int
 
 BYTES_PER_PIXEL = sum(aov.bytes_per_pixel for aov in AOV_TABLE if aov.always)  # 12: color, alpha, depth, object_id
 # a thread's scratch: zbuf and vis of a band, TILE rows (per pixel of its width), and a batch of 512 pixels.
-# A batched pixel has 34 float64 (lighting.Batch: 12 and its visibility's last row of ones; shading.Surface:
-# 21), the band's column (int64) and weight (float64), and 7 float64 more per shadow-casting light (a
-# visibility row, Surface.shadowed and shadowed_specular, 3 each). BATCH_BYTES still counts 27 float64 and
-# one column (12 of lighting, 15 of surface, from before uv, colours and shadows): 32 KiB a thread short,
-# and 28 KiB a thread per shadow-casting light.
+# A batched pixel has 13 float32 (lighting.Batch: 12 and its visibility's last row of ones), 21 float64
+# (shading.Surface), the band's column (int64) and weight (float64): 236 bytes, and 52 more per
+# shadow-casting light (a float32 visibility row, Surface.shadowed and shadowed_specular, 3 float64 each).
+# BATCH_BYTES still counts 224 (27 float64 and one column, from before float32 lighting, uv, colours and
+# shadows): 6 KiB a thread short, and 26 KiB a thread per shadow-casting light.
 BAND_BYTES_PER_COLUMN = TILE * (4 + 4)
 BATCH_BYTES = 512 * (27 * 8 + 8)
 

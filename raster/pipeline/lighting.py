@@ -11,7 +11,10 @@ for a point P with normal n, v = normalize(-P), and each light
 
 Inputs are the per-frame data of layout.py: the Lights, and the Materials with
 their per-object products lit_ambient, lit_diffuse and lit_specular. The vertex
-stage lights vertices and the shading stage pixels with the same `light_batch`.
+stage lights vertices and the shading stage pixels with the same `light_batch`,
+in float32 on 8 lanes (a Batch's arrays are float32): its specular term is
+formed so that it keeps float32's relative precision at any shininess
+(light_terms, pow_gap32), within 1/255 of tests/reference.py's float64.
 
 A light kind is a row of light_kinds.LIGHT_KIND_TABLE and a reflection model a
 row of kernels.REFLECTION_MODELS; each is a branch in `light_terms`.
@@ -85,17 +88,84 @@ def pow01(base, exponent):
     return p * _from_bits((np.int64(k) + 1023) << 52)
 
 
+@intrinsic
+def _bits32(typingctx, x):
+    """The IEEE-754 bits of a float32, as an int32."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(32))
+    return types.int32(types.float32), codegen
+
+
+@intrinsic
+def _from_bits32(typingctx, x):
+    """The float32 whose IEEE-754 bits are the int32 x."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.FloatType())
+    return types.float32(types.int32), codegen
+
+
+F32 = np.float32
+SQRT_HALF32 = F32(math.sqrt(0.5))
+SQRT2_32 = F32(SQRT2)
+INV_LN2_32 = F32(1.0 / LN2)
+LN2_32 = F32(LN2)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def pow_gap32(base, gap, exponent):
+    """base ** exponent in float32 for 0 < base <= 1 and exponent > 0, with gap = 1 - base given apart.
+
+    A highlight's base is within 1e-6 of 1 at a shininess of 1e6, where float32's absolute error of
+    6e-8 in base would be 0.06 in the exponent: gap, formed as half a squared distance between unit
+    vectors (light_terms32), keeps its relative precision, and log2(1 - gap) is taken from it. Branch-free,
+    float32 throughout, so that the loop runs on 8 lanes; relative error below 1e-6.
+    """
+    x = max(base, F32(1e-37))
+    bits = _bits32(x)
+    e = ((bits >> np.int32(23)) & np.int32(0xFF)) - np.int32(127)
+    m = _from_bits32((bits & np.int32(0x007FFFFF)) | np.int32(0x3F800000))
+    big = m > SQRT2_32
+    m = m * F32(0.5) if big else m
+    e = e + np.int32(1) if big else e
+    # near 1 (base >= sqrt(1/2): m = base, e = 0), t = (m - 1) / (m + 1) from the gap, without cancellation
+    near = base >= SQRT_HALF32
+    t = -gap / (F32(2.0) - gap) if near else (m - F32(1.0)) / (m + F32(1.0))
+    ef = F32(0.0) if near else F32(e)
+    t2 = t * t
+    ln_m = F32(2.0) * t * (F32(1.0) + t2 * (F32(1.0 / 3.0) + t2 * (F32(1.0 / 5.0) + t2 * (F32(1.0 / 7.0)
+                                                                                         + t2 * F32(1.0 / 9.0)))))
+    y = max(exponent * (ef + ln_m * INV_LN2_32), F32(-126.0))
+    k = np.floor(y + F32(0.5))  # not math.floor: an int64, which would make the rest float64
+    z = (y - k) * LN2_32
+    p = F32(1.0) + z * (F32(1.0) + z * (F32(1.0 / 2.0) + z * (F32(1.0 / 6.0) + z * (F32(1.0 / 24.0) + z * (
+        F32(1.0 / 120.0) + z * (F32(1.0 / 720.0) + z * F32(1.0 / 5040.0)))))))
+    return p * _from_bits32((np.int32(k) + np.int32(127)) << np.int32(23))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def normalize32(x, y, z):
+    """normalize in float32."""
+    length = math.sqrt(x * x + y * y + z * z)
+    inverse = F32(1.0) / length if length > F32(0.0) else F32(0.0)
+    return x * inverse, y * inverse, z * inverse
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def light_terms(point, normal, view, kind, light, attenuation, model, shininess):
-    """One light's (f max(l.n, 0), f s) at an eye-space point with a unit normal and view vector.
+    """One light's (f max(l.n, 0), f s) at an eye-space point with a unit normal and view vector, in float32.
 
-    All 3-tuples of floats: a light of `kind` at `light` (a point light's
+    All 3-tuples of float32: a light of `kind` at `light` (a point light's
     position, a directional light's unit direction) with (a, b, c) attenuation.
+
+    The specular base near 1 is formed as 1 - gap, gap = |a - b|^2 / 2 for the two unit vectors whose
+    dot product it is (n and normalize(l + v), or r and v), which equals 1 - a.b for unit vectors and
+    keeps its precision as it goes to 0 (pow_gap32). Far from 1 (a.b <= 1/2, and for a zero normal) the
+    dot product itself.
     """
     px, py, pz = point
     nx, ny, nz = normal
     vx, vy, vz = view
-    f = 1.0
+    f = F32(1.0)
     if kind == DIRECTIONAL:
         lx, ly, lz = light
     else:  # POINT
@@ -103,23 +173,25 @@ def light_terms(point, normal, view, kind, light, attenuation, model, shininess)
         dy = light[1] - py
         dz = light[2] - pz
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
-        lx, ly, lz = normalize(dx, dy, dz)
+        lx, ly, lz = normalize32(dx, dy, dz)
         a, b, c = attenuation
-        f = min(1.0, 1.0 / (a + b * d + c * d * d))
+        f = min(F32(1.0), F32(1.0) / (a + b * d + c * d * d))
     ln = lx * nx + ly * ny + lz * nz
     if model == BLINN_PHONG_MODEL:
-        hx = lx + vx
-        hy = ly + vy
-        hz = lz + vz
-        length = math.sqrt(hx * hx + hy * hy + hz * hz)
-        base = (nx * hx + ny * hy + nz * hz) / length if length > 0.0 else 0.0
-    else:  # PHONG_MODEL
-        base = (2.0 * ln * nx - lx) * vx + (2.0 * ln * ny - ly) * vy + (2.0 * ln * nz - lz) * vz
-    s = pow01(base, shininess) if base > 0.0 else 0.0
-    if ln < 0.0:
-        # no diffuse term, and the contract sets s = 0 where l.n < 0
-        return 0.0, 0.0
-    return f * ln, f * s
+        ax, ay, az = nx, ny, nz
+        bx, by, bz = normalize32(lx + vx, ly + vy, lz + vz)
+    else:  # PHONG_MODEL: r = 2 (l.n) n - l against v
+        ax, ay, az = F32(2.0) * ln * nx - lx, F32(2.0) * ln * ny - ly, F32(2.0) * ln * nz - lz
+        bx, by, bz = vx, vy, vz
+    dot = ax * bx + ay * by + az * bz
+    gx, gy, gz = ax - bx, ay - by, az - bz
+    gap = F32(0.5) * (gx * gx + gy * gy + gz * gz)
+    close = dot > F32(0.5)
+    base = F32(1.0) - gap if close else dot
+    s = pow_gap32(base, gap if close else F32(1.0) - dot, shininess) if base > F32(0.0) else F32(0.0)
+    lit = ln >= F32(0.0)
+    # no diffuse term, and the contract sets s = 0 where l.n < 0
+    return (f * ln if lit else F32(0.0)), (f * s if lit else F32(0.0))
 
 
 # light_batch's `only`, besides a light's index
@@ -147,9 +219,11 @@ class Batch(NamedTuple):
 
 @njit(cache=True)
 def new_batch(size, shadow_lights):
-    return Batch(np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
-                 np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
-                 np.ones((shadow_lights + 1, size)))
+    """A Batch of `size` points, float32: light_batch runs on 8 lanes."""
+    f = np.float32
+    return Batch(np.empty(size, f), np.empty(size, f), np.empty(size, f), np.empty(size, f), np.empty(size, f),
+                 np.empty(size, f), np.empty(size, f), np.empty(size, f), np.empty(size, f), np.empty(size, f),
+                 np.empty(size, f), np.empty(size, f), np.ones((shadow_lights + 1, size), f))
 
 
 @njit(cache=True, error_model="numpy")
@@ -165,13 +239,17 @@ def light_batch(n, batch, o, materials, lights, split, only):
     """
     px, py, pz, nx, ny, nz, out_r, out_g, out_b, spec_r, spec_g, spec_b, visibility = batch
     model = materials.model[o]
-    shininess = materials.shininess[o]
+    shininess = F32(materials.shininess[o])
     ambient = 0.0 if only >= 0 else 1.0
+    ka_r = F32(ambient * materials.lit_ambient[o, 0])
+    ka_g = F32(ambient * materials.lit_ambient[o, 1])
+    ka_b = F32(ambient * materials.lit_ambient[o, 2])
+    zero = F32(0.0)
     for j in range(n):
-        out_r[j] = ambient * materials.lit_ambient[o, 0]
-        out_g[j] = ambient * materials.lit_ambient[o, 1]
-        out_b[j] = ambient * materials.lit_ambient[o, 2]
-        spec_r[j] = spec_g[j] = spec_b[j] = 0.0
+        out_r[j] = ka_r
+        out_g[j] = ka_g
+        out_b[j] = ka_b
+        spec_r[j] = spec_g[j] = spec_b[j] = zero
     for i in range(lights.kind.shape[0]):
         shadow = lights.shadow[i]
         if (only >= 0 and i != only) or (only == UNSHADOWED and shadow >= 0):
@@ -182,24 +260,25 @@ def light_batch(n, batch, o, materials, lights, split, only):
         # the last row of visibility is ones; the loop below stays free of branches so that it vectorises
         seen = visibility[shadow if shadowed else visibility.shape[0] - 1]
         # the light's values as scalars: a helper given arrays costs reference-count updates per point
+        # float32 scalars: one float64 constant in the loop would halve its lanes
         kind = lights.kind[i]
-        light = (lights.position[i, 0], lights.position[i, 1], lights.position[i, 2])
-        attenuation = (lights.attenuation[i, 0], lights.attenuation[i, 1], lights.attenuation[i, 2])
-        kd_r = materials.lit_diffuse[o, i, 0]
-        kd_g = materials.lit_diffuse[o, i, 1]
-        kd_b = materials.lit_diffuse[o, i, 2]
+        light = (F32(lights.position[i, 0]), F32(lights.position[i, 1]), F32(lights.position[i, 2]))
+        attenuation = (F32(lights.attenuation[i, 0]), F32(lights.attenuation[i, 1]), F32(lights.attenuation[i, 2]))
+        kd_r = F32(materials.lit_diffuse[o, i, 0])
+        kd_g = F32(materials.lit_diffuse[o, i, 1])
+        kd_b = F32(materials.lit_diffuse[o, i, 2])
         # split: the k_s part goes to spec_*, else to out_* (a product by 0 adds exactly nothing)
         ks_r = materials.lit_specular[o, i, 0]
         ks_g = materials.lit_specular[o, i, 1]
         ks_b = materials.lit_specular[o, i, 2]
         apart = 1.0 if split else 0.0
         kept = 1.0 - apart
-        ks_kept_r, ks_kept_g, ks_kept_b = kept * ks_r, kept * ks_g, kept * ks_b
-        ks_apart_r, ks_apart_g, ks_apart_b = apart * ks_r, apart * ks_g, apart * ks_b
+        ks_kept_r, ks_kept_g, ks_kept_b = F32(kept * ks_r), F32(kept * ks_g), F32(kept * ks_b)
+        ks_apart_r, ks_apart_g, ks_apart_b = F32(apart * ks_r), F32(apart * ks_g), F32(apart * ks_b)
         for j in range(n):
-            view = normalize(-px[j], -py[j], -pz[j])
-            fd, fs = light_terms((px[j], py[j], pz[j]), (nx[j], ny[j], nz[j]), view, kind, light, attenuation, model,
-                                 shininess)
+            view = normalize32(-px[j], -py[j], -pz[j])
+            fd, fs = light_terms((px[j], py[j], pz[j]), (nx[j], ny[j], nz[j]), view, kind, light, attenuation,
+                                 model, shininess)
             fd *= seen[j]
             fs *= seen[j]
             out_r[j] += kd_r * fd + ks_kept_r * fs
