@@ -51,8 +51,9 @@ ENGINE = os.path.join(PACKAGE, "pipeline")
 ENGINE_READS = (os.path.join(PACKAGE, "aovs.py"),)
 KEEP = 8  # cache folders kept (about 1.5 MB each): one per raster version or source tree used lately
 # The first render of a fresh install on the 2-core development machine (docs/getting-started.md):
-# 113 s wall, 109 s of CPU for scenes/shaded_sphere2.toml, measured 2026-12-24 (issue 21 is to cut it)
-COLD_COMPILE_SECONDS = 110
+# 81 s wall, 82 s of CPU for scenes/shaded_sphere2.toml, measured 2026-12-24 on a quiet machine (issue 21 is
+# to cut it)
+COLD_COMPILE_SECONDS = 80
 _FOLDER_NAME = re.compile(r"^[0-9A-Za-z.+!_-]+-[0-9a-f]{16}$")
 
 
