@@ -151,3 +151,15 @@ def test_a_mesh_files_texture_of_each_mode_gives_the_documented_texels(tmp_path,
         warnings.simplefilter("ignore")  # the PBR approximation, said
         (part,) = load_asset(path)
     assert part.material.diffuse_texture.image[0, 0].tolist() == list(texel)
+
+
+@pytest.mark.parametrize("wrap", ["repeat", "clamp", "mirror"])
+def test_a_texel_pair_wraps_as_each_texel_does(wrap):
+    """The bilinear lookup wraps texels i and i + 1 together (one division for the two): each as the
+    per-texel rule (OpenGL's table 8.20, sampler._wrap) gives it, for every i over three periods."""
+    from raster.model.texture import WRAPS
+    from raster.pipeline.sampler import _wrap, _wrap_pair
+    wrap_id = WRAPS[wrap]
+    for size in (1, 2, 3, 8):
+        for i in range(-3 * size - 1, 3 * size + 1):
+            assert _wrap_pair(i, size, wrap_id) == (_wrap(i, size, wrap_id), _wrap(i + 1, size, wrap_id)), (size, i)

@@ -34,6 +34,28 @@ def _wrap(i, size, wrap):
 
 
 @njit(cache=True, inline="always")
+def _mirrored(m, size):
+    """A MIRROR index from m = i mod 2 size, in [0, 2 size): the way out, then the way back."""
+    return m if m < size else 2 * size - 1 - m
+
+
+@njit(cache=True, inline="always")
+def _wrap_pair(i, size, wrap):
+    """Texel indices i and i + 1 wrapped, as _wrap gives each, with one integer division for the two (a
+    64-bit division costs about what the rest of a texel's lookup does)."""
+    if wrap == REPEAT:
+        a = i % size
+        b = a + 1
+        return a, (0 if b == size else b)
+    if wrap == CLAMP:
+        return min(max(i, 0), size - 1), min(max(i + 1, 0), size - 1)
+    period = 2 * size  # MIRROR: i mod 2 size, then mirrored
+    a = i % period
+    b = a + 1
+    return _mirrored(a, size), _mirrored(0 if b == period else b, size)
+
+
+@njit(cache=True, inline="always")
 def _index(level_offset, width, height, wrap, i, j):
     """Where texel (i, j) of a level (column i, row j from the bottom, wrapped) is in texels."""
     return level_offset + _wrap(j, height, wrap) * width + _wrap(i, width, wrap)
@@ -92,10 +114,12 @@ def sample_batch(n, textures, k, surface, decode, out_r, out_g, out_b):
             height = textures.level_shape[d, 0]
             offset = textures.level_offset[d]
             i0, j0, a, c = _corners(u[j], v[j], width, height)
-            t00 = _index(offset, width, height, wrap, i0, j0)
-            t10 = _index(offset, width, height, wrap, i0 + 1, j0)
-            t01 = _index(offset, width, height, wrap, i0, j0 + 1)
-            t11 = _index(offset, width, height, wrap, i0 + 1, j0 + 1)
+            i_0, i_1 = _wrap_pair(i0, width, wrap)
+            j_0, j_1 = _wrap_pair(j0, height, wrap)
+            t00 = offset + j_0 * width + i_0
+            t10 = offset + j_0 * width + i_1
+            t01 = offset + j_1 * width + i_0
+            t11 = offset + j_1 * width + i_1
             w00 = (1.0 - a) * (1.0 - c)
             w10 = a * (1.0 - c)
             w01 = (1.0 - a) * c
