@@ -117,7 +117,7 @@ def pow_gap32(base, gap, exponent):
 
     A highlight's base is within 1e-6 of 1 at a shininess of 1e6, where float32's absolute error of
     6e-8 in base would be 0.06 in the exponent: gap, formed as half a squared distance between unit
-    vectors (light_terms32), keeps its relative precision, and log2(1 - gap) is taken from it. Branch-free,
+    vectors (light_terms), keeps its relative precision, and log2(1 - gap) is taken from it. Branch-free,
     float32 throughout, so that the loop runs on 8 lanes; relative error below 1e-6.
     """
     x = max(base, F32(1e-37))
@@ -259,8 +259,8 @@ def light_batch(n, batch, o, materials, lights, split, only):
         shadowed = only == ALL_LIGHTS and shadow >= 0
         # the last row of visibility is ones; the loop below stays free of branches so that it vectorises
         seen = visibility[shadow if shadowed else visibility.shape[0] - 1]
-        # the light's values as scalars: a helper given arrays costs reference-count updates per point
-        # float32 scalars: one float64 constant in the loop would halve its lanes
+        # the light's values as float32 scalars: a helper given arrays costs reference-count updates per
+        # point, and one float64 value in the loop would halve its lanes
         kind = lights.kind[i]
         light = (F32(lights.position[i, 0]), F32(lights.position[i, 1]), F32(lights.position[i, 2]))
         attenuation = (F32(lights.attenuation[i, 0]), F32(lights.attenuation[i, 1]), F32(lights.attenuation[i, 2]))
