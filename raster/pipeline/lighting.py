@@ -46,20 +46,24 @@ def normalize(x, y, z):
     return 0.0, 0.0, 0.0
 
 
-@intrinsic
-def _bits(typingctx, x):
-    """The IEEE-754 bits of a float64, as an int64 (a bitcast, which vectorises)."""
-    def codegen(context, builder, signature, args):
-        return builder.bitcast(args[0], ir.IntType(64))
-    return types.int64(types.float64), codegen
+def _bitcast(name, source, target, llvm_target, doc):
+    """An intrinsic `name` reinterpreting a `source` value's IEEE-754 bits as a `target` (a bitcast, which
+    vectorises)."""
+    def cast(typingctx, x):
+        def codegen(context, builder, signature, args):
+            return builder.bitcast(args[0], llvm_target)
+        return target(source), codegen
+    cast.__name__ = cast.__qualname__ = name
+    cast.__doc__ = doc
+    return intrinsic(cast)
 
 
-@intrinsic
-def _from_bits(typingctx, x):
-    """The float64 whose IEEE-754 bits are the int64 x."""
-    def codegen(context, builder, signature, args):
-        return builder.bitcast(args[0], ir.DoubleType())
-    return types.float64(types.int64), codegen
+_bits = _bitcast("_bits", types.float64, types.int64, ir.IntType(64), "The bits of a float64, as an int64.")
+_from_bits = _bitcast("_from_bits", types.int64, types.float64, ir.DoubleType(),
+                      "The float64 whose bits are the int64 x.")
+_bits32 = _bitcast("_bits32", types.float32, types.int32, ir.IntType(32), "The bits of a float32, as an int32.")
+_from_bits32 = _bitcast("_from_bits32", types.int32, types.float32, ir.FloatType(),
+                        "The float32 whose bits are the int32 x.")
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -86,22 +90,6 @@ def pow01(base, exponent):
     p = 1.0 + z * (1.0 + z * (1.0 / 2.0 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (1.0 / 120.0 + z * (
         1.0 / 720.0 + z * (1.0 / 5040.0 + z * (1.0 / 40320.0 + z / 362880.0))))))))
     return p * _from_bits((np.int64(k) + 1023) << 52)
-
-
-@intrinsic
-def _bits32(typingctx, x):
-    """The IEEE-754 bits of a float32, as an int32."""
-    def codegen(context, builder, signature, args):
-        return builder.bitcast(args[0], ir.IntType(32))
-    return types.int32(types.float32), codegen
-
-
-@intrinsic
-def _from_bits32(typingctx, x):
-    """The float32 whose IEEE-754 bits are the int32 x."""
-    def codegen(context, builder, signature, args):
-        return builder.bitcast(args[0], ir.FloatType())
-    return types.float32(types.int32), codegen
 
 
 F32 = np.float32
