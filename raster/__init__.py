@@ -26,6 +26,7 @@ with _numba_cache.kernels():
     from .model.scene import Scene
     from .io.scenefile import load_scene
     from .model.texture import Texture
+from ._warmup import warmup
 from . import dataset  # raster.dataset.render, load_index: Dask is imported only when a run starts
 from . import _moved
 
@@ -40,7 +41,7 @@ def __getattr__(name):
 
 __all__ = [
     "AssetPart", "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "Texture", "load_asset",
-    "load_mesh", "load_scene", "primitives", "render", "dataset",
+    "load_mesh", "load_scene", "primitives", "render", "warmup", "dataset",
     "RasterError", "RasterValueError", "RasterTypeError", "MeshError", "MeshFileError", "MaterialError",
     "LightError", "CameraError", "RenderError", "SceneFileError", "TextureError", "AssetWarning",
 ]

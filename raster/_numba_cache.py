@@ -50,10 +50,12 @@ ENGINE = os.path.join(PACKAGE, "pipeline")
 # AOV_TABLE, and a kernel reads a field by its position, so a row moved must compile afresh
 ENGINE_READS = (os.path.join(PACKAGE, "aovs.py"),)
 KEEP = 8  # cache folders kept (about 1.5 MB each): one per raster version or source tree used lately
-# The first render of a fresh install on the 2-core development machine (docs/getting-started.md):
-# 81 s wall, 82 s of CPU for scenes/shaded_sphere2.toml, measured 2026-12-24 on a quiet machine (issue 21 is
-# to cut it)
-COLD_COMPILE_SECONDS = 80
+# The first render of a fresh install on the 2-core development machine, in CPU seconds (`python -m
+# bench.startup`, docs/startup-results.json, which tests/test_compile.py holds these to): a frame without
+# textures, multisampling or shadows (scenes/shaded_sphere2.toml) compiles only its own code; one with all
+# three compiles theirs too
+COLD_COMPILE_SECONDS = 35
+COLD_COMPILE_FULL_SECONDS = 60
 _FOLDER_NAME = re.compile(r"^[0-9A-Za-z.+!_-]+-[0-9a-f]{16}$")
 
 
@@ -187,8 +189,9 @@ def notice(cold):
     """What the notice says: a cold cache compiles everything, a warm one only what is new."""
     where = f" (kept in {folder})" if folder else ""
     if cold:
-        return (f"raster: compiling the renderer for this machine, once per install: about "
-                f"{COLD_COMPILE_SECONDS} s on 2 cores{where}")
+        return (f"raster: compiling the kernels this frame needs for this machine, once per install: about "
+                f"{COLD_COMPILE_SECONDS} s of CPU on 2 cores, up to {COLD_COMPILE_FULL_SECONDS} s with textures, "
+                f"multisampling and shadows; `raster warmup` compiles them all ahead{where}")
     return f"raster: compiling kernels this render needs for the first time, once per install{where}"
 
 

@@ -21,21 +21,21 @@ from raster.pipeline import lighting, shading, tiles
 from raster.pipeline.layout import BandBuffers
 from scenes import shaded_sphere
 
-pytestmark = pytest.mark.slow  # compiles the band shader afresh: about 60 s of CPU
+pytestmark = pytest.mark.slow  # compiles the band shader afresh: about 20 s of CPU
 
 
 @pytest.fixture(scope="module")
 def band_shader_asm():
     raster.render(shaded_sphere(), 16, 16)
     stage = tiles._tile_stage.signatures[0]
-    counter, bins, frame, vertices, setup, outputs, scratch = stage
+    counter, bins, frame, vertices, setup, outputs, scratch, *features = stage
     # the band shader's own arguments, typed as the tile stage makes them (one thread's slot of the scratch)
     scratch_arrays = tiles.band_scratch(1, 64, np.zeros((1, 2)))
     buffers = BandBuffers(*(array[0] for array in scratch_arrays[:len(BandBuffers._fields)]))
     batch = lighting.new_batch(shading.BATCH, 0)
     surface = shading.new_surface(shading.BATCH, 0)
     signature = (typeof(np.int64(0)), typeof(buffers), typeof(batch), typeof(surface), frame, vertices, setup,
-                 outputs)
+                 outputs, *features)
     fresh = njit(**dict(shading._shade_band.targetoptions, cache=False))(shading._shade_band.py_func)
     fresh.compile(signature)
     return fresh.inspect_asm(signature)
@@ -72,9 +72,10 @@ def test_band_shader_takes_no_references(band_shader_asm):
 
 
 def test_band_shader_is_vectorised(band_shader_asm):
-    # the gathers' float64 loops on 4 lanes (42 packed operations when this was written), and the lighting,
-    # which LLVM inlines into the band shader, in float32 on 8 (266)
+    # the plain gather's float64 loop on 4 lanes (21 packed operations in a plain frame's shader, which
+    # compiles no other gather: tiles.Features), and the lighting, which LLVM inlines into the band
+    # shader, in float32 on 8 (133); a scalar gather has none
     four, eight = packed(band_shader_asm, "pd"), packed(band_shader_asm, "ps")
-    assert len(four) >= 30 and len(eight) >= 100, (
+    assert len(four) >= 15 and len(eight) >= 100, (
         f"{len(four)} packed float64 and {len(eight)} float32 operations in the band shader: its loops stopped "
         f"vectorising")

@@ -86,7 +86,7 @@ def test_an_installed_raster_caches_outside_site_packages_and_uninstalls_whole(e
     environment.pip("install", "--no-deps", environment.wheel)
     assert environment.imported_from() == environment.purelib / "raster" / "__init__.py"
     first = environment.render()
-    assert first.count("raster: compiling the renderer for this machine") == 1, first
+    assert first.count("raster: compiling the kernels this frame needs for this machine") == 1, first
     assert (environment.root / "out.png").stat().st_size > 0
     package = environment.purelib / "raster"
     assert not [p.name for p in package.rglob("*") if p.suffix in (".nbi", ".nbc")]

@@ -118,6 +118,7 @@ def test_the_first_compile_of_a_raster_kernel_is_announced_once(monkeypatch):
 def test_the_notice_says_how_long_a_cold_compile_takes():
     cold, warm = _numba_cache.notice(cold=True), _numba_cache.notice(cold=False)
     assert f"about {_numba_cache.COLD_COMPILE_SECONDS} s" in cold and " s " not in warm
+    assert f"up to {_numba_cache.COLD_COMPILE_FULL_SECONDS} s" in cold
 
 
 def test_the_command_line_shows_the_notice_once_unless_quiet(tmp_path, capsys, monkeypatch):
@@ -171,3 +172,20 @@ def test_a_notice_that_cannot_be_written_does_not_stop_the_compile(monkeypatch):
 
     with _numba_cache.notices(broken):
         assert compile_a_raster_function() == 42
+
+
+def test_the_notices_figures_are_the_measured_ones():
+    """COLD_COMPILE_SECONDS and COLD_COMPILE_FULL_SECONDS are the medians of the last `python -m bench.startup
+    --json docs/startup-results.json` run (CPU seconds of a first render from an empty cache), rounded up to
+    5 s: a change that moves the compile time re-measures it, and the figures follow."""
+    import json
+    import math
+    import pathlib
+    import statistics
+
+    path = pathlib.Path(__file__).resolve().parent.parent / "docs" / "startup-results.json"
+    measured = json.loads(path.read_text())
+    for name, stated in (("cold plain", _numba_cache.COLD_COMPILE_SECONDS),
+                         ("cold full", _numba_cache.COLD_COMPILE_FULL_SECONDS)):
+        median = statistics.median(run["cpu"] for run in measured[name])
+        assert stated == 5 * math.ceil(median / 5), (name, median, stated)

@@ -135,6 +135,11 @@ def build_parser():
     demo.add_argument("-o", "--output", default="demo.png", help="image file to write (default demo.png)")
     demo.add_argument("--size", type=size, default=512, help="height of each panel in pixels (default 512)")
     demo.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    warmup = commands.add_parser("warmup", help="compile every kernel now, so that no later render waits for it",
+                                 description="Compile (or load) every kernel raster has into its kernel cache: "
+                                             "for a Docker layer, a machine image or a Dask worker's set-up.")
+    warmup.add_argument("--quiet", action="store_true", help="no progress line")
+    warmup.add_argument("--debug", action="store_true", help="show the traceback of an error")
     viewer.add_view_parser(commands)
     dataset.add_dataset_parser(commands)
     return parser
@@ -196,7 +201,7 @@ def _main(argv):
     except UsageError as exc:
         print(exc, file=sys.stderr)
         return EXIT_USAGE
-    command = {"render": render_command, "info": info_command, "demo": demo_command,
+    command = {"render": render_command, "info": info_command, "demo": demo_command, "warmup": warmup_command,
                "view": viewer.run_view, "dataset": dataset.run_dataset}[args.command]
     try:
         return command(args)
@@ -368,6 +373,23 @@ def info_command(args):
 
 
 # ---------------------------------------------------------------- demo
+
+def warmup_command(args):
+    from .. import _numba_cache
+    from .._warmup import warmup
+
+    def progress(done, total, seconds):
+        if not args.quiet:
+            print(f"\rraster warmup: {done}/{total} frames, {seconds:.0f} s", end="", file=sys.stderr, flush=True)
+
+    # the notice replaces the progress line it interrupts, which goes on below it
+    with _numba_cache.notices(None if args.quiet else lambda text: _numba_cache._stderr("\r" + text)):
+        seconds = warmup(progress)
+    if not args.quiet:
+        where = _numba_cache.folder or "Numba's cache folder"
+        print(f"\rraster warmup: every kernel is compiled, kept in {where} ({seconds:.1f} s)", file=sys.stderr)
+    return EXIT_OK
+
 
 def demo_command(args):
     from .demo import shaded_spheres

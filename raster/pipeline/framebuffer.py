@@ -286,8 +286,8 @@ def encoded(value, srgb):
     return unorm8(value)
 
 
-@njit(cache=True, error_model="numpy")
-def row_segments(ty, buffers, background, straight, outputs, y, fill):
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def row_segments(ty, buffers, background, straight, outputs, y, fill, samples):
     """A row's bookkeeping before it is shaded; returns how many segments buffers.segment holds.
 
     The pixel centre's face (layer 0) decides the pixel's depth, object id and
@@ -297,12 +297,12 @@ def row_segments(ty, buffers, background, straight, outputs, y, fill):
     row's runs of one centre face (or background) come first. Background's
     share goes into the row's colour here (none when `straight`). With one
     sample a pixel is its centre's face or background, written at once:
-    background pixels get `fill`, the packed encoded background (or 0) with alpha 0.
+    background pixels get `fill`, the packed encoded background (or 0) with alpha 0. samples: None when
+    the frame has one sample (the code for more is then not compiled), else True.
     """
     vis, empty, rgb, covered, share = buffers.vis, buffers.empty, buffers.rgb, buffers.covered, buffers.share
     segment, segment_weight = buffers.segment, buffers.segment_weight
     layers, _, width = vis.shape
-    samples = layers - 1 if layers > 1 else 1
     count = 0
     start = 0
     while start < width:
@@ -323,9 +323,9 @@ def row_segments(ty, buffers, background, straight, outputs, y, fill):
             segment_weight[count] = -1.0
             count += 1
         start = end
-    if layers == 1:
+    if samples is None or layers == 1:
         return count
-    inverse = 1.0 / samples
+    inverse = 1.0 / (layers - 1)
     for x in range(width):
         rgb[x, 0] = rgb[x, 1] = rgb[x, 2] = 0.0
         tile_empty = empty[x >> TILE_SHIFT]
@@ -360,7 +360,7 @@ def row_segments(ty, buffers, background, straight, outputs, y, fill):
             covered[x] = hit
             share[x] = own * inverse
         if not straight:
-            background_share = (samples - covered[x]) * inverse
+            background_share = (layers - 1 - covered[x]) * inverse
             if background_share > 0.0:
                 rgb[x, 0] += background_share * background[0]
                 rgb[x, 1] += background_share * background[1]
@@ -368,7 +368,7 @@ def row_segments(ty, buffers, background, straight, outputs, y, fill):
     return count
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def write_row(buffers, frame, outputs, y):
     """The row's colour and alpha as written: encoded, and with straight alpha divided by the coverage."""
     rgba = outputs.rgba

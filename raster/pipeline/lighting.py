@@ -214,7 +214,7 @@ def new_batch(size, shadow_lights):
                  np.empty(size, f), np.empty(size, f), np.ones((shadow_lights + 1, size), f))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def light_batch(n, batch, o, materials, lights, split, only):
     """The lighting contract for the batch's first n points, all of object o: fills its r, g, b.
 

@@ -71,7 +71,7 @@ def _corners(u, v, width, height):
     return int(i0), int(j0), x - i0, y - j0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def sample_batch(n, textures, k, surface, decode, out_r, out_g, out_b):
     """Texture k's colour at the first n points of `surface` into out_r, out_g, out_b.
 

@@ -238,8 +238,9 @@ def _face(f, frame, vertices, setup):
     n0 = _row(eye_normal, i0)
     n1 = _row(eye_normal, i1)
     n2 = _row(eye_normal, i2)
-    o = frame.geometry.face_object[f]
-    kernel = frame.materials.kernel[o]
+    # int64, as the batch's object and kernel are: an int32 would compile _flush's callees a second time
+    o = np.int64(frame.geometry.face_object[f])
+    kernel = np.int64(frame.materials.kernel[o])
     back = np.int64(setup.face_back[f])
     sign = -1.0 if back else 1.0
     flat = IS_FACE_LIT[kernel]
@@ -315,7 +316,7 @@ def _corner_values(face, frame, vertices):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _gather(n, x, stop, face, values, seg, work, frame, vertices):
+def _gather(n, x, stop, face, values, seg, work, frame, vertices, shadows):
     """As _gather_plain, with what the other batched kernels need besides: the shadow lookups' point and
     normal (and a vertex-lit kernel's terms of each shadow-casting light), the interpolated corner
     `values` (_corner_values) and the texture coordinates with their screen-space derivatives."""
@@ -335,7 +336,7 @@ def _gather(n, x, stop, face, values, seg, work, frame, vertices):
         batch.nx[n + j], batch.ny[n + j], batch.nz[n + j] = normal
         buffers.column[n + j] = x + j
         buffers.weight[n + j] = _weight(seg, buffers, x + j)
-        if shadow_lights > 0:
+        if shadows is not None and shadow_lights > 0:
             # the shadow lookups at the pixel's own surface point, whatever it is lit at
             surface.qx[n + j], surface.qy[n + j], surface.qz[n + j] = _blend(weights, p0, p1, p2) if face.flat \
                 else point
@@ -370,35 +371,37 @@ def _gather(n, x, stop, face, values, seg, work, frame, vertices):
             put_aovs(outputs, seg.y, x + j, _depth(weights, p0, p1, p2, frame.near, frame.far), face.o, face.f)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _flush(n, kernel, o, work, frame, y):
+@njit(cache=True, error_model="numpy", _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _flush(n, kernel, o, work, frame, y, shadows, modulation, samples):
     """Colour the batch's n pixels (object o's, drawn by `kernel`) and write them into row y; returns 0,
     the batch's new length."""
     if n > 0:  # (kernel and o are -1 before a row's first batch)
         buffers = work.buffers
-        _batch_colour(n, work.batch, work.surface, kernel, o, frame)
-        add_batch(n, work.batch, buffers.column, buffers.weight, buffers.rgb, buffers.vis.shape[0] == 1,
-                  work.outputs, y, frame.srgb)
+        _batch_colour(n, work.batch, work.surface, kernel, o, frame, shadows, modulation)
+        add_batch(n, work.batch, buffers.column, buffers.weight, buffers.rgb,
+                  samples is None or buffers.vis.shape[0] == 1, work.outputs, y, frame.srgb)
     return np.int64(0)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _batched_run(n, face, seg, work, frame, vertices, plain):
+def _batched_run(n, face, seg, work, frame, vertices, plain, shadows, modulation, samples):
     """The segment's pixels gathered into the batch, which is coloured and written whenever it fills;
-    returns the batch's length after them. plain: the common case's branch-free gather."""
-    values = _corner_values(face, frame, vertices) if not plain else (
-        False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-        (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    returns the batch's length after them. plain: the common case's branch-free gather, the only one a
+    frame without shadows or modulated kernels compiles."""
+    values = (False, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+              (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    if (shadows is not None or modulation is not None) and not plain:
+        values = _corner_values(face, frame, vertices)
     want_normals = work.outputs.normals.size > 0
     x = seg.start
     while x < seg.end:
         if n == BATCH:
-            n = _flush(n, face.kernel, face.o, work, frame, seg.y)
+            n = _flush(n, face.kernel, face.o, work, frame, seg.y, shadows, modulation, samples)
         stop = min(seg.end, x + BATCH - n)
-        if plain:
-            _gather_plain(n, x, stop, face, seg, work, frame)
+        if (shadows is not None or modulation is not None) and not plain:
+            _gather(n, x, stop, face, values, seg, work, frame, vertices, shadows)
         else:
-            _gather(n, x, stop, face, values, seg, work, frame, vertices)
+            _gather_plain(n, x, stop, face, seg, work, frame)
         if seg.centre and want_normals:
             put_normals(work.outputs.normals, seg.y, x, stop - x, work.batch, n)
         n += stop - x
@@ -406,8 +409,8 @@ def _batched_run(n, face, seg, work, frame, vertices, plain):
     return n
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _pixel_run(face, seg, work, frame, vertices):
+@njit(cache=True, error_model="numpy", _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _pixel_run(face, seg, work, frame, vertices, samples):
     """The segment's pixels coloured one by one (_pixel_colour) and written."""
     buffers, outputs = work.buffers, work.outputs
     (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = face.planes
@@ -428,7 +431,7 @@ def _pixel_run(face, seg, work, frame, vertices):
                 outputs.normals[y, x, 1] = normal[1]
                 outputs.normals[y, x, 2] = normal[2]
         r, g, b = _pixel_colour(face, weights, normal, x, seg.ty, frame, vertices, buffers)
-        if single:
+        if samples is None or single:
             put_pixel(outputs.rgba, y, x, r, g, b, frame.srgb)
             continue
         w = _weight(seg, buffers, x)
@@ -469,18 +472,19 @@ def _pixel_colour(face, weights, normal, x, ty, frame, vertices, buffers):
     return depth, depth, depth
 
 
-@njit(cache=True, error_model="numpy")
-def _batch_colour(n, batch, surface, kernel, o, frame):
+@njit(cache=True, error_model="numpy", _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _batch_colour(n, batch, surface, kernel, o, frame, shadows, modulation):
     """Colour the batch's n pixels of object o, drawn by `kernel`: into batch.r, g, b (linear)."""
     materials = frame.materials
     modulated, pixel_lit, vertex_lit = IS_MODULATED[kernel], IS_PIXEL_LIT[kernel], IS_VERTEX_LIT[kernel]
     shadow_lights = frame.shadows.first.shape[0]
-    if shadow_lights > 0 and n > 0:
+    if shadows is not None and shadow_lights > 0 and n > 0:
         shadow_batch(n, (surface.qx, surface.qy, surface.qz), (surface.qnx, surface.qny, surface.qnz),
                      frame.shadows, batch.visibility)
     if pixel_lit:
         light_batch(n, batch, o, materials, frame.lights, modulated, ALL_LIGHTS)
-    if vertex_lit:
+    # a vertex-lit kernel is batched only under a shadow-casting light or when modulated
+    if (shadows is not None or modulation is not None) and vertex_lit:
         # the vertex stage's terms: the unshadowed ones' and each shadow-casting light's times its visibility
         for j in range(n):
             for s in range(shadow_lights):
@@ -496,7 +500,7 @@ def _batch_colour(n, batch, surface, kernel, o, frame):
                 batch.r[j] = surface.cr[j]
                 batch.g[j] = surface.cg[j]
                 batch.b[j] = surface.cb[j]
-    if not modulated:  # flat, phong: light_batch's colour as it is
+    if modulation is None or not modulated:  # flat, phong: light_batch's colour as it is
         return
     r, g, b, t_r, t_g, t_b = batch.r, batch.g, batch.b, surface.tr, surface.tg, surface.tb
     texture = materials.texture[o]
@@ -531,9 +535,13 @@ def _batch_colour(n, batch, surface, kernel, o, frame):
 # _nrt=False: the band shader borrows every array from its caller and allocates none, so it needs no
 # reference counting; with it, each array read out of a named tuple in a pixel loop took and dropped a
 # reference, 4-5x the frame's time (tests/test_codegen.py keeps them out). Numba's own kernels do the same.
-@njit(cache=True, error_model="numpy", _nrt=False)
-def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
+@njit(cache=True, error_model="numpy", _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs, shadows, modulation, samples):
     """Shade band `band` from its rasterized buffers into `outputs`, row by row.
+
+    shadows, modulation, samples: a Features, each True when the frame
+    has it, else None; Numba prunes the code of a None one, which a frame
+    without it then does not compile.
 
     Rows are written left to right across the image, as memory is laid out
     (tile by tile, the same writes took three times as long here). The face's
@@ -550,7 +558,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
                                                     encoded(frame.background[2], srgb), np.uint32(0))
     for ty in range(min(TILE, height - y0)):
         y = y0 + ty
-        segments = row_segments(ty, buffers, frame.background, frame.straight, outputs, y, fill)
+        segments = row_segments(ty, buffers, frame.background, frame.straight, outputs, y, fill, samples)
         # not plain 0 and -1: a literal reaching light_batch would compile it a second time for that constant
         n = np.int64(0)
         batch_object = np.int64(-1)
@@ -562,15 +570,16 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs):
             kernel = face.kernel
             pixel_lit, modulated = IS_PIXEL_LIT[kernel], IS_MODULATED[kernel]
             # a Gouraud object under a shadow-casting light is batched too: its visibility is looked up there
-            if pixel_lit or modulated or (IS_VERTEX_LIT[kernel] and shadow_lights > 0):
+            if pixel_lit or (modulation is not None and modulated) or (
+                    shadows is not None and IS_VERTEX_LIT[kernel] and shadow_lights > 0):
                 if face.o != batch_object:
-                    n = _flush(n, batch_kernel, batch_object, work, frame, y)
+                    n = _flush(n, batch_kernel, batch_object, work, frame, y, shadows, modulation, samples)
                     batch_object = face.o
                     batch_kernel = kernel
                 plain = pixel_lit and not modulated and shadow_lights == 0
-                n = _batched_run(n, face, seg, work, frame, vertices, plain)
+                n = _batched_run(n, face, seg, work, frame, vertices, plain, shadows, modulation, samples)
             else:
-                _pixel_run(face, seg, work, frame, vertices)
-        _flush(n, batch_kernel, batch_object, work, frame, y)
-        if buffers.vis.shape[0] > 1:
+                _pixel_run(face, seg, work, frame, vertices, samples)
+        _flush(n, batch_kernel, batch_object, work, frame, y, shadows, modulation, samples)
+        if samples is not None and buffers.vis.shape[0] > 1:
             write_row(buffers, frame, outputs, y)

@@ -237,7 +237,7 @@ def _row4(a, m, r, x, y, z):
     return a[m, r, 0] * x + a[m, r, 1] * y + a[m, r, 2] * z + a[m, r, 3]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def shadow_batch(n, positions, normals, shadows, visibility):
     """Each shadowing light's visibility (0..1) of the first n points into visibility (S, >= n).
 

@@ -14,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .kernels import IS_MODULATED
 from .lighting import new_batch
 from .limits import TILE
 from .parallel import next_item, run
@@ -54,8 +55,9 @@ def band_scratch(threads, width, offsets):
 
 
 @njit(cache=True, nogil=True)
-def _tile_stage(counter, bins, frame, vertices, setup, outputs, scratch):
-    """Every band, taken in turn from `counter` by each thread (parallel.run); frame is a shading.Shaded."""
+def _tile_stage(counter, bins, frame, vertices, setup, outputs, scratch, shadows, modulation, samples):
+    """Every band, taken in turn from `counter` by each thread (parallel.run); frame is a shading.Shaded,
+    shadows, modulation, samples its Features."""
     slot = next_item(scratch.slot)
     buffers = BandBuffers(scratch.zbuf[slot], scratch.vis[slot], scratch.empty[slot], scratch.column[slot],
                           scratch.weight[slot], scratch.rgb[slot], scratch.covered[slot], scratch.share[slot],
@@ -69,7 +71,7 @@ def _tile_stage(counter, bins, frame, vertices, setup, outputs, scratch):
         if band >= bands:
             break
         _raster_band(band, bins, setup, buffers, scratch.offsets)
-        _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs)
+        _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs, shadows, modulation, samples)
 
 
 @njit(cache=True, nogil=True)
@@ -105,12 +107,29 @@ def _depth_stage(counter, bins, setup, out, scratch, projection):
                     out[y, x] = np.inf if ndc >= 1.0 else distance
 
 
+class Features(NamedTuple):
+    """What a frame's shading uses beyond the plain case, each True when it does, else None: a None one
+    is typed NoneType, so Numba prunes the code it guards (`if shadows is not None`) and a frame without
+    it does not compile that code. A first render compiles only what its frame needs."""
+    shadows: object     # a shadow-casting light
+    modulation: object  # an object of a modulated kernel (a texture or vertex colours)
+    samples: object     # more than one sample a pixel
+
+
+def features(frame, layers):
+    """The Features of shading.Shaded `frame` drawn with `layers` band buffer layers."""
+    kernels = np.unique(frame.materials.kernel)
+    return Features(True if frame.shadows.first.shape[0] > 0 else None,
+                    True if any(IS_MODULATED[k] for k in kernels) else None,
+                    True if layers > 1 else None)
+
+
 def draw(bins, frame, vertices, setup, outputs, scratch):
     """Every band of tiles rasterized and shaded into `outputs` (layout.Outputs): frame is a
     shading.Shaded, scratch a BandScratch (band_scratch) of at least as many threads as run."""
     scratch.slot[0] = 0
     run(_tile_stage, -(-outputs.depth.shape[0] // TILE), bins, frame, vertices, setup,
-        outputs, scratch)
+        outputs, scratch, *features(frame, scratch.vis.shape[1]))
 
 
 def draw_depth(bins, setup, out, scratch, projection):

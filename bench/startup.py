@@ -1,0 +1,109 @@
+"""`python -m bench.startup`: what starting raster costs, in CPU time and wall time.
+
+Each figure is a fresh process, as a user meets it:
+  cold plain   `raster render scenes/shaded_sphere2.toml` with an empty kernel cache: the first render
+               of a fresh install (the figure README.md and the compile notice state)
+  cold full    the same for a frame that has textures, 4x multisampling and shadows (the textured die
+               under two shadow-casting lights), also from an empty cache
+  second       `raster render scenes/shaded_sphere2.toml` again, its kernels cached
+  import       `python -c "import raster"`
+CPU time is the child's user + system time (os.wait4), which a busy machine inflates far less than
+wall time. Medians over --runs runs, each cold run with a cache of its own; --json writes them all.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+from .scenes import GALLERY
+
+FULL_SCENE = f"""# the textured die under two shadow-casting lights, 4x multisampled
+[render]
+width = 512
+height = 384
+samples = 4
+background = [1.0, 1.0, 1.0]
+
+[camera]
+fovy = 30.0
+eye = [5.5, 4.5, 6.0]
+target = [0.0, 0.0, 0.0]
+
+[[lights]]
+position = [1.0, 1.2, 0.7, 0.0]
+ambient = [0.35, 0.35, 0.35]
+diffuse = [0.8, 0.8, 0.8]
+specular = [0.6, 0.6, 0.6]
+shadows = true
+
+[[lights]]
+position = [2.5, 3.0, 3.5, 1.0]
+diffuse = [0.3, 0.3, 0.3]
+specular = [0.8, 0.8, 0.8]
+shadows = true
+
+[[objects]]
+mesh = {json.dumps(str(GALLERY / "models" / "die.obj"))}
+
+[[objects]]
+mesh = {{ primitive = "plane", size = [8.0, 8.0] }}
+translate = [0.0, -1.0, 0.0]
+"""
+
+
+def timed(command, env):
+    """(CPU seconds, wall seconds) of running `command` to its end."""
+    start = time.perf_counter()
+    child = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(child.pid, 0)
+    wall = time.perf_counter() - start
+    error = child.stderr.read().decode()
+    child.stderr.close()
+    child.returncode = os.waitstatus_to_exitcode(status)
+    if child.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)} failed: {error}")
+    return usage.ru_utime + usage.ru_stime, wall
+
+
+def measure(runs):
+    results = {"cold plain": [], "cold full": [], "second": [], "import": []}
+    with tempfile.TemporaryDirectory() as work:
+        full = os.path.join(work, "full.toml")
+        with open(full, "w") as file:
+            file.write(FULL_SCENE)
+        render = [sys.executable, "-m", "raster", "render", "--overwrite", "--quiet", "-o"]
+        for run in range(runs):
+            for name, scene in (("cold plain", str(GALLERY / "shaded_sphere2.toml")), ("cold full", full)):
+                env = dict(os.environ, XDG_CACHE_HOME=os.path.join(work, f"cache-{name[5:]}-{run}"))
+                env.pop("NUMBA_CACHE_DIR", None)
+                results[name].append(timed(render + [os.path.join(work, "out.png"), scene], env))
+                if name == "cold plain":
+                    results["second"].append(timed(render + [os.path.join(work, "out.png"), scene], env))
+                    results["import"].append(timed([sys.executable, "-c", "import raster"], env))
+    return results
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m bench.startup", description=__doc__.split("\n")[0])
+    parser.add_argument("--runs", type=int, default=3, help="runs of each (default 3)")
+    parser.add_argument("--json", metavar="PATH", help="also write every run's figures as JSON")
+    args = parser.parse_args(argv)
+    results = measure(args.runs)
+    print(f"{'':12s} {'CPU s':>8s} {'wall s':>8s}   (median of {args.runs}; every run's CPU s)")
+    for name, figures in results.items():
+        cpu = statistics.median(c for c, _ in figures)
+        wall = statistics.median(w for _, w in figures)
+        print(f"{name:12s} {cpu:8.2f} {wall:8.2f}   {', '.join(f'{c:.2f}' for c, _ in figures)}")
+    if args.json:
+        with open(args.json, "w") as file:
+            json.dump({name: [{"cpu": c, "wall": w} for c, w in figures] for name, figures in results.items()},
+                      file, indent=1)
+
+
+if __name__ == "__main__":
+    main()

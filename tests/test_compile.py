@@ -1,0 +1,86 @@
+"""What a first render compiles: only the code its frame needs, each kernel once.
+
+A frame's shading is compiled for its tiles.Features: a frame without shadows, modulated kernels
+(textures, vertex colours) or multisampling passes None for each, and Numba prunes the code they
+guard, so it compiles none of the shadow lookups, the texture sampler or the multisample resolve
+(issue 21: these paths were three quarters of a first render's minute). Checked in a fresh process
+with an empty kernel cache, by the kernels Numba reports compiling (its "numba:compile" event), not
+by a clock; then a frame that has all three compiles them, which shows the names checked are the
+real ones.
+"""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.slow  # two first renders in a fresh process: about 60 s of CPU
+
+FEATURE_KERNELS = {"shadows": "raster.pipeline.shadows.shadow_batch",
+                   "textures": "raster.pipeline.sampler.sample_batch",
+                   "samples": "raster.pipeline.framebuffer.write_row",
+                   "shadow maps": "raster.pipeline.tiles._depth_stage"}
+
+CHILD = r"""
+import collections, json, sys
+import numpy as np
+from numba.core import event
+
+compiled = collections.Counter()
+
+
+class Count(event.Listener):
+    def on_start(self, ev):
+        function = ev.data["dispatcher"].py_func
+        if function.__module__.startswith("raster."):
+            compiled[f"{function.__module__}.{function.__qualname__}"] += 1
+
+    def on_end(self, ev):
+        pass
+
+
+event.register("numba:compile", Count())
+import raster
+from scenes import every_kernel_scene, shaded_sphere
+
+raster.render(shaded_sphere(), 32, 32)
+plain = dict(compiled)
+compiled.clear()
+raster.render(every_kernel_scene(), 48, 32, samples=4)  # textured, vertex-coloured, shadowed, 4x
+json.dump({"plain": plain, "full": dict(compiled)}, sys.stdout)
+"""
+
+
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory):
+    cache = tmp_path_factory.mktemp("empty-cache")
+    env = dict(os.environ, XDG_CACHE_HOME=str(cache), PYTHONPATH=os.pathsep.join(
+        [os.path.dirname(__file__), os.path.dirname(os.path.dirname(os.path.abspath(__file__)))]))
+    env.pop("NUMBA_CACHE_DIR", None)
+    done = subprocess.run([sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+def test_a_plain_first_render_compiles_no_shadow_texture_or_multisample_code(compiled):
+    plain = compiled["plain"]
+    assert "raster.pipeline.shading._shade_band" in plain, sorted(plain)  # it did compile, afresh
+    needless = {feature: name for feature, name in FEATURE_KERNELS.items() if name in plain}
+    assert needless == {}, f"a plain frame compiled {needless}"
+
+
+def test_a_first_render_compiles_each_kernel_once(compiled):
+    # not twice for int32 and int64 arguments, or for two layouts of one array
+    for which in ("plain", "full"):
+        twice = {name: count for name, count in compiled[which].items() if count > 1}
+        assert twice == {}, f"the {which} frame compiled these more than once: {twice}"
+
+
+def test_a_frame_with_every_feature_compiles_each_features_code(compiled):
+    full = compiled["full"]
+    missing = {feature: name for feature, name in FEATURE_KERNELS.items() if name not in full}
+    assert missing == {}, f"a textured, shadowed, 4x frame did not compile {missing}: renamed?"
+    # and the band shader again, for its own Features
+    assert "raster.pipeline.shading._shade_band" in full
