@@ -8,32 +8,38 @@ site: `mkdocs build`) the guide, the API reference and the architecture.
 """
 
 from ._version import __version__
-from . import _numba_cache
-
-# Every module that defines a compiled kernel is imported here, so that all of them cache in raster's own
-# folder (see _numba_cache.py).
-with _numba_cache.kernels():
-    from .model import primitives
-    from .model.asset import AssetPart, load_asset, load_mesh
-    from .model.camera import Camera
-    from .errors import (AssetWarning, CameraError, LightError, MaterialError, MeshError, MeshFileError,
-                         RasterError, RasterTypeError, RasterValueError, RenderError, SceneFileError, TextureError)
-    from .image import Frame
-    from .model.light import Light
-    from .model.material import Material
-    from .model.mesh import Mesh
-    from .renderer import Renderer, render
-    from .model.scene import Scene
-    from .io.scenefile import load_scene
-    from .model.texture import Texture
-from ._warmup import warmup
-from . import dataset  # raster.dataset.render, load_index: Dask is imported only when a run starts
+from .model import primitives
+from .model.asset import AssetPart, load_asset, load_mesh
+from .model.camera import Camera
+from .errors import (AssetWarning, CameraError, LightError, MaterialError, MeshError, MeshFileError,
+                     RasterError, RasterTypeError, RasterValueError, RenderError, SceneFileError, TextureError)
+from .image import Frame
+from .model.light import Light
+from .model.material import Material
+from .model.mesh import Mesh
+from .model.scene import Scene
+from .model.texture import Texture
 from . import _moved
 
 _moved.install()
 
 
+# Loaded at first use: the renderer and what calls it import the compiled engine (Numba: about half a
+# second) and the dataset tool its own modules, so `import raster` and the model load without them.
+_LAZY = {"Renderer": ("renderer", "Renderer"), "render": ("renderer", "render"),
+         "load_scene": ("io.scenefile", "load_scene"), "warmup": ("_warmup", "warmup"),
+         "dataset": ("dataset", None)}
+
+
 def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        module, attribute = _LAZY[name]
+        loaded = importlib.import_module(f"raster.{module}")
+        value = loaded if attribute is None else getattr(loaded, attribute)
+        globals()[name] = value
+        return value
     # a module that moved into a subpackage, asked for by its old name (raster.mesh, raster.shading, ...)
     if f"raster.{name}" in _moved.MOVED:
         return _moved.moved(f"raster.{name}")

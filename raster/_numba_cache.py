@@ -21,9 +21,11 @@ temporary directory is used instead.
 
 Numba reads numba.config.CACHE_DIR when a function is decorated, not when it
 compiles (checked against numba/core/caching.py: the cache locator, and so
-the folder, is fixed by `@njit(cache=True)`), so raster/__init__.py imports the
-modules that define kernels inside `kernels()`, which sets it for the block and
-restores it after: the caller's own cached functions stay where Numba puts them.
+the folder, is fixed by `@njit(cache=True)`), so every kernel is decorated by
+raster/pipeline/_jit.py's njit, inside `kernels()`, which sets it for the
+decoration and restores it after: the caller's own cached functions stay where
+Numba puts them. Nothing here imports Numba until a kernel is decorated:
+`import raster` does not load the engine.
 
 The first time a raster kernel compiles in a process (Numba's "numba:compile"
 event, sent only on a cache miss), one notice says so on stderr, or wherever
@@ -37,9 +39,6 @@ import re
 import shutil
 import sys
 import tempfile
-
-import numba
-from numba.core import event
 
 from ._version import __version__
 
@@ -62,6 +61,8 @@ _FOLDER_NAME = re.compile(r"^[0-9A-Za-z.+!_-]+-[0-9a-f]{16}$")
 def source_key(package=ENGINE, reads=ENGINE_READS):
     """A hash of every .py file in the folder `package` (names and contents), of the files `reads` and of
     Numba's version."""
+    import numba
+
     digest = hashlib.sha256(f"numba {numba.__version__}\n".encode())
     for path in reads:
         with open(path, "rb") as file:
@@ -137,16 +138,21 @@ def _user():
 
 # The folder this process's kernels are cached in, when raster chose it (None when the user did).
 folder = None
+_chosen = False  # whether folder has been chosen in this process
 
 
 @contextlib.contextmanager
 def kernels():
     """Inside the block, functions decorated with @njit(cache=True) are cached in raster's folder."""
-    global folder
-    if os.environ.get("NUMBA_CACHE_DIR") or numba.config.CACHE_DIR:
+    global folder, _chosen
+    import numba
+
+    _listen()
+    if os.environ.get("NUMBA_CACHE_DIR") or (numba.config.CACHE_DIR and numba.config.CACHE_DIR != folder):
         yield  # the user's choice
         return
-    folder = cache_folder()
+    if not _chosen:
+        folder, _chosen = cache_folder(), True
     if folder is None:
         yield
         return
@@ -195,26 +201,39 @@ def notice(cold):
     return f"raster: compiling kernels this render needs for the first time, once per install{where}"
 
 
-class _FirstCompile(event.Listener):
-    """Sends the notice when a raster kernel first compiles in this process."""
-
-    def on_start(self, ev):
-        global _noticed
-        dispatcher = ev.data["dispatcher"]
-        function = getattr(dispatcher, "py_func", None)
-        if _noticed or not getattr(function, "__module__", "").startswith("raster."):
-            return
-        _noticed = True
-        if _write is None:
-            return
-        try:
-            path = dispatcher.stats.cache_path  # None for a kernel without cache=True
-            _write(notice(cold=not (path and _has_index(path))))
-        except Exception:  # a closed or broken stderr: the notice must not stop the compile
-            pass
-
-    def on_end(self, ev):
+def _first_compile(ev):
+    """The notice, when a raster kernel first compiles in this process (Numba's "numba:compile" event)."""
+    global _noticed
+    dispatcher = ev.data["dispatcher"]
+    function = getattr(dispatcher, "py_func", None)
+    if _noticed or not getattr(function, "__module__", "").startswith("raster."):
+        return
+    _noticed = True
+    if _write is None:
+        return
+    try:
+        path = dispatcher.stats.cache_path  # None for a kernel without cache=True
+        _write(notice(cold=not (path and _has_index(path))))
+    except Exception:  # a closed or broken stderr: the notice must not stop the compile
         pass
 
 
-event.register("numba:compile", _FirstCompile())
+_listening = False
+
+
+def _listen():
+    """Register the notice's listener with Numba, once."""
+    global _listening
+    if _listening:
+        return
+    from numba.core import event
+
+    class FirstCompile(event.Listener):
+        def on_start(self, ev):
+            _first_compile(ev)
+
+        def on_end(self, ev):
+            pass
+
+    event.register("numba:compile", FirstCompile())
+    _listening = True

@@ -27,7 +27,8 @@ from .aovs import AOV_TABLE, canonical
 from .pipeline import clip, tiles, vertex
 from .pipeline.binning import bin_triangles
 from .errors import RasterTypeError, RenderError
-from .pipeline.framebuffer import Framebuffer, check_memory, render_bytes
+from .pipeline.framebuffer import Framebuffer
+from .pipeline.memory import check_memory, render_bytes
 from .image import Frame
 from .pipeline.layout import Bins, Projected, Setup, Vertices
 from .pipeline.limits import BIN_CHUNKS, TILE

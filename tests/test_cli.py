@@ -163,7 +163,7 @@ def test_a_gif_holds_each_frame_for_the_nearest_hundredth_of_a_second(tmp_path, 
 
 def test_a_gif_too_large_to_hold_is_refused_before_rendering(tmp_path, capsys, monkeypatch):
     scene = scene_file(tmp_path)
-    monkeypatch.setattr(raster.pipeline.framebuffer, "available_memory", lambda: 10**9)
+    monkeypatch.setattr(raster.pipeline.memory, "available_memory", lambda: 10**9)
     status, _, err = run(capsys, "render", scene, "--frames", "100000", "--width", "1000", "--height", "1000",
                          "-o", tmp_path / "a.gif")
     assert status == 1

@@ -806,7 +806,7 @@ def test_view_counts_beyond_the_index_are_spec_errors(tmp_path):
 
 
 def test_more_images_than_the_memory_or_the_disk_can_hold_are_refused_before_anything_runs(tmp_path, capsys):
-    from raster.pipeline.framebuffer import available_memory
+    from raster.pipeline.memory import available_memory
 
     out = tmp_path / "out"
     spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = 2000000000\n")

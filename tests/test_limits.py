@@ -4,7 +4,7 @@ Determinism: a frame is bit-identical across renders, renderers, thread counts
 set at run time, and processes started with different NUMBA_NUM_THREADS.
 
 Memory: tracemalloc sees every numpy allocation; the peak a render adds beyond
-its inputs must stay under raster.pipeline.framebuffer.render_bytes, the formula
+its inputs must stay under raster.pipeline.memory.render_bytes, the formula
 docs/errors-and-limits.md states, and not far under it either (a stale formula fails both ways).
 """
 
@@ -24,7 +24,7 @@ import reference
 import raster
 from raster import Camera, Light, Material, Mesh, Renderer, Scene, primitives
 from raster.pipeline.clip import GUARD_PIXELS
-from raster.pipeline.framebuffer import render_bytes
+from raster.pipeline.memory import render_bytes
 from scenes import grid_mesh
 
 HERE = Path(__file__).parent
@@ -226,7 +226,7 @@ def test_a_scene_larger_than_memory_is_refused_before_it_is_packed(monkeypatch):
     renderer = Renderer(64, 64)
     scene = Scene(camera=Camera.orthographic(-1, 1, -1, 1, 0.1, 10, eye=(0, 0, 3), target=(0, 0, 0)))
     scene.add(grid_mesh(707))
-    monkeypatch.setattr(raster.pipeline.framebuffer, "available_memory", lambda: 50 * 2**20)
+    monkeypatch.setattr(raster.pipeline.memory, "available_memory", lambda: 50 * 2**20)
     with pytest.raises(raster.RenderError, match=r"needs [0-9,]+ bytes, but only 52,428,800 bytes"):
         renderer.render(scene)
 

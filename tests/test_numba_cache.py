@@ -189,3 +189,20 @@ def test_the_notices_figures_are_the_measured_ones():
                          ("cold full", _numba_cache.COLD_COMPILE_FULL_SECONDS)):
         median = statistics.median(run["cpu"] for run in measured[name])
         assert stated == 5 * math.ceil(median / 5), (name, median, stated)
+
+
+def test_importing_raster_loads_neither_numba_nor_the_dataset_tool():
+    """`import raster` and the model (scenes, meshes, materials) load without the compiled engine: Numba is
+    half a second of start-up, paid at the first render (raster.Renderer, raster.render), not before."""
+    import subprocess
+    import sys
+
+    probe = ("import sys, raster\n"
+             "scene = raster.Scene()\n"
+             "scene.add(raster.primitives.box(), raster.Material())\n"
+             "print(sorted(m for m in ('numba', 'raster.renderer', 'raster.dataset', 'raster.viewer') if m in sys.modules))\n"
+             "raster.Renderer\n"
+             "print('numba' in sys.modules)\n")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split("\n")[:2] == ["[]", "True"], done.stdout

@@ -350,7 +350,7 @@ def test_numpy_integer_sizes_are_accepted():
 
 def test_a_render_larger_than_memory_says_how_many_bytes_before_allocating(monkeypatch):
     allocations = []
-    monkeypatch.setattr(raster.pipeline.framebuffer, "available_memory", lambda: 10**6)
+    monkeypatch.setattr(raster.pipeline.memory, "available_memory", lambda: 10**6)
     monkeypatch.setattr(raster.pipeline.framebuffer.np, "empty", lambda *a, **k: allocations.append(a))
     # 12 bytes per pixel: color 3 x uint8, depth float32, object_id int32, alpha uint8
     with raises(RenderError, r"a 1000x500 render needs 6,000,000 bytes, but only 1,000,000 bytes of memory are "

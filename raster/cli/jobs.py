@@ -301,7 +301,7 @@ def render_options(args):
 
 def run_job(job, on_image):
     """Render every shot of `job`, calling on_image() after each; returns a Result (errors are caught)."""
-    from ..pipeline.framebuffer import check_memory
+    from ..pipeline.memory import check_memory
     from ..renderer import Renderer
 
     result = Result()

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 from ..cli.jobs import cores
 from ..io.output import remove_temporaries, write_bytes
-from ..pipeline.framebuffer import available_memory
+from ..pipeline.memory import available_memory
 from . import lock, paths
 from . import work
 from .errors import DatasetError

@@ -36,7 +36,7 @@ import numpy as np
 
 from ..model.camera import Camera
 from ..errors import RasterError, SceneFileError
-from ..pipeline.framebuffer import check_size
+from ..pipeline.memory import check_size
 from ..model.mesh import NORMAL_MODES
 from ..aovs import AOVS, FILE_AOVS, canonical, spellings
 from ..io.inputs import InputError, file_limit, read_input

@@ -22,7 +22,7 @@ import stat
 
 from ..errors import RasterValueError
 from . import references
-from ..pipeline.framebuffer import available_memory
+from ..pipeline.memory import available_memory
 from ..pipeline.limits import PARSE_BYTES_PER_FILE_BYTE
 
 KINDS = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),

@@ -57,7 +57,7 @@ import numpy as np
 from ..model import primitives
 from ..model.camera import Camera
 from ..errors import RasterError, SceneFileError
-from ..pipeline.framebuffer import check_size
+from ..pipeline.memory import check_size
 from .inputs import InputError, read_input
 from ..model.light import Light
 from ..pipeline.limits import MAX_SCENE_FILE_BYTES

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from ..errors import MeshError, RasterTypeError
-from ..pipeline.framebuffer import available_memory
+from ..pipeline.memory import available_memory
 from ..pipeline.limits import MAX_FACES, PRIMITIVE_BYTES_PER_FACE
 from .mesh import Mesh, face_normals
 from ..validate import choice, positive_int, real, show, vector

@@ -13,9 +13,9 @@ result does not depend on the number of threads.
 """
 
 import numpy as np
-from numba import njit
 
-from .framebuffer import check_memory
+from ._jit import njit
+from .memory import check_memory
 from .layout import Bins
 from .limits import BIN_CHUNKS, TILE, TILE_SHIFT
 from .parallel import next_item, run

@@ -27,8 +27,8 @@ part of a face, clipped or not).
 import math
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .limits import GUARD_PIXELS, MAX_POLYGON, SUBPIXEL
 from .parallel import next_item, run
 

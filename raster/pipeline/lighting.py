@@ -25,9 +25,10 @@ from typing import NamedTuple
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, types
+from numba import types
 from numba.extending import intrinsic
 
+from ._jit import njit
 from .kernels import BLINN_PHONG_MODEL
 from .light_kinds import DIRECTIONAL, LIGHT_KINDS, POINT  # noqa: F401 (LIGHT_KINDS: read here by its old readers)
 

@@ -27,9 +27,11 @@ import threading
 import numba
 import numba.np.ufunc.parallel as _numba_parallel
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
+
+from ._jit import njit
 
 
 @intrinsic

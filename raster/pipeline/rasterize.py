@@ -25,8 +25,8 @@ first-drawn triangle stays.
 """
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .limits import SUBPIXEL, TILE
 
 # The standard multisample positions (Direct3D's, which Vulkan's are), in 1/16 px from the pixel's top-left

@@ -15,7 +15,7 @@ given arrays costs reference-count updates per call.
 
 import math
 
-from numba import njit
+from ._jit import njit
 
 # texture.FILTERS and texture.WRAPS
 NEAREST, BILINEAR, TRILINEAR = 0, 1, 2

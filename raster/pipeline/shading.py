@@ -28,8 +28,8 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .framebuffer import add_batch, clamp01, encoded, pack, put_aovs, put_normals, put_pixel, row_segments, write_row
 from .kernels import GOURAUD_MOD, IS_FACE_LIT, IS_MODULATED, IS_PIXEL_LIT, IS_VERTEX_LIT, NORMALS, UNLIT, UNLIT_MOD
 from .layout import BandBuffers

@@ -29,8 +29,8 @@ caster's contact with the receiver.
 import math
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from ..matrices import look_at, orthographic, perspective
 from .layout import Shadows, Transforms
 from .light_kinds import KINDS, LIGHT_KIND_TABLE

@@ -12,8 +12,8 @@ does not depend on the number of threads.
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .kernels import IS_MODULATED
 from .lighting import new_batch
 from .limits import TILE

@@ -11,8 +11,8 @@ Output, written in place: layout.Vertices (clip, eye_position, eye_normal and,
 for vertices of a kernel in kernels.VERTEX_LIT, the lit colour of both sides).
 """
 
-from numba import njit
 
+from ._jit import njit
 from .lighting import UNSHADOWED, light_batch, new_batch, normalize
 from .parallel import next_item, run
 from .kernels import GOURAUD_MOD, VERTEX_LIT
