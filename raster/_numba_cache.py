@@ -39,6 +39,7 @@ import re
 import shutil
 import sys
 import tempfile
+import time
 
 from ._version import __version__
 
@@ -169,19 +170,32 @@ def _stderr(text):
     print(text, file=sys.stderr, flush=True)
 
 
+def _stderr_tick(seconds):
+    """The default progress of a compile, on a terminal: one line, updated in place."""
+    if seconds is None:
+        print("", file=sys.stderr, flush=True)
+    else:
+        print(f"\rraster: compiling, {seconds:.0f} s so far", end="", file=sys.stderr, flush=True)
+
+
 _write = _stderr
+_tick = None
 _noticed = False
 
 
 @contextlib.contextmanager
-def notices(write):
-    """Inside the block, the compile notice goes to write(text); write=None drops it."""
-    global _write
-    previous, _write = _write, write
+def notices(write, tick=None):
+    """Inside the block, the compile notice goes to write(text); write=None drops it. tick(seconds), if
+    given, is called every second while the kernels compile, from PROGRESS_AFTER seconds on, and
+    tick(None) when they are done (a progress bar's caller shows it there; on a terminal the notice's
+    own default prints a line)."""
+    global _write, _tick
+    previous, _write = (_write, _tick), write
+    _tick = tick
     try:
         yield
     finally:
-        _write = previous
+        _write, _tick = previous
 
 
 def _has_index(path):
@@ -214,8 +228,48 @@ def _first_compile(ev):
     try:
         path = dispatcher.stats.cache_path  # None for a kernel without cache=True
         _write(notice(cold=not (path and _has_index(path))))
+        tick = _tick or (_stderr_tick if _write is _stderr and sys.stderr.isatty() else None)
+        if tick is not None:
+            _progress.start(tick)
     except Exception:  # a closed or broken stderr: the notice must not stop the compile
         pass
+
+
+PROGRESS_AFTER = 3.0  # seconds of compiling before the progress shows
+
+
+class _Progress:
+    """The seconds counted while kernels compile, told to a tick every second from PROGRESS_AFTER on,
+    and ended when no kernel has compiled for a second."""
+
+    def __init__(self):
+        self.depth = 0  # compiles under way (Numba's compile events nest: a kernel compiles its callees)
+        self.last = time.monotonic()
+
+    def start(self, tick):
+        import threading
+
+        threading.Thread(target=self._run, args=(time.monotonic(), tick), name="raster-compile-progress",
+                         daemon=True).start()
+
+    def _run(self, start, tick):
+        shown = False
+        try:
+            while True:
+                time.sleep(1.0)
+                now = time.monotonic()
+                if self.depth == 0 and now - self.last >= 1.0:
+                    break
+                if now - start >= PROGRESS_AFTER:
+                    tick(now - start)
+                    shown = True
+            if shown:
+                tick(None)
+        except Exception:  # a closed stderr: the progress must not stop the compile
+            pass
+
+
+_progress = _Progress()
 
 
 _listening = False
@@ -230,10 +284,12 @@ def _listen():
 
     class FirstCompile(event.Listener):
         def on_start(self, ev):
+            _progress.depth += 1
             _first_compile(ev)
 
         def on_end(self, ev):
-            pass
+            _progress.depth -= 1
+            _progress.last = time.monotonic()
 
     event.register("numba:compile", FirstCompile())
     _listening = True

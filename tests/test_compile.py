@@ -24,7 +24,7 @@ FEATURE_KERNELS = {"shadows": "raster.pipeline.shadows.shadow_batch",
                    "shadow maps": "raster.pipeline.tiles._depth_stage"}
 
 CHILD = r"""
-import collections, json, sys
+import collections, json, sys, time
 import numpy as np
 from numba.core import event
 
@@ -45,11 +45,15 @@ event.register("numba:compile", Count())
 import raster
 from scenes import every_kernel_scene, shaded_sphere
 
-raster.render(shaded_sphere(), 32, 32)
+from raster import _numba_cache
+said, ticks = [], []
+with _numba_cache.notices(said.append, ticks.append):
+    raster.render(shaded_sphere(), 32, 32)
+    time.sleep(3.0)  # the progress ends one to two seconds after the last compile
 plain = dict(compiled)
 compiled.clear()
 raster.render(every_kernel_scene(), 48, 32, samples=4)  # textured, vertex-coloured, shadowed, 4x
-json.dump({"plain": plain, "full": dict(compiled)}, sys.stdout)
+json.dump({"plain": plain, "full": dict(compiled), "said": said, "ticks": ticks}, sys.stdout)
 """
 
 
@@ -84,3 +88,13 @@ def test_a_frame_with_every_feature_compiles_each_features_code(compiled):
     assert missing == {}, f"a textured, shadowed, 4x frame did not compile {missing}: renamed?"
     # and the band shader again, for its own Features
     assert "raster.pipeline.shading._shade_band" in full
+
+
+def test_a_compile_says_so_once_and_then_how_long_it_has_taken(compiled):
+    # the notice once, then (the compile takes tens of seconds) a tick a second from PROGRESS_AFTER on,
+    # counting up, and None when the kernels are done
+    said, ticks = compiled["said"], compiled["ticks"]
+    assert len(said) == 1 and said[0].startswith("raster: compiling the kernels this frame needs")
+    counted = ticks[:-1]
+    assert ticks[-1] is None and len(counted) >= 3, ticks
+    assert counted == sorted(counted) and counted[0] >= 3.0, ticks

@@ -230,6 +230,27 @@ def test_a_bad_input_among_good_ones_is_recorded_in_failures_and_the_rest_comple
             assert (tmp_path / "out" / name / path.name).read_bytes() == path.read_bytes()
 
 
+def test_a_job_too_small_for_a_cluster_runs_in_this_process_and_says_so(corpus, tmp_path, capsys, monkeypatch):
+    """Without --workers, a job under SMALL_JOB_PIXELS does not start the default LocalCluster (its workers'
+    start-up would cost more than the job): it renders here, says so and names the flag that forces one,
+    and its files are the reference's byte for byte."""
+    from raster.dataset import run
+
+    spec, reference = corpus
+    started = []
+    monkeypatch.setattr(run, "_connected", lambda *args: started.append(args))  # a cluster would fail here
+    assert main(["dataset", str(spec), "-o", str(tmp_path / "out")]) == 0
+    err = capsys.readouterr().err
+    assert "24 images of 48 x 40 is too small a job to repay starting a cluster" in err and "--workers N" in err
+    assert started == []
+    assert_same_tree(tmp_path / "out", reference)
+    # a job at the limit's size starts the cluster
+    monkeypatch.setattr(run, "SMALL_JOB_PIXELS", 24 * 48 * 40)
+    with pytest.raises(TypeError):  # the stand-in above is no context manager: the cluster path was taken
+        dataset.render(spec, tmp_path / "again", overwrite=True)
+    assert len(started) == 1
+
+
 # ---------------------------------------------------------------- losing a worker, interrupting the client
 
 @pytest.mark.slow  # real Dask processes

@@ -256,40 +256,25 @@ KERNEL_RECIPE = {
 }
 
 
-def _with_recipe(tmp_path, recipe):
-    """A copy of the package with the recipe's text edits made (each anchor found exactly once)."""
-    import shutil
-    copy = tmp_path / "raster"
-    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
-    for name, edits in recipe.items():
-        path = copy / name
+def _add_half_kernel(root):
+    """The kernel recipe (KERNEL_RECIPE): its text edits made in the copy of the package at root/raster,
+    each anchor found exactly once."""
+    for name, edits in KERNEL_RECIPE.items():
+        path = root / "raster" / name
         text = path.read_text()
         for anchor, replacement in edits:
             assert text.count(anchor) == 1, (name, anchor)
             text = text.replace(anchor, replacement)
         path.write_text(text)
-    changed = sorted(str(p.relative_to(copy)) for p in copy.rglob("*.py")
-                     if p.read_bytes() != (PACKAGE / p.relative_to(copy)).read_bytes())
-    assert changed == sorted(recipe)
-    return copy.parent
+    return {f"raster/{name}" for name in KERNEL_RECIPE}
 
 
 @pytest.mark.slow
-def test_a_new_kernel_is_a_row_of_the_table_and_a_branch_of_the_shading(tmp_path):
-    import subprocess
-    import sys
-    root = _with_recipe(tmp_path, KERNEL_RECIPE)
-    program = ("import numpy as np, raster\n"
-               "s = raster.Scene(camera=raster.Camera.perspective(40.0, eye=(0, 0, 3.5)))\n"
-               "s.add(raster.primitives.icosphere(2), raster.Material(diffuse=(0.2, 0.6, 1.0), shading='half'))\n"
-               "f = raster.render(s, 32, 32)\n"
-               "drawn = f.object_id >= 0\n"
-               "print(int(drawn.sum()), sorted({tuple(c) for c in f.color[drawn].tolist()}))\n")
-    env = dict(os.environ, PYTHONPATH=str(root), XDG_CACHE_HOME=str(tmp_path / "cache"))
-    out = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, env=env, check=True,
-                         cwd=tmp_path).stdout.split(" ", 1)
-    assert int(out[0]) > 200
-    assert out[1].strip() == "[(26, 77, 128)]"  # round(255 * 0.5 * k_d)
+def test_a_new_kernel_is_a_row_of_the_table_and_a_branch_of_the_shading(toy_package):
+    # the recipe's toy kernel, in the toy package with the other recipes (one compile for all of them)
+    claimed, changed = toy_package[1]["kernel"]
+    assert changed == claimed == set(f"raster/{name}" for name in KERNEL_RECIPE)
+    _checks(toy_package, "kernel:")
 
 
 # ---------------------------------------------------------------- the registries: AOVs, light kinds, formats
@@ -685,6 +670,14 @@ def scene(light=None):
     s.add(primitives.box(size=(4, 0.2, 4)), Material(diffuse=(0.4, 0.6, 0.7)), floor)
     return s
 
+# the kernel: a row of the table and a branch of the shading, drawn by its name
+s = Scene(camera=raster.Camera.perspective(40.0, eye=(0, 0, 3.5)))
+s.add(primitives.icosphere(2), Material(diffuse=(0.2, 0.6, 1.0), shading="half"))
+f = raster.render(s, 32, 32)
+drawn = f.object_id >= 0
+checks["kernel: drawn"] = int(drawn.sum()) > 200
+checks["kernel: half the diffuse colour"] = sorted({tuple(c) for c in f.color[drawn].tolist()}) == [(26, 77, 128)]
+
 # the AOV: made by every render, its files written by --aov, shown by the viewer, a column of the index
 s = scene()
 frame = Renderer(64, 48).render(s, aovs=("face",))
@@ -755,7 +748,8 @@ def toy_package(tmp_path_factory):
         shutil.copy(TWIN.parent / name, root / "tests" / name)
     before = {path: path.read_bytes() for path in root.rglob("*.py")}
     recipes = {}
-    for recipe, edit in (("aov", _add_face_id_aov), ("light kind", _add_lamp_light_kind), ("format", _add_tiff_format)):
+    for recipe, edit in (("aov", _add_face_id_aov), ("light kind", _add_lamp_light_kind), ("format", _add_tiff_format),
+                         ("kernel", _add_half_kernel)):
         snapshot = {path: path.read_bytes() for path in root.rglob("*.py")}
         claimed = edit(root)
         changed = {path.relative_to(root).as_posix() for path in root.rglob("*.py")

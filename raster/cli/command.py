@@ -251,6 +251,9 @@ def render_command(args):
             noticed = True
             bar.write(text, file=sys.stderr)
 
+    def on_tick(seconds):  # and how long it has been compiling, in the bar
+        bar.set_description_str("raster render" if seconds is None else f"raster render (compiling, {seconds:.0f} s)")
+
     noticed = False
     workers = min(args.jobs, len(jobs))
     pool = None
@@ -258,7 +261,7 @@ def render_command(args):
     # SIGTERM unwinds like Ctrl-C, through the cleanup of temporary files.
     previous = {signum: signal.signal(signum, interrupts.handler) for signum in (signal.SIGINT, signal.SIGTERM)}
     try:
-        with _numba_cache.notices(on_notice):
+        with _numba_cache.notices(on_notice, None if args.quiet else on_tick):
             if workers > 1:
                 pool = Pool(workers, max(1, cores() // workers))
                 pool.run(jobs, lambda: bar.update(1), on_result, on_notice)

@@ -45,7 +45,8 @@ def add_dataset_parser(commands):
     dataset.add_argument("spec", metavar="SPEC", help="the dataset spec (.toml)")
     dataset.add_argument("-o", "--output", metavar="OUT", required=True, help="the dataset's folder")
     dataset.add_argument("--workers", type=integer(1, MAX_PROCESSES_PER_CORE * cores()), metavar="N",
-                         help="worker processes of the embedded cluster (default: cores / threads per worker)")
+                         help="worker processes of the embedded cluster (default: cores / threads per worker; a "
+                              "job too small to repay starting one renders in this process unless this is given)")
     dataset.add_argument("--threads-per-worker", type=integer(1, MAX_THREADS), metavar="T",
                          help="render threads of each task (default: cores / workers, 1 if neither is given; "
                               "with --scheduler, 1: a task per Dask worker thread)")

@@ -35,6 +35,12 @@ DEFAULT_TIMEOUT = 30.0  # seconds to reach a scheduler
 DASHBOARD = "127.0.0.1:8787"  # the embedded cluster's dashboard: this machine only (another port if taken)
 INSTALL_HINT = 'pip install "raster[cluster]"'
 SINGLE_PROCESS = "single-process"
+# Pixels to render below which the default LocalCluster does not repay starting it: its worker processes
+# each import raster and load (or compile) the kernels before their first image, seconds that one process
+# spends rendering instead. On the 2-core development machine 24 images of 256 x 256 took 20 s on the
+# default cluster and 3 s in one process (issue 21), and a cluster's throughput at that size was 0.90x one
+# process's; 2**26 pixels (about 1,000 such images) is a few seconds of one process.
+SMALL_JOB_PIXELS = 2 ** 26
 # Memory the client needs per image for its index row: 3.6 KB held (measured with tracemalloc, 20,000 rows as
 # read back from their json), 6.4 KB at the peak of writing the index, plus pyarrow's own buffers
 ROW_BYTES = 8 * 1024
@@ -370,7 +376,9 @@ def render(spec_or_path, out, client=None, *, workers=None, threads_per_worker=N
     client : distributed.Client, str or None
         A ``distributed.Client``; None starts a LocalCluster of `workers` processes of
         `threads_per_worker` render threads (workers x threads = this machine's cores unless given),
-        stopped at the end; ``"tcp://HOST:PORT"`` connects to a running scheduler within `timeout`
+        stopped at the end (unless the job is too small to repay it, fewer than SMALL_JOB_PIXELS pixels
+        to render with neither `workers`, `gather` nor `ship_inputs` given: it then renders here, and says
+        so with `progress`); ``"tcp://HOST:PORT"`` connects to a running scheduler within `timeout`
         seconds; ``"single-process"`` renders here, without Dask.
     workers : int, optional
         The LocalCluster's worker processes.
@@ -488,6 +496,12 @@ def _render_locked(spec, out, client, broken, *, workers, threads_per_worker, ov
         if skipped:
             say(f"raster dataset: {skipped} image{'s' if skipped != 1 else ''} already complete in {out} "
                 f"(overwrite renders them again)")
+        pixels = todo * spec.recipe.width * spec.recipe.height
+        if units and client is None and workers is None and not (gather or ship_inputs) and pixels < SMALL_JOB_PIXELS:
+            say(f"raster dataset: {todo:,} image{'s' if todo != 1 else ''} of {spec.recipe.width} x "
+                f"{spec.recipe.height} is too small a job to repay starting a cluster: rendering in this process "
+                f"(--workers N starts one anyway)")
+            client = SINGLE_PROCESS
         if client == SINGLE_PROCESS:
             consume(_run_here(units))
         elif units:
