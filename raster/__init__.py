@@ -7,6 +7,8 @@ and vertex colours (load_asset). README.md has the quick start; docs/ (an mkdocs
 site: `mkdocs build`) the guide, the API reference and the architecture.
 """
 
+from typing import TYPE_CHECKING
+
 from ._version import __version__
 from .model import primitives
 from .model.asset import AssetPart, load_asset, load_mesh
@@ -20,6 +22,11 @@ from .model.mesh import Mesh
 from .model.scene import Scene
 from .model.texture import Texture
 from . import _moved
+
+if TYPE_CHECKING:  # what the lazy names below are, for type checkers and the API reference
+    from ._warmup import warmup
+    from .io.scenefile import load_scene
+    from .renderer import Renderer, render
 
 _moved.install()
 

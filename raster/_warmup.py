@@ -65,7 +65,8 @@ def warmup(progress=None):
     Use it where a first render must not wait: a Docker layer or machine image built once
     (``RUN raster warmup``), a Dask worker's set-up, a benchmark. It renders one tiny frame per
     combination of shadows, modulated kernels and multisampling, so it takes what all of their first
-    renders would (about a minute of CPU on 2 cores), and a fraction of a second once they are cached.
+    renders would (from an empty cache, about four minutes of CPU on 2 cores), and 2.5 s once they are
+    cached.
 
     Parameters
     ----------
