@@ -51,7 +51,7 @@ ENGINE = os.path.join(PACKAGE, "pipeline")
 ENGINE_READS = (os.path.join(PACKAGE, "aovs.py"),)
 KEEP = 8  # cache folders kept (about 1.5 MB each): one per raster version or source tree used lately
 # The first render of a fresh install on the 2-core development machine, in CPU seconds (`python -m
-# bench.startup`, docs/startup-results.json, which tests/test_compile.py holds these to): a frame without
+# bench.startup`, docs/startup-results.json, which tests/test_numba_cache.py holds these to): a frame without
 # textures, multisampling or shadows (scenes/shaded_sphere2.toml) compiles only its own code; one with all
 # three compiles theirs too
 COLD_COMPILE_SECONDS = 35

@@ -648,15 +648,17 @@ def test_a_scheduler_that_does_not_answer_is_a_clear_error_within_the_timeout(tm
 def test_without_dask_the_command_says_which_extra_to_install(tmp_path):
     spec = bad_spec(tmp_path, "[dataset]\ninputs = 'meshes/*.obj'\n[views]\ncount = 1\n")
     program = ("import sys; sys.modules['distributed'] = None; from raster.cli import main; "
-               f"sys.exit(main(['dataset', {str(spec)!r}, '-o', {str(tmp_path / 'out')!r}]))")
+               f"sys.exit(main(['dataset', {str(spec)!r}, '--workers', '2', '-o', {str(tmp_path / 'out')!r}]))")
     done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120)
     assert done.returncode == 2, done.stderr
     assert 'Dask distributed, which is not installed here: pip install "raster[cluster]"' in done.stderr
-    # one process needs no Dask
-    program = program.replace("'-o'", "'--single-process', '-o'")
-    done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    assert (tmp_path / "out" / "box" / "0000.png").is_file()
+    # one process needs no Dask: asked for, or chosen for a job too small to repay a cluster
+    for option, said in (("'--single-process', ", ""), ("", "too small a job to repay starting a cluster")):
+        out = tmp_path / f"out{len(option)}"
+        run = program.replace("'--workers', '2', ", option).replace(repr(str(tmp_path / "out")), repr(str(out)))
+        done = subprocess.run([sys.executable, "-c", run], capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0 and said in done.stderr, done.stderr
+        assert (out / "box" / "0000.png").is_file()
 
 
 @pytest.mark.parametrize("argv, reason", [
