@@ -14,6 +14,7 @@ wall time. Medians over --runs runs, each cold run with a cache of its own; --js
 import argparse
 import json
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -22,38 +23,18 @@ import time
 
 from .scenes import GALLERY
 
-FULL_SCENE = f"""# the textured die under two shadow-casting lights, 4x multisampled
-[render]
-width = 512
-height = 384
-samples = 4
-background = [1.0, 1.0, 1.0]
-
-[camera]
-fovy = 30.0
-eye = [5.5, 4.5, 6.0]
-target = [0.0, 0.0, 0.0]
-
-[[lights]]
-position = [1.0, 1.2, 0.7, 0.0]
-ambient = [0.35, 0.35, 0.35]
-diffuse = [0.8, 0.8, 0.8]
-specular = [0.6, 0.6, 0.6]
-shadows = true
-
-[[lights]]
-position = [2.5, 3.0, 3.5, 1.0]
-diffuse = [0.3, 0.3, 0.3]
-specular = [0.8, 0.8, 0.8]
-shadows = true
-
-[[objects]]
-mesh = {json.dumps(str(GALLERY / "models" / "die.obj"))}
-
-[[objects]]
-mesh = {{ primitive = "plane", size = [8.0, 8.0] }}
-translate = [0.0, -1.0, 0.0]
-"""
+def full_scene():
+    """scenes/textured_die.toml with 4x multisampling, both its lights casting shadows and a floor to cast
+    them on: a frame with textures, multisampling and shadows."""
+    text = (GALLERY / "textured_die.toml").read_text()
+    edits = (("[render]\n", "[render]\nsamples = 4\n"),
+             ('mesh = "models/die.obj"', f"mesh = {json.dumps(str(GALLERY / 'models' / 'die.obj'))}"))
+    for anchor, replacement in edits:
+        assert text.count(anchor) == 1, anchor
+        text = text.replace(anchor, replacement)
+    text = re.sub(r"^(\[\[lights\]\].*)$", r"\1\nshadows = true", text, flags=re.M)
+    return text + ('\n[[objects]]\nmesh = { primitive = "plane", size = [8.0, 8.0] }\n'
+                   "translate = [0.0, -1.0, 0.0]\n")
 
 
 def timed(command, env):
@@ -75,7 +56,7 @@ def measure(runs):
     with tempfile.TemporaryDirectory() as work:
         full = os.path.join(work, "full.toml")
         with open(full, "w") as file:
-            file.write(FULL_SCENE)
+            file.write(full_scene())
         render = [sys.executable, "-m", "raster", "render", "--overwrite", "--quiet", "-o"]
         for run in range(runs):
             for name, scene in (("cold plain", str(GALLERY / "shaded_sphere2.toml")), ("cold full", full)):

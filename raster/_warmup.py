@@ -24,7 +24,7 @@ from .model.material import Material
 from .model.mesh import Mesh
 from .model.scene import Scene
 from .model.texture import Texture
-from .pipeline.kernels import KERNEL_TABLE, MODELS, MODULATED_KERNELS, SHADINGS
+from .pipeline.kernels import MODELS, MODULATED_KERNELS, SHADINGS
 from .renderer import render
 
 EVERY_AOV = tuple(aov.name for aov in AOV_TABLE if not aov.always)
@@ -91,5 +91,4 @@ def warmup(progress=None):
         render(scene(shadows, modulation), SIZE, SIZE, samples=samples, aovs=EVERY_AOV)
         if progress is not None:
             progress(done, len(todo), time.perf_counter() - start)
-    assert len(KERNEL_TABLE) == len(SHADINGS) + len(MODULATED_KERNELS)  # every row is drawn above
     return time.perf_counter() - start

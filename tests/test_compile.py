@@ -98,3 +98,16 @@ def test_a_compile_says_so_once_and_then_how_long_it_has_taken(compiled):
     counted = ticks[:-1]
     assert ticks[-1] is None and len(counted) >= 3, ticks
     assert counted == sorted(counted) and counted[0] >= 3.0, ticks
+
+
+def test_warmup_draws_every_kernel_of_the_table():
+    """raster warmup's frames hold an object of every row of KERNEL_TABLE (a new kernel is compiled by it
+    too), and every combination of the three features."""
+    from raster import _warmup
+    from raster.pipeline.kernels import KERNEL_TABLE
+
+    drawn = {(item.material.shading, item.material.diffuse_texture is not None)
+             for item in _warmup.scene(True, True).objects}
+    assert drawn == {(kernel.name, kernel.modulated) for kernel in KERNEL_TABLE}
+    assert sorted(_warmup.variants()) == sorted({(s, m, n) for s in (False, True) for m in (False, True)
+                                                 for n in (1, 4)})

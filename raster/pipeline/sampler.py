@@ -23,20 +23,19 @@ REPEAT, CLAMP, MIRROR = 0, 1, 2
 
 
 @njit(cache=True, inline="always")
+def _mirrored(m, size):
+    """A MIRROR index from m = i mod 2 size, in [0, 2 size): the way out, then the way back."""
+    return m if m < size else 2 * size - 1 - m
+
+
+@njit(cache=True, inline="always")
 def _wrap(i, size, wrap):
     """Texel index i (any integer) wrapped into [0, size) (OpenGL's table 8.20)."""
     if wrap == REPEAT:
         return i % size
     if wrap == CLAMP:
         return min(max(i, 0), size - 1)
-    a = i % (2 * size) - size  # MIRROR
-    return (size - 1) - (a if a >= 0 else -(1 + a))
-
-
-@njit(cache=True, inline="always")
-def _mirrored(m, size):
-    """A MIRROR index from m = i mod 2 size, in [0, 2 size): the way out, then the way back."""
-    return m if m < size else 2 * size - 1 - m
+    return _mirrored(i % (2 * size), size)  # MIRROR
 
 
 @njit(cache=True, inline="always")
