@@ -6,7 +6,12 @@ Each figure is a fresh process, as a user meets it:
   cold full    the same for a frame that has textures, 4x multisampling and shadows (the textured die
                under two shadow-casting lights), also from an empty cache
   second       `raster render scenes/shaded_sphere2.toml` again, its kernels cached
-  import       `python -c "import raster"`
+  help         `raster --help`: the command line's parser, without NumPy or Numba
+  import       `python -c "import raster"` (the model and the engine load at first use)
+  import model `python -c "import raster; raster.Scene"`: NumPy and raster's model, what a script pays
+               before its first render
+  python       `python -c pass`: the interpreter alone, the floor under every figure above (this
+               environment's site-packages make it 0.05-0.1 s)
 CPU time is the child's user + system time (os.wait4), which a busy machine inflates far less than
 wall time. Medians over --runs runs, each cold run with a cache of its own; --json writes them all.
 """
@@ -52,7 +57,8 @@ def timed(command, env):
 
 
 def measure(runs):
-    results = {"cold plain": [], "cold full": [], "second": [], "import": []}
+    results = {"cold plain": [], "cold full": [], "second": [], "help": [], "import": [], "import model": [],
+               "python": []}
     with tempfile.TemporaryDirectory() as work:
         full = os.path.join(work, "full.toml")
         with open(full, "w") as file:
@@ -65,7 +71,10 @@ def measure(runs):
                 results[name].append(timed(render + [os.path.join(work, "out.png"), scene], env))
                 if name == "cold plain":
                     results["second"].append(timed(render + [os.path.join(work, "out.png"), scene], env))
+                    results["help"].append(timed([sys.executable, "-m", "raster", "--help"], env))
                     results["import"].append(timed([sys.executable, "-c", "import raster"], env))
+                    results["import model"].append(timed([sys.executable, "-c", "import raster; raster.Scene"], env))
+                    results["python"].append(timed([sys.executable, "-c", "pass"], env))
     return results
 
 

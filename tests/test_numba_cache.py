@@ -206,3 +206,29 @@ def test_importing_raster_loads_neither_numba_nor_the_dataset_tool():
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split("\n")[:2] == ["[]", "True"], done.stdout
+
+
+def test_a_bare_import_loads_no_numpy_and_the_command_lines_parser_no_numba():
+    """`import raster` loads neither NumPy nor the model (they load at first use), and building the command
+    line's parser (`raster --help`) loads NumPy with one BLAS thread but not Numba: the command line sets
+    OPENBLAS_NUM_THREADS before NumPy loads, unless the user set it."""
+    import os
+    import subprocess
+    import sys
+
+    watched = "('numpy', 'numba', 'raster.model', 'raster.renderer', 'raster.dataset.run')"
+    probe = ("import sys, raster\n"
+             f"print(sorted(m for m in {watched} if m in sys.modules))\n"
+             "import raster.cli, os\n"
+             "raster.cli.command.build_parser()\n"
+             f"print(sorted(m for m in {watched} if m in sys.modules))\n"
+             "print(os.environ['OPENBLAS_NUM_THREADS'])\n"
+             "print(raster.Mesh.__module__, raster.image.Frame is raster.Frame, 'Mesh' in dir(raster))\n")
+    for given, threads in ((None, "1"), ("3", "3")):
+        env = {key: value for key, value in os.environ.items() if key != "OPENBLAS_NUM_THREADS"}
+        if given is not None:
+            env["OPENBLAS_NUM_THREADS"] = given
+        done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300, env=env)
+        assert done.returncode == 0, done.stderr
+        assert done.stdout.split("\n")[:4] == ["[]", "['numpy', 'raster.model']", threads,
+                                                "raster.model.mesh True True"], done.stdout

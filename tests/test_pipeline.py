@@ -489,7 +489,7 @@ def test_every_image_format_of_the_table_is_written_as_its_row_says(tmp_path, ca
     scene = _scene_file(tmp_path, '[[lights]]\nposition = [1, 1, 1, 0]\n')
     frame = raster.load_scene(scene).renderer().render(raster.load_scene(scene).scene)
     for row in output.IMAGE_FORMATS:
-        assert bool(row.fps) == row.animation and row.encoder in ("imageio", "ffmpeg")
+        assert bool(row.fps) == row.animation and row.encoder in ("pillow", "imageio", "ffmpeg")
         for suffix in row.suffixes:
             path = tmp_path / f"save{suffix}"
             argv = ["render", str(scene), "-o", str(tmp_path / f"cli{{frame}}{suffix}" if not row.animation
@@ -645,9 +645,9 @@ def _add_lamp_light_kind(root):
 
 
 def _add_tiff_format(root):
-    """The format recipe: a row of output.IMAGE_FORMATS (Pillow writes it, through imageio)."""
+    """The format recipe: a row of output.IMAGE_FORMATS (Pillow writes it)."""
     _edit(root / "raster" / "io" / "output.py", r'^(    ImageFormat\("BMP".*)$',
-          '\\1\n    ImageFormat("TIFF", (".tif", ".tiff"), "imageio", (), True, False, ()),', count=1)
+          '\\1\n    ImageFormat("TIFF", (".tif", ".tiff"), "pillow", (), True, False, ()),', count=1)
     return {"raster/io/output.py"}
 
 

@@ -88,9 +88,20 @@ def _version_line():
             f"NumPy {numpy.__version__})")
 
 
+class _Version(argparse.Action):
+    """argparse's "version" action, with the line made only when asked for (it imports Numba)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser._print_message(_version_line() + "\n", sys.stdout)
+        parser.exit()
+
+
 def build_parser():
     parser = _Parser(prog="raster", description="CPU rasterizer compiled with Numba")
-    parser.add_argument("--version", action="version", version=_version_line(),
+    parser.add_argument("--version", action=_Version,
                         help="print raster's version (and Python's, Numba's, NumPy's) and exit")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 

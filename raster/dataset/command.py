@@ -34,7 +34,7 @@ def add_dataset_parser(commands):
     """
     from ..cli.jobs import cores
     from ..cli.options import MAX_PROCESSES_PER_CORE, integer, number
-    from .run import DEFAULT_CHUNK, DEFAULT_TIMEOUT
+    from .defaults import DEFAULT_CHUNK, DEFAULT_TIMEOUT
 
     dataset = commands.add_parser(
         "dataset", help="render a dataset: every input of a spec from many views, with its cameras, on Dask",
@@ -99,7 +99,8 @@ def run_dataset(args):
         interrupted.
     """
     from ..io.output import EXIT_SIGNAL, interrupts
-    from .run import SINGLE_PROCESS, DatasetError, render
+    from .defaults import SINGLE_PROCESS
+    from .run import DatasetError, render
     from .spec import SpecError
 
     def say(line):

@@ -25,16 +25,14 @@ from ..cli.jobs import cores
 from ..io.output import remove_temporaries, write_bytes
 from ..pipeline.memory import available_memory
 from . import lock, paths
+from .defaults import DEFAULT_CHUNK, DEFAULT_TIMEOUT, SINGLE_PROCESS
 from . import work
 from .errors import DatasetError
 from .index import FAILURES, INDEX, INDEX_LINES, write_failures, write_index
 from .spec import Spec, read_spec
 
-DEFAULT_CHUNK = 8  # views per unit: a mesh is loaded once per unit, and progress is reported per unit
-DEFAULT_TIMEOUT = 30.0  # seconds to reach a scheduler
 DASHBOARD = "127.0.0.1:8787"  # the embedded cluster's dashboard: this machine only (another port if taken)
 INSTALL_HINT = 'pip install "raster[cluster]"'
-SINGLE_PROCESS = "single-process"
 # Pixels to render below which the default LocalCluster does not repay starting it: its worker processes
 # each import raster and load (or compile) the kernels before their first image, seconds that one process
 # spends rendering instead. On the 2-core development machine 24 images of 256 x 256 took 20 s on the

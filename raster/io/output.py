@@ -44,7 +44,8 @@ EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}
 class ImageFormat(NamedTuple):
     name: str         # for messages
     suffixes: tuple   # the file suffixes (lower case) that choose it
-    encoder: str      # "imageio": Pillow through imageio.v3.imwrite; "ffmpeg": an H.264 stream (_Ffmpeg)
+    encoder: str      # "pillow": Pillow's Image.save; "imageio": Pillow through imageio.v3.imwrite (an
+                      # animation's frames); "ffmpeg": an H.264 stream (_Ffmpeg)
     options: tuple    # the encoder's keyword arguments, (name, value) pairs
     alpha: bool       # holds an alpha channel: RGBA pixels
     animation: bool   # holds every frame of a render (--frames) in one file, not one image
@@ -52,10 +53,10 @@ class ImageFormat(NamedTuple):
 
 
 IMAGE_FORMATS = (
-    ImageFormat("PNG", (".png",), "imageio", (), True, False, ()),
-    ImageFormat("JPEG", (".jpg", ".jpeg"), "imageio", (("quality", 95),), False, False, ()),
+    ImageFormat("PNG", (".png",), "pillow", (), True, False, ()),
+    ImageFormat("JPEG", (".jpg", ".jpeg"), "pillow", (("quality", 95),), False, False, ()),
     # Pillow can write a 32-bit BMP, but few readers take its alpha: raster writes BMP in RGB only
-    ImageFormat("BMP", (".bmp",), "imageio", (), False, False, ()),
+    ImageFormat("BMP", (".bmp",), "pillow", (), False, False, ()),
     # A GIF's frame delay is a 16-bit count of 1/100 s (0.01 to 655.35 s)
     ImageFormat("GIF", (".gif",), "imageio", (), False, True, (100.0 / 65535.0, 100.0)),
     # An MP4's rate is a fraction of the stream's time base: ffmpeg refuses rates below about 1.1e-5, and
@@ -218,15 +219,16 @@ def write_bytes(path, data):
 
 def encode_image(pixels, extension):
     """The bytes of an image file of `pixels` in the format of `extension`, an image's suffix of IMAGE_FORMATS."""
-    import imageio.v3 as iio
+    # Pillow itself rather than through imageio: imageio's plugin discovery costs a first image 0.2 s of CPU
+    from PIL import Image
 
     format = FORMATS[extension.lower()]
-    if format.animation or format.encoder != "imageio":
+    if format.animation or format.encoder != "pillow":
         raise ValueError(f"encode_image: {extension} is not a still image format")  # a caller's bug
-    # Held: an interrupt inside imageio's writer leaves its finaliser to print a traceback
+    buffer = io.BytesIO()
     with interrupts.held():
-        # Pillow named: imageio would pick its bundled tifffile for a .tif, which fails on NumPy 2
-        return iio.imwrite("<bytes>", pixels, extension=extension, plugin="pillow", **dict(format.options))
+        Image.fromarray(np.ascontiguousarray(pixels)).save(buffer, format=format.name, **dict(format.options))
+    return buffer.getvalue()
 
 
 def write_image(path, pixels):
