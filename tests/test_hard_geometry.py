@@ -462,3 +462,22 @@ def test_edge_on_is_judged_from_the_cameras_centre_of_projection(assert_matches_
     face = (ref.object_id == 0) & (ref.face_id == 1)
     assert face.any() and not ref.undecided_normal[face].any()
     assert_matches_reference(frame, ref)
+
+
+def test_a_face_before_the_near_plane_that_a_far_plane_of_1e30_leaves_unclipped(assert_matches_reference):
+    # found by the fuzz campaign (seed 5001): with far / near near 1e30 an orthographic projection's
+    # (f + n) / (f - n) rounds to 1, so the near plane is lost and this face, wholly between the eye and
+    # it (eye-space depths 0.61 to 3.03 against near = 3.59), is not clipped, in float64 as in GL's float32.
+    # It is drawn, and the depth it writes is its corners' clamped to [near, far] (near), not below near.
+    near = 3.594343508303389
+    camera = Camera.orthographic(-0.5, 0.5, -0.9, 0.9, near, 1e30, eye=(0.0, -3.0, 0.0), target=(0.0, 0.0, 0.0),
+                                 up=(0.0, 0.0, 0.4243672656140587))
+    scene = Scene(camera=camera, lights=[])
+    corners = [[2.4999999999999996, -2.3914883320071, -2.3584603758737654], [0.09375, 0.03125, 0.0625],
+               [-1.0, 0.0, 0.5]]
+    scene.add(Mesh(corners, [[0, 1, 2]]), Material(shading="unlit"))
+    frame = Renderer(8, 8).render(scene, aovs=("depth",))
+    drawn = frame.object_id == 0
+    assert drawn.sum() >= 10
+    assert (frame.depth[drawn] == np.float32(near)).all(), np.unique(frame.depth[drawn])
+    assert_matches_reference(frame, reference.render(scene, 8, 8))

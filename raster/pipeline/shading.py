@@ -100,11 +100,13 @@ def _surface_at(cx, cy, planes, flat, face_normal, centroid, corners, corner_nor
 @njit(cache=True, inline="always", error_model="numpy")
 def _depth(weights, p0, p1, p2, near, far):
     """The depth output at barycentrics `weights` of eye-space corners p0, p1, p2: the distance along the
-    view axis, clamped to the face's corners' depths and to the camera's [near, far]. Snapping can move
-    coverage a fraction of a pixel past an edge (a clipped one too), and the planes of a face seen edge-on
-    are rounding noise: the point seen there is then any of the face's, and so is its depth."""
-    low = max(-max(p0[2], max(p1[2], p2[2])), near)
-    high = min(-min(p0[2], min(p1[2], p2[2])), far)
+    view axis, clamped to the face's corners' depths, each clamped to the camera's [near, far] (so that a
+    face wholly outside it, which a far plane 10^30 times the near one leaves unclipped in rounding, still
+    writes a depth within it). Snapping can move coverage a fraction of a pixel past an edge (a clipped
+    one too), and the planes of a face seen edge-on are rounding noise: the point seen there is then any
+    of the face's, and so is its depth."""
+    low = min(max(-max(p0[2], max(p1[2], p2[2])), near), far)
+    high = min(max(-min(p0[2], min(p1[2], p2[2])), near), far)
     return min(max(-(weights[0] * p0[2] + weights[1] * p1[2] + weights[2] * p2[2]), low), high)
 
 
