@@ -1,7 +1,8 @@
 """`python -m bench.viewer`: what raster view costs at 800x600 on this machine, and the docs' screenshots.
 
-  encode   JPEG (quality 90) against PNG (zlib level 1, the viewer's; level 6, zlib's default) for the
-           frames of each scene: median ms over --rounds and KiB, from raster.viewer.frames.encode's choices.
+  encode   the viewer's encodings of each scene's frame (raster.viewer.frames.encoded): raw RGBA8 (still
+           frames), JPEG quality 90 (frames while the view moves), PNG zlib level 1 (saved images), and
+           PNG level 6 (zlib's default) for comparison: median ms over --rounds and KiB.
   latency  a real headless Chromium (tests/chromium.py) drags the view of each scene for --seconds, with
            mouse events 60 times a second through the browser's own input path (CDP
            Input.dispatchMouseEvent, as a real mouse's arrive); each frame the page
@@ -28,7 +29,7 @@ import time
 import numpy as np
 from PIL import Image
 
-from raster.viewer.frames import JPEG_QUALITY, PNG_LEVEL, FrameRenderer, shown
+from raster.viewer.frames import PNG_LEVEL, FrameRenderer, encoded, shown
 from raster.viewer.inputs import open_input
 from raster.viewer.server import ServerThread
 from raster.viewer.state import ViewState
@@ -37,23 +38,30 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))  # tests/chromium.py: how this repository drives Debian's Chromium
 SCENES = {"sphere": "sphere", "shaded_sphere2": str(ROOT / "scenes" / "shaded_sphere2.toml"),
           "knot": str(ROOT / "scenes" / "models" / "knot.obj")}
-ENCODINGS = {"jpeg q90": ("JPEG", dict(quality=JPEG_QUALITY)), f"png level {PNG_LEVEL}": ("PNG", dict(
-    compress_level=PNG_LEVEL)), "png level 6": ("PNG", dict(compress_level=6))}
+def _png6(frame):
+    buffer = io.BytesIO()
+    Image.fromarray(shown(frame, "color")).save(buffer, "PNG", compress_level=6)
+    return buffer.getvalue()
+
+
+# the viewer's own choices (frames.encoded) and zlib's default level for comparison
+ENCODINGS = {"raw": lambda frame: encoded(frame, "color", False, "raw"),
+             "jpeg q90": lambda frame: encoded(frame, "color", False, "jpeg"),
+             f"png level {PNG_LEVEL}": lambda frame: encoded(frame, "color", False, "png"), "png level 6": _png6}
 EVENT_INTERVAL = 1 / 60
 
 
 def encode_costs(name, width, height, rounds):
     state = ViewState(open_input(SCENES[name]), fixed_size=(width, height))
-    image = shown(FrameRenderer().render(state.frame_spec()), "color")
+    frame = FrameRenderer().render(state.frame_spec())
     rows = []
-    for label, (fmt, options) in ENCODINGS.items():
+    for label, encoding in ENCODINGS.items():
         times = []
         for _ in range(rounds):
-            buffer = io.BytesIO()
             start = time.perf_counter()
-            Image.fromarray(image).save(buffer, fmt, **options)
+            data = encoding(frame)
             times.append(time.perf_counter() - start)
-        rows.append((label, statistics.median(times) * 1e3, len(buffer.getvalue()) / 1024))
+        rows.append((label, statistics.median(times) * 1e3, len(data) / 1024))
     return rows
 
 
@@ -64,7 +72,7 @@ def drag_latency(driver, name, width, height, seconds):
 
     with ServerThread(open_input(SCENES[name]), size=(width, height)) as server:
         driver.get(server.url)
-        wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'png'")
+        wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'raw'")
         box = driver.find_element(By.ID, "view").rect
         x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
 
@@ -85,7 +93,7 @@ def drag_latency(driver, name, width, height, seconds):
             "const v = window.rasterView; return {latencies: v.latencies, frames: v.framesShown - v.dragFrames,"
             " elapsed: performance.now() - v.dragStart, moves: v.moves};")
         mouse("mouseReleased", x, clickCount=1, buttons=0)
-        wait_for(driver, "window.rasterView.lastHeader.format === 'png'")
+        wait_for(driver, "window.rasterView.lastHeader.format === 'raw'")
         still = driver.execute_script("return window.rasterView.lastHeader")
     moving = [m for m in measured["latencies"] if m["preview"]]
     latencies = [m["latency"] for m in moving]
@@ -112,12 +120,12 @@ def _screenshots(driver, folder):
 
     with ServerThread(open_input(SCENES["shaded_sphere2"])) as server:
         driver.get(server.url)
-        wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'png'")
+        wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'raw'")
         _turn(driver)
         driver.save_screenshot(str(folder / "viewer.png"))
     with ServerThread(open_input(SCENES["knot"])) as server:
         driver.get(server.url)
-        wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'png'")
+        wait_for(driver, "window.rasterView.lastHeader && window.rasterView.lastHeader.format === 'raw'")
         Select(driver.find_element(By.ID, "aov")).select_by_value("normals")
         _turn(driver)
         driver.save_screenshot(str(folder / "viewer_knot.png"))
@@ -132,7 +140,7 @@ def _turn(driver):
                               " t: performance.now()})")
         time.sleep(1 / 60)
     time.sleep(0.5)
-    wait_for(driver, "window.rasterView.lastHeader.format === 'png'")
+    wait_for(driver, "window.rasterView.lastHeader.format === 'raw'")
 
 
 def main(argv=None):
@@ -160,7 +168,7 @@ def main(argv=None):
     with chromium(width=args.width + 400, height=args.height + 100) as driver:
         print(f"\ndragging the view at {args.width}x{args.height}, {args.seconds:g} s per scene, input at 60 Hz")
         print(f"{'scene':16s} {'latency median':>14s} {'p90':>6s} {'fps':>5s} {'input/s':>7s} {'moving at':>13s}"
-              f" {'still: render':>13s} {'png':>5s}")
+              f" {'still: render':>13s} {'raw':>5s}")
         for name in names:
             r = drag_latency(driver, name, args.width, args.height, args.seconds)
             print(f"{name:16s} {r['median']:11.1f} ms {r['p90']:6.1f} {r['fps']:5.1f} {r['input_rate']:7.1f} "

@@ -65,7 +65,8 @@ def wait_for(driver, script, timeout=60.0, what=None):
         time.sleep(0.05)
 
 
-def canvas_pixels(driver, selector="#view"):
-    """The canvas's pixels as an (H, W, 3) uint8 array, read back as a PNG."""
+def canvas_pixels(driver, selector="#view", alpha=False):
+    """The canvas's pixels as an (H, W, 3) uint8 array, (H, W, 4) with `alpha`, read back as a PNG."""
     url = driver.execute_script(f"return document.querySelector({selector!r}).toDataURL('image/png');")
-    return iio.imread(io.BytesIO(base64.b64decode(url.split(",", 1)[1])), extension=".png")[..., :3]
+    pixels = iio.imread(io.BytesIO(base64.b64decode(url.split(",", 1)[1])), extension=".png")
+    return pixels if alpha else pixels[..., :3]

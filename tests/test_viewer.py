@@ -516,9 +516,34 @@ def test_the_first_still_frame_is_raster_render_of_the_scene_file(server):
         return header, pixels
 
     header, pixels = run(scenario())
-    assert (header["width"], header["height"], header["format"]) == (WIDTH, HEIGHT, "png")
+    assert (header["width"], header["height"], header["format"]) == (WIDTH, HEIGHT, "raw")
     assert header["triangles"] == 256
     np.testing.assert_array_equal(pixels, raster.render(expected_scene(), WIDTH, HEIGHT).color)
+
+
+@pytest.mark.parametrize("alpha", [False, True])
+def test_each_frame_format_holds_the_pixels_shown(alpha):
+    """encoded's fast paths against the plain ones: raw bytes are the colour (alpha 255 unless rendered
+    with alpha), the preview JPEG taken from the packed buffer is byte for byte Pillow's JPEG of
+    frame.color, and the saved PNG decodes to the colour."""
+    import io
+
+    from PIL import Image
+    from raster.viewer.frames import JPEG_QUALITY, encoded
+
+    frame = raster.Renderer(WIDTH, HEIGHT, alpha=alpha).render(expected_scene(), aovs=("depth",))
+    raw = np.frombuffer(encoded(frame, "color", alpha, "raw"), dtype=np.uint8).reshape(HEIGHT, WIDTH, 4)
+    np.testing.assert_array_equal(raw[..., :3], frame.color)
+    np.testing.assert_array_equal(raw[..., 3], frame.rgba[..., 3] if alpha else 255)
+    assert alpha == (raw[..., 3] < 255).any()
+    plain = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(frame.color)).save(plain, "JPEG", quality=JPEG_QUALITY)
+    assert encoded(frame, "color", alpha, "jpeg") == plain.getvalue()
+    png = iio.imread(encoded(frame, "color", alpha, "png"), extension=".png")
+    np.testing.assert_array_equal(png, frame.rgba if alpha else frame.color)
+    depth = np.frombuffer(encoded(frame, "depth", alpha, "raw"), dtype=np.uint8).reshape(HEIGHT, WIDTH, 4)
+    np.testing.assert_array_equal(depth[..., :3], raster.aovs.AOVS["depth"].display(frame))
+    assert (depth[..., 3] == 255).all()
 
 
 SPHERE1 = raster.primitives.tetra_sphere(1, normals="true")

@@ -67,8 +67,8 @@ def state(driver):
     return driver.execute_script("return window.rasterView.state")
 
 
-def expected(driver, shading="gouraud", eye=None):
-    """raster.render of shaded_sphere1.toml as the page shows it: its size, its camera."""
+def expected(driver, shading="gouraud", eye=None, alpha=False):
+    """raster.render of shaded_sphere1.toml as the page shows it: its size, its camera (RGBA with `alpha`)."""
     s = state(driver)
     width, height, camera = s["width"], s["height"], s["camera"]
     half = 3.0 * width / height
@@ -79,7 +79,8 @@ def expected(driver, shading="gouraud", eye=None):
     scene.add(raster.primitives.tetra_sphere(3, normals="true"),
               raster.Material(ambient=(1, 0, 1), diffuse=(1, 0.8, 0), specular=(1, 1, 1), shininess=20.0,
                               shading=shading))
-    return raster.render(scene, width, height).color
+    frame = raster.Renderer(width, height, alpha=alpha).render(scene)
+    return frame.rgba if alpha else frame.color
 
 
 def drag(driver, element, dx, dy, steps=6):
@@ -99,6 +100,28 @@ def test_the_page_loads_and_its_canvas_shows_raster_render_of_the_scene(page):
     np.testing.assert_array_equal(pixels, expected(page))
     overlay = page.find_element("id", "overlay").text
     assert "256 triangles" in overlay and "fps" in overlay and f"{header['width']}×{header['height']}" in overlay
+
+
+def test_a_scene_rendered_with_alpha_shows_its_alpha_on_the_canvas(browser, tmp_path):
+    # Still frames are the pixels themselves (RGBA8, drawn with putImageData): the canvas holds raster's
+    # alpha, not the page's background. Where alpha is 0 a canvas keeps no colour (it stores
+    # premultiplied), so colour is compared where the sphere covers the pixel.
+    text = SPHERE1.read_text()
+    assert "\n[render]\n" in text
+    scene = tmp_path / "alpha.toml"
+    scene.write_text(text.replace("\n[render]\n", "\n[render]\nalpha = true\n", 1))
+    with ServerThread(open_input(str(scene)), refine_delay=0.05) as server:
+        browser.get(server.url)
+        wait_for(browser, "window.rasterView && window.rasterView.state", what="the state")
+        header = still(browser)
+        pixels = canvas_pixels(browser, alpha=True)
+        want = expected(browser, alpha=True)
+        browser.get("about:blank")
+    assert header["format"] == "raw" and header["alpha"]
+    assert pixels.shape == want.shape and 0 < (want[..., 3] == 255).mean() < 1
+    np.testing.assert_array_equal(pixels[..., 3], want[..., 3])
+    covered = want[..., 3] == 255
+    np.testing.assert_array_equal(pixels[covered], want[covered])
 
 
 def test_a_drag_turns_the_view(page):
@@ -204,7 +227,7 @@ def test_a_stalled_server_does_not_end_the_wait_on_an_older_view(browser):
         try:
             browser.find_element(By.CSS_SELECTOR, "[data-object='0'] [data-control=shading] [data-value=flat]").click()
             older_view_ends_a_time_based_wait = browser.execute_script(
-                "const h = rasterView.lastHeader; return h.format === 'png' && h.version > arguments[0] && "
+                "const h = rasterView.lastHeader; return h.format === 'raw' && h.version > arguments[0] && "
                 "h.version >= rasterView.state.version", before)
             settled_while_stopped = browser.execute_script("return rasterView.settled()")
         finally:

@@ -13,11 +13,10 @@ viewer.
 """
 
 import asyncio
-import io
 import json
 
 import aiohttp
-import imageio.v3 as iio
+import numpy as np
 
 from raster.viewer.protocol import unpack_binary
 from raster.viewer.server import MOTION
@@ -111,17 +110,18 @@ class Tab:
         return reply["text"]
 
     async def still(self, version=None):
-        """(header, (H, W, 3) uint8 pixels) of the first full-size PNG frame at `version` or later."""
+        """(header, (H, W, 3) uint8 pixels, (H, W, 4) with alpha) of the first still frame at `version` or later."""
         version = self.state["version"] if version is None else version
         while True:
             header, payload = await self.next("frame")
-            if header["format"] == "png" and header["version"] >= version:
-                return header, decode(payload)
+            if header["format"] == "raw" and header["version"] >= version:
+                return header, decode(header, payload)
 
 
-def decode(payload):
-    """A PNG frame's pixels: (H, W, 3) uint8, or (H, W, 4) for a frame with alpha."""
-    return iio.imread(io.BytesIO(payload), extension=".png")
+def decode(header, payload):
+    """A still ("raw") frame's pixels: (H, W, 3) uint8, or (H, W, 4) when its colour has alpha."""
+    pixels = np.frombuffer(payload, dtype=np.uint8).reshape(header["height"], header["width"], 4)
+    return pixels if header["alpha"] else pixels[..., :3]
 
 
 def run(coroutine):

@@ -1,4 +1,4 @@
-"""Frames for the browser: FrameSpec (state.py) -> raster.Frame -> the image shown -> JPEG or PNG bytes.
+"""Frames for the browser: FrameSpec (state.py) -> raster.Frame -> the image shown -> raw, JPEG or PNG bytes.
 
 `FrameRenderer` belongs to one tab and is used from the render thread only: it
 keeps that tab's raster.Scene (updated from each FrameSpec, so the scene's packed
@@ -13,10 +13,13 @@ size and render settings (samples, color_space, alpha: the scene file's, as
   normals    eye-space normals as 0.5 n + 0.5; background black
   object_id  one colour per object id (hues a golden angle apart); background black
 
-`encode(image, fmt)`: "jpeg" (quality JPEG_QUALITY, colour only) for frames while the user
-drags, "png" (zlib level PNG_LEVEL, lossless) once the view is still and for
-saved images. At 800x600 JPEG costs a fraction of PNG's encoding time (docs/viewer.md,
-Interactive first: `python -m bench.viewer`).
+`encoded(frame, aov, alpha, fmt)`: "jpeg" (quality JPEG_QUALITY, colour only) for frames while the
+user drags; "raw" once the view is still: the pixels themselves (`still_pixels`: RGBA8, alpha 255
+where the image has none, rows top first), exactly what `raster render` writes, with nothing to
+encode or decode (the page draws them as ImageData); "png" (zlib level PNG_LEVEL, lossless) for
+saved images. At 800x600 (`python -m bench.viewer`, docs/viewer.md's Interactive first) a PNG
+takes 11-16 ms to encode, longer than the render, a JPEG about 1.5 ms, the raw bytes 0.2 ms; over
+the loopback the 1.9 MB of a raw 800x600 frame cost less than either.
 """
 
 import io
@@ -27,6 +30,7 @@ from PIL import Image
 
 import raster
 from ..aovs import AOVS
+from ..pipeline.framebuffer import SHIFTS
 
 JPEG_QUALITY = 90
 PNG_LEVEL = 1  # zlib's fastest: still frames are sent over the loopback, where size matters little
@@ -74,10 +78,15 @@ class FrameRenderer:
         return renderer.render(scene, aovs=(spec.aov,))
 
 
+def with_alpha(aov, alpha):
+    """Whether the image shown of `aov` has an alpha channel: colour, rendered with `alpha`."""
+    return aov == "color" and bool(alpha)
+
+
 def shown(frame, aov, alpha=False):
     """The (H, W, 3) uint8 image of `aov`, a name the viewer shows, (H, W, 4) for colour with `alpha` (see
     the module docstring)."""
-    if aov == "color" and alpha:
+    if with_alpha(aov, alpha):
         return frame.rgba
     display = AOVS[aov].display if aov in AOVS else None
     if display is None:
@@ -85,11 +94,35 @@ def shown(frame, aov, alpha=False):
     return display(frame)
 
 
-def encode(image, fmt):
-    """`image` as JPEG or PNG bytes."""
+def still_pixels(frame, aov, alpha=False):
+    """The (H, W, 4) RGBA8 pixels of what `shown` shows, alpha 255 where the image has none: a still
+    ("raw") frame's."""
+    if with_alpha(aov, alpha):
+        return frame.rgba
+    if aov == "color":
+        # the packed colour buffer with its alpha bytes set, as words: a tenth of a strided byte copy
+        opaque = np.uint32(255) << np.uint32(SHIFTS[3])
+        return (frame.rgba.view(np.uint32) | opaque).view(np.uint8)
+    image = shown(frame, aov)
+    pixels = np.full(image.shape[:2] + (4,), 255, dtype=np.uint8)
+    pixels[..., :3] = image
+    return pixels
+
+
+def encoded(frame, aov, alpha, fmt):
+    """The bytes of `fmt` ("raw", "jpeg" or "png", see the module docstring) of what is shown of `frame`."""
+    if fmt == "raw":
+        return still_pixels(frame, aov, alpha).tobytes()
     buffer = io.BytesIO()
     if fmt == "jpeg":
-        Image.fromarray(np.ascontiguousarray(image[..., :3])).save(buffer, "JPEG", quality=JPEG_QUALITY)
+        if aov == "color":
+            # the packed buffer as Pillow's RGBX, its alpha bytes skipped: the same JPEG as of frame.color,
+            # without copying the (strided) colour out first, which took three quarters of the time
+            height, width = frame.rgba.shape[:2]
+            image = Image.frombuffer("RGBX", (width, height), frame.rgba, "raw", "RGBX", 0, 1)
+        else:
+            image = Image.fromarray(shown(frame, aov))
+        image.save(buffer, "JPEG", quality=JPEG_QUALITY)
     else:
-        Image.fromarray(image).save(buffer, "PNG", compress_level=PNG_LEVEL)
+        Image.fromarray(shown(frame, aov, alpha)).save(buffer, "PNG", compress_level=PNG_LEVEL)
     return buffer.getvalue()

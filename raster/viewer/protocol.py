@@ -34,7 +34,9 @@ Whether an object or light index exists, and the ranges raster itself enforces
 
 Server -> browser: text messages {"type": "state" | "error" | "file", ...} and
 binary frames: a 4-byte big-endian header length, a UTF-8 JSON header, then
-the payload (a JPEG or PNG image). `pack_binary(header, payload)` builds one.
+the payload: a frame's header says its "format", "jpeg" (a JPEG image, while the view moves) or
+"raw" (width x height RGBA8 pixels, rows top first, once it is still); a saved image is a PNG.
+`pack_binary(header, payload)` builds one.
 A "state" carries "version" (the count of changes applied) and "input" (the
 newest "input" handled, or null); a frame's header its "version".
 """

@@ -29,8 +29,8 @@ one), so when the browser falls behind, the states in between are never
 rendered and only the newest frame is sent. While the user drags (messages with
 "preview": true) frames are JPEG, at the largest of PREVIEW_SCALES of the full
 size whose predicted cost (measured per pixel on this tab's earlier frames) fits
-PREVIEW_BUDGET; once REFINE_DELAY passes with no motion, a full-size lossless
-PNG frame follows. Whether a frame is a preview is decided by the motion state
+PREVIEW_BUDGET; once REFINE_DELAY passes with no motion, a full-size frame of the
+pixels themselves follows ("raw": RGBA8, lossless, nothing to encode or decode). Whether a frame is a preview is decided by the motion state
 (set by a preview message, ended by the refine timer or a change that is not a
 preview), so the order of frames does not depend on how busy the machine is.
 
@@ -65,7 +65,7 @@ import raster
 
 from .browser import open_browser as _open_browser
 from .connections import Gate, connection_cap
-from .frames import SAMPLES_AVAILABLE, FrameRenderer, encode, shown
+from .frames import SAMPLES_AVAILABLE, FrameRenderer, encoded, with_alpha
 from .protocol import MESSAGES, MessageError, pack_binary, parse
 from .scenewriter import scene_toml
 from .state import ViewState
@@ -264,7 +264,7 @@ class Session:
         start = time.perf_counter()
         frame = self.frames.render(spec)
         rendered = time.perf_counter()
-        data = encode(shown(frame, spec.aov, spec.alpha), fmt)
+        data = encoded(frame, spec.aov, spec.alpha, fmt)
         return data, rendered - start, time.perf_counter() - rendered
 
     async def render_loop(self):
@@ -279,7 +279,7 @@ class Session:
                 continue
             scale = self.preview_scale() if moving else 1.0
             version, handled, full = self.state.version, self.input, (self.state.width, self.state.height)
-            fmt = "jpeg" if moving else "png"
+            fmt = "jpeg" if moving else "raw"
             try:
                 spec = self.state.frame_spec(scale)
                 data, render_s, encode_s = await loop.run_in_executor(self.server.executor, self._render, spec, fmt)
@@ -300,8 +300,8 @@ class Session:
                           full_width=full[0], full_height=full[1], format=fmt,
                           render_ms=render_s * 1e3, encode_ms=encode_s * 1e3,
                           fps=sum(1 for t in self.sent_at if now - t < 1.0), triangles=spec.triangles,
-                          input_t=spec.input_time, preview=moving, aov=spec.aov, version=version,
-                          input=handled)
+                          input_t=spec.input_time, preview=moving, aov=spec.aov,
+                          alpha=with_alpha(spec.aov, spec.alpha), version=version, input=handled)
             await self.ws.send_bytes(pack_binary(header, data))
             self.sent_version, self.sent_full = version, not moving
             if not moving and self.state_sent != version:

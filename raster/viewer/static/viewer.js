@@ -60,7 +60,7 @@ function send(message) {
 function settled() {
   const s = view.state, h = view.lastHeader;
   return pending.size === 0 && !flushScheduled && s !== null && s.input === (view.inputs || null) &&
-         h !== null && h.format === "png" && h.version >= s.version;
+         h !== null && h.format === "raw" && h.version >= s.version;
 }
 
 function received(message) {
@@ -84,15 +84,25 @@ function receivedBinary(buffer) {
 }
 
 async function drawFrame(header, payload) {
-  const bitmap = await createImageBitmap(new Blob([payload], { type: `image/${header.format}` }));
+  // "raw": the pixels themselves (RGBA8), drawn as they are; "jpeg": an image to decode and scale up
+  const raw = header.format === "raw" ?
+    new ImageData(new Uint8ClampedArray(payload.buffer, payload.byteOffset, payload.byteLength),
+                  header.width, header.height) : null;
+  const full = header.width === header.full_width && header.height === header.full_height;
+  const bitmap = raw !== null && full ? null :
+    await createImageBitmap(raw !== null ? raw : new Blob([payload], { type: `image/${header.format}` }));
   if (canvas.width !== header.full_width || canvas.height !== header.full_height) {
     canvas.width = header.full_width;
     canvas.height = header.full_height;
   }
-  context.imageSmoothingEnabled = header.width !== header.full_width;
-  context.clearRect(0, 0, canvas.width, canvas.height);  // a frame with alpha replaces the last, not over it
-  context.drawImage(bitmap, 0, 0, canvas.width, canvas.height);
-  bitmap.close();
+  if (bitmap === null) {
+    context.putImageData(raw, 0, 0);  // replaces every pixel, alpha included: no blending, no smoothing
+  } else {
+    context.imageSmoothingEnabled = !full;
+    context.clearRect(0, 0, canvas.width, canvas.height);  // a frame with alpha replaces the last, not over it
+    context.drawImage(bitmap, 0, 0, canvas.width, canvas.height);
+    bitmap.close();
+  }
   send({ type: "ack", seq: header.seq });
   requestAnimationFrame(() => {
     const now = performance.now();
