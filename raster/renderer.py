@@ -38,12 +38,10 @@ from .pipeline.kernels import VERTEX_LIT
 from .pipeline.light_kinds import KINDS
 from .pipeline.shading import Shaded
 from .pipeline.shadows import ShadowCache
-from .pipeline.rasterize import SAMPLE_POSITIONS, sample_offsets
+from .pipeline.rasterize import sample_offsets
+from .settings import check_alpha, check_color_space, check_samples
 from .pipeline.tiles import band_scratch
-from .validate import choice, show
-
-
-COLOR_SPACES = ("linear", "srgb")
+from .validate import show
 
 
 def _srgb_decoded(value):
@@ -130,11 +128,9 @@ class Renderer:
 
     def __init__(self, width, height, samples=1, color_space="linear", alpha=False):
         self._framebuffer = Framebuffer(width, height)
-        self._samples = _samples(samples)
-        self._color_space = choice("Renderer color_space", color_space, COLOR_SPACES, RenderError)
-        if not isinstance(alpha, (bool, np.bool_)):
-            raise RasterTypeError(f"Renderer alpha must be True or False; got {alpha!r}")
-        self._alpha = bool(alpha)
+        self._samples = check_samples(samples)
+        self._color_space = check_color_space(color_space)
+        self._alpha = check_alpha(alpha)
         # held for a whole render: the buffers below are one frame's at a time (see `render`)
         self._lock = threading.RLock()
         self._owner = None  # the state of the stages() whose stage last wrote the buffers
@@ -487,10 +483,3 @@ def _asked(aovs, normals, where):
     return canonical(asked + ("normals",), f"{where} aovs", RenderError) if normals else asked
 
 
-def _samples(value):
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise RasterTypeError(f"Renderer samples must be an integer, one of {', '.join(map(str, SAMPLE_POSITIONS))}; "
-                              f"got {show(value)!r}")
-    if int(value) not in SAMPLE_POSITIONS:
-        raise RenderError(f"Renderer samples must be one of {', '.join(map(str, SAMPLE_POSITIONS))}; got {show(value)}")
-    return int(value)

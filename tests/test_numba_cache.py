@@ -4,6 +4,7 @@ The real install and uninstall, and a cold first render, are in test_install.py.
 """
 
 import os
+import pathlib
 import shutil
 import sys
 import tempfile
@@ -14,6 +15,8 @@ import pytest
 
 import raster
 from raster import _numba_cache, cli
+
+SCENES = pathlib.Path(__file__).resolve().parent.parent / "scenes"
 
 
 def copy_of_the_package(tmp_path):
@@ -211,7 +214,8 @@ def test_importing_raster_loads_neither_numba_nor_the_dataset_tool():
 def test_a_bare_import_loads_no_numpy_and_the_command_lines_parser_no_numba():
     """`import raster` loads neither NumPy nor the model (they load at first use), and building the command
     line's parser (`raster --help`) loads NumPy with one BLAS thread but not Numba: the command line sets
-    OPENBLAS_NUM_THREADS before NumPy loads, unless the user set it."""
+    OPENBLAS_NUM_THREADS before NumPy loads, unless the user set it. Nor does loading a scene file, its
+    [render] table checked as the Renderer checks it (`raster info`)."""
     import os
     import subprocess
     import sys
@@ -223,12 +227,14 @@ def test_a_bare_import_loads_no_numpy_and_the_command_lines_parser_no_numba():
              "raster.cli.command.build_parser()\n"
              f"print(sorted(m for m in {watched} if m in sys.modules))\n"
              "print(os.environ['OPENBLAS_NUM_THREADS'])\n"
-             "print(raster.Mesh.__module__, raster.image.Frame is raster.Frame, 'Mesh' in dir(raster))\n")
+             "print(raster.Mesh.__module__, raster.image.Frame is raster.Frame, 'Mesh' in dir(raster))\n"
+             f"loaded = raster.load_scene({str(SCENES / 'anti_aliasing.toml')!r})\n"
+             "print(loaded.samples, 'numba' in sys.modules, 'raster.renderer' in sys.modules)\n")
     for given, threads in ((None, "1"), ("3", "3")):
         env = {key: value for key, value in os.environ.items() if key != "OPENBLAS_NUM_THREADS"}
         if given is not None:
             env["OPENBLAS_NUM_THREADS"] = given
         done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300, env=env)
         assert done.returncode == 0, done.stderr
-        assert done.stdout.split("\n")[:4] == ["[]", "['numpy', 'raster.model']", threads,
-                                                "raster.model.mesh True True"], done.stdout
+        assert done.stdout.split("\n")[:5] == ["[]", "['numpy', 'raster.model']", threads,
+                                                "raster.model.mesh True True", "8 False False"], done.stdout

@@ -47,6 +47,15 @@ def test_every_name_list_is_derived_from_the_one_kernel_table():
     assert MATERIAL_MODELS == tuple(MODELS)
 
 
+def test_the_sample_counts_the_renderer_takes_are_the_sample_patterns_rows():
+    # raster/settings.py checks samples without loading the engine; rasterize holds the patterns
+    from raster import settings
+    from raster.pipeline import rasterize
+
+    assert settings.SAMPLE_COUNTS == tuple(sorted(rasterize.SAMPLE_POSITIONS))
+    assert all(len(rasterize.SAMPLE_POSITIONS[n]) == n for n in settings.SAMPLE_COUNTS)
+
+
 def test_every_kernel_of_the_table_has_a_branch_of_its_own():
     # a kernel without a branch would fall through to another's: no two kernels may draw the same image
     # (the modulated ones drawn on a sphere with vertex colours, which only they apply)

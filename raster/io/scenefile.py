@@ -58,13 +58,13 @@ from ..model import primitives
 from ..model.camera import Camera
 from ..errors import RasterError, SceneFileError
 from ..pipeline.memory import check_size
+from ..settings import CHECKS
 from .inputs import InputError, read_input
 from ..model.light import Light
 from ..pipeline.limits import MAX_SCENE_FILE_BYTES
 from ..model.material import Material
 from ..model.asset import AssetPart, load_asset, load_mesh
 from ..model.mesh import NORMAL_MODES, Mesh
-from ..renderer import Renderer
 from ..model.scene import Scene
 from ..model.texture import FILTERS, WRAPS, Texture
 
@@ -120,6 +120,8 @@ class LoadedScene(tuple):
         Renderer
             With the file's samples, color_space and alpha.
         """
+        from ..renderer import Renderer  # here: loading a scene file does not load the engine
+
         return Renderer(width or self.width, height or self.height, samples=self.samples,
                         color_space=self.color_space, alpha=self.alpha)
 
@@ -259,7 +261,7 @@ class _Loader:
         for name in ("samples", "color_space", "alpha"):
             if name in render:
                 try:
-                    Renderer(1, 1, **{name: render[name]})  # checked as Renderer checks it
+                    CHECKS[name](render[name])  # checked as Renderer checks it
                     options[name] = render[name]
                 except RasterError as exc:
                     self.note(f"render.{name}", _reason(exc, name))
