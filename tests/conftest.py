@@ -1,10 +1,20 @@
-"""pytest fixtures of tests/ (fixtures only: shared scenes are in scenes.py, comparisons in compare.py)."""
+"""pytest fixtures of tests/ (fixtures only: shared scenes are in scenes.py, comparisons in compare.py), and
+the hook that starts the subprocesses some fixtures need once the tests are chosen (background.py)."""
 
 import pytest
 
+import background
 import raster
 from compare import compare_to_reference
 from scenes import every_kernel_scene, shaded_sphere
+
+
+def pytest_collection_finish(session):
+    background.start_needed(session.items)
+
+
+def pytest_sessionfinish(session):
+    background.stop_all()  # jobs started for tests that did not run (a failure with -x, an interrupt)
 
 
 @pytest.fixture(scope="session", autouse=True)

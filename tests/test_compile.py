@@ -11,10 +11,12 @@ real ones.
 
 import json
 import os
-import subprocess
 import sys
+import tempfile
 
 import pytest
+
+import background
 
 pytestmark = pytest.mark.slow  # two first renders in a fresh process: about 60 s of CPU
 
@@ -57,15 +59,23 @@ json.dump({"plain": plain, "full": dict(compiled), "said": said, "ticks": ticks}
 """
 
 
-@pytest.fixture(scope="module")
-def compiled(tmp_path_factory):
-    cache = tmp_path_factory.mktemp("empty-cache")
-    env = dict(os.environ, XDG_CACHE_HOME=str(cache), PYTHONPATH=os.pathsep.join(
+def _start():
+    """The child, in a fresh process with an empty cache of its own (started early: tests/background.py)."""
+    folder = tempfile.mkdtemp(prefix="raster-test-compile-")
+    env = dict(os.environ, XDG_CACHE_HOME=os.path.join(folder, "empty-cache"), PYTHONPATH=os.pathsep.join(
         [os.path.dirname(__file__), os.path.dirname(os.path.dirname(os.path.abspath(__file__)))]))
     env.pop("NUMBA_CACHE_DIR", None)
-    done = subprocess.run([sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, done.stderr
-    return json.loads(done.stdout)
+    return background.Job([sys.executable, "-c", CHILD], folder, env=env)
+
+
+background.register("compiled", _start)
+
+
+@pytest.fixture(scope="module")
+def compiled():
+    with background.waited("compiled", _start, timeout=900) as (_, returncode, out, err):
+        assert returncode == 0, err
+        return json.loads(out)
 
 
 def test_a_plain_first_render_compiles_no_shadow_texture_or_multisample_code(compiled):

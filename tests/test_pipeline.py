@@ -16,6 +16,8 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+import background
+
 import raster
 from raster import Camera, Light, Material, Renderer, Scene, aovs, primitives
 from raster.io.output import IMAGE_FORMATS
@@ -744,13 +746,14 @@ print(json.dumps({name: bool(passed) for name, passed in checks.items()}))
 '''
 
 
-@pytest.fixture(scope="module")
-def toy_package(tmp_path_factory):
-    """(the checks the toys passed or failed, {recipe: the files its edits changed}, the folder)."""
+def _start_toys():
+    """The toy package (a copy of raster with each recipe's edits) drawing TOY_PROGRAM in a process of its
+    own, with an empty cache of its own: started as soon as the tests are chosen (tests/background.py)."""
     import shutil
-    import subprocess
     import sys
-    root = tmp_path_factory.mktemp("toys")
+    import tempfile
+
+    root = pathlib.Path(tempfile.mkdtemp(prefix="raster-test-toys-"))
     shutil.copytree(PACKAGE, root / "raster", ignore=shutil.ignore_patterns("__pycache__"))
     (root / "tests").mkdir()
     for name in ("reference.py", "tolerances.py"):
@@ -764,15 +767,26 @@ def toy_package(tmp_path_factory):
         changed = {path.relative_to(root).as_posix() for path in root.rglob("*.py")
                    if snapshot.get(path) != path.read_bytes()}
         recipes[recipe] = (claimed, changed)
-    assert set(before) == set(root.rglob("*.py")), "a recipe added a file"
+    added = set(root.rglob("*.py")) - set(before)
     out = root / "out"
     out.mkdir()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(root), str(root / "tests")]),
                XDG_CACHE_HOME=str(root / "cache"))
-    result = subprocess.run([sys.executable, "-c", TOY_PROGRAM, str(out)], cwd=root, env=env, capture_output=True,
-                            text=True, timeout=1800)
-    assert result.returncode == 0, result.stderr[-3000:]
-    return json.loads(result.stdout.strip().splitlines()[-1]), recipes, out
+    job = background.Job([sys.executable, "-c", TOY_PROGRAM, str(out)], str(root), cwd=root, env=env)
+    job.recipes, job.added, job.out = recipes, added, out
+    return job
+
+
+background.register("toy_package", _start_toys)
+
+
+@pytest.fixture(scope="module")
+def toy_package():
+    """(the checks the toys passed or failed, {recipe: the files its edits changed}, the folder)."""
+    with background.waited("toy_package", _start_toys, timeout=1800) as (job, returncode, out, err):
+        assert not job.added, f"a recipe added a file: {sorted(map(str, job.added))}"
+        assert returncode == 0, err[-3000:]
+        yield json.loads(out.strip().splitlines()[-1]), job.recipes, job.out
 
 
 def _checks(toys, prefix):

@@ -356,9 +356,14 @@ def test_a_killed_write_leaves_only_a_temporary_the_rerun_removes(tmp_path):
     # removes its temporary and writes the file.
     scene = scene_file(tmp_path)
     out = tmp_path / "out"
+    # os.write is the module's, shared by everything: only a write into the output's temporary dies (others,
+    # such as tempfile's probe of its folder when the engine first loads, go through)
     program = ("import os, signal, sys\n"
-               "from raster import output, cli\n"
+               "from raster import cli\n"
+               "from raster.io import output\n"
                "def die(handle, data):\n"
+               "    if output.TEMPORARY_MARK not in os.readlink(f'/proc/self/fd/{handle}'):\n"
+               "        return os.write_original(handle, data)\n"
                "    os.write_original(handle, data[:100]); os.kill(os.getpid(), signal.SIGKILL)\n"
                "os.write_original = os.write\n"
                "output.os.write = die\n"
