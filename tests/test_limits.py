@@ -249,3 +249,17 @@ def test_shadow_maps_stay_under_the_formula():
                          shadow_maps=[(6, 1024), (1, 512)])
     peak = measured_peak(make_scene, width, height)
     assert 0.7 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
+    # the lights changing under a renderer that holds their maps: the new array is allocated while the old
+    # one (held already) gives up the maps still valid, the point light's six
+    renderer, scene = Renderer(width, height), make_scene()
+    scene.lights[1].shadow_resolution = 256
+    renderer.render(scene)
+    scene.lights[1].shadow_resolution = 512
+    tracemalloc.start()
+    try:
+        before = tracemalloc.get_traced_memory()[0]
+        renderer.render(scene)
+        changed = tracemalloc.get_traced_memory()[1] - before
+    finally:
+        tracemalloc.stop()
+    assert changed <= bound, f"a frame whose lights changed allocated {changed:,} bytes against {bound:,}"

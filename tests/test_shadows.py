@@ -11,6 +11,7 @@ import pytest
 
 import raster
 import reference
+from test_copies import frozen_arrays  # the arrays reachable through dicts, tuples and lists
 from raster import Camera, Light, LightError, Material, RasterTypeError, Renderer, Scene, primitives
 
 WIDTH, HEIGHT = 160, 120
@@ -189,6 +190,41 @@ def test_a_turning_camera_renders_no_shadow_map_again(light):
         scene.objects[1].transform = moved
         renderer.render(scene)
         assert len(drawn) == (1 if light[3] == 0 else 6)  # the sphere moved: its light's maps are drawn again
+    finally:
+        Renderer.depth_map = original
+
+
+def test_the_maps_are_held_once_and_kept_as_lights_come_and_go():
+    # The maps live in one array (Shadows.depth), drawn into in place: no second copy is kept. When a light
+    # comes or goes, the maps still valid are moved into the new array, not drawn again; and every frame is
+    # the frame a new renderer draws. Three resolutions: a smaller map is drawn into a buffer of its size.
+    dark = dict(ambient=(0, 0, 0), specular=(0, 0, 0), shadows=True)
+    key = Light(position=(0.3, 1.0, 0.2, 0.0), shadow_resolution=256, **dark)
+    fill = Light(position=(-0.5, 1.0, 0.4, 0.0), diffuse=(0.3, 0.3, 0.3), shadow_resolution=128, **dark)
+    lamp = Light(position=(0.4, 3.2, 0.3, 1.0), diffuse=(0.4, 0.4, 0.4), shadow_resolution=64, **dark)
+    other = Light(position=(0.6, 1.0, -0.3, 0.0), diffuse=(0.5, 0.5, 0.5), shadow_resolution=256, **dark)
+    scene = floor_scene((0.3, 1.0, 0.2, 0.0))
+    drawn = []
+    original = Renderer.depth_map
+    try:
+        Renderer.depth_map = lambda self, *a: (drawn.append(1), original(self, *a))[1]
+        # a light added, removed, kept; two of one resolution swapped (the same layout, each map elsewhere);
+        # one light twice (its maps drawn once)
+        for steps in ((([key, fill], 2), ([key, fill, lamp], 6), ([fill, lamp], 0), ([fill, lamp], 0),
+                       ([key, fill, lamp], 1)),
+                      (([key, other], 2), ([other, key], 0), ([key, key], 0)),
+                      (([lamp, lamp], 6),)):
+            renderer = Renderer(WIDTH, HEIGHT)
+            for lights, redrawn in steps:
+                scene.lights = lights
+                drawn.clear()
+                frame = renderer.render(scene)
+                assert len(drawn) == redrawn, [light.shadow_resolution for light in lights]
+                maps = sum(6 if light.position[3] else 1 for light in lights)
+                largest = max(light.shadow_resolution for light in lights)
+                held = [a for a in frozen_arrays(vars(renderer._shadows)) if a.dtype == np.float32 and a.size]
+                assert [a.shape for a in held] == [(maps, largest, largest)]
+                np.testing.assert_array_equal(frame.color, Renderer(WIDTH, HEIGHT).render(scene).color)
     finally:
         Renderer.depth_map = original
 

@@ -48,9 +48,11 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
                     triangle arrays (68 bytes a row) grow to max(2F, F + fans) rows, one old
                     array (24F) still alive while it is copied; 12 per clipped face for its index
       shadows       `shadow_maps`, a (maps, R) pair per shadow-casting light (1 map for a directional
-                    light, 6 for a point light, R x R each): 4 R^2 a map kept, 4 Rmax^2 a map packed
-                    together, and for each resolution R a depth-only renderer of R x R (this bound
-                    without its per-pixel images: the maps are drawn straight into their arrays)
+                    light, 6 for a point light, R x R each): 4 Rmax^2 a map in the one array that holds
+                    them (when the lights change, the old array is held already, until the maps still
+                    valid are moved out of it), 4 R^2 for the buffer a map smaller than the largest is
+                    drawn into (one at a time), and for each resolution R a depth-only renderer of R x R
+                    (this bound without its per-pixel images: the maps are drawn straight into the array)
     plus 1 MiB for everything of fixed size. The meshes themselves (48 V + 12 F) are the
     caller's and not counted.
     """
@@ -66,7 +68,8 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
         total += 68 * max(faces, fan_triangles) + 24 * faces + 12 * clipped
     if shadow_maps:
         largest = max(resolution for _, resolution in shadow_maps)
-        total += sum(4 * maps * (resolution ** 2 + largest ** 2) for maps, resolution in shadow_maps)
+        total += sum(4 * maps * largest ** 2 for maps, _ in shadow_maps)
+        total += 4 * max((resolution ** 2 for _, resolution in shadow_maps if resolution < largest), default=0)
         for resolution in {resolution for _, resolution in shadow_maps}:
             total += render_bytes(resolution, resolution, vertices, faces, bin_entries, objects, 0, clipped=clipped,
                                   fan_triangles=fan_triangles) - BYTES_PER_PIXEL * resolution ** 2

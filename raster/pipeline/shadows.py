@@ -130,12 +130,18 @@ def cube_maps(light, position, bounds, view_from_world, clip_from_view):
 
 
 class ShadowCache:
-    """Each shadow-casting light's maps, kept while nothing they depend on changes."""
+    """Each shadow-casting light's maps, kept while nothing they depend on changes.
+
+    The maps live in one array, Shadows.depth (M, R, R) float32 with R the largest resolution (inf outside
+    a smaller map's square), drawn into in place: a map is never held twice. When the lights' layout
+    changes (one added, removed or of another resolution), the maps still valid are moved into the new
+    array and the old one is dropped.
+    """
 
     def __init__(self):
-        self._maps = {}  # light index -> (key, depth maps (count, R, R) float32)
+        self._maps = {}  # a light's maps' key (what they depend on) -> its first map's index in the array
         self._renderers = {}  # resolution -> Renderer drawing maps of that size
-        self._packed = (None, None)  # the lights' keys and their maps packed together (Shadows.depth)
+        self._packed = (None, None)  # the lights' layout ((index, maps, resolution), ...) and Shadows.depth
         self._none = None  # the Shadows of a frame without shadow-casting lights
 
     def pack(self, scene, geometry, view_from_world, clip_from_view, make_renderer):
@@ -154,7 +160,7 @@ class ShadowCache:
         bounds = world_bounds(scene)
         world_from_eye = np.linalg.inv(view_from_world)
         world_from_object = np.array([o.transform for o in scene.objects]).reshape(-1, 4, 4)
-        maps, map_from_eye, kinds, nears, fars, sizes, softness, first, lights, keys = ([] for _ in range(10))
+        shadowing = []  # (light index, resolution, views, key) of each light that casts
         for i, light in enumerate(scene.lights):
             if not light.shadows or bounds is None:
                 continue
@@ -163,46 +169,62 @@ class ShadowCache:
                                      clip_from_view)
             key = (resolution, geometry.positions.ctypes.data, len(geometry.positions), world_from_object.tobytes(),
                    b"".join(v.tobytes() + p.tobytes() for v, p in views))
-            cached = self._maps.get(i)
-            if cached is None or cached[0] != key:
-                renderer = self._renderers.get(resolution)
-                if renderer is None:
-                    renderer = self._renderers[resolution] = make_renderer(resolution)
-                depth = np.empty((len(views), resolution, resolution), dtype=np.float32)
-                for k, (light_view, projection) in enumerate(views):
-                    view_from_object = light_view @ world_from_object
-                    transforms = Transforms(projection @ view_from_object, view_from_object,
-                                            np.transpose(np.linalg.inv(view_from_object[:, :3, :3]), (0, 2, 1)))
-                    near, far = _near_far(projection)
-                    renderer.depth_map(geometry, transforms, depth[k], (projection[3, 3] == 0.0, near, far))
-                cached = self._maps[i] = (key, depth)
-            first.append(len(maps))
-            lights.append(i)
-            keys.append(key)
+            shadowing.append((i, resolution, views, key))
+        layout = tuple((i, len(views), resolution) for i, resolution, views, _ in shadowing)
+        firsts = np.cumsum([0] + [len(views) for _, _, views, _ in shadowing]).tolist()
+        # by what the maps depend on, not by the light's place in the list: a light removed before it
+        # leaves the others' maps valid
+        valid = {key for _, _, _, key in shadowing if key in self._maps}
+        old_layout, depth = self._packed
+        in_place = layout == old_layout and all(self._maps[key] == first for (_, _, _, key), first
+                                                in zip(shadowing, firsts) if key in valid)
+        if not in_place:
+            largest = max((resolution for _, resolution, _, _ in shadowing), default=1)
+            packed = np.full((firsts[-1], largest, largest), np.inf, dtype=np.float32)
+            for (_, resolution, views, key), first in zip(shadowing, firsts):
+                if key in valid:  # moved, not drawn again
+                    old = self._maps[key]
+                    packed[first:first + len(views), :resolution, :resolution] = \
+                        depth[old:old + len(views), :resolution, :resolution]
+            depth = packed
+        maps = {}
+        for (_, resolution, views, key), first in zip(shadowing, firsts):
+            if key in valid or key in maps:  # kept, or drawn already for an identical light
+                if key in maps:
+                    depth[first:first + len(views)] = depth[maps[key]:maps[key] + len(views)]
+                maps.setdefault(key, first)
+                continue
+            maps[key] = first
+            renderer = self._renderers.get(resolution)
+            if renderer is None:
+                renderer = self._renderers[resolution] = make_renderer(resolution)
             for k, (light_view, projection) in enumerate(views):
-                maps.append(cached[1][k])
+                view_from_object = light_view @ world_from_object
+                transforms = Transforms(projection @ view_from_object, view_from_object,
+                                        np.transpose(np.linalg.inv(view_from_object[:, :3, :3]), (0, 2, 1)))
+                # a map as large as the array's squares is drawn in place; a smaller one (its square's
+                # rows are strided) into a buffer of its own size, then copied
+                out = depth[first + k] if resolution == depth.shape[1] else np.empty((resolution,) * 2, np.float32)
+                renderer.depth_map(geometry, transforms, out, (projection[3, 3] == 0.0,) + _near_far(projection))
+                if out.base is not depth:
+                    depth[first + k, :resolution, :resolution] = out
+        self._maps, self._packed = maps, (layout, depth)
+        map_from_eye, kinds, nears, fars, sizes, softness = [], [], [], [], [], []
+        for i, resolution, views, _ in shadowing:
+            for light_view, projection in views:
                 map_from_eye.append(projection @ light_view @ world_from_eye)
                 kinds.append(ORTHOGRAPHIC if projection[3, 3] == 1.0 else PERSPECTIVE)
                 nears.append(_near_far(projection)[0])
                 fars.append(_near_far(projection)[1])
                 sizes.append(resolution)
-                softness.append(light.shadow_softness)
-        for i in list(self._maps):
-            if i not in lights:
-                del self._maps[i]
-        if self._packed[0] != keys:
-            # packed again only when a map was drawn again: a copy of every map is the cost of a frame
-            largest = max(sizes, default=1)
-            depth = np.full((len(maps), largest, largest), np.inf, dtype=np.float32)
-            for k, (image, size) in enumerate(zip(maps, sizes)):
-                depth[k, :size, :size] = image
-            self._packed = (keys, depth)
-        depth = self._packed[1]
+                softness.append(scene.lights[i].shadow_softness)
+        lights = [i for i, _, _, _ in shadowing]
         world_rotation = world_from_eye[:3, :3]
         return Shadows(depth=depth, map_from_eye=np.array(map_from_eye).reshape(-1, 4, 4),
                        kind=np.array(kinds, dtype=np.int32), near=np.array(nears), far=np.array(fars),
                        size=np.array(sizes, dtype=np.int64), softness=np.array(softness),
-                       first=np.array(first, dtype=np.int64), world_from_eye=np.ascontiguousarray(world_rotation),
+                       first=np.array(firsts[:-1], dtype=np.int64),
+                       world_from_eye=np.ascontiguousarray(world_rotation),
                        eye_light=np.array([_eye_position(scene.lights[i], view_from_world) for i in lights]
                                           ).reshape(-1, 3)), {light: s for s, light in enumerate(lights)}
 
