@@ -229,6 +229,32 @@ def test_the_maps_are_held_once_and_kept_as_lights_come_and_go():
         Renderer.depth_map = original
 
 
+def test_a_map_drawn_over_in_place_and_cut_short_is_not_taken_as_kept():
+    # The sphere moves, so its light's map is drawn again in place; that draw is interrupted halfway. When
+    # the sphere moves back, the map's old key is not taken as kept: it is drawn again, not the half-drawn.
+    scene = floor_scene((0.3, 1.0, 0.2, 0.0))
+    renderer = Renderer(WIDTH, HEIGHT)
+    renderer.render(scene)
+    home = scene.objects[1].transform
+    moved = home.copy()
+    moved[0, 3] += 0.3
+    scene.objects[1].transform = moved
+    original = Renderer.depth_map
+
+    def cut_short(self, geometry, transforms, out, projection):
+        out[: out.shape[0] // 2] = 0.0  # a half-drawn map: everything under half of it in shadow
+        raise KeyboardInterrupt
+
+    try:
+        Renderer.depth_map = cut_short
+        with pytest.raises(KeyboardInterrupt):
+            renderer.render(scene)
+    finally:
+        Renderer.depth_map = original
+    scene.objects[1].transform = home
+    np.testing.assert_array_equal(renderer.render(scene).color, Renderer(WIDTH, HEIGHT).render(scene).color)
+
+
 def test_lights_without_shadows_render_as_before():
     light = (0.3, 1.0, 0.2, 0.0)
     scene = floor_scene(light, shadows=False)

@@ -187,6 +187,10 @@ class ShadowCache:
                     packed[first:first + len(views), :resolution, :resolution] = \
                         depth[old:old + len(views), :resolution, :resolution]
             depth = packed
+        else:
+            # maps are about to be drawn over in place: forget any but the valid ones first, so that a draw
+            # cut short (an interrupt) cannot leave a half-drawn map under a key a later frame takes as kept
+            self._maps = {key: self._maps[key] for key in valid}
         maps = {}
         for (_, resolution, views, key), first in zip(shadowing, firsts):
             if key in valid or key in maps:  # kept, or drawn already for an identical light

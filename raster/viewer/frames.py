@@ -18,7 +18,7 @@ user drags; "raw" once the view is still: the pixels themselves (`still_pixels`:
 where the image has none, rows top first), exactly what `raster render` writes, with nothing to
 encode or decode (the page draws them as ImageData); "png" (zlib level PNG_LEVEL, lossless) for
 saved images. At 800x600 (`python -m bench.viewer`, docs/viewer.md's Interactive first) a PNG
-takes 11-16 ms to encode, longer than the render, a JPEG about 1.5 ms, the raw bytes 0.2 ms; over
+takes 12-25 ms to encode, longer than the render, a JPEG 1.2-2 ms, the raw bytes 0.2-0.3 ms; over
 the loopback the 1.9 MB of a raw 800x600 frame cost less than either.
 """
 
