@@ -63,6 +63,8 @@ nav:
       - Command line: cli.md
       - Viewer: viewer.md
       - Datasets: datasets.md
+      - "Dataset formats: nerfstudio": formats/nerfstudio.md
+      - "Dataset formats: COLMAP": formats/colmap.md
   - Library API:
       - Overview: api/index.md
       - Renderer and Frame: api/renderer.md

@@ -6,7 +6,11 @@ bad value wherever it came from. Messages name the argument, the offending
 index or value, and what was expected.
 """
 
+import os
+import sys
 import warnings
+
+_PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
 
 
 class RasterError(Exception):
@@ -80,8 +84,17 @@ class AssetWarning(UserWarning):
     """
 
 
+def caller_stacklevel():
+    """warnings.warn's stacklevel, called from the function that warns, of the first frame outside raster: the
+    caller's line, however deep inside raster (load_asset, Scene.add_asset, load_scene, the CLI) it warns."""
+    level, frame = 1, sys._getframe(1)
+    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE):
+        frame, level = frame.f_back, level + 1
+    return level
+
+
 def warn_dropped(where, notes):
-    """One AssetWarning listing `notes` (each once, in order), if there are any."""
+    """One AssetWarning listing `notes` (each once, in order), if there are any, at the caller's line."""
     if notes:
         warnings.warn(f"{where}: not drawn as given: {'; '.join(dict.fromkeys(notes))}", AssetWarning,
-                      stacklevel=3)
+                      stacklevel=caller_stacklevel())

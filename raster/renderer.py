@@ -409,7 +409,9 @@ class Renderer:
         if vertices <= self._checked[0] and faces <= self._checked[1] and shadow_texels <= self._checked[2]:
             return
         meshes = [o.mesh for o in scene.objects]
-        attributes = 16 * any(m.uv is not None for m in meshes) + 24 * any(m.colors is not None for m in meshes)
+        textured = any(o.material.diffuse_texture is not None for o in scene.objects)  # uv packed only then
+        attributes = (16 * (textured and any(m.uv is not None for m in meshes))
+                      + 24 * any(m.colors is not None for m in meshes))
         textures = {id(o.material.diffuse_texture): o.material.diffuse_texture for o in scene.objects}
         texels = sum(t.texels.nbytes for t in textures.values() if t is not None)
         needed = render_bytes(self.width, self.height, vertices, faces, faces, objects=len(scene.objects),

@@ -36,7 +36,8 @@ def png_bytes(image):
 # ---- glTF 2.0 binary (GLB) ----
 
 def write_glb(path, meshes, nodes, roots, materials=(), images=(), samplers=None, extra=None):
-    """A GLB file. meshes: dicts of positions, indices, and optional uv, colors, normals, material.
+    """A GLB file. meshes: dicts of positions, indices, and optional uv (TEXCOORD_0), uv1 (TEXCOORD_1), colors,
+    normals, material.
 
     colors of dtype uint8 are written as normalized UNSIGNED_BYTE, others as FLOAT. Each image
     (PNG bytes) becomes one texture, numbered as images are. `extra` entries update the JSON.
@@ -69,6 +70,8 @@ def write_glb(path, meshes, nodes, roots, materials=(), images=(), samplers=None
             attributes["NORMAL"] = add(np.asarray(mesh["normals"], np.float32), "VEC3", 5126, 34962)
         if mesh.get("uv") is not None:
             attributes["TEXCOORD_0"] = add(np.asarray(mesh["uv"], np.float32), "VEC2", 5126, 34962)
+        if mesh.get("uv1") is not None:  # a second set
+            attributes["TEXCOORD_1"] = add(np.asarray(mesh["uv1"], np.float32), "VEC2", 5126, 34962)
         if mesh.get("colors") is not None:
             colors = np.asarray(mesh["colors"])
             kind = "VEC4" if colors.shape[1] == 4 else "VEC3"

@@ -166,6 +166,78 @@ def test_what_a_glb_holds_beyond_raster_is_said_once(tmp_path):
         assert said in messages[0]
 
 
+
+def two_quads_glb(path, nodes, roots, extra=None):
+    """Meshes "tile" (textured) and "plain" (unnamed primitives' mesh names) under the given nodes."""
+    meshes = [dict(positions=assets.UNIT_QUAD, indices=assets.QUAD_FACES, uv=assets.TILE_UV, name="tile"),
+              dict(positions=assets.UNIT_QUAD, indices=assets.QUAD_FACES, name="plain")]
+    assets.write_glb(path, meshes, nodes, roots, extra=extra)
+    return path
+
+
+def test_the_warning_points_at_the_caller_s_line_on_every_route(glb, tmp_path):
+    (tmp_path / "scene.toml").write_text(f'[[objects]]\nmesh = {{ path = "{glb.as_posix()}", asset = true }}\n')
+    routes = [lambda: load_asset(glb), lambda: raster.load_mesh(glb), lambda: Scene().add_asset(glb),
+              lambda: raster.load_scene(tmp_path / "scene.toml")]
+    for route in routes:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            route()
+        # the line that called raster (the lambda's, in this file), however deep in raster it warned
+        assert [(w.filename, w.lineno) for w in caught] == [(__file__, route.__code__.co_firstlineno)]
+
+
+def test_an_unnamed_node_is_named_after_its_mesh_and_a_named_one_keeps_its_name(tmp_path):
+    # trimesh names an unnamed node by its index ("2"); a node literally named "7" keeps that name
+    nodes = [{"mesh": 0}, {"mesh": 1, "translation": [2, 0, 0]}, {"mesh": 0, "translation": [4, 0, 0], "name": "7"},
+             {"mesh": 1, "translation": [6, 0, 0], "name": "lid"}, {"children": [0, 1, 2, 3], "name": "group"}]
+    parts = load_asset(two_quads_glb(tmp_path / "names.glb", nodes, [4]))
+    by_x = {round(float(p.world_from_object[0, 3])): p.name for p in parts}
+    assert by_x == {0: "tile", 2: "plain", 4: "7", 6: "lid"}
+
+
+@pytest.mark.parametrize("texcoord", [0, 1, 2])
+def test_a_texture_samples_the_uv_set_its_texcoord_names(tmp_path, texcoord):
+    # trimesh reads TEXCOORD_0 alone: a baseColorTexture on TEXCOORD_1 was drawn with the wrong set
+    second = np.array([(0.25, 0.75), (0.75, 0.75), (0.75, 0.25), (0.25, 0.25)])
+    meshes = [dict(positions=assets.UNIT_QUAD, indices=assets.QUAD_FACES, uv=assets.TILE_UV, uv1=second,
+                   material=0)]
+    material = {"name": "two sets", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "texCoord": texcoord},
+                                                             "metallicFactor": 0.0}}
+    path = tmp_path / "sets.glb"
+    assets.write_glb(path, meshes, [{"mesh": 0}], [0], [material], [assets.png_bytes(assets.QUADRANTS)])
+    (part,), messages = quiet(load_asset, path)
+    if texcoord == 2:  # a set the primitive does not have: drawn untextured, and said
+        assert part.material.diffuse_texture is None
+        assert "texCoord 2 names TEXCOORD_2, which a primitive drawn in it does not have" in messages[0]
+        return
+    given = assets.TILE_UV if texcoord == 0 else second
+    assert part.material.diffuse_texture is not None
+    np.testing.assert_allclose(part.mesh.uv, np.column_stack([given[:, 0], 1.0 - given[:, 1]]), atol=1e-7)
+
+
+def test_a_required_extension_raster_does_not_implement_is_refused_naming_it(tmp_path):
+    path = two_quads_glb(tmp_path / "draco.glb", [{"mesh": 0}], [0],
+                         extra={"extensionsUsed": ["KHR_draco_mesh_compression", "EXT_meshopt_compression"],
+                                "extensionsRequired": ["KHR_draco_mesh_compression", "EXT_meshopt_compression"]})
+    with pytest.raises(MeshFileError, match=r"draco\.glb: the file requires the glTF extensions "
+                                            r"KHR_draco_mesh_compression, EXT_meshopt_compression, which raster "
+                                            r"does not implement"):
+        load_asset(path)
+    with pytest.raises(MeshFileError, match="KHR_draco_mesh_compression"):
+        raster.load_mesh(path)
+
+
+def test_optional_extensions_are_one_short_note(tmp_path):
+    path = two_quads_glb(tmp_path / "optional.glb", [{"mesh": 0}], [0],
+                         extra={"extensionsUsed": ["KHR_materials_clearcoat", "KHR_materials_sheen",
+                                                   "KHR_materials_clearcoat"]})
+    parts, messages = quiet(load_asset, path)
+    assert len(parts) == 1 and len(messages) == 1
+    assert "glTF extensions KHR_materials_clearcoat, KHR_materials_sheen (ignored)" in messages[0]
+    assert messages[0].count("KHR_materials_clearcoat") == 1
+
+
 # ---- OBJ / MTL ----
 
 def test_obj_gives_one_part_per_material(tmp_path):

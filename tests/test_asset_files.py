@@ -155,6 +155,47 @@ def test_an_archived_glb_or_obj_is_checked_as_the_file_itself_would_be(tmp_path,
             quiet(load_asset, path)
 
 
+def archived(path, name, data):
+    """`data` as member inner/`name` of the archive `path`, its kind told by its suffix as a user names it."""
+    tar = {".tar.gz": "w:gz", ".tgz": "w:gz", ".tar.bz2": "w:bz2", ".tbz2": "w:bz2"}
+    mode = next((m for s, m in tar.items() if path.name.endswith(s)), None)
+    if path.suffix == ".zip":
+        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as file:
+            file.writestr(f"inner/{name}", data)
+    elif mode is None:
+        path.write_bytes(bz2.compress(data))  # a bare .obj.bz2
+    else:
+        with tarfile.open(path, mode) as file:
+            info = tarfile.TarInfo(f"inner/{name}")
+            info.size = len(data)
+            file.addfile(info, io.BytesIO(data))
+    return path
+
+
+@pytest.mark.parametrize("name", ["box.zip", "box.tar.gz", "box.tgz", "box.tar.bz2", "box.tbz2", "box.obj.bz2"])
+def test_every_archive_suffix_gives_the_member_s_triangles(tmp_path, name):
+    # trimesh took a .tar.bz2 for a bare bz2 (the tar as one member: no triangles) and knew no .tgz
+    obj = FOUR.encode() + b"f 1 2 3\nf 1 3 4\n"
+    path = archived(tmp_path / name, "box.obj", obj)
+    (part,) = quiet(load_asset, path)[0]
+    assert part.mesh.faces.tolist() == [[0, 1, 2], [0, 2, 3]]
+    assert np.array_equal(part.mesh.positions, load_asset(archived(tmp_path / "plain.zip", "box.obj", obj))[0]
+                          .mesh.positions)
+
+
+@pytest.mark.parametrize("suffix, install", [(".dae", "pycollada"), (".zae", "pycollada"), (".3mf", "lxml")])
+def test_a_format_trimesh_needs_another_library_for_is_refused_saying_which(tmp_path, suffix, install):
+    import trimesh
+
+    if suffix[1:] in trimesh.available_formats():
+        pytest.skip(f"trimesh reads {suffix} here")
+    path = tmp_path / f"model{suffix}"
+    path.write_bytes(b"<COLLADA/>")
+    with pytest.raises(MeshFileError, match=rf"model\{suffix} is a .*file, which trimesh reads only with a library "
+                                            rf"that is not installed here \(pip install {install}"):
+        load_asset(path)
+
+
 @pytest.mark.parametrize("accessors, views, pattern", [
     # count x element past the view: 4 VEC3 floats are 48 bytes, the view 36
     ([{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"}], None,

@@ -17,6 +17,7 @@ import imageio.v3 as iio
 import imageio_ffmpeg
 import numpy as np
 import pytest
+import trimesh
 
 import raster
 from commands import run
@@ -98,6 +99,53 @@ def test_folder_and_glob_inputs(tmp_path, capsys):
     status, _, err = run(capsys, "render", str(tmp_path / "set" / "*.toml"), "-o", tmp_path / "glob" / "{name}.png")
     assert status == 0, err
     assert sorted(p.name for p in (tmp_path / "glob").iterdir()) == ["a.png", "b.png"]
+
+
+
+def test_a_folder_of_meshes_renders_each_as_its_glob_would(tmp_path, capsys):
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    (meshes / "octa.obj").write_text(OCTAHEDRON.replace("mtllib red.mtl\n", ""))
+    trimesh.creation.box().export(meshes / "box.ply")
+    (meshes / "notes.txt").write_text("not a mesh")
+    status, _, err = run(capsys, "render", meshes, "-o", tmp_path / "folder" / "{name}.png", "--width", "32",
+                         "--height", "24")
+    assert status == 0, err
+    status, _, err = run(capsys, "render", str(meshes / "*.obj"), str(meshes / "*.ply"), "-o",
+                         tmp_path / "glob" / "{name}.png", "--width", "32", "--height", "24")
+    assert status == 0, err
+    assert sorted(p.name for p in (tmp_path / "folder").iterdir()) == ["box.png", "octa.png"]
+    for name in ("box.png", "octa.png"):
+        assert np.array_equal(iio.imread(tmp_path / "folder" / name), iio.imread(tmp_path / "glob" / name))
+    (meshes / "octa.obj").unlink(), (meshes / "box.ply").unlink()
+    status, _, err = run(capsys, "render", meshes, "-o", tmp_path / "none" / "{name}.png")
+    assert status != 0 and "holds no scene files (*.toml) and no mesh files" in err
+
+
+
+def test_up_z_draws_a_z_up_file_as_the_same_model_turned_y_up_is_drawn(tmp_path, capsys):
+    cone = trimesh.creation.cone(0.5, 2.0)  # its axis along +z, as STL and CAD files have it
+    cone.export(tmp_path / "cone_z.stl")
+    turned = cone.copy()
+    turned.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))  # +z to +y
+    turned.export(tmp_path / "cone_y.stl")
+    for name, extra in (("cone_z", ["--up", "z"]), ("cone_y", []), ("plain", [])):
+        source = "cone_z" if name == "plain" else name
+        status, _, err = run(capsys, "render", tmp_path / f"{source}.stl", "-o", tmp_path / f"{name}.png", "--width",
+                             "64", "--height", "48", *extra)
+        assert status == 0, err
+    up_z, y_up, plain = (iio.imread(tmp_path / f"{n}.png").astype(int) for n in ("cone_z", "cone_y", "plain"))
+    assert np.abs(up_z - y_up).max() <= 1 and (up_z != y_up).any(axis=2).mean() < 0.001
+    assert (np.abs(up_z - plain).max(axis=2) > 16).mean() > 0.05  # the default view differs: the cone lies down
+    status, out, _ = run(capsys, "info", tmp_path / "cone_z.stl", "--up", "z")
+    assert status == 0 and "up (0, 0, 1)" in out
+
+
+def test_up_for_scene_files_alone_is_a_usage_error(tmp_path, capsys):
+    scene = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", scene, "--up", "z", "-o", tmp_path / "x.png")
+    assert status == 2 and "--up z frames mesh files, and every input is a scene file" in err
+    assert not (tmp_path / "x.png").exists()
 
 
 # ---------------------------------------------------------------- turntables

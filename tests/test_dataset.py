@@ -13,6 +13,7 @@ import sys
 import threading
 import time
 
+import imageio.v3 as iio
 import numpy as np
 import pytest
 import trimesh
@@ -550,6 +551,26 @@ def test_pose_views_render_from_the_poses_given_in_either_convention(tmp_path):
     assert tree(folder / "opengl")["box/0001.png"] == tree(folder / "opencv")["box/0001.png"]
 
 
+def test_up_z_renders_a_z_up_input_as_the_same_model_turned_y_up_is_rendered(tmp_path):
+    # the views and the input's own key light turn with the up axis; the lighting table's are camera space
+    cone = trimesh.creation.cone(0.5, 2.0)  # along +z, as CAD files stand
+    (tmp_path / "z").mkdir(), (tmp_path / "y").mkdir()
+    cone.export(tmp_path / "z" / "cone.stl")
+    cone.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [1, 0, 0]))  # +z to +y
+    cone.export(tmp_path / "y" / "cone.stl")
+    for folder, up in (("z", 'up = "z"\n'), ("y", "")):
+        spec = tmp_path / f"{folder}.toml"
+        spec.write_text(f'[dataset]\ninputs = "{folder}/cone.stl"\nwidth = 48\nheight = 40\n{up}'
+                        f'[views]\ncount = 3\nelevation = [10.0, 50.0]\n')
+        dataset.render(spec, tmp_path / f"out_{folder}", client="single-process")
+    for k in range(6):
+        z_up, y_up = (iio.imread(tmp_path / f"out_{f}" / "cone" / f"{k:04d}.png").astype(int) for f in "zy")
+        assert np.abs(z_up - y_up).max() <= 1 and (z_up != y_up).any(axis=2).mean() < 0.002, k
+    rows = dataset.load_index(tmp_path / "out_z")
+    turned = np.array(rows["world_from_camera"][0])
+    assert np.allclose(turned[:3, 1] @ (0.0, 0.0, 1.0), np.cos(np.radians(10.0)))  # the camera's up leans on +z
+
+
 def test_inputs_with_the_same_file_name_get_folders_from_their_paths(tmp_path):
     for folder in ("chairs/a", "chairs/b", "other"):
         (tmp_path / folder).mkdir(parents=True)
@@ -610,6 +631,7 @@ def test_a_bad_spec_reports_every_error_with_its_key_before_anything_renders(tmp
     ("[dataset]\ninputs = 'meshes/*.obj'\n[views]\nkind = 'random'\nelevation = 30\n",
      "views.elevation: must be [low, high]"),
     ("[dataset]\ninputs = 'meshes/*.obj'\nseed = -1\n", "dataset.seed: must be an integer >= 0"),
+    ("[dataset]\ninputs = 'meshes/*.obj'\nup = 'w'\n", "dataset.up: must be one of 'y', 'z', 'x', '-y', '-z', '-x'"),
     ("[views]\ncount = 2\n", "needs a [dataset] table"),
     ("[dataset\n", "line 1, column 9: TOML syntax error"),
 ])

@@ -172,12 +172,25 @@ def test_texture_mistakes_name_their_key(folder, material, expected):
 def test_a_texture_needs_a_mesh_with_uv(folder):
     message = failure(folder, """
         [[objects]]
-        mesh = { primitive = "box" }
+        mesh = { primitive = "tetra_sphere" }
         [objects.material]
         diffuse_texture = "textures/q.png"
         """)
-    assert message == ("objects[0].material.diffuse_texture: the mesh box has no uv (texture coordinates) to "
-                       "sample a texture by")
+    assert message == ("objects[0].material.diffuse_texture: the mesh tetra_sphere has no uv (texture coordinates) "
+                       "to sample a texture by")
+
+
+
+@pytest.mark.parametrize("primitive", ["box", "plane", "uv_sphere", "torus"])
+def test_a_texture_goes_on_the_primitives_that_carry_uv(folder, primitive):
+    scene, _, _ = load(folder, f"""
+        [[objects]]
+        mesh = {{ primitive = "{primitive}" }}
+        [objects.material]
+        diffuse_texture = "textures/q.png"
+        """)
+    (o,) = scene.objects
+    assert o.mesh.uv is not None and o.material.diffuse_texture is not None
 
 
 # ---- assets ----

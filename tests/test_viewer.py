@@ -1147,10 +1147,10 @@ MOVES = [dict(type="orbit", yaw=25.0), dict(type="orbit", pitch=-12.0), dict(typ
          dict(type="pan", x=0.04, y=-0.03)]
 
 
-def _view(path, size, changes=()):
+def _view(path, size, changes=(), up="y"):
     """The viewer's full-size frame of `path` at `size` and its saved scene, before and after MOVES and
-    `changes`."""
-    with ServerThread(open_input(str(path)), size=size, refine_delay=0.01) as running:
+    `changes` (`up`: a mesh file's up axis, raster view --up)."""
+    with ServerThread(open_input(str(path), up), size=size, refine_delay=0.01) as running:
         async def scenario():
             async with Tab(running.url) as tab:
                 _, home = await tab.still(await tab.change(type="resize", width=size[0], height=size[1]))
@@ -1207,6 +1207,22 @@ def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_m
     assert [o["normals"] for o in states["mesh-options"]["objects"][3:6]] == ["face"] * 3
     assert states["box.obj"]["objects"][0]["normals"] == "auto"
     assert states["settings"]["samples"] == 4
+
+
+@pytest.mark.slow  # viewed, saved and rendered: about 1 s
+def test_a_z_up_file_viewed_with_up_z_is_raster_render_s_frame_and_its_saved_scene_too(tmp_path):
+    import trimesh
+
+    trimesh.creation.cone(0.5, 2.0).export(tmp_path / "cone.stl")  # along +z
+    home, home_text, _, _, _ = _view(tmp_path / "cone.stl", (512, 512), up="z")
+    (tmp_path / "saved.toml").write_text(home_text)
+    assert raster_main(["render", str(tmp_path / "cone.stl"), "--up", "z", "-o", str(tmp_path / "cone.png"),
+                        "--quiet"]) == 0
+    assert raster_main(["render", str(tmp_path / "saved.toml"), "-o", str(tmp_path / "saved.png"), "--quiet"]) == 0
+    np.testing.assert_array_equal(home, iio.imread(tmp_path / "cone.png"))
+    np.testing.assert_array_equal(home, iio.imread(tmp_path / "saved.png"))
+    with pytest.raises(raster.RasterValueError, match="--up z frames a mesh file, and sphere is not one"):
+        open_input("sphere", "z")
 
 
 @pytest.mark.slow  # every camera viewed, saved and rendered: about 2 s

@@ -1,12 +1,13 @@
 """Command line: `raster render`, `raster info`, `raster demo` and `raster --version` (also `python -m raster`).
 
   raster render INPUT... [-o OUT] [--width W] [--height H] [--frames N] [--orbit DEGREES] [--fps F]
-                [--aov depth,normals,object_id] [--overwrite] [--quiet] [--jobs N] [--debug]
-  raster info INPUT... [--debug]
+                [--aov depth,normals,object_id] [--up AXIS] [--overwrite] [--quiet] [--jobs N] [--debug]
+  raster info INPUT... [--up AXIS] [--debug]
   raster demo [-o demo.png] [--size 512]
 
-INPUT is a scene file (.toml), a folder of scene files, a glob of them, or a
-mesh file trimesh reads (it gets a framing camera, a key and a fill light).
+INPUT is a scene file (.toml), a folder of scene files (a folder holding none: its
+mesh files), a glob of them, or a mesh file trimesh reads (it gets a framing camera,
+a key and a fill light).
 -o is a file or a pattern with {name} (the input's stem) and {frame} (e.g.
 {frame:04d}), or a folder; the default is {name}.png, or {name}_{frame:04d}.png
 for several frames. .png, .jpg and .bmp write one image per frame; .gif and .mp4 collect
@@ -49,6 +50,7 @@ from .jobs import MAX_FRAMES, Pool, UsageError, cores, error_message, expand_inp
 from ..aovs import FILE_AOVS, canonical, spellings
 from ..io.output import EXIT_SIGNAL, IMAGE_FORMATS, IMAGE_SUFFIXES, interrupts, listed, write_image
 from ..pipeline.light_kinds import KINDS
+from ..model.framing import UP_AXES
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 EXIT_BROKEN_PIPE = 128 + 13  # what a shell shows for a process ended by SIGPIPE (13 on every Unix)
@@ -134,12 +136,16 @@ def build_parser():
     render.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     render.add_argument("--jobs", type=integer(1, MAX_PROCESSES_PER_CORE * cores()), default=1, metavar="N",
                         help="render N inputs at a time in worker processes (default 1)")
+    render.add_argument("--up", choices=UP_AXES, default="y",
+                        help="a mesh file's up axis: y (glTF's, most OBJ) or z (STL, CAD: the front is then -y); "
+                             "default y")
     render.add_argument("--debug", action="store_true", help="show the traceback of an error")
 
     info = commands.add_parser("info", help="describe scene or mesh files without rendering",
                                description="Print the objects, triangle counts, bounds, materials and lights "
                                            "of scene or mesh files.")
     info.add_argument("inputs", nargs="+", metavar="INPUT", help="scene file, folder, glob or mesh file")
+    info.add_argument("--up", choices=UP_AXES, default="y", help="a mesh file's up axis, as raster render's --up")
     info.add_argument("--debug", action="store_true", help="show the traceback of an error")
 
     demo = commands.add_parser("demo", help="render the lecture's four ShadedSphere variants side by side")
@@ -360,7 +366,7 @@ def describe(item, scene, width, height):
     for i, o in enumerate(scene.objects):
         lo, hi = _world_bounds(o.mesh, o.transform)
         low, high = np.minimum(low, lo), np.maximum(high, hi)
-        lines.append(f"    [{i}] {o.mesh.name or 'mesh'}: {len(o.mesh.faces)} triangles, {len(o.mesh.positions)} "
+        lines.append(f"    [{i}] {o.name or 'mesh'}: {len(o.mesh.faces)} triangles, {len(o.mesh.positions)} "
                      f"vertices, world bounds {_vector(lo)} .. {_vector(hi)}")
         lines.append(f"        material: {_material(o.material)}")
     if scene.objects:
@@ -374,7 +380,7 @@ def info_command(args):
         print(f"raster info: {message}", file=sys.stderr)
     for item in inputs:
         try:
-            scene, width, height, _ = load_input(item)
+            scene, width, height, _ = load_input(item, up=args.up)
         except Exception as exc:
             if args.debug:
                 traceback.print_exc()

@@ -1,8 +1,9 @@
 """Batch rendering for the command line: inputs, job planning, and the worker processes that run the jobs.
 
 - `expand_inputs(arguments)` -> ([Input], [failure message]): scene files, folders and globs of them, mesh
-  files; each input once, in order. `load_input(Input)` -> (Scene, width, height, Renderer options); a
-  mesh file gets the scene of `mesh_scene`.
+  files (and a folder holding no scene files: its mesh files); each input once, in order.
+  `load_input(Input)` -> (Scene, width, height, Renderer options); a mesh file gets the scene of
+  `mesh_scene`.
 - `plan(inputs, args)` -> ([Job], images skipped because they exist): a Job is one input with the Shots
   (camera turn in degrees, output path) still to render. Output patterns are checked here, and two inputs
   writing one file are refused (UsageError) before anything renders.
@@ -71,9 +72,15 @@ def expand_inputs(arguments):
 
     for argument in arguments:
         if os.path.isdir(argument):
+            # its scene files; a folder without any, its mesh files (a scene file's meshes are its business)
             found = sorted(glob.glob(os.path.join(glob.escape(argument), "*" + SCENE_SUFFIX)))
             if not found:
-                failures.append(f"{argument}: the folder holds no scene files (*{SCENE_SUFFIX})")
+                from ..model.asset import is_mesh_file
+
+                found = sorted(path for path in glob.glob(os.path.join(glob.escape(argument), "*"))
+                               if os.path.isfile(path) and is_mesh_file(path))
+            if not found:
+                failures.append(f"{argument}: the folder holds no scene files (*{SCENE_SUFFIX}) and no mesh files")
             for path in found:
                 add(path)
         elif os.path.exists(argument):
@@ -89,9 +96,9 @@ def expand_inputs(arguments):
     return inputs, failures
 
 
-def load_input(item, width=None, height=None, options=None):
+def load_input(item, width=None, height=None, options=None, up="y"):
     """(scene, width, height, Renderer options) for an Input; width, height and `options` (samples,
-    color_space, alpha) override the scene file's."""
+    color_space, alpha) override the scene file's; `up` is a mesh file's up axis (mesh_scene)."""
     from ..model.asset import load_asset
     from ..io.scenefile import load_scene
 
@@ -101,12 +108,13 @@ def load_input(item, width=None, height=None, options=None):
         settings = dict(samples=loaded.samples, color_space=loaded.color_space, alpha=loaded.alpha)
         return loaded.scene, width or loaded.width, height or loaded.height, settings | options
     width, height = width or MESH_SIZE, height or MESH_SIZE
-    return mesh_scene(load_asset(item.path), width, height), width, height, options
+    return mesh_scene(load_asset(item.path), width, height, up), width, height, options
 
 
-def mesh_scene(parts, width, height):
+def mesh_scene(parts, width, height, up="y"):
     """A Scene showing a mesh file's parts (load_asset), each its own object: the bounding sphere of all of
-    them fills the view, lit by a key light and a camera-space fill light.
+    them fills the view, lit by a key light and a camera-space fill light. `up` (framing.UP_AXES) is the
+    file's up axis: "y" (glTF's, OBJ's usually), "z" for Z-up files (STL, CAD), whose front is then -y.
 
     Each part keeps its own material (OBJ/MTL, glTF), texture and colours; a part without one is a neutral
     grey. All are drawn double-sided, since meshes from files are often open or inconsistently wound.
@@ -115,8 +123,11 @@ def mesh_scene(parts, width, height):
     from ..model.material import Material
     from ..model.scene import Scene
 
-    toward_eye = np.array([0.5, 0.35, 1.0]) / np.linalg.norm([0.5, 0.35, 1.0])  # a three-quarter view from above
-    up = np.array([0.0, 1.0, 0.0])
+    from ..model.framing import world_from_y_up
+
+    world_from_view = world_from_y_up(up)  # the view below is of a +y-up model; turned to the file's up
+    toward_eye = world_from_view @ (np.array([0.5, 0.35, 1.0]) / np.linalg.norm([0.5, 0.35, 1.0]))  # three-quarter
+    up = world_from_view @ np.array([0.0, 1.0, 0.0])
     right = np.cross(up, toward_eye)
     key = Light(position=(*(toward_eye + 0.9 * up - 0.6 * right), 0.0), ambient=(0.15, 0.15, 0.15),
                 diffuse=(0.85, 0.85, 0.85), specular=(0.6, 0.6, 0.6), space="world")
@@ -129,8 +140,8 @@ def mesh_scene(parts, width, height):
         material = Material(ambient=source.ambient, diffuse=source.diffuse, specular=source.specular,
                             shininess=source.shininess, shading=source.shading, model=source.model,
                             double_sided=True, diffuse_texture=source.diffuse_texture)
-        scene.add(part.mesh, material, part.world_from_object)
-    scene.frame(fovy=MESH_FOVY, direction=toward_eye, aspect=width / height)
+        scene.add(part.mesh, material, part.world_from_object, part.name)
+    scene.frame(fovy=MESH_FOVY, direction=toward_eye, aspect=width / height, up=up)
     return scene
 
 
@@ -154,6 +165,7 @@ class Job:
     fps: float = 24.0
     debug: bool = False
     options: dict = None  # Renderer's samples, color_space, alpha given on the command line
+    up: str = "y"  # a mesh file's up axis (--up)
 
 
 @dataclass
@@ -216,6 +228,9 @@ def _check_pattern(pattern, frames, aovs):
 
 def plan(inputs, args):
     """(jobs, images skipped because they exist); UsageError when two outputs would be the same file."""
+    if args.up != "y" and inputs and all(item.kind == "scene" for item in inputs):
+        raise UsageError(f"--up {args.up} frames mesh files, and every input is a scene file: a scene file's "
+                         f"camera gives its own up ([camera] up)")
     frames = args.frames
     default = "{name}.png" if frames == 1 else "{name}_{frame:04d}.png"
     pattern = args.output or default
@@ -259,7 +274,7 @@ def plan(inputs, args):
         skipped += len(shots) - len(todo)
         if todo:
             jobs.append(Job(item, todo, video, args.width, args.height, args.aov, args.fps, args.debug,
-                            render_options(args)))
+                            render_options(args), args.up))
     # What a killed run left half-written where this one writes (its process gone: never a live run's)
     for folder in {os.path.dirname(os.path.abspath(path)) for path in writers}:
         remove_temporaries(folder)
@@ -307,7 +322,7 @@ def run_job(job, on_image):
     result = Result()
     writing = None
     try:
-        scene, width, height, options = load_input(job.item, job.width, job.height, job.options)
+        scene, width, height, options = load_input(job.item, job.width, job.height, job.options, job.up)
         renderer = Renderer(width, height, **options)
         if job.video is not None and image_format(job.video).encoder != "ffmpeg":
             # A GIF is encoded at the end from every frame, held and then stacked: twice the frames' bytes

@@ -533,6 +533,10 @@ def _render_locked(spec, out, client, broken, *, workers, threads_per_worker, ov
             f"input{'s' if len(unrendered) != 1 else ''} not rendered (listed in {FAILURES}): rerun the same "
             f"command to resume")
     index = write_index(out, [rows[key] for key in sorted(rows)])
+    if spec.formats:
+        from .formats import write_formats
+
+        write_formats(out, [rows[key] for key in sorted(rows)], spec.formats, spec.units_mm)
     write_failures(out, failures + unrendered)
     if lost is None:  # a lost scheduler's workers may still be writing: their temporaries are theirs
         _remove_leftovers(out, spec, stale_only=False)

@@ -3,7 +3,10 @@
   [dataset]    inputs (globs of mesh or scene files, relative to the spec; required), width, height (256),
                aov (any of the AOVs with files, raster/aovs.py: "depth", "normals" or "normal",
                "object_id" or "id"; colour always), seed (0), background (the input's),
-               normals ("auto"), crease_angle (30): how mesh files are read (raster.load_asset)
+               normals ("auto"), crease_angle (30): how mesh files are read (raster.load_asset), up ("y"; "z"
+               for STL and CAD files: the inputs' up axis, which orbit and random views turn about),
+               formats (any of formats.FORMATS: "nerfstudio", "colmap"; written from the index at the end
+               of a run, the AOVs they read added), units_mm (1000: millimetres per world unit)
   [views]      kind = "orbit": count views per elevation, azimuths 360 k / count, elevation = a number or a
                                list of them (degrees; default [20.0])
                       "random": count directions uniform on the sphere, or on the band between
@@ -35,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.camera import Camera
+from ..model.framing import UP_AXES
 from ..errors import RasterError, SceneFileError
 from ..pipeline.memory import check_size
 from ..model.mesh import NORMAL_MODES
@@ -42,11 +46,13 @@ from ..aovs import AOVS, FILE_AOVS, canonical, spellings
 from ..io.inputs import InputError, file_limit, read_input
 from ..io.scenefile import _describe, _digits, _Failed, _is_number, _Loader
 from . import paths
+from .formats import FORMATS
 from .index import FAILURES, INDEX, INDEX_LINES
 from .lock import LOCK_FILE
 
 TOP_KEYS = ("dataset", "views", "lighting", "materials")
-DATASET_KEYS = ("inputs", "width", "height", "aov", "seed", "background", "normals", "crease_angle")
+DATASET_KEYS = ("inputs", "width", "height", "aov", "seed", "background", "normals", "crease_angle", "up",
+                "formats", "units_mm")
 VIEW_KINDS = ("orbit", "random", "poses")
 VIEW_KEYS = {"orbit": ("kind", "count", "elevation", "distance", "fovy"),
              "random": ("kind", "count", "elevation", "distance", "fovy"),
@@ -110,6 +116,7 @@ class Recipe:
     lighting: tuple  # ((name, value or (low, high)), ...) in LIGHTING_DEFAULTS order, or None
     materials: tuple  # ((name, (low, high)), ...) of those given, or None
     material_per: str
+    up: str = "y"  # the inputs' up axis (framing.UP_AXES): orbit and random views turn about it
 
 
 @dataclass(frozen=True)
@@ -126,6 +133,10 @@ class Spec:
     recipe : Recipe
         Everything but the inputs that decides an image's pixels: size, AOVs, seed, background, how
         mesh files are read, the views, the lighting and the materials.
+    formats : tuple of str
+        The dataset formats written from the index at the end of a run (raster/dataset/formats.py).
+    units_mm : float
+        Millimetres per world unit, for those formats' depth images and points.
 
     Examples
     --------
@@ -142,6 +153,8 @@ class Spec:
     path: str
     inputs: tuple  # SourceFile, in the order the globs list them, each once
     recipe: Recipe
+    formats: tuple = ()  # names of formats.FORMATS written once the index is
+    units_mm: float = 1000.0  # millimetres per world unit, for the formats' depth and points
 
 
 def _range(loader, key, value, low=None, high=None, allow_number=True):
@@ -280,9 +293,11 @@ class _SpecLoader(_Loader):
         dataset = dataset or {}
         with self.part():
             size = self.size(dataset)
-        settings = {}
+        settings, written = {}, ((), 1000.0)
         with self.part():
             settings = self.settings(dataset)
+        with self.part():
+            written = self.formats(dataset)
         with self.part():
             views = self.views(document.get("views", {}))
         with self.part():
@@ -292,9 +307,26 @@ class _SpecLoader(_Loader):
         if self.errors or inputs is None or views is None:
             raise self.error()
         per = materials.pop("per", "image") if materials is not None else "image"
+        formats, units_mm = written
+        needed = [aov for name in formats for aov in FORMATS[name].needs if aov not in settings["aovs"]]
+        settings["aovs"] = settings["aovs"] + tuple(dict.fromkeys(needed))  # what the formats read, added
         recipe = Recipe(width=size[0], height=size[1], views=views, lighting=lighting,
                         materials=tuple(materials.items()) if materials else None, material_per=per, **settings)
-        return Spec(self.path, inputs, recipe)
+        return Spec(self.path, inputs, recipe, formats, units_mm)
+
+    def formats(self, dataset):
+        formats = dataset.get("formats", [])
+        if not (isinstance(formats, list) and all(isinstance(f, str) and f in FORMATS for f in formats)):
+            self.note("dataset.formats", f"must be a list of any of {', '.join(repr(f) for f in FORMATS)}; "
+                                         f"got {_describe(formats)}")
+            formats = []
+        units_mm = dataset.get("units_mm", 1000.0)
+        if not (_is_number(units_mm) and 0 < units_mm < 1e30):
+            self.note("dataset.units_mm", f"must be a positive number (millimetres per world unit: 1000 for "
+                                          f"metres); got {_describe(units_mm)}")
+        if self.errors:
+            raise _Failed
+        return tuple(dict.fromkeys(formats)), float(units_mm)
 
     def inputs(self, dataset):
         if "inputs" not in dataset:
@@ -364,9 +396,14 @@ class _SpecLoader(_Loader):
         crease_angle = dataset.get("crease_angle", 30.0)
         if not (_is_number(crease_angle) and 0 <= crease_angle <= 180):
             self.note("dataset.crease_angle", f"must be a number of degrees in [0, 180]; got {_describe(crease_angle)}")
+        up = dataset.get("up", "y")
+        if up not in UP_AXES:
+            self.note("dataset.up", f"must be one of {', '.join(repr(a) for a in UP_AXES)} (the inputs' up axis: "
+                                    f"\"z\" for STL and CAD files); got {_describe(up)}")
         return dict(aovs=canonical(aovs, "dataset.aov", SpecError, among=FILE_AOVS), seed=seed,
                     background=tuple(float(v) for v in background) if background is not None else None,
-                    normals=normals, crease_angle=float(crease_angle) if _is_number(crease_angle) else 30.0)
+                    normals=normals, crease_angle=float(crease_angle) if _is_number(crease_angle) else 30.0,
+                    up=up if up in UP_AXES else "y")
 
     def views(self, spec):
         if not isinstance(spec, dict):

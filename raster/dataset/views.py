@@ -11,7 +11,8 @@ order, and a rerun redraws nothing differently.
 
 Angles: azimuth 0 looks at the input from +z (its front), growing towards +x; elevation above the x-z
 plane, +y up. A camera's up is the direction of growing elevation, so views straight from above or below
-are as well defined as any other.
+are as well defined as any other. With [dataset] up = "z" (framing.world_from_y_up) the same views are
+turned so that +z is up: azimuth 0 then looks from -y, elevation is above the x-y plane.
 """
 
 import hashlib
@@ -20,6 +21,7 @@ import math
 import numpy as np
 
 from ..model.camera import Camera
+from ..model.framing import world_from_y_up
 from ..model.light import Light
 from ..model.material import Material
 
@@ -81,6 +83,8 @@ def camera(recipe, key, view, points):
         near, far = _near_far(pose[:3, 3], *sphere(points))
         return Camera.from_pose(pose, fovy=views.fovy, near=near, far=far, aspect=aspect)
     toward, up = direction(*angles(views, recipe.seed, key, view))
+    world_from_view = world_from_y_up(recipe.up)
+    toward, up = world_from_view @ toward, world_from_view @ up
     if views.distance == "fit":
         return Camera.framing(points, fovy=views.fovy, direction=toward, aspect=aspect, up=up)
     centre, radius = sphere(points)

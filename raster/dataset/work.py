@@ -87,8 +87,11 @@ def recipe_token(recipe, key, view):
     """A digest of everything that decides a view's files: a rerun skips a view only if its json holds it.
 
     The AOVs are digested by their files' stems ("normal", "id"), the names dataset specs had before the
-    AOVs were named after Frame's attributes: a view rendered then is still current."""
+    AOVs were named after Frame's attributes, and the default up axis is left out, as specs had none: a view
+    rendered then is still current."""
     fields = dict(dataclasses.asdict(recipe), aovs=[AOVS[aov].stem for aov in recipe.aovs])
+    if fields["up"] == "y":
+        del fields["up"]
     text = json.dumps([fields, key, view], sort_keys=True)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -230,10 +233,10 @@ class _Loaded:
 
         if source.kind == "scene":
             scene = load_scene(path).scene
-            self.names = {i: o.mesh.name or f"object {i}" for i, o in enumerate(scene.objects)}
+            self.names = {i: o.name or f"object {i}" for i, o in enumerate(scene.objects)}
         else:
             parts = load_asset(path, normals=recipe.normals, crease_angle=recipe.crease_angle)
-            scene = mesh_scene(parts, recipe.width, recipe.height)
+            scene = mesh_scene(parts, recipe.width, recipe.height, recipe.up)
             self.names = {i: part.name for i, part in enumerate(parts)}
         if not scene.objects:
             raise SceneFileError("the scene file has no objects to render")
@@ -264,7 +267,7 @@ def _cached(name, key, make, size):
 def _load(unit, shipped):
     """The _Loaded input of `unit`, from the worker's cache when it is there."""
     source, recipe = unit.source, unit.recipe
-    options = (recipe.width, recipe.height, recipe.normals, recipe.crease_angle, recipe.background)
+    options = (recipe.width, recipe.height, recipe.normals, recipe.crease_angle, recipe.background, recipe.up)
     if shipped is None:
         stat = os.stat(source.path)  # a file changed since it was cached is loaded again
         return _cached("inputs", (source.path, stat.st_mtime_ns, stat.st_size) + options,

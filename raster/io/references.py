@@ -130,3 +130,16 @@ def gltf_header(data):
     except (ValueError, struct.error, RecursionError):
         return None
     return (header, binary) if isinstance(header, dict) else None
+
+
+def gltf_bytes(data, header):
+    """A .gltf or .glb file's bytes `data` with its JSON replaced by `header` (a GLB's other chunks kept)."""
+    text = json.dumps(header, separators=(",", ":")).encode("utf-8")
+    if data[:4] != b"glTF":
+        return text
+    length = struct.unpack_from("<I", data, 12)[0]
+    text += b" " * (-len(text) % 4)  # chunks are 4-byte aligned; JSON pads with spaces
+    rest = data[20 + length:]
+    total = 12 + 8 + len(text) + len(rest)
+    return struct.pack("<4sII", b"glTF", struct.unpack_from("<I", data, 4)[0], total) + \
+        struct.pack("<I4s", len(text), b"JSON") + text + rest

@@ -45,7 +45,7 @@ from ..validate import choice
 
 
 class AssetPart(NamedTuple):
-    """One drawn piece of an asset: `scene.add(part.mesh, part.material, part.world_from_object)`.
+    """One drawn piece of an asset: `scene.add(part.mesh, part.material, part.world_from_object, part.name)`.
 
     Attributes
     ----------
@@ -57,7 +57,8 @@ class AssetPart(NamedTuple):
     world_from_object : numpy.ndarray
         (4, 4) float64, read-only: where the file places it.
     name : str
-        Its name in the file (a glTF node, an OBJ material group).
+        Its name in the file: a glTF node's (the node's mesh's when the node has none), an OBJ material
+        group's.
 
     Examples
     --------
@@ -68,7 +69,7 @@ class AssetPart(NamedTuple):
     >>> part.name, part.world_from_object.shape
     ('crate', (4, 4))
     >>> scene = raster.Scene()
-    >>> scene.add(part.mesh, part.material, part.world_from_object)
+    >>> scene.add(part.mesh, part.material, part.world_from_object, part.name)
     0
     """
     mesh: Mesh
@@ -212,10 +213,11 @@ def _load(caller, asset, normals, crease_angle):
     if isinstance(asset, (trimesh.Scene, trimesh.Trimesh)):
         where = f"{caller}({type(asset).__name__})"
         loaded, label = asset, asset.metadata.get("name") if isinstance(asset, trimesh.Trimesh) else None
+        node_names = None
     elif isinstance(asset, (str, os.PathLike)):
         path = os.fspath(asset)
         where = f"{caller}: {path}"
-        loaded = _read(caller, path, notes)
+        loaded, node_names = _read(caller, path, notes)
         label = os.path.splitext(os.path.basename(path))[0]
     else:
         raise RasterTypeError(f"{caller} expects a file path, a trimesh.Scene or a trimesh.Trimesh; "
@@ -229,7 +231,8 @@ def _load(caller, asset, normals, crease_angle):
         pieces = []
         for node in loaded.graph.nodes_geometry:
             matrix, geometry_name = loaded.graph[node]
-            pieces.append((geometry_name, loaded.geometry[geometry_name], matrix, str(node)))
+            name = str(node) if node_names is None else _node_name(loaded.graph, node, geometry_name, node_names)
+            pieces.append((geometry_name, loaded.geometry[geometry_name], matrix, name))
     else:
         raise MeshFileError(f"{where} holds a {type(loaded).__name__}, not triangles")
     parts = _parts(where, pieces, normals, crease_angle, notes)
@@ -238,6 +241,25 @@ def _load(caller, asset, normals, crease_angle):
         held = f"a {' and a '.join(kinds)}, not triangles" if kinds else "no triangles"
         raise MeshFileError(f"{where} holds {held}")
     return parts, notes, where
+
+
+def _node_name(graph, frame, geometry_name, node_names):
+    """A glTF part's name: its node's, or the mesh's when the node has none (trimesh names such a node by its
+    index, and a primitive of a multi-primitive mesh by a frame of its own under the node's)."""
+    named, unnamed = node_names
+    while frame not in named and frame not in unnamed and frame in graph.transforms.parents:
+        frame = graph.transforms.parents[frame]  # a frame trimesh added: the node is above it
+    return frame if frame in named else geometry_name
+
+
+def _gltf_node_names(header):
+    """(names of the file's named nodes, trimesh's names of its unnamed ones: their indices) of a glTF / GLB
+    file's JSON header; None without one (trimesh says why)."""
+    nodes = header.get("nodes", []) if header is not None else None
+    if not isinstance(nodes, list):
+        return None
+    named = {n["name"] for n in nodes if isinstance(n, dict) and isinstance(n.get("name"), str)}
+    return named, {str(i) for i, n in enumerate(nodes) if not (isinstance(n, dict) and isinstance(n.get("name"), str))}
 
 
 def _parts(where, pieces, normals, crease_angle, notes):
@@ -277,30 +299,66 @@ def _parts(where, pieces, normals, crease_angle, notes):
     return parts
 
 
+# Suffixes trimesh does not know, as the format it reads them in
+SUFFIX_ALIASES = {"tgz": "tar.gz", "tbz2": "tar.bz2"}
+# The file type trimesh is given for an archive: its decompress takes any type ending in "bz2" for a bare bz2
+# stream (a .tar.bz2 became one member, the tar itself, and no triangles), and its tar branch opens any
+# compression (tarfile's mode "r")
+TRIMESH_ARCHIVE_TYPE = {"tar.bz2": "tar.gz"}
+# Formats trimesh reads only with a library raster does not install: (what the format is, what to install)
+OPTIONAL_FORMATS = {"dae": ("a COLLADA file", "pip install pycollada"),
+                    "zae": ("a zipped COLLADA file", "pip install pycollada"),
+                    "3mf": ("a 3MF file", "pip install lxml networkx")}
+
+
+def is_mesh_file(path):
+    """Whether load_asset reads `path` by its suffix (a format trimesh reads here, or an alias of one)."""
+    import trimesh
+
+    return _file_type(os.fspath(path), trimesh.available_formats()) is not None
+
+
+def _file_type(path, formats):
+    """The trimesh file type of `path` (the longest matching suffix: "x.tar.bz2" is a tar.bz2), or None."""
+    lower = path.lower()
+    matching = [f for f in formats if lower.endswith("." + f)]
+    matching += [f for alias, f in SUFFIX_ALIASES.items() if f in formats and lower.endswith("." + alias)]
+    return max(matching, key=len) if matching else None
+
+
 def _read(caller, path, notes):
-    """What trimesh loads from `path` (a Scene, Trimesh or other geometry), after checking the file."""
+    """(what trimesh loads from `path`: a Scene, Trimesh or other geometry, after checking the file; for a
+    glTF / GLB file its node names as _gltf_node_names gives them, else None)."""
     import trimesh
 
     formats = sorted(trimesh.available_formats())
-    matching = [f for f in formats if path.lower().endswith("." + f)]
+    file_type = _file_type(path, formats)
 
     def check_suffix():
-        if not matching:
+        if file_type is None:
             suffix = os.path.splitext(path)[1]
+            optional = OPTIONAL_FORMATS.get(suffix.lower().lstrip("."))
+            if optional:
+                raise MeshFileError(f"{caller}: {path} is {optional[0]}, which trimesh reads only with a library "
+                                    f"that is not installed here ({optional[1]})")
             found = f"its suffix {suffix!r} is not one" if suffix else "it has no suffix to tell its format by"
+            aliases = [f".{alias}" for alias, f in SUFFIX_ALIASES.items() if f in formats]
             raise MeshFileError(f"{caller}: {path} is not in a supported mesh format ({found}); "
-                                f"supported: {', '.join('.' + f for f in formats)}")
+                                f"supported: {', '.join(sorted(['.' + f for f in formats] + aliases))}")
 
     limit = file_limit()
     try:
         data = read_input(path, "a mesh file", limit, check_suffix)
     except InputError as exc:
         raise MeshFileError(f"{caller}: {exc}") from None
-    file_type = max(matching, key=len)  # "x.tar.bz2" is a tar.bz2, not a bz2
+    node_names = None
     if _check_archive(caller, path, file_type, data, limit):
         _check_members(f"{caller}: {path}", path, file_type, data, limit, notes)
     elif file_type in ("gltf", "glb"):
-        gltf.check(f"{caller}: {path}", path, data, limit, notes)
+        header = gltf.check(f"{caller}: {path}", path, data, limit, notes)
+        node_names = _gltf_node_names(header)
+        if header is not None:
+            data = gltf.select_texture_sets(data, header, notes)
     elif file_type == "obj":
         data = obj.checked_faces(f"{caller}: {path}", data)
     # trimesh reads what the file references (buffers, materials, textures) through read_input as well
@@ -308,7 +366,8 @@ def _read(caller, path, notes):
     stream = io.BytesIO(data)
     stream.name = path  # trimesh names a bz2's member by its archive's name ("mesh.obj.bz2": an OBJ)
     try:
-        loaded = trimesh.load(stream, file_type=file_type, resolver=resolver, process=False)
+        loaded = trimesh.load(stream, file_type=TRIMESH_ARCHIVE_TYPE.get(file_type, file_type), resolver=resolver,
+                              process=False)
     except InputError as exc:
         raise MeshFileError(f"{caller}: cannot read {path}: {exc}") from None
     except Exception as exc:  # trimesh raises many kinds for unreadable files
@@ -316,7 +375,7 @@ def _read(caller, path, notes):
         raise MeshFileError(f"{caller}: cannot read {path}: {reason}") from None
     if file_type == "obj":
         obj.note_materials(path, data, loaded, limit, notes)
-    return loaded
+    return loaded, node_names
 
 
 def _check_archive(caller, path, file_type, data, limit):
@@ -360,7 +419,7 @@ def _check_members(where, path, file_type, data, limit, notes):
     stream = io.BytesIO(data)
     stream.name = path  # a bz2's member is named by its archive's name, as trimesh names it
     try:
-        members = trimesh.util.decompress(stream, file_type)
+        members = trimesh.util.decompress(stream, TRIMESH_ARCHIVE_TYPE.get(file_type, file_type))
     except Exception:  # an archive trimesh cannot read: trimesh says why
         return
     for name, member in members.items():

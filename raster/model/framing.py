@@ -5,6 +5,9 @@
                                  (fovy, near, far, eye, centre) of a perspective camera from the unit
                                  vector toward_eye that sees their bounding sphere whole
 Both raise CameraError (or RasterTypeError for a wrong shape) naming `name`'s argument.
+  world_from_y_up(up)            (3, 3) rotation taking a +y-up view of a model (its front +z) to one whose
+                                 up is the axis `up` of UP_AXES: "z" for Z-up files (STL, CAD), whose
+                                 front is then -y
 """
 
 import math
@@ -15,6 +18,19 @@ from ..errors import CameraError, RasterTypeError
 from ..pipeline.limits import MAX_VALUE
 from ..validate import bounded, real_array
 from .mesh import Mesh
+
+
+UP_AXES = ("y", "z", "x", "-y", "-z", "-x")
+
+
+def world_from_y_up(up):
+    """The rotation taking +y to the axis `up` (one of UP_AXES), about x for a z axis and about z for an x."""
+    turn = {"y": ("x", 0), "z": ("x", 90), "-z": ("x", -90), "-y": ("x", 180), "x": ("z", -90), "-x": ("z", 90)}
+    axis, degrees = turn[up]
+    c, s = round(math.cos(math.radians(degrees))), round(math.sin(math.radians(degrees)))  # exact: quarter turns
+    if axis == "x":
+        return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def points(name, bounds_or_mesh):

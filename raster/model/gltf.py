@@ -11,6 +11,8 @@ for:
                `limit`; accessors decoding to more than `limit` bytes in all. Each is bounded before
                trimesh allocates a byte for it: a 592-byte GLB may declare a 99M-vertex accessor.
   nodes        a child that is not a node; a graph that is not a forest (check_forest)
+  extensions   one listed in extensionsRequired that raster does not implement (IMPLEMENTED_EXTENSIONS):
+               the file cannot be drawn as its author meant without it (Draco-compressed geometry, say)
 and appends to `notes` what raster does not draw as the file has it: scenes beyond the first, animations,
 skins, cameras, extensions, sampler wrap modes, morph targets, sparse values (trimesh leaves them zero),
 and each baseColorTexture trimesh will not read, and why: a texture or image index that does not exist,
@@ -18,6 +20,9 @@ a KTX2 image or one given only by an extension, a uri that is missing, outside t
 a regular file (raster.io.references' rule, the loader's), bytes that are not an image Pillow opens.
 
 A file whose JSON cannot be parsed is left to trimesh, which says why.
+
+`select_texture_sets(data, header, notes)` rewrites a file's JSON so that trimesh, which reads TEXCOORD_0
+alone, reads the set each material's baseColorTexture names.
 """
 
 import base64
@@ -33,6 +38,8 @@ COMPONENT_BYTES = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
 TYPE_COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 SPARSE_INDEX_TYPES = (5121, 5123, 5125)
 REPEAT = 10497
+# glTF extensions raster draws as the specification says; a file requiring any other is refused
+IMPLEMENTED_EXTENSIONS = frozenset()
 
 
 def _integer(value):
@@ -45,11 +52,19 @@ def _list(header, key):
 
 
 def check(where, path, data, limit, notes):
-    """Check a glTF / GLB file's bytes (see the module docstring)."""
+    """Check a glTF / GLB file's bytes (see the module docstring); returns its JSON header (a dict), or None
+    when that cannot be read."""
     parsed = references.gltf_header(data)
     if parsed is None:
-        return
+        return None
     header, binary = parsed
+    missing = [name for name in _list(header, "extensionsRequired") if name not in IMPLEMENTED_EXTENSIONS]
+    if missing:
+        names = ", ".join(str(name) for name in dict.fromkeys(missing))
+        raise MeshFileError(f"{where}: the file requires the glTF extension{'s' if len(missing) > 1 else ''} "
+                            f"{names}, which raster does not implement (it cannot be drawn without "
+                            f"{'them' if len(missing) > 1 else 'it'}); implemented: "
+                            f"{', '.join(sorted(IMPLEMENTED_EXTENSIONS)) or 'none'}")
     sizes = _check_buffers(where, header, binary, limit)
     views = _check_views(where, header, sizes)
     _check_accessors(where, header, views, limit, notes)
@@ -67,6 +82,7 @@ def check(where, path, data, limit, notes):
     _note_dropped(header, notes)
     if path is not None:  # None: an archive's member, whose references are in the archive, not beside it
         _note_lost_textures(path, header, binary, limit, notes)
+    return header
 
 
 def _check_buffers(where, header, binary, limit):
@@ -205,8 +221,9 @@ def _note_dropped(header, notes):
                       ("cameras", "cameras (dropped)")):
         if header.get(key):
             notes.append(what)
-    for extension in _list(header, "extensionsUsed"):
-        notes.append(f"glTF extension {extension} (ignored)")
+    optional = list(dict.fromkeys(str(name) for name in _list(header, "extensionsUsed")))
+    if optional:
+        notes.append(f"glTF extension{'s' if len(optional) > 1 else ''} {', '.join(optional)} (ignored)")
     for sampler in _list(header, "samplers"):
         if isinstance(sampler, dict) and any(sampler.get(k, REPEAT) != REPEAT for k in ("wrapS", "wrapT")):
             notes.append("texture wrap modes of the file's samplers (sampled with repeat)")
@@ -304,3 +321,35 @@ def _uri_bytes(folder, what, uri, limit):
         return read_input(reference.path, "a file a mesh file references", limit)
     except InputError as exc:
         return f"{what} uri {uri[:80]!r}: {'no such file' if exc.missing else exc.reason}"
+
+
+def select_texture_sets(data, header, notes):
+    """`data` (a .gltf or .glb file's bytes, `header` its parsed JSON) with each primitive's TEXCOORD_0 the
+    set its material's baseColorTexture samples (`texCoord`), since trimesh reads TEXCOORD_0 alone; the same
+    bytes when no texture names another set. A set the primitive lacks: the part is drawn untextured, said
+    in `notes`. glTF's texCoord is per texture; raster draws one texture per material, so one set suffices."""
+    materials, changed = _list(header, "materials"), False
+    for mesh in _list(header, "meshes"):
+        primitives = mesh.get("primitives") if isinstance(mesh, dict) else None
+        for primitive in primitives if isinstance(primitives, list) else []:
+            attributes = primitive.get("attributes") if isinstance(primitive, dict) else None
+            index = primitive.get("material") if isinstance(primitive, dict) else None
+            if not (isinstance(attributes, dict) and _integer(index) and 0 <= index < len(materials)
+                    and isinstance(materials[index], dict)):
+                continue
+            pbr = materials[index].get("pbrMetallicRoughness")
+            info = pbr.get("baseColorTexture") if isinstance(pbr, dict) else None
+            texcoord = info.get("texCoord", 0) if isinstance(info, dict) else 0
+            if not _integer(texcoord) or texcoord == 0:
+                continue
+            changed = True
+            wanted = f"TEXCOORD_{texcoord}"
+            if wanted in attributes:
+                attributes["TEXCOORD_0"] = attributes[wanted]
+            else:
+                attributes.pop("TEXCOORD_0", None)
+                name = materials[index].get("name")
+                label = repr(name) if isinstance(name, str) else str(index)
+                notes.append(f"baseColorTexture of material {label}: its texCoord {texcoord} names {wanted}, which "
+                             f"a primitive drawn in it does not have (drawn untextured)")
+    return references.gltf_bytes(data, header) if changed else data

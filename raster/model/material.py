@@ -140,8 +140,8 @@ class Material(Checked):
 
 
 # The glTF metallic-roughness model as Phong coefficients (said in the AssetWarning when used)
-PBR_APPROXIMATION = ("PBR metallic-roughness material approximated as Phong (k_a = base colour, k_d = base colour "
-                     "x (1 - metallic), k_s = 0.04 + (base colour - 0.04) x metallic, shininess = 2 / roughness^4 - 2)")
+# (the formulas are in material_from_trimesh's docstring and the Assets guide: a warning stays one short line)
+PBR_APPROXIMATION = "PBR metallic-roughness material approximated as Phong"
 # What trimesh's SimpleMaterial reports for a colour or Ns it was not given
 TRIMESH_DEFAULT_COLOUR = (102, 102, 102, 255)
 TRIMESH_DEFAULT_GLOSSINESS = 1.0
@@ -155,8 +155,9 @@ def material_from_trimesh(tm, notes):
 
     OBJ/MTL (trimesh's SimpleMaterial): Ka, Kd, Ks, Ns and map_Kd as the diffuse texture; a
     missing Kd is 0.8 (1 with a texture, which then shows as it is), Ka 0.2 Kd, Ks 0, Ns 32. glTF (PBRMaterial):
-    baseColorFactor and baseColorTexture, metallic and roughness as PBR_APPROXIMATION says,
-    doubleSided. A texture needs texture coordinates: without them it is dropped.
+    baseColorFactor and baseColorTexture, metallic and roughness approximated as Phong (k_a = base colour,
+    k_d = base colour x (1 - metallic), k_s = 0.04 + (base colour - 0.04) x metallic, shininess =
+    2 / roughness^4 - 2), doubleSided. A texture needs texture coordinates: without them it is dropped.
     """
     import trimesh
 

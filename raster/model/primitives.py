@@ -3,6 +3,12 @@
 tetra_sphere is the lecture's sphere (Angel's ShadedSphere examples): a regular
 tetrahedron whose faces are split recursively into four, every new vertex
 pushed out to the unit sphere.
+
+uv_sphere, box, plane and torus carry texture coordinates (OpenGL's: v up the
+image), each seen unmirrored from outside: uv_sphere and torus have a seam of
+duplicated vertices where u wraps from 1 to 0 (and torus where v does), so that
+no face spans the whole image. tetra_sphere and icosphere have none: a texture
+goes on uv_sphere.
 """
 
 import math
@@ -46,11 +52,12 @@ def _check_size(primitive, counts, faces):
                         f"but only {available:,} bytes of memory are available")
 
 
-def _split_faces(positions, faces):
-    """Every face gets its own three vertices carrying its geometric normal (a faceted look)."""
+def _split_faces(positions, faces, uv=None):
+    """Every face gets its own three vertices carrying its geometric normal (a faceted look), and its uv."""
     corners = positions[faces].reshape(-1, 3)
     normals = np.repeat(face_normals(positions, faces), 3, axis=0)
-    return Mesh(corners, np.arange(len(corners)).reshape(-1, 3), normals)
+    return Mesh(corners, np.arange(len(corners)).reshape(-1, 3), normals,
+                None if uv is None else uv[faces].reshape(-1, 2))
 
 
 def _subdivide_on_sphere(positions, faces, levels):
@@ -89,11 +96,11 @@ def _orient_outward(positions, faces):
     return faces
 
 
-def _sphere_normals(name, positions, faces, normals):
+def _sphere_normals(name, positions, faces, normals, uv=None):
     choice(f"{name} normals", normals, SPHERE_NORMALS, MeshError)
     if normals == "face":
-        return _split_faces(positions, faces)
-    return Mesh(positions, faces, positions)
+        return _split_faces(positions, faces, uv)
+    return Mesh(positions, faces, positions, uv)
 
 
 def tetra_sphere(subdivisions=3, normals="true"):
@@ -198,7 +205,10 @@ def uv_sphere(rings=16, segments=32, normals="true"):
     Returns
     -------
     Mesh
-        2 segments (rings - 1) faces about the y axis, its poles at y = +1 and -1.
+        2 segments (rings - 1) faces about the y axis, its poles at y = +1 and -1; uv: u the longitude
+        from +x toward -z (eastward seen from outside, north up), v = 1 at the north pole (+y), 0 at the
+        south: an equirectangular image wraps it. The seam (u = 0 and 1) and each pole's face corners are
+        vertices of their own.
 
     Raises
     ------
@@ -209,7 +219,7 @@ def uv_sphere(rings=16, segments=32, normals="true"):
     --------
     >>> import raster
     >>> raster.primitives.uv_sphere(rings=4, segments=8)
-    <Mesh: 26 vertices, 48 faces>
+    <Mesh: 43 vertices, 48 faces, uv>
     """
     rings = positive_int("uv_sphere rings", rings, MeshError)
     segments = positive_int("uv_sphere segments", segments, MeshError)
@@ -217,27 +227,39 @@ def uv_sphere(rings=16, segments=32, normals="true"):
         raise MeshError(f"uv_sphere needs rings >= 2 and segments >= 3; got {rings}, {segments}")
     _check_size("uv_sphere", dict(rings=rings, segments=segments), lambda r, s: 2 * s * (r - 1))
     theta = np.linspace(0.0, math.pi, rings + 1)[1:-1]
-    phi = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
+    # segments + 1 longitudes: the last repeats the first's positions at u = 1 (the seam)
+    phi = np.linspace(0.0, 2.0 * math.pi, segments + 1)
+    phi[-1] = 0.0  # the seam's positions exactly the first longitude's (cos and sin of 2 pi are not 1 and 0)
     ring = np.stack([np.outer(np.sin(theta), np.cos(phi)), np.outer(np.cos(theta), np.ones_like(phi)),
                      -np.outer(np.sin(theta), np.sin(phi))], axis=-1).reshape(-1, 3)
-    positions = np.vstack([(0.0, 1.0, 0.0), ring, (0.0, -1.0, 0.0)])
-    south = len(positions) - 1
-    # per slice s (to its neighbour n): the north cap's face, two per band, the south cap's face
+    columns = segments + 1
+    u = np.arange(columns) / segments
+    ring_uv = np.stack([np.tile(u, len(theta)), np.repeat(1.0 - theta / math.pi, columns)], axis=-1)
+    # a pole vertex per slice, at the middle of its u range
+    pole_u = (np.arange(segments) + 0.5) / segments
+    positions = np.vstack([np.tile((0.0, 1.0, 0.0), (segments, 1)), ring, np.tile((0.0, -1.0, 0.0), (segments, 1))])
+    uv = np.vstack([np.stack([pole_u, np.ones(segments)], -1), ring_uv, np.stack([pole_u, np.zeros(segments)], -1)])
+    first = segments  # the first ring vertex
+    south = first + len(ring)
+    # per slice s (to its neighbour n = s + 1): the north cap's face, two per band, the south cap's face
     s = np.arange(segments)[:, None]
-    n = (s + 1) % segments
+    n = s + 1
     r = np.arange(rings - 2)[None, :]
-    a, b = 1 + r * segments + s, 1 + r * segments + n
-    c, d = a + segments, b + segments
+    a, b = first + r * columns + s, first + r * columns + n
+    c, d = a + columns, b + columns
     bands = np.stack([np.stack([a, c, d], -1), np.stack([a, d, b], -1)], axis=2).reshape(segments, -1, 3)
-    base = 1 + (rings - 2) * segments
-    north_cap = np.stack([np.zeros_like(s), 1 + s, 1 + n], -1)
-    south_cap = np.stack([base + s, np.full_like(s, south), base + n], -1)
+    base = first + (rings - 2) * columns
+    north_cap = np.stack([s, first + s, first + n], -1)
+    south_cap = np.stack([base + s, south + s, base + n], -1)
     faces = np.concatenate([north_cap, bands, south_cap], axis=1).reshape(-1, 3)
-    return _sphere_normals("uv_sphere", positions, _orient_outward(positions, faces), normals)
+    return _sphere_normals("uv_sphere", positions, _orient_outward(positions, faces), normals, uv)
 
 
 def box(size=(1.0, 1.0, 1.0)):
     """An axis-aligned box with sides `size`, each face flat (12 triangles, each with its own 3 vertices).
+
+    Each side carries the whole texture (uv from 0 to 1), upright and unmirrored seen from outside: on the
+    four sides up is +y, on the top up is -z, on the bottom +z.
 
     Parameters
     ----------
@@ -263,18 +285,24 @@ def box(size=(1.0, 1.0, 1.0)):
     half = vector("box size", size, 3, MeshError) / 2.0
     if not np.all(half > 0):
         raise MeshError(f"box size must be three positive numbers; got {size!r}")
-    positions, faces = [], []
+    positions, faces, uv = [], [], []
     for axis in range(3):
         for sign in (-1.0, 1.0):
             u, v = (axis + 1) % 3, (axis + 2) % 3
+            outward = np.zeros(3)
+            outward[axis] = sign
+            # the image's up on this side, and its right: right x up = the outward normal (unmirrored)
+            up = np.array([0.0, 0.0, -sign]) if axis == 1 else np.array([0.0, 1.0, 0.0])
+            right = np.cross(up, outward)
             base = len(positions)
             for du, dv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
                 p = np.zeros(3)
                 p[axis], p[u], p[v] = sign * half[axis], du * half[u], dv * half[v]
                 positions.append(p)
+                uv.append((0.5 + p @ right / (2.0 * abs(half @ right)), 0.5 + p @ up / (2.0 * abs(half @ up))))
             quad = [(base, base + 1, base + 2), (base, base + 2, base + 3)]
             faces += quad if sign > 0 else [f[::-1] for f in quad]
-    return _split_faces(np.array(positions), np.array(faces, dtype=np.int64))
+    return _split_faces(np.array(positions), np.array(faces, dtype=np.int64), np.array(uv))
 
 
 def plane(size=(2.0, 2.0), divisions=(1, 1)):
@@ -290,7 +318,8 @@ def plane(size=(2.0, 2.0), divisions=(1, 1)):
     Returns
     -------
     Mesh
-        Centred on the origin, every normal +y.
+        Centred on the origin, every normal +y; uv from (0, 0) at (-x, +z) to (1, 1) at (+x, -z): the
+        image upright seen from above with -z up, as from a camera on +z looking down and ahead.
 
     Raises
     ------
@@ -303,7 +332,7 @@ def plane(size=(2.0, 2.0), divisions=(1, 1)):
     --------
     >>> import raster
     >>> raster.primitives.plane((10, 10), divisions=(4, 2))
-    <Mesh: 15 vertices, 16 faces>
+    <Mesh: 15 vertices, 16 faces, uv>
     """
     width, depth = vector("plane size", size, 2, MeshError)
     if not (width > 0 and depth > 0):
@@ -319,7 +348,8 @@ def plane(size=(2.0, 2.0), divisions=(1, 1)):
     i = np.arange(nz)[:, None] * (nx + 1) + np.arange(nx)[None, :]
     a, b, c, d = i, i + 1, i + nx + 1, i + nx + 2
     faces = np.stack([np.stack([a, c, d], -1), np.stack([a, d, b], -1)], axis=2).reshape(-1, 3)
-    return Mesh(positions, faces, np.tile((0.0, 1.0, 0.0), (len(positions), 1)))
+    uv = np.stack([positions[:, 0] / width + 0.5, 0.5 - positions[:, 2] / depth], axis=1)
+    return Mesh(positions, faces, np.tile((0.0, 1.0, 0.0), (len(positions), 1)), uv)
 
 
 def torus(major_radius=1.0, minor_radius=0.35, major_segments=48, minor_segments=24):
@@ -337,7 +367,8 @@ def torus(major_radius=1.0, minor_radius=0.35, major_segments=48, minor_segments
     Returns
     -------
     Mesh
-        2 major_segments minor_segments faces, centred on the origin.
+        2 major_segments minor_segments faces, centred on the origin; uv: u around the ring, v around the
+        tube, unmirrored seen from outside, with a seam of vertices of their own where each wraps.
 
     Raises
     ------
@@ -348,7 +379,7 @@ def torus(major_radius=1.0, minor_radius=0.35, major_segments=48, minor_segments
     --------
     >>> import raster
     >>> raster.primitives.torus(major_segments=8, minor_segments=4)
-    <Mesh: 32 vertices, 64 faces>
+    <Mesh: 45 vertices, 64 faces, uv>
     """
     big = real("torus major_radius", major_radius, MeshError)
     small = real("torus minor_radius", minor_radius, MeshError)
@@ -357,20 +388,27 @@ def torus(major_radius=1.0, minor_radius=0.35, major_segments=48, minor_segments
     if not (0 < small < big) or n_major < 3 or n_minor < 3:
         raise MeshError("torus needs 0 < minor_radius < major_radius and at least 3 segments each way")
     _check_size("torus", dict(major_segments=n_major, minor_segments=n_minor), lambda a, b: 2 * a * b)
-    u = np.linspace(0, 2 * math.pi, n_major, endpoint=False)[:, None]
-    v = np.linspace(0, 2 * math.pi, n_minor, endpoint=False)[None, :]
+    # n + 1 angles each way: the last repeats the first's positions (the seams, at u = 1 and v = 1)
+    u = np.linspace(0, 2 * math.pi, n_major + 1)
+    v = np.linspace(0, 2 * math.pi, n_minor + 1)
+    u[-1] = v[-1] = 0.0  # exactly the first angle's positions (cos and sin of 2 pi are not 1 and 0)
+    u, v = u[:, None], v[None, :]
     centre = np.stack([np.cos(u), np.zeros_like(u), np.sin(u)], -1)
     normal = np.stack([np.cos(u) * np.cos(v), np.sin(v) * np.ones_like(u), np.sin(u) * np.cos(v)], -1)
     positions = (big * centre + small * normal).reshape(-1, 3)
+    columns = n_minor + 1
+    # u runs against the ring's angle (+x toward -z) so that the image is unmirrored seen from outside
+    uv = np.stack(np.meshgrid(1.0 - np.arange(n_major + 1) / n_major, np.arange(n_minor + 1) / n_minor,
+                              indexing="ij"), axis=-1).reshape(-1, 2)
     i = np.arange(n_major)[:, None]
     j = np.arange(n_minor)[None, :]
-    a = i * n_minor + j
-    b = ((i + 1) % n_major) * n_minor + j
-    c = ((i + 1) % n_major) * n_minor + (j + 1) % n_minor
-    d = i * n_minor + (j + 1) % n_minor
+    a = i * columns + j
+    b = (i + 1) * columns + j
+    c = (i + 1) * columns + j + 1
+    d = i * columns + j + 1
     faces = np.stack([np.stack([a, b, c], -1), np.stack([a, c, d], -1)], axis=2).reshape(-1, 3)
     normals = normal.reshape(-1, 3)
     # orient against the true normals: counter-clockwise seen from outside
     inward = np.einsum("ij,ij->i", face_normals(positions, faces), normals[faces[:, 0]]) < 0
     faces[inward] = faces[inward][:, ::-1]
-    return Mesh(positions, faces, normals)
+    return Mesh(positions, faces, normals, uv)

@@ -37,6 +37,12 @@ def _object_material(value):
     return value
 
 
+def _object_name(value):
+    if not isinstance(value, str):
+        raise RasterTypeError(f"Scene object name must be a str; got {type(value).__name__}")
+    return value
+
+
 def _world_from_object(value):
     world_from_object = np.eye(4) if value is None else matrix4("transform", value, RasterValueError)
     if not np.array_equal(world_from_object[3], (0.0, 0.0, 0.0, 1.0)):
@@ -53,16 +59,19 @@ def _world_from_object(value):
 
 
 class SceneObject(Checked):
-    """One drawn instance: a mesh, its material and its `world_from_object` transform, each checked when set."""
+    """One drawn instance: a mesh, its material, its `world_from_object` transform and its name (an asset
+    part's, else the mesh's; "" for none), each checked when set."""
 
     mesh = checked("mesh", _object_mesh)
     material = checked("material", _object_material)
     transform = checked("transform", _world_from_object)
+    name = checked("name", _object_name)
 
-    def __init__(self, mesh, material, transform):
+    def __init__(self, mesh, material, transform, name=""):
         self.mesh = mesh
         self.material = material
         self.transform = transform
+        self.name = name
 
 
 def _camera(value):
@@ -86,8 +95,8 @@ def _lights(value):
 def _restored_scene(cls, camera, lights, background, objects):
     """A copied or unpickled Scene: its parts added again, so that each is checked and nothing packed is kept."""
     scene = cls(camera, lights, background)
-    for mesh, material, transform in objects:
-        scene.add(mesh, material, transform)
+    for mesh, material, transform, *name in objects:  # a Scene pickled before objects had names: three
+        scene.add(mesh, material, transform, *name)
     return scene
 
 
@@ -117,8 +126,8 @@ class Scene:
     background : numpy.ndarray
         (3,) float64, read-only.
     objects : tuple
-        The objects added, each with its ``mesh``, ``material`` and ``transform`` (world_from_object),
-        which may be assigned (and are checked when they are).
+        The objects added, each with its ``mesh``, ``material``, ``transform`` (world_from_object) and
+        ``name``, which may be assigned (and are checked when they are).
     triangle_count : int
         Faces over every object.
 
@@ -153,6 +162,7 @@ class Scene:
         self._faces = self._vertices = 0
         self._geometry = None
         self._packed_meshes = ()  # the meshes self._geometry was packed from, held so that none is freed
+        self._packed_textured = False  # whether uv were packed: some material had a texture
         self._textures = None
         self._packed_textures = ()  # likewise for self._textures
 
@@ -163,9 +173,9 @@ class Scene:
 
     def __reduce__(self):
         return _restored_scene, (type(self), self.camera, self.lights, self.background,
-                                 [(o.mesh, o.material, o.transform) for o in self._objects])
+                                 [(o.mesh, o.material, o.transform, o.name) for o in self._objects])
 
-    def add(self, mesh, material=None, transform=None):
+    def add(self, mesh, material=None, transform=None, name=None):
         """Add `mesh` drawn with `material`, placed by the 4x4 `transform` (world_from_object).
 
         Parameters
@@ -178,6 +188,9 @@ class Scene:
         transform : array_like, optional
             (4, 4) world_from_object, affine, invertible (condition number at most 10^12, scale within
             [10^-30, 10^30]); None is the identity.
+        name : str, optional
+            What `raster info`, the viewer and a dataset's index call the object; None is the mesh's
+            name ("" when it has none).
 
         Returns
         -------
@@ -217,7 +230,7 @@ class Scene:
         self._vertices += len(mesh.positions)
         try:
             _check_counts("Scene.add", self._faces, self._vertices)
-            self._objects.append(SceneObject(mesh, material, transform))
+            self._objects.append(SceneObject(mesh, material, transform, (mesh.name or "") if name is None else name))
         except RasterError:
             self._faces -= len(mesh.faces)
             self._vertices -= len(mesh.positions)
@@ -277,7 +290,8 @@ class Scene:
         world_from_asset = np.eye(4) if transform is None else matrix4("transform", transform, RasterValueError)
         count, faces, vertices = len(self._objects), self._faces, self._vertices
         try:
-            return [self.add(part.mesh, part.material, world_from_asset @ part.world_from_object) for part in parts]
+            return [self.add(part.mesh, part.material, world_from_asset @ part.world_from_object, part.name)
+                    for part in parts]
         except RasterError:
             del self._objects[count:]
             self._faces, self._vertices = faces, vertices
@@ -287,8 +301,8 @@ class Scene:
     def objects(self):
         """The objects in the order added (a tuple: add them with `add`).
 
-        Each has a ``mesh``, a ``material`` and a ``transform`` (world_from_object), which may be
-        assigned and are checked when they are.
+        Each has a ``mesh``, a ``material``, a ``transform`` (world_from_object) and a ``name`` (an asset
+        part's, else the mesh's), which may be assigned and are checked when they are.
         """
         return tuple(self._objects)
 
@@ -349,13 +363,15 @@ class Scene:
         return sum(len(o.mesh.faces) for o in self.objects)
 
     def pack_geometry(self):
-        """The scene's meshes concatenated, as the compiled stages read them; cached until an object's mesh changes.
+        """The scene's meshes concatenated, as the compiled stages read them; cached until an object's mesh
+        changes, or whether any material has a texture.
 
         Returns
         -------
         layout.Geometry
-            Positions, normals, faces (offset per object), the object of each vertex and face, and uv
-            and colours when some mesh has them (raster/pipeline/layout.py).
+            Positions, normals, faces (offset per object), the object of each vertex and face, uv when
+            some mesh has them and some material a texture, colours when some mesh has them
+            (raster/pipeline/layout.py).
 
         Raises
         ------
@@ -363,7 +379,9 @@ class Scene:
             The meshes as they are now hold more than 195,225,786 faces or 2^31 - 1 vertices.
         """
         meshes = tuple(o.mesh for o in self.objects)
-        if (self._geometry is None or len(meshes) != len(self._packed_meshes)
+        # uv only for a scene that samples a texture: primitives and files carry uv that nothing else reads
+        textured = any(o.material.diffuse_texture is not None for o in self.objects)
+        if (self._geometry is None or len(meshes) != len(self._packed_meshes) or textured != self._packed_textured
                 or any(a is not b for a, b in zip(meshes, self._packed_meshes))):
             # again, with the meshes as they are now: an object's mesh may have been replaced since `add`
             _check_counts("Scene", sum(len(m.faces) for m in meshes), sum(len(m.positions) for m in meshes))
@@ -372,7 +390,7 @@ class Scene:
             vertex_start = np.concatenate([[0], np.cumsum(vertex_counts)])
             objects = np.arange(len(meshes), dtype=np.int32)
             # uv and colours are packed only for a scene with some; a mesh without gets 0 and 1
-            any_uv = any(m.uv is not None for m in meshes)
+            any_uv = textured and any(m.uv is not None for m in meshes)
             any_colors = any(m.colors is not None for m in meshes)
             self._geometry = Geometry(
                 positions=np.concatenate([m.positions for m in meshes] + [np.zeros((0, 3))]),
@@ -386,7 +404,7 @@ class Scene:
                 colors=np.concatenate([m.colors[:, :3] if m.colors is not None else np.ones((len(m.positions), 3))
                                        for m in meshes] + [np.zeros((0, 3))]) if any_colors else np.zeros((0, 3)),
             )
-            self._packed_meshes = meshes
+            self._packed_meshes, self._packed_textured = meshes, textured
         return self._geometry
 
     def pack_textures(self):

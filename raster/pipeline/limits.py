@@ -62,5 +62,5 @@ MAX_SHADOW_SOFTNESS = 8.0
 MAX_SCENE_FILE_BYTES = 4 * 2**20
 PARSE_BYTES_PER_FILE_BYTE = 20
 # Building a procedural mesh peaks at this many bytes per face, a vertex per two faces included
-# (measured with tracemalloc at 2,000,000 faces: plane 145, torus 264, uv_sphere 336).
+# (measured with tracemalloc at 2,000,000 faces, uv included: plane 192, torus 272, uv_sphere 352).
 PRIMITIVE_BYTES_PER_FACE = 400

@@ -1,6 +1,6 @@
 """`raster view INPUT`: the command line of the viewer (raster/cli.py calls these two functions).
 
-  raster view INPUT [--port 0] [--host 127.0.0.1] [--no-browser] [--width W --height H] [--debug]
+  raster view INPUT [--port 0] [--host 127.0.0.1] [--no-browser] [--width W --height H] [--up AXIS] [--debug]
 
 `add_view_parser(commands)` adds the subcommand to raster's argparse
 subparsers; `run_view(args)` opens INPUT (inputs.py) and serves it
@@ -14,6 +14,7 @@ import sys
 def add_view_parser(commands):
     """Add `view` to the subparsers `commands` of raster's parser."""
     from ..cli.options import integer
+    from ..model.framing import UP_AXES
     from .protocol import MAX_SIZE, MIN_SIZE
 
     view = commands.add_parser(
@@ -29,6 +30,8 @@ def add_view_parser(commands):
     view.add_argument("--no-browser", action="store_true", help="print the URL but do not open a browser")
     view.add_argument("--width", type=integer(MIN_SIZE, MAX_SIZE), help="render at this width instead of following the window")
     view.add_argument("--height", type=integer(MIN_SIZE, MAX_SIZE), help="render at this height instead of following the window")
+    view.add_argument("--up", choices=UP_AXES, default="y",
+                      help="a mesh file's up axis, as raster render's --up (z for STL and CAD files; default y)")
     view.add_argument("--debug", action="store_true", help="show the traceback of an error")
     return view
 
@@ -42,7 +45,7 @@ def run_view(args, out=sys.stdout):
         print("raster view: give --width and --height together (or neither, to follow the window)",
               file=sys.stderr)
         return 2
-    template = open_input(args.input)
+    template = open_input(args.input, args.up)
     if not is_loopback(args.host):
         print(f"raster view: warning: listening on {args.host}, not only this machine: anyone who can reach it "
               "and has the URL with its token can drive the viewer", file=sys.stderr)

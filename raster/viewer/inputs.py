@@ -193,14 +193,18 @@ class Template:
     alpha: bool = False
 
 
-def open_input(text):
-    """The Template for INPUT (a scene file, a mesh file or a primitive name); raises a RasterError."""
+def open_input(text, up="y"):
+    """The Template for INPUT (a scene file, a mesh file or a primitive name); raises a RasterError. `up` is a
+    mesh file's up axis (jobs.mesh_scene)."""
     if os.path.isdir(text):
         raise raster.RasterValueError(f"{text} is a folder; give a scene file, a mesh file or a primitive")
+    if os.path.exists(text) and not text.lower().endswith(SCENE_SUFFIX):
+        return _mesh_file(text, up)
+    if up != "y":
+        raise raster.RasterValueError(f"--up {up} frames a mesh file, and {text} is not one: a scene file's camera "
+                                      f"gives its own up ([camera] up), a primitive is y-up")
     if os.path.exists(text):
-        if text.lower().endswith(SCENE_SUFFIX):
-            return _scene_file(text)
-        return _mesh_file(text)
+        return _scene_file(text)
     name = "tetra_sphere" if text == SPHERE else text
     if name in PRIMITIVES:
         return _primitive(name, text)
@@ -254,9 +258,9 @@ def _scene_file(path):
                     library, tuple(groups), loaded.samples, loaded.color_space, loaded.alpha)
 
 
-def _mesh_file(path):
+def _mesh_file(path, up="y"):
     parts = raster.load_asset(path)
-    scene = mesh_scene(parts, MESH_SIZE, MESH_SIZE)  # what `raster render` draws for a mesh file
+    scene = mesh_scene(parts, MESH_SIZE, MESH_SIZE, up)  # what `raster render` draws for a mesh file
     library, sources = MeshLibrary(), []
     for i, part in enumerate(parts):
         source = MeshSource.asset(path, {}, i)

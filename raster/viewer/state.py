@@ -161,6 +161,7 @@ class ObjectState:
     transform: np.ndarray  # world_from_object
     group: int  # the index of its inputs.ObjectGroup (an asset's parts change their normals together)
     initial: raster.Material  # the input's material (a saved scene writes what changed from it)
+    name: str = ""  # the scene object's (an asset part's node name, else its mesh's)
 
 
 @dataclass
@@ -213,7 +214,7 @@ class ViewState:
         self.camera = OrbitCamera(scene.camera, template.width, template.height)
         self.background = tuple(scene.background.tolist())
         group_of = {k: g for g, group in enumerate(template.groups) for k in group.objects}
-        self.objects = [ObjectState(source, o.mesh, o.material, o.transform, group_of[i], o.material)
+        self.objects = [ObjectState(source, o.mesh, o.material, o.transform, group_of[i], o.material, o.name)
                         for i, (source, o) in enumerate(zip(template.sources, scene.objects))]
         self.lights = [LightState(light) for light in scene.lights]
         self.fixed_size = fixed_size
@@ -355,7 +356,7 @@ class ViewState:
         for o in self.objects:
             editable = o.source.editable()
             objects.append(dict(
-                name=o.mesh.name or (o.source.name if o.source.kind == "primitive" else "mesh"),
+                name=o.name or o.mesh.name or (o.source.name if o.source.kind == "primitive" else "mesh"),
                 source=o.source.kind, triangles=len(o.mesh.faces),
                 material={k: _plain(v) for k, v in material_fields(o.material).items()},
                 subdivisions=editable.get("subdivisions"), normals=editable.get("normals"),

@@ -1,0 +1,252 @@
+"""Dataset formats: what NeRF and Gaussian-splatting trainers read, written from OUT's index rows.
+
+`FORMATS` is the registry (a row per `[dataset] formats` name); `export(out, format)` writes one from an
+existing OUT (its index.jsonl), and `raster dataset` writes each format its spec names once the index is
+written, from the same rows (a cluster's client, from what it gathered). Every file is written whole
+(output.write_bytes) and again on each run, from every row OUT holds: deterministic, atomic, resumable.
+
+Cameras: raster's K puts pixel centres at integers (OpenCV's convention); nerfstudio and COLMAP put them
+at +0.5, so their cx, cy are K's plus 0.5 (and a COLMAP 2D point's x, y a pixel's column and row plus
+0.5). Depth images they read are uint16 millimetres: eye-space depth (along the view axis) times
+`units_mm` (millimetres per world unit, [dataset] units_mm: 1000 for metres), rounded; background and
+depths beyond 65,535 mm are 0 (no depth).
+
+  nerfstudio   OUT/NAME/transforms.json per input: camera_model "OPENCV" with zero distortion, fl_x, fl_y,
+               cx, cy, w, h, and per frame file_path (relative to OUT/NAME), transform_matrix (camera to
+               world, OpenGL axes: the index's world_from_camera) and, with the depth AOV,
+               depth_file_path (VVVV.depth_mm.png beside the image)
+  colmap       OUT/NAME/colmap/sparse/0/cameras.txt, images.txt, points3D.txt per input, COLMAP's text model:
+               PINHOLE cameras (one per distinct intrinsics), each image's world-to-camera quaternion (QW,
+               QX, QY, QZ) and translation in OpenCV axes and its file name (relative to OUT/NAME: COLMAP's
+               image_path, or `-i ..` from the colmap folder), and POINTS_PER_INPUT points of the visible
+               surface back-projected from the depth images, each with its pixel's colour and a track of
+               the one image and 2D point it was seen at (needs the depth AOV, which the spec adds)
+"""
+
+import json
+import math
+import os
+from typing import Callable, NamedTuple
+
+import numpy as np
+from PIL import Image
+
+from ..io.output import encode_image, write_bytes
+from .errors import DatasetError
+from .index import INDEX_LINES
+
+DEPTH_MM_SUFFIX = ".depth_mm.png"
+POINTS_PER_INPUT = 8192  # COLMAP points sampled from each input's depth images, spread over its views
+MAX_DEPTH_MM = 65535  # a uint16's largest value
+
+
+class Format(NamedTuple):
+    name: str
+    needs: tuple  # AOVs whose files the writer reads (the spec adds them)
+    write: Callable  # write(out, rows of one input, units_mm, seed) -> [paths written]
+    description: str
+
+
+def _grouped(rows):
+    """The rows per input folder (name), each list in view order; folders in the order first seen."""
+    groups = {}
+    for row in rows:
+        groups.setdefault(row["name"], []).append(row)
+    return {name: sorted(group, key=lambda row: row["view"]) for name, group in groups.items()}
+
+
+def _shifted_intrinsics(row):
+    """(fx, fy, cx, cy) with pixel centres at +0.5 (nerfstudio's and COLMAP's convention)."""
+    K = np.asarray(row["K"], dtype=np.float64)
+    return float(K[0, 0]), float(K[1, 1]), float(K[0, 2]) + 0.5, float(K[1, 2]) + 0.5
+
+
+def _depth(out, row):
+    """The view's float32 eye-space depth image (0 = background)."""
+    return np.load(_inside(out, row["depth"]))
+
+
+def depth_millimetres(depth, units_mm):
+    """uint16 millimetres of an eye-space depth image: 0 for background and for depths beyond 65,535 mm."""
+    millimetres = np.rint(depth.astype(np.float64) * units_mm)
+    valid = (depth > 0) & (millimetres <= MAX_DEPTH_MM)
+    return np.where(valid, millimetres, 0).astype(np.uint16)
+
+
+def _json(document):
+    return (json.dumps(document, indent=2) + "\n").encode("utf-8")
+
+
+def _inside(out, relative):
+    """OUT/relative, refused (OutsideError) unless it resolves inside OUT: the index is read back from OUT."""
+    from .paths import inside
+
+    return inside(out, relative.replace(os.sep, "/"))
+
+
+def write_nerfstudio(out, name, rows, units_mm, seed):
+    folder = os.path.join(out, name)
+    first = rows[0]
+    fx, fy, cx, cy = _shifted_intrinsics(first)
+    document = {"camera_model": "OPENCV", "fl_x": fx, "fl_y": fy, "cx": cx, "cy": cy, "w": int(first["width"]),
+                "h": int(first["height"]), "k1": 0.0, "k2": 0.0, "p1": 0.0, "p2": 0.0, "frames": []}
+    written = []
+    for row in rows:
+        frame = {"file_path": os.path.relpath(os.path.join(out, row["image"]), folder).replace(os.sep, "/"),
+                 "transform_matrix": np.asarray(row["world_from_camera"], dtype=np.float64).tolist()}
+        if _shifted_intrinsics(row) != (fx, fy, cx, cy) or (row["width"], row["height"]) != (first["width"],
+                                                                                                first["height"]):
+            frame.update(zip(("fl_x", "fl_y", "cx", "cy"), _shifted_intrinsics(row)), w=int(row["width"]),
+                         h=int(row["height"]))  # nerfstudio's per-frame intrinsics
+        if row.get("depth"):
+            depth_path = _inside(out, row["image"][:-len(".png")] + DEPTH_MM_SUFFIX)
+            write_bytes(depth_path, encode_image(depth_millimetres(_depth(out, row), units_mm), ".png"))
+            written.append(depth_path)
+            frame["depth_file_path"] = os.path.relpath(depth_path, folder).replace(os.sep, "/")
+        document["frames"].append(frame)
+    path = _inside(out, f"{name}/transforms.json")
+    write_bytes(path, _json(document))
+    return written + [path]
+
+
+def _quaternion(R):
+    """(w, x, y, z), w >= 0, of the rotation matrix R (Shepperd's method: stable for every rotation)."""
+    trace = np.trace(R)
+    candidates = [trace, R[0, 0], R[1, 1], R[2, 2]]
+    k = int(np.argmax(candidates))
+    if k == 0:
+        w = math.sqrt(1.0 + trace) / 2.0
+        q = [w, (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w)]
+    else:
+        i, j, l = k - 1, k % 3, (k + 1) % 3
+        s = math.sqrt(max(0.0, 1.0 + R[i, i] - R[j, j] - R[l, l])) * 2.0
+        q = [0.0] * 4
+        q[0] = (R[l, j] - R[j, l]) / s
+        q[1 + i] = s / 4.0
+        q[1 + j] = (R[j, i] + R[i, j]) / s
+        q[1 + l] = (R[l, i] + R[i, l]) / s
+    q = np.array(q)
+    return q if q[0] >= 0 else -q
+
+
+def camera_from_world_opencv(row):
+    """(R, t) of the view's world-to-camera transform in OpenCV axes (x right, y down, looking down +z)."""
+    world_from_camera = np.asarray(row["world_from_camera"], dtype=np.float64) @ np.diag([1.0, -1.0, -1.0, 1.0])
+    R = world_from_camera[:3, :3].T
+    return R, -R @ world_from_camera[:3, 3]
+
+
+def _number(value):
+    return repr(float(value))
+
+
+def write_colmap(out, name, rows, units_mm, seed):
+    folder = f"{name}/colmap/sparse/0"
+    cameras, camera_ids = [], {}
+    image_lines, point_lines = [], []
+    per_view = -(-POINTS_PER_INPUT // len(rows))
+    rng = np.random.Generator(np.random.PCG64([seed, int.from_bytes(name.encode("utf-8")[:32].ljust(32, b"\0"),
+                                                                    "little")]))
+    point_id = 0
+    for image_id, row in enumerate(rows, start=1):
+        intrinsics = (int(row["width"]), int(row["height"])) + _shifted_intrinsics(row)
+        if intrinsics not in camera_ids:
+            camera_ids[intrinsics] = len(camera_ids) + 1
+            cameras.append(f"{camera_ids[intrinsics]} PINHOLE {intrinsics[0]} {intrinsics[1]} "
+                           + " ".join(_number(v) for v in intrinsics[2:]))
+        R, t = camera_from_world_opencv(row)
+        q = _quaternion(R)
+        image_name = os.path.relpath(os.path.join(out, row["image"]), os.path.join(out, name)).replace(os.sep, "/")
+        image_lines.append(f"{image_id} {' '.join(_number(v) for v in q)} {' '.join(_number(v) for v in t)} "
+                           f"{camera_ids[intrinsics]} {image_name}")
+        # points of the visible surface: pixels with depth, a sample of them, back-projected (OpenCV axes)
+        depth = _depth(out, row)
+        rows_, cols = np.nonzero(depth > 0)
+        chosen = np.sort(rng.permutation(len(rows_))[:per_view]) if len(rows_) else np.zeros(0, np.int64)
+        v, u = rows_[chosen], cols[chosen]
+        z = depth[v, u].astype(np.float64)
+        K = np.asarray(row["K"], dtype=np.float64)
+        camera_points = np.stack([(u - K[0, 2]) / K[0, 0] * z, (v - K[1, 2]) / K[1, 1] * z, z], axis=1)
+        world = (camera_points - t) @ R  # R^T (p - t)
+        with Image.open(_inside(out, row["image"])) as image:
+            colours = np.asarray(image.convert("RGB"))[v, u]
+        points2d = []
+        for k in range(len(chosen)):
+            point_id += 1
+            points2d.append(f"{_number(u[k] + 0.5)} {_number(v[k] + 0.5)} {point_id}")
+            point_lines.append(f"{point_id} {' '.join(_number(c) for c in world[k])} "
+                               f"{' '.join(str(int(c)) for c in colours[k])} 0.0 {image_id} {k}")
+        image_lines.append(" ".join(points2d))
+    header = "# written by raster dataset (formats.py): COLMAP's text model\n"
+    documents = {
+        "cameras.txt": header + f"# Number of cameras: {len(cameras)}\n" + "".join(line + "\n" for line in cameras),
+        "images.txt": header + f"# Number of images: {len(rows)}\n" + "".join(line + "\n" for line in image_lines),
+        "points3D.txt": header + f"# Number of points: {point_id}\n" + "".join(line + "\n" for line in point_lines),
+    }
+    written = []
+    for file_name, text in documents.items():
+        path = _inside(out, f"{folder}/{file_name}")
+        write_bytes(path, text.encode("utf-8"))
+        written.append(path)
+    return written
+
+
+FORMAT_TABLE = (
+    Format("nerfstudio", (), write_nerfstudio, "OUT/NAME/transforms.json: nerfstudio's OPENCV cameras"),
+    Format("colmap", ("depth",), write_colmap, "OUT/NAME/colmap/sparse/0: COLMAP's text model with points"),
+)
+FORMATS = {f.name: f for f in FORMAT_TABLE}
+
+
+def read_rows(out):
+    """OUT's index rows (from index.jsonl), as dicts."""
+    with open(os.path.join(out, INDEX_LINES), encoding="utf-8") as file:
+        return [json.loads(line) for line in file]
+
+
+def write_formats(out, rows, formats, units_mm):
+    """Write each of `formats` (names of FORMATS) for every input of `rows`; returns the paths written."""
+    written = []
+    for name, group in _grouped(rows).items():
+        for format in formats:
+            written += FORMATS[format].write(out, name, group, units_mm, int(group[0]["seed"]))
+    return written
+
+
+def export(out, format, units_mm=1000.0):
+    """Write one dataset format from an existing OUT (what ``[dataset] formats`` writes at the end of a run).
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        A folder `raster dataset` wrote (its index.jsonl is read).
+    format : str
+        A name of ``FORMATS``: ``"nerfstudio"`` or ``"colmap"`` (raster/dataset/formats.py has the files).
+    units_mm : float
+        Millimetres per world unit, for the depth images and COLMAP's points (1000: the scene is in metres).
+
+    Returns
+    -------
+    list of str
+        The paths written.
+
+    Raises
+    ------
+    DatasetError
+        An unknown format, a units_mm that is not positive, an OUT without an index, a format that needs an
+        AOV the dataset was rendered without (COLMAP's points need depth).
+    """
+    out = os.fspath(out)
+    if format not in FORMATS:
+        raise DatasetError(f"export format must be one of {', '.join(repr(f) for f in FORMATS)}; got {format!r}")
+    if isinstance(units_mm, bool) or not isinstance(units_mm, (int, float)) or not (0 < units_mm < math.inf):
+        raise DatasetError(f"export units_mm must be a positive number (millimetres per world unit); got {units_mm!r}")
+    try:
+        rows = read_rows(out)
+    except FileNotFoundError:
+        raise DatasetError(f"{out} has no {INDEX_LINES}: not a folder raster dataset finished writing") from None
+    for aov in FORMATS[format].needs:
+        if any(not row.get(aov) for row in rows):
+            raise DatasetError(f"{format} needs the {aov} AOV, and {out} was rendered without it: add \"{aov}\" to "
+                               f"[dataset] aov (or formats = [\"{format}\"], which adds it) and run it again")
+    return write_formats(out, rows, [format], float(units_mm))

@@ -1,0 +1,191 @@
+"""Dataset formats (raster/dataset/formats.py) read back the way their own tools read them.
+
+COLMAP's text model is read by pycolmap (COLMAP's own bindings); nerfstudio's transforms.json by the
+conventions of its nerfstudio dataparser (camera-to-world in OpenGL axes, fl_x, fl_y, cx, cy with pixel
+centres at +0.5). Each projects the inputs' vertices where raster's K and pose do (raster's K puts pixel
+centres at integers), to 1e-3 px; COLMAP's points lie on the surface the depth images saw.
+"""
+
+import json
+import os
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+import trimesh
+
+import raster.dataset as dataset
+from raster.dataset import formats
+
+BOX = np.array([(x, y, z) for x in (-0.5, 0.5) for y in (-0.75, 0.75) for z in (-0.4, 0.4)])  # the box's corners
+
+
+def project_raster(row, points):
+    """Pixel positions (OpenCV: centres at integers) of world `points` in the index row's view."""
+    camera_from_world = np.linalg.inv(np.asarray(row["world_from_camera"]) @ np.diag([1.0, -1.0, -1.0, 1.0]))
+    camera = points @ camera_from_world[:3, :3].T + camera_from_world[:3, 3]
+    image = camera @ np.asarray(row["K"]).T
+    return image[:, :2] / image[:, 2:]
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("formats")
+    trimesh.creation.box(extents=(1.0, 1.5, 0.8)).export(folder / "box.obj")
+    ball = trimesh.creation.icosphere(subdivisions=2)
+    ball.apply_translation((0.2, -0.1, 0.3))
+    ball.export(folder / "ball.ply")
+    (folder / "spec.toml").write_text('[dataset]\ninputs = ["box.obj", "ball.ply"]\nwidth = 96\nheight = 64\n'
+                                      'formats = ["nerfstudio", "colmap"]\nunits_mm = 250.0\n'
+                                      '[views]\ncount = 3\nelevation = [10.0, 40.0]\n')
+    dataset.render(folder / "spec.toml", folder / "out", client="single-process")
+    return folder / "out"
+
+
+def rows(out):
+    return formats.read_rows(out)
+
+
+def test_the_spec_adds_the_aovs_a_format_reads_and_each_row_has_its_files(out):
+    spec = dataset.read_spec(out.parent / "spec.toml")
+    assert spec.formats == ("nerfstudio", "colmap") and spec.units_mm == 250.0
+    assert spec.recipe.aovs == ("depth",)  # COLMAP's points are read from the depth images
+    assert len(rows(out)) == 12
+
+
+def test_nerfstudio_cameras_project_the_vertices_where_raster_s_do(out):
+    for name in ("box", "ball"):
+        document = json.loads((out / name / "transforms.json").read_text())
+        assert document["camera_model"] == "OPENCV" and (document["w"], document["h"]) == (96, 64)
+        assert all(document[k] == 0.0 for k in ("k1", "k2", "p1", "p2"))
+        mine = [row for row in rows(out) if row["name"] == name]
+        assert [f["file_path"] for f in document["frames"]] == [os.path.basename(r["image"]) for r in mine]
+        for frame, row in zip(document["frames"], mine):
+            # nerfstudio: camera-to-world, OpenGL axes (x right, y up, looking down -z), centres at +0.5
+            c2w = np.array(frame["transform_matrix"])
+            camera = (BOX - c2w[:3, 3]) @ c2w[:3, :3]
+            x = document["fl_x"] * camera[:, 0] / -camera[:, 2] + document["cx"]
+            y = document["fl_y"] * -camera[:, 1] / -camera[:, 2] + document["cy"]
+            np.testing.assert_allclose(np.stack([x, y], 1), project_raster(row, BOX) + 0.5, atol=1e-3)
+            assert os.path.exists(out / name / frame["file_path"])
+
+
+def test_nerfstudio_depth_images_are_uint16_millimetres_of_the_depth(out):
+    for row in rows(out):
+        document = json.loads((out / row["name"] / "transforms.json").read_text())
+        frame = document["frames"][row["view"]]
+        millimetres = iio.imread(out / row["name"] / frame["depth_file_path"])
+        depth = np.load(out / row["depth"])
+        assert millimetres.dtype == np.uint16 and millimetres.shape == depth.shape
+        assert np.array_equal(millimetres, np.where(depth > 0, np.rint(depth.astype(np.float64) * 250.0), 0))
+        assert (millimetres > 0).sum() > 500
+
+
+def test_depth_beyond_a_uint16_is_no_depth():
+    depth = np.array([[0.0, 1.0, 65.535, 65.5356, 1e9]], dtype=np.float32)
+    assert formats.depth_millimetres(depth, 1000.0).tolist() == [[0, 1000, 65535, 0, 0]]
+
+
+def test_pycolmap_reads_the_model_and_projects_the_vertices_where_raster_does(out):
+    pycolmap = pytest.importorskip("pycolmap")
+    for name in ("box", "ball"):
+        model = pycolmap.Reconstruction(str(out / name / "colmap" / "sparse" / "0"))
+        mine = [row for row in rows(out) if row["name"] == name]
+        assert model.num_images() == len(mine) and model.num_cameras() == 1
+        camera = model.cameras[1]
+        assert camera.model_name == "PINHOLE" and (camera.width, camera.height) == (96, 64)
+        for row in mine:
+            image = model.find_image_with_name(os.path.basename(row["image"]))
+            projected = np.array([image.project_point(p) for p in BOX])
+            np.testing.assert_allclose(projected, project_raster(row, BOX) + 0.5, atol=1e-3)
+
+
+def test_colmap_points_lie_where_the_depth_images_saw_them_in_their_pixels_colours(out):
+    pycolmap = pytest.importorskip("pycolmap")
+    for name in ("box", "ball"):
+        model = pycolmap.Reconstruction(str(out / name / "colmap" / "sparse" / "0"))
+        mine = {os.path.basename(row["image"]): row for row in rows(out) if row["name"] == name}
+        assert model.num_points3D() > 3000
+        assert model.compute_mean_reprojection_error() < 1e-6
+        for point_id, point in list(model.points3D.items())[::97]:
+            (element,) = point.track.elements
+            image = model.images[element.image_id]
+            row = mine[image.name]
+            x, y = image.points2D[element.point2D_idx].xy
+            column, line = int(x - 0.5), int(y - 0.5)  # the pixel it was seen at
+            np.testing.assert_allclose(project_raster(row, point.xyz[None])[0], (column, line), atol=1e-3)
+            camera_from_world = np.linalg.inv(np.asarray(row["world_from_camera"]))
+            eye_depth = -(camera_from_world[:3, :3] @ point.xyz + camera_from_world[:3, 3])[2]
+            assert eye_depth == pytest.approx(np.load(out / row["depth"])[line, column], rel=1e-6)
+            assert tuple(point.color) == tuple(iio.imread(out / row["image"])[line, column, :3])
+            if name == "box":  # on one of the box's faces
+                assert np.abs(np.abs(point.xyz) - (0.5, 0.75, 0.4)).min() < 1e-5
+
+
+def test_export_from_out_writes_the_bytes_the_run_wrote(out):
+    for format in ("nerfstudio", "colmap"):
+        paths = dataset.export(out, format, units_mm=250.0)
+        assert len(paths) >= 2 * 3
+        before = {path: open(path, "rb").read() for path in paths}
+        assert dataset.export(out, format, units_mm=250.0) == paths
+        assert all(open(path, "rb").read() == data for path, data in before.items())  # deterministic
+    first = (out / "box" / "colmap" / "sparse" / "0" / "points3D.txt").read_bytes()
+    dataset.render(out.parent / "spec.toml", out, client="single-process")  # a rerun: every view complete
+    assert (out / "box" / "colmap" / "sparse" / "0" / "points3D.txt").read_bytes() == first
+
+
+@pytest.mark.parametrize("arguments, pattern", [
+    (("tiff",), "export format must be one of 'nerfstudio', 'colmap'; got 'tiff'"),
+    (("colmap", 0.0), "export units_mm must be a positive number"),
+    (("colmap", float("nan")), "export units_mm must be a positive number"),
+])
+def test_bad_export_arguments_are_dataset_errors(out, arguments, pattern):
+    with pytest.raises(dataset.DatasetError, match=pattern):
+        dataset.export(out, *arguments)
+
+
+def test_export_of_a_format_whose_aov_was_not_rendered_says_what_to_add(tmp_path):
+    trimesh.creation.box().export(tmp_path / "box.obj")
+    (tmp_path / "spec.toml").write_text('[dataset]\ninputs = "box.obj"\nwidth = 16\nheight = 16\n[views]\ncount = 1\n')
+    dataset.render(tmp_path / "spec.toml", tmp_path / "out", client="single-process")
+    with pytest.raises(dataset.DatasetError, match='colmap needs the depth AOV.*add "depth" to'):
+        dataset.export(tmp_path / "out", "colmap")
+    assert not (tmp_path / "out" / "box" / "colmap").exists()
+    assert dataset.export(tmp_path / "out", "nerfstudio")  # needs no AOV: written without depth paths
+    document = json.loads((tmp_path / "out" / "box" / "transforms.json").read_text())
+    assert "depth_file_path" not in document["frames"][0]
+    with pytest.raises(dataset.DatasetError, match="has no index.jsonl"):
+        dataset.export(tmp_path, "nerfstudio")
+
+
+def test_an_index_naming_a_folder_outside_out_writes_nothing_there(out, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    lines = (copy / "index.jsonl").read_text().splitlines()
+    forged = [json.dumps(dict(json.loads(line), name="../escaped")) for line in lines]
+    (copy / "index.jsonl").write_text("\n".join(forged) + "\n")
+    with pytest.raises(dataset.DatasetError, match="outside"):
+        dataset.export(copy, "nerfstudio")
+    assert not (tmp_path / "escaped").exists()
+
+
+@pytest.mark.parametrize("text, error", [
+    ('formats = ["bop2"]', "dataset.formats: must be a list of any of 'nerfstudio', 'colmap'; got"),
+    ('formats = "colmap"', "dataset.formats: must be a list of any of"),
+    ("units_mm = 0", "dataset.units_mm: must be a positive number"),
+    ("units_mm = -5.0", "dataset.units_mm: must be a positive number"),
+])
+def test_bad_format_settings_are_spec_errors(tmp_path, text, error):
+    trimesh.creation.box().export(tmp_path / "box.obj")
+    (tmp_path / "spec.toml").write_text(f'[dataset]\ninputs = "box.obj"\n{text}\n')
+    with pytest.raises(dataset.SpecError) as caught:
+        dataset.read_spec(tmp_path / "spec.toml")
+    assert any(error in line for line in caught.value.errors), caught.value.errors
+
+
+def test_the_format_table_is_complete():
+    assert tuple(formats.FORMATS) == tuple(f.name for f in formats.FORMAT_TABLE) == ("nerfstudio", "colmap")
+    for row in formats.FORMAT_TABLE:
+        assert callable(row.write) and row.description and all(isinstance(a, str) for a in row.needs)
