@@ -65,6 +65,7 @@ nav:
       - Datasets: datasets.md
       - "Dataset formats: nerfstudio": formats/nerfstudio.md
       - "Dataset formats: COLMAP": formats/colmap.md
+      - "Dataset formats: NeRF-synthetic": formats/nerf_synthetic.md
   - Library API:
       - Overview: api/index.md
       - Renderer and Frame: api/renderer.md

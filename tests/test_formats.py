@@ -36,8 +36,8 @@ def out(tmp_path_factory):
     ball.apply_translation((0.2, -0.1, 0.3))
     ball.export(folder / "ball.ply")
     (folder / "spec.toml").write_text('[dataset]\ninputs = ["box.obj", "ball.ply"]\nwidth = 96\nheight = 64\n'
-                                      'formats = ["nerfstudio", "colmap"]\nunits_mm = 250.0\n'
-                                      '[views]\ncount = 3\nelevation = [10.0, 40.0]\n')
+                                      'formats = ["nerfstudio", "colmap", "nerf_synthetic"]\nunits_mm = 250.0\n'
+                                      '[views]\ncount = 5\nelevation = [10.0, 40.0]\n')
     dataset.render(folder / "spec.toml", folder / "out", client="single-process")
     return folder / "out"
 
@@ -48,9 +48,9 @@ def rows(out):
 
 def test_the_spec_adds_the_aovs_a_format_reads_and_each_row_has_its_files(out):
     spec = dataset.read_spec(out.parent / "spec.toml")
-    assert spec.formats == ("nerfstudio", "colmap") and spec.units_mm == 250.0
-    assert spec.recipe.aovs == ("depth",)  # COLMAP's points are read from the depth images
-    assert len(rows(out)) == 12
+    assert spec.formats == ("nerfstudio", "colmap", "nerf_synthetic") and spec.units_mm == 250.0
+    assert spec.recipe.aovs == ("depth", "object_id")  # COLMAP's points read depth, NeRF-synthetic's alpha ids
+    assert len(rows(out)) == 20
 
 
 def test_nerfstudio_cameras_project_the_vertices_where_raster_s_do(out):
@@ -79,6 +79,20 @@ def test_nerfstudio_depth_images_are_uint16_millimetres_of_the_depth(out):
         assert millimetres.dtype == np.uint16 and millimetres.shape == depth.shape
         assert np.array_equal(millimetres, np.where(depth > 0, np.rint(depth.astype(np.float64) * 250.0), 0))
         assert (millimetres > 0).sum() > 500
+
+
+def test_an_export_at_another_scale_writes_every_depth_image_again(out):
+    row = rows(out)[0]
+    depth = np.load(out / row["depth"]).astype(np.float64)
+    frame = lambda: json.loads((out / row["name"] / "transforms.json").read_text())["frames"][0]  # noqa: E731
+    try:
+        dataset.export(out, "nerfstudio", units_mm=500.0)
+        millimetres = iio.imread(out / row["name"] / frame()["depth_file_path"])
+        assert np.array_equal(millimetres, np.where(depth > 0, np.rint(depth * 500.0), 0))
+    finally:
+        dataset.export(out, "nerfstudio", units_mm=250.0)
+    assert np.array_equal(iio.imread(out / row["name"] / frame()["depth_file_path"]),
+                          np.where(depth > 0, np.rint(depth * 250.0), 0))
 
 
 def test_depth_beyond_a_uint16_is_no_depth():
@@ -122,8 +136,49 @@ def test_colmap_points_lie_where_the_depth_images_saw_them_in_their_pixels_colou
                 assert np.abs(np.abs(point.xyz) - (0.5, 0.75, 0.4)).min() < 1e-5
 
 
+def test_nerf_synthetic_cameras_splits_and_rgba_images(out):
+    for name in ("box", "ball"):
+        folder = out / name / "nerf_synthetic"
+        mine = {int(row["view"]): row for row in rows(out) if row["name"] == name}
+        seen = []
+        for split in ("train", "val", "test"):
+            document = json.loads((folder / f"transforms_{split}.json").read_text())
+            for frame in document["frames"]:
+                view = int(frame["file_path"].rsplit("/", 1)[1])
+                seen.append(view)
+                row = mine[view]
+                assert frame["file_path"] == f"./{split}/{view:04d}" and split == formats.split_of(view)
+                # the Blender loaders: focal from camera_angle_x, the principal point at the centre (pixel
+                # centres at +0.5, as nerfstudio's blender parser counts them), camera to world in OpenGL axes
+                width, height = row["width"], row["height"]
+                focal = 0.5 * width / np.tan(0.5 * document["camera_angle_x"])
+                c2w = np.array(frame["transform_matrix"])
+                camera = (BOX - c2w[:3, 3]) @ c2w[:3, :3]
+                x = focal * camera[:, 0] / -camera[:, 2] + width / 2
+                y = focal * -camera[:, 1] / -camera[:, 2] + height / 2
+                np.testing.assert_allclose(np.stack([x, y], 1), project_raster(row, BOX) + 0.5, atol=1e-3)
+                rgba = iio.imread(folder / f"{frame['file_path']}.png")
+                assert rgba.shape == (height, width, 4)
+                assert np.array_equal(rgba[..., :3], iio.imread(out / row["image"])[..., :3])
+                assert np.array_equal(rgba[..., 3], np.where(np.load(out / row["id"]) >= 0, 255, 0))
+        assert sorted(seen) == sorted(mine) and {formats.split_of(v) for v in seen} == {"train", "val", "test"}
+
+
+def test_nerf_synthetic_refuses_views_whose_cameras_differ(out, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    lines = [json.loads(line) for line in (copy / "index.jsonl").read_text().splitlines()]
+    lines[1]["K"][0][0] *= 1.1  # one view zoomed
+    (copy / "index.jsonl").write_text("".join(json.dumps(line) + "\n" for line in lines))
+    with pytest.raises(dataset.DatasetError, match="nerf_synthetic holds one camera angle for every view"):
+        dataset.export(copy, "nerf_synthetic")
+    assert dataset.export(copy, "nerfstudio")  # which holds a camera per frame
+
+
 def test_export_from_out_writes_the_bytes_the_run_wrote(out):
-    for format in ("nerfstudio", "colmap"):
+    for format in ("nerfstudio", "colmap", "nerf_synthetic"):
         paths = dataset.export(out, format, units_mm=250.0)
         assert len(paths) >= 2 * 3
         before = {path: open(path, "rb").read() for path in paths}
@@ -135,7 +190,7 @@ def test_export_from_out_writes_the_bytes_the_run_wrote(out):
 
 
 @pytest.mark.parametrize("arguments, pattern", [
-    (("tiff",), "export format must be one of 'nerfstudio', 'colmap'; got 'tiff'"),
+    (("tiff",), "export format must be one of 'nerfstudio', 'colmap', 'nerf_synthetic'; got 'tiff'"),
     (("colmap", 0.0), "export units_mm must be a positive number"),
     (("colmap", float("nan")), "export units_mm must be a positive number"),
 ])
@@ -172,7 +227,7 @@ def test_an_index_naming_a_folder_outside_out_writes_nothing_there(out, tmp_path
 
 
 @pytest.mark.parametrize("text, error", [
-    ('formats = ["bop2"]', "dataset.formats: must be a list of any of 'nerfstudio', 'colmap'; got"),
+    ('formats = ["bop2"]', "dataset.formats: must be a list of any of 'nerfstudio', 'colmap', 'nerf_synthetic'; got"),
     ('formats = "colmap"', "dataset.formats: must be a list of any of"),
     ("units_mm = 0", "dataset.units_mm: must be a positive number"),
     ("units_mm = -5.0", "dataset.units_mm: must be a positive number"),
@@ -186,6 +241,7 @@ def test_bad_format_settings_are_spec_errors(tmp_path, text, error):
 
 
 def test_the_format_table_is_complete():
-    assert tuple(formats.FORMATS) == tuple(f.name for f in formats.FORMAT_TABLE) == ("nerfstudio", "colmap")
+    assert tuple(formats.FORMATS) == tuple(f.name for f in formats.FORMAT_TABLE) == ("nerfstudio", "colmap",
+                                                                                     "nerf_synthetic")
     for row in formats.FORMAT_TABLE:
         assert callable(row.write) and row.description and all(isinstance(a, str) for a in row.needs)

@@ -14,7 +14,16 @@ depths beyond 65,535 mm are 0 (no depth).
   nerfstudio   OUT/NAME/transforms.json per input: camera_model "OPENCV" with zero distortion, fl_x, fl_y,
                cx, cy, w, h, and per frame file_path (relative to OUT/NAME), transform_matrix (camera to
                world, OpenGL axes: the index's world_from_camera) and, with the depth AOV,
-               depth_file_path (VVVV.depth_mm.png beside the image)
+               depth_file_path (VVVV.depth_mm.png beside the image; depth_units_mm records the scale)
+  nerf_synthetic
+               OUT/NAME/nerf_synthetic/ per input, the NeRF-synthetic (Blender) layout instant-ngp and
+               nerfstudio's blender parser read: transforms_train.json, transforms_val.json and
+               transforms_test.json (camera_angle_x, and per frame file_path "./SPLIT/VVVV" without its
+               suffix and transform_matrix, camera to world in OpenGL axes) and SPLIT/VVVV.png, RGBA: the
+               colour, alpha 255 where a face is seen (the object_id AOV, which the spec adds). Views
+               split by split_of: every 8th from view 0 test, every 8th from view 4 val, the rest
+               train. Its one camera_angle_x needs one K for every view, square pixels, the principal
+               point at the centre (orbit and random views; poses views too)
   colmap       OUT/NAME/colmap/sparse/0/cameras.txt, images.txt, points3D.txt per input, COLMAP's text model:
                PINHOLE cameras (one per distinct intrinsics), each image's world-to-camera quaternion (QW,
                QX, QY, QZ) and translation in OpenCV axes and its file name (relative to OUT/NAME: COLMAP's
@@ -23,6 +32,7 @@ depths beyond 65,535 mm are 0 (no depth).
                the one image and 2D point it was seen at (needs the depth AOV, which the spec adds)
 """
 
+import hashlib
 import json
 import math
 import os
@@ -31,6 +41,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 from PIL import Image
 
+from ..aovs import AOVS
 from ..io.output import encode_image, write_bytes
 from .errors import DatasetError
 from .index import INDEX_LINES
@@ -73,6 +84,16 @@ def depth_millimetres(depth, units_mm):
     return np.where(valid, millimetres, 0).astype(np.uint16)
 
 
+def _stale(path, *sources):
+    """Whether `path` must be written (again): missing, or older than a file it is made from. A rerun
+    rewrites the formats' small files whole, and their per-view images only where a view changed."""
+    try:
+        made = os.stat(path).st_mtime_ns
+    except FileNotFoundError:
+        return True
+    return any(os.stat(source).st_mtime_ns > made for source in sources)
+
+
 def _json(document):
     return (json.dumps(document, indent=2) + "\n").encode("utf-8")
 
@@ -89,7 +110,14 @@ def write_nerfstudio(out, name, rows, units_mm, seed):
     first = rows[0]
     fx, fy, cx, cy = _shifted_intrinsics(first)
     document = {"camera_model": "OPENCV", "fl_x": fx, "fl_y": fy, "cx": cx, "cy": cy, "w": int(first["width"]),
-                "h": int(first["height"]), "k1": 0.0, "k2": 0.0, "p1": 0.0, "p2": 0.0, "frames": []}
+                "h": int(first["height"]), "k1": 0.0, "k2": 0.0, "p1": 0.0, "p2": 0.0,
+                "depth_units_mm": units_mm, "frames": []}  # nerfstudio reads the keys it knows
+    path = _inside(out, f"{name}/transforms.json")
+    try:  # the depth images of an earlier run at another scale are all stale
+        with open(path, encoding="utf-8") as file:
+            same_scale = json.load(file).get("depth_units_mm") == units_mm
+    except (OSError, ValueError, AttributeError):
+        same_scale = False
     written = []
     for row in rows:
         frame = {"file_path": os.path.relpath(os.path.join(out, row["image"]), folder).replace(os.sep, "/"),
@@ -100,11 +128,11 @@ def write_nerfstudio(out, name, rows, units_mm, seed):
                          h=int(row["height"]))  # nerfstudio's per-frame intrinsics
         if row.get("depth"):
             depth_path = _inside(out, row["image"][:-len(".png")] + DEPTH_MM_SUFFIX)
-            write_bytes(depth_path, encode_image(depth_millimetres(_depth(out, row), units_mm), ".png"))
+            if not same_scale or _stale(depth_path, _inside(out, row["depth"])):
+                write_bytes(depth_path, encode_image(depth_millimetres(_depth(out, row), units_mm), ".png"))
             written.append(depth_path)
             frame["depth_file_path"] = os.path.relpath(depth_path, folder).replace(os.sep, "/")
         document["frames"].append(frame)
-    path = _inside(out, f"{name}/transforms.json")
     write_bytes(path, _json(document))
     return written + [path]
 
@@ -145,8 +173,8 @@ def write_colmap(out, name, rows, units_mm, seed):
     cameras, camera_ids = [], {}
     image_lines, point_lines = [], []
     per_view = -(-POINTS_PER_INPUT // len(rows))
-    rng = np.random.Generator(np.random.PCG64([seed, int.from_bytes(name.encode("utf-8")[:32].ljust(32, b"\0"),
-                                                                    "little")]))
+    digest = hashlib.sha256(name.encode("utf-8")).digest()  # the input's own stream of the dataset's seed
+    rng = np.random.Generator(np.random.PCG64([seed, int.from_bytes(digest[:8], "little")]))
     point_id = 0
     for image_id, row in enumerate(rows, start=1):
         intrinsics = (int(row["width"]), int(row["height"])) + _shifted_intrinsics(row)
@@ -191,9 +219,50 @@ def write_colmap(out, name, rows, units_mm, seed):
     return written
 
 
+def split_of(view):
+    """The NeRF-synthetic split of a view: every 8th (from 0) is test, every 8th from 4 val, the rest train."""
+    return "test" if view % 8 == 0 else "val" if view % 8 == 4 else "train"
+
+
+def write_nerf_synthetic(out, name, rows, units_mm, seed):
+    first = rows[0]
+    K = np.asarray(first["K"], dtype=np.float64)
+    width, height = int(first["width"]), int(first["height"])
+    for row in rows:
+        k = np.asarray(row["K"], dtype=np.float64)
+        centred = np.allclose(k[:2, 2], ((width - 1) / 2.0, (height - 1) / 2.0), rtol=0, atol=1e-9)
+        if not (np.array_equal(k, K) and centred and np.isclose(k[0, 0], k[1, 1], rtol=1e-12, atol=0)
+                and (row["width"], row["height"]) == (width, height)):
+            raise DatasetError(f"nerf_synthetic holds one camera angle for every view, its principal point at the "
+                               f"image's centre and square pixels; view {row['view']} of {name} has K "
+                               f"{k.tolist()} ({row['width']} x {row['height']}): use nerfstudio instead")
+    angle = 2.0 * math.atan(width / (2.0 * K[0, 0]))
+    splits, written = {"train": [], "val": [], "test": []}, []
+    for row in rows:
+        split = split_of(int(row["view"]))
+        stem = os.path.basename(row["image"])[:-len(".png")]
+        path = _inside(out, f"{name}/nerf_synthetic/{split}/{stem}.png")
+        image_path, id_path = _inside(out, row["image"]), _inside(out, row["id"])
+        if _stale(path, image_path, id_path):
+            with Image.open(image_path) as image:
+                colour = np.asarray(image.convert("RGB"))
+            covered = np.load(id_path) >= 0  # one sample a pixel: coverage is the alpha
+            write_bytes(path, encode_image(np.dstack([colour, np.where(covered, 255, 0).astype(np.uint8)]), ".png"))
+        written.append(path)
+        splits[split].append({"file_path": f"./{split}/{stem}", "rotation": 0.0,
+                              "transform_matrix": np.asarray(row["world_from_camera"], dtype=np.float64).tolist()})
+    for split, frames in splits.items():
+        path = _inside(out, f"{name}/nerf_synthetic/transforms_{split}.json")
+        write_bytes(path, _json({"camera_angle_x": angle, "frames": frames}))
+        written.append(path)
+    return written
+
+
 FORMAT_TABLE = (
     Format("nerfstudio", (), write_nerfstudio, "OUT/NAME/transforms.json: nerfstudio's OPENCV cameras"),
     Format("colmap", ("depth",), write_colmap, "OUT/NAME/colmap/sparse/0: COLMAP's text model with points"),
+    Format("nerf_synthetic", ("object_id",), write_nerf_synthetic,
+           "OUT/NAME/nerf_synthetic: the NeRF-synthetic (Blender) layout, RGBA images, train/val/test"),
 )
 FORMATS = {f.name: f for f in FORMAT_TABLE}
 
@@ -221,7 +290,8 @@ def export(out, format, units_mm=1000.0):
     out : str or os.PathLike
         A folder `raster dataset` wrote (its index.jsonl is read).
     format : str
-        A name of ``FORMATS``: ``"nerfstudio"`` or ``"colmap"`` (raster/dataset/formats.py has the files).
+        A name of ``FORMATS``: ``"nerfstudio"``, ``"colmap"`` or ``"nerf_synthetic"`` (raster/dataset/formats.py
+        has the files).
     units_mm : float
         Millimetres per world unit, for the depth images and COLMAP's points (1000: the scene is in metres).
 
@@ -234,7 +304,8 @@ def export(out, format, units_mm=1000.0):
     ------
     DatasetError
         An unknown format, a units_mm that is not positive, an OUT without an index, a format that needs an
-        AOV the dataset was rendered without (COLMAP's points need depth).
+        AOV the dataset was rendered without (COLMAP's points need depth, NeRF-synthetic's alpha the object
+        ids), NeRF-synthetic of views whose cameras differ.
     """
     out = os.fspath(out)
     if format not in FORMATS:
@@ -246,7 +317,8 @@ def export(out, format, units_mm=1000.0):
     except FileNotFoundError:
         raise DatasetError(f"{out} has no {INDEX_LINES}: not a folder raster dataset finished writing") from None
     for aov in FORMATS[format].needs:
-        if any(not row.get(aov) for row in rows):
+        column = AOVS[aov].files[0].column  # "object_id" is written as the "id" column's file
+        if any(not row.get(column) for row in rows):
             raise DatasetError(f"{format} needs the {aov} AOV, and {out} was rendered without it: add \"{aov}\" to "
                                f"[dataset] aov (or formats = [\"{format}\"], which adds it) and run it again")
     return write_formats(out, rows, [format], float(units_mm))

@@ -5,8 +5,9 @@
                "object_id" or "id"; colour always), seed (0), background (the input's),
                normals ("auto"), crease_angle (30): how mesh files are read (raster.load_asset), up ("y"; "z"
                for STL and CAD files: the inputs' up axis, which orbit and random views turn about),
-               formats (any of formats.FORMATS: "nerfstudio", "colmap"; written from the index at the end
-               of a run, the AOVs they read added), units_mm (1000: millimetres per world unit)
+               formats (any of formats.FORMATS: "nerfstudio", "colmap", "nerf_synthetic"; written from the
+               index at the end of a run, the AOVs they read added), units_mm (1000: millimetres per world
+               unit)
   [views]      kind = "orbit": count views per elevation, azimuths 360 k / count, elevation = a number or a
                                list of them (degrees; default [20.0])
                       "random": count directions uniform on the sphere, or on the band between
@@ -308,8 +309,8 @@ class _SpecLoader(_Loader):
             raise self.error()
         per = materials.pop("per", "image") if materials is not None else "image"
         formats, units_mm = written
-        needed = [aov for name in formats for aov in FORMATS[name].needs if aov not in settings["aovs"]]
-        settings["aovs"] = settings["aovs"] + tuple(dict.fromkeys(needed))  # what the formats read, added
+        needed = [aov for name in formats for aov in FORMATS[name].needs]
+        settings["aovs"] = canonical(settings["aovs"] + tuple(needed), "dataset.aov", SpecError)  # the formats' too
         recipe = Recipe(width=size[0], height=size[1], views=views, lighting=lighting,
                         materials=tuple(materials.items()) if materials else None, material_per=per, **settings)
         return Spec(self.path, inputs, recipe, formats, units_mm)
