@@ -66,6 +66,7 @@ nav:
       - "Dataset formats: nerfstudio": formats/nerfstudio.md
       - "Dataset formats: COLMAP": formats/colmap.md
       - "Dataset formats: NeRF-synthetic": formats/nerf_synthetic.md
+      - "Dataset formats: BOP": formats/bop.md
   - Library API:
       - Overview: api/index.md
       - Renderer and Frame: api/renderer.md

@@ -19,6 +19,8 @@ A row says, for one image of a Frame:
   display     the viewer's (H, W, 3) uint8 picture of it, a function of the Frame; None: not shown
   packed      its channels are bytes of the packed RGBA image the kernels write with one store a pixel
               (layout.Outputs.rgba): colour's three, alpha's one; both always made
+  per_object  an image per object of the scene, (N, H, W) + shape, made by the renderer after the tiles
+              (no field of layout.Outputs): its files' suffixes hold {id}, one file per object
 
 Everything else reads this table: layout.Outputs has a field per row, the framebuffer allocates them
 and counts their bytes, Frame holds them, output.py writes their files, the command line's --aov, the
@@ -60,9 +62,11 @@ class Aov(NamedTuple):
     files: tuple
     display: Callable
     packed: bool = False
+    per_object: bool = False
 
     @property
     def bytes_per_pixel(self):
+        """Bytes a pixel of its image (of each object's, for a per-object AOV)."""
         return np.dtype(self.dtype).itemsize * int(np.prod(self.shape, dtype=np.int64))
 
 
@@ -90,6 +94,11 @@ def normal_image(frame):
 
 def object_id_array(frame):
     return frame.object_id.astype(np.int32)
+
+
+def mask_images(frame):
+    """8-bit images of each object's amodal mask, 255 inside (the object's id is its index)."""
+    return [np.where(mask, 255, 0).astype(np.uint8) for mask in frame.mask]
 
 
 def show_color(frame):
@@ -147,6 +156,9 @@ AOV_TABLE = (
     # the index of the object seen (Scene.add's return)
     Aov("object_id", ("id",), "object_id", np.int32, (), -1, True, "id",
         (AovFile(".id.npy", "id", object_id_array),), show_object_id),
+    # each object's amodal mask: the pixel centres it covers as if nothing hid it (IMAGE.mask.ID.png)
+    Aov("mask", (), "mask", np.bool_, (), False, False, "mask",
+        (AovFile(".mask.{id}.png", "mask", mask_images, 1),), None, per_object=True),
 )
 
 # every accepted spelling -> its row

@@ -8,7 +8,9 @@ raster/aovs.py's AOV_TABLE (None for an AOV the render was not asked for); today
   depth     (H, W)    float32  eye-space distance along the view axis, 0.0 where nothing was drawn
   object_id (H, W)    int32    index of the object seen (Scene.add's return), -1 for background
   normals   (H, W, 3) float32  eye-space unit normals (zero for background), or None unless asked for
-Depth, object ids and normals are those of the pixel centre, whatever the number of samples.
+  mask      (N, H, W) bool     each of the N objects' amodal mask (the pixel centres it covers as if
+                               nothing hid it), or None unless asked for
+Depth, object ids, normals and masks are those of the pixel centre, whatever the number of samples.
 The arrays belong to the frame: a later render does not change them.
 """
 
@@ -62,6 +64,10 @@ class Frame:
         (H, W) int32: the index of the object seen (`Scene.add`'s return), -1 for background.
     normals : numpy.ndarray or None
         (H, W, 3) float32 eye-space unit normals (zero for background), or None unless asked for.
+    mask : numpy.ndarray or None
+        (objects, H, W) bool: each object's amodal mask, the pixel centres it covers as if nothing hid it
+        (so with one sample a pixel it holds every pixel `object_id` shows it at), or None unless asked for
+        (``aovs=("mask",)``).
     rgba : numpy.ndarray
         (H, W, 4) uint8: `color` and `alpha` together, the one image a Renderer writes (no copy).
     width, height : int

@@ -141,6 +141,9 @@ class Renderer:
         tile_count = tiles_x * ((self.height + TILE - 1) // TILE)
         self._counts = np.zeros((BIN_CHUNKS, tile_count), dtype=np.int64)
         self._bins = Bins(np.zeros(tile_count + 1, dtype=np.int64), np.zeros(1024, dtype=np.int32))
+        # the amodal masks' bins, one object's faces at a time: the frame's bins stay for a rerun of "tiles"
+        self._mask_bins = Bins(np.zeros(tile_count + 1, dtype=np.int64), np.zeros(1024, dtype=np.int32))
+        self._mask_bands = None  # tiles.BandScratch of one layer, the pixel centre: the masks' coverage
         self._scratch = {}
         self._bands = None  # tiles.BandScratch, made for the number of threads of the first frame
         self._shadows = ShadowCache()
@@ -185,16 +188,18 @@ class Renderer:
             What to draw: its camera, lights, background and objects, as they are now.
         aovs : sequence of str
             The AOVs to make beside those every frame has (color, alpha, depth, object_id): names or
-            aliases of rows of ``raster.aovs.AOV_TABLE``, e.g. ``("normals",)``. Naming one every
-            frame has is allowed.
+            aliases of rows of ``raster.aovs.AOV_TABLE``, e.g. ``("normals",)``, or ``("mask",)`` for
+            each object's amodal mask (a depth-only pass an object over the frame's own set-up
+            triangles). Naming one every frame has is allowed.
         normals : bool, optional
             Deprecated: ``normals=True`` is ``aovs=("normals",)`` (a DeprecationWarning).
 
         Returns
         -------
         Frame
-            The colour, alpha, depth and object-id images (and the AOVs asked for), row 0 at the
-            top. Its arrays are its own: a later render does not change them.
+            The colour, alpha, depth and object-id images (and the AOVs asked for: ``frame.mask`` is
+            (objects, H, W) bool), row 0 at the top. Its arrays are its own: a later render does not
+            change them.
 
         Raises
         ------
@@ -326,8 +331,11 @@ class Renderer:
             frame = Shaded(geometry, materials, lights, textures, state["shadows"], scene.background,
                            DECODE[self.color_space], self.color_space == "srgb", self.alpha, near, far)
             tiles.draw(state["bins"], frame, state["vertices"], state["setup"], outputs, self._band_scratch())
-            return Frame(**{aov.attribute: getattr(outputs, aov.attribute) if aov.always or aov.name in aovs
-                            else None for aov in AOV_TABLE})
+            images = {aov.attribute: getattr(outputs, aov.attribute) if aov.always or aov.name in aovs else None
+                      for aov in AOV_TABLE if not aov.per_object}
+            if "mask" in aovs:
+                images["mask"] = self._amodal_masks(geometry, state["setup"], len(scene.objects))
+            return Frame(**images)
 
         works = (vertex_stage, clip_and_setup, binning, shadow_maps, tiles_stage)
         return [(name, guarded(k, work)) for k, (name, work) in enumerate(zip(names, works))]
@@ -371,6 +379,24 @@ class Renderer:
         if self._bands is None or len(self._bands.zbuf) < threads:
             self._bands = band_scratch(threads, self.width, self._offsets)
         return self._bands
+
+    def _amodal_masks(self, geometry, setup, objects):
+        """(objects, H, W) bool: each object's coverage of the pixel centres as if nothing hid it, from the
+        frame's set-up triangles, one object's faces binned and rasterized at a time (depth only)."""
+        masks = np.zeros((objects, self.height, self.width), dtype=np.bool_)
+        counts = np.bincount(geometry.face_object, minlength=objects)
+        starts = np.concatenate([[0], np.cumsum(counts)])  # an object's faces are contiguous (pack_geometry)
+        threads = min(num_threads(), -(-self.height // TILE))
+        if self._mask_bands is None or len(self._mask_bands.zbuf) < threads:
+            self._mask_bands = band_scratch(threads, self.width, sample_offsets(1))
+        distance = self._buffer("mask_distance", (self.height, self.width), np.float32)
+        for o in range(objects):
+            if counts[o]:
+                self._mask_bins = bin_triangles(setup, self.width, self.height, self._counts, self._mask_bins,
+                                                (int(starts[o]), int(starts[o + 1])))
+                tiles.draw_depth(self._mask_bins, setup, distance, self._mask_bands, (False, 0.0, 1.0))
+                np.less(distance, np.inf, out=masks[o])
+        return masks
 
     def depth_map(self, geometry, transforms, out, projection):
         """Draw packed geometry depth only, every face front or back: what shadow maps are made of.

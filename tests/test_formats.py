@@ -15,6 +15,7 @@ import pytest
 import trimesh
 
 import raster.dataset as dataset
+from raster.aovs import AOVS
 from raster.dataset import formats
 
 BOX = np.array([(x, y, z) for x in (-0.5, 0.5) for y in (-0.75, 0.75) for z in (-0.4, 0.4)])  # the box's corners
@@ -190,7 +191,7 @@ def test_export_from_out_writes_the_bytes_the_run_wrote(out):
 
 
 @pytest.mark.parametrize("arguments, pattern", [
-    (("tiff",), "export format must be one of 'nerfstudio', 'colmap', 'nerf_synthetic'; got 'tiff'"),
+    (("tiff",), "export format must be one of 'nerfstudio', 'colmap', 'nerf_synthetic', 'bop'; got 'tiff'"),
     (("colmap", 0.0), "export units_mm must be a positive number"),
     (("colmap", float("nan")), "export units_mm must be a positive number"),
 ])
@@ -227,7 +228,7 @@ def test_an_index_naming_a_folder_outside_out_writes_nothing_there(out, tmp_path
 
 
 @pytest.mark.parametrize("text, error", [
-    ('formats = ["bop2"]', "dataset.formats: must be a list of any of 'nerfstudio', 'colmap', 'nerf_synthetic'; got"),
+    ('formats = ["bop2"]', "dataset.formats: must be a list of any of 'nerfstudio', 'colmap', 'nerf_synthetic', 'bop'; got"),
     ('formats = "colmap"', "dataset.formats: must be a list of any of"),
     ("units_mm = 0", "dataset.units_mm: must be a positive number"),
     ("units_mm = -5.0", "dataset.units_mm: must be a positive number"),
@@ -242,6 +243,110 @@ def test_bad_format_settings_are_spec_errors(tmp_path, text, error):
 
 def test_the_format_table_is_complete():
     assert tuple(formats.FORMATS) == tuple(f.name for f in formats.FORMAT_TABLE) == ("nerfstudio", "colmap",
-                                                                                     "nerf_synthetic")
+                                                                                     "nerf_synthetic", "bop")
+    assert {f.scope for f in formats.FORMAT_TABLE} == {"input", "dataset"}
     for row in formats.FORMAT_TABLE:
-        assert callable(row.write) and row.description and all(isinstance(a, str) for a in row.needs)
+        assert callable(row.write) and row.description and all(aov is AOVS[aov.name] for aov in row.needs)
+
+
+# ---- BOP: read back by bop_toolkit's conventions ----
+
+@pytest.fixture(scope="module")
+def bop(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("bop")
+    pair = trimesh.Scene()
+    pair.add_geometry(trimesh.creation.box(extents=(2.0, 0.3, 2.0)), node_name="base", geom_name="base",
+                      transform=trimesh.transformations.translation_matrix((0.0, -0.6, 0.0)))
+    scaled = trimesh.transformations.translation_matrix((0.3, 0.0, -0.5)) @ np.diag([1.5, 1.5, 1.5, 1.0])
+    pair.add_geometry(trimesh.creation.icosphere(2, radius=0.5), node_name="ball", geom_name="ball",
+                      transform=scaled)  # a scaled node: its scale goes into its model, its pose stays rigid
+    pair.export(folder / "pair.glb")
+    trimesh.creation.box(extents=(0.5, 0.5, 0.5)).export(folder / "cube.obj")
+    (folder / "spec.toml").write_text('[dataset]\ninputs = ["pair.glb", "cube.obj"]\nwidth = 96\nheight = 72\n'
+                                      'formats = ["bop"]\nunits_mm = 1000.0\n[views]\ncount = 3\n'
+                                      'elevation = [20.0]\n')
+    dataset.render(folder / "spec.toml", folder / "out", client="single-process")
+    return folder
+
+
+def _json_file(path):
+    return json.loads(path.read_text())
+
+
+def test_bop_models_are_the_meshes_in_millimetres_with_their_info(bop):
+    models = bop / "out" / "bop" / "models"
+    info = _json_file(models / "models_info.json")
+    assert sorted(info) == ["1", "2", "3"]  # the ball, the base, the cube: one model per distinct mesh
+    for obj_id, entry in info.items():
+        model = trimesh.load(models / f"obj_{int(obj_id):06d}.ply", process=False)
+        low, high = model.vertices.min(axis=0), model.vertices.max(axis=0)
+        np.testing.assert_allclose([entry["min_x"], entry["min_y"], entry["min_z"]], low, atol=1e-3)
+        np.testing.assert_allclose([entry["size_x"], entry["size_y"], entry["size_z"]], high - low, atol=1e-3)
+        pairwise = np.sqrt(((model.vertices[:, None] - model.vertices[None]) ** 2).sum(-1)).max()
+        assert entry["diameter"] == pytest.approx(pairwise, rel=1e-6)
+    sizes = sorted(tuple(np.round([e["size_x"], e["size_y"], e["size_z"]])) for e in info.values())
+    assert sizes == [(500.0, 500.0, 500.0), (1500.0, 1500.0, 1500.0), (2000.0, 300.0, 2000.0)]
+
+
+def test_bop_poses_project_the_models_into_their_visible_masks_where_the_depth_sees_them(bop):
+    root = bop / "out" / "bop"
+    info = _json_file(root / "models" / "models_info.json")
+    rng = np.random.default_rng(0)
+    models = {}
+    for k in info:  # points all over each model's surface (a box's 8 vertices all lie on silhouette edges)
+        model = trimesh.load(root / "models" / f"obj_{int(k):06d}.ply", process=False)
+        weights = rng.dirichlet(np.ones(3), 3000)
+        models[int(k)] = np.einsum("nk,nkd->nd", weights, model.vertices[model.faces[rng.integers(0, len(model.faces),
+                                                                                                  3000)]])
+    checked = 0
+    for scene in sorted((root / "train_pbr").iterdir()):
+        cameras, truths = _json_file(scene / "scene_camera.json"), _json_file(scene / "scene_gt.json")
+        infos = _json_file(scene / "scene_gt_info.json")
+        assert sorted(cameras) == sorted(truths) == sorted(infos) == ["0", "1", "2"]
+        for image_id, camera in cameras.items():
+            K = np.array(camera["cam_K"]).reshape(3, 3)
+            depth = iio.imread(scene / "depth" / f"{int(image_id):06d}.png").astype(np.float64) * camera["depth_scale"]
+            for k, (truth, counts) in enumerate(zip(truths[image_id], infos[image_id])):
+                visib = iio.imread(scene / "mask_visib" / f"{int(image_id):06d}_{k:06d}.png") == 255
+                amodal = iio.imread(scene / "mask" / f"{int(image_id):06d}_{k:06d}.png") == 255
+                R, t = np.array(truth["cam_R_m2c"]).reshape(3, 3), np.array(truth["cam_t_m2c"])
+                assert np.allclose(R @ R.T, np.eye(3), atol=1e-9) and np.linalg.det(R) == pytest.approx(1.0)
+                camera_points = models[truth["obj_id"]] @ R.T + t  # bop_toolkit's misc.project_pts
+                pixels = camera_points @ K.T
+                u, v = pixels[:, 0] / pixels[:, 2], pixels[:, 1] / pixels[:, 2]
+                column, row = np.rint(u).astype(int), np.rint(v).astype(int)
+                inside = (column >= 0) & (column < 96) & (row >= 0) & (row < 72)
+                seen = np.zeros(len(u), dtype=bool)
+                seen[inside] = np.abs(depth[row[inside], column[inside]] - camera_points[inside, 2]) < 5.0  # mm
+                if seen.sum() > 10:
+                    assert visib[row[seen], column[seen]].mean() > 0.9, (scene.name, image_id, k)
+                    checked += 1
+                # the counts are the masks', and the visible mask lies in the whole one
+                assert counts["px_count_all"] == amodal.sum() and counts["px_count_visib"] == visib.sum()
+                assert not (visib & ~amodal).any()
+                assert counts["px_count_valid"] == (amodal & (depth > 0)).sum()
+                if amodal.any():
+                    assert counts["visib_fract"] == pytest.approx(visib.sum() / amodal.sum())
+    assert checked >= 6
+
+
+def test_bop_depth_is_the_depth_aov_in_millimetres_and_the_camera_the_index_s(bop):
+    out = bop / "out"
+    for row in rows(out):
+        number = 0 if row["name"] == "pair" else 1
+        scene = out / "bop" / "train_pbr" / f"{number:06d}"
+        camera = _json_file(scene / "scene_camera.json")[str(row["view"])]
+        stored = iio.imread(scene / "depth" / f"{row['view']:06d}.png").astype(np.float64) * camera["depth_scale"]
+        expected = np.load(out / row["depth"]).astype(np.float64) * 1000.0
+        assert np.abs(stored - expected).max() <= camera["depth_scale"] / 2 + 1e-6
+        R_cw, t_cw = formats.camera_from_world_opencv(row)
+        np.testing.assert_allclose(np.array(camera["cam_R_w2c"]).reshape(3, 3), R_cw, atol=1e-12)
+        np.testing.assert_allclose(camera["cam_t_w2c"], t_cw * 1000.0, atol=1e-9)
+        assert (scene / "rgb" / f"{row['view']:06d}.png").read_bytes() == (out / row["image"]).read_bytes()
+
+
+def test_bop_needs_the_spec_for_its_models(bop):
+    with pytest.raises(dataset.DatasetError, match="bop needs the dataset's spec"):
+        dataset.export(bop / "out", "bop")
+    written = dataset.export(bop / "out", "bop", spec=bop / "spec.toml")
+    assert any(path.endswith("models_info.json") for path in written)

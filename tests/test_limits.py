@@ -221,6 +221,26 @@ def test_many_objects_and_lights_stay_under_the_formula():
     assert 0.6 * bound <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
 
 
+def test_peak_memory_with_amodal_masks_stays_under_the_formula():
+    """Masks of 40 objects: a bool image each, the distances they are drawn into, their bins."""
+    width, height = 640, 480
+    camera = Camera.orthographic(0, width, 0, height, 0.5, 100.0, eye=(0, 0, 50), target=(0, 0, 0))
+    square = Mesh([(0, 0, 0), (60, 0, 0), (60, 60, 0), (0, 60, 0)], [[0, 1, 2], [0, 2, 3]])
+
+    def make_scene():
+        scene = Scene(camera=camera, lights=[Light((0.2, 0.3, 1.0, 0.0))])
+        for k in range(40):
+            transform = np.eye(4)
+            transform[:3, 3] = (15 * k, 10 * (k % 7), -0.01 * k)  # overlapping: each hides its neighbours
+            scene.add(square, Material(shading="flat"), transform)
+        return scene
+
+    entries = 40 * 2 * 4  # each square's two triangles over at most 2 x 2 tiles
+    bound = render_bytes(width, height, 4 * 40, 2 * 40, entries, objects=40, aovs=("mask",))
+    peak = measured_peak(make_scene, width, height, aovs=("mask",))
+    assert 40 * width * height <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
+
+
 def test_a_scene_larger_than_memory_is_refused_before_it_is_packed(monkeypatch):
     # the frame is small (64 x 64: 80 kB), the scene's scratch arrays are not (a million faces: about 300 MB)
     renderer = Renderer(64, 64)

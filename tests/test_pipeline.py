@@ -308,9 +308,10 @@ def test_every_name_list_of_the_aov_table_is_derived_from_it():
     spellings = [spelling for aov in rows for spelling in (aov.name,) + aov.aliases]
     assert len(spellings) == len(set(spellings)) == len(aovs.AOVS)
     assert aovs.NAMES == tuple(aov.name for aov in rows)
-    # the engine's outputs are the table's, field for field, after the packed colour and alpha; the Frame
-    # has an attribute for each
-    assert Outputs._fields == ("rgba",) + tuple(aov.attribute for aov in rows)
+    # the engine's outputs are the table's, field for field, after the packed colour and alpha (a per-object
+    # row is the renderer's, made after the tiles); the Frame has an attribute for each
+    assert Outputs._fields == ("rgba",) + tuple(aov.attribute for aov in rows if not aov.per_object)
+    assert all("{id}" in file.suffix for aov in rows if aov.per_object for file in aov.files)
     frame = Renderer(8, 8).render(_lit_sphere_scene("phong"))
     assert all(hasattr(frame, aov.attribute) for aov in rows)
     # files: a stem of its own, suffixes IMAGE.STEM.*, each a .npy or an image format's, a column each
@@ -343,6 +344,11 @@ def test_every_aov_is_made_with_its_rows_dtype_shape_and_background(tmp_path):
     assert background.any() and not background.all()
     for aov in aovs.AOV_TABLE:
         image = getattr(frame, aov.attribute)
+        if aov.per_object:  # an image per object, each as the row says: the background is every one's
+            assert image.dtype == aov.dtype and image.shape == (len(scene.objects), 30, 40) + aov.shape, aov.name
+            assert all((each[background] == aov.background).all() and not (each[~background] == aov.background)
+                       .all() for each in image), aov.name
+            continue
         assert image.dtype == aov.dtype and image.shape == (30, 40) + aov.shape, aov.name
         # the scene's background colour, round(255 c) (tests/reference.py's to_unorm8)
         expected = aov.background if aov.background is not None else np.floor(
@@ -362,13 +368,16 @@ def test_every_aov_is_made_with_its_rows_dtype_shape_and_background(tmp_path):
     # each file holds what its row's content gives, a .npy as the array, a .png as the image
     write_aovs(str(tmp_path / "a.png"), frame, aovs.FILE_AOVS)
     written = sorted(path.name for path in tmp_path.iterdir())
-    assert written == sorted("a" + file.suffix for aov in aovs.AOV_TABLE for file in aov.files)
+    ids = range(len(scene.objects))
+    assert written == sorted("a" + file.suffix.format(id=k) for aov in aovs.AOV_TABLE for file in aov.files
+                             for k in (ids if aov.per_object else [0]))
     for aov in aovs.AOV_TABLE:
         for file in aov.files:
-            path = tmp_path / ("a" + file.suffix)
-            back = np.load(path) if file.suffix.endswith(".npy") else iio.imread(path)
-            content = file.content(frame)
-            assert back.dtype == content.dtype and np.array_equal(back, content), file
+            contents = file.content(frame) if aov.per_object else [file.content(frame)]
+            for k, content in enumerate(contents):
+                path = tmp_path / ("a" + file.suffix.format(id=k))
+                back = np.load(path) if file.suffix.endswith(".npy") else iio.imread(path)
+                assert back.dtype == content.dtype and np.array_equal(back, content), file
 
 
 def test_normals_true_is_the_deprecated_spelling_of_aovs_normals():

@@ -32,8 +32,9 @@ import numpy as np
 
 from .. import _numba_cache
 from ..errors import RasterError
-from ..io.output import (ALPHA_SUFFIXES, ANIMATION_SUFFIXES, EXIT_SIGNAL, IMAGE_SUFFIXES, Animation, aov_paths,
-                         atomic_output, image_format, interrupts, listed, remove_temporaries, write_aovs, write_image)
+from ..io.output import (ALPHA_SUFFIXES, ANIMATION_SUFFIXES, EXIT_SIGNAL, IMAGE_SUFFIXES, Animation,
+                         aov_file_exists, aov_paths, atomic_output, image_format, interrupts, listed,
+                         remove_temporaries, write_aovs, write_image)
 
 SCENE_SUFFIX = ".toml"
 MESH_SIZE = 512
@@ -268,7 +269,7 @@ def plan(inputs, args):
             writers[key] = item.path
         # An animation is written whole or not at all; numbered images one by one, so a rerun resumes.
         todo = [shot for shot, group in zip(shots, outputs)
-                if args.overwrite or not all(os.path.exists(path) for path in group)]
+                if args.overwrite or not all(aov_file_exists(path) for path in group)]
         if video is not None and todo:
             todo = shots
         skipped += len(shots) - len(todo)

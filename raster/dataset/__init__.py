@@ -6,7 +6,7 @@ on one machine or a Dask cluster.
   work.py     the unit of work (one input, a chunk of its views) and the task that renders it on a worker
   run.py      the client: plan (skip what is complete), run on Dask or in this process, write the index
   index.py    OUT/index.parquet and index.jsonl: a row per image; load_index
-  formats.py  what trainers read, from the index: nerfstudio's transforms.json, COLMAP's text model; export
+  formats.py  what trainers read, from the index: BOP, nerfstudio, COLMAP, NeRF-synthetic (run.export)
   command.py  `raster dataset` on the command line
   defaults.py the defaults the API and the command line share (plain Python: no NumPy, no Numba)
 
@@ -20,14 +20,14 @@ from typing import TYPE_CHECKING
 from .command import add_dataset_parser, run_dataset
 
 if TYPE_CHECKING:  # what the lazy names below are, for type checkers and the API reference
-    from .formats import FORMATS, export
+    from .formats import FORMATS
     from .index import COLUMNS, load_index
-    from .run import DatasetError, Summary, render
+    from .run import DatasetError, Summary, export, render
     from .spec import Spec, SpecError, read_spec
 
 # Loaded at first use: the runner and the spec import the renderer (Numba), which building raster's
 # command line (`raster --help`, `raster info`) does not need.
-_LAZY = {"FORMATS": "formats", "export": "formats", "COLUMNS": "index", "load_index": "index", "DatasetError": "run", "Summary": "run", "render": "run",
+_LAZY = {"FORMATS": "formats", "export": "run", "COLUMNS": "index", "load_index": "index", "DatasetError": "run", "Summary": "run", "render": "run",
          "Spec": "spec", "SpecError": "spec", "read_spec": "spec"}
 
 

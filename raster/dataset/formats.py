@@ -1,9 +1,10 @@
-"""Dataset formats: what NeRF and Gaussian-splatting trainers read, written from OUT's index rows.
+"""Dataset formats: what pose-estimation, NeRF and Gaussian-splatting trainers read, written from OUT's index rows.
 
-`FORMATS` is the registry (a row per `[dataset] formats` name); `export(out, format)` writes one from an
-existing OUT (its index.jsonl), and `raster dataset` writes each format its spec names once the index is
+`FORMATS` is the registry (a row per `[dataset] formats` name); run.export(out, format) writes one from
+an existing OUT (its index.jsonl, through write_format), and `raster dataset` writes each format its spec names once the index is
 written, from the same rows (a cluster's client, from what it gathered). Every file is written whole
-(output.write_bytes) and again on each run, from every row OUT holds: deterministic, atomic, resumable.
+(output.write_bytes) on each run, from every row OUT holds: deterministic, atomic, resumable (a per-view
+image only where it is missing or older than the files it is made from).
 
 Cameras: raster's K puts pixel centres at integers (OpenCV's convention); nerfstudio and COLMAP put them
 at +0.5, so their cx, cy are K's plus 0.5 (and a COLMAP 2D point's x, y a pixel's column and row plus
@@ -30,6 +31,12 @@ depths beyond 65,535 mm are 0 (no depth).
                image_path, or `-i ..` from the colmap folder), and POINTS_PER_INPUT points of the visible
                surface back-projected from the depth images, each with its pixel's colour and a track of
                the one image and 2D point it was seen at (needs the depth AOV, which the spec adds)
+  bop          OUT/bop/ for the whole dataset (scope "dataset"): models/obj_NNNNNN.ply in millimetres, one per
+               distinct mesh and scale (a scaled object's scale goes into its model, its pose stays rigid),
+               models_info.json, and train_pbr/SSSSSS/ per input (SSSSSS its number in the spec):
+               rgb/, depth/ (uint16, mm / depth_scale), mask/ and mask_visib/ IIIIII_GGGGGG.png (each
+               object's amodal and visible masks), scene_camera.json, scene_gt.json, scene_gt_info.json;
+               needs the spec (the inputs' meshes) and the depth, object_id and mask AOVs
 """
 
 import hashlib
@@ -53,9 +60,11 @@ MAX_DEPTH_MM = 65535  # a uint16's largest value
 
 class Format(NamedTuple):
     name: str
-    needs: tuple  # AOVs whose files the writer reads (the spec adds them)
-    write: Callable  # write(out, rows of one input, units_mm, seed) -> [paths written]
+    needs: tuple  # the AOV rows (aovs.AOVS) whose files the writer reads (the spec adds them)
+    write: Callable  # write(out, rows of one input, units_mm, seed) -> [paths written]; of a "dataset" scope:
+    #                  write(out, every row, units_mm, spec, load)
     description: str
+    scope: str = "input"  # "input": a writer call per input folder; "dataset": one for all (BOP's models)
 
 
 def _grouped(rows):
@@ -258,11 +267,154 @@ def write_nerf_synthetic(out, name, rows, units_mm, seed):
     return written
 
 
+def _polar(linear):
+    """(R, P) with linear = R @ P: R a rotation, P symmetric (positive, or with one negative eigenvalue for
+    a mirroring transform). BOP's poses are rigid: an object's scale (and mirror) goes into its model."""
+    U, _, Vt = np.linalg.svd(linear)
+    flip = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
+    R = U @ flip @ Vt
+    return R, R.T @ linear
+
+
+def _bop_model(mesh, P, units_mm):
+    """(vertices in mm, faces, normals) of a mesh as BOP's model of it, its scale P applied."""
+    vertices = mesh.positions @ P.T * units_mm
+    normals = mesh.normals @ np.linalg.inv(P)  # the inverse transpose, as rows
+    normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+    faces = mesh.faces if np.linalg.det(P) > 0 else mesh.faces[:, ::-1]
+    return vertices, faces, normals
+
+
+def _ply(vertices, faces, normals):
+    """A binary little-endian PLY of vertices (x, y, z, nx, ny, nz float32) and triangles, as BOP's models are."""
+    header = ("ply\nformat binary_little_endian 1.0\ncomment written by raster dataset (formats.py)\n"
+              f"element vertex {len(vertices)}\nproperty float x\nproperty float y\nproperty float z\n"
+              "property float nx\nproperty float ny\nproperty float nz\n"
+              f"element face {len(faces)}\nproperty list uchar int vertex_indices\nend_header\n").encode("ascii")
+    rows = np.hstack([vertices, normals]).astype("<f4")
+    triangles = np.zeros(len(faces), dtype=[("n", "u1"), ("v", "<i4", 3)])
+    triangles["n"], triangles["v"] = 3, faces
+    return header + rows.tobytes() + triangles.tobytes()
+
+
+def _diameter(vertices):
+    """The largest distance between two of the vertices (BOP's model diameter), over their convex hull's."""
+    try:
+        from scipy.spatial import ConvexHull
+
+        vertices = vertices[ConvexHull(vertices).vertices]
+    except Exception:  # a flat or degenerate model (Qhull refuses it): a sample of the vertices
+        vertices = vertices[:: max(1, len(vertices) // 2000)]
+    best = 0.0
+    for start in range(0, len(vertices), 512):
+        block = vertices[start:start + 512]
+        best = max(best, float(np.sqrt(((block[:, None] - vertices[None]) ** 2).sum(-1).max())))
+    return best
+
+
+def _depth_scale(millimetres):
+    """BOP's depth_scale for a depth image: the finest of 0.1, 1, 10, ... mm a unit that holds its deepest."""
+    scale = 0.1
+    while millimetres.max(initial=0.0) / scale > MAX_DEPTH_MM:
+        scale *= 10.0
+    return scale
+
+
+def _flat(matrix):
+    return [float(v) for v in np.asarray(matrix, dtype=np.float64).reshape(-1)]
+
+
+def write_bop(out, rows, units_mm, spec, load):
+    """OUT/bop: models (mm) of every distinct mesh and scale, and a train_pbr scene per input; `load` gives a
+    SourceFile's Scene objects."""
+    if spec is None or load is None:
+        raise DatasetError("bop needs the dataset's spec to read its inputs' meshes (its models): pass "
+                           "spec= to export, or write it from a run")
+    sources = {source.name: (number, source) for number, source in enumerate(spec.inputs)}
+    models, model_of, written = [], {}, []  # models: (vertices, faces, normals); key -> obj_id
+    for name, group in _grouped(rows).items():
+        number, source = sources[name]
+        objects = load(source)
+        placements = []  # per object: (obj_id, R, t) of world_from_object = [R P | t]
+        for placed in objects:
+            R, P = _polar(placed.transform[:3, :3])
+            mesh = placed.mesh
+            key = (hashlib.sha256(mesh.positions.tobytes() + mesh.faces.tobytes()).hexdigest(),
+                   tuple(np.round(P, 9).reshape(-1)))
+            if key not in model_of:
+                models.append(_bop_model(mesh, P, units_mm))
+                model_of[key] = len(models)
+            placements.append((model_of[key], R, placed.transform[:3, 3]))
+        scene = f"bop/train_pbr/{number:06d}"
+        cameras, truths, infos = {}, {}, {}
+        try:  # the last run's cameras: a depth image of another units_mm or depth_scale is stale
+            with open(_inside(out, f"{scene}/scene_camera.json"), encoding="utf-8") as file:
+                before = json.load(file)
+        except (OSError, ValueError):
+            before = {}
+        for row in group:
+            view = int(row["view"])
+            R_cw, t_cw = camera_from_world_opencv(row)
+            depth = _depth(out, row)
+            millimetres = np.where(depth > 0, depth.astype(np.float64) * units_mm, 0.0)
+            scale = _depth_scale(millimetres)
+            cameras[str(view)] = {"cam_K": _flat(row["K"]), "depth_scale": scale, "cam_R_w2c": _flat(R_cw),
+                                  "cam_t_w2c": _flat(t_cw * units_mm)}
+            id_path = _inside(out, row["id"])
+            ids = np.load(id_path)
+            stats = {o["id"]: o for o in row["objects"] or []}
+            truths[str(view)], infos[str(view)] = [], []
+            for k, (obj_id, R, t) in enumerate(placements):
+                truths[str(view)].append({"obj_id": obj_id, "cam_R_m2c": _flat(R_cw @ R),
+                                          "cam_t_m2c": _flat((R_cw @ t + t_cw) * units_mm)})
+                with Image.open(_inside(out, row["mask"].format(id=k))) as image:
+                    amodal = np.asarray(image) > 127
+                visible = ids == k
+                whole, seen = int(amodal.sum()), int(visible.sum())
+                infos[str(view)].append({
+                    "bbox_obj": stats.get(k, {}).get("bbox_amodal") or [-1, -1, -1, -1],
+                    "bbox_visib": stats.get(k, {}).get("bbox_visib") or [-1, -1, -1, -1],
+                    "px_count_all": whole, "px_count_valid": int((amodal & (depth > 0)).sum()),
+                    "px_count_visib": seen, "visib_fract": seen / whole if whole else 0.0})
+                for folder, pixels in (("mask", amodal), ("mask_visib", visible)):
+                    path = _inside(out, f"{scene}/{folder}/{view:06d}_{k:06d}.png")
+                    if _stale(path, id_path):
+                        write_bytes(path, encode_image(np.where(pixels, 255, 0).astype(np.uint8), ".png"))
+                    written.append(path)
+            rgb = _inside(out, f"{scene}/rgb/{view:06d}.png")
+            if _stale(rgb, _inside(out, row["image"])):
+                with open(_inside(out, row["image"]), "rb") as file:
+                    write_bytes(rgb, file.read())
+            depth_path = _inside(out, f"{scene}/depth/{view:06d}.png")
+            if _stale(depth_path, _inside(out, row["depth"])) or before.get(str(view)) != cameras[str(view)]:
+                write_bytes(depth_path, encode_image(np.rint(millimetres / scale).astype(np.uint16), ".png"))
+            written += [rgb, depth_path]
+        for file_name, document in (("scene_camera.json", cameras), ("scene_gt.json", truths),
+                                    ("scene_gt_info.json", infos)):
+            path = _inside(out, f"{scene}/{file_name}")
+            write_bytes(path, _json(document))
+            written.append(path)
+    info = {}
+    for obj_id, (vertices, faces, normals) in enumerate(models, start=1):
+        path = _inside(out, f"bop/models/obj_{obj_id:06d}.ply")
+        write_bytes(path, _ply(vertices, faces, normals))
+        written.append(path)
+        low, high = vertices.min(axis=0), vertices.max(axis=0)
+        info[str(obj_id)] = {"diameter": _diameter(vertices), "min_x": float(low[0]), "min_y": float(low[1]),
+                             "min_z": float(low[2]), "size_x": float(high[0] - low[0]),
+                             "size_y": float(high[1] - low[1]), "size_z": float(high[2] - low[2])}
+    path = _inside(out, "bop/models/models_info.json")
+    write_bytes(path, _json(info))
+    return written + [path]
+
+
 FORMAT_TABLE = (
     Format("nerfstudio", (), write_nerfstudio, "OUT/NAME/transforms.json: nerfstudio's OPENCV cameras"),
-    Format("colmap", ("depth",), write_colmap, "OUT/NAME/colmap/sparse/0: COLMAP's text model with points"),
-    Format("nerf_synthetic", ("object_id",), write_nerf_synthetic,
+    Format("colmap", (AOVS["depth"],), write_colmap, "OUT/NAME/colmap/sparse/0: COLMAP's text model with points"),
+    Format("nerf_synthetic", (AOVS["object_id"],), write_nerf_synthetic,
            "OUT/NAME/nerf_synthetic: the NeRF-synthetic (Blender) layout, RGBA images, train/val/test"),
+    Format("bop", (AOVS["depth"], AOVS["object_id"], AOVS["mask"]), write_bop,
+           "OUT/bop: BOP's models (mm) and a train_pbr scene per input, with masks and ground truth", "dataset"),
 )
 FORMATS = {f.name: f for f in FORMAT_TABLE}
 
@@ -273,40 +425,22 @@ def read_rows(out):
         return [json.loads(line) for line in file]
 
 
-def write_formats(out, rows, formats, units_mm):
-    """Write each of `formats` (names of FORMATS) for every input of `rows`; returns the paths written."""
+def write_formats(out, rows, formats, units_mm, spec=None, load=None):
+    """Write each of `formats` (names of FORMATS) for every input of `rows` (a "dataset" one once, from
+    `spec`'s inputs, each's objects given by `load`); returns the paths written."""
     written = []
-    for name, group in _grouped(rows).items():
-        for format in formats:
+    for format in formats:
+        if FORMATS[format].scope == "dataset":
+            written += FORMATS[format].write(out, rows, units_mm, spec, load)
+            continue
+        for name, group in _grouped(rows).items():
             written += FORMATS[format].write(out, name, group, units_mm, int(group[0]["seed"]))
     return written
 
 
-def export(out, format, units_mm=1000.0):
-    """Write one dataset format from an existing OUT (what ``[dataset] formats`` writes at the end of a run).
-
-    Parameters
-    ----------
-    out : str or os.PathLike
-        A folder `raster dataset` wrote (its index.jsonl is read).
-    format : str
-        A name of ``FORMATS``: ``"nerfstudio"``, ``"colmap"`` or ``"nerf_synthetic"`` (raster/dataset/formats.py
-        has the files).
-    units_mm : float
-        Millimetres per world unit, for the depth images and COLMAP's points (1000: the scene is in metres).
-
-    Returns
-    -------
-    list of str
-        The paths written.
-
-    Raises
-    ------
-    DatasetError
-        An unknown format, a units_mm that is not positive, an OUT without an index, a format that needs an
-        AOV the dataset was rendered without (COLMAP's points need depth, NeRF-synthetic's alpha the object
-        ids), NeRF-synthetic of views whose cameras differ.
-    """
+def write_format(out, format, units_mm, spec=None, load=None):
+    """run.export's work (its docstring says what it checks and raises): one format from OUT's index rows.
+    `spec` (a Spec) and `load` (a SourceFile -> its Scene's objects, as a worker loads them) are BOP's."""
     out = os.fspath(out)
     if format not in FORMATS:
         raise DatasetError(f"export format must be one of {', '.join(repr(f) for f in FORMATS)}; got {format!r}")
@@ -317,8 +451,9 @@ def export(out, format, units_mm=1000.0):
     except FileNotFoundError:
         raise DatasetError(f"{out} has no {INDEX_LINES}: not a folder raster dataset finished writing") from None
     for aov in FORMATS[format].needs:
-        column = AOVS[aov].files[0].column  # "object_id" is written as the "id" column's file
+        column = aov.files[0].column  # object_id's files are the "id" column's
         if any(not row.get(column) for row in rows):
-            raise DatasetError(f"{format} needs the {aov} AOV, and {out} was rendered without it: add \"{aov}\" to "
-                               f"[dataset] aov (or formats = [\"{format}\"], which adds it) and run it again")
-    return write_formats(out, rows, [format], float(units_mm))
+            raise DatasetError(f"{format} needs the {aov.name} AOV, and {out} was rendered without it: add "
+                               f"\"{aov.name}\" to [dataset] aov (or formats = [\"{format}\"], which adds it) "
+                               f"and run it again")
+    return write_formats(out, rows, [format], float(units_mm), spec, load)

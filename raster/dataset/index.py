@@ -10,6 +10,8 @@
   depth_preview      string       NAME/VVVV.depth.png: 16-bit, nearest brightest
   normal             string       NAME/VVVV.normal.png: eye-space normals as 0.5 n + 0.5
   id                 string       NAME/VVVV.id.npy: int32 object ids, -1 = background
+  mask               string       NAME/VVVV.mask.{id}.png: the pattern of the objects' amodal masks, one
+                                  8-bit PNG per object id (255 inside)
   width, height      int32        pixels
   K                  3x3 float64  intrinsics, OpenCV convention (u right, v down, pixel centres at integers)
   world_from_camera  4x4 float64  the camera's pose, OpenGL axes (x right, y up, looking down -z); the
@@ -17,6 +19,13 @@
   near, far          float64      the clip planes, eye-space distances along the view axis
   seed               int64        the dataset's seed, from which the view, lights and materials were drawn
   object_names       map int32 -> string   object id (as in the id image) -> the part's name
+  objects            list of struct        per object, in id order (object_stats): id, name,
+                                  world_from_object (4x4), bbox_visib and bbox_amodal ([x, y, w, h] pixels,
+                                  [-1, -1, -1, -1] for none), px_count_visib and px_count_all (its pixels
+                                  seen, and in its amodal mask), visib_fract (their ratio, 0 when it has
+                                  none; the amodal ones null unless the "mask" AOV is made), bbox_3d (its object-space bounding box's 8 corners projected, pixels,
+                                  OpenCV's convention; null for a corner not in front of the camera); null in
+                                  a row written before the column was
 
 `write_index(out, rows)` writes both files whole (index.parquet only where pyarrow is installed; index.jsonl
 always), rows sorted as given; `load_index(out)` returns a pandas DataFrame of them, K and
@@ -40,15 +49,21 @@ INDEX_LINES = "index.jsonl"
 FAILURES = "failures.jsonl"
 # the AOVs' files' columns are their rows' (raster/aovs.py)
 COLUMNS = ("input", "name", "view", "image") + FILE_COLUMNS + ("width", "height", "K", "world_from_camera", "near",
-                                                               "far", "seed", "object_names")
+                                                               "far", "seed", "object_names", "objects")
 MATRICES = {"K": 3, "world_from_camera": 4}
 
 
 def _schema():
     import pyarrow as pa
 
+    box = pa.list_(pa.int64(), 4)
+    objects = pa.list_(pa.struct([
+        ("id", pa.int32()), ("name", pa.string()), ("world_from_object", pa.list_(pa.list_(pa.float64(), 4), 4)),
+        ("bbox_visib", box), ("bbox_amodal", box), ("px_count_visib", pa.int64()), ("px_count_all", pa.int64()),
+        ("visib_fract", pa.float64()), ("bbox_3d", pa.list_(pa.list_(pa.float64(), 2), 8))]))
     types = {"view": pa.int32(), "width": pa.int32(), "height": pa.int32(), "near": pa.float64(),
-             "far": pa.float64(), "seed": pa.int64(), "object_names": pa.map_(pa.int32(), pa.string())}
+             "far": pa.float64(), "seed": pa.int64(), "object_names": pa.map_(pa.int32(), pa.string()),
+             "objects": objects}
     types.update({name: pa.list_(pa.list_(pa.float64(), n), n) for name, n in MATRICES.items()})
     return pa.schema([(name, types.get(name, pa.string())) for name in COLUMNS])
 
@@ -96,7 +111,8 @@ def load_index(out):
     -------
     pandas.DataFrame
         The columns of ``COLUMNS`` in order: input, name, view, the files (image, depth,
-        depth_preview, normal, id; relative to OUT, missing for an AOV not asked for), width, height, K
+        depth_preview, normal, id, mask: a pattern holding {id}; relative to OUT, missing for an AOV not asked
+        for), width, height, K
         (3x3 numpy array, OpenCV convention), world_from_camera (4x4 numpy array, OpenGL axes), near,
         far, seed and object_names (a dict: object id -> the part's name).
 
@@ -130,8 +146,13 @@ def load_index(out):
     except ImportError:
         has_arrow = False
     if has_arrow:
-        frame = pd.read_parquet(parquet)
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(parquet)
+        frame = table.to_pandas()
         frame["object_names"] = [dict(pairs) for pairs in frame["object_names"]]
+        if "objects" in table.column_names:  # as plain lists and dicts, as index.jsonl holds them
+            frame["objects"] = table.column("objects").to_pylist()
     elif os.path.exists(lines):
         with open(lines, encoding="utf-8") as file:
             records = [json.loads(line) for line in file]

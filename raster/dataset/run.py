@@ -22,7 +22,7 @@ import time
 from dataclasses import dataclass
 
 from ..cli.jobs import cores
-from ..io.output import remove_temporaries, write_bytes
+from ..io.output import aov_file_exists, remove_temporaries, write_bytes
 from ..pipeline.memory import available_memory
 from . import lock, paths
 from .defaults import DEFAULT_CHUNK, DEFAULT_TIMEOUT, SINGLE_PROCESS
@@ -121,9 +121,11 @@ def _plan(spec, out, overwrite, chunk, bar):
             for view in range(count):
                 files = work.view_files(spec.recipe, source.name, view)
                 row = None
-                if all(os.path.exists(os.path.join(out, f)) for f in files.values()):
+                if all(aov_file_exists(os.path.join(out, f)) for f in files.values()):
                     row = work.read_row(os.path.join(out, files["json"]),
                                         work.recipe_token(spec.recipe, source.key, view))
+                if row is not None and not _per_object_files_exist(out, files, row):
+                    row = None
                 if row is None:
                     todo.append(view)
                 else:
@@ -344,6 +346,12 @@ def _run_here(units):
         yield unit, work.render_unit(unit)
 
 
+def _per_object_files_exist(out, files, row):
+    """Whether a view's per-object files ({id} patterns) exist for every object its row names."""
+    return all(os.path.exists(os.path.join(out, pattern.format(id=k))) for pattern in files.values()
+               if "{id}" in pattern for k in row["object_names"])
+
+
 def _remove_leftovers(out, spec, stale_only):
     """Files that killed workers left half-written (atomic_output's temporaries): before a run, those of
     processes gone; after it, all (one run per OUT at a time, and a cluster's workers run elsewhere)."""
@@ -536,13 +544,57 @@ def _render_locked(spec, out, client, broken, *, workers, threads_per_worker, ov
     if spec.formats:
         from .formats import write_formats
 
-        write_formats(out, [rows[key] for key in sorted(rows)], spec.formats, spec.units_mm)
+        write_formats(out, [rows[key] for key in sorted(rows)], spec.formats, spec.units_mm, spec,
+                      _objects_loader(spec))
     write_failures(out, failures + unrendered)
     if lost is None:  # a lost scheduler's workers may still be writing: their temporaries are theirs
         _remove_leftovers(out, spec, stale_only=False)
     return Summary(rendered=len(rows) - skipped, skipped=skipped, failures=failures,
                    elapsed=time.perf_counter() - start, index=index, workers=description, lost=lost,
                    unrendered=unrendered)
+
+
+def _objects_loader(spec):
+    """A SourceFile -> its Scene's objects, loaded as a worker loads the input (the BOP format's models)."""
+    return lambda source: work._Loaded(source, spec.recipe, source.path).scene.objects
+
+
+def export(out, format, units_mm=1000.0, spec=None):
+    """Write one dataset format from an existing OUT (what ``[dataset] formats`` writes at the end of a run).
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        A folder `raster dataset` wrote (its index.jsonl is read).
+    format : str
+        A name of ``FORMATS``: ``"nerfstudio"``, ``"colmap"``, ``"nerf_synthetic"`` or ``"bop"``
+        (raster/dataset/formats.py has the files).
+    units_mm : float
+        Millimetres per world unit, for the depth images, COLMAP's points and BOP's models and poses (1000:
+        the scene is in metres).
+    spec : str, os.PathLike or Spec, optional
+        The spec OUT was rendered from: BOP reads its inputs' meshes for its models.
+
+    Returns
+    -------
+    list of str
+        The paths written.
+
+    Raises
+    ------
+    DatasetError
+        An unknown format, a units_mm that is not positive, an OUT without an index, a format that needs an
+        AOV the dataset was rendered without (COLMAP's points need depth, NeRF-synthetic's alpha the object
+        ids, BOP depth, object ids and masks), NeRF-synthetic of views whose cameras differ, BOP without
+        the spec.
+    SpecError
+        A spec file that does not read.
+    """
+    from .formats import write_format
+
+    if spec is not None and not isinstance(spec, Spec):
+        spec = read_spec(spec)
+    return write_format(out, format, units_mm, spec, _objects_loader(spec) if spec is not None else None)
 
 
 def _address(connected, client):
@@ -561,7 +613,7 @@ def _unrendered(spec, out, units, order, rows, lost):
             row = None
             if unit.out is not None:
                 files = work.view_files(spec.recipe, unit.source.name, view)
-                if all(os.path.exists(os.path.join(out, f)) for f in files.values()):
+                if all(aov_file_exists(os.path.join(out, f)) for f in files.values()):
                     row = work.read_row(os.path.join(out, files["json"]),
                                         work.recipe_token(spec.recipe, unit.source.key, view))
             if row is not None:
@@ -572,4 +624,4 @@ def _unrendered(spec, out, units, order, rows, lost):
              "error": f"not rendered: {lost}"} for n in sorted(views)]
 
 
-__all__ = ["render", "Summary", "DatasetError", "INDEX", "INDEX_LINES", "FAILURES", "SINGLE_PROCESS"]
+__all__ = ["render", "export", "Summary", "DatasetError", "INDEX", "INDEX_LINES", "FAILURES", "SINGLE_PROCESS"]

@@ -2,7 +2,7 @@
 
   [dataset]    inputs (globs of mesh or scene files, relative to the spec; required), width, height (256),
                aov (any of the AOVs with files, raster/aovs.py: "depth", "normals" or "normal",
-               "object_id" or "id"; colour always), seed (0), background (the input's),
+               "object_id" or "id", "mask"; colour always), seed (0), background (the input's),
                normals ("auto"), crease_angle (30): how mesh files are read (raster.load_asset), up ("y"; "z"
                for STL and CAD files: the inputs' up axis, which orbit and random views turn about),
                formats (any of formats.FORMATS: "nerfstudio", "colmap", "nerf_synthetic"; written from the
@@ -309,7 +309,7 @@ class _SpecLoader(_Loader):
             raise self.error()
         per = materials.pop("per", "image") if materials is not None else "image"
         formats, units_mm = written
-        needed = [aov for name in formats for aov in FORMATS[name].needs]
+        needed = [aov.name for name in formats for aov in FORMATS[name].needs]
         settings["aovs"] = canonical(settings["aovs"] + tuple(needed), "dataset.aov", SpecError)  # the formats' too
         recipe = Recipe(width=size[0], height=size[1], views=views, lighting=lighting,
                         materials=tuple(materials.items()) if materials else None, material_per=per, **settings)

@@ -71,9 +71,19 @@ class UnitResult:
 
 # ---------------------------------------------------------------- files of a view
 
+def _written(root, relative):
+    """The files under `root` a view_files path names: itself, or a per-object pattern's ({id}) files."""
+    if "{id}" not in relative:
+        return [relative]
+    import glob
+
+    found = glob.glob(glob.escape(os.path.join(root, relative)).replace("{id}", "[0-9]*"))
+    return sorted(os.path.relpath(path, root).replace(os.sep, "/") for path in found)
+
+
 def view_files(recipe, name, view):
     """{column: path relative to OUT, with /} of a view's files: image, the AOVs asked for (their rows' files,
-    raster/aovs.py), json."""
+    raster/aovs.py; a per-object AOV's a pattern holding {id}), json."""
     digits = max(4, len(str(recipe.views.count - 1)))
     stem = f"{name}/{view:0{digits}d}"
     files = {"image": stem + ".png"}
@@ -108,7 +118,11 @@ def read_row(path, token):
             data = json.loads(file.read(MAX_ROW_BYTES + 1).decode("utf-8"))
     except (OSError, ValueError, RecursionError):
         return None
-    if not isinstance(data, dict) or data.pop("recipe", None) != token or not _is_row(data):
+    if not isinstance(data, dict) or data.pop("recipe", None) != token:
+        return None
+    for column in FILE_COLUMNS + ("objects",):  # a row written before a column was added has none
+        data.setdefault(column, None)
+    if not _is_row(data):
         return None
     data["object_names"] = {int(k): v for k, v in data["object_names"].items()}
     return data
@@ -130,6 +144,9 @@ def _is_row(data):
                 isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row)
             for row in value))
     names = data["object_names"]
+    objects = data["objects"]
+    if not (objects is None or isinstance(objects, list) and all(_is_object(o) for o in objects)):
+        return False
     return (all(isinstance(data[c], str) for c in ("input", "name", "image"))
             and all(data[c] is None or isinstance(data[c], str) for c in FILE_COLUMNS)
             and integer(data["view"], 0, MAX_INT32) and integer(data["width"], 1, MAX_INT32)
@@ -138,6 +155,24 @@ def _is_row(data):
             and matrix(data["K"], 3) and matrix(data["world_from_camera"], 4)
             and isinstance(names, dict) and all(isinstance(v, str) and k.lstrip("-").isdigit()
                                                 and -2**31 <= int(k) < 2**31 for k, v in names.items()))
+
+
+def _is_object(value):
+    """Whether a json value is an entry of a row's `objects` (object_stats)."""
+    def box(b):
+        return isinstance(b, list) and len(b) == 4 and all(isinstance(v, int) and not isinstance(v, bool) for v in b)
+
+    keys = {"id", "name", "world_from_object", "bbox_visib", "bbox_amodal", "px_count_visib", "px_count_all",
+            "visib_fract", "bbox_3d"}
+    amodal = value.get("px_count_all") if isinstance(value, dict) else None  # None: no masks were made
+    return (isinstance(value, dict) and set(value) == keys and isinstance(value["id"], int)
+            and isinstance(value["name"], str) and box(value["bbox_visib"])
+            and isinstance(value["px_count_visib"], int)
+            and (box(value["bbox_amodal"]) and isinstance(amodal, int)
+                 and isinstance(value["visib_fract"], (int, float))
+                 or value["bbox_amodal"] is None and amodal is None and value["visib_fract"] is None)
+            and isinstance(value["world_from_object"], list) and len(value["world_from_object"]) == 4
+            and isinstance(value["bbox_3d"], list) and len(value["bbox_3d"]) == 8)
 
 
 def least_view_bytes(recipe):
@@ -247,6 +282,7 @@ class _Loaded:
         self.materials = [o.material for o in scene.objects]
         self.points = np.concatenate([o.mesh.positions @ o.transform[:3, :3].T + o.transform[:3, 3]
                                       for o in scene.objects])
+        self.bounds = [o.mesh.bounds for o in scene.objects]  # object space, for the index's bbox_3d
 
 
 _local = threading.local()
@@ -298,6 +334,39 @@ def _renderer(width, height):
     return _cached("renderers", (width, height), lambda: Renderer(width, height), 2)
 
 
+def _box(mask):
+    """[x, y, w, h] in pixels of a mask's pixels ([-1, -1, -1, -1] for none), as bop_toolkit's calc_gt_info."""
+    rows, columns = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if not len(rows):
+        return [-1, -1, -1, -1]
+    return [int(columns[0]), int(rows[0]), int(columns[-1] - columns[0] + 1), int(rows[-1] - rows[0] + 1)]
+
+
+def object_stats(scene, frame, K, world_from_camera, names, bounds):
+    """The index row's `objects`: per object of `scene`, from the frame's object ids and, when it has them, its
+    amodal masks (see index.py's COLUMNS; without masks bbox_amodal, px_count_all and visib_fract are None:
+    a mask costs a depth-only pass an object, paid only when asked for). bounds: each object's mesh's bounds."""
+    camera_from_world = np.linalg.inv(np.asarray(world_from_camera) @ np.diag([1.0, -1.0, -1.0, 1.0]))  # OpenCV
+    stats = []
+    for k, placed in enumerate(scene.objects):
+        visible = frame.object_id == k
+        amodal = frame.mask[k] if frame.mask is not None else None
+        seen = int(visible.sum())
+        whole = int(amodal.sum()) if amodal is not None else None
+        low, high = bounds[k]
+        corners = np.array([(x, y, z, 1.0) for x in (low[0], high[0]) for y in (low[1], high[1])
+                            for z in (low[2], high[2])])
+        camera = corners @ (camera_from_world @ placed.transform).T
+        projected = camera[:, :3] @ np.asarray(K).T
+        bbox_3d = [[float(p[0] / p[2]), float(p[1] / p[2])] if c[2] > 0 else None
+                   for p, c in zip(projected, camera)]
+        stats.append({"id": k, "name": names.get(k, f"object {k}"), "world_from_object": placed.transform.tolist(),
+                      "bbox_visib": _box(visible), "bbox_amodal": _box(amodal) if amodal is not None else None,
+                      "px_count_visib": seen, "px_count_all": whole,
+                      "visib_fract": None if whole is None else seen / whole if whole else 0.0, "bbox_3d": bbox_3d})
+    return stats
+
+
 def _set_threads(threads):
     """This task's render threads: numba.set_num_threads, which holds for the calling thread only, so that
     each task of a worker running several at once has its own; None leaves Numba's setting."""
@@ -320,6 +389,7 @@ def _render_view(loaded, renderer, unit, view, root):
     for placed, material in zip(scene.objects, drawn.materials(recipe, source.key, view, loaded.materials)):
         placed.material = material
     frame = renderer.render(scene, aovs=recipe.aovs)
+    K = camera.intrinsics(recipe.width, recipe.height)
     files = view_files(recipe, source.name, view)
     image = paths.inside(root, files["image"])
     write_aovs(image, frame, recipe.aovs)
@@ -327,10 +397,11 @@ def _render_view(loaded, renderer, unit, view, root):
     row = {"input": source.key, "name": source.name, "view": view,
            **{column: files.get(column) for column in ("image",) + FILE_COLUMNS},
            "width": recipe.width, "height": recipe.height,
-           "K": camera.intrinsics(recipe.width, recipe.height).tolist(),
+           "K": K.tolist(),
            "world_from_camera": camera.world_from_camera.tolist(),
            "near": float(camera.near), "far": float(camera.far), "seed": recipe.seed,
-           "object_names": dict(loaded.names)}
+           "object_names": dict(loaded.names),
+           "objects": object_stats(scene, frame, K, camera.world_from_camera, loaded.names, loaded.bounds)}
     write_bytes(paths.inside(root, files["json"]), row_json(row, recipe_token(recipe, source.key, view)).encode())
     return row
 
@@ -351,9 +422,10 @@ def render_unit(unit, shipped=None, threads=None):
             result.rows.append(_render_view(loaded, renderer, unit, view, root))
         if gathering:
             for row in result.rows:
-                for relative in view_files(unit.recipe, unit.source.name, row["view"]).values():
-                    with open(os.path.join(root, relative), "rb") as file:
-                        result.files[relative] = file.read()
+                for pattern in view_files(unit.recipe, unit.source.name, row["view"]).values():
+                    for relative in _written(root, pattern):
+                        with open(os.path.join(root, relative), "rb") as file:
+                            result.files[relative] = file.read()
     except OSError as exc:
         target = exc.filename or f"view {writing}"
         result.error = f"{unit.source.key}: cannot write {target}: {exc.strerror or exc}"

@@ -242,21 +242,35 @@ def write_array(path, array):
 
 
 def aov_paths(image, aovs):
-    """The files `write_aovs(image, frame, aovs)` writes (aovs: names of raster/aovs.py's rows)."""
+    """The files `write_aovs(image, frame, aovs)` writes (aovs: names of raster/aovs.py's rows); a per-object
+    AOV's as a pattern holding {id} (aov_file_exists)."""
     base = os.path.splitext(image)[0]
     return [base + file.suffix for aov in aovs for file in AOVS[aov].files]
 
 
+def aov_file_exists(path):
+    """Whether an aov_paths path exists: for a per-object pattern, some object's file (a scene's objects are
+    not known before it is loaded)."""
+    if "{id}" not in path:
+        return os.path.exists(path)
+    import glob
+
+    return bool(glob.glob(glob.escape(path).replace("{id}", "[0-9]*")))
+
+
 def write_aovs(image, frame, aovs):
-    """Write each AOV's files of its row (raster/aovs.py) beside `image`, in order."""
+    """Write each AOV's files of its row (raster/aovs.py) beside `image`, in order; a per-object AOV's one
+    file per object, {id} its index."""
     base = os.path.splitext(image)[0]
     for aov in aovs:
         for file in AOVS[aov].files:
             content = file.content(frame)
-            if file.suffix.endswith(".npy"):
-                write_array(base + file.suffix, content)
-            else:
-                write_image(base + file.suffix, content)
+            for k, array in enumerate(content) if AOVS[aov].per_object else [(None, content)]:
+                path = base + file.suffix.format(id=k) if k is not None else base + file.suffix
+                if file.suffix.endswith(".npy"):
+                    write_array(path, array)
+                else:
+                    write_image(path, array)
 
 
 _ERRNOS = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS, errno.EACCES, errno.EIO)

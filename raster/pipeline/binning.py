@@ -22,15 +22,15 @@ from .parallel import next_item, run
 
 
 @njit(cache=True)
-def _walk_chunk(c, setup, tiles_x, cursor, bin_tris, fill):
-    """Visit chunk c's (triangle, tile) pairs in order: count them into cursor (per tile), or, when
-    `fill`, write each triangle at its tile's cursor in bin_tris and advance it."""
+def _walk_chunk(c, setup, tiles_x, cursor, bin_tris, fill, lo, hi):
+    """Visit chunk c's (triangle, tile) pairs in order, of the faces in [lo, hi): count them into cursor
+    (per tile), or, when `fill`, write each triangle at its tile's cursor in bin_tris and advance it."""
     # the arrays are taken out of their tuple once (see clip._project_vertices)
     face_count, face_clipped, fan_start = setup.face_count, setup.face_clipped, setup.fan_start
     tri_bbox, tri_face = setup.tri_bbox, setup.tri_face
     faces = face_count.shape[0]
     per_chunk = (faces + BIN_CHUNKS - 1) // BIN_CHUNKS
-    for f in range(c * per_chunk, min(faces, (c + 1) * per_chunk)):
+    for f in range(max(lo, c * per_chunk), min(faces, hi, (c + 1) * per_chunk)):
         first = faces + fan_start[f] if face_clipped[f] else f
         for s in range(first, first + face_count[f]):
             if tri_face[s] < 0:
@@ -44,7 +44,7 @@ def _walk_chunk(c, setup, tiles_x, cursor, bin_tris, fill):
 
 
 @njit(cache=True, nogil=True)
-def _bin_chunks(counter, setup, tiles_x, counts, bin_tris, fill):
+def _bin_chunks(counter, setup, tiles_x, counts, bin_tris, fill, lo, hi):
     """Every chunk walked (_walk_chunk), taken in turn from `counter` by each thread; counts[c] is chunk c's."""
     while True:
         c = next_item(counter)
@@ -52,7 +52,7 @@ def _bin_chunks(counter, setup, tiles_x, counts, bin_tris, fill):
             break
         if not fill:
             counts[c, :] = 0
-        _walk_chunk(c, setup, tiles_x, counts[c], bin_tris, fill)
+        _walk_chunk(c, setup, tiles_x, counts[c], bin_tris, fill, lo, hi)
 
 
 @njit(cache=True)
@@ -69,17 +69,19 @@ def _bin_offsets(counts, bin_start):
     return total
 
 
-def bin_triangles(setup, width, height, counts, bins):
-    """Bin every drawn triangle of `setup`; returns the Bins, their tris grown when too small.
+def bin_triangles(setup, width, height, counts, bins, faces=None):
+    """Bin every drawn triangle of `setup` (of the faces in range(*faces) only, when given: one object's,
+    for its amodal mask); returns the Bins, their tris grown when too small.
 
     counts (BIN_CHUNKS, tiles) int64 is scratch; `bins` the previous frame's, reused.
     """
     tiles_x = (width + TILE - 1) >> TILE_SHIFT
+    lo, hi = (0, len(setup.face_count)) if faces is None else faces
     tris = bins.tris
-    run(_bin_chunks, BIN_CHUNKS, setup, tiles_x, counts, tris, False)
+    run(_bin_chunks, BIN_CHUNKS, setup, tiles_x, counts, tris, False, lo, hi)
     total = _bin_offsets(counts, bins.start)
     if len(tris) < total:
         check_memory(4 * total, f"binning {total:,} (triangle, tile) pairs")
         tris = np.empty(max(total, 2 * len(tris)), dtype=np.int32)
-    run(_bin_chunks, BIN_CHUNKS, setup, tiles_x, counts, tris, True)
+    run(_bin_chunks, BIN_CHUNKS, setup, tiles_x, counts, tris, True, lo, hi)
     return Bins(bins.start, tris)

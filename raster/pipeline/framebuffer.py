@@ -31,6 +31,8 @@ from .limits import TILE, TILE_SHIFT
 from .memory import BYTES_PER_PIXEL, check_memory, check_size
 
 PACKED_ROWS = sum(aov.packed for aov in AOV_TABLE)
+# the rows whose images the framebuffer holds (a per-object AOV is made by the renderer after the tiles)
+PIXEL_ROWS = tuple(aov for aov in AOV_TABLE if not aov.per_object)
 # Output sets kept for reuse: two serve `frame = renderer.render(scene)` in a loop,
 # where the previous frame is still alive while the next one renders.
 POOL_SIZE = 2
@@ -65,10 +67,10 @@ class Framebuffer:
         gone), so a returned Frame never changes and a render loop allocates and
         page-faults nothing. Otherwise a fresh set is made.
         """
-        made = tuple(aov.always or aov.name in aovs for aov in AOV_TABLE)
+        made = tuple(aov.always or aov.name in aovs for aov in PIXEL_ROWS)
         for outputs in self._pool:
             # the AOVs' images only: Outputs' first field, the packed RGBA image, is no row of the table
-            if tuple(getattr(outputs, aov.attribute).size > 0 for aov in AOV_TABLE) == made \
+            if tuple(getattr(outputs, aov.attribute).size > 0 for aov in PIXEL_ROWS) == made \
                     and _unreferenced(outputs):
                 return outputs
         outputs = self._allocate(made)
@@ -77,7 +79,7 @@ class Framebuffer:
 
     def _allocate(self, made):
         shape = (self.height, self.width)
-        needed = self.width * self.height * sum(aov.bytes_per_pixel for aov, wanted in zip(AOV_TABLE, made)
+        needed = self.width * self.height * sum(aov.bytes_per_pixel for aov, wanted in zip(PIXEL_ROWS, made)
                                                 if wanted)
         what = f"a {self.width}x{self.height} frame's output images"
         check_memory(needed, what)
@@ -86,11 +88,11 @@ class Framebuffer:
             rgba = np.empty(shape + (4,), dtype=np.uint8)
             words = rgba.view(np.uint32)[:, :, 0]
             images = {aov.attribute: np.empty((shape if wanted else (0, 0)) + aov.shape, dtype=aov.dtype)
-                      for aov, wanted in zip(AOV_TABLE, made) if not aov.packed}
+                      for aov, wanted in zip(PIXEL_ROWS, made) if not aov.packed}
         except MemoryError:
             raise RenderError(f"{what} need {needed:,} bytes, which could not be allocated") from None
         channel = 0
-        for aov in AOV_TABLE:  # the packed rows' channels, in the table's order: colour's three, alpha's
+        for aov in PIXEL_ROWS:  # the packed rows' channels, in the table's order: colour's three, alpha's
             if aov.packed:
                 width = int(np.prod(aov.shape, dtype=np.int64))
                 images[aov.attribute] = rgba[:, :, channel:channel + width].reshape(shape + aov.shape)

@@ -29,7 +29,9 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
 
     Derived from the arrays the stages allocate (renderer.py, scene.py):
       per pixel     12 (color 3, depth 4, object_id 4, alpha 1), + each AOV of `aovs` asked for (its
-                    bytes per pixel, aovs.py: 12 for normals)
+                    bytes per pixel, aovs.py: 12 for normals; a per-object one's per object: 1 each for
+                    the amodal masks, which add 4 a pixel for the distance they are drawn into, a
+                    one-layer band buffer per thread, their own bins and bin starts)
       per thread    512 W L + 72 W + 48 W (L + 1) + 114,688 + T / 64, L = 1 + samples (1 for one
                     sample): a band's depth and visibility buffers (64 W float32 and int32 a layer,
                     a layer per sample and the centre), its row's colour, coverage and shares and
@@ -59,8 +61,13 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     from .parallel import num_threads  # Numba's thread count: a render has loaded Numba already
 
     tiles = -(-width // TILE) * -(-height // TILE)
-    per_pixel = BYTES_PER_PIXEL + _asked_bytes(aovs)
-    total = (per_pixel * width * height + (8 * BIN_CHUNKS + 8) * tiles
+    per_pixel = BYTES_PER_PIXEL + _asked_bytes(aovs, objects)
+    if any(aov.per_object for aov in AOV_TABLE if aov.name in aovs):
+        per_pixel += 4
+        bin_extra = 8 * tiles + 4 * max(bin_entries, 2048) + _thread_bytes(width, 1) * num_threads()
+    else:
+        bin_extra = 0
+    total = (per_pixel * width * height + (8 * BIN_CHUNKS + 8) * tiles + bin_extra
              + (256 + attributes) * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects
              + 100 * objects * lights + texels
              + _thread_bytes(width, samples) * num_threads() + 2**20)
@@ -76,9 +83,10 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     return total
 
 
-def _asked_bytes(aovs):
-    """Bytes per pixel of the AOVs named in `aovs` that not every frame has."""
-    return sum(aov.bytes_per_pixel for aov in AOV_TABLE if aov.name in aovs and not aov.always)
+def _asked_bytes(aovs, objects=1):
+    """Bytes per pixel of the AOVs named in `aovs` that not every frame has (a per-object one's, `objects` times)."""
+    return sum(aov.bytes_per_pixel * (objects if aov.per_object else 1) for aov in AOV_TABLE
+               if aov.name in aovs and not aov.always)
 
 
 def _thread_bytes(width, samples):
