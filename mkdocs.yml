@@ -67,6 +67,7 @@ nav:
       - "Dataset formats: COLMAP": formats/colmap.md
       - "Dataset formats: NeRF-synthetic": formats/nerf_synthetic.md
       - "Dataset formats: BOP": formats/bop.md
+      - "Dataset formats: COCO": formats/coco.md
   - Library API:
       - Overview: api/index.md
       - Renderer and Frame: api/renderer.md

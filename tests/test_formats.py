@@ -191,7 +191,7 @@ def test_export_from_out_writes_the_bytes_the_run_wrote(out):
 
 
 @pytest.mark.parametrize("arguments, pattern", [
-    (("tiff",), "export format must be one of 'nerfstudio', 'colmap', 'nerf_synthetic', 'bop'; got 'tiff'"),
+    (("tiff",), "export format must be one of 'nerfstudio', 'colmap', 'nerf_synthetic', 'bop', 'coco'; got 'tiff'"),
     (("colmap", 0.0), "export units_mm must be a positive number"),
     (("colmap", float("nan")), "export units_mm must be a positive number"),
 ])
@@ -228,7 +228,8 @@ def test_an_index_naming_a_folder_outside_out_writes_nothing_there(out, tmp_path
 
 
 @pytest.mark.parametrize("text, error", [
-    ('formats = ["bop2"]', "dataset.formats: must be a list of any of 'nerfstudio', 'colmap', 'nerf_synthetic', 'bop'; got"),
+    ('formats = ["bop2"]', "dataset.formats: must be a list of any of 'nerfstudio', 'colmap', 'nerf_synthetic', "
+                           "'bop', 'coco'; got"),
     ('formats = "colmap"', "dataset.formats: must be a list of any of"),
     ("units_mm = 0", "dataset.units_mm: must be a positive number"),
     ("units_mm = -5.0", "dataset.units_mm: must be a positive number"),
@@ -243,7 +244,7 @@ def test_bad_format_settings_are_spec_errors(tmp_path, text, error):
 
 def test_the_format_table_is_complete():
     assert tuple(formats.FORMATS) == tuple(f.name for f in formats.FORMAT_TABLE) == ("nerfstudio", "colmap",
-                                                                                     "nerf_synthetic", "bop")
+                                                                                     "nerf_synthetic", "bop", "coco")
     assert {f.scope for f in formats.FORMAT_TABLE} == {"input", "dataset"}
     for row in formats.FORMAT_TABLE:
         assert callable(row.write) and row.description and all(aov is AOVS[aov.name] for aov in row.needs)
@@ -350,3 +351,66 @@ def test_bop_needs_the_spec_for_its_models(bop):
         dataset.export(bop / "out", "bop")
     written = dataset.export(bop / "out", "bop", spec=bop / "spec.toml")
     assert any(path.endswith("models_info.json") for path in written)
+
+
+# ---- COCO: read back by pycocotools ----
+
+def test_the_rle_is_pycocotools_encoding_of_the_mask():
+    mask_utils = pytest.importorskip("pycocotools.mask")
+    rng = np.random.default_rng(0)
+    for trial in range(200):
+        height, width = rng.integers(1, 40, 2)
+        mask = rng.random((height, width)) < rng.random()
+        if trial % 4 == 0:  # long runs: counts past 31 take several characters, differences go negative
+            mask = np.zeros((height, width), dtype=bool)
+            mask[rng.integers(0, height):, rng.integers(0, width):] = True
+        expected = mask_utils.encode(np.asfortranarray(mask.astype(np.uint8)))
+        assert formats.rle(mask) == {"size": [int(height), int(width)], "counts": expected["counts"].decode()}
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # pycocotools' own use of NumPy 2's __array__
+def test_pycocotools_loads_the_instances_with_their_visible_and_amodal_masks(bop, tmp_path):
+    coco_module = pytest.importorskip("pycocotools.coco")
+    mask_utils = pytest.importorskip("pycocotools.mask")
+    out = bop / "out"
+    (path,) = dataset.export(out, "coco", spec=bop / "spec.toml")
+    coco = coco_module.COCO(path)
+    assert len(coco.getImgIds()) == 6 and {c["name"] for c in coco.loadCats(coco.getCatIds())} >= {"base", "ball"}
+    by_image = {image["file_name"]: image["id"] for image in coco.loadImgs(coco.getImgIds())}
+    checked = 0
+    for row in rows(out):
+        ids = np.load(out / row["id"])
+        annotations = coco.loadAnns(coco.getAnnIds(imgIds=[by_image[row["image"]]]))
+        seen = {k for k in np.unique(ids) if k >= 0}
+        assert {a["raster_object_id"] for a in annotations} == seen  # an annotation for every object seen
+        for annotation in annotations:
+            k = annotation["raster_object_id"]
+            visible = coco.annToMask(annotation).astype(bool)
+            np.testing.assert_array_equal(visible, ids == k)
+            amodal = mask_utils.decode(annotation["amodal_segmentation"]).astype(bool)
+            np.testing.assert_array_equal(amodal, iio.imread(out / row["mask"].format(id=k)) == 255)
+            assert annotation["area"] == mask_utils.area(annotation["segmentation"]) == visible.sum()
+            np.testing.assert_allclose(annotation["bbox"], mask_utils.toBbox(annotation["segmentation"]))
+            np.testing.assert_allclose(annotation["amodal_bbox"], mask_utils.toBbox(annotation["amodal_segmentation"]))
+            assert annotation["iscrowd"] == 0 and not (visible & ~amodal).any()
+            category = coco.loadCats(annotation["category_id"])[0]
+            assert category["name"] == row["object_names"][str(k)] and category["supercategory"] == row["input"]
+            checked += 1
+    assert checked >= 6
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # pycocotools' own use of NumPy 2's __array__
+def test_bop_scene_gt_coco_holds_each_seen_instance_s_visible_mask(bop):
+    coco_module = pytest.importorskip("pycocotools.coco")
+    for scene in sorted((bop / "out" / "bop" / "train_pbr").iterdir()):
+        coco = coco_module.COCO(str(scene / "scene_gt_coco.json"))
+        truths = _json_file(scene / "scene_gt.json")
+        for image_id, instances in truths.items():
+            annotations = coco.loadAnns(coco.getAnnIds(imgIds=[int(image_id)]))
+            seen = [k for k in range(len(instances))
+                    if (iio.imread(scene / "mask_visib" / f"{int(image_id):06d}_{k:06d}.png") == 255).any()]
+            assert len(annotations) == len(seen)
+            for annotation, k in zip(annotations, seen):
+                visib = iio.imread(scene / "mask_visib" / f"{int(image_id):06d}_{k:06d}.png") == 255
+                np.testing.assert_array_equal(coco.annToMask(annotation).astype(bool), visib)
+                assert annotation["category_id"] == instances[k]["obj_id"]

@@ -35,8 +35,14 @@ depths beyond 65,535 mm are 0 (no depth).
                distinct mesh and scale (a scaled object's scale goes into its model, its pose stays rigid),
                models_info.json, and train_pbr/SSSSSS/ per input (SSSSSS its number in the spec):
                rgb/, depth/ (uint16, mm / depth_scale), mask/ and mask_visib/ IIIIII_GGGGGG.png (each
-               object's amodal and visible masks), scene_camera.json, scene_gt.json, scene_gt_info.json;
+               object's amodal and visible masks), scene_camera.json, scene_gt.json, scene_gt_info.json,
+               scene_gt_coco.json (the visible masks as COCO instances, categories the obj_ids);
                needs the spec (the inputs' meshes) and the depth, object_id and mask AOVs
+  coco         OUT/coco/annotations.json for the whole dataset: COCO's instances, images (file_name relative
+               to OUT), categories (one per distinct input and object name, its supercategory the input)
+               and an annotation per object seen in an image: its visible mask as compressed RLE
+               (pycocotools' encoding), area, bbox, iscrowd 0, and its amodal mask as amodal_segmentation
+               (with amodal_area and amodal_bbox, as COCOA and KINS have them) and raster_object_id
 """
 
 import hashlib
@@ -347,6 +353,7 @@ def write_bop(out, rows, units_mm, spec, load):
             placements.append((model_of[key], R, placed.transform[:3, 3]))
         scene = f"bop/train_pbr/{number:06d}"
         cameras, truths, infos = {}, {}, {}
+        coco = {"images": [], "annotations": [], "categories": []}  # scene_gt_coco.json: the visible masks
         try:  # the last run's cameras: a depth image of another units_mm or depth_scale is stale
             with open(_inside(out, f"{scene}/scene_camera.json"), encoding="utf-8") as file:
                 before = json.load(file)
@@ -371,6 +378,10 @@ def write_bop(out, rows, units_mm, spec, load):
                     amodal = np.asarray(image) > 127
                 visible = ids == k
                 whole, seen = int(amodal.sum()), int(visible.sum())
+                if seen:
+                    coco["annotations"].append({"id": len(coco["annotations"]), "image_id": view,
+                                                "category_id": obj_id, "iscrowd": 0, "area": seen,
+                                                "bbox": _box_float(visible), "segmentation": rle(visible)})
                 infos[str(view)].append({
                     "bbox_obj": stats.get(k, {}).get("bbox_amodal") or [-1, -1, -1, -1],
                     "bbox_visib": stats.get(k, {}).get("bbox_visib") or [-1, -1, -1, -1],
@@ -389,8 +400,12 @@ def write_bop(out, rows, units_mm, spec, load):
             if _stale(depth_path, _inside(out, row["depth"])) or before.get(str(view)) != cameras[str(view)]:
                 write_bytes(depth_path, encode_image(np.rint(millimetres / scale).astype(np.uint16), ".png"))
             written += [rgb, depth_path]
+            coco["images"].append({"id": view, "file_name": f"rgb/{view:06d}.png", "width": int(row["width"]),
+                                   "height": int(row["height"])})
+        coco["categories"] = [{"id": obj_id, "name": str(obj_id), "supercategory": "raster"}
+                              for obj_id in sorted({obj_id for obj_id, _, _ in placements})]
         for file_name, document in (("scene_camera.json", cameras), ("scene_gt.json", truths),
-                                    ("scene_gt_info.json", infos)):
+                                    ("scene_gt_info.json", infos), ("scene_gt_coco.json", coco)):
             path = _inside(out, f"{scene}/{file_name}")
             write_bytes(path, _json(document))
             written.append(path)
@@ -408,6 +423,70 @@ def write_bop(out, rows, units_mm, spec, load):
     return written + [path]
 
 
+def rle(mask):
+    """COCO's compressed run-length encoding of a 2-D bool mask, as pycocotools' encode writes it: runs in
+    column-major order starting with a run of zeros, each as maskApi.c's rleToString packs it (5 bits a
+    character, offset by 48, a run given as the difference from the one two before once past the second)."""
+    height, width = mask.shape
+    flat = np.asarray(mask, dtype=np.uint8).reshape(-1, order="F")
+    change = np.flatnonzero(np.diff(flat)) + 1
+    bounds = np.concatenate([[0], change, [flat.size]])
+    counts = np.diff(bounds).tolist()
+    if flat.size and flat[0] == 1:
+        counts = [0] + counts  # the first run counts zeros
+    text = []
+    for i, count in enumerate(counts):
+        value = count - counts[i - 2] if i > 2 else count
+        more = True
+        while more:
+            chunk = value & 0x1F
+            value >>= 5
+            more = not (value == 0 and not chunk & 0x10) and not (value == -1 and chunk & 0x10)
+            if more:
+                chunk |= 0x20
+            text.append(chr(chunk + 48))
+    return {"size": [int(height), int(width)], "counts": "".join(text)}
+
+
+def write_coco(out, rows, units_mm, spec, load):
+    """OUT/coco/annotations.json: COCO instances, visible masks as RLE, amodal ones as amodal_segmentation."""
+    images, annotations, categories, category_of = [], [], [], {}
+    for image_id, row in enumerate(sorted(rows, key=lambda r: (r["name"], r["view"])), start=1):
+        images.append({"id": image_id, "file_name": row["image"], "width": int(row["width"]),
+                       "height": int(row["height"])})
+        ids = np.load(_inside(out, row["id"]))
+        for k, name in sorted(row["object_names"].items(), key=lambda item: int(item[0])):
+            k = int(k)
+            visible = ids == k
+            if not visible.any():  # COCO has no annotation of an object it cannot see
+                continue
+            key = (row["input"], name)
+            if key not in category_of:
+                category_of[key] = len(categories) + 1
+                categories.append({"id": category_of[key], "name": name, "supercategory": row["input"]})
+            with Image.open(_inside(out, row["mask"].format(id=k))) as image:
+                amodal = np.asarray(image) > 127
+            box, amodal_box = _box_float(visible), _box_float(amodal)
+            annotations.append({
+                "id": len(annotations) + 1, "image_id": image_id, "category_id": category_of[key],
+                "segmentation": rle(visible), "area": int(visible.sum()), "bbox": box, "iscrowd": 0,
+                "amodal_segmentation": rle(amodal), "amodal_area": int(amodal.sum()), "amodal_bbox": amodal_box,
+                "raster_object_id": k})
+    document = {"info": {"description": "written by raster dataset (formats.py)"}, "images": images,
+                "annotations": annotations, "categories": categories}
+    path = _inside(out, "coco/annotations.json")
+    write_bytes(path, _json(document))
+    return [path]
+
+
+def _box_float(mask):
+    """COCO's bbox of a mask: [x, y, width, height] in pixels, as pycocotools' toBbox gives it."""
+    rows, columns = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if not len(rows):
+        return [0.0, 0.0, 0.0, 0.0]
+    return [float(columns[0]), float(rows[0]), float(columns[-1] - columns[0] + 1), float(rows[-1] - rows[0] + 1)]
+
+
 FORMAT_TABLE = (
     Format("nerfstudio", (), write_nerfstudio, "OUT/NAME/transforms.json: nerfstudio's OPENCV cameras"),
     Format("colmap", (AOVS["depth"],), write_colmap, "OUT/NAME/colmap/sparse/0: COLMAP's text model with points"),
@@ -415,6 +494,8 @@ FORMAT_TABLE = (
            "OUT/NAME/nerf_synthetic: the NeRF-synthetic (Blender) layout, RGBA images, train/val/test"),
     Format("bop", (AOVS["depth"], AOVS["object_id"], AOVS["mask"]), write_bop,
            "OUT/bop: BOP's models (mm) and a train_pbr scene per input, with masks and ground truth", "dataset"),
+    Format("coco", (AOVS["object_id"], AOVS["mask"]), write_coco,
+           "OUT/coco/annotations.json: COCO instances, visible and amodal masks as RLE", "dataset"),
 )
 FORMATS = {f.name: f for f in FORMAT_TABLE}
 
