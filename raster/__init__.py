@@ -29,6 +29,7 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers and the AP
     from .model.scene import Scene
     from .model.texture import Texture
     from .renderer import Renderer, render
+    from .surface import flow
 
 _moved.install()
 
@@ -44,7 +45,7 @@ _LAZY = {"AssetPart": ("model.asset", "AssetPart"), "load_asset": ("model.asset"
          "primitives": ("model.primitives", None),
          "Renderer": ("renderer", "Renderer"), "render": ("renderer", "render"),
          "load_scene": ("io.scenefile", "load_scene"), "warmup": ("_warmup", "warmup"),
-         "dataset": ("dataset", None)}
+         "dataset": ("dataset", None), "flow": ("surface", "flow")}
 
 
 def __getattr__(name):
@@ -69,7 +70,7 @@ def __dir__():
 
 __all__ = [
     "AssetPart", "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "Texture", "load_asset",
-    "load_mesh", "load_scene", "primitives", "render", "warmup", "dataset",
+    "load_mesh", "load_scene", "primitives", "render", "warmup", "dataset", "flow",
     "RasterError", "RasterValueError", "RasterTypeError", "MeshError", "MeshFileError", "MaterialError",
     "LightError", "CameraError", "RenderError", "SceneFileError", "TextureError", "AssetWarning",
 ]

@@ -21,6 +21,10 @@ A row says, for one image of a Frame:
               (layout.Outputs.rgba): colour's three, alpha's one; both always made
   per_object  an image per object of the scene, (N, H, W) + shape, made by the renderer after the tiles
               (no field of layout.Outputs): its files' suffixes hold {id}, one file per object
+  derived     made by the renderer after the tiles from the frame's depth and ids and the scene
+              (raster/surface.py), not by the kernels: no field of layout.Outputs either
+  views       made from two views, not by a render of one (raster.flow; `raster dataset` makes it for
+              each view from its neighbours): Renderer.render refuses it
 
 Everything else reads this table: layout.Outputs has a field per row, the framebuffer allocates them
 and counts their bytes, Frame holds them, output.py writes their files, the command line's --aov, the
@@ -63,6 +67,13 @@ class Aov(NamedTuple):
     display: Callable
     packed: bool = False
     per_object: bool = False
+    derived: bool = False
+    views: bool = False
+
+    @property
+    def drawn(self):
+        """Whether the kernels write it (a field of layout.Outputs), not the renderer after them."""
+        return not (self.per_object or self.derived or self.views)
 
     @property
     def bytes_per_pixel(self):
@@ -99,6 +110,18 @@ def object_id_array(frame):
 def mask_images(frame):
     """8-bit images of each object's amodal mask, 255 inside (the object's id is its index)."""
     return [np.where(mask, 255, 0).astype(np.uint8) for mask in frame.mask]
+
+
+def flow_forward(frame):
+    return frame.flow[0].astype(np.float32)
+
+
+def flow_backward(frame):
+    return frame.flow[1].astype(np.float32)
+
+
+def object_coordinates_array(frame):
+    return frame.object_coordinates.astype(np.float32)
 
 
 def show_color(frame):
@@ -159,6 +182,14 @@ AOV_TABLE = (
     # each object's amodal mask: the pixel centres it covers as if nothing hid it (IMAGE.mask.ID.png)
     Aov("mask", (), "mask", np.bool_, (), False, False, "mask",
         (AovFile(".mask.{id}.png", "mask", mask_images, 1),), None, per_object=True),
+    # the visible point in its object's own frame (before world_from_object): NOCS's input, Kubric's
+    Aov("object_coordinates", (), "object_coordinates", np.float32, (3,), np.nan, False, "object_coordinates",
+        (AovFile(".object_coordinates.npy", "object_coordinates", object_coordinates_array),), None,
+        derived=True),
+    # (2, H, W, 2): where each pixel's point projects in the next view and in the previous one, minus the pixel
+    Aov("flow", (), "flow", np.float32, (2,), np.nan, False, "flow",
+        (AovFile(".flow.npy", "flow", flow_forward), AovFile(".flow_backward.npy", "flow_backward", flow_backward)),
+        None, views=True),
 )
 
 # every accepted spelling -> its row

@@ -10,6 +10,8 @@ raster/aovs.py's AOV_TABLE (None for an AOV the render was not asked for); today
   normals   (H, W, 3) float32  eye-space unit normals (zero for background), or None unless asked for
   mask      (N, H, W) bool     each of the N objects' amodal mask (the pixel centres it covers as if
                                nothing hid it), or None unless asked for
+  object_coordinates (H, W, 3) float32  the visible point in its object's own frame, NaN on background,
+                               or None unless asked for (raster/surface.py)
 Depth, object ids, normals and masks are those of the pixel centre, whatever the number of samples.
 The arrays belong to the frame: a later render does not change them.
 """
@@ -68,6 +70,9 @@ class Frame:
         (objects, H, W) bool: each object's amodal mask, the pixel centres it covers as if nothing hid it
         (so with one sample a pixel it holds every pixel `object_id` shows it at), or None unless asked for
         (``aovs=("mask",)``).
+    object_coordinates : numpy.ndarray or None
+        (H, W, 3) float32: the point seen at each pixel in its object's own frame (before its
+        world_from_object), NaN on background, or None unless asked for.
     rgba : numpy.ndarray
         (H, W, 4) uint8: `color` and `alpha` together, the one image a Renderer writes (no copy).
     width, height : int

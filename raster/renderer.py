@@ -23,6 +23,7 @@ import warnings
 
 import numpy as np
 
+from . import surface
 from .aovs import AOV_TABLE, canonical
 from .pipeline import clip, tiles, vertex
 from .pipeline.binning import bin_triangles
@@ -225,7 +226,7 @@ class Renderer:
         >>> frame.normals[0, 0].tolist()        # zero where nothing was drawn
         [0.0, 0.0, 0.0]
         """
-        aovs = _asked(aovs, normals, "Renderer.render")
+        aovs = _asked_one_view(_asked(aovs, normals, "Renderer.render"), "Renderer.render")
         with self._lock:
             frame = None
             for _, stage in self.stages(scene, aovs=aovs):
@@ -275,7 +276,7 @@ class Renderer:
         """
         if not isinstance(scene, Scene):
             raise RasterTypeError(f"Renderer.render scene must be a raster.Scene; got {type(scene).__name__}")
-        aovs = _asked(aovs, normals, "Renderer.stages")
+        aovs = _asked_one_view(_asked(aovs, normals, "Renderer.stages"), "Renderer.stages")
         width, height = self.width, self.height
         with self._lock:
             self._check_memory(scene, aovs)
@@ -332,9 +333,12 @@ class Renderer:
                            DECODE[self.color_space], self.color_space == "srgb", self.alpha, near, far)
             tiles.draw(state["bins"], frame, state["vertices"], state["setup"], outputs, self._band_scratch())
             images = {aov.attribute: getattr(outputs, aov.attribute) if aov.always or aov.name in aovs else None
-                      for aov in AOV_TABLE if not aov.per_object}
+                      for aov in AOV_TABLE if aov.drawn}
             if "mask" in aovs:
                 images["mask"] = self._amodal_masks(geometry, state["setup"], len(scene.objects))
+            if "object_coordinates" in aovs:
+                images["object_coordinates"] = surface.object_coordinates(outputs.depth, outputs.object_id, scene,
+                                                                          width, height)
             return Frame(**images)
 
         works = (vertex_stage, clip_and_setup, binning, shadow_maps, tiles_stage)
@@ -495,6 +499,17 @@ def render(scene, width, height, normals=None, samples=1, color_space="linear", 
     """
     aovs = _asked(aovs, normals, "render")
     return Renderer(width, height, samples, color_space, alpha).render(scene, aovs=aovs)
+
+
+def _asked_one_view(aovs, where):
+    """`aovs`, refused (RenderError) when one needs two views (flow)."""
+    from .aovs import AOVS
+
+    for name in aovs:
+        if AOVS[name].views:
+            raise RenderError(f"{where}: the {name} AOV is made from two views, not by one render: use "
+                              f"raster.flow(frame, scene_a, scene_b) (raster dataset writes it for each view)")
+    return aovs
 
 
 def _asked(aovs, normals, where):

@@ -310,7 +310,7 @@ def test_every_name_list_of_the_aov_table_is_derived_from_it():
     assert aovs.NAMES == tuple(aov.name for aov in rows)
     # the engine's outputs are the table's, field for field, after the packed colour and alpha (a per-object
     # row is the renderer's, made after the tiles); the Frame has an attribute for each
-    assert Outputs._fields == ("rgba",) + tuple(aov.attribute for aov in rows if not aov.per_object)
+    assert Outputs._fields == ("rgba",) + tuple(aov.attribute for aov in rows if aov.drawn)
     assert all("{id}" in file.suffix for aov in rows if aov.per_object for file in aov.files)
     frame = Renderer(8, 8).render(_lit_sphere_scene("phong"))
     assert all(hasattr(frame, aov.attribute) for aov in rows)
@@ -319,14 +319,18 @@ def test_every_name_list_of_the_aov_table_is_derived_from_it():
     assert len(stems) == len(set(stems)) and all((aov.stem is None) == (not aov.files) for aov in rows)
     for aov in rows:
         for file in aov.files:
-            assert file.suffix.startswith(f".{aov.stem}."), file
+            assert file.suffix.startswith((f".{aov.stem}.", f".{aov.stem}_")), file
             assert file.suffix.endswith(".npy") or pathlib.Path(file.suffix).suffix in output.IMAGE_SUFFIXES, file
     assert len(set(aovs.FILE_COLUMNS)) == len(aovs.FILE_COLUMNS)
     assert COLUMNS[COLUMNS.index("image") + 1:][:len(aovs.FILE_COLUMNS)] == aovs.FILE_COLUMNS
     # every spelling is taken by every reader, as its canonical name
     for spelling in spellings:
         name = aovs.AOVS[spelling].name
-        assert Renderer(8, 8).render(_lit_sphere_scene("phong"), aovs=(spelling,)) is not None
+        if aovs.AOVS[spelling].views:  # made from two views (raster.flow, raster dataset): no one render makes it
+            with pytest.raises(raster.RenderError, match="is made from two views"):
+                Renderer(8, 8).render(_lit_sphere_scene("phong"), aovs=(spelling,))
+        else:
+            assert Renderer(8, 8).render(_lit_sphere_scene("phong"), aovs=(spelling,)) is not None
         if name in aovs.FILE_AOVS:
             assert _aov_list(f"{spelling}") == (name,)
         if name in aovs.SHOWN:
@@ -339,7 +343,12 @@ def test_every_aov_is_made_with_its_rows_dtype_shape_and_background(tmp_path):
     from raster.io.output import write_aovs
     from raster.viewer.frames import shown
     scene = _lit_sphere_scene("phong")
-    frame = Renderer(40, 30).render(scene, aovs=aovs.NAMES)
+    frame = Renderer(40, 30).render(scene, aovs=[aov.name for aov in aovs.AOV_TABLE if not aov.views])
+    for aov in aovs.AOV_TABLE:  # a two-view AOV, as raster dataset makes it: to a turned view and back
+        if aov.views:
+            turned = _lit_sphere_scene("phong")
+            turned.objects[0].transform = turned.objects[0].transform @ np.diag([1.1, 1.0, 1.0, 1.0])
+            setattr(frame, aov.attribute, np.stack([raster.flow(frame, scene, turned), raster.flow(frame, scene, scene)]))
     background = frame.object_id < 0
     assert background.any() and not background.all()
     for aov in aovs.AOV_TABLE:
@@ -348,6 +357,12 @@ def test_every_aov_is_made_with_its_rows_dtype_shape_and_background(tmp_path):
             assert image.dtype == aov.dtype and image.shape == (len(scene.objects), 30, 40) + aov.shape, aov.name
             assert all((each[background] == aov.background).all() and not (each[~background] == aov.background)
                        .all() for each in image), aov.name
+            continue
+        if aov.views:  # (2, H, W) + shape: to the next view and the previous one
+            image = image[0]
+        if isinstance(aov.background, float) and np.isnan(aov.background):  # NaN where no face is seen
+            assert image.dtype == aov.dtype and image.shape[:2] == (30, 40), aov.name
+            assert np.isnan(image[background]).all() and not np.isnan(image[~background]).any(), aov.name
             continue
         assert image.dtype == aov.dtype and image.shape == (30, 40) + aov.shape, aov.name
         # the scene's background colour, round(255 c) (tests/reference.py's to_unorm8)
@@ -377,7 +392,7 @@ def test_every_aov_is_made_with_its_rows_dtype_shape_and_background(tmp_path):
             for k, content in enumerate(contents):
                 path = tmp_path / ("a" + file.suffix.format(id=k))
                 back = np.load(path) if file.suffix.endswith(".npy") else iio.imread(path)
-                assert back.dtype == content.dtype and np.array_equal(back, content), file
+                assert back.dtype == content.dtype and np.array_equal(back, content, equal_nan=True), file
 
 
 def test_normals_true_is_the_deprecated_spelling_of_aovs_normals():

@@ -158,11 +158,11 @@ def test_every_writer_on_a_full_disk_raises_naming_its_file(small_disk):
 
 @pytest.mark.slow  # full disk: a tmpfs mounted and filled (root only)
 def test_the_dataset_index_on_a_full_disk_is_not_left_truncated(small_disk):
-    from raster.dataset.index import write_index
+    from raster.dataset.index import COLUMNS, write_index
 
-    row = {"input": "a.obj", "name": "a", "view": 0, "image": "a/0000.png", "depth": None, "depth_preview": None,
-           "normal": None, "id": None, "width": 8, "height": 8, "K": np.eye(3).tolist(),
-           "world_from_camera": np.eye(4).tolist(), "near": 0.1, "far": 10.0, "seed": 0, "object_names": {0: "a"}}
+    row = dict({column: None for column in COLUMNS},  # an AOV's file not asked for, and no objects' counts
+               input="a.obj", name="a", view=0, image="a/0000.png", width=8, height=8, K=np.eye(3).tolist(),
+               world_from_camera=np.eye(4).tolist(), near=0.1, far=10.0, seed=0, object_names={0: "a"})
     small_disk.fill(0)
     with pytest.raises(OSError) as caught:
         write_index(str(small_disk.path), [dict(row, view=v) for v in range(2000)])

@@ -229,6 +229,13 @@ def _check_pattern(pattern, frames, aovs):
 
 def plan(inputs, args):
     """(jobs, images skipped because they exist); UsageError when two outputs would be the same file."""
+    from ..aovs import AOVS
+
+    two_views = [aov for aov in args.aov if AOVS[aov].views]
+    if two_views:
+        raise UsageError(f"--aov {two_views[0]}: it is made from two views, not by one render: `raster dataset` "
+                         f"writes it for each view (from its neighbours), raster.flow(frame, scene_a, scene_b) "
+                         f"between any two")
     if args.up != "y" and inputs and all(item.kind == "scene" for item in inputs):
         raise UsageError(f"--up {args.up} frames mesh files, and every input is a scene file: a scene file's "
                          f"camera gives its own up ([camera] up)")

@@ -305,6 +305,9 @@ class _SpecLoader(_Loader):
             lighting = self.lighting(document.get("lighting"))
         with self.part():
             materials = self.materials(document.get("materials"))
+        if views is not None and views.count == 1 and "flow" in settings.get("aovs", ()):
+            self.note("dataset.aov", "has flow, which goes from each view to the next and the previous one: "
+                                     "[views] must give at least 2 views; it gives 1")
         if self.errors or inputs is None or views is None:
             raise self.error()
         per = materials.pop("per", "image") if materials is not None else "image"

@@ -31,8 +31,8 @@ from .limits import TILE, TILE_SHIFT
 from .memory import BYTES_PER_PIXEL, check_memory, check_size
 
 PACKED_ROWS = sum(aov.packed for aov in AOV_TABLE)
-# the rows whose images the framebuffer holds (a per-object AOV is made by the renderer after the tiles)
-PIXEL_ROWS = tuple(aov for aov in AOV_TABLE if not aov.per_object)
+# the rows whose images the framebuffer holds (a per-object or derived AOV is the renderer's, after the tiles)
+PIXEL_ROWS = tuple(aov for aov in AOV_TABLE if aov.drawn)
 # Output sets kept for reuse: two serve `frame = renderer.render(scene)` in a loop,
 # where the previous frame is still alive while the next one renders.
 POOL_SIZE = 2

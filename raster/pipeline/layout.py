@@ -152,9 +152,9 @@ class Bins(NamedTuple):
 # + the row's shape of its dtype, its background value where no face is seen. `color` and `alpha` are
 # views of `rgba`'s bytes. An AOV the frame was not asked for (one not `always` made) is a placeholder of
 # no pixels, (0, 0) + shape: a kernel writes it only when its size is not 0.
-# (A per-object row is the renderer's, made after the tiles: no field here.)
+# (A per-object or derived row is the renderer's, made after the tiles: no field here.)
 Outputs = NamedTuple("Outputs", [("rgba", np.ndarray)] + [(aov.attribute, np.ndarray) for aov in AOV_TABLE
-                                                          if not aov.per_object])
+                                                          if aov.drawn])
 
 
 class BandBuffers(NamedTuple):

@@ -31,7 +31,8 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
       per pixel     12 (color 3, depth 4, object_id 4, alpha 1), + each AOV of `aovs` asked for (its
                     bytes per pixel, aovs.py: 12 for normals; a per-object one's per object: 1 each for
                     the amodal masks, which add 4 a pixel for the distance they are drawn into, a
-                    one-layer band buffer per thread, their own bins and bin starts)
+                    one-layer band buffer per thread, their own bins and bin starts; object_coordinates
+                    240: its rays and points, float64 in NumPy, with its 12)
       per thread    512 W L + 72 W + 48 W (L + 1) + 114,688 + T / 64, L = 1 + samples (1 for one
                     sample): a band's depth and visibility buffers (64 W float32 and int32 a layer,
                     a layer per sample and the centre), its row's colour, coverage and shares and
@@ -62,6 +63,8 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
 
     tiles = -(-width // TILE) * -(-height // TILE)
     per_pixel = BYTES_PER_PIXEL + _asked_bytes(aovs, objects)
+    if "object_coordinates" in aovs:  # its float64 rays and points, made in NumPy (surface.py): 207 measured
+        per_pixel += 240
     if any(aov.per_object for aov in AOV_TABLE if aov.name in aovs):
         per_pixel += 4
         bin_extra = 8 * tiles + 4 * max(bin_entries, 2048) + _thread_bytes(width, 1) * num_threads()
