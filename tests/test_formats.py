@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import trimesh
 
+import raster
 import raster.dataset as dataset
 from raster.aovs import AOVS
 from raster.dataset import formats
@@ -414,3 +415,50 @@ def test_bop_scene_gt_coco_holds_each_seen_instance_s_visible_mask(bop):
                 visib = iio.imread(scene / "mask_visib" / f"{int(image_id):06d}_{k:06d}.png") == 255
                 np.testing.assert_array_equal(coco.annToMask(annotation).astype(bool), visib)
                 assert annotation["category_id"] == instances[k]["obj_id"]
+
+
+# ---- raster.bop.Renderer: bop_toolkit's renderer interface ----
+
+def test_the_bop_renderer_redraws_each_instance_s_amodal_mask_and_depth_from_the_ground_truth(bop):
+    import raster.bop
+
+    root = bop / "out" / "bop"
+    scene = root / "train_pbr" / "000000"
+    cameras, truths = _json_file(scene / "scene_camera.json"), _json_file(scene / "scene_gt.json")
+    renderer = raster.bop.Renderer(96, 72)
+    for obj_id in _json_file(root / "models" / "models_info.json"):
+        renderer.add_object(int(obj_id), root / "models" / f"obj_{int(obj_id):06d}.ply")
+    compared = 0
+    for image_id, camera in cameras.items():
+        K = np.array(camera["cam_K"]).reshape(3, 3)
+        depth = iio.imread(scene / "depth" / f"{int(image_id):06d}.png").astype(np.float64) * camera["depth_scale"]
+        for k, truth in enumerate(truths[image_id]):
+            out = renderer.render_object(truth["obj_id"], np.array(truth["cam_R_m2c"]).reshape(3, 3),
+                                         truth["cam_t_m2c"], K[0, 0], K[1, 1], K[0, 2], K[1, 2])
+            assert out["rgb"].shape == (72, 96, 3) and out["depth"].dtype == np.float32
+            drawn = out["depth"] > 0
+            amodal = iio.imread(scene / "mask" / f"{int(image_id):06d}_{k:06d}.png") == 255
+            visib = iio.imread(scene / "mask_visib" / f"{int(image_id):06d}_{k:06d}.png") == 255
+            # the object alone, from its model and pose: its amodal mask, but for rounding on edge pixels
+            assert (drawn != amodal).sum() <= max(3, 0.02 * amodal.sum()), (image_id, k)
+            # where it is seen in the scene, its own depth is the scene's (bop_toolkit's visibility test)
+            both = visib & drawn
+            assert np.abs(out["depth"][both] - depth[both]).max() < 1.0  # mm
+            compared += int(both.sum())
+    assert compared > 1000
+
+
+def test_the_bop_renderer_refuses_an_unknown_object_and_bad_poses(tmp_path):
+    import raster.bop
+
+    trimesh.creation.box(extents=(40, 40, 40)).export(tmp_path / "obj_000001.ply")
+    renderer = raster.bop.Renderer(32, 24, mode="depth")
+    renderer.add_object(1, tmp_path / "obj_000001.ply")
+    out = renderer.render_object(1, np.eye(3), [0, 0, 300], 40.0, 40.0, 15.5, 11.5)
+    assert set(out) == {"depth"} and out["depth"][12, 16] == pytest.approx(280.0, abs=1e-3)
+    with pytest.raises(raster.RasterValueError, match="object 2 was not added"):
+        renderer.render_object(2, np.eye(3), [0, 0, 300], 40.0, 40.0, 15.5, 11.5)
+    with pytest.raises(raster.RasterTypeError, match="R must be 3x3 and t 3 numbers"):
+        renderer.render_object(1, np.eye(4), [0, 0, 300], 40.0, 40.0, 15.5, 11.5)
+    with pytest.raises(raster.RasterValueError, match="mode must be one of"):
+        raster.bop.Renderer(32, 24, mode="normals")
