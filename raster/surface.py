@@ -21,20 +21,18 @@ from .errors import RasterTypeError, RasterValueError
 def surface_points(depth, object_id, camera, width, height):
     """(H, W, 3) float64 world points of the pixels where a face is seen (object_id >= 0), NaN elsewhere."""
     view_from_clip = np.linalg.inv(camera.clip_from_view(width, height))
-    rows, columns = np.mgrid[0:height, 0:width]
-    ndc_x = (2.0 * (columns + 0.5) / width - 1.0).ravel()
-    ndc_y = (1.0 - 2.0 * (rows + 0.5) / height).ravel()
-    ends = []
-    for ndc_z in (-1.0, 1.0):  # the ray's points on the near and far planes, in view space
-        clip = np.stack([ndc_x, ndc_y, np.full_like(ndc_x, ndc_z), np.ones_like(ndc_x)], axis=1)
-        view = clip @ view_from_clip.T
-        ends.append(view[:, :3] / view[:, 3:])
-    near, far = ends
-    distance = depth.astype(np.float64).ravel()
+    world = np.full((height * width, 3), np.nan)
+    seen = np.flatnonzero(object_id.ravel() >= 0)  # only those: a view is often mostly background
+    rows, columns = np.divmod(seen, width)
+    ndc = np.stack([2.0 * (columns + 0.5) / width - 1.0, 1.0 - 2.0 * (rows + 0.5) / height], axis=1)
+    base = ndc @ view_from_clip[:, :2].T + view_from_clip[:, 3]  # homogeneous view point at ndc z = 0
+    near = base - view_from_clip[:, 2]  # the ray's points on the near and far planes (ndc z = -1, 1)
+    far = base + view_from_clip[:, 2]
+    near, far = near[:, :3] / near[:, 3:], far[:, :3] / far[:, 3:]
+    distance = depth.ravel()[seen].astype(np.float64)
     t = (-distance - near[:, 2]) / (far[:, 2] - near[:, 2])  # where the ray's view-space z is -depth
     view = near + t[:, None] * (far - near)
-    world = view @ camera.world_from_camera[:3, :3].T + camera.world_from_camera[:3, 3]
-    world[object_id.ravel() < 0] = np.nan
+    world[seen] = view @ camera.world_from_camera[:3, :3].T + camera.world_from_camera[:3, 3]
     return world.reshape(height, width, 3)
 
 
@@ -103,11 +101,14 @@ def flow(frame, scene_a, scene_b):
     return flow_to(frame.depth, frame.object_id, scene_a, [o.transform for o in scene_b.objects], scene_b.camera)
 
 
-def flow_to(depth, object_id, scene, transforms, camera):
+def flow_to(depth, object_id, scene, transforms, camera, local=None):
     """flow's work: from a frame's depth and ids (rendered from `scene`) to `camera`'s view of the objects
-    placed by `transforms` (world_from_object each, in the scene's order)."""
+    placed by `transforms` (world_from_object each, in the scene's order). `local`: the frame's
+    object_coordinates, when made already (a dataset's view flows to two others from one)."""
     height, width = depth.shape
-    local = object_coordinates(depth, object_id, scene, width, height).astype(np.float64)
+    if local is None:
+        local = object_coordinates(depth, object_id, scene, width, height)
+    local = local.astype(np.float64)
     world = np.full(local.shape, np.nan)
     for k, transform in enumerate(transforms):
         seen = object_id == k
