@@ -23,8 +23,8 @@ A row says, for one image of a Frame:
               (no field of layout.Outputs): its files' suffixes hold {id}, one file per object
   derived     made by the renderer after the tiles from the frame's depth and ids and the scene
               (raster/surface.py), not by the kernels: no field of layout.Outputs either
-  views       made from two views, not by a render of one (raster.flow; `raster dataset` makes it for
-              each view from its neighbours): Renderer.render refuses it
+  views       made from two views, not by a render of one (raster.flow; `raster dataset` and `raster
+              render --frames N` make it for each view from its neighbours): Renderer.render refuses it
 
 Everything else reads this table: layout.Outputs has a field per row, the framebuffer allocates them
 and counts their bytes, Frame holds them, output.py writes their files, the command line's --aov, the

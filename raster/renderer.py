@@ -508,7 +508,8 @@ def _asked_one_view(aovs, where):
     for name in aovs:
         if AOVS[name].views:
             raise RenderError(f"{where}: the {name} AOV is made from two views, not by one render: use "
-                              f"raster.flow(frame, scene_a, scene_b) (raster dataset writes it for each view)")
+                              f"raster.flow(frame, scene_a, scene_b) (raster dataset and raster render "
+                              f"--frames N write it for each view)")
     return aovs
 
 

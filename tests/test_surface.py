@@ -135,4 +135,27 @@ def test_flow_from_one_render_or_the_command_line_is_refused_saying_where_it_is_
     with pytest.raises(raster.RenderError, match="the flow AOV is made from two views"):
         raster.Renderer(8, 8).render(scene_with(CAMERAS["perspective"]), aovs=("flow",))
     status, _, err = run(capsys, "render", scene_file(tmp_path), "--aov", "flow", "-o", tmp_path / "a.png")
-    assert status == 2 and "--aov flow: it is made from two views" in err and not (tmp_path / "a.png").exists()
+    assert status == 2 and "--aov flow: it goes from each frame to the next" in err
+    assert not (tmp_path / "a.png").exists()
+
+
+def test_raster_render_writes_each_frame_s_flow_to_the_next_and_previous_frames(tmp_path, capsys):
+    from commands import run
+    from scenes import scene_file
+
+    path = scene_file(tmp_path)
+    status, _, err = run(capsys, "render", path, "--frames", "4", "--aov", "flow", "--width", "40", "--height",
+                         "30", "-o", tmp_path / "t_{frame}.png")
+    assert status == 0, err
+    loaded = raster.load_scene(path)
+    scene, camera = loaded.scene, loaded.scene.camera
+    cameras = [camera.orbited(90.0 * k) if k else camera for k in range(4)]  # a whole turn in four frames
+    for k in range(4):
+        scene.camera = cameras[k]
+        frame = raster.Renderer(40, 30).render(scene)
+        for suffix, other in (("flow", (k + 1) % 4), ("flow_backward", (k - 1) % 4)):
+            after = raster.Scene(camera=cameras[other])
+            for placed in scene.objects:
+                after.add(placed.mesh, placed.material, placed.transform)
+            np.testing.assert_allclose(np.load(tmp_path / f"t_{k}.{suffix}.npy"), raster.flow(frame, scene, after),
+                                       atol=1e-6, equal_nan=True)

@@ -152,6 +152,7 @@ def mesh_scene(parts, width, height, up="y"):
 class Shot:
     degrees: float  # the camera's turn about its up axis
     image: str  # the image file, or the animation's for a .gif / .mp4
+    frame: int = 0  # its number among the input's frames
 
 
 @dataclass
@@ -167,6 +168,7 @@ class Job:
     debug: bool = False
     options: dict = None  # Renderer's samples, color_space, alpha given on the command line
     up: str = "y"  # a mesh file's up axis (--up)
+    angles: tuple = ()  # every frame's turn, in order (a two-view AOV's next and previous frames)
 
 
 @dataclass
@@ -232,10 +234,9 @@ def plan(inputs, args):
     from ..aovs import AOVS
 
     two_views = [aov for aov in args.aov if AOVS[aov].views]
-    if two_views:
-        raise UsageError(f"--aov {two_views[0]}: it is made from two views, not by one render: `raster dataset` "
-                         f"writes it for each view (from its neighbours), raster.flow(frame, scene_a, scene_b) "
-                         f"between any two")
+    if two_views and args.frames < 2:
+        raise UsageError(f"--aov {two_views[0]}: it goes from each frame to the next and the previous one, so it "
+                         f"needs --frames 2 or more (raster.flow(frame, scene_a, scene_b) between any two views)")
     if args.up != "y" and inputs and all(item.kind == "scene" for item in inputs):
         raise UsageError(f"--up {args.up} frames mesh files, and every input is a scene file: a scene file's "
                          f"camera gives its own up ([camera] up)")
@@ -263,7 +264,7 @@ def plan(inputs, args):
             shots = [Shot(angle, video) for angle in angles]
         else:
             video = None
-            shots = [Shot(angle, pattern.format(name=item.name, frame=k)) for k, angle in enumerate(angles)]
+            shots = [Shot(angle, pattern.format(name=item.name, frame=k), k) for k, angle in enumerate(angles)]
             outputs = [[shot.image] + aov_paths(shot.image, args.aov) for shot in shots]
         for path in (path for group in outputs for path in group):
             _check_path(pattern, path)
@@ -282,7 +283,7 @@ def plan(inputs, args):
         skipped += len(shots) - len(todo)
         if todo:
             jobs.append(Job(item, todo, video, args.width, args.height, args.aov, args.fps, args.debug,
-                            render_options(args), args.up))
+                            render_options(args), args.up, tuple(angles)))
     # What a killed run left half-written where this one writes (its process gone: never a live run's)
     for folder in {os.path.dirname(os.path.abspath(path)) for path in writers}:
         remove_temporaries(folder)
@@ -324,8 +325,10 @@ def render_options(args):
 
 def run_job(job, on_image):
     """Render every shot of `job`, calling on_image() after each; returns a Result (errors are caught)."""
+    from ..aovs import AOVS
     from ..pipeline.memory import check_memory
     from ..renderer import Renderer
+    from ..surface import flow_to
 
     result = Result()
     writing = None
@@ -344,10 +347,18 @@ def run_job(job, on_image):
                 temporary = stack.enter_context(atomic_output(job.video))
                 animation = Animation(temporary, job.fps, width, height, os.path.splitext(job.video)[1])
                 stack.callback(animation.abandon)  # stop ffmpeg before the temporary file is removed
+            def turned(degrees):  # unturned frames keep the scene's own camera: orbited(0) could round the eye
+                return camera.orbited(degrees) if degrees else camera
+
+            drawn = tuple(aov for aov in job.aovs if not AOVS[aov].views)
             for shot in job.shots:
-                # Unturned frames keep the scene's own camera: orbited(0) could round the eye.
-                scene.camera = camera.orbited(shot.degrees) if shot.degrees else camera
-                frame = renderer.render(scene, aovs=job.aovs)
+                scene.camera = turned(shot.degrees)
+                frame = renderer.render(scene, aovs=drawn)
+                if len(drawn) < len(job.aovs):  # flow: to the next frame and the previous one (the last's: to 0)
+                    transforms = [placed.transform for placed in scene.objects]
+                    frame.flow = np.stack([flow_to(frame.depth, frame.object_id, scene, transforms,
+                                                   turned(job.angles[(shot.frame + step) % len(job.angles)]))
+                                           for step in (1, -1)])
                 if animation is not None:
                     animation.add(frame.color)
                 else:
