@@ -187,7 +187,8 @@ def write_colmap(out, name, rows, units_mm, seed):
     folder = f"{name}/colmap/sparse/0"
     cameras, camera_ids = [], {}
     image_lines, point_lines = [], []
-    per_view = -(-POINTS_PER_INPUT // len(rows))
+    # view i's share of the points: POINTS_PER_INPUT in all, the views' shares differing by one at most
+    shares = np.diff(np.arange(len(rows) + 1) * POINTS_PER_INPUT // len(rows))
     digest = hashlib.sha256(name.encode("utf-8")).digest()  # the input's own stream of the dataset's seed
     rng = np.random.Generator(np.random.PCG64([seed, int.from_bytes(digest[:8], "little")]))
     point_id = 0
@@ -205,7 +206,8 @@ def write_colmap(out, name, rows, units_mm, seed):
         # points of the visible surface: pixels with depth, a sample of them, back-projected (OpenCV axes)
         depth = _depth(out, row)
         rows_, cols = np.nonzero(depth > 0)
-        chosen = np.sort(rng.permutation(len(rows_))[:per_view]) if len(rows_) else np.zeros(0, np.int64)
+        chosen = (np.sort(rng.permutation(len(rows_))[:shares[image_id - 1]]) if len(rows_)
+                  else np.zeros(0, np.int64))
         v, u = rows_[chosen], cols[chosen]
         z = depth[v, u].astype(np.float64)
         K = np.asarray(row["K"], dtype=np.float64)
