@@ -481,12 +481,18 @@ def write_coco(out, rows, units_mm, spec, load):
     return [path]
 
 
-def _box_float(mask):
-    """COCO's bbox of a mask: [x, y, width, height] in pixels, as pycocotools' toBbox gives it."""
+def mask_box(mask):
+    """[x, y, w, h] in pixels of a mask's pixels ([-1, -1, -1, -1] for none), as bop_toolkit's calc_gt_info."""
     rows, columns = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
     if not len(rows):
-        return [0.0, 0.0, 0.0, 0.0]
-    return [float(columns[0]), float(rows[0]), float(columns[-1] - columns[0] + 1), float(rows[-1] - rows[0] + 1)]
+        return [-1, -1, -1, -1]
+    return [int(columns[0]), int(rows[0]), int(columns[-1] - columns[0] + 1), int(rows[-1] - rows[0] + 1)]
+
+
+def _box_float(mask):
+    """COCO's bbox of a mask, as pycocotools' toBbox gives it: mask_box in floats, [0, 0, 0, 0] for none."""
+    box = mask_box(mask)
+    return [float(v) for v in box] if box[2] > 0 else [0.0, 0.0, 0.0, 0.0]
 
 
 FORMAT_TABLE = (

@@ -30,8 +30,9 @@ import numpy as np
 from ..errors import RasterError, SceneFileError
 from ..cli.jobs import error_message, mesh_scene
 from ..aovs import AOVS, FILE_COLUMNS
-from ..io.output import write_aovs, write_bytes, write_image
+from ..io.output import per_object_files, write_aovs, write_bytes, write_image
 from ..surface import flow_to, object_coordinates
+from .formats import mask_box
 from . import paths
 from . import views as drawn
 from .spec import Recipe, SourceFile
@@ -76,10 +77,8 @@ def _written(root, relative):
     """The files under `root` a view_files path names: itself, or a per-object pattern's ({id}) files."""
     if "{id}" not in relative:
         return [relative]
-    import glob
-
-    found = glob.glob(glob.escape(os.path.join(root, relative)).replace("{id}", "[0-9]*"))
-    return sorted(os.path.relpath(path, root).replace(os.sep, "/") for path in found)
+    return [os.path.relpath(path, root).replace(os.sep, "/")
+            for path in per_object_files(os.path.join(root, relative))]
 
 
 def view_files(recipe, name, view):
@@ -335,14 +334,6 @@ def _renderer(width, height):
     return _cached("renderers", (width, height), lambda: Renderer(width, height), 2)
 
 
-def _box(mask):
-    """[x, y, w, h] in pixels of a mask's pixels ([-1, -1, -1, -1] for none), as bop_toolkit's calc_gt_info."""
-    rows, columns = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
-    if not len(rows):
-        return [-1, -1, -1, -1]
-    return [int(columns[0]), int(rows[0]), int(columns[-1] - columns[0] + 1), int(rows[-1] - rows[0] + 1)]
-
-
 def object_stats(scene, frame, K, world_from_camera, names, bounds):
     """The index row's `objects`: per object of `scene`, from the frame's object ids and, when it has them, its
     amodal masks (see index.py's COLUMNS; without masks bbox_amodal, px_count_all and visib_fract are None:
@@ -362,7 +353,7 @@ def object_stats(scene, frame, K, world_from_camera, names, bounds):
         bbox_3d = [[float(p[0] / p[2]), float(p[1] / p[2])] if c[2] > 0 else None
                    for p, c in zip(projected, camera)]
         stats.append({"id": k, "name": names.get(k, f"object {k}"), "world_from_object": placed.transform.tolist(),
-                      "bbox_visib": _box(visible), "bbox_amodal": _box(amodal) if amodal is not None else None,
+                      "bbox_visib": mask_box(visible), "bbox_amodal": mask_box(amodal) if amodal is not None else None,
                       "px_count_visib": seen, "px_count_all": whole,
                       "visib_fract": None if whole is None else seen / whole if whole else 0.0, "bbox_3d": bbox_3d})
     return stats

@@ -248,14 +248,17 @@ def aov_paths(image, aovs):
     return [base + file.suffix for aov in aovs for file in AOVS[aov].files]
 
 
+def per_object_files(pattern):
+    """The existing files of a per-object AOV's path pattern (its {id} any object's number), sorted."""
+    import glob
+
+    return sorted(glob.glob(glob.escape(pattern).replace("{id}", "[0-9]*")))
+
+
 def aov_file_exists(path):
     """Whether an aov_paths path exists: for a per-object pattern, some object's file (a scene's objects are
     not known before it is loaded)."""
-    if "{id}" not in path:
-        return os.path.exists(path)
-    import glob
-
-    return bool(glob.glob(glob.escape(path).replace("{id}", "[0-9]*")))
+    return bool(per_object_files(path)) if "{id}" in path else os.path.exists(path)
 
 
 def write_aovs(image, frame, aovs):
