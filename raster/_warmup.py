@@ -26,8 +26,10 @@ from .model.scene import Scene
 from .model.texture import Texture
 from .pipeline.kernels import MODELS, MODULATED_KERNELS, SHADINGS
 from .renderer import render
+from .surface import flow
 
-EVERY_AOV = tuple(aov.name for aov in AOV_TABLE if not aov.always)
+# every AOV one render makes (flow, made from two views, follows each frame)
+EVERY_AOV = tuple(aov.name for aov in AOV_TABLE if not aov.always and not aov.views)
 SIZE = 24  # pixels a side: a frame costs next to nothing beside loading (or compiling) its kernels
 
 
@@ -59,6 +61,14 @@ def scene(shadows, modulation):
     return result
 
 
+def frame_of(shadows, modulation, samples):
+    """One of warmup's frames, every AOV made (the flow to its own view too)."""
+    drawn = scene(shadows, modulation)
+    frame = render(drawn, SIZE, SIZE, samples=samples, aovs=EVERY_AOV)
+    frame.flow = np.stack([flow(frame, drawn, drawn)] * 2)
+    return frame
+
+
 def warmup(progress=None):
     """Compile (or load) every kernel raster has, into raster's kernel cache.
 
@@ -87,8 +97,8 @@ def warmup(progress=None):
     """
     start = time.perf_counter()
     todo = variants()
-    for done, (shadows, modulation, samples) in enumerate(todo, 1):
-        render(scene(shadows, modulation), SIZE, SIZE, samples=samples, aovs=EVERY_AOV)
+    for done, variant in enumerate(todo, 1):
+        frame_of(*variant)
         if progress is not None:
             progress(done, len(todo), time.perf_counter() - start)
     return time.perf_counter() - start

@@ -25,6 +25,8 @@ A row says, for one image of a Frame:
               (raster/surface.py), not by the kernels: no field of layout.Outputs either
   views       made from two views, not by a render of one (raster.flow; `raster dataset` and `raster
               render --frames N` make it for each view from its neighbours): Renderer.render refuses it
+  needs       the drawn rows a derived one is made from beyond those every frame has: the kernels write
+              them whenever it is asked for (handed out only when asked for themselves)
 
 Everything else reads this table: layout.Outputs has a field per row, the framebuffer allocates them
 and counts their bytes, Frame holds them, output.py writes their files, the command line's --aov, the
@@ -69,6 +71,7 @@ class Aov(NamedTuple):
     per_object: bool = False
     derived: bool = False
     views: bool = False
+    needs: tuple = ()
 
     @property
     def drawn(self):
@@ -122,6 +125,14 @@ def flow_backward(frame):
 
 def object_coordinates_array(frame):
     return frame.object_coordinates.astype(np.float32)
+
+
+def face_id_array(frame):
+    return frame.face_id.astype(np.int32)
+
+
+def uv_array(frame):
+    return frame.uv.astype(np.float32)
 
 
 def show_color(frame):
@@ -190,6 +201,13 @@ AOV_TABLE = (
     Aov("flow", (), "flow", np.float32, (2,), np.nan, False, "flow",
         (AovFile(".flow.npy", "flow", flow_forward), AovFile(".flow_backward.npy", "flow_backward", flow_backward)),
         None, views=True),
+    # the face seen: its row in its object's Mesh.faces, -1 for background
+    Aov("face_id", ("face",), "face_id", np.int32, (), -1, False, "face",
+        (AovFile(".face.npy", "face", face_id_array),), None),
+    # the texture coordinates of the point seen, as its mesh holds them (v = 0 at the image's bottom), NaN
+    # on background and on a mesh without uv
+    Aov("uv", (), "uv", np.float32, (2,), np.nan, False, "uv", (AovFile(".uv.npy", "uv", uv_array),), None,
+        derived=True, needs=("face_id",)),
 )
 
 # every accepted spelling -> its row
@@ -200,6 +218,11 @@ FILE_AOVS = tuple(aov.name for aov in AOV_TABLE if aov.files)
 SHOWN = tuple(aov.name for aov in AOV_TABLE if aov.display is not None)
 # the dataset index's columns of AOV files, in order
 FILE_COLUMNS = tuple(file.column for aov in AOV_TABLE for file in aov.files)
+
+
+def drawn_for(names):
+    """The canonical names `names`, with the drawn rows their derived ones are made from (`needs`)."""
+    return tuple(name for name in NAMES if name in names or any(name in AOVS[n].needs for n in names))
 
 
 def spellings(names=NAMES):

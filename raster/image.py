@@ -12,7 +12,9 @@ raster/aovs.py's AOV_TABLE (None for an AOV the render was not asked for); today
                                nothing hid it), or None unless asked for
   object_coordinates (H, W, 3) float32  the visible point in its object's own frame, NaN on background,
                                or None unless asked for (raster/surface.py)
-Depth, object ids, normals and masks are those of the pixel centre, whatever the number of samples.
+  face_id   (H, W)    int32    the face seen, its row in its object's Mesh.faces, -1 for background
+  uv        (H, W, 2) float32  texture coordinates of the point seen (Mesh.uv's), NaN where none
+Depth, object and face ids, normals, uv and masks are those of the pixel centre, whatever the number of samples.
 The arrays belong to the frame: a later render does not change them.
 """
 
@@ -73,6 +75,13 @@ class Frame:
     object_coordinates : numpy.ndarray or None
         (H, W, 3) float32: the point seen at each pixel in its object's own frame (before its
         world_from_object), NaN on background, or None unless asked for.
+    face_id : numpy.ndarray or None
+        (H, W) int32: the face seen, its row in its object's `Mesh.faces`, -1 for background, or None
+        unless asked for.
+    uv : numpy.ndarray or None
+        (H, W, 2) float32: the texture coordinates of the point seen (its mesh's uv, v = 0 at the image's
+        bottom, perspective-correct at the pixel centre), NaN on background and on a mesh without uv, or
+        None unless asked for.
     rgba : numpy.ndarray
         (H, W, 4) uint8: `color` and `alpha` together, the one image a Renderer writes (no copy).
     width, height : int

@@ -16,6 +16,12 @@ def unit(v):
     return v / np.abs(v).max() / np.linalg.norm(v / np.abs(v).max())
 
 
+def _cross(a, b):
+    """a x b of two 3-vectors: numpy.cross's products and differences, without its 100 us of axis handling
+    (a dataset's view asks for its camera's matrices a dozen times)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def look_at(eye, target, up):
     """view_from_world as gluLookAt: the eye at the origin looking down -z, up along +y.
 
@@ -24,8 +30,8 @@ def look_at(eye, target, up):
     """
     with np.errstate(invalid="ignore", divide="ignore"):
         forward = unit(target - eye)
-        side = unit(np.cross(forward, unit(up)))
-    true_up = np.cross(side, forward)
+        side = unit(_cross(forward, unit(up)))
+    true_up = _cross(side, forward)
     view_from_world = np.eye(4)
     view_from_world[0, :3] = side
     view_from_world[1, :3] = true_up

@@ -24,8 +24,8 @@ import warnings
 import numpy as np
 
 from . import surface
-from .aovs import AOV_TABLE, canonical
-from .pipeline import clip, tiles, vertex
+from .aovs import AOV_TABLE, canonical, drawn_for
+from .pipeline import clip, tiles, unproject, vertex
 from .pipeline.binning import bin_triangles
 from .errors import RasterTypeError, RenderError
 from .pipeline.framebuffer import Framebuffer
@@ -285,6 +285,7 @@ class Renderer:
         transforms, materials, lights = scene.pack_frame(width, height)
         textures = scene.pack_textures()
         shadow_lights = int(lights.shadow.max(initial=-1)) + 1
+        face_start = np.cumsum([0] + [len(o.mesh.faces) for o in scene.objects])[:-1].astype(np.int32)
         state = {"done": -1}
         names = ("vertex", "clip_setup", "binning", "shadow_maps", "tiles")
 
@@ -328,7 +329,7 @@ class Renderer:
             state["shadows"] = shadows
 
         def tiles_stage():
-            outputs = self._framebuffer.outputs(aovs)
+            outputs = self._framebuffer.outputs(drawn_for(aovs))
             frame = Shaded(geometry, materials, lights, textures, state["shadows"], scene.background,
                            DECODE[self.color_space], self.color_space == "srgb", self.alpha, near, far)
             tiles.draw(state["bins"], frame, state["vertices"], state["setup"], outputs, self._band_scratch())
@@ -337,8 +338,12 @@ class Renderer:
             if "mask" in aovs:
                 images["mask"] = self._amodal_masks(geometry, state["setup"], len(scene.objects))
             if "object_coordinates" in aovs:
-                images["object_coordinates"] = surface.object_coordinates(outputs.depth, outputs.object_id, scene,
-                                                                          width, height)
+                images["object_coordinates"] = surface.object_coordinates(outputs.depth, outputs.object_id, scene)
+            if "uv" in aovs:
+                images["uv"] = surface.texture_coordinates(outputs.object_id, outputs.face_id,
+                                                           state["vertices"].eye_position, geometry.faces, scene)
+            if outputs.face_id.size:  # the packed face, as the kernels wrote it: its object's own row of Mesh.faces
+                unproject.local_faces(outputs.object_id, face_start, outputs.face_id)
             return Frame(**images)
 
         works = (vertex_stage, clip_and_setup, binning, shadow_maps, tiles_stage)
@@ -445,7 +450,7 @@ class Renderer:
         textures = {id(o.material.diffuse_texture): o.material.diffuse_texture for o in scene.objects}
         texels = sum(t.texels.nbytes for t in textures.values() if t is not None)
         needed = render_bytes(self.width, self.height, vertices, faces, faces, objects=len(scene.objects),
-                              lights=len(scene.lights), aovs=aovs, attributes=attributes, texels=texels,
+                              lights=len(scene.lights), aovs=drawn_for(aovs), attributes=attributes, texels=texels,
                               samples=self.samples, shadow_maps=shadow_maps)
         check_memory(needed, f"a {self.width}x{self.height} render of {faces:,} faces and {vertices:,} vertices")
         self._checked = (vertices, faces, shadow_texels)

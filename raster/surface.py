@@ -1,14 +1,18 @@
 """Surface: where each pixel's visible point is, from a frame's depth and object ids and its scene's camera.
 
-The AOVs that follow from geometry rather than from shading, computed after the tiles in NumPy:
-  surface_points(depth, object_id, camera, width, height)  (H, W, 3) float64 world points, NaN on background
-  object_coordinates(depth, object_id, scene, width, height) (H, W, 3) float32, each in its object's own
-                                                              frame (before world_from_object), NaN on
-                                                              background: the object_coordinates AOV
-  flow(frame, scene_a, scene_b), flow_to(...)               (H, W, 2) float32: where the point seen at each
-                                                              pixel of `frame` (rendered from scene_a)
-                                                              projects in scene_b's view (its camera and
-                                                              its objects' transforms), minus the pixel
+The AOVs that follow from geometry rather than from shading, computed after the tiles (the loops are
+raster/pipeline/unproject.py's, compiled):
+  object_coordinates(depth, object_id, scene)  (H, W, 3) float32, each point in its object's own frame
+                                               (before world_from_object), NaN on background: the
+                                               object_coordinates AOV
+  texture_coordinates(object_id, face_id, ...)
+                                               (H, W, 2) float32 uv of the point on its face (the ray
+                                               through the pixel centre met with the face's plane,
+                                               Mesh.uv interpolated), NaN on background and on meshes
+                                               without uv: the uv AOV
+  flow(frame, scene_a, scene_b), flow_to(...)  (H, W, 2) float32: where the point seen at each pixel of
+                                               `frame` (rendered from scene_a) projects in scene_b's view
+                                               (its camera and its objects' transforms), minus the pixel
 The point of a pixel is on the ray through its centre at the depth the frame holds (eye-space distance
 along the view axis, float32: relative error about 6e-8); pixels are OpenCV's, centres at integers.
 """
@@ -18,34 +22,41 @@ import numpy as np
 from .errors import RasterTypeError, RasterValueError
 
 
-def surface_points(depth, object_id, camera, width, height):
-    """(H, W, 3) float64 world points of the pixels where a face is seen (object_id >= 0), NaN elsewhere."""
-    view_from_clip = np.linalg.inv(camera.clip_from_view(width, height))
-    world = np.full((height * width, 3), np.nan)
-    seen = np.flatnonzero(object_id.ravel() >= 0)  # only those: a view is often mostly background
-    rows, columns = np.divmod(seen, width)
-    ndc = np.stack([2.0 * (columns + 0.5) / width - 1.0, 1.0 - 2.0 * (rows + 0.5) / height], axis=1)
-    base = ndc @ view_from_clip[:, :2].T + view_from_clip[:, 3]  # homogeneous view point at ndc z = 0
-    near = base - view_from_clip[:, 2]  # the ray's points on the near and far planes (ndc z = -1, 1)
-    far = base + view_from_clip[:, 2]
-    near, far = near[:, :3] / near[:, 3:], far[:, :3] / far[:, 3:]
-    distance = depth.ravel()[seen].astype(np.float64)
-    t = (-distance - near[:, 2]) / (far[:, 2] - near[:, 2])  # where the ray's view-space z is -depth
-    view = near + t[:, None] * (far - near)
-    world[seen] = view @ camera.world_from_camera[:3, :3].T + camera.world_from_camera[:3, 3]
-    return world.reshape(height, width, 3)
+def _transforms(objects):
+    """(O, 4, 4) float64 world_from_object of each object."""
+    return np.array([o.transform for o in objects], dtype=np.float64).reshape(-1, 4, 4)
 
 
-def object_coordinates(depth, object_id, scene, width, height):
+def _frame_arrays(depth, object_id, camera):
+    """The kernels' forms of a frame: C-contiguous float32 depth, int32 ids, and view_from_clip."""
+    height, width = depth.shape
+    return (np.ascontiguousarray(depth, dtype=np.float32), np.ascontiguousarray(object_id, dtype=np.int32),
+            np.linalg.inv(camera.clip_from_view(width, height)))
+
+
+def object_coordinates(depth, object_id, scene):
     """(H, W, 3) float32: each visible pixel's point in its object's own frame, NaN on background."""
-    world = surface_points(depth, object_id, scene.camera, width, height)
-    out = np.full(world.shape, np.nan)
-    for k, placed in enumerate(scene.objects):
-        seen = object_id == k
-        if seen.any():
-            object_from_world = np.linalg.inv(placed.transform)
-            out[seen] = world[seen] @ object_from_world[:3, :3].T + object_from_world[:3, 3]
-    return out.astype(np.float32)
+    from .pipeline.unproject import transformed
+
+    depth, object_id, view_from_clip = _frame_arrays(depth, object_id, scene.camera)
+    object_from_view = np.linalg.inv(_transforms(scene.objects)) @ scene.camera.world_from_camera
+    return transformed(object_id, depth, view_from_clip, object_from_view)
+
+
+def texture_coordinates(object_id, face_id, eye_position, faces, scene):
+    """(H, W, 2) float32: the uv of each visible pixel's point on its face (face_id (H, W): the packed face,
+    a row of `faces`, Scene.pack_geometry's; eye_position: the vertex stage's), as the kernels interpolate
+    it (perspective-correct, at the pixel centre), but in float64 from the face's own corners; NaN on
+    background and on an object whose mesh has no uv."""
+    from .pipeline import unproject
+
+    height, width = object_id.shape
+    uv = np.concatenate([o.mesh.uv if o.mesh.uv is not None else np.full((len(o.mesh.positions), 2), np.nan)
+                         for o in scene.objects] + [np.zeros((0, 2))])
+    return unproject.texture_coordinates(np.ascontiguousarray(object_id, dtype=np.int32),
+                                         np.ascontiguousarray(face_id, dtype=np.int32),
+                                         np.linalg.inv(scene.camera.clip_from_view(width, height)), eye_position,
+                                         faces, uv)
 
 
 def flow(frame, scene_a, scene_b):
@@ -98,27 +109,27 @@ def flow(frame, scene_a, scene_b):
     if len(scene_a.objects) != len(scene_b.objects):
         raise RasterValueError(f"flow: scene_a has {len(scene_a.objects)} objects and scene_b "
                                f"{len(scene_b.objects)}; the same objects must be in both")
-    return flow_to(frame.depth, frame.object_id, scene_a, [o.transform for o in scene_b.objects], scene_b.camera)
+    # the compiled loops index each object's matrix by the frame's ids: a frame of another scene is refused
+    depth, ids = np.asarray(frame.depth), np.asarray(frame.object_id)
+    if depth.ndim != 2 or ids.shape != depth.shape or not np.issubdtype(ids.dtype, np.integer):
+        raise RasterValueError(f"flow frame: depth and object_id must be (H, W) images of one shape, the ids "
+                               f"integers; got {depth.shape} and {ids.shape} {ids.dtype}")
+    if ids.size and int(ids.max()) >= len(scene_a.objects):
+        count = len(scene_a.objects)
+        raise RasterValueError(f"flow frame: its object ids go up to {int(ids.max())}, but scene_a has {count} "
+                               f"object{'' if count == 1 else 's'}: the frame must be rendered from scene_a")
+    return flow_to(depth, ids, scene_a, [o.transform for o in scene_b.objects], scene_b.camera)
 
 
-def flow_to(depth, object_id, scene, transforms, camera, local=None):
+def flow_to(depth, object_id, scene, transforms, camera):
     """flow's work: from a frame's depth and ids (rendered from `scene`) to `camera`'s view of the objects
-    placed by `transforms` (world_from_object each, in the scene's order). `local`: the frame's
-    object_coordinates, when made already (a dataset's view flows to two others from one)."""
+    placed by `transforms` (world_from_object each, in the scene's order)."""
+    from .pipeline.unproject import projected
+
+    depth, object_id, view_from_clip = _frame_arrays(depth, object_id, scene.camera)
     height, width = depth.shape
-    if local is None:
-        local = object_coordinates(depth, object_id, scene, width, height)
-    local = local.astype(np.float64)
-    world = np.full(local.shape, np.nan)
-    for k, transform in enumerate(transforms):
-        seen = object_id == k
-        world[seen] = local[seen] @ transform[:3, :3].T + transform[:3, 3]
-    clip = world.reshape(-1, 3) @ (camera.clip_from_view(width, height) @ camera.view_from_world)[:, :3].T \
-        + (camera.clip_from_view(width, height) @ camera.view_from_world)[:, 3]
-    in_front = clip[:, 3] > 0
-    x = ((clip[:, 0] / clip[:, 3] + 1.0) * 0.5 * width - 0.5).reshape(height, width)
-    y = ((1.0 - clip[:, 1] / clip[:, 3]) * 0.5 * height - 0.5).reshape(height, width)
-    rows, columns = np.mgrid[0:height, 0:width]
-    motion = np.stack([x - columns, y - rows], axis=-1)
-    motion[~in_front.reshape(height, width)] = np.nan
-    return motion.astype(np.float32)
+    # the point's own object frame, moved: one matrix an object from the frame's view to the other's clip
+    clip_from_view = (camera.clip_from_view(width, height) @ camera.view_from_world
+                      @ np.array(transforms, dtype=np.float64).reshape(-1, 4, 4)
+                      @ np.linalg.inv(_transforms(scene.objects)) @ scene.camera.world_from_camera)
+    return projected(object_id, depth, view_from_clip, clip_from_view)

@@ -14,6 +14,7 @@ import os
 import sys
 import tempfile
 
+import numpy as np
 import pytest
 
 import background
@@ -121,3 +122,15 @@ def test_warmup_draws_every_kernel_of_the_table():
     assert drawn == {(kernel.name, kernel.modulated) for kernel in KERNEL_TABLE}
     assert sorted(_warmup.variants()) == sorted({(s, m, n) for s in (False, True) for m in (False, True)
                                                  for n in (1, 4)})
+
+
+def test_a_warmup_frame_makes_every_aov_of_the_table():
+    """Each of its frames asks for every AOV one render makes and is given the flow after (a two-view AOV
+    that a render refuses): so every compiled loop behind them is in the cache too."""
+    from raster import _warmup
+    from raster.aovs import AOV_TABLE
+
+    frame = _warmup.frame_of(False, False, 1)
+    assert all(getattr(frame, aov.attribute) is not None for aov in AOV_TABLE), \
+        [aov.name for aov in AOV_TABLE if getattr(frame, aov.attribute) is None]
+    assert np.nanmax(np.abs(frame.flow)) < 1e-3 and (frame.object_id >= 0).any()

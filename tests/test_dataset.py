@@ -52,7 +52,12 @@ per = "input"
 """
 
 
-def make_corpus(folder, count, elevations):
+# every AOV and every format: what the client writes from the gathered rows must not depend on the runner
+EVERY_OUTPUT = ('aov = ["depth", "normal", "id", "mask", "flow", "object_coordinates", "uv", "face"]\n'
+                'formats = ["bop", "coco", "nerfstudio", "colmap", "nerf_synthetic"]')
+
+
+def make_corpus(folder, count, elevations, every_output=False):
     meshes = folder / "meshes"
     meshes.mkdir(parents=True)
     write_box_obj(meshes / "box.obj")
@@ -65,7 +70,8 @@ def make_corpus(folder, count, elevations):
     pair.add_geometry(trimesh.creation.torus(0.7, 0.2), node_name="ring", geom_name="ring")
     pair.export(meshes / "pair.glb")
     spec = folder / "spec.toml"
-    spec.write_text(SPEC.format(count=count, elevations=list(elevations)))
+    text = SPEC.format(count=count, elevations=list(elevations))
+    spec.write_text(text.replace('aov = ["depth", "normal", "id"]', EVERY_OUTPUT) if every_output else text)
     return spec
 
 
@@ -85,6 +91,21 @@ def corpus(tmp_path_factory):
     reference = folder / "reference"
     summary = dataset.render(spec, reference, client="single-process")
     assert summary.rendered == 24 and not summary.failures
+    return spec, reference
+
+
+@pytest.fixture(scope="module")
+def full_corpus(tmp_path_factory):
+    """The corpus with every AOV and every format, and its single-process render."""
+    folder = tmp_path_factory.mktemp("full")
+    spec = make_corpus(folder, 4, (10.0, 45.0), every_output=True)
+    reference = folder / "reference"
+    summary = dataset.render(spec, reference, client="single-process")
+    assert summary.rendered == 24 and not summary.failures
+    for written in ("bop/train_pbr/000000/scene_gt.json", "coco/annotations.json", "box/transforms.json",
+                    "box/colmap/sparse/0/points3D.txt", "box/nerf_synthetic/transforms_test.json",
+                    "box/0003.uv.npy", "box/0003.flow_backward.npy"):
+        assert (reference / written).is_file(), written
     return spec, reference
 
 
@@ -184,8 +205,8 @@ def test_a_run_writes_every_view_its_aovs_and_an_index_row_with_its_camera(corpu
 
 
 @pytest.mark.slow  # real Dask processes
-def test_a_local_cluster_run_writes_the_same_bytes_as_one_process(corpus, tmp_path, capsys):
-    spec, reference = corpus
+def test_a_local_cluster_run_writes_the_same_bytes_as_one_process(full_corpus, tmp_path, capsys):
+    spec, reference = full_corpus  # the formats too, written by the client from the rows it gathered
     out = tmp_path / "out"
     status = main(["dataset", str(spec), "-o", str(out), "--workers", "2", "--threads-per-worker", "1",
                    "--chunk", "3", "--no-dashboard"])
@@ -197,8 +218,8 @@ def test_a_local_cluster_run_writes_the_same_bytes_as_one_process(corpus, tmp_pa
 
 @pytest.mark.slow  # real Dask processes
 def test_a_dask_scheduler_and_two_workers_write_the_same_bytes_shipped_or_gathered_or_not(
-        corpus, dask_processes, tmp_path):
-    spec, reference = corpus
+        full_corpus, dask_processes, tmp_path):
+    spec, reference = full_corpus  # every AOV and format, the workers' files sent back whole or not
     status, err = run_cli(spec, "-o", tmp_path / "shared", "--scheduler", dask_processes.address, "--chunk", "2")
     assert status == 0, err
     assert "2 workers of tcp://127.0.0.1" in err

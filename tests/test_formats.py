@@ -39,6 +39,7 @@ def out(tmp_path_factory):
     ball.export(folder / "ball.ply")
     (folder / "spec.toml").write_text('[dataset]\ninputs = ["box.obj", "ball.ply"]\nwidth = 96\nheight = 64\n'
                                       'formats = ["nerfstudio", "colmap", "nerf_synthetic"]\nunits_mm = 250.0\n'
+                                      'aov = ["mask"]\n'
                                       '[views]\ncount = 5\nelevation = [10.0, 40.0]\n')
     dataset.render(folder / "spec.toml", folder / "out", client="single-process")
     return folder / "out"
@@ -51,7 +52,8 @@ def rows(out):
 def test_the_spec_adds_the_aovs_a_format_reads_and_each_row_has_its_files(out):
     spec = dataset.read_spec(out.parent / "spec.toml")
     assert spec.formats == ("nerfstudio", "colmap", "nerf_synthetic") and spec.units_mm == 250.0
-    assert spec.recipe.aovs == ("depth", "object_id")  # COLMAP's points read depth, NeRF-synthetic's alpha ids
+    # COLMAP's points read depth, NeRF-synthetic's alpha ids; the masks asked for give nerfstudio its mask_path
+    assert spec.recipe.aovs == ("depth", "object_id", "mask")
     assert len(rows(out)) == 20
 
 
@@ -81,6 +83,18 @@ def test_nerfstudio_depth_images_are_uint16_millimetres_of_the_depth(out):
         assert millimetres.dtype == np.uint16 and millimetres.shape == depth.shape
         assert np.array_equal(millimetres, np.where(depth > 0, np.rint(depth.astype(np.float64) * 250.0), 0))
         assert (millimetres > 0).sum() > 500
+
+
+def test_nerfstudio_masks_are_the_pixels_some_object_is_seen_at_read_as_its_dataparser_reads_them(out):
+    from PIL import Image
+
+    for row in rows(out):
+        frame = json.loads((out / row["name"] / "transforms.json").read_text())["frames"][row["view"]]
+        with Image.open(out / row["name"] / frame["mask_path"]) as image:  # nerfstudio: nonzero is kept
+            mask = np.array(image)
+        keep = (mask[..., 0] if mask.ndim == 3 else mask).astype(bool)
+        assert mask.dtype == np.uint8 and np.array_equal(keep, np.load(out / row["id"]) >= 0)
+        assert 0 < keep.mean() < 1
 
 
 def test_an_export_at_another_scale_writes_every_depth_image_again(out):

@@ -241,6 +241,26 @@ def test_peak_memory_with_amodal_masks_stays_under_the_formula():
     assert 40 * width * height <= peak <= bound, f"peak {peak:,} bytes against the formula's {bound:,}"
 
 
+def test_peak_memory_with_the_geometry_aovs_stays_under_the_formula():
+    """uv, face ids and object coordinates of a floor filling the view: their images, the face ids uv is
+    made from even when not handed out, uv's own packed texture coordinates."""
+    width, height = 640, 480
+    camera = Camera.perspective(30.0, 0.1, 10.0, eye=(0, 1.5, 0.01), target=(0, 0, 0))
+    floor = primitives.plane((20.0, 20.0), (30, 30))
+
+    def make_scene():
+        scene = Scene(camera=camera, lights=[Light()])
+        scene.add(floor)
+        return scene
+
+    entries = 2 * 30 * 30 * 12 * 9  # at most the whole image's tiles for every face: far more than needed
+    for aovs in (("uv",), ("uv", "face_id", "object_coordinates")):
+        bound = render_bytes(width, height, len(floor.positions), len(floor.faces), entries,
+                             aovs=aovs + ("face_id",))
+        peak = measured_peak(make_scene, width, height, aovs=aovs)
+        assert (8 + 4) * width * height <= peak <= bound, f"{aovs}: peak {peak:,} bytes against the formula's {bound:,}"
+
+
 def test_a_scene_larger_than_memory_is_refused_before_it_is_packed(monkeypatch):
     # the frame is small (64 x 64: 80 kB), the scene's scratch arrays are not (a million faces: about 300 MB)
     renderer = Renderer(64, 64)

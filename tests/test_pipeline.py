@@ -343,10 +343,12 @@ def test_every_aov_is_made_with_its_rows_dtype_shape_and_background(tmp_path):
     from raster.io.output import write_aovs
     from raster.viewer.frames import shown
     scene = _lit_sphere_scene("phong")
+    scene.objects[0].mesh = primitives.uv_sphere()  # with uv, for the uv AOV
     frame = Renderer(40, 30).render(scene, aovs=[aov.name for aov in aovs.AOV_TABLE if not aov.views])
     for aov in aovs.AOV_TABLE:  # a two-view AOV, as raster dataset makes it: to a turned view and back
         if aov.views:
             turned = _lit_sphere_scene("phong")
+            turned.objects[0].mesh = scene.objects[0].mesh
             turned.objects[0].transform = turned.objects[0].transform @ np.diag([1.1, 1.0, 1.0, 1.0])
             setattr(frame, aov.attribute, np.stack([raster.flow(frame, scene, turned), raster.flow(frame, scene, scene)]))
     background = frame.object_id < 0
@@ -618,9 +620,10 @@ def test_the_scan_for_copied_name_lists_finds_one():
 
 # ---------------------------------------------------------------- the recipes, each proved by a toy
 #
-# A copy of the package gets, as text edits, a new AOV (face_id: the face seen at each pixel), a new light
-# kind (lamp: a point light without attenuation) and a new image format (TIFF), each in the files its
-# recipe names and nowhere else; one process then renders with the copy and checks each toy against an
+# A copy of the package gets, as text edits, a new AOV (primitive_id: the packed face seen at each pixel,
+# the scene's faces numbered across its objects, as nvdiffrast's triangle ids), a new light kind (lamp: a
+# point light without attenuation) and a new image format (TIFF), each in the files its recipe names and
+# nowhere else; one process then renders with the copy and checks each toy against an
 # answer that does not come from it: the float64 reference's faces, the point light of attenuation
 # (1, 0, 0), and the pixels Frame holds.
 
@@ -633,29 +636,30 @@ def _edit(path, pattern, replacement, count=None):
     path.write_text(new)
 
 
-def _add_face_id_aov(root):
+def _add_primitive_id_aov(root):
     """The AOV recipe: a row (and its file and display functions) in aovs.py, its line in framebuffer.py's
     put_aovs and put_background."""
-    _edit(root / "raster" / "aovs.py", r"^(# In the order of their files)", '''def face_id_array(frame):
-    return frame.face_id.astype(np.int32)
+    _edit(root / "raster" / "aovs.py", r"^(# In the order of their files)", '''def primitive_id_array(frame):
+    return frame.primitive_id.astype(np.int32)
 
 
-def show_face_id(frame):
-    drawn = frame.face_id >= 0
-    image = np.zeros(frame.face_id.shape + (3,), dtype=np.uint8)
-    image[drawn] = id_colours(int(frame.face_id.max(initial=0)) + 1)[frame.face_id[drawn]]
+def show_primitive_id(frame):
+    drawn = frame.primitive_id >= 0
+    image = np.zeros(frame.primitive_id.shape + (3,), dtype=np.uint8)
+    image[drawn] = id_colours(int(frame.primitive_id.max(initial=0)) + 1)[frame.primitive_id[drawn]]
     return image
 
 
 \\1''', count=1)
     _edit(root / "raster" / "aovs.py", r"^(AOV_TABLE = \((?:\n    .*)*)\n\)$", '''\\1
-    Aov("face_id", ("face",), "face_id", np.int32, (), -1, True, "face",
-        (AovFile(".face.npy", "face", face_id_array),), show_face_id),
+    Aov("primitive_id", ("primitive",), "primitive_id", np.int32, (), -1, True, "primitive",
+        (AovFile(".primitive.npy", "primitive", primitive_id_array),), show_primitive_id),
 )''', count=1)
-    # its line in each of the framebuffer's AOV writers: the face seen at a pixel's centre, -1 for background
+    # its line in each of the framebuffer's AOV writers: the packed face seen at a pixel's centre, -1 for
+    # background
     framebuffer = root / "raster" / "pipeline" / "framebuffer.py"
-    _edit(framebuffer, r"^(    outputs\.object_id\[y, x\] = o)$", "\\1\n    outputs.face_id[y, x] = f", count=1)
-    _edit(framebuffer, r"^(        outputs\.object_id\[y, x\] = -1)$", "\\1\n        outputs.face_id[y, x] = -1", count=1)
+    _edit(framebuffer, r"^(    outputs\.object_id\[y, x\] = o)$", "\\1\n    outputs.primitive_id[y, x] = f", count=1)
+    _edit(framebuffer, r"^(        outputs\.object_id\[y, x\] = -1)$", "\\1\n        outputs.primitive_id[y, x] = -1", count=1)
     return {"raster/aovs.py", "raster/pipeline/framebuffer.py"}
 
 
@@ -715,29 +719,29 @@ checks["kernel: half the diffuse colour"] = sorted({tuple(c) for c in f.color[dr
 
 # the AOV: made by every render, its files written by --aov, shown by the viewer, a column of the index
 s = scene()
-frame = Renderer(64, 48).render(s, aovs=("face",))
+frame = Renderer(64, 48).render(s, aovs=("primitive",))
 np.savez(os.path.join(out, "frame.npz"), color=frame.color, depth=frame.depth, object_id=frame.object_id)
 ref = reference.render(s, 64, 48)
 first = np.cumsum([0] + [len(o.mesh.faces) for o in s.objects])[:-1]
 drawn, sure = frame.object_id >= 0, ~ref.ambiguous
-local = np.where(drawn, frame.face_id - first[np.maximum(frame.object_id, 0)], -1)
-checks["aov: dtype, shape"] = frame.face_id.dtype == np.int32 and frame.face_id.shape == (48, 64)
-checks["aov: background -1"] = bool(((frame.face_id >= 0) == drawn).all())
+local = np.where(drawn, frame.primitive_id - first[np.maximum(frame.object_id, 0)], -1)
+checks["aov: dtype, shape"] = frame.primitive_id.dtype == np.int32 and frame.primitive_id.shape == (48, 64)
+checks["aov: background -1"] = bool(((frame.primitive_id >= 0) == drawn).all())
 checks["aov: the reference's faces"] = bool(np.array_equal(local[sure], ref.face_id[sure])) and len(np.unique(local)) > 20
 scene_file = os.path.join(out, "toy.toml")
 with open(scene_file, "w") as f:
     f.write('[render]\nwidth = 32\nheight = 24\n[camera]\neye = [0, 0, 3.5]\n[[lights]]\nkind = "lamp"\n'
             'position = [0.5, 2, 1]\nattenuation = [1, 0.5, 0.2]\n'
             '[[objects]]\nmesh = { primitive = "icosphere", subdivisions = 2 }\n')
-status = main(["render", scene_file, "-o", os.path.join(out, "cli.png"), "--aov", "face,depth", "--quiet"])
+status = main(["render", scene_file, "-o", os.path.join(out, "cli.png"), "--aov", "primitive,depth", "--quiet"])
 again = raster.load_scene(scene_file)
 checks["aov: --aov writes its file"] = status == 0 and np.array_equal(
-    np.load(os.path.join(out, "cli.face.npy")), again.renderer().render(again.scene).face_id)
+    np.load(os.path.join(out, "cli.primitive.npy")), again.renderer().render(again.scene).primitive_id)
 from raster.viewer import protocol
 from raster.viewer.frames import shown
-checks["aov: the viewer shows it"] = "face_id" in protocol.AOVS and shown(frame, "face_id").shape == (48, 64, 3)
+checks["aov: the viewer shows it"] = "primitive_id" in protocol.AOVS and shown(frame, "primitive_id").shape == (48, 64, 3)
 from raster.dataset.index import COLUMNS
-checks["aov: the dataset's index"] = "face" in COLUMNS
+checks["aov: the dataset's index"] = "primitive" in COLUMNS
 
 # the light kind: a point light whose attenuation is ignored draws as a point light of (1, 0, 0)
 for shadows in (False, True):
@@ -784,8 +788,8 @@ def _start_toys():
         shutil.copy(TWIN.parent / name, root / "tests" / name)
     before = {path: path.read_bytes() for path in root.rglob("*.py")}
     recipes = {}
-    for recipe, edit in (("aov", _add_face_id_aov), ("light kind", _add_lamp_light_kind), ("format", _add_tiff_format),
-                         ("kernel", _add_half_kernel)):
+    for recipe, edit in (("aov", _add_primitive_id_aov), ("light kind", _add_lamp_light_kind),
+                         ("format", _add_tiff_format), ("kernel", _add_half_kernel)):
         snapshot = {path: path.read_bytes() for path in root.rglob("*.py")}
         claimed = edit(root)
         changed = {path.relative_to(root).as_posix() for path in root.rglob("*.py")

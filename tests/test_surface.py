@@ -98,6 +98,14 @@ def test_flow_to_the_same_view_is_zero_and_bad_arguments_are_refused():
         raster.flow(frame, scene, "view")
     with pytest.raises(raster.RasterTypeError, match="flow frame must be a raster.Frame"):
         raster.flow(np.zeros((2, 2)), scene, scene)
+    # a frame of another scene: its ids name objects scene_a does not have (the loops would index past them)
+    one = raster.Scene(camera=scene.camera)
+    one.add(primitives.box())
+    with pytest.raises(raster.RasterValueError, match="object ids go up to 1, but scene_a has 1 object:"):
+        raster.flow(frame, one, one)
+    cut = raster.Frame(frame.color, frame.depth[:, :-1], frame.object_id)
+    with pytest.raises(raster.RasterValueError, match=r"must be \(H, W\) images of one shape"):
+        raster.flow(cut, scene, scene)
 
 
 def test_a_dataset_s_flow_lands_each_point_where_the_next_and_previous_views_see_it(tmp_path):
@@ -159,3 +167,62 @@ def test_raster_render_writes_each_frame_s_flow_to_the_next_and_previous_frames(
                 after.add(placed.mesh, placed.material, placed.transform)
             np.testing.assert_allclose(np.load(tmp_path / f"t_{k}.{suffix}.npy"), raster.flow(frame, scene, after),
                                        atol=1e-6, equal_nan=True)
+
+
+@pytest.mark.parametrize("kind", CAMERAS)
+def test_uv_of_a_floor_is_where_the_pixel_s_ray_meets_it(kind):
+    """The plane's uv is linear in position (u = x / 3 + 0.5, v = 0.5 - z / 2): the ray through each pixel
+    centre met with y = -0.4 in float64, mapped so, is the uv the frame holds."""
+    camera = CAMERAS[kind]
+    scene = raster.Scene(camera=camera, lights=[raster.Light()])
+    scene.add(primitives.plane((3.0, 2.0), (3, 2)), transform=translate(0.0, -0.4, 0.0))
+    scene.add(primitives.box((0.4, 0.4, 0.4)))  # has uv too, seen in front of the floor
+    bare = primitives.icosphere(1)  # no uv: NaN where it is seen
+    scene.add(bare, transform=translate(0.9, 0.0, 0.3) @ np.diag([0.3, 0.3, 0.3, 1.0]))
+    assert bare.uv is None
+    frame = raster.Renderer(WIDTH, HEIGHT).render(scene, aovs=("uv",))
+    assert frame.uv.shape == (HEIGHT, WIDTH, 2) and frame.uv.dtype == np.float32 and frame.face_id is None
+    floor = frame.object_id == 0
+    assert floor.sum() > 1000 and (frame.object_id == 2).sum() > 50
+    assert np.isnan(frame.uv[(frame.object_id < 0) | (frame.object_id == 2)]).all()
+    assert not np.isnan(frame.uv[(frame.object_id == 0) | (frame.object_id == 1)]).any()
+    # the pixel centres' rays, from the inverse projection in float64
+    rows, columns = np.mgrid[0:HEIGHT, 0:WIDTH]
+    ndc = np.stack([(columns[floor] + 0.5) / WIDTH * 2 - 1, 1 - (rows[floor] + 0.5) / HEIGHT * 2], axis=1)
+    world_from_clip = np.linalg.inv(camera.clip_from_view(WIDTH, HEIGHT) @ camera.view_from_world)
+    ends = [np.concatenate([ndc, np.full((len(ndc), 1), z), np.ones((len(ndc), 1))], axis=1) @ world_from_clip.T
+            for z in (-1.0, 1.0)]
+    near, far = (end[:, :3] / end[:, 3:] for end in ends)
+    t = (-0.4 - near[:, 1]) / (far[:, 1] - near[:, 1])
+    point = near + t[:, None] * (far - near)
+    expected = np.stack([point[:, 0] / 3.0 + 0.5, 0.5 - point[:, 2] / 2.0], axis=1)
+    np.testing.assert_allclose(frame.uv[floor], expected, atol=2e-6)
+
+
+@pytest.mark.parametrize("kind", CAMERAS)
+def test_face_id_names_the_face_the_pixel_s_point_lies_on(kind):
+    import reference
+
+    scene = scene_with(CAMERAS[kind])
+    frame = raster.Renderer(WIDTH, HEIGHT, samples=4).render(scene, aovs=("face_id", "object_coordinates", "uv"))
+    assert frame.face_id.dtype == np.int32 and (frame.face_id[frame.object_id < 0] == -1).all()
+    # the float64 reference's faces, wherever its pixel centre is not on an edge
+    ref = reference.render(scene, WIDTH, HEIGHT)
+    sure = ~ref.ambiguous
+    assert sure.mean() > 0.9 and np.array_equal(frame.face_id[sure], ref.face_id[sure])
+    for k, placed in enumerate(scene.objects):
+        seen = frame.object_id == k
+        faces = frame.face_id[seen]
+        assert faces.min() >= 0 and faces.max() < len(placed.mesh.faces) and len(np.unique(faces)) > 5
+        # the point (object space) is on that face: in its plane, inside its corners (up to edge snapping)
+        p0, p1, p2 = (placed.mesh.positions[placed.mesh.faces[faces, i]] for i in range(3))
+        q = frame.object_coordinates[seen].astype(np.float64)
+        normal = np.cross(p1 - p0, p2 - p0)
+        area = np.linalg.norm(normal, axis=1)
+        assert np.abs(np.einsum("ij,ij->i", q - p0, normal) / area).max() < 1e-4
+        weights = np.stack([np.einsum("ij,ij->i", np.cross(b - q, c - q), normal) / area ** 2
+                            for b, c in ((p1, p2), (p2, p0), (p0, p1))], axis=1)
+        assert weights.min() > -0.02 and np.allclose(weights.sum(axis=1), 1.0)
+        # and uv is those corners' uv so weighted
+        uv = placed.mesh.uv[placed.mesh.faces[faces]]
+        np.testing.assert_allclose(frame.uv[seen], np.einsum("ij,ijk->ik", weights, uv), atol=1e-4)

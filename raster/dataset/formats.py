@@ -15,7 +15,8 @@ depths beyond 65,535 mm are 0 (no depth).
   nerfstudio   OUT/NAME/transforms.json per input: camera_model "OPENCV" with zero distortion, fl_x, fl_y,
                cx, cy, w, h, and per frame file_path (relative to OUT/NAME), transform_matrix (camera to
                world, OpenGL axes: the index's world_from_camera) and, with the depth AOV,
-               depth_file_path (VVVV.depth_mm.png beside the image; depth_units_mm records the scale)
+               depth_file_path (VVVV.depth_mm.png beside the image; depth_units_mm records the scale),
+               and with the mask AOV mask_path (VVVV.foreground.png: 255 where some object is seen)
   nerf_synthetic
                OUT/NAME/nerf_synthetic/ per input, the NeRF-synthetic (Blender) layout instant-ngp and
                nerfstudio's blender parser read: transforms_train.json, transforms_val.json and
@@ -60,6 +61,7 @@ from .errors import DatasetError
 from .index import INDEX_LINES
 
 DEPTH_MM_SUFFIX = ".depth_mm.png"
+FOREGROUND_SUFFIX = ".foreground.png"  # nerfstudio's mask_path: 255 where some object is seen
 POINTS_PER_INPUT = 8192  # COLMAP points sampled from each input's depth images, spread over its views
 MAX_DEPTH_MM = 65535  # a uint16's largest value
 
@@ -147,9 +149,26 @@ def write_nerfstudio(out, name, rows, units_mm, seed):
                 write_bytes(depth_path, encode_image(depth_millimetres(_depth(out, row), units_mm), ".png"))
             written.append(depth_path)
             frame["depth_file_path"] = os.path.relpath(depth_path, folder).replace(os.sep, "/")
+        if row.get("mask"):  # asked for masks: the pixels to train on, nerfstudio's mask (nonzero: keep)
+            mask_path = _inside(out, row["image"][:-len(".png")] + FOREGROUND_SUFFIX)
+            sources = [_inside(out, row["mask"].format(id=k)) for k in range(len(row["objects"]))]
+            if _stale(mask_path, *sources):
+                write_bytes(mask_path, encode_image(np.where(_union(sources), 255, 0).astype(np.uint8), ".png"))
+            written.append(mask_path)
+            frame["mask_path"] = os.path.relpath(mask_path, folder).replace(os.sep, "/")
         document["frames"].append(frame)
     write_bytes(path, _json(document))
     return written + [path]
+
+
+def _union(paths):
+    """The pixels some of the 8-bit mask images `paths` holds (nonzero)."""
+    union = None
+    for path in paths:
+        with Image.open(path) as image:
+            inside = np.asarray(image) > 0
+        union = inside if union is None else union | inside
+    return union
 
 
 def _quaternion(R):

@@ -31,7 +31,7 @@ from ..errors import RasterError, SceneFileError
 from ..cli.jobs import error_message, mesh_scene
 from ..aovs import AOVS, FILE_COLUMNS
 from ..io.output import per_object_files, write_aovs, write_bytes, write_image
-from ..surface import flow_to, object_coordinates
+from ..surface import flow_to
 from .formats import mask_box
 from . import paths
 from . import views as drawn
@@ -384,10 +384,8 @@ def _render_view(loaded, renderer, unit, view, root):
     if "flow" in recipe.aovs:  # to the next view and the previous one (the last orbit view's next is view 0)
         count = recipe.views.count
         transforms = [placed.transform for placed in scene.objects]
-        local = frame.object_coordinates if frame.object_coordinates is not None else object_coordinates(
-            frame.depth, frame.object_id, scene, recipe.width, recipe.height)
         frame.flow = np.stack([flow_to(frame.depth, frame.object_id, scene, transforms,
-                                       drawn.camera(recipe, source.key, (view + step) % count, loaded.points), local)
+                                       drawn.camera(recipe, source.key, (view + step) % count, loaded.points))
                                for step in (1, -1)])
     K = camera.intrinsics(recipe.width, recipe.height)
     files = view_files(recipe, source.name, view)

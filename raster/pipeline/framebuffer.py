@@ -153,6 +153,8 @@ def put_aovs(outputs, y, x, depth, o, f):
     """The AOVs of pixel x of row y, whose centre shows face f of object o at eye-space `depth`."""
     outputs.depth[y, x] = depth
     outputs.object_id[y, x] = o
+    if outputs.face_id.size > 0:
+        outputs.face_id[y, x] = f  # the packed face: the renderer makes it the object's own row
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -161,6 +163,9 @@ def put_background(outputs, y, start, end):
     for x in range(start, end):
         outputs.depth[y, x] = 0.0
         outputs.object_id[y, x] = -1
+    if outputs.face_id.size > 0:
+        for x in range(start, end):
+            outputs.face_id[y, x] = -1
     if outputs.normals.size > 0:
         for x in range(start, end):
             outputs.normals[y, x, 0] = 0.0

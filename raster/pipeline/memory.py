@@ -31,8 +31,8 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
       per pixel     12 (color 3, depth 4, object_id 4, alpha 1), + each AOV of `aovs` asked for (its
                     bytes per pixel, aovs.py: 12 for normals; a per-object one's per object: 1 each for
                     the amodal masks, which add 4 a pixel for the distance they are drawn into, a
-                    one-layer band buffer per thread, their own bins and bin starts; object_coordinates
-                    240: its rays and points, float64 in NumPy, with its 12)
+                    one-layer band buffer per thread, their own bins and bin starts; uv's 8 with the
+                    4 of the face ids it is made from)
       per thread    512 W L + 72 W + 48 W (L + 1) + 114,688 + T / 64, L = 1 + samples (1 for one
                     sample): a band's depth and visibility buffers (64 W float32 and int32 a layer,
                     a layer per sample and the centre), its row's colour, coverage and shares and
@@ -41,7 +41,8 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
       per tile      520: per-chunk bin counts 64 x int64, bin start int64
       per vertex    256: packed positions, normals 2 x 24, object 4; clip 32, eye position 24,
                     eye normal 24, lit colours 48 and their k_s parts 48, outcode 4, snapped xy 16,
-                    window z 8; + `attributes` bytes more (16 for packed uv, 24 for colours)
+                    window z 8; + `attributes` bytes more (16 for packed uv, 24 for colours), + 16 for
+                    the uv AOV's own packed uv
       textures      `texels` bytes: the materials' textures' levels, packed together
       per face      170: packed indices 12, object 4; count 4, clipped 1, back 1, barycentric
                     planes 72, fan start 8, raster triangle xy 24, z 24, bbox 16, face 4
@@ -63,15 +64,13 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
 
     tiles = -(-width // TILE) * -(-height // TILE)
     per_pixel = BYTES_PER_PIXEL + _asked_bytes(aovs, objects)
-    if "object_coordinates" in aovs:  # its float64 rays and points, made in NumPy (surface.py): 207 measured
-        per_pixel += 240
     if any(aov.per_object for aov in AOV_TABLE if aov.name in aovs):
         per_pixel += 4
         bin_extra = 8 * tiles + 4 * max(bin_entries, 2048) + _thread_bytes(width, 1) * num_threads()
     else:
         bin_extra = 0
     total = (per_pixel * width * height + (8 * BIN_CHUNKS + 8) * tiles + bin_extra
-             + (256 + attributes) * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects
+             + (256 + attributes + 16 * ("uv" in aovs)) * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects
              + 100 * objects * lights + texels
              + _thread_bytes(width, samples) * num_threads() + 2**20)
     if fan_triangles:
