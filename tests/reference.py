@@ -79,6 +79,23 @@ def light_gate_undecided(points, normals, material, lights):
     return undecided
 
 
+def light_at(points, position, light):
+    """(l (N, 3), f (N,)): the unit direction to a light at eye-space `position` from each point, and its
+    attenuation there (directional: 1; point: min(1, 1 / (a + b d + c d^2)))."""
+    if light.kind == "directional":
+        l = np.broadcast_to(normalize(position[:3]), points.shape)
+        f = np.ones(len(points))
+    elif light.kind == "point":
+        to_light = position[:3] - points
+        d = np.linalg.norm(to_light, axis=1)
+        l = normalize(to_light)
+        a, b, c = light.attenuation
+        f = np.minimum(1.0, 1.0 / (a + b * d + c * d * d))
+    else:
+        raise ValueError(f"reference: no light kind {light.kind!r}")
+    return l, f
+
+
 def lighting(points, normals, material, lights):
     """The reflection model at eye-space points (N, 3) with unit normals (N, 3): linear RGB (N, 3)."""
     points = np.atleast_2d(points)
@@ -86,17 +103,7 @@ def lighting(points, normals, material, lights):
     v = normalize(-points)
     colour = np.zeros(points.shape)
     for position, light in lights:
-        if light.kind == "directional":
-            l = np.broadcast_to(normalize(position[:3]), points.shape)
-            f = np.ones(len(points))
-        elif light.kind == "point":
-            to_light = position[:3] - points
-            d = np.linalg.norm(to_light, axis=1)
-            l = normalize(to_light)
-            a, b, c = light.attenuation
-            f = np.minimum(1.0, 1.0 / (a + b * d + c * d * d))
-        else:
-            raise ValueError(f"reference: no light kind {light.kind!r}")
+        l, f = light_at(points, position, light)
         ln = np.sum(l * normals, axis=1)
         if material.model == "blinn-phong":
             base = np.sum(normals * normalize(l + v), axis=1)
@@ -111,6 +118,49 @@ def lighting(points, normals, material, lights):
                                    + material.specular * light.specular * s[:, None]))
     return colour
 
+
+
+def gltf_brdf(normals, l, v, base, metallic, roughness):
+    """glTF 2.0's metallic-roughness BRDF f (its specification's Appendix B sample implementation), (N, 3).
+
+    normals, l, v: (N, 3) unit vectors (the normal, to the light, to the eye); base: (N, 3) or (3,) linear
+    base colour; metallic, roughness: scalars or (N,). In float64, term by term as the specification writes
+    them: c_diff = lerp(base, 0, metallic), f0 = lerp(0.04, base, metallic), alpha = roughness^2,
+    F = f0 + (1 - f0)(1 - |v.h|)^5, D = alpha^2 chi(n.h) / (pi ((n.h)^2 (alpha^2 - 1) + 1)^2),
+    V = 1 / ((|n.l| + sqrt(alpha^2 + (1 - alpha^2)(n.l)^2)) (|n.v| + sqrt(alpha^2 + (1 - alpha^2)(n.v)^2))),
+    f = (1 - F) c_diff / pi + F D V."""
+    base = np.broadcast_to(np.asarray(base, dtype=np.float64), np.shape(normals))
+    metallic = np.asarray(metallic, dtype=np.float64)[..., None] * np.ones((len(normals), 1))
+    alpha2 = (np.asarray(roughness, dtype=np.float64) ** 2) ** 2 * np.ones(len(normals))
+    h = normalize(l + v)
+    nl, nv, nh, vh = (np.sum(a * b, axis=1) for a, b in ((normals, l), (normals, v), (normals, h), (v, h)))
+    c_diff = base * (1.0 - metallic)
+    f0 = 0.04 * (1.0 - metallic) + base * metallic
+    fresnel = f0 + (1.0 - f0) * ((1.0 - np.abs(vh)) ** 5)[:, None]
+    d = np.where(nh > 0.0, alpha2 / (math.pi * (nh * nh * (alpha2 - 1.0) + 1.0) ** 2), 0.0)
+    visibility = 1.0 / ((np.abs(nl) + np.sqrt(alpha2 + (1.0 - alpha2) * nl * nl))
+                        * (np.abs(nv) + np.sqrt(alpha2 + (1.0 - alpha2) * nv * nv)))
+    return (1.0 - fresnel) * c_diff / math.pi + fresnel * (d * visibility)[:, None]
+
+
+def pbr_lighting(points, normals, base, metallic, roughness, lights, occlusion=1.0, emissive=(0.0, 0.0, 0.0)):
+    """raster's PBR lighting contract at eye-space points (N, 3) with unit normals: linear RGB (N, 3).
+
+    Each light (as `lighting` places and attenuates it) adds f pi I_d att max(n.l, 0) and I_a base
+    occlusion; emissive is added once. The factor pi makes a white rough dielectric lit head-on by I_d = 1
+    about as bright as the lecture's Lambert term (0.97 of it: glTF's 4% Fresnel reflection at normal
+    incidence takes 0.04 of the diffuse and gives back a quarter of that)."""
+    points = np.atleast_2d(points)
+    normals = np.atleast_2d(normals)
+    v = normalize(-points)
+    colour = np.broadcast_to(np.asarray(emissive, dtype=np.float64), points.shape).copy()
+    for position, light in lights:
+        l, f = light_at(points, position, light)
+        nl = np.maximum(np.sum(l * normals, axis=1), 0.0)
+        colour += (np.asarray(light.ambient) * base * np.reshape(occlusion, (-1, 1))
+                   + gltf_brdf(normals, l, v, base, metallic, roughness) * math.pi * np.asarray(light.diffuse)
+                   * (f * nl)[:, None])
+    return colour
 
 @dataclass
 class ObjectVertices:
