@@ -361,6 +361,24 @@ def test_bop_depth_is_the_depth_aov_in_millimetres_and_the_camera_the_index_s(bo
         assert (scene / "rgb" / f"{row['view']:06d}.png").read_bytes() == (out / row["image"]).read_bytes()
 
 
+def test_a_bop_export_again_reuses_each_model_s_diameter_and_writes_the_same_bytes(bop, monkeypatch):
+    models = bop / "out" / "bop" / "models"
+    before = {path.name: path.read_bytes() for path in models.iterdir()}
+    assert ".diameters.json" in before and len(_json_file(models / ".diameters.json")) == 3
+
+    def searched(vertices):
+        raise AssertionError("a known model's diameter was searched for again")
+
+    monkeypatch.setattr(formats, "_diameter", searched)
+    dataset.export(bop / "out", "bop", spec=bop / "spec.toml")
+    assert {path.name: path.read_bytes() for path in models.iterdir()} == before
+    # a diameter file that is not raster's (or is damaged) is only a cache: the diameters are found again
+    monkeypatch.undo()
+    (models / ".diameters.json").write_text("[not raster's]")
+    dataset.export(bop / "out", "bop", spec=bop / "spec.toml")
+    assert {path.name: path.read_bytes() for path in models.iterdir()} == before
+
+
 def test_bop_needs_the_spec_for_its_models(bop):
     with pytest.raises(dataset.DatasetError, match="bop needs the dataset's spec"):
         dataset.export(bop / "out", "bop")

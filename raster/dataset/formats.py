@@ -34,7 +34,8 @@ depths beyond 65,535 mm are 0 (no depth).
                the one image and 2D point it was seen at (needs the depth AOV, which the spec adds)
   bop          OUT/bop/ for the whole dataset (scope "dataset"): models/obj_NNNNNN.ply in millimetres, one per
                distinct mesh and scale (a scaled object's scale goes into its model, its pose stays rigid),
-               models_info.json, and train_pbr/SSSSSS/ per input (SSSSSS its number in the spec):
+               models_info.json (the diameters kept in models/.diameters.json for reruns), and
+               train_pbr/SSSSSS/ per input (SSSSSS its number in the spec):
                rgb/, depth/ (uint16, mm / depth_scale), mask/ and mask_visib/ IIIIII_GGGGGG.png (each
                object's amodal and visible masks), scene_camera.json, scene_gt.json, scene_gt_info.json,
                scene_gt_coco.json (the visible masks as COCO instances, categories the obj_ids);
@@ -64,6 +65,9 @@ DEPTH_MM_SUFFIX = ".depth_mm.png"
 FOREGROUND_SUFFIX = ".foreground.png"  # nerfstudio's mask_path: 255 where some object is seen
 POINTS_PER_INPUT = 8192  # COLMAP points sampled from each input's depth images, spread over its views
 MAX_DEPTH_MM = 65535  # a uint16's largest value
+# each BOP model's diameter by the sha256 of its float64 vertices (mm): the all-pairs search over a hull is
+# O(n^2) (4 s for a 20,480-face sphere), paid once per model, not again by every rerun or export
+DIAMETERS = "bop/models/.diameters.json"
 
 
 class Format(NamedTuple):
@@ -430,18 +434,31 @@ def write_bop(out, rows, units_mm, spec, load):
             path = _inside(out, f"{scene}/{file_name}")
             write_bytes(path, _json(document))
             written.append(path)
-    info = {}
+    info, known, diameters = {}, _known_diameters(out), {}
     for obj_id, (vertices, faces, normals) in enumerate(models, start=1):
         path = _inside(out, f"bop/models/obj_{obj_id:06d}.ply")
         write_bytes(path, _ply(vertices, faces, normals))
         written.append(path)
         low, high = vertices.min(axis=0), vertices.max(axis=0)
-        info[str(obj_id)] = {"diameter": _diameter(vertices), "min_x": float(low[0]), "min_y": float(low[1]),
+        key = hashlib.sha256(np.ascontiguousarray(vertices, dtype=np.float64).tobytes()).hexdigest()
+        diameters[key] = known[key] if isinstance(known.get(key), float) else _diameter(vertices)
+        info[str(obj_id)] = {"diameter": diameters[key], "min_x": float(low[0]), "min_y": float(low[1]),
                              "min_z": float(low[2]), "size_x": float(high[0] - low[0]),
                              "size_y": float(high[1] - low[1]), "size_z": float(high[2] - low[2])}
     path = _inside(out, "bop/models/models_info.json")
     write_bytes(path, _json(info))
-    return written + [path]
+    write_bytes(_inside(out, DIAMETERS), _json(diameters))
+    return written + [path, _inside(out, DIAMETERS)]
+
+
+def _known_diameters(out):
+    """The diameters an earlier run found ({} when there are none, or the file is not one of raster's)."""
+    try:
+        with open(_inside(out, DIAMETERS), encoding="utf-8") as file:
+            known = json.load(file)
+    except (OSError, ValueError):
+        return {}
+    return known if isinstance(known, dict) else {}
 
 
 def rle(mask):

@@ -1,7 +1,7 @@
 """Unproject: a frame's pixels back to view-space points, and those points through a matrix per object.
 
 The compiled half of raster/surface.py (the AOVs made from geometry after the tiles: object coordinates,
-uv, flow): a loop over the image, no (n, 3) temporaries (NumPy's took ten times as long).
+uv, flow): a loop over the image, no (n, 3) temporaries (NumPy's took 20 to 30 times as long).
 Inputs:
   object_id      (H, W) int32     Frame.object_id: the object seen, -1 for none
   depth          (H, W) float32   eye-space distance along the view axis (Frame.depth)
