@@ -20,8 +20,8 @@ The result also says which pixels an exact comparison cannot speak for:
 boundary), `clipped` (a clipped triangle was there, whose exact coverage
 depends on the engine's clipped vertex positions), `undecided_colour` and
 `undecided_normal` (a rounding error's: a face seen edge-on, its plane through
-the eye, or for the colour a light in the surface's plane, its n.l within
-rounding of 0). A face
+the eye or a sliver with no plane float64 can name, or for the colour a light
+in the surface's plane, its n.l within rounding of 0). A face
 seen edge-on still has its coverage decided (snapping is exact), and its
 depth may be any within [depth_low, depth_high], its corners' depths clamped
 to [near, far]: the ray through a pixel lies in its plane and meets it along
@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from raster.pipeline.kernels import MODULATED_KERNELS
-from tolerances import EDGE_ON_SLACK, LIGHT_GATE_SLACK, ROUNDING_SLACK
+from tolerances import EDGE_ON_SLACK, LIGHT_GATE_SLACK, PLANELESS_SLACK, ROUNDING_SLACK
 
 # the kernels drawn with a texture or vertex colours by their modulated variant (raster's kernel table)
 MODULATED_SHADINGS = tuple(MODULATED_KERNELS)
@@ -301,6 +301,16 @@ def centre_of_projection(clip_from_view):
     return np.linalg.svd(clip_from_view[[0, 1, 3]])[2][-1]
 
 
+def planeless(eye):
+    """Is the triangle `eye` (3, 3) a sliver whose area is below its corners' rounding (PLANELESS_SLACK)? Its
+    plane, and so its geometric normal, is then no direction float64 can name (the cross product is the
+    rounding's): a flat kernel's normal and colour there are a rounding error's too."""
+    corners = eye / max(np.max(np.abs(eye)), 1e-300)
+    first, second = corners[1] - corners[0], corners[2] - corners[0]
+    return bool(np.linalg.norm(np.cross(first, second))
+                <= PLANELESS_SLACK * (np.linalg.norm(first) + np.linalg.norm(second)))
+
+
 def edge_on(eye, centre):
     """Is the eye-space triangle `eye` (3, 3) seen edge-on: its plane through the centre of projection
     `centre` to within EDGE_ON_SLACK, relative to its size (a zero-area triangle too)? Then every ray
@@ -309,6 +319,8 @@ def edge_on(eye, centre):
     if scale == 0:
         return True
     corners = eye / scale  # scaled first: tiny coordinates (1e-288) would underflow in the cross product
+    if planeless(corners):  # every ray meets it edge-on
+        return True
     normal = normalize(np.cross(corners[1] - corners[0], corners[2] - corners[0]))
     plane = np.append(normal, -normal @ corners[0])
     # the centre in the scaled coordinates: (c, w) stands for c / w, which scaled is c / (w scale)
@@ -403,9 +415,10 @@ def render(scene, width, height):
         points = lam @ eye
         smooth = sign * normalize(lam @ ov.normals[index])
         geometric = sign * normalize(np.cross(eye[1] - eye[0], eye[2] - eye[0]))
+        no_plane = planeless(eye)
         if material.shading == "flat":
             colour = np.broadcast_to(lighting(eye.mean(axis=0), geometric, material, lights), points.shape)
-            gate = light_gate_undecided(eye.mean(axis=0), geometric, material, lights).any()
+            gate = no_plane or light_gate_undecided(eye.mean(axis=0), geometric, material, lights).any()
         elif material.shading == "gouraud":
             colour = lam @ lighting(eye, sign * ov.normals[index], material, lights)
             gate = seen_edge_on or light_gate_undecided(eye, sign * ov.normals[index], material, lights).any()
@@ -423,7 +436,7 @@ def render(scene, width, height):
         linear[rows, cols] = colour
         undecided_colour[rows, cols] = gate
         # the interpolated normal of a face seen edge-on is any of the segment's (flat: the face's own)
-        undecided_normal[rows, cols] = seen_edge_on and material.shading != "flat"
+        undecided_normal[rows, cols] = seen_edge_on and (material.shading != "flat" or no_plane)
         # clamped as the renderer clamps it: a pixel centre just past a clipped edge extrapolates beyond the
         # camera's range; and to the face's corners' depths: the engine's rule, which only edge-on faces (and a pixel's
         # worth of extrapolation past an edge) can meet

@@ -481,3 +481,37 @@ def test_a_face_before_the_near_plane_that_a_far_plane_of_1e30_leaves_unclipped(
     assert drawn.sum() >= 10
     assert (frame.depth[drawn] == np.float32(near)).all(), np.unique(frame.depth[drawn])
     assert_matches_reference(frame, reference.render(scene, 8, 8))
+
+
+# A sliver whose corners lie on a line to within 1e-64 (fuzzing seed 5018): the near plane at the
+# orthographic eye cuts it, and the clipped corners' rounding gives it one pixel. Its plane is no direction
+# float64 can name, so the reference may not take its cross product as its normal (a flat kernel's), solve
+# for its barycentrics (a singular matrix) or name its depth: every ray meets it edge-on.
+SLIVER = [[3.24005801118106e-64, 1.5, 2.4928852161024074e-98],
+          [2.2688257224884752e-147, 2.1620700367339834e-169, 1.9633135681469093e-204],
+          [0.0, 0.5, 1.2669665896782373e-271]]
+
+
+@pytest.mark.parametrize("eye, up, face, transform", [
+    ((0.0, -0.2681530940568737, 2.987991619490879), (0.75, 0.01, -0.58984375), [0, 1, 2],
+     [[0.026238978130652655, 1.9993113974833026, 0.0, -0.3818355260098123],
+      [0.9985118512355382, -0.052417908807496, -0.04782440434799511, 0.3203125],
+      [-0.04780793834539832, 0.002509726999597067, -0.998855758530109, -0.05859375], [0, 0, 0, 1]]),
+    ((0.0, -0.6160907041063076, 2.9360572617566225), (0.751953125, 0.01, -0.58984375), [2, 0, 1],
+     [[-0.8270042849013479, 1.1243912357445875, 0.0, 0.6181644739901877],
+      [0.5620775032900047, 1.653661070595811, -0.020497467996159962, 0.3179675258444672],
+      [-0.011523586684918718, -0.03390298772490507, -0.9997899048328835, -0.05859375], [0, 0, 0, 1]]),
+])
+def test_a_sliver_with_no_plane_float64_can_name_is_seen_edge_on(eye, up, face, transform):
+    from compare import compare_to_reference
+
+    positions = [list(p) for p in SLIVER]
+    if face == [2, 0, 1]:  # the second example's middle corner, its coordinates in another order
+        positions[1] = [SLIVER[1][1], SLIVER[1][2], SLIVER[1][0]]
+    scene = Scene(camera=Camera.orthographic(-2.19921875, 2.19921875, -3.86831066977745, 3.86831066977745, 0.0,
+                                             4.0, eye=eye, target=(0, 0, 0), up=up))
+    scene.add(Mesh(positions, [face]), Material(shading="flat"), np.array(transform))
+    frame = Renderer(46, 66).render(scene, aovs=("normals",))
+    ref = reference.render(scene, 46, 66)
+    assert reference.planeless(np.array(positions)[face])  # a line to within 1e-64
+    assert (frame.object_id >= 0).sum() == 1 and compare_to_reference(frame, ref) == 1

@@ -22,6 +22,12 @@ ROUNDING_SLACK = 1e-12
 # Its depth may be any within its corners' depths; its interpolated colour and
 # normal are undecided.
 EDGE_ON_SLACK = 1e-6
+# A face whose edges' cross product, its corners scaled to at most 1, is below this times the edges'
+# lengths has no plane float64 can name to NORMAL_ATOL: each corner is rounded by a few 1e-16 of that
+# scale, which moves the cross product by about 1e-15 (|e1| + |e2|), 1e-5 of it below 1e-10 (|e1| + |e2|)
+# (here with a factor of 10 to spare). Its geometric normal (a flat kernel's normal and colour) is then the
+# rounding's direction, and every ray meets it edge-on.
+PLANELESS_SLACK = 1e-9
 # |n.l| below this: whether the light is in front of the surface (and so whether
 # the specular term counts) is a rounding error's sign, which two float orders
 # round apart; the colour there is undecided.
