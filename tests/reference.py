@@ -9,7 +9,8 @@ numpy, one triangle at a time over its pixel bounding box:
   clipping       near (z >= -w) and far (z <= w) only, Sutherland-Hodgman in clip space
   setup          viewport with row 0 at the top, snapped to 1/256 px, signed area < 0 is
                  the front face, zero area draws nothing
-  coverage       exact integer edge functions at pixel centres, top-left rule
+  coverage       exact integer edge functions at pixel centres, top-left rule; a face whose corners
+                 lie on a line to within rounding (on_a_line) covers nothing
   depth          window depth linear in screen space from the snapped vertices, float32,
                  GL_LESS against 1.0, ties keep the earlier triangle
   shading        perspective-correct barycentrics of the original triangle, found by
@@ -34,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from raster.pipeline.kernels import MODULATED_KERNELS
+from raster.pipeline.limits import ON_A_LINE
 from tolerances import EDGE_ON_SLACK, LIGHT_GATE_SLACK, PLANELESS_SLACK, ROUNDING_SLACK
 
 # the kernels drawn with a texture or vertex colours by their modulated variant (raster's kernel table)
@@ -278,12 +280,24 @@ def _setup(vertices, width, height, double_sided, obj, face, clipped, offset=(HA
     return RasterTriangle(obj, face, bool(back), clipped, i0, j0, covered, depth)
 
 
+def on_a_line(corners):
+    """Are the triangle's corners (3, 3), in its mesh's own coordinates, on a line to within rounding: its
+    edges' cross product, the corners scaled to at most 1, at most ON_A_LINE times the edges' lengths? The
+    contract draws no such face (raster/pipeline/limits.py)."""
+    corners = np.asarray(corners, dtype=np.float64)
+    corners = corners / (np.max(np.abs(corners)) or 1.0)
+    first, second = corners[1] - corners[0], corners[2] - corners[0]
+    return bool(np.linalg.norm(np.cross(first, second)) <= ON_A_LINE * (np.linalg.norm(first) + np.linalg.norm(second)))
+
+
 def raster_triangles(scene, width, height, vertices=None, offset=(HALF, HALF)):
     """Every drawn triangle in draw order (objects as added, faces in order, a clipped face's fan in place),
     covering the pixels' samples at `offset`."""
     vertices = vertex_stage(scene, width, height) if vertices is None else vertices
     for o, (obj, ov) in enumerate(zip(scene.objects, vertices)):
         for f, face in enumerate(obj.mesh.faces):
+            if on_a_line(obj.mesh.positions[face]):
+                continue
             corners = [ov.clip[i] for i in face]
             inside = all(-c[3] <= c[2] <= c[3] for c in corners)
             polygon = corners if inside else clip_near_far(corners)

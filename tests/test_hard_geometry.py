@@ -483,35 +483,62 @@ def test_a_face_before_the_near_plane_that_a_far_plane_of_1e30_leaves_unclipped(
     assert_matches_reference(frame, reference.render(scene, 8, 8))
 
 
-# A sliver whose corners lie on a line to within 1e-64 (fuzzing seed 5018): the near plane at the
-# orthographic eye cuts it, and the clipped corners' rounding gives it one pixel. Its plane is no direction
-# float64 can name, so the reference may not take its cross product as its normal (a flat kernel's), solve
-# for its barycentrics (a singular matrix) or name its depth: every ray meets it edge-on.
+# Slivers whose corners lie on a line to within 1e-64 (fuzzing seed 5018): the near plane at the
+# orthographic eye cuts them, and the clipped corners' rounding gave each one pixel, whose normal, depth and
+# colour were the rounding's (a Gouraud one's (255, 0, 0) where its vertices are at most 0.39 red: weights
+# extrapolated by barycentric planes that no plane backs). Neither the engine nor the reference draws such
+# a face (limits.ON_A_LINE); the reference takes one that is merely too thin to name a plane for in eye
+# space as edge-on (planeless).
 SLIVER = [[3.24005801118106e-64, 1.5, 2.4928852161024074e-98],
           [2.2688257224884752e-147, 2.1620700367339834e-169, 1.9633135681469093e-204],
           [0.0, 0.5, 1.2669665896782373e-271]]
+TURNED = [[2.1620700367339834e-169, 1.9633135681469093e-204, 2.2688257224884752e-147]]
+GOURAUD_SLIVER = [[3.24005801118106e-64, 1.1445376755919194, 2.4928852161024074e-98],
+                  [2.1620700367339834e-169, 1.9633135681469093e-204, -2.2688257224884752e-147],
+                  [0.0, 1.0, -1.2669665896782373e-271]]
 
 
-@pytest.mark.parametrize("eye, up, face, transform", [
-    ((0.0, -0.2681530940568737, 2.987991619490879), (0.75, 0.01, -0.58984375), [0, 1, 2],
+@pytest.mark.parametrize("eye, up, positions, face, transform, material", [
+    ((0.0, -0.2681530940568737, 2.987991619490879), (0.75, 0.01, -0.58984375), SLIVER, [0, 1, 2],
      [[0.026238978130652655, 1.9993113974833026, 0.0, -0.3818355260098123],
       [0.9985118512355382, -0.052417908807496, -0.04782440434799511, 0.3203125],
-      [-0.04780793834539832, 0.002509726999597067, -0.998855758530109, -0.05859375], [0, 0, 0, 1]]),
-    ((0.0, -0.6160907041063076, 2.9360572617566225), (0.751953125, 0.01, -0.58984375), [2, 0, 1],
+      [-0.04780793834539832, 0.002509726999597067, -0.998855758530109, -0.05859375], [0, 0, 0, 1]],
+     Material(shading="flat")),
+    ((0.0, -0.6160907041063076, 2.9360572617566225), (0.751953125, 0.01, -0.58984375),
+     SLIVER[:1] + TURNED + SLIVER[2:], [2, 0, 1],
      [[-0.8270042849013479, 1.1243912357445875, 0.0, 0.6181644739901877],
       [0.5620775032900047, 1.653661070595811, -0.020497467996159962, 0.3179675258444672],
-      [-0.011523586684918718, -0.03390298772490507, -0.9997899048328835, -0.05859375], [0, 0, 0, 1]]),
+      [-0.011523586684918718, -0.03390298772490507, -0.9997899048328835, -0.05859375], [0, 0, 0, 1]],
+     Material(shading="flat")),
+    ((0.0, -0.2569937554383481, 2.9889720991781936), (0.7515935125846656, 0.01, -0.5907189503798546),
+     GOURAUD_SLIVER, [0, 1, 2],
+     [[-0.7443038564112131, 1.0074541112767061, 4.835977445130373e-215, 0.6181644739901877],
+      [0.5058397362192033, 1.481591759818666, -0.023211346578800474, 0.3179675258444672],
+      [-0.011744385598365017, -0.034399007592258925, -0.9997305804015394, -0.05885126775092275], [0, 0, 0, 1]],
+     Material(ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0.7599741738345245, 0, 0),
+              shininess=16.568752440087, shading="gouraud", double_sided=True)),
 ])
-def test_a_sliver_with_no_plane_float64_can_name_is_seen_edge_on(eye, up, face, transform):
-    from compare import compare_to_reference
-
-    positions = [list(p) for p in SLIVER]
-    if face == [2, 0, 1]:  # the second example's middle corner, its coordinates in another order
-        positions[1] = [SLIVER[1][1], SLIVER[1][2], SLIVER[1][0]]
+def test_a_sliver_on_a_line_to_within_rounding_is_drawn_by_neither(eye, up, positions, face, transform, material):
     scene = Scene(camera=Camera.orthographic(-2.19921875, 2.19921875, -3.86831066977745, 3.86831066977745, 0.0,
-                                             4.0, eye=eye, target=(0, 0, 0), up=up))
-    scene.add(Mesh(positions, [face]), Material(shading="flat"), np.array(transform))
+                                             4.0, eye=eye, target=(0, 0, 0), up=up),
+                  lights=[Light((0, 0, 0, 1), ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0.5146413469540995, 0, 0),
+                                attenuation=(0.21033513534999626, 0, 0))])
+    scene.add(Mesh(positions, [face]), material, np.array(transform))
+    assert reference.on_a_line(np.array(positions)[face])  # a line to within 1e-64
     frame = Renderer(46, 66).render(scene, aovs=("normals",))
     ref = reference.render(scene, 46, 66)
-    assert reference.planeless(np.array(positions)[face])  # a line to within 1e-64
-    assert (frame.object_id >= 0).sum() == 1 and compare_to_reference(frame, ref) == 1
+    # before: one pixel each, its normal, depth or colour the rounding's
+    assert (frame.object_id < 0).all() and (ref.object_id < 0).all()
+
+
+def test_a_thin_face_with_a_plane_is_still_drawn():
+    """The rule takes only faces on a line to within rounding: one 0.02 px tall across a row of pixel
+    centres draws its middle half of that row."""
+    scene = Scene(camera=Camera.orthographic(-1, 1, -1, 1, 0.5, 5.0, eye=(0, 0, 3), target=(0, 0, 0)))
+    row = 1.0 / 64.0  # the centre of pixel row 31 of 64, in world units (1 px = 1 / 32)
+    scene.add(Mesh([[-0.9, row - 0.0003, 0.0], [0.9, row - 0.0003, 0.0], [0.0, row + 0.0003, 0.0]], [[0, 1, 2]]),
+              Material(shading="unlit"))
+    assert not reference.on_a_line(scene.objects[0].mesh.positions)
+    frame = Renderer(64, 64).render(scene)
+    drawn = np.argwhere(frame.object_id == 0)
+    assert len(drawn) >= 20 and (drawn[:, 0] == 31).all()

@@ -17,7 +17,8 @@ SUBPIXEL_BITS fractional bits, X = floor(sx * 256 + 0.5); window depth
 z / w * 0.5 + 0.5. The front face is counter-clockwise in NDC (OpenGL's
 default), which is a negative signed area in the y-down screen. Back faces are
 culled unless the object is double-sided; every kept triangle is stored with
-its vertices reordered to a positive area.
+its vertices reordered to a positive area. A face whose corners lie on a line to
+within rounding (Geometry.face_on_a_line, limits.ON_A_LINE) is not drawn.
 
 Outputs: layout.Projected (per vertex) and layout.Setup (per raster
 triangle and per face; its barycentric planes are valid on the whole visible
@@ -258,7 +259,7 @@ def _setup_faces(counter, clip, projected, geometry, double_sided_object, width,
     """Pass 1: set up every face that needs no clipping; mark every face that does (face_clipped = 1)."""
     # the arrays are taken out of their tuples once (see _project_vertices)
     outcode, screen, window_z = projected.outcode, projected.screen, projected.window_z
-    faces, face_object = geometry.faces, geometry.face_object
+    faces, face_object, on_a_line = geometry.faces, geometry.face_object, geometry.face_on_a_line
     tri_xy, tri_z, tri_bbox, tri_face = setup.tri_xy, setup.tri_z, setup.tri_bbox, setup.tri_face
     face_count, face_clipped, face_back, face_bary = (setup.face_count, setup.face_clipped, setup.face_back,
                                                       setup.face_bary)
@@ -276,6 +277,8 @@ def _setup_faces(counter, clip, projected, geometry, double_sided_object, width,
             face_clipped[f] = 0
             face_back[f] = 0
             tri_face[f] = -1
+            if on_a_line[f]:
+                continue
             c0 = outcode[i0]
             c1 = outcode[i1]
             c2 = outcode[i2]

@@ -30,6 +30,8 @@ class Geometry(NamedTuple):
     faces: np.ndarray          # (F, 3) int32    indices into positions, offset per object
     vertex_object: np.ndarray  # (V,)   int32    the object each vertex belongs to
     face_object: np.ndarray    # (F,)   int32    the object each face belongs to
+    face_on_a_line: np.ndarray  # (F,)  bool     its corners on a line to within rounding (limits.ON_A_LINE):
+    #                                            no stage draws it, its only pixels would be rounding's
     uv: np.ndarray             # (V, 2) float64  texture coordinates (0 for a mesh without), or (0, 2) when
     #                                            no object is drawn by a modulated kernel
     colors: np.ndarray         # (V, 3) float64  vertex colours (1 for a mesh without), or (0, 3) likewise

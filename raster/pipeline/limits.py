@@ -64,3 +64,9 @@ PARSE_BYTES_PER_FILE_BYTE = 20
 # Building a procedural mesh peaks at this many bytes per face, a vertex per two faces included
 # (measured with tracemalloc at 2,000,000 faces, uv included: plane 192, torus 272, uv_sphere 352).
 PRIMITIVE_BYTES_PER_FACE = 400
+
+# A face whose edges' cross product, its corners scaled to at most 1 in size, is at most this times the
+# edges' lengths lies on a line to within rounding (float64's 1e-16, with a wide margin: such a face is at
+# most 1e-9 of its length across). It is drawn by no stage (clip.py): the pixels its snapped or clipped
+# corners' rounding would give it have no point of it to shade, its barycentric planes being the rounding's.
+ON_A_LINE = 1e-9

@@ -44,7 +44,7 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
                     window z 8; + `attributes` bytes more (16 for packed uv, 24 for colours), + 16 for
                     the uv AOV's own packed uv
       textures      `texels` bytes: the materials' textures' levels, packed together
-      per face      170: packed indices 12, object 4; count 4, clipped 1, back 1, barycentric
+      per face      171: packed indices 12, object 4, on a line 1; count 4, clipped 1, back 1, barycentric
                     planes 72, fan start 8, raster triangle xy 24, z 24, bbox 16, face 4
       per bin entry 4: one int32 per (raster triangle, 64 x 64 tile its bounding box overlaps)
       per object    1,000 (matrices, material, modes), + 100 per light
@@ -70,7 +70,7 @@ def render_bytes(width, height, vertices, faces, bin_entries, objects=1, lights=
     else:
         bin_extra = 0
     total = (per_pixel * width * height + (8 * BIN_CHUNKS + 8) * tiles + bin_extra
-             + (256 + attributes + 16 * ("uv" in aovs)) * vertices + 170 * faces + 4 * max(bin_entries, 2048) + 1000 * objects
+             + (256 + attributes + 16 * ("uv" in aovs)) * vertices + 171 * faces + 4 * max(bin_entries, 2048) + 1000 * objects
              + 100 * objects * lights + texels
              + _thread_bytes(width, samples) * num_threads() + 2**20)
     if fan_triangles:
