@@ -357,7 +357,8 @@ def test_a_triangle_1e18_wide_next_to_the_eye(size, far):
 
 def test_a_collinear_face_that_snapping_gives_a_pixel_shades_finitely():
     # found by the fuzz campaign: three collinear corners whose snapped projection has area, so one pixel
-    # is covered, but whose barycentric planes are rounding noise (their sum is 0 at that pixel)
+    # was covered, but whose barycentric planes are rounding noise (their sum is 0 at that pixel); a face
+    # on a line is now drawn by no stage (limits.ON_A_LINE), and the frame stays finite
     corners = np.array([[-5.849234022996445, -5.849234022996445, 9.41976439440976],
                         [-5.849234022996445, -5.849234022996445, 0.0],
                         [-5.849234022996445, -5.849234022996445, -5.849234022996445]])
@@ -369,12 +370,8 @@ def test_a_collinear_face_that_snapping_gives_a_pixel_shades_finitely():
                   lights=[Light()])
     scene.add(Mesh(corners, [[0, 2, 1]]), Material(), transform)
     frame = Renderer(9, 38).render(scene, aovs=("normals",))
-    drawn = frame.object_id == 0
-    assert drawn.sum() <= 1
+    assert (frame.object_id == -1).all()
     assert np.all(np.isfinite(frame.depth)) and np.all(np.isfinite(frame.normals))
-    # shaded at the face's centroid: its depth lies between the corners' depths
-    eye = (scene.camera.view_from_world @ transform @ np.column_stack([corners, np.ones(3)]).T)[2]
-    assert np.all((-eye.max() <= frame.depth[drawn]) & (frame.depth[drawn] <= -eye.min()))
 
 
 # about a second each, the reference's: the fast loop draws the first seed, CI all six
