@@ -539,3 +539,18 @@ def test_a_thin_face_with_a_plane_is_still_drawn():
     frame = Renderer(64, 64).render(scene)
     drawn = np.argwhere(frame.object_id == 0)
     assert len(drawn) >= 20 and (drawn[:, 0] == 31).all()
+
+
+def test_the_engine_and_the_reference_take_the_same_faces_for_on_a_line():
+    from raster.pipeline.clip import on_a_line
+
+    rng = np.random.default_rng(5018)
+    positions = rng.normal(size=(3000, 3)) * 10.0 ** rng.uniform(-6, 6, size=(3000, 1))
+    faces = rng.integers(0, 3000, size=(3000, 3)).astype(np.int32)
+    # a third of them on a line: the third corner on the first two's line, to within rounding or 1e-12
+    k = np.arange(1000)
+    positions[faces[k, 2]] = (positions[faces[k, 0]] + (positions[faces[k, 1]] - positions[faces[k, 0]]) * 0.3
+                              + positions[faces[k, 0]] * 1e-12 * (k % 2)[:, None])
+    engine = on_a_line(positions, faces)
+    assert np.array_equal(engine, [reference.on_a_line(positions[f]) for f in faces])
+    assert 300 < engine.sum() < 1500

@@ -376,6 +376,7 @@ class Mesh:
         self._uv = None if uv is None else frozen(uv)
         self._colors = None if colors is None else frozen(colors)
         self._extent = float(np.abs(positions).max(initial=0.0))
+        self._faces_on_a_line = None  # Scene.pack_geometry's, found once
         # The material a mesh file declared, used when no material is given.
         self.material = material
         self.name = name

@@ -18,7 +18,7 @@ from ..errors import CameraError, RasterError, RasterTypeError, RasterValueError
 from ..pipeline.layout import FrameData, Geometry, Lights, Materials, Textures, Transforms
 from .light import Light
 from ..pipeline.light_kinds import KINDS, LIGHT_KINDS
-from ..pipeline.limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX_VALUE, ON_A_LINE, SCALE_RANGE
+from ..pipeline.limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX_VALUE, SCALE_RANGE
 from .material import Material
 from .mesh import DEFAULT_CREASE_ANGLE, Mesh
 from ..pipeline.kernels import KERNELS, MODELS, MODULATED_KERNELS
@@ -399,8 +399,7 @@ class Scene:
                                      + [np.zeros((0, 3), np.int32)]).astype(np.int32, copy=False),
                 vertex_object=np.repeat(objects, vertex_counts),
                 face_object=np.repeat(objects, face_counts),
-                face_on_a_line=np.concatenate([_on_a_line(m.positions, m.faces) for m in meshes]
-                                              + [np.zeros(0, dtype=np.bool_)]),
+                face_on_a_line=np.concatenate([_faces_on_a_line(m) for m in meshes] + [np.zeros(0, dtype=np.bool_)]),
                 uv=np.concatenate([m.uv if m.uv is not None else np.zeros((len(m.positions), 2)) for m in meshes]
                                   + [np.zeros((0, 2))]) if any_uv else np.zeros((0, 2)),
                 colors=np.concatenate([m.colors[:, :3] if m.colors is not None else np.ones((len(m.positions), 3))
@@ -552,18 +551,14 @@ class Scene:
                     f"are supported (scale the scene or the camera's range down)")
 
 
-def _on_a_line(positions, faces, chunk=65536):
-    """(F,) bool: whether each face's corners lie on a line to within rounding (limits.ON_A_LINE), in
-    chunks of faces so that the temporaries stay a few MB however large the mesh."""
-    out = np.empty(len(faces), dtype=np.bool_)
-    for start in range(0, len(faces), chunk):
-        corners = positions[faces[start:start + chunk]]
-        scale = np.abs(corners).max(axis=(1, 2))
-        corners = corners / np.where(scale > 0, scale, 1.0)[:, None, None]
-        first, second = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
-        across = np.linalg.norm(np.cross(first, second), axis=1)
-        out[start:start + chunk] = across <= ON_A_LINE * (np.linalg.norm(first, axis=1) + np.linalg.norm(second, axis=1))
-    return out
+def _faces_on_a_line(mesh):
+    """clip.on_a_line of a mesh's faces, kept on the Mesh (whose arrays never change): found once."""
+    from ..pipeline.clip import on_a_line  # the engine: loaded by the render that packs the scene
+
+    cached = getattr(mesh, "_faces_on_a_line", None)
+    if cached is None:
+        cached = mesh._faces_on_a_line = on_a_line(mesh.positions, mesh.faces)
+    return cached
 
 
 def _check_counts(where, faces, vertices):

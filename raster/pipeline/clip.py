@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from ._jit import njit
-from .limits import GUARD_PIXELS, MAX_POLYGON, SUBPIXEL
+from .limits import GUARD_PIXELS, MAX_POLYGON, ON_A_LINE, SUBPIXEL
 from .parallel import next_item, run
 
 # Vertices and faces per work item: small enough that a busy core delays little, large
@@ -364,6 +364,31 @@ def _setup_clipped(counter, clip, faces, width, height, clipped, setup, extent):
         if j >= clipped.shape[0]:
             break
         _setup_fan(clipped[j], clip, faces, width, height, setup, extent)
+
+
+@njit(cache=True, error_model="numpy")
+def _on_a_line(positions, faces, out):
+    for f in range(faces.shape[0]):
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        scale = 0.0
+        for k in range(3):
+            scale = max(scale, abs(positions[i0, k]), abs(positions[i1, k]), abs(positions[i2, k]))
+        inverse = 1.0 / scale if scale > 0.0 else 1.0
+        a0, a1, a2 = positions[i0, 0] * inverse, positions[i0, 1] * inverse, positions[i0, 2] * inverse
+        ex, ey, ez = positions[i1, 0] * inverse - a0, positions[i1, 1] * inverse - a1, positions[i1, 2] * inverse - a2
+        gx, gy, gz = positions[i2, 0] * inverse - a0, positions[i2, 1] * inverse - a1, positions[i2, 2] * inverse - a2
+        cx, cy, cz = ey * gz - ez * gy, ez * gx - ex * gz, ex * gy - ey * gx
+        across = math.sqrt(cx * cx + cy * cy + cz * cz)
+        out[f] = across <= ON_A_LINE * (math.sqrt(ex * ex + ey * ey + ez * ez) + math.sqrt(gx * gx + gy * gy + gz * gz))
+
+
+def on_a_line(positions, faces):
+    """(F,) bool: whether each face's corners (positions (V, 3) float64, faces (F, 3) int32, a mesh's own)
+    lie on a line to within rounding: its edges' cross product, the corners scaled to at most 1, at most
+    limits.ON_A_LINE times the edges' lengths. Such a face is drawn by no stage (Geometry.face_on_a_line)."""
+    out = np.empty(len(faces), dtype=np.bool_)
+    _on_a_line(np.ascontiguousarray(positions, dtype=np.float64), np.ascontiguousarray(faces, dtype=np.int32), out)
+    return out
 
 
 def _items(count, per_item):
