@@ -285,7 +285,6 @@ class Renderer:
         transforms, materials, lights = scene.pack_frame(width, height)
         textures = scene.pack_textures()
         shadow_lights = int(lights.shadow.max(initial=-1)) + 1
-        face_start = np.cumsum([0] + [len(o.mesh.faces) for o in scene.objects])[:-1].astype(np.int32)
         state = {"done": -1}
         names = ("vertex", "clip_setup", "binning", "shadow_maps", "tiles")
 
@@ -343,6 +342,7 @@ class Renderer:
                 images["uv"] = surface.texture_coordinates(outputs.object_id, outputs.face_id,
                                                            state["vertices"].eye_position, geometry.faces, scene)
             if outputs.face_id.size:  # the packed face, as the kernels wrote it: its object's own row of Mesh.faces
+                face_start = np.searchsorted(geometry.face_object, np.arange(len(scene.objects)))
                 unproject.local_faces(outputs.object_id, face_start, outputs.face_id)
             return Frame(**images)
 

@@ -10,7 +10,8 @@ raster/pipeline/unproject.py's, compiled):
                                                through the pixel centre met with the face's plane,
                                                Mesh.uv interpolated), NaN on background and on meshes
                                                without uv: the uv AOV
-  flow(frame, scene_a, scene_b), flow_to(...)  (H, W, 2) float32: where the point seen at each pixel of
+  flow(frame, scene_a, scene_b), flow_to(...), neighbour_flows(...)
+                                               (H, W, 2) float32: where the point seen at each pixel of
                                                `frame` (rendered from scene_a) projects in scene_b's view
                                                (its camera and its objects' transforms), minus the pixel
 The point of a pixel is on the ray through its centre at the depth the frame holds (eye-space distance
@@ -119,6 +120,14 @@ def flow(frame, scene_a, scene_b):
         raise RasterValueError(f"flow frame: its object ids go up to {int(ids.max())}, but scene_a has {count} "
                                f"object{'' if count == 1 else 's'}: the frame must be rendered from scene_a")
     return flow_to(depth, ids, scene_a, [o.transform for o in scene_b.objects], scene_b.camera)
+
+
+def neighbour_flows(frame, scene, next_camera, previous_camera):
+    """(2, H, W, 2) float32: the flow of `frame` (rendered from `scene`) to the next view's camera and to the
+    previous one's, the objects where they are: the flow AOV of a dataset's view or a --frames frame."""
+    transforms = [placed.transform for placed in scene.objects]
+    return np.stack([flow_to(frame.depth, frame.object_id, scene, transforms, camera)
+                     for camera in (next_camera, previous_camera)])
 
 
 def flow_to(depth, object_id, scene, transforms, camera):

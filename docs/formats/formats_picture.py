@@ -17,30 +17,18 @@ own files hold it, each read back the way its tools read it.
 import json
 import pathlib
 import sys
-import tempfile
 
 import imageio.v3 as iio
 import numpy as np
 import trimesh
 from pycocotools import mask as coco_mask
 
-import raster.dataset
 from raster.aovs import id_colours
 
+from parts import render_parts
+
 pictures = pathlib.Path(sys.argv[1])
-folder = pathlib.Path(tempfile.mkdtemp())
-parts = trimesh.Scene()
-parts.add_geometry(trimesh.creation.box(extents=(1.2, 1.2, 1.2)), node_name="box", geom_name="box")
-parts.add_geometry(trimesh.creation.torus(0.8, 0.25), node_name="ring", geom_name="ring",
-                   transform=trimesh.transformations.translation_matrix((0.9, 0.3, -1.0)))
-parts.add_geometry(trimesh.creation.icosphere(3, radius=0.6), node_name="ball", geom_name="ball",
-                   transform=trimesh.transformations.translation_matrix((-0.9, -0.2, -0.9)))
-parts.export(folder / "parts.glb")
-(folder / "spec.toml").write_text('[dataset]\ninputs = "parts.glb"\nwidth = 320\nheight = 240\n'
-                                  'formats = ["bop", "coco", "nerfstudio", "nerf_synthetic"]\nunits_mm = 100.0\n'
-                                  '[views]\ncount = 16\nelevation = [20.0]\n')
-out = folder / "out"
-raster.dataset.render(folder / "spec.toml", out, client="single-process")
+out = render_parts('formats = ["bop", "coco", "nerfstudio", "nerf_synthetic"]\nunits_mm = 100.0\n')
 VIEW = 3
 colours = id_colours(3)
 gap = np.full((240, 6, 3), 255, np.uint8)

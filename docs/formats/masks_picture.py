@@ -6,30 +6,18 @@ its direction, brightness its length; black: background).
     python docs/formats/masks_picture.py docs/formats/masks_boxes_flow.png
 """
 
-import pathlib
 import sys
-import tempfile
 
 import imageio.v3 as iio
 import numpy as np
-import trimesh
 
 import raster.dataset
 from raster.aovs import id_colours
 
+from parts import render_parts
+
 picture = sys.argv[1]
-folder = pathlib.Path(tempfile.mkdtemp())
-parts = trimesh.Scene()
-parts.add_geometry(trimesh.creation.box(extents=(1.2, 1.2, 1.2)), node_name="box", geom_name="box")
-parts.add_geometry(trimesh.creation.torus(0.8, 0.25), node_name="ring", geom_name="ring",
-                   transform=trimesh.transformations.translation_matrix((0.9, 0.3, -1.0)))
-parts.add_geometry(trimesh.creation.icosphere(3, radius=0.6), node_name="ball", geom_name="ball",
-                   transform=trimesh.transformations.translation_matrix((-0.9, -0.2, -0.9)))
-parts.export(folder / "parts.glb")
-(folder / "spec.toml").write_text('[dataset]\ninputs = "parts.glb"\nwidth = 320\nheight = 240\n'
-                                  'aov = ["mask", "id", "flow"]\n[views]\ncount = 16\nelevation = [20.0]\n')
-out = folder / "out"
-raster.dataset.render(folder / "spec.toml", out, client="single-process")
+out = render_parts('aov = ["mask", "id", "flow"]\n')
 row = raster.dataset.load_index(out).iloc[0]
 colour = iio.imread(f"{out}/{row.image}")[..., :3].copy()
 colours = id_colours(len(row.objects))

@@ -328,7 +328,7 @@ def run_job(job, on_image):
     from ..aovs import AOVS
     from ..pipeline.memory import check_memory
     from ..renderer import Renderer
-    from ..surface import flow_to
+    from ..surface import neighbour_flows
 
     result = Result()
     writing = None
@@ -355,10 +355,8 @@ def run_job(job, on_image):
                 scene.camera = turned(shot.degrees)
                 frame = renderer.render(scene, aovs=drawn)
                 if len(drawn) < len(job.aovs):  # flow: to the next frame and the previous one (the last's: to 0)
-                    transforms = [placed.transform for placed in scene.objects]
-                    frame.flow = np.stack([flow_to(frame.depth, frame.object_id, scene, transforms,
-                                                   turned(job.angles[(shot.frame + step) % len(job.angles)]))
-                                           for step in (1, -1)])
+                    frame.flow = neighbour_flows(frame, scene, *(
+                        turned(job.angles[(shot.frame + step) % len(job.angles)]) for step in (1, -1)))
                 if animation is not None:
                     animation.add(frame.color)
                 else:

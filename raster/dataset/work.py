@@ -31,7 +31,7 @@ from ..errors import RasterError, SceneFileError
 from ..cli.jobs import error_message, mesh_scene
 from ..aovs import AOVS, FILE_COLUMNS
 from ..io.output import per_object_files, write_aovs, write_bytes, write_image
-from ..surface import flow_to
+from ..surface import neighbour_flows
 from .formats import mask_box
 from . import paths
 from . import views as drawn
@@ -383,10 +383,8 @@ def _render_view(loaded, renderer, unit, view, root):
     frame = renderer.render(scene, aovs=tuple(aov for aov in recipe.aovs if not AOVS[aov].views))
     if "flow" in recipe.aovs:  # to the next view and the previous one (the last orbit view's next is view 0)
         count = recipe.views.count
-        transforms = [placed.transform for placed in scene.objects]
-        frame.flow = np.stack([flow_to(frame.depth, frame.object_id, scene, transforms,
-                                       drawn.camera(recipe, source.key, (view + step) % count, loaded.points))
-                               for step in (1, -1)])
+        frame.flow = neighbour_flows(frame, scene, *(drawn.camera(recipe, source.key, (view + step) % count,
+                                                                  loaded.points) for step in (1, -1)))
     K = camera.intrinsics(recipe.width, recipe.height)
     files = view_files(recipe, source.name, view)
     image = paths.inside(root, files["image"])
