@@ -81,3 +81,22 @@ def test_the_watchdog_ends_a_worker_whose_parent_died_without_pdeathsig(behaviou
     finally:
         middle.kill()
         middle.wait()
+
+
+ABANDONED = textwrap.dedent("""
+    from raster.cli.jobs import Pool
+    pool = Pool(1, 1)
+    process, tasks, _ = pool.workers[0]
+    process.kill()
+    process.join()
+    tasks.put(b"x" * (1 << 20))  # a job larger than a pipe holds (thousands of frames), never read
+    pool.close(interrupted=True)
+    print("closed", flush=True)
+""")
+
+
+def test_a_job_no_worker_read_does_not_hold_the_parent_at_exit():
+    # Interrupted while a worker was still reading its job, raster render printed that it had stopped and
+    # then never exited: the task queue's feeder thread waited on a pipe no process would read again.
+    process = subprocess.run([sys.executable, "-c", ABANDONED], capture_output=True, text=True, timeout=60)
+    assert process.returncode == 0 and process.stdout == "closed\n", process.stderr

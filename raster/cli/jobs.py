@@ -525,11 +525,14 @@ class Pool:
                 process.terminate()
             else:
                 tasks.put(None)
-        for process, _, _ in self.workers.values():
+        for process, tasks, _ in self.workers.values():
             process.join(timeout=10)
             if process.is_alive():
                 process.kill()
                 process.join()
+            # A job the worker never read would hold this process at exit: the queue's feeder thread blocks
+            # on a full pipe that nobody reads now.
+            tasks.cancel_join_thread()
 
 
 def cores():
