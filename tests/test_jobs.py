@@ -83,20 +83,25 @@ def test_the_watchdog_ends_a_worker_whose_parent_died_without_pdeathsig(behaviou
         middle.wait()
 
 
+
 ABANDONED = textwrap.dedent("""
     from raster.cli.jobs import Pool
-    pool = Pool(1, 1)
+    jobs = [b"x" * (1 << 20)] * 2  # given to each worker as it starts: more than a pipe holds
+    pool = Pool(1, 1, jobs)
     process, tasks, _ = pool.workers[0]
     process.kill()
     process.join()
-    tasks.put(b"x" * (1 << 20))  # a job larger than a pipe holds (thousands of frames), never read
+    tasks.put(1)  # a job's index, as run sends it, that no worker reads
     pool.close(interrupted=True)
     print("closed", flush=True)
 """)
 
 
-def test_a_job_no_worker_read_does_not_hold_the_parent_at_exit():
-    # Interrupted while a worker was still reading its job, raster render printed that it had stopped and
-    # then never exited: the task queue's feeder thread waited on a pipe no process would read again.
+def test_a_worker_that_died_leaves_nothing_holding_the_parent_at_exit():
+    # Interrupted while a worker was still reading its job (then sent whole through its task queue), raster
+    # render printed that it had stopped and then never exited: the queue's feeder thread waited on a pipe no
+    # process would read again; where it did not, it left its lock's semaphore to the resource tracker, which
+    # said so on stderr. Workers are given the jobs as they start now, sent indices, and close() ends the
+    # feeders.
     process = subprocess.run([sys.executable, "-c", ABANDONED], capture_output=True, text=True, timeout=60)
-    assert process.returncode == 0 and process.stdout == "closed\n", process.stderr
+    assert process.returncode == 0 and process.stdout == "closed\n" and process.stderr == "", process.stderr

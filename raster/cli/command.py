@@ -280,8 +280,8 @@ def render_command(args):
     try:
         with _numba_cache.notices(on_notice, None if args.quiet else on_tick):
             if workers > 1:
-                pool = Pool(workers, max(1, cores() // workers))
-                pool.run(jobs, lambda: bar.update(1), on_result, on_notice)
+                pool = Pool(workers, max(1, cores() // workers), jobs)
+                pool.run(lambda: bar.update(1), on_result, on_notice)
             else:
                 for index, job in enumerate(jobs):
                     on_result(index, run_job(job, lambda: bar.update(1)))

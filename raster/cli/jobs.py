@@ -9,7 +9,7 @@
   writing one file are refused (UsageError) before anything renders.
 - `run_job(job, on_image)` renders a job and writes its files through output.py; it returns a Result
   (images written, the error, a line per error, or None) and never raises for a bad input.
-- `Pool(count, threads)` runs jobs in `count` spawned worker processes of `threads` Numba threads each,
+- `Pool(count, threads, jobs)` runs the jobs in `count` spawned worker processes of `threads` Numba threads each,
   reporting each image, each Result and a worker's compile notice to the parent as they happen.
 """
 
@@ -437,13 +437,13 @@ def _initialize_worker(threads, events, parent):
     return numba.get_num_threads()
 
 
-def _worker_main(worker, threads, tasks, events, parent):
-    """A worker process: render the jobs the parent sends until it sends None (or the parent dies)."""
+def _worker_main(worker, threads, jobs, tasks, events, parent):
+    """A worker process: render the jobs whose indices the parent sends until it sends None (or the parent
+    dies)."""
     events.put(("ready", worker, _initialize_worker(threads, events, parent)))
     with _numba_cache.notices(lambda text: events.put(("notice", worker, text))):
-        while (task := tasks.get()) is not None:
-            index, job = task
-            result = run_job(job, lambda: events.put(("image", worker, index)))
+        while (index := tasks.get()) is not None:
+            result = run_job(jobs[index], lambda: events.put(("image", worker, index)))
             events.put(("done", worker, index, result))
 
 
@@ -455,10 +455,14 @@ class Pool:
     worker held fails alone, with its exit code, a new worker takes its place and the others go on.
     """
 
-    def __init__(self, count, threads):
+    def __init__(self, count, threads, jobs):
         self.context = multiprocessing.get_context("spawn")  # fork would copy Numba's running thread pool
         self.events = self.context.Queue()
         self.threads = threads
+        # each worker is given every job as it starts, and then sent their indices: a job of thousands of
+        # frames is more than a pipe holds, and a task queue's feeder thread blocked on a worker that died
+        # reading it held the process at exit
+        self.jobs = jobs
         self.workers = {}  # worker number -> [process, task queue, job index or None]
         self.numba_threads = {}  # worker number -> numba.get_num_threads() as it reported
         self.started = 0
@@ -469,13 +473,14 @@ class Pool:
         number, self.started = self.started, self.started + 1
         tasks = self.context.Queue()
         process = self.context.Process(target=_worker_main, daemon=True,
-                                       args=(number, self.threads, tasks, self.events, os.getpid()))
+                                       args=(number, self.threads, self.jobs, tasks, self.events, os.getpid()))
         process.start()
         self.workers[number] = [process, tasks, None]
 
-    def run(self, jobs, on_image, on_result, on_notice):
+    def run(self, on_image, on_result, on_notice):
         """Run every job: on_image() after each image, on_result(index, Result) after each job and
         on_notice(text) for a worker's compile notice."""
+        jobs = self.jobs
         pending = list(range(len(jobs)))[::-1]
         idle, done = [], 0
         failed_starts = 0
@@ -484,7 +489,7 @@ class Pool:
                 number = idle.pop()
                 index = pending.pop()
                 self.workers[number][2] = index
-                self.workers[number][1].put((index, jobs[index]))
+                self.workers[number][1].put(index)
             try:
                 event = self.events.get(timeout=0.2)
             except queue.Empty:
@@ -530,9 +535,10 @@ class Pool:
             if process.is_alive():
                 process.kill()
                 process.join()
-            # A job the worker never read would hold this process at exit: the queue's feeder thread blocks
-            # on a full pipe that nobody reads now.
-            tasks.cancel_join_thread()
+            # the queue's feeder thread done now, not at exit, where it held the process (on a pipe nobody
+            # reads: a task is a few bytes now) or left its lock's semaphore to the resource tracker
+            tasks.close()
+            tasks.join_thread()
 
 
 def cores():
