@@ -54,8 +54,9 @@ def light_batch_asm():
 
 
 def packed(asm, suffix):
-    """The packed ymm arithmetic of `asm`: suffix "ps", 8 float32 lanes, or "pd", 4 float64."""
-    return re.findall(rf"^\s*v(?:add|sub|mul|div|fmadd\w*|fmsub\w*|max|min|sqrt){suffix}\s.*ymm", asm, re.M)
+    """The packed arithmetic of `asm` on 256- or 512-bit registers: suffix "ps", 8 or 16 float32 lanes, or
+    "pd", 4 or 8 float64. LLVM picks the host's width: ymm on AVX2 (Zen 3), zmm where AVX-512 is (Zen 5)."""
+    return re.findall(rf"^\s*v(?:add|sub|mul|div|fmadd\w*|fmsub\w*|max|min|sqrt){suffix}\s.*[yz]mm", asm, re.M)
 
 
 def test_the_lighting_loop_runs_on_eight_float32_lanes(light_batch_asm):
