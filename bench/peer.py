@@ -47,7 +47,7 @@ import numpy as np
 from raster.pipeline.kernels import MODELS
 from raster.pipeline.light_kinds import NAMES as LIGHT_KIND_NAMES, POINT
 from raster.pipeline.rasterize import SAMPLE_POSITIONS
-from raster.pipeline.kernels import KERNEL_TABLE, KERNELS, MODULATED, MODULATED_KERNELS
+from raster.pipeline.kernels import KERNEL_TABLE, KERNELS, MODULATED, MODULATED_KERNELS, SHADINGS
 from raster.model.texture import FILTERS, WRAPS
 
 # Vertex layout: object-space position, normal (a flat object's vertices carry the face's
@@ -479,6 +479,8 @@ def check_materials(scene):
         if light.kind not in GLSL_LIGHT_KINDS:
             raise PeerCannotDraw(f"no GLSL for light kind {light.kind!r}")
     for obj in scene.objects:
+        if obj.material.shading not in SHADINGS:  # a PBRMaterial's "pbr"
+            raise PeerCannotDraw(f"no GLSL for shading {obj.material.shading!r} (glTF's PBR material)")
         modulated = obj.mesh.colors is not None or obj.material.diffuse_texture is not None
         kernels = GLSL_MODULATED_KERNELS if modulated and obj.material.shading in MODULATED_KERNELS else GLSL_KERNELS
         if obj.material.shading not in kernels or obj.material.model not in GLSL_MODELS:

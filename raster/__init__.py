@@ -24,7 +24,7 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers and the AP
     from .model.asset import AssetPart, load_asset, load_mesh
     from .model.camera import Camera
     from .model.light import Light
-    from .model.material import Material
+    from .model.material import Material, PBRMaterial
     from .model.mesh import Mesh
     from .model.scene import Scene
     from .model.texture import Texture
@@ -40,7 +40,8 @@ _moved.install()
 _LAZY = {"AssetPart": ("model.asset", "AssetPart"), "load_asset": ("model.asset", "load_asset"),
          "load_mesh": ("model.asset", "load_mesh"), "Camera": ("model.camera", "Camera"),
          "Frame": ("image", "Frame"), "Light": ("model.light", "Light"),
-         "Material": ("model.material", "Material"), "Mesh": ("model.mesh", "Mesh"),
+         "Material": ("model.material", "Material"), "PBRMaterial": ("model.material", "PBRMaterial"),
+         "Mesh": ("model.mesh", "Mesh"),
          "Scene": ("model.scene", "Scene"), "Texture": ("model.texture", "Texture"),
          "primitives": ("model.primitives", None),
          "Renderer": ("renderer", "Renderer"), "render": ("renderer", "render"),
@@ -69,7 +70,7 @@ def __dir__():
 
 
 __all__ = [
-    "AssetPart", "Camera", "Frame", "Light", "Material", "Mesh", "Renderer", "Scene", "Texture", "load_asset",
+    "AssetPart", "Camera", "Frame", "Light", "Material", "PBRMaterial", "Mesh", "Renderer", "Scene", "Texture", "load_asset",
     "load_mesh", "load_scene", "primitives", "render", "warmup", "dataset", "flow",
     "RasterError", "RasterValueError", "RasterTypeError", "MeshError", "MeshFileError", "MaterialError",
     "LightError", "CameraError", "RenderError", "SceneFileError", "TextureError", "AssetWarning",

@@ -20,7 +20,7 @@ from .aovs import AOV_TABLE
 from .model import primitives
 from .model.camera import Camera
 from .model.light import Light
-from .model.material import Material
+from .model.material import Material, PBRMaterial
 from .model.mesh import Mesh
 from .model.scene import Scene
 from .model.texture import Texture
@@ -40,7 +40,7 @@ def variants():
 
 def scene(shadows, modulation):
     """Every plain shading kernel in each reflection model on small spheres, and with `modulation` the
-    modulated ones on a textured, vertex-coloured quad, under a directional and a point light that cast
+    modulated ones and a PBRMaterial's on a textured, vertex-coloured quad, under a directional and a point light that cast
     shadows when asked (small maps)."""
     lights = [Light(position=(1, 2, 3, 0), ambient=(0.2, 0.2, 0.2), specular=(0.5, 0.5, 0.5), shadows=shadows,
                     shadow_resolution=32),
@@ -58,6 +58,10 @@ def scene(shadows, modulation):
         texture = Texture(np.full((4, 4, 3), 200, np.uint8), filter="trilinear")
         for shading in MODULATED_KERNELS:
             result.add(quad, Material(shading=shading, diffuse_texture=texture))
+        # glTF's kernel, every map it samples (which a frame with one has `modulation` for)
+        result.add(quad, PBRMaterial(metallic=0.5, roughness=0.5, emissive=(0.1, 0.1, 0.1), base_color_texture=texture,
+                                     metallic_roughness_texture=texture, occlusion_texture=texture,
+                                     emissive_texture=texture))
     return result
 
 

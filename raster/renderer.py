@@ -34,6 +34,7 @@ from .image import Frame
 from .pipeline.layout import Bins, Projected, Setup, Vertices
 from .pipeline.limits import BIN_CHUNKS, TILE
 from .pipeline.parallel import num_threads
+from .model.material import texture_maps
 from .model.scene import Scene
 from .pipeline.kernels import VERTEX_LIT
 from .pipeline.light_kinds import KINDS
@@ -52,6 +53,8 @@ def _srgb_decoded(value):
 
 # A texel's 8-bit value as linear colour, as stored (linear) or as sRGB decodes it
 DECODE = {"linear": np.arange(256) / 255.0, "srgb": np.array([_srgb_decoded(v / 255.0) for v in range(256)])}
+# A PBRMaterial's maps, as glTF says whatever the output: base colour and emission sRGB, the others linear
+PBR_DECODE = np.ascontiguousarray(np.stack([DECODE["srgb"], DECODE["linear"]]))
 
 
 def _fixed(name, get):
@@ -330,7 +333,7 @@ class Renderer:
         def tiles_stage():
             outputs = self._framebuffer.outputs(drawn_for(aovs))
             frame = Shaded(geometry, materials, lights, textures, state["shadows"], scene.background,
-                           DECODE[self.color_space], self.color_space == "srgb", self.alpha, near, far)
+                           DECODE[self.color_space], PBR_DECODE, self.color_space == "srgb", self.alpha, near, far)
             tiles.draw(state["bins"], frame, state["vertices"], state["setup"], outputs, self._band_scratch())
             images = {aov.attribute: getattr(outputs, aov.attribute) if aov.always or aov.name in aovs else None
                       for aov in AOV_TABLE if aov.drawn}
@@ -444,11 +447,11 @@ class Renderer:
         if vertices <= self._checked[0] and faces <= self._checked[1] and shadow_texels <= self._checked[2]:
             return
         meshes = [o.mesh for o in scene.objects]
-        textured = any(o.material.diffuse_texture is not None for o in scene.objects)  # uv packed only then
+        textured = any(texture_maps(o.material) for o in scene.objects)  # uv packed only then
         attributes = (16 * (textured and any(m.uv is not None for m in meshes))
                       + 24 * any(m.colors is not None for m in meshes))
-        textures = {id(o.material.diffuse_texture): o.material.diffuse_texture for o in scene.objects}
-        texels = sum(t.texels.nbytes for t in textures.values() if t is not None)
+        textures = {id(t): t for o in scene.objects for _, t in texture_maps(o.material)}
+        texels = sum(t.texels.nbytes for t in textures.values())
         needed = render_bytes(self.width, self.height, vertices, faces, faces, objects=len(scene.objects),
                               lights=len(scene.lights), aovs=drawn_for(aovs), attributes=attributes, texels=texels,
                               samples=self.samples, shadow_maps=shadow_maps)

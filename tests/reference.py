@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from raster.pipeline.kernels import MODULATED_KERNELS
-from raster.pipeline.limits import ON_A_LINE
+from raster.pipeline.limits import MIN_ALPHA2, ON_A_LINE
 from tolerances import EDGE_ON_SLACK, LIGHT_GATE_SLACK, PLANELESS_SLACK, ROUNDING_SLACK
 
 # the kernels drawn with a texture or vertex colours by their modulated variant (raster's kernel table)
@@ -130,10 +130,11 @@ def gltf_brdf(normals, l, v, base, metallic, roughness):
     them: c_diff = lerp(base, 0, metallic), f0 = lerp(0.04, base, metallic), alpha = roughness^2,
     F = f0 + (1 - f0)(1 - |v.h|)^5, D = alpha^2 chi(n.h) / (pi ((n.h)^2 (alpha^2 - 1) + 1)^2),
     V = 1 / ((|n.l| + sqrt(alpha^2 + (1 - alpha^2)(n.l)^2)) (|n.v| + sqrt(alpha^2 + (1 - alpha^2)(n.v)^2))),
-    f = (1 - F) c_diff / pi + F D V."""
+    f = (1 - F) c_diff / pi + F D V; alpha^2 at least MIN_ALPHA2, as the engine's (lighting.py: at roughness 0
+    D would be 0 / 0 where n = h)."""
     base = np.broadcast_to(np.asarray(base, dtype=np.float64), np.shape(normals))
     metallic = np.asarray(metallic, dtype=np.float64)[..., None] * np.ones((len(normals), 1))
-    alpha2 = (np.asarray(roughness, dtype=np.float64) ** 2) ** 2 * np.ones(len(normals))
+    alpha2 = np.maximum((np.asarray(roughness, dtype=np.float64) ** 2) ** 2, MIN_ALPHA2) * np.ones(len(normals))
     h = normalize(l + v)
     nl, nv, nh, vh = (np.sum(a * b, axis=1) for a, b in ((normals, l), (normals, v), (normals, h), (v, h)))
     c_diff = base * (1.0 - metallic)
@@ -441,6 +442,9 @@ def render(scene, width, height):
             gate = seen_edge_on | light_gate_undecided(points, smooth, material, lights)
         elif material.shading == "unlit":
             colour, gate = np.broadcast_to(material.diffuse, points.shape), False
+        elif material.shading == "pbr":  # continuous in n.l: only a face seen edge-on is undecided
+            colour = pbr_colour(scene, o, f, is_back, rows, cols, vertices, width, height, lights)
+            gate = seen_edge_on
         elif material.shading == "normals":
             colour, gate = 0.5 * smooth + 0.5, seen_edge_on
         elif material.shading == "depth":
@@ -616,6 +620,38 @@ def surface_colour(scene, o, face, is_back, rows, cols, vertices, width, height,
             + lighting(points, smooth, specular_part, lights))
 
 
+def pbr_colour(scene, o, face, is_back, rows, cols, vertices, width, height, lights):
+    """Linear RGB (N, 3) of a PBRMaterial's face at the centres of pixels (rows, cols): glTF's textures as
+    the specification says (base colour and emission sRGB-decoded, metallic in B and roughness in G of a
+    linear map, occlusion in R: 1 + strength (R - 1)), the base colour times the vertex colour, all
+    perspective-correct at the pixel, lit by pbr_lighting at the interpolated point and normal."""
+    obj, ov = scene.objects[o], vertices[o]
+    material, mesh = obj.material, obj.mesh
+    index = mesh.faces[face]
+    sign = -1.0 if is_back else 1.0
+    px, py = cols + 0.5, rows + 0.5
+    clip = ov.clip[index]
+
+    def sampled(texture, decode):
+        if texture is None:
+            return np.ones((len(rows), 3))
+        uv, d_dx, d_dy = interpolate(clip, mesh.uv[index], width, height, px, py)
+        return sample_texture(texture, uv[:, 0], uv[:, 1], d_dx[:, 0], d_dx[:, 1], d_dy[:, 0], d_dy[:, 1],
+                              decode)[:, :3]
+
+    colours = mesh.colors[index, :3] if mesh.colors is not None else np.ones((3, 3))
+    base = (material.base_color[:3] * interpolate(clip, colours, width, height, px, py)[0]
+            * sampled(material.base_color_texture, srgb_decode))
+    metallic_roughness = sampled(material.metallic_roughness_texture, None)
+    occlusion = 1.0 + material.occlusion_strength * (sampled(material.occlusion_texture, None)[:, 0] - 1.0)
+    emissive = material.emissive * material.emissive_strength * sampled(material.emissive_texture, srgb_decode)
+    lam = perspective_barycentrics(clip, width, height, px, py)
+    points = lam @ ov.eye[index]
+    smooth = sign * normalize(lam @ ov.normals[index])
+    return pbr_lighting(points, smooth, base, material.metallic * metallic_roughness[:, 2],
+                        material.roughness * metallic_roughness[:, 1], lights, occlusion, emissive)
+
+
 def render_textured(scene, width, height):
     """`render`, with textures and vertex colours drawn by the contract above (a ReferenceFrame).
 
@@ -692,6 +728,8 @@ def face_colour(scene, vertices, lights, key, rows, cols, width, height, window_
     o, f, is_back = int(key[0]), int(key[1]), bool(key[2])
     obj, ov = scene.objects[o], vertices[o]
     material = obj.material
+    if material.shading == "pbr":
+        return pbr_colour(scene, o, f, is_back, rows, cols, vertices, width, height, lights)
     modulated = obj.mesh.colors is not None or material.diffuse_texture is not None
     if modulated and material.shading in MODULATED_SHADINGS:
         return surface_colour(scene, o, f, is_back, rows, cols, vertices, width, height, lights, decode)

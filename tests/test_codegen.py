@@ -6,7 +6,7 @@ array out of a named tuple inside a pixel loop took and dropped a reference (abo
 function), which made every frame 4-5x slower (0dbf7e3, found with bench/ and fixed here). The band
 shader is compiled afresh (the cached copy has no assembly to inspect) for the types the tile stage
 gives it, and its assembly is read. So is the lighting loop's (lighting.light_batch), which runs in
-float32 on 8 lanes: one float64 value in it would halve its lanes, an int64 to float conversion or a
+float32 on 8 lanes, and the PBR kernel's (lighting.pbr_batch): one float64 value in it would halve its lanes, an int64 to float conversion or a
 helper it cannot inline make it scalar.
 """
 
@@ -63,6 +63,27 @@ def test_the_lighting_loop_runs_on_eight_float32_lanes(light_batch_asm):
     eight, four = packed(light_batch_asm, "ps"), packed(light_batch_asm, "pd")
     assert len(eight) > 100 and four == [], (
         f"light_batch: {len(eight)} packed float32 and {len(four)} packed float64 operations; its loops should "
+        f"be float32 throughout (see this file's docstring)")
+
+
+@pytest.fixture(scope="module")
+def pbr_batch_asm():
+    scene = shaded_sphere()
+    scene.objects[0].material = raster.PBRMaterial(base_color=(0.8, 0.5, 0.3), metallic=0.5, roughness=0.4)
+    raster.render(scene, 16, 16)
+    frame = dict(zip(shading.Shaded._fields, tiles._tile_stage.signatures[-1][2].types))
+    batch = lighting.new_batch(shading.BATCH, 0)
+    signature = (types.int64, typeof(batch), typeof(lighting.new_pbr_inputs(shading.BATCH)), types.int64,
+                 frame["materials"], frame["lights"])
+    fresh = njit(**dict(lighting.pbr_batch.targetoptions, cache=False))(lighting.pbr_batch.py_func)
+    fresh.compile(signature)
+    return fresh.inspect_asm(signature)
+
+
+def test_the_pbr_loop_runs_on_eight_float32_lanes(pbr_batch_asm):
+    eight, four = packed(pbr_batch_asm, "ps"), packed(pbr_batch_asm, "pd")
+    assert len(eight) > 100 and four == [], (
+        f"pbr_batch: {len(eight)} packed float32 and {len(four)} packed float64 operations; its loops should "
         f"be float32 throughout (see this file's docstring)")
 
 

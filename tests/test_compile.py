@@ -117,7 +117,7 @@ def test_warmup_draws_every_kernel_of_the_table():
     from raster import _warmup
     from raster.pipeline.kernels import KERNEL_TABLE
 
-    drawn = {(item.material.shading, item.material.diffuse_texture is not None)
+    drawn = {(item.material.shading, getattr(item.material, "diffuse_texture", None) is not None)
              for item in _warmup.scene(True, True).objects}
     assert drawn == {(kernel.name, kernel.modulated) for kernel in KERNEL_TABLE}
     assert sorted(_warmup.variants()) == sorted({(s, m, n) for s in (False, True) for m in (False, True)

@@ -24,7 +24,7 @@ from raster.io.output import IMAGE_FORMATS
 from raster.pipeline import light_kinds
 from raster.pipeline.light_kinds import LIGHT_KIND_TABLE, LIGHT_KINDS
 from raster.model.material import MODELS as MATERIAL_MODELS, SHADINGS
-from raster.pipeline.kernels import KERNEL_TABLE, KERNELS, MODELS, MODULATED_KERNELS, PIXEL_LIT, VERTEX_LIT
+from raster.pipeline.kernels import KERNEL_TABLE, KERNELS, MODELS, MODULATED_KERNELS, PBR, PIXEL_LIT, VERTEX_LIT
 
 PACKAGE = pathlib.Path(raster.__file__).parent
 # "no kernel over about 10 arguments" (the review of issue 8)
@@ -41,7 +41,10 @@ def _lit_sphere_scene(shading):
 
 
 def test_every_name_list_is_derived_from_the_one_kernel_table():
-    assert SHADINGS == tuple(dict.fromkeys(kernel.name for kernel in KERNEL_TABLE)) == tuple(KERNELS)
+    assert SHADINGS == tuple(dict.fromkeys(kernel.name for kernel in KERNEL_TABLE
+                                           if kernel.material == "Material")) == tuple(KERNELS)[:-1]
+    assert [kernel.name for kernel in KERNEL_TABLE if kernel.material == "PBRMaterial"] == ["pbr"]
+    assert KERNELS["pbr"] == PBR and raster.PBRMaterial().shading == "pbr"
     assert sorted(list(KERNELS.values()) + list(MODULATED_KERNELS.values())) == list(range(len(KERNEL_TABLE)))
     assert set(MODULATED_KERNELS) <= set(KERNELS)  # a modulated kernel is a variant of a Material.shading
     assert set(VERTEX_LIT) | set(PIXEL_LIT) <= set(range(len(KERNEL_TABLE)))
@@ -63,7 +66,9 @@ def test_every_kernel_of_the_table_has_a_branch_of_its_own():
     # (the modulated ones drawn on a sphere with vertex colours, which only they apply)
     images = {}
     for name, colored in [(name, False) for name in KERNELS] + [(name, True) for name in MODULATED_KERNELS]:
-        scene = _lit_sphere_scene(name)
+        scene = _lit_sphere_scene("phong" if name == "pbr" else name)
+        if name == "pbr":
+            scene.objects[0].material = raster.PBRMaterial(base_color=(0.8, 0.5, 0.2), metallic=0.5, roughness=0.3)
         if colored:
             mesh = scene.objects[0].mesh
             scene.objects[0].mesh = raster.Mesh(mesh.positions, mesh.faces, mesh.normals,
@@ -188,11 +193,16 @@ def test_the_reference_and_the_glsl_peer_refuse_a_kernel_model_or_light_kind_the
     import reference
     sys.path.insert(0, str(PACKAGE.parent))
     from bench import peer
-    # every row of the tables is drawn by both
-    assert set(peer.GLSL_KERNELS) == set(KERNELS) and set(peer.GLSL_MODULATED_KERNELS) == set(MODULATED_KERNELS)
+    # every row of the tables is drawn by both, but glTF's "pbr", which the reference alone draws
+    assert set(peer.GLSL_KERNELS) == set(SHADINGS) and set(peer.GLSL_MODULATED_KERNELS) == set(MODULATED_KERNELS)
     assert set(peer.GLSL_MODELS) == set(MODELS)
     reference.render(_lit_sphere_scene("phong"), 16, 16)
     peer.check_materials(_lit_sphere_scene("phong"))
+    scene = _lit_sphere_scene("phong")
+    scene.objects[0].material = raster.PBRMaterial()
+    reference.render(scene, 16, 16)
+    with pytest.raises(peer.PeerCannotDraw, match="'pbr'"):
+        peer.check_materials(scene)
     for attribute, name in (("_shading", "toon"), ("_model", "cook-torrance")):
         scene = _lit_sphere_scene("phong")
         # a material naming what no branch draws, as a new row of a table without its branches would

@@ -12,23 +12,28 @@ import pytest
 import raster
 import reference
 from test_copies import frozen_arrays  # the arrays reachable through dicts, tuples and lists
-from raster import Camera, Light, LightError, Material, RasterTypeError, Renderer, Scene, primitives
+from raster import Camera, Light, LightError, Material, PBRMaterial, RasterTypeError, Renderer, Scene, primitives
 
 WIDTH, HEIGHT = 160, 120
 RADIUS, CENTRE = 0.7, np.array([0.0, 1.0, 0.0])
 CAMERA = Camera.perspective(45.0, 1.0, 30.0, eye=(0.0, 4.5, 5.5), target=(0.0, 0.0, 0.0))
 
 
+def matte(diffuse, shading, double_sided=False):
+    """A Material of k_d `diffuse` and no ambient, or for "pbr" a rough dielectric PBRMaterial of that base colour."""
+    if shading == "pbr":
+        return PBRMaterial(base_color=diffuse, metallic=0.0, roughness=1.0, double_sided=double_sided)
+    return Material(ambient=(0, 0, 0), diffuse=diffuse, double_sided=double_sided, shading=shading)
+
+
 def floor_scene(light, shading="phong", sphere=True, shadows=True, subdivisions=4):
     light = Light(position=light, ambient=(0, 0, 0), specular=(0, 0, 0), shadows=shadows, shadow_softness=1.0)
     scene = Scene(camera=CAMERA, lights=[light], background=(0.3, 0.3, 0.3))
-    scene.add(primitives.plane(size=(12.0, 12.0), divisions=(6, 6)), Material(ambient=(0, 0, 0), diffuse=(1, 1, 1),
-                                                                            shading=shading))
+    scene.add(primitives.plane(size=(12.0, 12.0), divisions=(6, 6)), matte((1, 1, 1), shading))
     if sphere:
         transform = np.diag([RADIUS, RADIUS, RADIUS, 1.0])
         transform[:3, 3] = CENTRE
-        scene.add(primitives.icosphere(subdivisions), Material(ambient=(0, 0, 0), diffuse=(0.8, 0.2, 0.2), shading=shading),
-                  transform)
+        scene.add(primitives.icosphere(subdivisions), matte((0.8, 0.2, 0.2), shading), transform)
     return scene
 
 
@@ -108,14 +113,13 @@ def test_a_floor_with_nothing_above_it_is_lit_everywhere(light):
 
 
 @pytest.mark.slow  # ray casting each pixel against the scene's 1,364 triangles: 4-6 s each
-@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong", "pbr"])
 @pytest.mark.parametrize("light", [(0.5, 1.0, -0.3, 0.0), (0.4, 3.2, 0.3, 1.0)])
 def test_shadow_mapping_agrees_with_ray_casting(shading, light, subdivisions=3):
     scene = floor_scene(light, shading=shading, subdivisions=subdivisions)
     transform = np.eye(4)
     transform[:3, 3] = (1.2, 0.45, 0.9)
-    scene.add(primitives.box(size=(0.6, 0.9, 0.6)), Material(ambient=(0, 0, 0), diffuse=(0.2, 0.5, 0.9),
-                                                            double_sided=True, shading=shading), transform)
+    scene.add(primitives.box(size=(0.6, 0.9, 0.6)), matte((0.2, 0.5, 0.9), shading, double_sided=True), transform)
     frame = raster.render(scene, WIDTH, HEIGHT)
     plain = raster.render(_without_shadows(scene), WIDTH, HEIGHT)
     points, _ = floor_points(frame, scene)

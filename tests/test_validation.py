@@ -383,7 +383,7 @@ def test_scene_arguments():
     scene = Scene()
     with raises(RasterTypeError, r"Scene.add mesh must be a raster.Mesh or a trimesh.Trimesh; got ndarray"):
         scene.add(TRIANGLE)
-    with raises(RasterTypeError, r"Scene.add material must be a raster.Material; got str"):
+    with raises(RasterTypeError, r"Scene.add material must be a raster.Material or raster.PBRMaterial; got str"):
         scene.add(Mesh(TRIANGLE, [[0, 1, 2]]), "red")
     assert scene.objects == ()
     with pytest.raises(AttributeError):
@@ -415,7 +415,7 @@ def test_scene_objects_are_checked_when_changed_later():
     item = scene.objects[0]
     with raises(RasterTypeError, r"Scene object mesh must be a raster.Mesh; got NoneType"):
         item.mesh = None
-    with raises(RasterTypeError, r"Scene object material must be a raster.Material; got str"):
+    with raises(RasterTypeError, r"Scene object material must be a raster.Material or raster.PBRMaterial; got str"):
         item.material = "red"
     with raises(RasterValueError, r"transform must be affine"):
         item.transform = np.ones((4, 4))

@@ -8,6 +8,11 @@ which reflection model is used (`model`: "blinn-phong" or "phong"), and an
 optional `diffuse_texture` (a raster.Texture) whose texel colour multiplies k_a
 and k_d at each point (k_s untouched), as a vertex colour does.
 
+A `PBRMaterial` is glTF 2.0's metallic-roughness material instead: base
+colour, metallic and roughness factors and maps, occlusion and emission, drawn
+by the "pbr" kernel per pixel with the specification's BRDF (docs/lighting.md).
+`texture_maps` lists the textures either kind samples.
+
 `material_from_trimesh` maps what a mesh file declared (an OBJ/MTL material, a
 glTF metallic-roughness material) to a Material.
 """
@@ -20,7 +25,7 @@ from ..errors import MaterialError, RasterError, RasterTypeError, TextureError
 from ..pipeline.limits import MAX_SHININESS
 from ..pipeline.kernels import MODELS as MODEL_IDS, SHADINGS
 from .texture import Texture
-from ..validate import Checked, checked, choice, real, rgb, show
+from ..validate import Checked, checked, choice, real, rgb, show, vector
 
 # the names of kernels.py's reflection models (its KERNEL_TABLE gives SHADINGS)
 MODELS = tuple(MODEL_IDS)
@@ -137,6 +142,157 @@ class Material(Checked):
                 f"specular={self.specular.tolist()}, shininess={self.shininess}, shading={self.shading!r}, "
                 f"model={self.model!r}, double_sided={self.double_sided}"
                 + (f", diffuse_texture={self.diffuse_texture!r})" if self.diffuse_texture is not None else ")"))
+
+
+
+ALPHA_MODES = ("opaque", "mask", "blend")  # glTF's OPAQUE, MASK and BLEND
+
+
+def _unit_interval(name):
+    """A check of a real number in [0, 1]."""
+    def check(value):
+        number = real(name, value, MaterialError)
+        if not 0.0 <= number <= 1.0:
+            raise MaterialError(f"{name} must be in [0, 1]; got {show(value)!r}")
+        return number
+    return check
+
+
+def _non_negative(name):
+    def check(value):
+        number = real(name, value, MaterialError)
+        if number < 0.0:
+            raise MaterialError(f"{name} must be >= 0; got {show(value)!r}")
+        return number
+    return check
+
+
+def _base_color(value):
+    """RGBA in [0, 1], linear; three values are RGB with alpha 1."""
+    if isinstance(value, (list, tuple, np.ndarray)) and len(value) == 3:
+        value = tuple(value) + (1.0,)
+    array = vector("PBRMaterial.base_color", value, 4, MaterialError)
+    outside = np.flatnonzero((array < 0.0) | (array > 1.0))
+    if len(outside):
+        i = int(outside[0])
+        raise MaterialError(f"PBRMaterial.base_color must be four numbers in [0, 1] (RGBA, linear); got "
+                            f"{array.tolist()} (base_color[{i}] = {float(array[i])!r})")
+    return array
+
+
+def _map(slot):
+    """A check of a texture slot: a Texture, what Texture takes, or None."""
+    def check(value):
+        if value is None or isinstance(value, Texture):
+            return value
+        try:
+            return Texture(value)
+        except RasterError as exc:
+            raise type(exc)(f"PBRMaterial.{slot}: {exc}") from None
+    return check
+
+
+class PBRMaterial(Checked):
+    """glTF 2.0's metallic-roughness material, shaded per pixel by its BRDF (docs/lighting.md's PBR contract).
+
+    Beside the lecture's `Material` (the default, unchanged): base colour, metallic and roughness factors,
+    each multiplied by its texture where one is given, a normal map, an occlusion map and emission, as a
+    glTF file's material holds them.
+
+    Parameters
+    ----------
+    base_color : sequence of 4 float
+        Linear RGBA in [0, 1] (three values: RGB, alpha 1); glTF's baseColorFactor.
+    metallic, roughness : float
+        In [0, 1]: glTF's metallicFactor and roughnessFactor.
+    emissive : sequence of 3 float
+        Linear RGB, non-negative: glTF's emissiveFactor, added once (times `emissive_strength`).
+    base_color_texture, metallic_roughness_texture, normal_texture, occlusion_texture, emissive_texture : Texture, optional
+        glTF's maps, or what `Texture` takes: base colour and emissive hold sRGB colour, the
+        metallic-roughness map metallic in B and roughness in G (linear), occlusion in R.
+        A render refuses a `normal_texture` for now (normal maps are not drawn yet).
+    normal_scale, occlusion_strength, emissive_strength : float
+        glTF's normalTexture.scale (any finite), occlusionTexture.strength (in [0, 1]) and
+        KHR_materials_emissive_strength (>= 0).
+    alpha_mode : {"opaque", "mask", "blend"}
+        glTF's alphaMode. A render refuses "mask" and "blend" for now (only opaque materials are drawn
+        yet).
+    alpha_cutoff : float
+        MASK's threshold (>= 0): glTF's alphaCutoff.
+    double_sided : bool
+        Draw back faces too, with the normal flipped.
+
+    Raises
+    ------
+    MaterialError
+        A factor out of its range, an unknown `alpha_mode`.
+    RasterTypeError
+        A value of the wrong type (`double_sided` not a bool, a factor not a number).
+    TextureError
+        A map that `Texture` refuses.
+
+    Examples
+    --------
+    >>> import raster
+    >>> brushed = raster.PBRMaterial(base_color=(0.9, 0.6, 0.3), metallic=1.0, roughness=0.4)
+    >>> brushed.base_color.tolist(), brushed.shading
+    ([0.9, 0.6, 0.3, 1.0], 'pbr')
+    >>> brushed.roughness = 1.5
+    Traceback (most recent call last):
+    ...
+    raster.errors.MaterialError: PBRMaterial.roughness must be in [0, 1]; got 1.5
+    """
+
+    base_color = checked("base_color", _base_color)
+    metallic = checked("metallic", _unit_interval("PBRMaterial.metallic"))
+    roughness = checked("roughness", _unit_interval("PBRMaterial.roughness"))
+    emissive = checked("emissive", lambda v: rgb("PBRMaterial.emissive", v, MaterialError))
+    base_color_texture = checked("base_color_texture", _map("base_color_texture"))
+    metallic_roughness_texture = checked("metallic_roughness_texture", _map("metallic_roughness_texture"))
+    normal_texture = checked("normal_texture", _map("normal_texture"))
+    normal_scale = checked("normal_scale", lambda v: real("PBRMaterial.normal_scale", v, MaterialError))
+    occlusion_texture = checked("occlusion_texture", _map("occlusion_texture"))
+    occlusion_strength = checked("occlusion_strength", _unit_interval("PBRMaterial.occlusion_strength"))
+    emissive_texture = checked("emissive_texture", _map("emissive_texture"))
+    emissive_strength = checked("emissive_strength", _non_negative("PBRMaterial.emissive_strength"))
+    alpha_mode = checked("alpha_mode", lambda v: choice("PBRMaterial.alpha_mode", v, ALPHA_MODES, MaterialError))
+    alpha_cutoff = checked("alpha_cutoff", _non_negative("PBRMaterial.alpha_cutoff"))
+    double_sided = checked("double_sided", _double_sided)
+    shading = property(lambda self: "pbr", doc="'pbr': the kernel that draws it (kernels.KERNEL_TABLE)")
+
+    def __init__(self, base_color=(1.0, 1.0, 1.0, 1.0), metallic=1.0, roughness=1.0, emissive=(0.0, 0.0, 0.0),
+                 base_color_texture=None, metallic_roughness_texture=None, normal_texture=None, normal_scale=1.0,
+                 occlusion_texture=None, occlusion_strength=1.0, emissive_texture=None, emissive_strength=1.0,
+                 alpha_mode="opaque", alpha_cutoff=0.5, double_sided=False):
+        self.base_color = base_color
+        self.metallic = metallic
+        self.roughness = roughness
+        self.emissive = emissive
+        self.base_color_texture = base_color_texture
+        self.metallic_roughness_texture = metallic_roughness_texture
+        self.normal_texture = normal_texture
+        self.normal_scale = normal_scale
+        self.occlusion_texture = occlusion_texture
+        self.occlusion_strength = occlusion_strength
+        self.emissive_texture = emissive_texture
+        self.emissive_strength = emissive_strength
+        self.alpha_mode = alpha_mode
+        self.alpha_cutoff = alpha_cutoff
+        self.double_sided = double_sided
+
+    MAPS = ("base_color_texture", "metallic_roughness_texture", "normal_texture", "occlusion_texture",
+            "emissive_texture")
+
+    def __repr__(self):
+        maps = "".join(f", {slot}={getattr(self, slot)!r}" for slot in self.MAPS if getattr(self, slot) is not None)
+        return (f"PBRMaterial(base_color={self.base_color.tolist()}, metallic={self.metallic}, "
+                f"roughness={self.roughness}, emissive={self.emissive.tolist()}{maps}, "
+                f"alpha_mode={self.alpha_mode!r}, double_sided={self.double_sided})")
+
+def texture_maps(material):
+    """The (slot, Texture) pairs a Material or PBRMaterial samples, in its slots' order (none: empty)."""
+    slots = PBRMaterial.MAPS if isinstance(material, PBRMaterial) else ("diffuse_texture",)
+    return tuple((slot, getattr(material, slot)) for slot in slots if getattr(material, slot) is not None)
 
 
 # The glTF metallic-roughness model as Phong coefficients (said in the AssetWarning when used)

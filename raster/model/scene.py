@@ -19,10 +19,15 @@ from ..pipeline.layout import FrameData, Geometry, Lights, Materials, Textures, 
 from .light import Light
 from ..pipeline.light_kinds import KINDS, LIGHT_KINDS
 from ..pipeline.limits import MAX_CONDITION, MAX_ELEMENTS, MAX_FACES, MAX_TRANSFORMED, MAX_VALUE, SCALE_RANGE
-from .material import Material
+from .material import Material, PBRMaterial, texture_maps
 from .mesh import DEFAULT_CREASE_ANGLE, Mesh
-from ..pipeline.kernels import KERNELS, MODELS, MODULATED_KERNELS
+from ..pipeline.kernels import KERNELS, MODELS, MODULATED_KERNELS, PBR
 from ..validate import Checked, checked, matrix4, rgb
+
+
+# A material's texture slots as packed: column k of Scene._texture_ids, a field of layout.Materials each
+TEXTURE_SLOTS = {"diffuse_texture": 0, "base_color_texture": 0, "metallic_roughness_texture": 1,
+                 "occlusion_texture": 2, "emissive_texture": 3, "normal_texture": 4}
 
 
 def _object_mesh(value):
@@ -32,8 +37,9 @@ def _object_mesh(value):
 
 
 def _object_material(value):
-    if not isinstance(value, Material):
-        raise RasterTypeError(f"Scene object material must be a raster.Material; got {type(value).__name__}")
+    if not isinstance(value, (Material, PBRMaterial)):
+        raise RasterTypeError(f"Scene object material must be a raster.Material or raster.PBRMaterial; got "
+                              f"{type(value).__name__}")
     return value
 
 
@@ -221,10 +227,12 @@ class Scene:
             mesh = Mesh.from_trimesh(mesh)
         if material is None:
             material = mesh.material if mesh.material is not None else Material()
-        if not isinstance(material, Material):
-            raise RasterTypeError(f"Scene.add material must be a raster.Material; got {type(material).__name__}")
-        if material.diffuse_texture is not None and mesh.uv is None:
-            raise RasterValueError(f"Scene.add: the material has a diffuse_texture, but the mesh {mesh!r} has no "
+        if not isinstance(material, (Material, PBRMaterial)):
+            raise RasterTypeError(f"Scene.add material must be a raster.Material or raster.PBRMaterial; got "
+                                  f"{type(material).__name__}")
+        maps = texture_maps(material)
+        if maps and mesh.uv is None:
+            raise RasterValueError(f"Scene.add: the material has a {maps[0][0]}, but the mesh {mesh!r} has no "
                                    f"uv (texture coordinates) to sample it by")
         self._faces += len(mesh.faces)
         self._vertices += len(mesh.positions)
@@ -380,7 +388,7 @@ class Scene:
         """
         meshes = tuple(o.mesh for o in self.objects)
         # uv only for a scene that samples a texture: primitives and files carry uv that nothing else reads
-        textured = any(o.material.diffuse_texture is not None for o in self.objects)
+        textured = any(texture_maps(o.material) for o in self.objects)
         if (self._geometry is None or len(meshes) != len(self._packed_meshes) or textured != self._packed_textured
                 or any(a is not b for a, b in zip(meshes, self._packed_meshes))):
             # again, with the meshes as they are now: an object's mesh may have been replaced since `add`
@@ -441,23 +449,23 @@ class Scene:
     def _distinct_textures(self):
         seen = {}
         for o in self.objects:
-            texture = o.material.diffuse_texture
-            if texture is not None and id(texture) not in seen:
-                seen[id(texture)] = texture
+            for _, texture in texture_maps(o.material):
+                seen.setdefault(id(texture), texture)
         return tuple(seen.values())
 
     def _texture_ids(self):
-        """Each object's index in pack_textures (-1 for none), checked against its mesh as it is now."""
+        """Each object's index in pack_textures of each map (TEXTURE_SLOTS, -1 for none), (O, 5) int32,
+        checked against its mesh as it is now."""
         ids = {id(t): k for k, t in enumerate(self._distinct_textures())}
-        result = np.full(len(self.objects), -1, dtype=np.int32)
+        result = np.full((len(self.objects), len(TEXTURE_SLOTS)), -1, dtype=np.int32)
         for i, o in enumerate(self.objects):
-            texture = o.material.diffuse_texture
-            if texture is not None:
+            _check_drawn(i, o.material)
+            for slot, texture in texture_maps(o.material):
                 if o.mesh.uv is None:
                     # the material or mesh may have changed since add: a kernel would read uv it does not have
-                    raise RasterValueError(f"Scene object {i}: its material has a diffuse_texture, but its mesh "
+                    raise RasterValueError(f"Scene object {i}: its material has a {slot}, but its mesh "
                                            f"{o.mesh!r} has no uv (texture coordinates) to sample it by")
-                result[i] = ids[id(texture)]
+                result[i, TEXTURE_SLOTS[slot]] = ids[id(texture)]
         return result
 
     def pack_frame(self, width, height):
@@ -509,23 +517,38 @@ class Scene:
         )
         materials = [o.material for o in self.objects]
         textures = self._texture_ids()
+        pbr = np.array([isinstance(m, PBRMaterial) for m in materials], dtype=np.bool_)
         # a textured or vertex-coloured object is drawn by the modulated variant of its kernel
-        kernels = [MODULATED_KERNELS[m.shading] if (textures[i] >= 0 or o.mesh.colors is not None)
-                   and m.shading in MODULATED_KERNELS else KERNELS[m.shading]
-                   for i, (o, m) in enumerate(zip(self.objects, materials))]
-        ambient = np.array([m.ambient for m in materials]).reshape(count, 3)
-        diffuse = np.array([m.diffuse for m in materials]).reshape(count, 3)
-        specular = np.array([m.specular for m in materials]).reshape(count, 3)
+        kernels = [PBR if pbr[i] else MODULATED_KERNELS[m.shading]
+                   if (textures[i, 0] >= 0 or o.mesh.colors is not None) and m.shading in MODULATED_KERNELS
+                   else KERNELS[m.shading] for i, (o, m) in enumerate(zip(self.objects, materials))]
+        # a PBRMaterial's rows: reflectances of 1, so that lit_ambient and lit_diffuse hold the lights' own
+        # intensities, which its colour (per pixel, from factors and maps) multiplies in lighting.pbr_batch
+        ones, zeros = (1.0, 1.0, 1.0), (0.0, 0.0, 0.0)
+        ambient = np.array([ones if p else m.ambient for p, m in zip(pbr, materials)]).reshape(count, 3)
+        diffuse = np.array([ones if p else m.diffuse for p, m in zip(pbr, materials)]).reshape(count, 3)
+        specular = np.array([zeros if p else m.specular for p, m in zip(pbr, materials)]).reshape(count, 3)
         packed_materials = Materials(
             ambient=ambient, diffuse=diffuse, specular=specular,
-            shininess=np.array([m.shininess for m in materials], dtype=np.float64),
+            shininess=np.array([1.0 if p else m.shininess for p, m in zip(pbr, materials)], dtype=np.float64),
             kernel=np.array(kernels, dtype=np.int32),
-            model=np.array([MODELS[m.model] for m in materials], dtype=np.int32),
+            model=np.array([0 if p else MODELS[m.model] for p, m in zip(pbr, materials)], dtype=np.int32),
             double_sided=np.array([m.double_sided for m in materials], dtype=np.bool_),
-            texture=textures,
+            texture=np.ascontiguousarray(textures[:, 0]),
             lit_ambient=ambient * packed_lights.ambient.sum(axis=0),
             lit_diffuse=diffuse[:, None, :] * packed_lights.diffuse[None, :, :],
             lit_specular=specular[:, None, :] * packed_lights.specular[None, :, :],
+            sampled=(textures >= 0).any(axis=1),
+            base_color=np.array([m.base_color[:3] if p else zeros for p, m in zip(pbr, materials)]).reshape(count, 3),
+            metallic=np.array([m.metallic if p else 0.0 for p, m in zip(pbr, materials)], dtype=np.float64),
+            roughness=np.array([m.roughness if p else 0.0 for p, m in zip(pbr, materials)], dtype=np.float64),
+            occlusion_strength=np.array([m.occlusion_strength if p else 0.0 for p, m in zip(pbr, materials)],
+                                        dtype=np.float64),
+            emissive=np.array([m.emissive * m.emissive_strength if p else zeros
+                               for p, m in zip(pbr, materials)]).reshape(count, 3),
+            metallic_roughness_texture=np.ascontiguousarray(textures[:, 1]),
+            occlusion_texture=np.ascontiguousarray(textures[:, 2]),
+            emissive_texture=np.ascontiguousarray(textures[:, 3]),
         )
         transforms = Transforms(clip_from_object=clip_from_object, view_from_object=view_from_object,
                                 normal_from_object=normal_from_object)
@@ -549,6 +572,17 @@ class Scene:
                     f"Scene object {o}: its mesh (positions up to {self.objects[o].mesh.extent:g}), transform and "
                     f"the camera reach coordinates of {reach[o]:g} in {space} space; at most {MAX_TRANSFORMED:g} "
                     f"are supported (scale the scene or the camera's range down)")
+
+
+def _check_drawn(i, material):
+    """Refuse what a PBRMaterial holds that no kernel draws yet, rather than draw it as something else."""
+    if isinstance(material, PBRMaterial):
+        if material.normal_texture is not None:
+            raise RasterValueError(f"Scene object {i}: its PBRMaterial has a normal_texture, which raster does not "
+                                   f"draw yet; set it to None to draw the material without it")
+        if material.alpha_mode != "opaque":
+            raise RasterValueError(f"Scene object {i}: its PBRMaterial's alpha_mode is {material.alpha_mode!r}, "
+                                   f"which raster does not draw yet; only 'opaque' is drawn")
 
 
 def _faces_on_a_line(mesh):

@@ -1,13 +1,15 @@
 """Kernels: the shading-kernel table and the reflection models, the one list of each.
 
-A material's `shading` names a row of KERNEL_TABLE, and an object with a
-diffuse texture or vertex colours is drawn by the row's modulated variant;
+A Material's `shading` names a row of KERNEL_TABLE, and an object with a
+diffuse texture or vertex colours is drawn by the row's modulated variant; a
+PBRMaterial is drawn by the "pbr" row, textured or not (its `material`);
 the row's index is the kernel id packed per object (layout.Materials.kernel,
 chosen by Scene.pack_frame). Each row says where the kernel's colour comes from:
   "vertex"  lit per vertex by the vertex stage (vertex.py), the colour interpolated per pixel
   "face"    lit once per face in effect, at its centroid with its geometric normal (lighting.py's
             light_batch lights the face's pixels, each at that point; shadows are looked up per pixel)
-  "pixel"   lit per pixel by lighting.py's light_batch, at the point and normal the shading finds
+  "pixel"   lit per pixel by lighting.py's light_batch (pbr_batch for a PBRMaterial's kernel), at the
+            point and normal the shading finds
   "none"    not lit: the colour the shading finds
 A material's `model` names a row of REFLECTION_MODELS, whose index is the
 model id lighting.py's light_terms branches on (layout.Materials.model).
@@ -28,6 +30,9 @@ class Kernel(NamedTuple):
     lit: str         # "vertex", "face", "pixel" or "none" (see the module docstring)
     modulated: bool  # the variant for a textured or vertex-coloured object: texel and vertex colour
     #                  multiply k_a and k_d (tests/reference.py states the contract)
+    material: str = "Material"  # the class of the materials it draws: "Material" (the lecture's k_a, k_d,
+    #                             k_s and a reflection model) or "PBRMaterial" (glTF's metallic-roughness BRDF,
+    #                             its colour from factors, maps and vertex colours at each pixel)
 
 
 KERNEL_TABLE = (
@@ -41,11 +46,14 @@ KERNEL_TABLE = (
     Kernel("gouraud", "vertex", True),   # T interp(C AD) + interp(S), AD and S lit at the vertices
     Kernel("phong", "pixel", True),      # T C AD + S at the pixel
     Kernel("unlit", "none", True),       # k_d C T
+    Kernel("pbr", "pixel", False, "PBRMaterial"),  # glTF's BRDF per pixel (lighting.pbr_batch)
 )
 # Material.shading -> kernel id, and the modulated variant's id where there is one
 KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE) if not kernel.modulated}
 MODULATED_KERNELS = {kernel.name: i for i, kernel in enumerate(KERNEL_TABLE) if kernel.modulated}
-SHADINGS = tuple(KERNELS)
+# Material.shading's choices: the kernels of the lecture's Material (a PBRMaterial's is always "pbr")
+SHADINGS = tuple(kernel.name for kernel in KERNEL_TABLE if kernel.material == "Material" and not kernel.modulated)
+PBR = KERNELS["pbr"]
 FLAT, GOURAUD, PHONG, UNLIT, NORMALS, DEPTH = (KERNELS[name] for name in
                                                ("flat", "gouraud", "phong", "unlit", "normals", "depth"))
 FLAT_MOD, GOURAUD_MOD, PHONG_MOD, UNLIT_MOD = (MODULATED_KERNELS[name] for name in
@@ -59,6 +67,7 @@ IS_MODULATED = tuple(kernel.modulated for kernel in KERNEL_TABLE)
 IS_VERTEX_LIT = tuple(kernel.lit == "vertex" for kernel in KERNEL_TABLE)
 IS_FACE_LIT = tuple(kernel.lit == "face" for kernel in KERNEL_TABLE)
 IS_PIXEL_LIT = tuple(kernel.lit in ("face", "pixel") for kernel in KERNEL_TABLE)
+IS_PBR = tuple(kernel.material == "PBRMaterial" for kernel in KERNEL_TABLE)
 
 
 class ReflectionModel(NamedTuple):

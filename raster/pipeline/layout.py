@@ -57,7 +57,10 @@ class Transforms(NamedTuple):
 
 class Materials(NamedTuple):
     """One row per object: its Material, names replaced by the ids of kernels.py's tables (KERNEL_TABLE,
-    REFLECTION_MODELS), and its reflectances multiplied by this frame's lights' intensities."""
+    REFLECTION_MODELS), and its reflectances multiplied by this frame's lights' intensities. A
+    PBRMaterial's row has reflectances (1, 1, 1), k_s 0 (lit_ambient and lit_diffuse are then the
+    lights' I_a sum and I_d) and its glTF factors and maps in the fields from base_color on (elsewhere 0
+    and -1)."""
     ambient: np.ndarray       # (O, 3)    float64  k_a
     diffuse: np.ndarray       # (O, 3)    float64  k_d
     specular: np.ndarray      # (O, 3)    float64  k_s
@@ -65,10 +68,19 @@ class Materials(NamedTuple):
     kernel: np.ndarray        # (O,)      int32    shading kernel id (kernels.KERNEL_TABLE)
     model: np.ndarray         # (O,)      int32    reflection model id (kernels.REFLECTION_MODELS)
     double_sided: np.ndarray  # (O,)      bool
-    texture: np.ndarray       # (O,)      int32    its diffuse texture in Textures, -1 for none
+    texture: np.ndarray       # (O,)      int32    its diffuse (or base colour) texture in Textures, -1 for none
     lit_ambient: np.ndarray   # (O, 3)    float64  k_a * (sum over lights of I_a)
     lit_diffuse: np.ndarray   # (O, L, 3) float64  k_d * I_d per light
     lit_specular: np.ndarray  # (O, L, 3) float64  k_s * I_s per light
+    sampled: np.ndarray       # (O,)      bool     it samples some texture (its uv is interpolated)
+    base_color: np.ndarray    # (O, 3)    float64  glTF's baseColorFactor, rgb (linear)
+    metallic: np.ndarray      # (O,)      float64  metallicFactor
+    roughness: np.ndarray     # (O,)      float64  roughnessFactor
+    occlusion_strength: np.ndarray  # (O,) float64  occlusionTexture.strength
+    emissive: np.ndarray      # (O, 3)    float64  emissiveFactor times emissive_strength
+    metallic_roughness_texture: np.ndarray  # (O,) int32  in Textures (metallic in B, roughness in G), -1 for none
+    occlusion_texture: np.ndarray  # (O,) int32  (occlusion in R), -1 for none
+    emissive_texture: np.ndarray   # (O,) int32  (sRGB), -1 for none
 
 
 class Lights(NamedTuple):

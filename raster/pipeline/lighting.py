@@ -28,6 +28,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
+from . import limits
 from ._jit import njit
 from .kernels import BLINN_PHONG_MODEL
 from .light_kinds import DIRECTIONAL, LIGHT_KINDS, POINT  # noqa: F401 (LIGHT_KINDS: read here by its old readers)
@@ -140,20 +141,10 @@ def normalize32(x, y, z):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def light_terms(point, normal, view, kind, light, attenuation, model, shininess):
-    """One light's (f max(l.n, 0), f s) at an eye-space point with a unit normal and view vector, in float32.
-
-    All 3-tuples of float32: a light of `kind` at `light` (a point light's
-    position, a directional light's unit direction) with (a, b, c) attenuation.
-
-    The specular base near 1 is formed as 1 - gap, gap = |a - b|^2 / 2 for the two unit vectors whose
-    dot product it is (n and normalize(l + v), or r and v), which equals 1 - a.b for unit vectors and
-    keeps its precision as it goes to 0 (pow_gap32). Far from 1 (a.b <= 1/2, and for a zero normal) the
-    dot product itself.
-    """
+def toward_light(point, kind, light, attenuation):
+    """(l, f) of a light of `kind` at an eye-space point, in float32: the unit vector to it and its
+    attenuation (1 for a directional light)."""
     px, py, pz = point
-    nx, ny, nz = normal
-    vx, vy, vz = view
     f = F32(1.0)
     if kind == DIRECTIONAL:
         lx, ly, lz = light
@@ -165,6 +156,24 @@ def light_terms(point, normal, view, kind, light, attenuation, model, shininess)
         lx, ly, lz = normalize32(dx, dy, dz)
         a, b, c = attenuation
         f = min(F32(1.0), F32(1.0) / (a + b * d + c * d * d))
+    return (lx, ly, lz), f
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def light_terms(point, normal, view, kind, light, attenuation, model, shininess):
+    """One light's (f max(l.n, 0), f s) at an eye-space point with a unit normal and view vector, in float32.
+
+    All 3-tuples of float32: a light of `kind` at `light` (a point light's
+    position, a directional light's unit direction) with (a, b, c) attenuation.
+
+    The specular base near 1 is formed as 1 - gap, gap = |a - b|^2 / 2 for the two unit vectors whose
+    dot product it is (n and normalize(l + v), or r and v), which equals 1 - a.b for unit vectors and
+    keeps its precision as it goes to 0 (pow_gap32). Far from 1 (a.b <= 1/2, and for a zero normal) the
+    dot product itself.
+    """
+    nx, ny, nz = normal
+    vx, vy, vz = view
+    (lx, ly, lz), f = toward_light(point, kind, light, attenuation)
     ln = lx * nx + ly * ny + lz * nz
     if model == BLINN_PHONG_MODEL:
         ax, ay, az = nx, ny, nz
@@ -276,3 +285,98 @@ def light_batch(n, batch, o, materials, lights, split, only):
             spec_r[j] += ks_apart_r * fs
             spec_g[j] += ks_apart_g * fs
             spec_b[j] += ks_apart_b * fs
+
+
+# ---------------------------------------------------------------- glTF's metallic-roughness BRDF
+
+class PBRInputs(NamedTuple):
+    """A batch's PBRMaterial at each point, float32: linear base colour, metallic, roughness, occlusion
+    (1 + strength (texel - 1)) and emission (the shading forms each from factors, maps and vertex colours)."""
+    base_r: np.ndarray
+    base_g: np.ndarray
+    base_b: np.ndarray
+    metallic: np.ndarray
+    roughness: np.ndarray
+    occlusion: np.ndarray
+    emit_r: np.ndarray
+    emit_g: np.ndarray
+    emit_b: np.ndarray
+
+
+@njit(cache=True)
+def new_pbr_inputs(size):
+    f = np.float32
+    return PBRInputs(np.empty(size, f), np.empty(size, f), np.empty(size, f), np.empty(size, f),
+                     np.empty(size, f), np.empty(size, f), np.empty(size, f), np.empty(size, f), np.empty(size, f))
+
+
+PI32 = F32(math.pi)
+MIN_ALPHA2 = F32(limits.MIN_ALPHA2)  # alpha^2 at least this (limits.py says why)
+DIELECTRIC_F0 = F32(0.04)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _pbr_channel(base, metallic, fresnel_weight, specular):
+    """pi f for one colour channel: (1 - F) c_diff + F pi D V, with F = f0 + (1 - f0) (1 - |v.h|)^5."""
+    f0 = DIELECTRIC_F0 * (F32(1.0) - metallic) + base * metallic
+    fresnel = f0 + (F32(1.0) - f0) * fresnel_weight
+    return (F32(1.0) - fresnel) * base * (F32(1.0) - metallic) + fresnel * specular
+
+
+@njit(cache=True, error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def pbr_batch(n, batch, pbr, o, materials, lights):
+    """The PBR lighting contract (docs/lighting.md) for the batch's first n points, object o's: fills
+    batch.r, g, b from the PBRInputs `pbr`.
+
+    Each light adds f_brdf pi I_d att max(n.l, 0) times its visibility (batch.visibility, as light_batch
+    reads it), f_brdf glTF 2.0's Appendix B; the lights' ambient I_a base occlusion and the emission are
+    added once. Float32 on 8 lanes: 1 - (n.h)^2 near the highlight is formed from gap = |n - h|^2 / 2
+    as gap (2 - gap), which keeps its relative precision as n.h goes to 1 (D divides by its square).
+    """
+    px, py, pz, nx, ny, nz, out_r, out_g, out_b, _, _, _, visibility = batch
+    ia_r = F32(materials.lit_ambient[o, 0])
+    ia_g = F32(materials.lit_ambient[o, 1])
+    ia_b = F32(materials.lit_ambient[o, 2])
+    for j in range(n):
+        occlusion = pbr.occlusion[j]
+        out_r[j] = ia_r * pbr.base_r[j] * occlusion + pbr.emit_r[j]
+        out_g[j] = ia_g * pbr.base_g[j] * occlusion + pbr.emit_g[j]
+        out_b[j] = ia_b * pbr.base_b[j] * occlusion + pbr.emit_b[j]
+    one, zero = F32(1.0), F32(0.0)
+    for i in range(lights.kind.shape[0]):
+        shadow = lights.shadow[i]
+        seen = visibility[shadow if shadow >= 0 else visibility.shape[0] - 1]
+        kind = lights.kind[i]
+        light = (F32(lights.position[i, 0]), F32(lights.position[i, 1]), F32(lights.position[i, 2]))
+        attenuation = (F32(lights.attenuation[i, 0]), F32(lights.attenuation[i, 1]), F32(lights.attenuation[i, 2]))
+        id_r = F32(materials.lit_diffuse[o, i, 0])
+        id_g = F32(materials.lit_diffuse[o, i, 1])
+        id_b = F32(materials.lit_diffuse[o, i, 2])
+        for j in range(n):
+            x, y, z = nx[j], ny[j], nz[j]
+            vx, vy, vz = normalize32(-px[j], -py[j], -pz[j])
+            (lx, ly, lz), f = toward_light((px[j], py[j], pz[j]), kind, light, attenuation)
+            hx, hy, hz = normalize32(lx + vx, ly + vy, lz + vz)
+            nl = x * lx + y * ly + z * lz
+            nv = x * vx + y * vy + z * vz
+            nh = x * hx + y * hy + z * hz
+            vh = vx * hx + vy * hy + vz * hz
+            gx, gy, gz = x - hx, y - hy, z - hz
+            gap = F32(0.5) * (gx * gx + gy * gy + gz * gz)
+            sine2 = gap * (F32(2.0) - gap) if nh > F32(0.5) else one - nh * nh  # 1 - (n.h)^2
+            rough = pbr.roughness[j]
+            alpha = rough * rough
+            alpha2 = max(alpha * alpha, MIN_ALPHA2)
+            denominator = sine2 + alpha2 * nh * nh  # (n.h)^2 (alpha^2 - 1) + 1
+            d = alpha2 / (PI32 * denominator * denominator) if nh > zero else zero
+            v = one / ((abs(nl) + math.sqrt(alpha2 + (one - alpha2) * nl * nl))
+                       * (abs(nv) + math.sqrt(alpha2 + (one - alpha2) * nv * nv)))
+            w = one - abs(vh)
+            w2 = w * w
+            fresnel_weight = w2 * w2 * w
+            specular = PI32 * d * v
+            metallic = pbr.metallic[j]
+            weight = f * max(nl, zero) * seen[j]
+            out_r[j] += id_r * weight * _pbr_channel(pbr.base_r[j], metallic, fresnel_weight, specular)
+            out_g[j] += id_g * weight * _pbr_channel(pbr.base_g[j], metallic, fresnel_weight, specular)
+            out_b[j] += id_b * weight * _pbr_channel(pbr.base_b[j], metallic, fresnel_weight, specular)

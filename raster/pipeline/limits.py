@@ -70,3 +70,8 @@ PRIMITIVE_BYTES_PER_FACE = 400
 # most 1e-9 of its length across). It is drawn by no stage (clip.py): the pixels its snapped or clipped
 # corners' rounding would give it have no point of it to shade, its barycentric planes being the rounding's.
 ON_A_LINE = 1e-9
+
+# A PBRMaterial's alpha^2 (roughness^4) is at least this: at roughness 0, glTF's D would be 0 / 0 where
+# n = h (a mirror's highlight has no width); 1e-12 is a roughness of 1e-3, whose highlight is far below a
+# pixel at any distance. The float64 reference (tests/reference.py) clamps the same.
+MIN_ALPHA2 = 1e-12

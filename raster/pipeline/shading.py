@@ -31,9 +31,9 @@ import numpy as np
 
 from ._jit import njit
 from .framebuffer import add_batch, clamp01, encoded, pack, put_aovs, put_normals, put_pixel, row_segments, write_row
-from .kernels import GOURAUD_MOD, IS_FACE_LIT, IS_MODULATED, IS_PIXEL_LIT, IS_VERTEX_LIT, NORMALS, UNLIT, UNLIT_MOD
+from .kernels import GOURAUD_MOD, IS_FACE_LIT, IS_MODULATED, IS_PBR, IS_PIXEL_LIT, IS_VERTEX_LIT, NORMALS, UNLIT, UNLIT_MOD
 from .layout import BandBuffers
-from .lighting import ALL_LIGHTS, Batch, light_batch, normalize
+from .lighting import ALL_LIGHTS, F32, Batch, light_batch, new_pbr_inputs, normalize, pbr_batch
 from .limits import TILE
 from .sampler import sample_batch
 from .shadows import shadow_batch
@@ -144,6 +144,8 @@ class Shaded(NamedTuple):
     shadows: tuple          # layout.Shadows
     background: np.ndarray  # (3,) float64 linear rgb
     decode: np.ndarray      # (256,) float64: a texel's 8-bit value as linear colour (value / 255, or sRGB decoded)
+    pbr_decode: np.ndarray  # (2, 256) float64: a PBRMaterial's texels, whatever the output's colour space:
+    #                         row 0 sRGB-decoded (base colour, emission), row 1 value / 255 (its other maps)
     srgb: bool              # encode the output with the sRGB transfer function (else linear, the lecture's)
     straight: bool          # alpha output: an edge pixel's colour is its covered samples' only
     near: float             # the camera's depth range: the depth output is clamped to it, since snapping can
@@ -177,6 +179,7 @@ class Surface(NamedTuple):
     qnz: np.ndarray
     shadowed: np.ndarray  # (S, size, 3): a vertex-lit kernel's interpolated terms of each shadow-casting light
     shadowed_specular: np.ndarray  # (S, size, 3): a modulated one's k_s part of them
+    pbr: tuple  # lighting.PBRInputs: a PBRMaterial's colour, metallic, roughness, occlusion, emission per pixel
 
 
 @njit(cache=True)
@@ -185,7 +188,7 @@ def new_surface(size, shadow_lights):
                    np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
                    np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size),
                    np.empty(size), np.empty(size), np.empty(size), np.empty((shadow_lights, size, 3)),
-                   np.empty((shadow_lights, size, 3)))
+                   np.empty((shadow_lights, size, 3)), new_pbr_inputs(size))
 
 
 class Face(NamedTuple):
@@ -289,7 +292,7 @@ def _corner_values(face, frame, vertices):
     o, back, kernel = face.o, face.back, face.kernel
     uv, colors, lit, lit_specular = frame.geometry.uv, frame.geometry.colors, vertices.lit, vertices.lit_specular
     modulated, vertex_lit = IS_MODULATED[kernel], IS_VERTEX_LIT[kernel]
-    textured = modulated and frame.materials.texture[o] >= 0
+    textured = (modulated or IS_PBR[kernel]) and frame.materials.sampled[o]
     u_k = v_k = c_r = c_g = c_b = s_r = s_g = s_b = (0.0, 0.0, 0.0)
     if textured:
         u_k = (uv[i0, 0], uv[i1, 0], uv[i2, 0])
@@ -353,7 +356,7 @@ def _gather(n, x, stop, face, values, seg, work, frame, vertices, shadows):
                             weights, lit_shadow_specular[i0, back, sh, channel],
                             lit_shadow_specular[i1, back, sh, channel],
                             lit_shadow_specular[i2, back, sh, channel]) if modulated else 0.0
-        if modulated or vertex_lit:
+        if modulated or vertex_lit or IS_PBR[face.kernel]:
             surface.cr[n + j], surface.cg[n + j], surface.cb[n + j] = _blend(
                 weights, (c_r[0], c_g[0], c_b[0]), (c_r[1], c_g[1], c_b[1]), (c_r[2], c_g[2], c_b[2]))
             surface.sr[n + j], surface.sg[n + j], surface.sb[n + j] = _blend(
@@ -483,6 +486,9 @@ def _batch_colour(n, batch, surface, kernel, o, frame, shadows, modulation):
     if shadows is not None and shadow_lights > 0 and n > 0:
         shadow_batch(n, (surface.qx, surface.qy, surface.qz), (surface.qnx, surface.qny, surface.qnz),
                      frame.shadows, batch.visibility)
+    if modulation is not None and IS_PBR[kernel]:  # (a frame with one has `modulation`)
+        _pbr_colour(n, batch, surface, o, frame)
+        return
     if pixel_lit:
         light_batch(n, batch, o, materials, frame.lights, modulated, ALL_LIGHTS)
     # a vertex-lit kernel is batched only under a shadow-casting light or when modulated
@@ -532,6 +538,64 @@ def _batch_colour(n, batch, surface, kernel, o, frame, shadows, modulation):
             b[j] = t_b[j] * c_b[j] * b[j] + p_b[j]
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _fill(n, values, value):
+    for j in range(n):
+        values[j] = value
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+def _pbr_colour(n, batch, surface, o, frame):
+    """A PBRMaterial's batch: its factors times its maps (and the base colour times the vertex colour)
+    at each pixel into surface.pbr, then lit by lighting.pbr_batch into batch.r, g, b (linear)."""
+    materials, textures, pbr = frame.materials, frame.textures, surface.pbr
+    t_r, t_g, t_b = surface.tr, surface.tg, surface.tb
+    srgb, unorm = frame.pbr_decode[0], frame.pbr_decode[1]
+    texture = materials.texture[o]
+    if texture >= 0:
+        sample_batch(n, textures, texture, surface, srgb, t_r, t_g, t_b)
+    else:
+        _fill(n, t_r, 1.0)
+        _fill(n, t_g, 1.0)
+        _fill(n, t_b, 1.0)
+    k_r, k_g, k_b = materials.base_color[o, 0], materials.base_color[o, 1], materials.base_color[o, 2]
+    for j in range(n):
+        pbr.base_r[j] = F32(k_r * surface.cr[j] * t_r[j])
+        pbr.base_g[j] = F32(k_g * surface.cg[j] * t_g[j])
+        pbr.base_b[j] = F32(k_b * surface.cb[j] * t_b[j])
+    metallic, roughness = materials.metallic[o], materials.roughness[o]
+    texture = materials.metallic_roughness_texture[o]
+    if texture >= 0:  # roughness in G, metallic in B
+        sample_batch(n, textures, texture, surface, unorm, t_r, t_g, t_b)
+        for j in range(n):
+            pbr.roughness[j] = F32(roughness * t_g[j])
+            pbr.metallic[j] = F32(metallic * t_b[j])
+    else:
+        _fill(n, pbr.roughness, F32(roughness))
+        _fill(n, pbr.metallic, F32(metallic))
+    texture = materials.occlusion_texture[o]
+    if texture >= 0:  # in R: 1 + strength (texel - 1)
+        strength = materials.occlusion_strength[o]
+        sample_batch(n, textures, texture, surface, unorm, t_r, t_g, t_b)
+        for j in range(n):
+            pbr.occlusion[j] = F32(1.0 + strength * (t_r[j] - 1.0))
+    else:
+        _fill(n, pbr.occlusion, F32(1.0))
+    e_r, e_g, e_b = materials.emissive[o, 0], materials.emissive[o, 1], materials.emissive[o, 2]
+    texture = materials.emissive_texture[o]
+    if texture >= 0:
+        sample_batch(n, textures, texture, surface, srgb, t_r, t_g, t_b)
+    else:
+        _fill(n, t_r, 1.0)
+        _fill(n, t_g, 1.0)
+        _fill(n, t_b, 1.0)
+    for j in range(n):
+        pbr.emit_r[j] = F32(e_r * t_r[j])
+        pbr.emit_g[j] = F32(e_g * t_g[j])
+        pbr.emit_b[j] = F32(e_b * t_b[j])
+    pbr_batch(n, batch, pbr, o, materials, frame.lights)
+
+
 # ---------------------------------------------------------------- a band
 
 # _nrt=False: the band shader borrows every array from its caller and allocates none, so it needs no
@@ -578,7 +642,7 @@ def _shade_band(band, buffers, batch, surface, frame, vertices, setup, outputs, 
                     n = _flush(n, batch_kernel, batch_object, work, frame, y, shadows, modulation, samples)
                     batch_object = face.o
                     batch_kernel = kernel
-                plain = pixel_lit and not modulated and shadow_lights == 0
+                plain = pixel_lit and not modulated and not IS_PBR[kernel] and shadow_lights == 0
                 n = _batched_run(n, face, seg, work, frame, vertices, plain, shadows, modulation, samples)
             else:
                 _pixel_run(face, seg, work, frame, vertices, samples)

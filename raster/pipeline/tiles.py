@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._jit import njit
-from .kernels import IS_MODULATED
+from .kernels import IS_MODULATED, IS_PBR
 from .lighting import new_batch
 from .limits import TILE
 from .parallel import next_item, run
@@ -112,7 +112,7 @@ class Features(NamedTuple):
     is typed NoneType, so Numba prunes the code it guards (`if shadows is not None`) and a frame without
     it does not compile that code. A first render compiles only what its frame needs."""
     shadows: object     # a shadow-casting light
-    modulation: object  # an object of a modulated kernel (a texture or vertex colours)
+    modulation: object  # an object of a modulated kernel (a texture or vertex colours) or of a PBRMaterial
     samples: object     # more than one sample a pixel
 
 
@@ -120,7 +120,7 @@ def features(frame, layers):
     """The Features of shading.Shaded `frame` drawn with `layers` band buffer layers."""
     kernels = np.unique(frame.materials.kernel)
     return Features(True if frame.shadows.first.shape[0] > 0 else None,
-                    True if any(IS_MODULATED[k] for k in kernels) else None,
+                    True if any(IS_MODULATED[k] or IS_PBR[k] for k in kernels) else None,
                     True if layers > 1 else None)
 
 
