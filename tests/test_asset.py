@@ -15,8 +15,10 @@ import trimesh
 
 import assets
 import raster
+from raster.model.material import texture_maps
 import raster.io.inputs
 import reference
+from compare import compare_to_reference
 from raster import AssetPart, Material, Mesh, MeshFileError, RasterTypeError, Scene, load_asset
 
 
@@ -37,7 +39,8 @@ def colour_at(part, corner, inward=0.1):
     """The texture's colour (nearest) at the uv of a mesh vertex, moved toward the uv centre to stay in its texel."""
     uv = part.mesh.uv[corner]
     uv = uv + inward * (part.mesh.uv.mean(axis=0) - uv)
-    nearest = raster.Texture(part.material.diffuse_texture, filter="nearest")
+    colour_map = texture_maps(part.material)[0][1]  # an OBJ's diffuse texture, a glTF's base colour texture
+    nearest = raster.Texture(colour_map, filter="nearest")
     return tuple(int(c) for c in np.round(reference.sample_texture(nearest, [uv[0]], [uv[1]])[0, :3] * 255))
 
 
@@ -66,24 +69,24 @@ def test_glb_parts_land_where_their_node_transforms_put_them(glb):
     assert np.allclose(world_bounds(by_name["box"]), [(-3.25, 0.75, -0.25), (-2.75, 1.25, 0.25)], atol=1e-6)
     for part in parts:
         assert not part.world_from_object.flags.writeable
-    assert len(messages) == 1 and "PBR metallic-roughness material approximated as Phong" in messages[0]
-    assert messages[0].startswith(f"load_asset: {glb}: not drawn as given: ")
+    assert messages == []  # every material of it drawn as the file has it
 
 
 def test_glb_materials_colours_and_texture(glb):
     parts, _ = quiet(load_asset, glb)
     tile, colored, box = ({p.name: p for p in parts}[n] for n in ("tile", "colored", "box"))
-    # baseColorTexture, base colour factor 1, metallic 0: k_a = k_d = 1, k_s = 0.04, roughness 0.5 -> 30
-    assert np.array_equal(tile.material.diffuse_texture.image[..., :3], assets.QUADRANTS)
-    assert np.allclose(tile.material.diffuse, 1.0) and np.allclose(tile.material.ambient, 1.0)
-    assert np.allclose(tile.material.specular, 0.04) and tile.material.shininess == pytest.approx(30.0)
+    # glTF's own material, its factors as written (a missing one is 1) and its base colour texture
+    assert all(isinstance(p.material, raster.PBRMaterial) for p in parts)
+    assert np.array_equal(tile.material.base_color_texture.image[..., :3], assets.QUADRANTS)
+    assert np.allclose(tile.material.base_color, 1.0) and tile.material.metallic == 0.0
+    assert tile.material.roughness == 0.5 and tile.material.metallic_roughness_texture is None
     assert tile.mesh.colors is None and colored.mesh.uv is None and box.mesh.uv is None
     # COLOR_0 (normalized bytes) beside a material: every copy of a vertex carries its colour
-    assert np.allclose(colored.material.diffuse, 0.6, atol=0.5 / 255)
+    assert np.allclose(colored.material.base_color, (0.6, 0.6, 0.6, 1.0), atol=0.5 / 255)
+    assert colored.material.roughness == 1.0
     corner_colours = colored.mesh.colors[colored.mesh.faces]
     assert np.array_equal(corner_colours, assets.TETRA_COLORS[assets.TETRA_FACES] / 255.0)
-    # metallic 1: no diffuse, the highlight in the base colour; doubleSided
-    assert np.allclose(box.material.diffuse, 0.0) and np.allclose(box.material.specular, (0.2, 0.4, 0.6), atol=1e-3)
+    assert np.allclose(box.material.base_color, (0.2, 0.4, 0.6, 1.0), atol=0.5 / 255) and box.material.metallic == 1.0
     assert box.material.double_sided and not tile.material.double_sided
     assert len(box.mesh.positions) == 24  # no normals in the file: crease normals, a sharp box
 
@@ -160,10 +163,30 @@ def test_what_a_glb_holds_beyond_raster_is_said_once(tmp_path):
     parts, messages = quiet(load_asset, path)
     assert len(parts) == 1 and len(messages) == 1
     for said in ("cameras (dropped)", "glTF extension KHR_materials_clearcoat (ignored)",
-                 "texture wrap modes of the file's samplers (sampled with repeat)", "PBR metallic-roughness",
-                 "normalTexture (unsupported texture slot, dropped)", "emissiveFactor (dropped)",
-                 "alphaMode BLEND (drawn opaque)"):
+                 "normalTexture (not drawn yet: dropped)", "alphaMode BLEND (not drawn yet: drawn opaque)"):
         assert said in messages[0]
+    assert "emissive" not in messages[0] and "sampler" not in messages[0]  # drawn now
+    assert np.array_equal(parts[0].material.emissive, (1.0, 0.5, 0.0))
+    assert parts[0].material.base_color_texture.wrap == "clamp"  # its sampler's CLAMP_TO_EDGE
+
+
+@pytest.mark.parametrize("sampler, wrap, filter, said", [
+    ({}, "repeat", "trilinear", None),
+    ({"wrapS": 33648, "wrapT": 33648, "magFilter": 9728, "minFilter": 9728}, "mirror", "nearest", None),
+    ({"wrapS": 33071, "wrapT": 10497, "minFilter": 9729}, "clamp", "bilinear", "wrapping s and t differently"),
+    ({"magFilter": 9728}, "repeat", "nearest", None),
+    ({"magFilter": 9729, "minFilter": 9987}, "repeat", "trilinear", None),
+    ({"wrapS": 12345, "minFilter": 1}, "repeat", "trilinear", None),  # values glTF does not define: defaults
+])
+def test_a_texture_is_sampled_as_its_gltf_sampler_says(tmp_path, sampler, wrap, filter, said):
+    meshes = [dict(positions=assets.UNIT_QUAD, indices=assets.QUAD_FACES, uv=assets.TILE_UV, material=0)]
+    material = {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}, "emissiveTexture": {"index": 0}}
+    assets.write_glb(tmp_path / "s.glb", meshes, [{"mesh": 0}], [0], [material], [assets.png_bytes(assets.QUADRANTS)],
+                     samplers=[sampler])
+    (part,), messages = quiet(load_asset, tmp_path / "s.glb")
+    for texture in (part.material.base_color_texture, part.material.emissive_texture):
+        assert (texture.wrap, texture.filter) == (wrap, filter)
+    assert messages == [] if said is None else (len(messages) == 1 and said in messages[0])
 
 
 
@@ -175,7 +198,9 @@ def two_quads_glb(path, nodes, roots, extra=None):
     return path
 
 
-def test_the_warning_points_at_the_caller_s_line_on_every_route(glb, tmp_path):
+def test_the_warning_points_at_the_caller_s_line_on_every_route(tmp_path):
+    glb = two_quads_glb(tmp_path / "noted.glb", [{"mesh": 0}, {"mesh": 1}], [0, 1],
+                        extra={"extensionsUsed": ["KHR_materials_sheen"]})  # one note: an extension ignored
     (tmp_path / "scene.toml").write_text(f'[[objects]]\nmesh = {{ path = "{glb.as_posix()}", asset = true }}\n')
     routes = [lambda: load_asset(glb), lambda: raster.load_mesh(glb), lambda: Scene().add_asset(glb),
               lambda: raster.load_scene(tmp_path / "scene.toml")]
@@ -208,11 +233,11 @@ def test_a_texture_samples_the_uv_set_its_texcoord_names(tmp_path, texcoord):
     assets.write_glb(path, meshes, [{"mesh": 0}], [0], [material], [assets.png_bytes(assets.QUADRANTS)])
     (part,), messages = quiet(load_asset, path)
     if texcoord == 2:  # a set the primitive does not have: drawn untextured, and said
-        assert part.material.diffuse_texture is None
+        assert part.material.base_color_texture is None
         assert "texCoord 2 names TEXCOORD_2, which a primitive drawn in it does not have" in messages[0]
         return
     given = assets.TILE_UV if texcoord == 0 else second
-    assert part.material.diffuse_texture is not None
+    assert part.material.base_color_texture is not None
     np.testing.assert_allclose(part.mesh.uv, np.column_stack([given[:, 0], 1.0 - given[:, 1]]), atol=1e-7)
 
 
@@ -236,6 +261,106 @@ def test_optional_extensions_are_one_short_note(tmp_path):
     assert len(parts) == 1 and len(messages) == 1
     assert "glTF extensions KHR_materials_clearcoat, KHR_materials_sheen (ignored)" in messages[0]
     assert messages[0].count("KHR_materials_clearcoat") == 1
+
+
+def maps_glb(path, material, uv1=None):
+    """A quad under one glTF material whose four textures are four noise images (textures 0-3); returns
+    the images as RGB arrays."""
+    rng = np.random.default_rng(11)
+    images = [rng.integers(0, 256, (4, 4, 3), dtype=np.uint8) for _ in range(4)]
+    meshes = [dict(positions=assets.UNIT_QUAD, indices=assets.QUAD_FACES, uv=assets.TILE_UV, uv1=uv1, material=0)]
+    used = sorted(material.get("extensions", {}))
+    assets.write_glb(path, meshes, [{"mesh": 0}], [0], [material], [assets.png_bytes(i) for i in images],
+                     extra={"extensionsUsed": used} if used else None)
+    return images
+
+
+EVERY_MAP = {"name": "every map",
+             "pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.8, 0.7, 1.0], "baseColorTexture": {"index": 0},
+                                      "metallicFactor": 0.6, "roughnessFactor": 0.7,
+                                      "metallicRoughnessTexture": {"index": 1}},
+             "occlusionTexture": {"index": 2, "strength": 0.4}, "emissiveTexture": {"index": 3},
+             "emissiveFactor": [0.3, 0.2, 0.1], "extensions": {"KHR_materials_emissive_strength":
+                                                               {"emissiveStrength": 2.5}}}
+
+
+def test_a_glb_material_keeps_every_map_and_strength_and_draws_as_the_reference(tmp_path):
+    # trimesh keeps no occlusion strength and no material extension: raster reads them from the file
+    images = maps_glb(tmp_path / "maps.glb", EVERY_MAP)
+    (part,), messages = quiet(load_asset, tmp_path / "maps.glb")
+    assert messages == []  # every map drawn, the extension implemented (not "ignored")
+    material = part.material
+    assert isinstance(material, raster.PBRMaterial) and part.name == "mesh0"
+    for slot, image in zip(("base_color_texture", "metallic_roughness_texture", "occlusion_texture",
+                            "emissive_texture"), images):
+        assert np.array_equal(getattr(material, slot).image[..., :3], image), slot
+    assert np.allclose(material.base_color, (0.9, 0.8, 0.7, 1.0)) and (material.metallic, material.roughness) == (0.6, 0.7)
+    assert material.occlusion_strength == 0.4 and material.emissive_strength == 2.5
+    assert np.allclose(material.emissive, (0.3, 0.2, 0.1))
+    scene = Scene(camera=raster.Camera.perspective(50.0, 0.1, 10.0, eye=(0.5, 0.3, 1.6), target=(0.5, 0.5, 0.0)),
+                  lights=[raster.Light(position=(0.3, 0.5, 1.0, 0.0), ambient=(0.2, 0.2, 0.2))])
+    scene.add_asset(tmp_path / "maps.glb")
+    frame = raster.render(scene, 48, 40)
+    assert compare_to_reference(frame, reference.render(scene, 48, 40)) > 600  # of 720 drawn
+    assert len(np.unique(frame.color[frame.object_id >= 0], axis=0)) >= 16  # the maps show
+
+
+def test_khr_materials_unlit_is_the_unlit_kernel_of_the_base_colour(tmp_path):
+    unlit = {"name": "flat paint", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.4, 0.6, 1.0]},
+             "extensions": {"KHR_materials_unlit": {}}}
+    maps_glb(tmp_path / "unlit.glb", unlit)
+    (part,), messages = quiet(load_asset, tmp_path / "unlit.glb")
+    assert messages == [] and isinstance(part.material, Material) and part.material.shading == "unlit"
+    scene = Scene(camera=raster.Camera.perspective(50.0, 0.1, 10.0, eye=(0.5, 0.5, 1.6), target=(0.5, 0.5, 0.0)),
+                  lights=[raster.Light(position=(0.3, 0.5, 1.0, 0.0), ambient=(0.5, 0.5, 0.5))])
+    scene.add_asset(tmp_path / "unlit.glb")
+    frame = raster.render(scene, 32, 32)
+    drawn = frame.object_id >= 0
+    assert drawn.sum() > 300  # lights change nothing: the base colour as it is, 255 x (0.2, 0.4, 0.6)
+    assert np.array_equal(np.unique(frame.color[drawn], axis=0), [[51, 102, 153]])
+
+
+def test_a_map_on_another_uv_set_than_the_others_is_dropped_and_said(tmp_path):
+    material = {"name": "split", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0},
+                                                          "metallicRoughnessTexture": {"index": 1, "texCoord": 1}},
+                "occlusionTexture": {"index": 2}}
+    maps_glb(tmp_path / "split.glb", material, uv1=assets.TILE_UV[::-1])
+    (part,), messages = quiet(load_asset, tmp_path / "split.glb")
+    assert part.material.base_color_texture is not None and part.material.occlusion_texture is not None
+    assert part.material.metallic_roughness_texture is None
+    assert len(messages) == 1 and "metallicRoughnessTexture on TEXCOORD_1 beside maps on TEXCOORD_0" in messages[0]
+    # with no base colour texture, the first map's set is the one drawn (moved to TEXCOORD_0 for trimesh)
+    material = {"name": "second set", "pbrMetallicRoughness": {"metallicRoughnessTexture": {"index": 1, "texCoord": 1}}}
+    second = np.array([(0.25, 0.75), (0.75, 0.75), (0.75, 0.25), (0.25, 0.25)])
+    maps_glb(tmp_path / "second.glb", material, uv1=second)
+    (part,), messages = quiet(load_asset, tmp_path / "second.glb")
+    assert messages == [] and part.material.metallic_roughness_texture is not None
+    np.testing.assert_allclose(part.mesh.uv, np.column_stack([second[:, 0], 1.0 - second[:, 1]]), atol=1e-7)
+
+
+def test_khr_texture_transform_moves_the_uv_as_the_extension_s_example_says(tmp_path):
+    # the extension's own example: the lower-left quadrant of the image, rotated clockwise 90 degrees
+    transform = {"KHR_texture_transform": {"offset": [0, 1], "rotation": 1.57079632679, "scale": [0.5, 0.5]}}
+    material = {"name": "atlas", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "extensions": transform},
+                                                          "metallicRoughnessTexture": {"index": 1}},
+                "occlusionTexture": {"index": 2, "extensions": transform}}
+    maps_glb(tmp_path / "atlas.glb", material)
+    (part,), messages = quiet(load_asset, tmp_path / "atlas.glb")
+    # glTF's uv (v down) of the quad's corners (0, 1), (1, 1), (1, 0), (0, 0) go to (0.5, 1), (0.5, 0.5),
+    # (0, 0.5), (0, 1), worked by hand; raster's v is up (1 - v)
+    expected = np.array([(0.5, 1.0), (0.5, 0.5), (0.0, 0.5), (0.0, 1.0)])
+    np.testing.assert_allclose(part.mesh.uv, np.column_stack([expected[:, 0], 1.0 - expected[:, 1]]), atol=1e-9)
+    assert part.material.occlusion_texture is not None and part.material.metallic_roughness_texture is None
+    assert len(messages) == 1 and "metallicRoughnessTexture under another KHR_texture_transform" in messages[0]
+    assert "(ignored)" not in messages[0]  # the extension is drawn, not ignored
+    # its texCoord overrides the texture's
+    material = {"name": "moved set", "pbrMetallicRoughness": {"baseColorTexture": {
+        "index": 0, "texCoord": 0, "extensions": {"KHR_texture_transform": {"texCoord": 1}}}}}
+    second = np.array([(0.25, 0.75), (0.75, 0.75), (0.75, 0.25), (0.25, 0.25)])
+    maps_glb(tmp_path / "moved.glb", material, uv1=second)
+    (part,), messages = quiet(load_asset, tmp_path / "moved.glb")
+    assert messages == []
+    np.testing.assert_allclose(part.mesh.uv, np.column_stack([second[:, 0], 1.0 - second[:, 1]]), atol=1e-7)
 
 
 # ---- OBJ / MTL ----
@@ -365,7 +490,7 @@ def test_add_asset_adds_every_part_as_its_own_object(glb):
     assert indices == [0, 1, 2]
     for index, part in zip(indices, parts):
         assert np.allclose(scene.objects[index].transform, lift @ part.world_from_object)
-        assert scene.objects[index].material.diffuse.tolist() == part.material.diffuse.tolist()
+        assert scene.objects[index].material.base_color.tolist() == part.material.base_color.tolist()
     more, _ = quiet(scene.add_asset, parts)  # the parts load_asset returned, added again
     assert more == [3, 4, 5] and scene.objects[3].mesh is parts[0].mesh
     assert quiet(scene.add_asset, parts[1])[0] == [6]  # or one of them

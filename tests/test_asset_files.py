@@ -183,6 +183,16 @@ def test_every_archive_suffix_gives_the_member_s_triangles(tmp_path, name):
                           .mesh.positions)
 
 
+@pytest.mark.parametrize("name", ["parts.zip", "parts.tar.gz", "parts.tgz"])
+def test_an_archived_glb_s_unnamed_node_is_named_after_its_mesh_as_the_file_alone_is(tmp_path, name):
+    # an archive's glTF was not read for node names: its unnamed node was called "0", not its mesh's name
+    assets.write_glb(tmp_path / "parts.glb", [dict(positions=assets.UNIT_QUAD, indices=assets.QUAD_FACES,
+                                                   name="panel")], [{"mesh": 0}], [0])
+    alone = [part.name for part in load_asset(tmp_path / "parts.glb")]
+    path = archived(tmp_path / name, "parts.glb", (tmp_path / "parts.glb").read_bytes())
+    assert alone == ["panel"] and [part.name for part in load_asset(path)] == alone
+
+
 @pytest.mark.parametrize("suffix, install", [(".dae", "pycollada"), (".zae", "pycollada"), (".3mf", "lxml")])
 def test_a_format_trimesh_needs_another_library_for_is_refused_saying_which(tmp_path, suffix, install):
     import trimesh
@@ -303,11 +313,27 @@ def test_a_lost_gltf_texture_is_said_once_with_why(tmp_path, case):
                                  texture_index=3 if case == "no such texture" else 0)
     (folder / "t.gltf").write_text(json.dumps(document))
     (part,), messages = quiet(load_asset, folder / "t.gltf")
-    assert part.material.diffuse_texture is None
+    assert part.material.base_color_texture is None
     assert len(messages) == 1, messages
     assert messages[0].count("baseColorTexture") == 1
     pattern = rf"baseColorTexture of material 'skin': {reason}.* \(drawn untextured\)"
     assert len(re.findall(pattern, messages[0])) == 1, messages[0]
+
+
+@pytest.mark.parametrize("slot", ["metallicRoughnessTexture", "occlusionTexture", "emissiveTexture"])
+def test_a_lost_map_of_another_slot_is_said_once_with_why(tmp_path, slot):
+    folder = tmp_path / "model"
+    folder.mkdir()
+    (folder / "tri.bin").write_bytes(TRIANGLE_BYTES)
+    document = triangle_document(buffer={"byteLength": 60, "uri": "tri.bin"}, images=[{"uri": "gone.png"}])
+    material = document["materials"][0]
+    info = material["pbrMetallicRoughness"].pop("baseColorTexture")
+    (material["pbrMetallicRoughness"] if slot == "metallicRoughnessTexture" else material)[slot] = info
+    (folder / "t.gltf").write_text(json.dumps(document))
+    (part,), messages = quiet(load_asset, folder / "t.gltf")
+    assert raster.model.material.texture_maps(part.material) == ()
+    assert len(messages) == 1 and messages[0].count(slot) == 1, messages
+    assert re.search(rf"{slot} of material 'skin': .*gone\.png.* \(dropped\)", messages[0]), messages[0]
 
 
 @pytest.mark.parametrize("image, reason", [
@@ -322,7 +348,7 @@ def test_an_embedded_texture_of_garbage_is_said_once_with_why(tmp_path, image, r
     path = tmp_path / "embedded.glb"
     path.write_bytes(glb_bytes(document, TRIANGLE_BYTES + image))
     (part,), messages = quiet(load_asset, path)
-    assert part.material.diffuse_texture is None and len(messages) == 1
+    assert part.material.base_color_texture is None and len(messages) == 1
     assert re.search(rf"of material 'skin'.*{reason}.*\(drawn untextured\)", messages[0]), messages[0]
 
 

@@ -69,6 +69,22 @@ def test_point_lights_pool_in_their_own_colours():
         assert np.count_nonzero(dominated) > 0.02 * len(floor), f"no pool of light of channel {channel} on the floor"
 
 
+def test_pbr_spheres_match_the_reference_and_roughness_spreads_the_highlight():
+    """The metal/roughness grid against the float64 reference; the smoothest metal's highlight is small and
+    bright, the roughest metal's is spread so wide that its brightest pixel is far below the smooth one's."""
+    import reference
+    from compare import assert_colours_match
+
+    scene, width, height = raster.load_scene(SCENES / "pbr_spheres.toml")
+    assert all(isinstance(o.material, raster.PBRMaterial) for o in scene.objects) and len(scene.objects) == 15
+    size = (width // 5, height // 5)
+    frame = raster.Renderer(*size, color_space="srgb").render(scene)
+    assert_colours_match(frame, reference.render_samples(scene, *size, color_space="srgb"))
+    smooth, rough = (frame.color[frame.object_id == i].astype(int).sum(axis=1) for i in (0, 4))
+    assert smooth.max() > rough.max() + 150  # (sums of the three channels)
+    assert np.count_nonzero(smooth > rough.max()) < 0.1 * len(smooth)
+
+
 def test_nonuniform_scale_stretches_the_mesh_file():
     scene, frame = render_small("nonuniform_scale")
     assert scene.objects[0].mesh is scene.objects[1].mesh  # the one file, loaded once

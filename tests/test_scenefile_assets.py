@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import assets
+import raster
 from raster import SceneFileError, load_scene
 
 POSE = [[0.0, 0.0, 1.0, 4.0], [0.0, 1.0, 0.0, 1.0], [-1.0, 0.0, 0.0, 0.5], [0.0, 0.0, 0.0, 1.0]]
@@ -225,6 +226,78 @@ def test_the_material_table_overrides_each_parts_material(folder):
     assert all(o.material.shading == "gouraud" for o in scene.objects)
     tile = [o for o in scene.objects if o.mesh.name == "quad"][0]
     assert tile.material.diffuse_texture is not None and tile.material.diffuse.tolist() == [1, 1, 1]
+
+
+def test_a_pbr_table_is_a_pbrmaterial_drawn_as_the_api_draws_it(folder):
+    scene, width, height = load(folder, """
+        [[lights]]
+        position = [1.0, 2.0, 3.0, 0.0]
+        [[objects]]
+        mesh = { primitive = "uv_sphere" }
+        [objects.material]
+        kind = "pbr"
+        base_color = [0.9, 0.6, 0.3]
+        metallic = 0.7
+        roughness = 0.35
+        emissive = [0.1, 0.0, 0.0]
+        emissive_strength = 2.0
+        base_color_texture = "textures/q.png"
+        metallic_roughness_texture = "textures/q.png"
+        [objects.material.texture]
+        filter = "nearest"
+        """)[:3]
+    material = scene.objects[0].material
+    assert isinstance(material, raster.PBRMaterial)
+    assert (material.metallic, material.roughness, material.emissive_strength) == (0.7, 0.35, 2.0)
+    assert material.base_color.tolist() == [0.9, 0.6, 0.3, 1.0] and material.emissive.tolist() == [0.1, 0.0, 0.0]
+    for texture in (material.base_color_texture, material.metallic_roughness_texture):
+        assert texture.filter == "nearest" and np.array_equal(texture.image[..., :3], assets.QUADRANTS)
+    by_hand = raster.Scene(camera=scene.camera, lights=scene.lights, background=scene.background)
+    quadrants = raster.Texture(assets.QUADRANTS, filter="nearest")
+    by_hand.add(raster.primitives.uv_sphere(), raster.PBRMaterial(
+        base_color=(0.9, 0.6, 0.3), metallic=0.7, roughness=0.35, emissive=(0.1, 0.0, 0.0), emissive_strength=2.0,
+        base_color_texture=quadrants, metallic_roughness_texture=quadrants))
+    assert np.array_equal(raster.render(scene, 48, 48).color, raster.render(by_hand, 48, 48).color)
+
+
+def test_a_table_over_a_gltf_material_stays_pbr_unless_it_writes_the_lecture_s_keys(folder):
+    scene, _, _ = load(folder, """
+        [[objects]]
+        mesh = { path = "three.glb", asset = true }
+        [objects.material]
+        roughness = 0.2
+        [[objects]]
+        mesh = { path = "three.glb", asset = true }
+        [objects.material]
+        shininess = 9.0
+        """)
+    pbr, lecture = scene.objects[:3], scene.objects[3:]
+    assert all(isinstance(o.material, raster.PBRMaterial) and o.material.roughness == 0.2 for o in pbr)
+    steel = [o.material for o in pbr if o.mesh.name == "cube"][0]
+    assert steel.metallic == 1.0 and steel.double_sided  # the rest of the file's material kept
+    tile = [o.material for o in pbr if o.mesh.name == "quad"][0]
+    assert np.array_equal(tile.base_color_texture.image[..., :3], assets.QUADRANTS)
+    assert all(type(o.material) is raster.Material and o.material.shininess == 9.0 for o in lecture)
+
+
+@pytest.mark.parametrize("material, expected", [
+    ('kind = "metal"', "objects[0].material.kind: must be one of 'material', 'pbr'; got 'metal' (string)"),
+    ('kind = ["pbr"]', "objects[0].material.kind: must be one of 'material', 'pbr'; got "),
+    ('kind = "pbr"\nshininess = 3.0', "objects[0].material.shininess: unknown key; expected one of base_color, "
+                                      "metallic, roughness"),
+    ('kind = "pbr"\nroughness = 2.0', "objects[0].material.roughness: must be in [0, 1]; got 2"),
+    ('kind = "pbr"\nemissive_texture = "textures/none.png"', "objects[0].material.emissive_texture: "),
+])
+def test_pbr_table_mistakes_name_their_key(folder, material, expected):
+    message = failure(folder, f'[[objects]]\nmesh = {{ primitive = "uv_sphere" }}\n[objects.material]\n{material}\n')
+    assert message.startswith(expected), message
+
+
+def test_a_pbr_map_needs_a_mesh_with_uv(folder):
+    (folder / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    message = failure(folder, '[[objects]]\nmesh = "tri.obj"\n[objects.material]\nkind = "pbr"\n'
+                              'occlusion_texture = "textures/q.png"\n')
+    assert message.startswith("objects[0].material.occlusion_texture: the mesh tri has no uv"), message
 
 
 @pytest.mark.parametrize("mesh, expected", [

@@ -148,9 +148,9 @@ def test_a_mesh_files_texture_of_each_mode_gives_the_documented_texels(tmp_path,
     assets.write_glb(path, [dict(positions=assets.UNIT_QUAD, indices=assets.QUAD_FACES, uv=assets.TILE_UV,
                                  material=0)], [{"mesh": 0}], [0], [material], [data.getvalue()])
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the PBR approximation, said
+        warnings.simplefilter("ignore")
         (part,) = load_asset(path)
-    assert part.material.diffuse_texture.image[0, 0].tolist() == list(texel)
+    assert part.material.base_color_texture.image[0, 0].tolist() == list(texel)
 
 
 @pytest.mark.parametrize("wrap", ["repeat", "clamp", "mirror"])

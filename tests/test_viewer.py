@@ -742,7 +742,8 @@ VALID = {
     "resize": dict(width=64, height=48), "orbit": dict(yaw=1.5, pitch=-2.0), "pan": dict(x=0.1, y=-0.1),
     "zoom": dict(factor=1.5), "reset": {},
     "material": dict(object=0, shading="flat", model="phong", shininess=5.0, ambient=[0.1, 0.2, 0.3],
-                     diffuse=[0.5, 0.5, 0.5], specular=[1.0, 1.0, 1.0], double_sided=True),
+                     diffuse=[0.5, 0.5, 0.5], specular=[1.0, 1.0, 1.0], double_sided=True, base_color=[0.9, 0.5, 0.2],
+                     metallic=0.5, roughness=0.25, emissive=[0.0, 0.1, 0.0]),
     "mesh": dict(object=0, subdivisions=2, normals="face"),
     "light": dict(light=0, enabled=True, kind="directional", position=[1.0, 1.0, 1.0, 0.0], space="world",
                   ambient=[0.1, 0.1, 0.1], diffuse=[1.0, 1.0, 1.0], specular=[1.0, 1.0, 1.0],
@@ -1073,6 +1074,43 @@ diffuse_texture = "quadrants.png"
 filter = "nearest"
 wrap = "mirror"
 """
+PBR = """
+[[objects]]
+mesh = { primitive = "uv_sphere" }
+translate = [-1.2, 0.6, 0.0]
+
+[objects.material]
+kind = "pbr"
+base_color = [0.9, 0.5, 0.2]
+metallic = 0.3
+roughness = 0.4
+base_color_texture = "quadrants.png"
+
+[objects.material.texture]
+filter = "nearest"
+
+[[objects]]
+mesh = { primitive = "uv_sphere" }
+translate = [1.2, 0.6, 0.0]
+
+[objects.material]
+kind = "pbr"
+base_color_texture = "quadrants.png"
+roughness = 0.5
+
+[[objects]]
+mesh = { path = "three.glb", asset = true }
+scale = 0.5
+translate = [-1.0, -0.8, 0.0]
+
+[objects.material]
+roughness = 0.25
+
+[[objects]]
+mesh = { path = "three.glb", asset = true }
+scale = 0.5
+translate = [1.0, -0.8, 0.0]
+"""
 SETTINGS = """
 [[objects]]
 mesh = { primitive = "tetra_sphere", subdivisions = 2, normals = "face" }
@@ -1134,6 +1172,7 @@ def _case_files(folder):
     scene("settings", 'samples = 4\ncolor_space = "srgb"\nalpha = true\n'
           f"\n[camera]\n{CAMERAS['orthographic']}" + LIGHTS + SETTINGS)
     scene("formats", f"\n[camera]\n{CAMERAS['fixed-aspect']}" + LIGHTS + FORMATS, (160, 120))
+    scene("pbr", f"\n[camera]\n{CAMERAS['perspective']}" + LIGHTS + PBR, (160, 120))
     for odd in (ODD_NAME, ODD_NAME_2):
         scene(odd, f"\n[camera]\n{CAMERAS['perspective']}" + LIGHTS
               + f"\n[[objects]]\nmesh = {json.dumps(ODD_MESH)}\n")
@@ -1173,14 +1212,21 @@ def _render_all(paths, out):
 
 @pytest.mark.slow  # every camera and mesh option viewed, saved and rendered: 3-6 s
 def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_mesh_option(tmp_path):
-    warnings.simplefilter("ignore", raster.AssetWarning)  # the glTF's PBR materials, approximated
+    warnings.simplefilter("ignore", raster.AssetWarning)
     cases = _case_files(tmp_path)
     changes = {"mesh-options": [dict(type="mesh", object=4, normals="face")],  # an asset's parts, all three
                "textures": [dict(type="material", object=4, shininess=3.0)],  # the textured quad keeps its texture
-               "three.glb": [dict(type="mesh", object=1, normals="auto")],
                "formats": [dict(type="mesh", object=1, normals="face"), dict(type="mesh", object=2, normals="auto")],
                "brick.stl": [dict(type="mesh", object=0, normals="vertex")],
                "tetra.ply": [dict(type="material", object=0, shading="flat")],
+               # PBR edits, a PBR object made a Material, a glTF asset's parts edited alike (with and without
+               # the input's own table); a mesh file's glTF parts, double-sided in the view, edited
+               "pbr": [dict(type="material", object=0, metallic=0.8, base_color=[0.2, 0.6, 0.9]),
+                       dict(type="material", object=1, shading="phong"),
+                       *(dict(type="material", object=k, emissive=[0.2, 0.0, 0.1]) for k in (2, 3, 4)),
+                       *(dict(type="material", object=k, roughness=0.6, double_sided=False) for k in (5, 6, 7))],
+               "three.glb": [dict(type="mesh", object=1, normals="auto"),
+                             *(dict(type="material", object=k, metallic=0.2) for k in (0, 1, 2))],
                "two.obj": [dict(type="material", object=0, diffuse=[0.2, 0.9, 0.4]),
                            dict(type="material", object=1, diffuse=[0.2, 0.9, 0.4])]}
     shown, saved, states = {}, [], {}
@@ -1207,6 +1253,10 @@ def test_the_view_its_saved_scene_and_raster_render_agree_for_every_camera_and_m
     assert [o["normals"] for o in states["mesh-options"]["objects"][3:6]] == ["face"] * 3
     assert states["box.obj"]["objects"][0]["normals"] == "auto"
     assert states["settings"]["samples"] == 4
+    pbr = [o["material"] for o in states["pbr"]["objects"]]
+    assert [m["shading"] for m in pbr] == ["pbr", "phong"] + ["pbr"] * 6
+    assert pbr[0]["metallic"] == 0.8 and pbr[0]["base_color"] == [0.2, 0.6, 0.9] and pbr[0]["roughness"] == 0.4
+    assert [m["roughness"] for m in pbr[2:]] == [0.25] * 3 + [0.6] * 3
 
 
 @pytest.mark.slow  # viewed, saved and rendered: about 1 s
@@ -1277,6 +1327,51 @@ def test_a_saved_scene_says_the_mesh_options_the_view_used_and_escapes_every_nam
     assert first.isprintable() and tomllib.loads(f'name = "{written}"')["name"] == ODD_NAME_2
     safe = "cr_del_esc__tab_ls_back ünï"  # each unprintable character and separator as "_"
     assert (scene_name, image_name) == (f"{safe}-view.toml", f"{safe}.png")
+
+
+def test_pbr_edits_stay_pbr_and_the_lecture_s_fields_make_a_material_which_pbr_undoes(tmp_path):
+    from raster.viewer.state import ViewState
+
+    warnings.simplefilter("ignore", raster.AssetWarning)
+    write_three_meshes_glb(tmp_path / "three.glb")
+    (tmp_path / "scene.toml").write_text('[[objects]]\nmesh = { path = "three.glb", asset = true }\n'
+                                         '[[objects]]\nmesh = { primitive = "tetra_sphere" }\n')
+    state = ViewState(open_input(str(tmp_path / "scene.toml")))
+
+    def apply(**fields):
+        state.apply(parse(json.dumps(dict(type="material", **fields))))
+        return state.objects[fields["object"]].material
+
+    k = next(i for i, o in enumerate(state.objects) if o.name == "tile")  # textured, metallic 0, roughness 0.5
+    tile = state.objects[k].material
+    edited = apply(object=k, metallic=0.25, roughness=0.75, base_color=[0.5, 0.5, 0.5], emissive=[0.1, 0.2, 0.3],
+                   double_sided=True)
+    assert isinstance(edited, raster.PBRMaterial) and edited is not tile and tile.metallic == 0.0
+    assert (edited.metallic, edited.roughness, edited.double_sided) == (0.25, 0.75, True)
+    assert edited.base_color.tolist() == [0.5, 0.5, 0.5, 1.0] and edited.emissive.tolist() == [0.1, 0.2, 0.3]
+    assert edited.base_color_texture is tile.base_color_texture is not None  # maps kept
+    lecture = apply(object=k, shininess=12.0)  # the lecture's field: its nearest Material, with the change
+    assert type(lecture) is raster.Material and lecture.shininess == 12.0
+    assert np.allclose(lecture.diffuse, 0.5 * 0.75)  # base colour (1 - metallic) of the edited one
+    assert apply(object=k, shading="pbr") is edited  # back to the PBR material as it was last edited
+    described = state.describe()["objects"]
+    assert described[k]["material"]["metallic"] == 0.25 and "pbr" in described[k]["shadings"]
+    assert "pbr" not in described[3]["shadings"]  # the lecture's sphere has no glTF material
+    for fields, message in ((dict(object=3, metallic=0.5), r"material.metallic: object 3 is drawn by the "
+                                                           r"lecture's Material \(shading 'phong'\), which has no "
+                                                           r"metallic$"),
+                            (dict(object=3, shading="pbr"), r"'pbr' draws an object's own glTF material; object 3 "
+                                                            r"has none"),
+                            (dict(object=k, shininess=3.0, roughness=0.5), r"shininess and roughness in one message"),
+                            (dict(object=k, shading="pbr", model="phong"), r"a PBR material has no model"),
+                            (dict(object=k, shading="flat", metallic=0.1), r"which has no metallic; give shading "
+                                                                           r"'pbr' first")):
+        before = [o.material for o in state.objects]
+        with pytest.raises(MessageError, match=message):
+            apply(**fields)
+        assert [o.material for o in state.objects] == before  # nothing changed
+    with pytest.raises(MessageError, match=r"metallic must be in \[0, 1\]"):
+        parse(json.dumps(dict(type="material", object=2, metallic=1.5)))
 
 
 def test_the_parts_of_one_asset_given_different_colours_cannot_be_saved_as_one_entry(tmp_path):

@@ -158,6 +158,39 @@ def test_switching_gouraud_to_phong_changes_the_highlight(page):
     assert np.mean(changed > 2) > 0.5
 
 
+def test_a_gltf_part_s_card_edits_its_pbr_material_and_its_shading_swaps_the_controls(browser, tmp_path):
+    from selenium.webdriver.common.by import By
+
+    from assets import write_three_meshes_glb
+
+    write_three_meshes_glb(tmp_path / "three.glb")
+    with ServerThread(open_input(str(tmp_path / "three.glb")), refine_delay=0.05) as server:
+        browser.get(server.url)
+        wait_for(browser, "window.rasterView && window.rasterView.state", what="the state")
+        still(browser)
+        k = [o["name"] for o in state(browser)["objects"]].index("tile")  # metallic 0, roughness 0.5
+        card = browser.find_element(By.CSS_SELECTOR, f"[data-object='{k}']")
+        pbr, lecture = (card.find_element(By.CSS_SELECTOR, f"[data-group={g}]") for g in ("pbr", "lecture"))
+        assert pbr.is_displayed() and not lecture.is_displayed()
+        metallic = card.find_element(By.CSS_SELECTOR, "[data-control=metallic]")
+        assert metallic.get_attribute("value") == "0"
+        before = canvas_pixels(browser)
+        browser.execute_script("arguments[0].value = '600'; arguments[0].dispatchEvent(new Event('change'))",
+                               metallic)
+        still(browser)
+        edited = state(browser)["objects"][k]["material"]
+        assert edited["shading"] == "pbr" and edited["metallic"] == 0.6 and edited["roughness"] == 0.5
+        assert not np.array_equal(canvas_pixels(browser), before)
+        card.find_element(By.CSS_SELECTOR, "[data-control=shading] [data-value=phong]").click()
+        still(browser)
+        assert state(browser)["objects"][k]["material"]["shading"] == "phong"
+        assert lecture.is_displayed() and not pbr.is_displayed()
+        card.find_element(By.CSS_SELECTOR, "[data-control=shading] [data-value=pbr]").click()
+        still(browser)
+        assert state(browser)["objects"][k]["material"]["metallic"] == 0.6  # as it was last edited
+        browser.get("about:blank")
+
+
 def test_the_panel_changes_subdivisions_light_and_what_is_shown(page):
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select

@@ -328,6 +328,11 @@ def _vector(values):
 
 
 def _material(m):
+    if m.shading == "pbr":  # a PBRMaterial
+        maps = [slot.removesuffix("_texture").replace("_", "-") for slot in m.MAPS if getattr(m, slot) is not None]
+        return (f"pbr shading, base colour {_vector(m.base_color)}, metallic {_number(m.metallic)}, roughness "
+                f"{_number(m.roughness)}, emissive {_vector(m.emissive * m.emissive_strength)}"
+                + (f", maps: {', '.join(maps)}" if maps else "") + (", double-sided" if m.double_sided else ""))
     return (f"{m.shading} shading, {m.model}, ambient {_vector(m.ambient)}, diffuse {_vector(m.diffuse)}, "
             f"specular {_vector(m.specular)}, shininess {_number(m.shininess)}"
             + (", double-sided" if m.double_sided else ""))

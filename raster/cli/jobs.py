@@ -14,6 +14,7 @@
 """
 
 import contextlib
+import copy
 import ctypes
 import glob
 import multiprocessing
@@ -121,7 +122,7 @@ def mesh_scene(parts, width, height, up="y"):
     grey. All are drawn double-sided, since meshes from files are often open or inconsistently wound.
     """
     from ..model.light import Light
-    from ..model.material import Material
+    from ..model.material import Material, PBRMaterial
     from ..model.scene import Scene
 
     from ..model.framing import world_from_y_up
@@ -138,9 +139,13 @@ def mesh_scene(parts, width, height, up="y"):
     scene = Scene(lights=[key, fill], background=(1.0, 1.0, 1.0))
     for part in parts:
         source = part.material or grey
-        material = Material(ambient=source.ambient, diffuse=source.diffuse, specular=source.specular,
-                            shininess=source.shininess, shading=source.shading, model=source.model,
-                            double_sided=True, diffuse_texture=source.diffuse_texture)
+        if isinstance(source, PBRMaterial):
+            material = copy.copy(source)
+            material.double_sided = True
+        else:
+            material = Material(ambient=source.ambient, diffuse=source.diffuse, specular=source.specular,
+                                shininess=source.shininess, shading=source.shading, model=source.model,
+                                double_sided=True, diffuse_texture=source.diffuse_texture)
         scene.add(part.mesh, material, part.world_from_object, part.name)
     scene.frame(fovy=MESH_FOVY, direction=toward_eye, aspect=width / height, up=up)
     return scene

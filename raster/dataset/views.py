@@ -23,7 +23,7 @@ import numpy as np
 from ..model.camera import Camera
 from ..model.framing import world_from_y_up
 from ..model.light import Light
-from ..model.material import Material
+from ..model.material import Material, PBRMaterial, phong_from_pbr
 
 STREAMS = {"view": 0, "lighting": 1, "materials": 2}
 WHOLE_INPUT = 2 ** 32  # the "view" a per-input draw is made for
@@ -121,6 +121,8 @@ def materials(recipe, key, view, base):
     for material in base:
         # five draws per object whatever is jittered, so that each part keeps its draws
         draws = rng.uniform(0.0, 1.0, size=5)
+        if isinstance(material, PBRMaterial):  # the jitter's keys are the lecture's: its nearest Material
+            material = phong_from_pbr(material)
 
         def value(name, u):
             low, high = ranges[name]

@@ -28,10 +28,13 @@ passed on):
                    | { primitive = "tetra_sphere", subdivisions = 3, ... }      -> raster.primitives
               transform = 4x4 rows, or any of scale (a number or 3), rotate = [ax, ay, az, degrees],
               translate = [x, y, z], composed as T * R * S
-              [objects.material] Material's keyword arguments; left out, the mesh file's own
-              material (OBJ/MTL, glTF) is used, else Material(). Keys given override the file's
-              material (each part's, for an asset). diffuse_texture = "image.png" (a path);
-              [objects.material.texture] filter, wrap: how it (or the file's texture) is sampled.
+              [objects.material] Material's keyword arguments, or with kind = "pbr" PBRMaterial's;
+              left out, the mesh file's own material (OBJ/MTL, glTF) is used, else Material().
+              Keys given override the file's material (each part's, for an asset); without a
+              kind, a glTF material's table is PBR when its keys all are PBRMaterial's, else
+              the lecture's Material nearest it. diffuse_texture = "image.png" (a path, as each
+              of PBRMaterial's maps); [objects.material.texture] filter, wrap: how they (or the
+              file's textures) are sampled.
 
 Paths are relative to the scene file. Every error in the file is reported, as a
 compiler does, each on its own line "FILE: KEY.PATH: reason", in one
@@ -62,7 +65,7 @@ from ..settings import CHECKS
 from .inputs import InputError, read_input
 from ..model.light import Light
 from ..pipeline.limits import MAX_SCENE_FILE_BYTES
-from ..model.material import Material
+from ..model.material import Material, PBRMaterial, phong_from_pbr
 from ..model.asset import AssetPart, load_asset, load_mesh
 from ..model.mesh import NORMAL_MODES, Mesh
 from ..model.scene import Scene
@@ -78,6 +81,9 @@ PRIMITIVES = {name: f for name, f in inspect.getmembers(primitives, inspect.isfu
 TOP_KEYS = ("render", "camera", "lights", "objects")
 RENDER_KEYS = ("width", "height", "background", "samples", "color_space", "alpha")
 OBJECT_KEYS = ("mesh", "material", "transform", "scale", "rotate", "translate")
+# [objects.material] kind: the class its keys are the keyword arguments of, and that class's texture keys
+MATERIAL_KINDS = {"material": Material, "pbr": PBRMaterial}
+MATERIAL_MAPS = {"material": ("diffuse_texture",), "pbr": PBRMaterial.MAPS}
 INT64 = (-2**63, 2**63 - 1)  # TOML's integers: a file's larger ones are refused as the TOML spec asks
 MAX_ERRORS = 20  # reported from one file; a file with more is likely not a scene file at all
 
@@ -409,37 +415,50 @@ class _Loader:
             self.fail(transform_key, _reason(exc, "transform"))
 
     def material(self, key, spec, mesh, base):
-        """The Material of [objects.material] over the file's `base` (None when the table is left out);
+        """The material of [objects.material] over the file's `base` (None when the table is left out);
         mesh None: the object's mesh is in error (its uv cannot be checked)."""
         if "material" not in spec:
             return None
-        given = dict(self.table(f"{key}.material", spec["material"], _parameters(Material) + ("texture",)))
+        table = spec["material"]
+        if not isinstance(table, dict):
+            self.fail(f"{key}.material", f"must be a table; got {_describe(table)}")
+        kind = table.get("kind", _default_kind(table, base))
+        if not isinstance(kind, str) or kind not in MATERIAL_KINDS:
+            self.fail(f"{key}.material.kind", f"must be one of {_keys(repr(k) for k in MATERIAL_KINDS)}; "
+                                              f"got {_describe(kind)}")
+        cls = MATERIAL_KINDS[kind]
+        given = dict(self.table(f"{key}.material", table, _parameters(cls) + ("texture", "kind")))
+        given.pop("kind", None)
         sampling = self.table(f"{key}.material.texture", given.pop("texture", {}), ("filter", "wrap"))
         for name, valid in (("filter", FILTERS), ("wrap", WRAPS)):
             if name in sampling and sampling[name] not in valid:
                 self.fail(f"{key}.material.texture.{name}", f"must be one of {_keys(repr(v) for v in valid)}; "
                                                            f"got {_describe(sampling[name])}")
-        if "diffuse_texture" in given:
-            path = given["diffuse_texture"]
-            if not isinstance(path, str):
-                self.fail(f"{key}.material.diffuse_texture", f"must be an image file path; got {_describe(path)}")
-            try:
-                given["diffuse_texture"] = Texture(os.path.join(self.folder, path), **sampling)
-            except RasterError as exc:
-                self.fail(f"{key}.material.diffuse_texture", str(exc).removeprefix("Texture: "))
+        slots = MATERIAL_MAPS[kind]
+        for slot in slots:
+            if slot in given:
+                path = given[slot]
+                if not isinstance(path, str):
+                    self.fail(f"{key}.material.{slot}", f"must be an image file path; got {_describe(path)}")
+                try:
+                    given[slot] = Texture(os.path.join(self.folder, path), **sampling)
+                except RasterError as exc:
+                    self.fail(f"{key}.material.{slot}", str(exc).removeprefix("Texture: "))
         # A mesh file's material is the starting point; the keys written override it.
-        inherited = {} if base is None else dict(ambient=base.ambient, diffuse=base.diffuse, specular=base.specular,
-                                                 shininess=base.shininess, diffuse_texture=base.diffuse_texture)
-        self.call(f"{key}.material", Material, given)
-        material = Material(**(inherited | given))
-        if sampling and "diffuse_texture" not in given:
-            if material.diffuse_texture is None:
-                self.fail(f"{key}.material.texture", "no texture to sample: give diffuse_texture (or a mesh file "
-                                                     "with one)")
-            material.diffuse_texture = Texture(material.diffuse_texture, **sampling)
-        if material.diffuse_texture is not None and mesh is not None and mesh.uv is None:
-            self.fail(f"{key}.material.diffuse_texture", f"the mesh {mesh.name or ''} has no uv (texture "
-                                                         f"coordinates) to sample a texture by".replace("  ", " "))
+        inherited = _inherited(kind, base)
+        self.call(f"{key}.material", cls, given)
+        material = cls(**(inherited | given))
+        if sampling:  # the file's maps are sampled as [texture] says too
+            kept = [slot for slot in slots if slot not in given and getattr(material, slot) is not None]
+            if not kept and not any(slot in given for slot in slots):
+                self.fail(f"{key}.material.texture", f"no texture to sample: give {slots[0]} (or a mesh file "
+                                                     f"with one)")
+            for slot in kept:
+                setattr(material, slot, Texture(getattr(material, slot), **sampling))
+        mapped = [slot for slot in slots if getattr(material, slot) is not None]
+        if mapped and mesh is not None and mesh.uv is None:
+            self.fail(f"{key}.material.{mapped[0]}", f"the mesh {mesh.name or ''} has no uv (texture "
+                                                     f"coordinates) to sample a texture by".replace("  ", " "))
         return material
 
     def transform(self, key, spec):
@@ -483,6 +502,29 @@ class _Loader:
         if not np.all(np.isfinite(array)):
             self.fail(key, f"must be finite; got {value}")
         return array
+
+
+def _default_kind(table, base):
+    """[objects.material]'s kind when it says none: the file's material's kind ("pbr" for a glTF one) when
+    every key written is one of that kind's, else "material" (over a glTF material: its nearest Material)."""
+    if isinstance(base, PBRMaterial) and set(table) - {"texture"} <= set(_parameters(PBRMaterial)):
+        return "pbr"
+    return "material"
+
+
+def _inherited(kind, base):
+    """The keyword arguments of a `kind` material that start from the mesh file's material `base`."""
+    if base is None:
+        return {}
+    if kind == "pbr":
+        if isinstance(base, PBRMaterial):
+            return {name: getattr(base, name) for name in _parameters(PBRMaterial)}
+        # an OBJ's Material under PBR keys: its diffuse colour and texture are the base colour
+        return dict(base_color=base.diffuse, base_color_texture=base.diffuse_texture)
+    if isinstance(base, PBRMaterial):
+        base = phong_from_pbr(base)
+    return dict(ambient=base.ambient, diffuse=base.diffuse, specular=base.specular, shininess=base.shininess,
+                diffuse_texture=base.diffuse_texture)
 
 
 def raster_part(mesh):

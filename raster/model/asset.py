@@ -7,6 +7,8 @@ graph:
                     the product of the node transforms from the root (T * R * S or the node's
                     matrix); a mesh drawn by several nodes is one Mesh, shared. The node tree
                     is checked first: a cycle, or a node with two parents, is a MeshFileError.
+                    Its materials are PBRMaterials, with what trimesh does not keep of them read
+                    from the file's JSON (gltf.tag_materials).
   OBJ / MTL         one part per material (usemtl); Ka, Kd, Ks, Ns and map_Kd
   PLY, STL, OFF     one part; PLY vertex or face colours
   trimesh.Trimesh   one part, name the mesh's own; trimesh.Scene: its graph, as a glTF's
@@ -17,8 +19,8 @@ k_d = 1, so the colours are the surface's), any other part Material(). A node
 whose transform mirrors (negative determinant) gets its faces reversed, so that
 its front faces stay counter-clockwise on screen, as glTF requires.
 
-What is not drawn as the file has it (a PBR material approximated, a texture
-slot, transparency, glTF extensions, lights, cameras, animations, and each lost
+What is not drawn as the file has it (a normal map, a texture on a second uv
+set, transparency, glTF extensions, lights, cameras, animations, and each lost
 texture or MTL file with why: raster.model.gltf and raster.model.obj find them)
 is said in one raster.AssetWarning per file. Those modules also check a glTF's
 accessors and an OBJ's face indices before trimesh parses the file.
@@ -39,7 +41,7 @@ import numpy as np
 from ..errors import MeshError, MeshFileError, RasterTypeError, warn_dropped
 from ..io.inputs import InputError, file_limit, read_input, trimesh_resolver
 from . import gltf, obj
-from .material import Material
+from .material import Material, texture_maps
 from .mesh import DEFAULT_CREASE_ANGLE, NORMAL_MODES, Mesh, checked_crease_angle, convert_trimesh
 from ..validate import choice
 
@@ -112,8 +114,8 @@ def load_asset(asset, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
     Warns
     -----
     AssetWarning
-        Once per file, listing what is dropped or approximated (a PBR material as Phong, a texture
-        slot, transparency, glTF extensions, lights, cameras, animations, an unreadable texture).
+        Once per file, listing what is dropped or not drawn as the file has it (a texture slot, a
+        normal map, transparency, glTF extensions, lights, cameras, animations, an unreadable texture).
 
     Examples
     --------
@@ -200,7 +202,7 @@ def load_mesh(path, normals="auto", crease_angle=DEFAULT_CREASE_ANGLE):
 
 def _material_key(material):
     """What makes two materials draw alike (their repr, and the texture by identity)."""
-    return repr(material), id(material.diffuse_texture)
+    return repr(material), tuple(id(texture) for _, texture in texture_maps(material))
 
 
 def _load(caller, asset, normals, crease_angle):
@@ -351,14 +353,15 @@ def _read(caller, path, notes):
         data = read_input(path, "a mesh file", limit, check_suffix)
     except InputError as exc:
         raise MeshFileError(f"{caller}: {exc}") from None
-    node_names = None
+    node_names = materials = header = None
     if _check_archive(caller, path, file_type, data, limit):
-        _check_members(f"{caller}: {path}", path, file_type, data, limit, notes)
+        node_names = _check_members(f"{caller}: {path}", path, file_type, data, limit, notes)
     elif file_type in ("gltf", "glb"):
         header = gltf.check(f"{caller}: {path}", path, data, limit, notes)
         node_names = _gltf_node_names(header)
         if header is not None:
             data = gltf.select_texture_sets(data, header, notes)
+            data, materials = gltf.tag_materials(data, header)
     elif file_type == "obj":
         data = obj.checked_faces(f"{caller}: {path}", data)
     # trimesh reads what the file references (buffers, materials, textures) through read_input as well
@@ -375,7 +378,25 @@ def _read(caller, path, notes):
         raise MeshFileError(f"{caller}: cannot read {path}: {reason}") from None
     if file_type == "obj":
         obj.note_materials(path, data, loaded, limit, notes)
+    if materials is not None:
+        _untag_materials(loaded, materials, header)
     return loaded, node_names
+
+
+def _untag_materials(loaded, materials, header):
+    """Give each material trimesh read from a tagged glTF file (gltf.tag_materials) its own name back, as
+    `raster_gltf` the JSON object the file wrote for it and as `raster_sampling` its textures' samplers
+    (gltf.texture_sampling): material_from_trimesh reads what trimesh does not."""
+    import trimesh
+
+    geometries = loaded.geometry.values() if isinstance(loaded, trimesh.Scene) else [loaded]
+    for geometry in geometries:
+        material = getattr(getattr(geometry, "visual", None), "material", None)
+        for each in getattr(material, "materials", None) or [material]:
+            source = gltf.gltf_material(each, materials)
+            if source is not None:
+                each.raster_gltf = source
+                each.raster_sampling = gltf.texture_sampling(source, header)
 
 
 def _check_archive(caller, path, file_type, data, limit):
@@ -413,7 +434,8 @@ def _check_members(where, path, file_type, data, limit, notes):
     """Check an archive's glTF, GLB and OBJ members as files of their own are checked, before trimesh loads
     them (it skips a member that fails, so a member's MemoryError would be silent): decompressed as trimesh
     decompresses them, within `limit` (_check_archive). An OBJ member's negative indices are checked but not
-    rewritten."""
+    rewritten. Returns the node names (_gltf_node_names) of an archive whose one mesh file is a glTF, else
+    None."""
     import trimesh
 
     stream = io.BytesIO(data)
@@ -421,11 +443,15 @@ def _check_members(where, path, file_type, data, limit, notes):
     try:
         members = trimesh.util.decompress(stream, TRIMESH_ARCHIVE_TYPE.get(file_type, file_type))
     except Exception:  # an archive trimesh cannot read: trimesh says why
-        return
+        return None
+    headers, mesh_files = [], 0
     for name, member in members.items():
         suffix = name.lower().rsplit(".", 1)[-1]
         name = os.path.basename(name) if file_type == "bz2" else name  # the archive's path, less ".bz2"
+        mesh_files += is_mesh_file(name)
         if suffix in ("gltf", "glb"):
-            gltf.check(f"{where}: {name}", None, member.read(), limit, notes)
+            headers.append(gltf.check(f"{where}: {name}", None, member.read(), limit, notes))
         elif suffix == "obj":
             obj.checked_faces(f"{where}: {name}", member.read())
+    # trimesh renames nodes when it joins several files' scenes: names are known for one file alone
+    return _gltf_node_names(headers[0]) if mesh_files == 1 and len(headers) == 1 else None

@@ -14,12 +14,16 @@ for:
   extensions   one listed in extensionsRequired that raster does not implement (IMPLEMENTED_EXTENSIONS):
                the file cannot be drawn as its author meant without it (Draco-compressed geometry, say)
 and appends to `notes` what raster does not draw as the file has it: scenes beyond the first, animations,
-skins, cameras, extensions, sampler wrap modes, morph targets, sparse values (trimesh leaves them zero),
-and each baseColorTexture trimesh will not read, and why: a texture or image index that does not exist,
+skins, cameras, extensions, a sampler wrapping s and t differently, morph targets, sparse values (trimesh leaves them zero),
+and each texture of a material trimesh will not read, and why: a texture or image index that does not exist,
 a KTX2 image or one given only by an extension, a uri that is missing, outside the file's folder or not
 a regular file (raster.io.references' rule, the loader's), bytes that are not an image Pillow opens.
 
 A file whose JSON cannot be parsed is left to trimesh, which says why.
+
+`tag_materials(data, header)` names each material by its index while trimesh reads the file, and
+`gltf_material(material)` gives a material trimesh read back its original name and the JSON object the
+file wrote for it: trimesh keeps neither occlusionTexture.strength nor the material extensions.
 
 `select_texture_sets(data, header, notes)` rewrites a file's JSON so that trimesh, which reads TEXCOORD_0
 alone, reads the set each material's baseColorTexture names.
@@ -27,7 +31,11 @@ alone, reads the set each material's baseColorTexture names.
 
 import base64
 import binascii
+import copy
+import math
 import os
+
+import numpy as np
 
 from ..errors import MeshFileError
 from ..io import references
@@ -38,8 +46,19 @@ COMPONENT_BYTES = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
 TYPE_COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 SPARSE_INDEX_TYPES = (5121, 5123, 5125)
 REPEAT = 10497
-# glTF extensions raster draws as the specification says; a file requiring any other is refused
-IMPLEMENTED_EXTENSIONS = frozenset()
+# glTF's sampler constants as raster.Texture's wrap and filter (a Texture has one of each, for both axes
+# and for both minification and magnification: wrapS and minFilter decide, magFilter without a minFilter)
+WRAPS = {REPEAT: "repeat", 33071: "clamp", 33648: "mirror"}
+FILTERS = {9728: "nearest", 9729: "bilinear", 9984: "trilinear", 9985: "trilinear", 9986: "trilinear",
+           9987: "trilinear"}
+# glTF extensions raster draws as the specification says (material.py reads them, from what
+# tag_materials keeps); a file requiring any other is refused, one using any other is told it is ignored
+IMPLEMENTED_EXTENSIONS = frozenset({"KHR_materials_emissive_strength", "KHR_materials_unlit", "KHR_texture_transform"})
+# The name tag_materials gives material i while trimesh reads the file (a name no file's material needs)
+MATERIAL_TAG = "\x00raster-material-"
+# A glTF material's texture slots, in the order texture_set prefers them: (where it is, its name)
+MAP_SLOTS = (("pbrMetallicRoughness", "baseColorTexture"), ("pbrMetallicRoughness", "metallicRoughnessTexture"),
+             (None, "occlusionTexture"), (None, "emissiveTexture"), (None, "normalTexture"))
 
 
 def _integer(value):
@@ -221,12 +240,14 @@ def _note_dropped(header, notes):
                       ("cameras", "cameras (dropped)")):
         if header.get(key):
             notes.append(what)
-    optional = list(dict.fromkeys(str(name) for name in _list(header, "extensionsUsed")))
+    optional = list(dict.fromkeys(str(name) for name in _list(header, "extensionsUsed")
+                                  if name not in IMPLEMENTED_EXTENSIONS))
     if optional:
         notes.append(f"glTF extension{'s' if len(optional) > 1 else ''} {', '.join(optional)} (ignored)")
     for sampler in _list(header, "samplers"):
-        if isinstance(sampler, dict) and any(sampler.get(k, REPEAT) != REPEAT for k in ("wrapS", "wrapT")):
-            notes.append("texture wrap modes of the file's samplers (sampled with repeat)")
+        if isinstance(sampler, dict) and WRAPS.get(sampler.get("wrapS"), "repeat") != WRAPS.get(sampler.get("wrapT"),
+                                                                                              "repeat"):
+            notes.append("a sampler wrapping s and t differently (sampled with its wrapS in both)")
             break
     for mesh in _list(header, "meshes"):
         for primitive in (mesh.get("primitives", []) if isinstance(mesh, dict) else []):
@@ -235,7 +256,8 @@ def _note_dropped(header, notes):
 
 
 def _note_lost_textures(path, header, binary, limit, notes):
-    """Note each material's baseColorTexture that trimesh will not read, and why (see the module docstring)."""
+    """Note each material's texture (any of MAP_SLOTS) that trimesh will not read, and why (see the module
+    docstring)."""
     folder = os.path.dirname(path)
     buffers = {}
 
@@ -254,14 +276,16 @@ def _note_lost_textures(path, header, binary, limit, notes):
     for m, material in enumerate(_list(header, "materials")):
         if not isinstance(material, dict):
             continue
-        pbr = material.get("pbrMetallicRoughness")
-        info = pbr.get("baseColorTexture") if isinstance(pbr, dict) else None
-        if not isinstance(info, dict):
-            continue
-        reason = _texture_reason(info.get("index"), textures, images, header, buffer_bytes, folder, limit)
-        if reason:
-            label = repr(material["name"]) if isinstance(material.get("name"), str) else str(m)
-            notes.append(f"baseColorTexture of material {label}: {reason} (drawn untextured)")
+        for where, slot in MAP_SLOTS:
+            holder = material.get(where) if where else material
+            info = holder.get(slot) if isinstance(holder, dict) else None
+            if not isinstance(info, dict):
+                continue
+            reason = _texture_reason(info.get("index"), textures, images, header, buffer_bytes, folder, limit)
+            if reason:
+                label = repr(material["name"]) if isinstance(material.get("name"), str) else str(m)
+                lost = "drawn untextured" if slot == "baseColorTexture" else "dropped"
+                notes.append(f"{slot} of material {label}: {reason} ({lost})")
 
 
 def _texture_reason(index, textures, images, header, buffer_bytes, folder, limit):
@@ -323,11 +347,74 @@ def _uri_bytes(folder, what, uri, limit):
         return f"{what} uri {uri[:80]!r}: {'no such file' if exc.missing else exc.reason}"
 
 
+def _texture_infos(material):
+    """{slot name: textureInfo} of a glTF material's (JSON object's) textures, in MAP_SLOTS' order."""
+    infos = {}
+    for where, slot in MAP_SLOTS:
+        holder = material.get(where) if where else material
+        info = holder.get(slot) if isinstance(holder, dict) else None
+        if isinstance(info, dict):
+            infos[slot] = info
+    return infos
+
+
+def _transform_of(info):
+    """A textureInfo's KHR_texture_transform object, or None."""
+    extensions = info.get("extensions")
+    transform = extensions.get("KHR_texture_transform") if isinstance(extensions, dict) else None
+    return transform if isinstance(transform, dict) else None
+
+
+def texture_sets(material):
+    """{slot name: the texCoord set it samples} of a glTF material's textures (KHR_texture_transform's
+    texCoord overrides the texture's, as that extension says)."""
+    sets = {}
+    for slot, info in _texture_infos(material).items():
+        transform = _transform_of(info) or {}
+        texcoord = transform.get("texCoord", info.get("texCoord", 0))
+        sets[slot] = texcoord if _integer(texcoord) and texcoord >= 0 else 0
+    return sets
+
+
+def texture_transforms(material):
+    """{slot name: the 3 x 3 matrix of its KHR_texture_transform (identity without one), acting on glTF's
+    (u, v, 1), v down the image} of a glTF material's textures; a transform whose offset, rotation or
+    scale is not numbers of the right count is the identity (the key named in the second value's list)."""
+    matrices, bad = {}, []
+    for slot, info in _texture_infos(material).items():
+        transform = _transform_of(info) or {}
+        offset, rotation, scale = (transform.get(k, d) for k, d in (("offset", [0.0, 0.0]), ("rotation", 0.0),
+                                                                     ("scale", [1.0, 1.0])))
+        if not (_pair(offset) and _real(rotation) and _pair(scale)):
+            bad.append(slot)
+            offset, rotation, scale = [0.0, 0.0], 0.0, [1.0, 1.0]
+        c, s = math.cos(rotation), math.sin(rotation)
+        # glTF's order: translation x rotation x scale, the rotation counter-clockwise in uv with v down
+        matrices[slot] = np.array([[c * scale[0], s * scale[1], offset[0]],
+                                   [-s * scale[0], c * scale[1], offset[1]], [0.0, 0.0, 1.0]])
+    return matrices, bad
+
+
+def _real(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _pair(value):
+    return isinstance(value, list) and len(value) == 2 and all(_real(v) for v in value)
+
+
+def texture_set(material):
+    """The one texCoord set raster draws a glTF material's textures with (a Mesh has one): its base colour
+    texture's, else that of the first of its other maps (MAP_SLOTS' order); 0 without a texture."""
+    return next(iter(texture_sets(material).values()), 0)
+
+
 def select_texture_sets(data, header, notes):
     """`data` (a .gltf or .glb file's bytes, `header` its parsed JSON) with each primitive's TEXCOORD_0 the
-    set its material's baseColorTexture samples (`texCoord`), since trimesh reads TEXCOORD_0 alone; the same
-    bytes when no texture names another set. A set the primitive lacks: the part is drawn untextured, said
-    in `notes`. glTF's texCoord is per texture; raster draws one texture per material, so one set suffices."""
+    set its material's textures sample (texture_set), since trimesh reads TEXCOORD_0 alone; the same bytes
+    when no texture names another set. A set the primitive lacks: the part is drawn untextured, said in
+    `notes`. glTF's texCoord is per texture; raster draws a material's maps with one set (a map on another
+    set is dropped, material.py says so)."""
     materials, changed = _list(header, "materials"), False
     for mesh in _list(header, "meshes"):
         primitives = mesh.get("primitives") if isinstance(mesh, dict) else None
@@ -337,10 +424,8 @@ def select_texture_sets(data, header, notes):
             if not (isinstance(attributes, dict) and _integer(index) and 0 <= index < len(materials)
                     and isinstance(materials[index], dict)):
                 continue
-            pbr = materials[index].get("pbrMetallicRoughness")
-            info = pbr.get("baseColorTexture") if isinstance(pbr, dict) else None
-            texcoord = info.get("texCoord", 0) if isinstance(info, dict) else 0
-            if not _integer(texcoord) or texcoord == 0:
+            texcoord = texture_set(materials[index])
+            if texcoord == 0:
                 continue
             changed = True
             wanted = f"TEXCOORD_{texcoord}"
@@ -350,6 +435,54 @@ def select_texture_sets(data, header, notes):
                 attributes.pop("TEXCOORD_0", None)
                 name = materials[index].get("name")
                 label = repr(name) if isinstance(name, str) else str(index)
-                notes.append(f"baseColorTexture of material {label}: its texCoord {texcoord} names {wanted}, which "
+                notes.append(f"the textures of material {label}: their texCoord {texcoord} names {wanted}, which "
                              f"a primitive drawn in it does not have (drawn untextured)")
     return references.gltf_bytes(data, header) if changed else data
+
+
+def tag_materials(data, header):
+    """(`data` with material i of `header` named MATERIAL_TAG + i, the file's materials as it wrote them)
+    for gltf_material to read the tags back; the same bytes for a file without materials."""
+    materials = _list(header, "materials")
+    originals = copy.deepcopy(materials)
+    if not any(isinstance(material, dict) for material in materials):
+        return data, originals
+    for i, material in enumerate(materials):
+        if isinstance(material, dict):
+            material["name"] = f"{MATERIAL_TAG}{i}\x00{material.get('name', '')}" if isinstance(
+                material.get("name"), str) else f"{MATERIAL_TAG}{i}"
+    return references.gltf_bytes(data, header), originals
+
+
+def gltf_material(material, materials):
+    """Untag `material` (trimesh's PBRMaterial, named by tag_materials) and return the JSON object of
+    `materials` (the file's, untagged) it was read from; None for a material that was not tagged."""
+    name = getattr(material, "name", None)
+    if not (isinstance(name, str) and name.startswith(MATERIAL_TAG)):
+        return None
+    index, _, original = name[len(MATERIAL_TAG):].partition("\x00")
+    source = materials[int(index)]
+    material.name = source.get("name") if isinstance(source.get("name"), str) else None
+    return source
+
+
+def texture_sampling(material, header):
+    """{slot name: Texture's keyword arguments (wrap, filter)} of a glTF material's textures, from their
+    samplers (WRAPS, FILTERS; a texture without a sampler, or a value glTF does not define, keeps Texture's
+    repeat and trilinear)."""
+    textures, samplers, sampling = _list(header, "textures"), _list(header, "samplers"), {}
+    for slot, info in _texture_infos(material).items():
+        index = info.get("index")
+        texture = textures[index] if _integer(index) and 0 <= index < len(textures) else None
+        where = texture.get("sampler") if isinstance(texture, dict) else None
+        sampler = samplers[where] if _integer(where) and 0 <= where < len(samplers) else None
+        if not isinstance(sampler, dict):
+            continue
+        given = {}
+        if sampler.get("wrapS") in WRAPS:
+            given["wrap"] = WRAPS[sampler["wrapS"]]
+        chosen = sampler.get("minFilter") if "minFilter" in sampler else sampler.get("magFilter")
+        if chosen in FILTERS:
+            given["filter"] = FILTERS[chosen] if "minFilter" in sampler or chosen == 9728 else "trilinear"
+        sampling[slot] = given
+    return sampling

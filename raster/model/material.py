@@ -24,6 +24,7 @@ import numpy as np
 from ..errors import MaterialError, RasterError, RasterTypeError, TextureError
 from ..pipeline.limits import MAX_SHININESS
 from ..pipeline.kernels import MODELS as MODEL_IDS, SHADINGS
+from . import gltf
 from .texture import Texture
 from ..validate import Checked, checked, choice, real, rgb, show, vector
 
@@ -295,9 +296,38 @@ def texture_maps(material):
     return tuple((slot, getattr(material, slot)) for slot in slots if getattr(material, slot) is not None)
 
 
-# The glTF metallic-roughness model as Phong coefficients (said in the AssetWarning when used)
-# (the formulas are in material_from_trimesh's docstring and the Assets guide: a warning stays one short line)
-PBR_APPROXIMATION = "PBR metallic-roughness material approximated as Phong"
+def gltf_uv(tm, uv):
+    """`uv` (trimesh's of a glTF primitive: v up) under its material's KHR_texture_transform (gltf.
+    texture_transforms, on glTF's v-down coordinates); `uv` itself without one."""
+    material = getattr(getattr(tm, "visual", None), "material", None)
+    material = (getattr(material, "materials", None) or [material])[0]  # a multi-material primitive's first
+    written = getattr(material, "raster_gltf", None)
+    transforms = gltf.texture_transforms(written)[0] if isinstance(written, dict) else {}
+    matrix = next(iter(transforms.values()), None)
+    if uv is None or matrix is None or np.array_equal(matrix, np.eye(3)):
+        return uv
+    u, v = matrix[:2, :2] @ np.stack([uv[:, 0], 1.0 - uv[:, 1]]) + matrix[:2, 2:]
+    return np.column_stack([u, 1.0 - v])
+
+
+def phong_from_pbr(material, **changes):
+    """The lecture's Material nearest a PBRMaterial, for what asks for one over a glTF material (a scene
+    file's or the viewer's Material keys, a dataset's material jitter): k_a = base colour, k_d = base
+    colour (1 - metallic), k_s = 0.04 + (base colour - 0.04) metallic, shininess = 2 / roughness^4 - 2
+    (within [1, 10^4]), its base colour texture as the diffuse texture, its double_sided; `changes` (Material's
+    keywords) override."""
+    base = material.base_color[:3]
+    metallic = material.metallic
+    shininess = float(np.clip(2.0 / max(material.roughness, 1e-3) ** 4 - 2.0, 1.0, 1e4))
+    fields = dict(ambient=base, diffuse=base * (1.0 - metallic), specular=0.04 + (base - 0.04) * metallic,
+                  shininess=shininess, double_sided=material.double_sided, diffuse_texture=material.base_color_texture)
+    return Material(**(fields | changes))
+
+
+# glTF's material slots trimesh reads, as PBRMaterial's: (trimesh's attribute, ours); normalTexture is not drawn
+PBR_TEXTURE_SLOTS = (("baseColorTexture", "base_color_texture"),
+                     ("metallicRoughnessTexture", "metallic_roughness_texture"),
+                     ("occlusionTexture", "occlusion_texture"), ("emissiveTexture", "emissive_texture"))
 # What trimesh's SimpleMaterial reports for a colour or Ns it was not given
 TRIMESH_DEFAULT_COLOUR = (102, 102, 102, 255)
 TRIMESH_DEFAULT_GLOSSINESS = 1.0
@@ -307,13 +337,14 @@ MTL_TEXTURE_SLOTS = ("map_ka", "map_ks", "map_ns", "map_d", "map_bump", "bump", 
 
 
 def material_from_trimesh(tm, notes):
-    """The Material a trimesh geometry's file declared, or None; what it drops is appended to `notes`.
+    """The Material or PBRMaterial a trimesh geometry's file declared, or None; what it drops is appended
+    to `notes`.
 
-    OBJ/MTL (trimesh's SimpleMaterial): Ka, Kd, Ks, Ns and map_Kd as the diffuse texture; a
-    missing Kd is 0.8 (1 with a texture, which then shows as it is), Ka 0.2 Kd, Ks 0, Ns 32. glTF (PBRMaterial):
-    baseColorFactor and baseColorTexture, metallic and roughness approximated as Phong (k_a = base colour,
-    k_d = base colour x (1 - metallic), k_s = 0.04 + (base colour - 0.04) x metallic, shininess =
-    2 / roughness^4 - 2), doubleSided. A texture needs texture coordinates: without them it is dropped.
+    OBJ/MTL (trimesh's SimpleMaterial): a Material of Ka, Kd, Ks, Ns and map_Kd as the diffuse texture; a
+    missing Kd is 0.8 (1 with a texture, which then shows as it is), Ka 0.2 Kd, Ks 0, Ns 32. glTF
+    (trimesh's PBRMaterial): a PBRMaterial of its factors, its base colour, metallic-roughness, occlusion
+    and emissive textures and doubleSided (its normal texture and alpha modes are not drawn yet: dropped,
+    drawn opaque). A texture needs texture coordinates: without them it is dropped.
     """
     import trimesh
 
@@ -323,22 +354,28 @@ def material_from_trimesh(tm, notes):
         notes.append("a multi-material primitive drawn in its first material")
         source = source.materials[0] if source.materials else None
     if isinstance(source, trimesh.visual.material.PBRMaterial):
-        material, image = _from_pbr(source, notes)
+        material, images = _from_pbr(source, notes)
     elif isinstance(source, trimesh.visual.material.SimpleMaterial):
         material, image = _from_simple(source, notes)
+        images = {"diffuse_texture": image} if image is not None else {}
     else:
         material = None
     if material is None:
         return None
-    if image is not None:
-        if getattr(visual, "uv", None) is None:
-            notes.append("a texture on a mesh without texture coordinates (dropped)")
-        else:
-            try:
-                material.diffuse_texture = Texture(image)
-            except TextureError as exc:  # trimesh opens an image's header only: its pixels may still be bad
-                label = f" of material {source.name!r}" if getattr(source, "name", None) else ""
+    if images and getattr(visual, "uv", None) is None:
+        notes.append("a texture on a mesh without texture coordinates (dropped)")
+        return material
+    sampling = {ours: getattr(source, "raster_sampling", {}).get(theirs, {}) for theirs, ours in PBR_TEXTURE_SLOTS}
+    sampling["diffuse_texture"] = sampling["base_color_texture"]  # an unlit glTF material's
+    for slot, image in images.items():
+        try:
+            setattr(material, slot, Texture(image, **sampling.get(slot, {})))
+        except TextureError as exc:  # trimesh opens an image's header only: its pixels may still be bad
+            label = f" of material {source.name!r}" if getattr(source, "name", None) else ""
+            if slot in ("diffuse_texture", "base_color_texture"):
                 notes.append(f"the texture{label}: {exc} (drawn untextured)")
+            else:
+                notes.append(f"the {slot.replace('_', ' ')}{label}: {exc} (dropped)")
     return material
 
 
@@ -417,23 +454,72 @@ def _is_placeholder(image):
         return False
 
 
+def _factor(value, default):
+    """A glTF factor in [0, 1] as trimesh gives it (None when the file has none)."""
+    try:
+        number = float(np.ravel(value)[0]) if value is not None else default
+    except (TypeError, ValueError, IndexError):
+        return default
+    return float(np.clip(number, 0.0, 1.0)) if math.isfinite(number) else default
+
+
+def _non_negative(value, default):
+    """A glTF value >= 0 (KHR_materials_emissive_strength's), or `default` for none or a bad one."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return default
+    return float(value) if math.isfinite(value) and value >= 0 else default
+
+
 def _from_pbr(source, notes):
-    """(Material, base colour texture image or None) of a glTF PBRMaterial (see PBR_APPROXIMATION)."""
-    notes.append(PBR_APPROXIMATION)
-    base = _colour(source.baseColorFactor, np.ones(3))
-    metallic = source.metallicFactor
-    metallic = 1.0 if metallic is None else float(np.clip(metallic, 0.0, 1.0))
-    roughness = source.roughnessFactor
-    roughness = 1.0 if roughness is None else float(np.clip(roughness, 0.0, 1.0))
-    shininess = float(np.clip(2.0 / max(roughness, 1e-3) ** 4 - 2.0, 1.0, 1e4))
-    for slot in ("normalTexture", "occlusionTexture", "emissiveTexture", "metallicRoughnessTexture"):
-        if getattr(source, slot, None) is not None:
-            notes.append(f"{slot} (unsupported texture slot, dropped)")
-    emissive = source.emissiveFactor
-    if emissive is not None and np.any(np.asarray(emissive, dtype=np.float64) > 0):
-        notes.append("emissiveFactor (dropped)")
+    """(PBRMaterial, {slot: image} of its textures) of a glTF material as trimesh read it, its factors and
+    what trimesh drops (strengths, extensions) from the file's own JSON where the loader kept it."""
+    written = getattr(source, "raster_gltf", None) or {}  # the file's own JSON (gltf.tag_materials)
+    extensions = written.get("extensions") if isinstance(written.get("extensions"), dict) else {}
+    factors = written.get("pbrMetallicRoughness") if isinstance(written.get("pbrMetallicRoughness"), dict) else {}
+    base = np.ones(4)
+    # trimesh rounds baseColorFactor to 8 bits: the file's own value where there is one
+    given = factors.get("baseColorFactor", source.baseColorFactor)
+    if given is not None:
+        try:
+            factor = np.asarray(given)
+            factor = factor / 255.0 if factor.dtype == np.uint8 else factor.astype(np.float64)
+        except (TypeError, ValueError):
+            factor = np.ones(4)
+        if factor.ndim == 1 and factor.size >= 3 and np.all(np.isfinite(factor)):
+            base[:min(4, factor.size)] = np.clip(factor[:4], 0.0, 1.0)
+    emissive = _colour(written.get("emissiveFactor", source.emissiveFactor), np.zeros(3))
+    images = {ours: getattr(source, theirs) for theirs, ours in PBR_TEXTURE_SLOTS
+              if getattr(source, theirs, None) is not None}
+    sets = gltf.texture_sets(written)
+    drawn_set = gltf.texture_set(written)
+    transforms, bad = gltf.texture_transforms(written)
+    drawn_transform = next(iter(transforms.values()), None)
+    for slot in bad:
+        notes.append(f"KHR_texture_transform of {slot}: offset, rotation or scale not numbers (ignored)")
+    for theirs, ours in PBR_TEXTURE_SLOTS:
+        if ours in images and sets.get(theirs, drawn_set) != drawn_set:
+            del images[ours]
+            notes.append(f"{theirs} on TEXCOORD_{sets[theirs]} beside maps on TEXCOORD_{drawn_set} (a mesh has one "
+                         f"set of texture coordinates: dropped)")
+        elif ours in images and theirs in transforms and not np.array_equal(transforms[theirs], drawn_transform):
+            del images[ours]
+            notes.append(f"{theirs} under another KHR_texture_transform than the material's other maps (a mesh has "
+                         f"one set of texture coordinates: dropped)")
+    if "KHR_materials_unlit" in extensions:  # glTF's unlit: the base colour as it is, the lecture's unlit kernel
+        material = Material(ambient=base[:3], diffuse=base[:3], specular=(0.0, 0.0, 0.0), shading="unlit",
+                            double_sided=bool(source.doubleSided))
+        return material, {"diffuse_texture": images["base_color_texture"]} if "base_color_texture" in images else {}
+    if source.normalTexture is not None:
+        notes.append("normalTexture (not drawn yet: dropped)")
     if source.alphaMode in ("BLEND", "MASK"):
-        notes.append(f"alphaMode {source.alphaMode} (drawn opaque)")
-    material = Material(ambient=base, diffuse=base * (1.0 - metallic), specular=0.04 + (base - 0.04) * metallic,
-                        shininess=shininess, double_sided=bool(source.doubleSided))
-    return material, source.baseColorTexture
+        notes.append(f"alphaMode {source.alphaMode} (not drawn yet: drawn opaque)")
+    occlusion = written.get("occlusionTexture")
+    strength = extensions.get("KHR_materials_emissive_strength")
+    material = PBRMaterial(base_color=base, metallic=_factor(source.metallicFactor, 1.0),
+                           roughness=_factor(source.roughnessFactor, 1.0), emissive=emissive,
+                           occlusion_strength=_factor(occlusion.get("strength") if isinstance(occlusion, dict)
+                                                      else None, 1.0),
+                           emissive_strength=_non_negative(strength.get("emissiveStrength") if isinstance(
+                               strength, dict) else None, 1.0),
+                           double_sided=bool(source.doubleSided))
+    return material, images

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..errors import MeshError, RasterTypeError, warn_dropped
 from ..pipeline.limits import MAX_ELEMENTS, MAX_FACES, MAX_UV, MAX_VALUE
-from .material import Material, material_from_trimesh
+from .material import Material, gltf_uv, material_from_trimesh
 from ..validate import bounded, choice, frozen, real, real_array, show
 
 NORMAL_MODES = ("auto", "vertex", "face")
@@ -481,6 +481,11 @@ def convert_trimesh(cls, tm, normals, crease_angle, material, name, notes):
             notes.append("vertex normals that are not finite and non-zero everywhere (crease normals used)")
             given = None
     uv, colors, face_colors = _visual_arrays(tm, count, len(faces), notes)
+    moved = gltf_uv(tm, uv)  # a glTF texture transform, applied once to the one set a Mesh has
+    if moved is not uv and not (np.all(np.isfinite(moved)) and np.abs(moved).max(initial=0.0) <= MAX_UV):
+        notes.append(f"a KHR_texture_transform taking texture coordinates beyond {MAX_UV:g} (ignored)")
+    else:
+        uv = moved
     corner_key = None
     if face_colors is not None:
         corner_key = np.repeat(np.unique(face_colors, axis=0, return_inverse=True)[1].reshape(-1, 1), 3, axis=1)

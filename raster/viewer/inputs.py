@@ -251,8 +251,9 @@ def _scene_file(path):
         material = entry.get("material")
         if material is not None:
             material = dict(material)
-            if "diffuse_texture" in material:
-                material["diffuse_texture"] = os.path.join(folder, material["diffuse_texture"])
+            for key in ("diffuse_texture", *raster.PBRMaterial.MAPS):  # a table's texture paths
+                if key in material:
+                    material[key] = os.path.join(folder, material[key])
         groups.append(ObjectGroup(members, {key: entry[key] for key in TRANSFORM_KEYS if key in entry}, material))
     return Template(os.path.splitext(os.path.basename(path))[0], scene, tuple(sources), loaded.width, loaded.height,
                     library, tuple(groups), loaded.samples, loaded.color_space, loaded.alpha)

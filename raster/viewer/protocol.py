@@ -14,7 +14,8 @@ state, and the frames of its version, that follow all of its input).
   pan        x, y                       fractions of the view's height (the scene follows the pointer)
   zoom       factor                     > 1 moves away from the target, < 1 toward it
   reset                                 the camera of the input again
-  material   object, shading?, model?, shininess?, ambient?, diffuse?, specular?, double_sided?
+  material   object, shading?, model?, shininess?, ambient?, diffuse?, specular?, double_sided?,
+             base_color?, metallic?, roughness?, emissive? (a PBRMaterial's: shading "pbr")
   mesh       object, subdivisions?, normals?     rebuild a primitive or reload a mesh file's normals
   light      light, enabled?, kind?, position?, space?, ambient?, diffuse?, specular?, attenuation?, shadows?
              (kind: a row of light_kinds.py; a position's w alone, as the lecture writes it, may change it)
@@ -57,7 +58,8 @@ AOV_SPELLINGS = tuple(name for name, aov in aovs.AOVS.items() if aov.name in AOV
 LIGHT_KINDS = light_kinds.NAMES
 NORMALS = tuple(dict.fromkeys((*SPHERE_NORMALS, *NORMAL_MODES)))  # a primitive's, a mesh file's (the state checks which)
 SPACES = ("world", "camera")
-SHADINGS = kernels.SHADINGS
+# a Material's shadings, and "pbr": back to an object's own glTF material (state.py checks it has one)
+SHADINGS = (*kernels.SHADINGS, "pbr")
 MODELS = tuple(kernels.MODELS)
 MAX_MESSAGE = 64 * 1024
 MIN_SIZE, MAX_SIZE = 16, 4096  # canvas pixels per side
@@ -153,7 +155,9 @@ MESSAGES = {
     "reset": ({}, {}),
     "material": ({"object": _index}, {
         "shading": _choice(SHADINGS), "model": _choice(MODELS), "shininess": _number(0.0, 1e6, low_open=True),
-        "ambient": _colour, "diffuse": _colour, "specular": _colour, "double_sided": _boolean}),
+        "ambient": _colour, "diffuse": _colour, "specular": _colour, "double_sided": _boolean,
+        "base_color": _numbers(3, _number(0.0, 1.0)), "metallic": _number(0.0, 1.0), "roughness": _number(0.0, 1.0),
+        "emissive": _colour}),
     "mesh": ({"object": _index}, {"subdivisions": _integer(0, MAX_SUBDIVISIONS), "normals": _choice(NORMALS)}),
     "light": ({"light": _index}, {
         "enabled": _boolean, "kind": _choice(LIGHT_KINDS),

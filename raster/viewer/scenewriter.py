@@ -18,6 +18,11 @@ one [[objects]] entry per entry of the input (inputs.ObjectGroup):
                  keys changed in the viewer and the shading, model and double-sided of the parts, so
                  that each part's own colours and texture still come from the file
 
+An object drawn by a PBRMaterial (a glTF part's, or a kind = "pbr" table's) gets a kind = "pbr" table:
+the input's, the PBR fields changed in the viewer (the same for every part of an asset) and its
+double-sided, over the file's own material; an asset whose parts are drawn some by their glTF material
+and some by a Material is refused.
+
 Floats are written with repr, which reads back as the same float, and strings
 (paths, names) as TOML basic strings with every quote, backslash and control
 character escaped, so nothing in a name can end a string or a line. The
@@ -31,10 +36,12 @@ import math
 import numpy as np
 
 from .protocol import MessageError
-from .state import MATERIAL_FIELDS, light_fields
+from ..model.material import PBRMaterial
+from .state import MATERIAL_FIELDS, PBR_FIELDS, light_fields, material_fields
 
 INHERITED = ("ambient", "diffuse", "specular", "shininess")  # taken from the mesh file unless the table gives them
-TEXTURE_KEYS = ("diffuse_texture", "texture")
+MAP_KEYS = ("diffuse_texture", *PBRMaterial.MAPS)  # a material table's texture paths
+TEXTURE_KEYS = (*MAP_KEYS, "texture")
 
 
 def _value(value):
@@ -89,19 +96,10 @@ def _same(a, b):
 def _one_table(group, objects, numbers):
     """The material table of an asset entry drawing several objects (see the module docstring); None when
     none is needed (the parts keep their file's materials)."""
-
-    def common(name):
-        values = [getattr(o.material, name) for o in objects]
-        if not all(_same(v, values[0]) for v in values):
-            raise MessageError(f"save_scene: objects {numbers} are the parts of one asset "
-                               f"({objects[0].source.name}), which a scene file gives one material table; their "
-                               f"{name}s differ now: make them equal to save the scene")
-        return values[0]
-
-    def untouched(name):
-        return all(_same(getattr(o.material, name), getattr(o.initial, name)) for o in objects)
-
+    common, untouched = _comparisons(group, objects, numbers)
     table = {k: v for k, v in (group.material or {}).items() if k not in TEXTURE_KEYS}
+    if table.get("kind") == "pbr":  # the input's PBR table, its parts drawn by Materials now: every key given
+        return {name: common(name) for name in MATERIAL_FIELDS}
     # Colours and shininess come from the file unless the table gives them; the rest from the table or
     # Material's defaults, so a table written at all gives them all.
     changed = {name: common(name) for name in MATERIAL_FIELDS if not untouched(name)}
@@ -113,14 +111,69 @@ def _one_table(group, objects, numbers):
     return table | changed
 
 
+def _pbr_table(group, objects, numbers):
+    """The kind = "pbr" table of an entry whose objects are drawn by PBRMaterials: the input's table and each
+    PBR field whose value now is not what the scene file would give without it (the table's value, else
+    the mesh file's own material's, else PBRMaterial's default), the same for every part; None when none
+    is needed."""
+    common, _ = _comparisons(group, objects, numbers)
+    written = {k: v for k, v in (group.material or {}).items() if k not in TEXTURE_KEYS}
+
+    def loaded(o, name):
+        if name in written:
+            return np.asarray(written[name])[:3] if name == "base_color" else written[name]
+        own = o.mesh.material if isinstance(o.mesh.material, PBRMaterial) else PBRMaterial()
+        return material_fields(own)[name]
+
+    changed = {name: common(name) for name in PBR_FIELDS
+               if not all(_same(np.asarray(material_fields(o.material)[name]), np.asarray(loaded(o, name)))
+                          for o in objects)}
+    if group.material is None and not changed:
+        return None
+    if "base_color" in changed:  # its alpha too (the viewer edits the colour alone)
+        changed["base_color"] = common("base_color", lambda material: material.base_color)
+    return written | {"kind": "pbr"} | changed
+
+
+def _comparisons(group, objects, numbers):
+    """(common(name), untouched(name)) over an entry's objects' material fields (state.material_fields)."""
+
+    def common(name, field=None):
+        values = [field(o.material) if field else material_fields(o.material)[name] for o in objects]
+        if not all(_same(v, values[0]) for v in values):
+            raise MessageError(f"save_scene: objects {numbers} are the parts of one asset "
+                               f"({objects[0].source.name}), which a scene file gives one material table; their "
+                               f"{name}s differ now: make them equal to save the scene")
+        return values[0]
+
+    def untouched(name):
+        return all(o.material is o.initial or (name in material_fields(o.initial) and _same(
+            material_fields(o.material)[name], material_fields(o.initial)[name])) for o in objects)
+
+    return common, untouched
+
+
 def _material(group, objects):
     textures = {k: v for k, v in (group.material or {}).items() if k in TEXTURE_KEYS}
-    if len(objects) == 1:
+    numbers = ", ".join(map(str, group.objects))
+    pbr = [isinstance(o.material, PBRMaterial) for o in objects]
+    if any(pbr) and not all(pbr):
+        raise MessageError(f"save_scene: objects {numbers} are the parts of one asset ({objects[0].source.name}), "
+                           f"which a scene file gives one material table; some are drawn by their file's glTF "
+                           f"material and some by a Material now: give them all a shading other than 'pbr', or "
+                           f"all 'pbr', to save the scene")
+    lecture_over_pbr = not any(pbr) and (group.material or {}).get("kind") == "pbr"
+    if lecture_over_pbr:  # the input's PBR maps: a Material's texture is its base colour map
+        textures = {key: value for key, value in (("diffuse_texture", textures.get("base_color_texture")),
+                                                  ("texture", textures.get("texture"))) if value is not None}
+    if all(pbr):
+        table = _pbr_table(group, objects, numbers)
+    elif len(objects) == 1:
         table = {name: getattr(objects[0].material, name) for name in MATERIAL_FIELDS}
     else:
-        table = _one_table(group, objects, ", ".join(map(str, group.objects)))
-        if table is None:
-            return None, {}
+        table = _one_table(group, objects, numbers)
+    if table is None:
+        return None, {}
     sampling = textures.pop("texture", {})
     return table | textures, sampling
 

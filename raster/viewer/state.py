@@ -23,6 +23,7 @@ frame's width / height; a fixed aspect, an orthographic or a frustum window's
 width is scaled by (frame aspect) / (input aspect) about its centre.
 """
 
+import copy
 import inspect
 import math
 from dataclasses import dataclass
@@ -35,10 +36,12 @@ import raster
 from ..aovs import AOVS as AOV_ROWS
 from ..pipeline.light_kinds import KIND_OF_W, KINDS, LIGHT_KIND_TABLE
 from .protocol import AOVS, MODELS, MAX_SUBDIVISIONS, SHADINGS, MessageError
+from ..model.material import phong_from_pbr
 
 POLE_MARGIN = math.radians(1.0)  # the eye stays this far from the up axis, so up never meets the view direction
 ZOOM_RANGE = (1e-3, 1e3)  # the eye distance (or orthographic extent) as a multiple of the input's
 MATERIAL_FIELDS = ("ambient", "diffuse", "specular", "shininess", "shading", "model", "double_sided")
+PBR_FIELDS = ("base_color", "metallic", "roughness", "emissive", "double_sided")  # a PBRMaterial's, edited
 # a Light is remade from its keyword arguments, every one
 LIGHT_FIELDS = tuple(inspect.signature(raster.Light).parameters)
 
@@ -162,6 +165,7 @@ class ObjectState:
     group: int  # the index of its inputs.ObjectGroup (an asset's parts change their normals together)
     initial: raster.Material  # the input's material (a saved scene writes what changed from it)
     name: str = ""  # the scene object's (an asset part's node name, else its mesh's)
+    pbr: object = None  # its PBRMaterial as last edited, while it is drawn by a Material (shading "pbr" restores it)
 
 
 @dataclass
@@ -189,7 +193,13 @@ class FrameSpec(NamedTuple):
 
 
 def material_fields(material):
-    """The fields the viewer shows and changes (a texture is kept as it is, never changed)."""
+    """The fields the viewer shows and changes (a texture is kept as it is, never changed). A PBRMaterial
+    shows PBR_FIELDS and, as MATERIAL_FIELDS, its nearest Material's (material.phong_from_pbr) with shading
+    "pbr": a change of one of those makes the object that Material with the change."""
+    if isinstance(material, raster.PBRMaterial):
+        fields = {name: getattr(material, name) for name in PBR_FIELDS}
+        fields["base_color"] = material.base_color[:3]
+        return material_fields(phong_from_pbr(material)) | {"shading": "pbr"} | fields
     return {name: getattr(material, name) for name in MATERIAL_FIELDS}
 
 
@@ -268,7 +278,43 @@ class ViewState:
 
     def _material(self, m):
         target = self._object(m)
+        pbr = target.material if isinstance(target.material, raster.PBRMaterial) else target.pbr
+        # the lecture's own fields, which a PBRMaterial has not: a change of one makes the object a Material
+        lecture = [name for name in MATERIAL_FIELDS if name in m and name not in ("shading", "double_sided")]
+        pbr_changes = {name: m[name] for name in PBR_FIELDS if name in m and name != "double_sided"}
         changes = {name: m[name] for name in MATERIAL_FIELDS if name in m}
+        if lecture and pbr_changes:
+            raise MessageError(f"material: {lecture[0]} and {next(iter(pbr_changes))} in one message: an object is "
+                               f"drawn by the lecture's Material or by a PBRMaterial, not both")
+        if m.get("shading") == "pbr":
+            if pbr is None:
+                raise MessageError(f"material.shading: 'pbr' draws an object's own glTF material; object "
+                                   f"{m['object']} has none (its shading is one of {', '.join(SHADINGS[:-1])})")
+            if lecture:
+                raise MessageError(f"material.{lecture[0]}: a PBR material has no {lecture[0]} (it has "
+                                   f"{', '.join(PBR_FIELDS)})")
+        drawn_pbr = m.get("shading") == "pbr" or (
+            "shading" not in m and isinstance(target.material, raster.PBRMaterial) and not lecture)
+        if pbr_changes and not drawn_pbr:
+            name = next(iter(pbr_changes))
+            raise MessageError(f"material.{name}: object {m['object']} is drawn by the lecture's Material "
+                               f"(shading {changes.get('shading', target.material.shading)!r}), which has no "
+                               f"{name}" + ("; give shading 'pbr' first" if pbr is not None else ""))
+        if drawn_pbr and not pbr_changes and "double_sided" not in changes:
+            target.material, target.pbr = pbr, None  # back to it as it was (a material is never changed in place)
+            return
+        if drawn_pbr:
+            changed = copy.copy(pbr)
+            if "base_color" in pbr_changes:
+                pbr_changes["base_color"] = [*pbr_changes["base_color"], float(pbr.base_color[3])]
+            for name, value in (pbr_changes | {k: v for k, v in changes.items() if k == "double_sided"}).items():
+                setattr(changed, name, value)
+            target.material, target.pbr = changed, None
+            return
+        if isinstance(target.material, raster.PBRMaterial):
+            target.pbr = target.material
+            target.material = phong_from_pbr(target.material, **changes)
+            return
         target.material = raster.Material(**(material_fields(target.material) | changes),
                                           diffuse_texture=target.material.diffuse_texture)
 
@@ -359,6 +405,8 @@ class ViewState:
                 name=o.name or o.mesh.name or (o.source.name if o.source.kind == "primitive" else "mesh"),
                 source=o.source.kind, triangles=len(o.mesh.faces),
                 material={k: _plain(v) for k, v in material_fields(o.material).items()},
+                shadings=[s for s in SHADINGS if s != "pbr" or isinstance(o.material, raster.PBRMaterial)
+                          or o.pbr is not None],
                 subdivisions=editable.get("subdivisions"), normals=editable.get("normals"),
                 normal_modes=list(o.source.normal_modes()), max_subdivisions=MAX_SUBDIVISIONS))
         lights = [dict(enabled=s.enabled, **{k: _plain(v) for k, v in light_fields(s.light).items()})

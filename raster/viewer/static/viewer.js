@@ -302,7 +302,8 @@ function buildObject(index, object, state) {
   const title = element("small");
   card.append(element("h3", {}, element("span", {}, object.name), title));
 
-  const shading = segmented(state.shadings, state.shadings, object.material.shading, (v) => material({ shading: v }));
+  const shadings = object.shadings || state.shadings;  // "pbr" only for an object with a glTF material
+  const shading = segmented(shadings, shadings, object.material.shading, (v) => material({ shading: v }));
   shading.dataset.control = "shading";
   const model = segmented(state.models, state.models, object.material.model, (v) => material({ model: v }));
   model.dataset.control = "model";
@@ -323,8 +324,24 @@ function buildObject(index, object, state) {
                                (name, rgb, preview) => material({ [name]: rgb }, preview));
   const doubleSided = element("input", { type: "checkbox", "data-control": "double_sided" });
   doubleSided.addEventListener("change", () => material({ double_sided: doubleSided.checked }));
-  card.append(block("shading", shading), row("model", model), row("shininess", slider, number), colours,
-              row("double-sided", doubleSided));
+  // A PBRMaterial's own controls (shading "pbr"), in place of the lecture's
+  const unitSlider = (name) => {
+    const control = element("input", { type: "range", min: "0", max: "1000", step: "1", "data-control": name,
+                                       title: `${name}, 0 to 1` });
+    control.addEventListener("pointerdown", () => { control.dataset.dragging = "1"; });
+    control.addEventListener("input", () => material({ [name]: +control.value / 1000 }, true));
+    control.addEventListener("change", () => { control.dataset.dragging = "0"; material({ [name]: +control.value / 1000 }); });
+    return control;
+  };
+  const metallic = unitSlider("metallic"), roughness = unitSlider("roughness");
+  const pbrColours = colourInputs(["base_color", "emissive"],
+                                  [object.material.base_color || [1, 1, 1], object.material.emissive || [0, 0, 0]],
+                                  (name, rgb, preview) => material({ [name]: rgb }, preview));
+  const lecture = element("div", { "data-group": "lecture" }, row("model", model), row("shininess", slider, number),
+                          colours);
+  const pbr = element("div", { "data-group": "pbr" }, row("metallic", metallic), row("roughness", roughness),
+                      pbrColours);
+  card.append(block("shading", shading), lecture, pbr, row("double-sided", doubleSided));
 
   let level = null, normals = null;
   if (object.subdivisions !== null) {
@@ -351,6 +368,13 @@ function buildObject(index, object, state) {
     const m = current.material;
     title.textContent = `${current.triangles.toLocaleString("en")} triangles`;
     shading.update(m.shading);
+    lecture.hidden = m.shading === "pbr";
+    pbr.hidden = m.shading !== "pbr";
+    if (m.shading === "pbr") {
+      if (!busy(metallic)) metallic.value = String(Math.round(1000 * m.metallic));
+      if (!busy(roughness)) roughness.value = String(Math.round(1000 * m.roughness));
+      pbrColours.update([m.base_color, m.emissive]);
+    }
     model.update(m.model);
     if (!busy(number)) number.value = +m.shininess.toPrecision(6);
     if (!busy(slider)) slider.value = String(Math.round(1000 * Math.log10(Math.max(1, m.shininess)) / 3));
