@@ -338,6 +338,23 @@ def test_a_map_on_another_uv_set_than_the_others_is_dropped_and_said(tmp_path):
     np.testing.assert_allclose(part.mesh.uv, np.column_stack([second[:, 0], 1.0 - second[:, 1]]), atol=1e-7)
 
 
+def test_a_map_on_a_set_that_is_the_same_accessor_as_the_others_is_kept(tmp_path):
+    # DamagedHelmet.glb: occlusionTexture on TEXCOORD_1, which its primitive gives by TEXCOORD_0's accessor
+    import json
+    import struct
+
+    material = {"name": "helmet", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}},
+                "occlusionTexture": {"index": 2, "texCoord": 1}}
+    maps_glb(tmp_path / "helmet.glb", material, uv1=assets.TILE_UV)
+    data = (tmp_path / "helmet.glb").read_bytes()
+    header = json.loads(data[20:20 + struct.unpack_from("<I", data, 12)[0]])
+    attributes = header["meshes"][0]["primitives"][0]["attributes"]
+    attributes["TEXCOORD_1"] = attributes["TEXCOORD_0"]
+    (tmp_path / "helmet.glb").write_bytes(raster.io.references.gltf_bytes(data, header))
+    (part,), messages = quiet(load_asset, tmp_path / "helmet.glb")
+    assert messages == [] and part.material.occlusion_texture is not None
+
+
 def test_khr_texture_transform_moves_the_uv_as_the_extension_s_example_says(tmp_path):
     # the extension's own example: the lower-left quadrant of the image, rotated clockwise 90 degrees
     transform = {"KHR_texture_transform": {"offset": [0, 1], "rotation": 1.57079632679, "scale": [0.5, 0.5]}}

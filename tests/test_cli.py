@@ -518,6 +518,23 @@ def test_a_mesh_file_gets_a_framing_camera_and_its_material(tmp_path, capsys):
     assert np.all(red[:, 0] > red[:, 1]) and np.all(red[:, 0] > red[:, 2])  # Kd from the MTL
 
 
+def test_a_mesh_file_with_gltf_materials_is_written_srgb_unless_told_otherwise(tmp_path, capsys):
+    import assets
+    from raster.viewer.inputs import open_input
+
+    assets.write_three_meshes_glb(tmp_path / "three.glb")
+    scene = jobs.mesh_scene(raster.load_asset(tmp_path / "three.glb"), 48, 48)
+    for given, space in (((), "srgb"), (("--color-space", "linear"), "linear")):
+        status, _, err = run(capsys, "render", tmp_path / "three.glb", "--width", "48", "--height", "48",
+                             *given, "-o", tmp_path / f"{space}.png")
+        assert status == 0, err
+        expected = raster.Renderer(48, 48, color_space=space).render(scene).color
+        assert np.array_equal(iio.imread(tmp_path / f"{space}.png"), expected), space
+    assert open_input(str(tmp_path / "three.glb")).color_space == "srgb"  # the viewer shows it so too
+    (tmp_path / "octahedron.obj").write_text(OCTAHEDRON)  # the lecture's Material: linear, as before
+    assert open_input(str(tmp_path / "octahedron.obj")).color_space == "linear"
+
+
 def test_a_mesh_file_without_material_is_neutral_grey(tmp_path, capsys):
     import trimesh
 

@@ -131,7 +131,8 @@ def build_parser():
     render.add_argument("--alpha", action="store_true", default=None,
                         help="write RGBA PNGs: coverage as alpha, edge colours of the covered samples only")
     render.add_argument("--color-space", choices=("linear", "srgb"),
-                        help="write linear colour (the lecture's, the default) or sRGB-encoded")
+                        help="write linear colour (the lecture's, the default) or sRGB-encoded (the default for "
+                             "a mesh file with glTF materials)")
     render.add_argument("--overwrite", action="store_true", help="render outputs that already exist again")
     render.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     render.add_argument("--jobs", type=integer(1, MAX_PROCESSES_PER_CORE * cores()), default=1, metavar="N",

@@ -110,7 +110,16 @@ def load_input(item, width=None, height=None, options=None, up="y"):
         settings = dict(samples=loaded.samples, color_space=loaded.color_space, alpha=loaded.alpha)
         return loaded.scene, width or loaded.width, height or loaded.height, settings | options
     width, height = width or MESH_SIZE, height or MESH_SIZE
-    return mesh_scene(load_asset(item.path), width, height, up), width, height, options
+    parts = load_asset(item.path)
+    return mesh_scene(parts, width, height, up), width, height, {"color_space": mesh_color_space(parts)} | options
+
+
+def mesh_color_space(parts):
+    """A mesh file's output colour space: "srgb" when a part has a glTF (PBR) material, whose colours are
+    meant for an sRGB display (as glTF's sample viewer shows them), else the lecture's "linear"."""
+    from ..model.material import PBRMaterial
+
+    return "srgb" if any(isinstance(part.material, PBRMaterial) for part in parts) else "linear"
 
 
 def mesh_scene(parts, width, height, up="y"):

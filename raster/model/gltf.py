@@ -414,8 +414,10 @@ def select_texture_sets(data, header, notes):
     set its material's textures sample (texture_set), since trimesh reads TEXCOORD_0 alone; the same bytes
     when no texture names another set. A set the primitive lacks: the part is drawn untextured, said in
     `notes`. glTF's texCoord is per texture; raster draws a material's maps with one set (a map on another
-    set is dropped, material.py says so)."""
-    materials, changed = _list(header, "materials"), False
+    set is dropped, material.py says so), unless every primitive drawn in the material gives both sets by one
+    accessor (DamagedHelmet's TEXCOORD_1 is its TEXCOORD_0): that map's texCoord is then the others'."""
+    materials = _list(header, "materials")
+    changed = _merge_equal_sets(header, materials)
     for mesh in _list(header, "meshes"):
         primitives = mesh.get("primitives") if isinstance(mesh, dict) else None
         for primitive in primitives if isinstance(primitives, list) else []:
@@ -438,6 +440,33 @@ def select_texture_sets(data, header, notes):
                 notes.append(f"the textures of material {label}: their texCoord {texcoord} names {wanted}, which "
                              f"a primitive drawn in it does not have (drawn untextured)")
     return references.gltf_bytes(data, header) if changed else data
+
+
+def _merge_equal_sets(header, materials):
+    """Rewrite (in `header`) the texCoord of each map whose set every primitive drawn in its material gives by
+    the same accessor as the set texture_set picks; whether any was rewritten."""
+    primitives = {}  # material index -> the attributes of the primitives drawn in it
+    for mesh in _list(header, "meshes"):
+        for primitive in (mesh.get("primitives") if isinstance(mesh, dict) else None) or []:
+            if isinstance(primitive, dict) and isinstance(primitive.get("attributes"), dict) and _integer(
+                    primitive.get("material")):
+                primitives.setdefault(primitive["material"], []).append(primitive["attributes"])
+    changed = False
+    for index, material in enumerate(materials):
+        if not isinstance(material, dict) or index not in primitives:
+            continue
+        drawn = texture_set(material)
+        for slot, texcoord in texture_sets(material).items():
+            same = texcoord != drawn and all(
+                attributes.get(f"TEXCOORD_{texcoord}") is not None
+                and attributes.get(f"TEXCOORD_{texcoord}") == attributes.get(f"TEXCOORD_{drawn}")
+                for attributes in primitives[index])
+            if same:
+                info = _texture_infos(material)[slot]
+                info["texCoord"] = drawn
+                (_transform_of(info) or {}).pop("texCoord", None)
+                changed = True
+    return changed
 
 
 def tag_materials(data, header):

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 
 import raster
-from raster.cli.jobs import MESH_SIZE, mesh_scene
+from raster.cli.jobs import MESH_SIZE, mesh_color_space, mesh_scene
 from raster.io.inputs import read_input
 from raster.io.scenefile import PRIMITIVES
 from raster.model.mesh import NORMAL_MODES
@@ -271,7 +271,7 @@ def _mesh_file(path, up="y"):
     # double-sided, shading and model over each part's own colours and texture).
     group = ObjectGroup(tuple(range(len(parts))), {}, {})
     return Template(os.path.splitext(os.path.basename(path))[0], scene, tuple(sources), MESH_SIZE, MESH_SIZE,
-                    library, (group,))
+                    library, (group,), color_space=mesh_color_space(parts))
 
 
 def _primitive(name, label):
