@@ -22,7 +22,8 @@ boundary), `clipped` (a clipped triangle was there, whose exact coverage
 depends on the engine's clipped vertex positions), `undecided_colour` and
 `undecided_normal` (a rounding error's: a face seen edge-on, its plane through
 the eye or a sliver with no plane float64 can name, or for the colour a light
-in the surface's plane, its n.l within rounding of 0). A face
+in the surface's plane, its n.l within rounding of 0, or a point light at the
+point it lights to within float32's rounding, which gives it no direction). A face
 seen edge-on still has its coverage decided (snapping is exact), and its
 depth may be any within [depth_low, depth_high], its corners' depths clamped
 to [near, far]: the ray through a pixel lies in its plane and meets it along
@@ -36,7 +37,7 @@ import numpy as np
 
 from raster.pipeline.kernels import MODULATED_KERNELS
 from raster.pipeline.limits import MIN_ALPHA2, ON_A_LINE
-from tolerances import EDGE_ON_SLACK, LIGHT_GATE_SLACK, PLANELESS_SLACK, ROUNDING_SLACK
+from tolerances import EDGE_ON_SLACK, LIGHT_AT_POINT_SLACK, LIGHT_GATE_SLACK, PLANELESS_SLACK, ROUNDING_SLACK
 
 # the kernels drawn with a texture or vertex colours by their modulated variant (raster's kernel table)
 MODULATED_SHADINGS = tuple(MODULATED_KERNELS)
@@ -78,6 +79,18 @@ def light_gate_undecided(points, normals, material, lights):
     for position, _ in lights:
         l = normalize(position[:3]) if position[3] == 0.0 else normalize(position[:3] - points)
         undecided |= np.abs(np.sum(l * normals, axis=1)) < LIGHT_GATE_SLACK
+    return undecided
+
+
+def light_at_point_undecided(points, lights):
+    """(N,) bool: a point light lies at a point to within float32's rounding (LIGHT_AT_POINT_SLACK), so
+    its direction there is no direction."""
+    points = np.atleast_2d(points)
+    undecided = np.zeros(len(points), dtype=bool)
+    for position, _ in lights:
+        if position[3] != 0.0:
+            size = np.maximum(1.0, np.maximum(np.abs(points).max(axis=1), np.abs(position[:3]).max()))
+            undecided |= np.abs(position[:3] - points).max(axis=1) < LIGHT_AT_POINT_SLACK * size
     return undecided
 
 
@@ -433,18 +446,21 @@ def render(scene, width, height):
         no_plane = planeless(eye)
         if material.shading == "flat":
             colour = np.broadcast_to(lighting(eye.mean(axis=0), geometric, material, lights), points.shape)
-            gate = no_plane or light_gate_undecided(eye.mean(axis=0), geometric, material, lights).any()
-        elif material.shading == "gouraud":
+            gate = (no_plane or light_gate_undecided(eye.mean(axis=0), geometric, material, lights).any()
+                    or light_at_point_undecided(eye.mean(axis=0), lights).any())
+        elif material.shading == "gouraud":  # a vertex's light undecided: the colour across the face
             colour = lam @ lighting(eye, sign * ov.normals[index], material, lights)
-            gate = seen_edge_on or light_gate_undecided(eye, sign * ov.normals[index], material, lights).any()
+            gate = (seen_edge_on or light_gate_undecided(eye, sign * ov.normals[index], material, lights).any()
+                    or light_at_point_undecided(eye, lights).any())
         elif material.shading == "phong":
             colour = lighting(points, smooth, material, lights)
-            gate = seen_edge_on | light_gate_undecided(points, smooth, material, lights)
+            gate = (seen_edge_on | light_gate_undecided(points, smooth, material, lights)
+                    | light_at_point_undecided(points, lights))
         elif material.shading == "unlit":
             colour, gate = np.broadcast_to(material.diffuse, points.shape), False
         elif material.shading == "pbr":  # continuous in n.l: only a face seen edge-on is undecided
             colour = pbr_colour(scene, o, f, is_back, rows, cols, vertices, width, height, lights)
-            gate = seen_edge_on
+            gate = seen_edge_on | light_at_point_undecided(points, lights)
         elif material.shading == "normals":
             colour, gate = 0.5 * smooth + 0.5, seen_edge_on
         elif material.shading == "depth":

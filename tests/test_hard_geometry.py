@@ -438,6 +438,31 @@ def test_a_light_in_a_faces_plane_lights_it_with_or_without_the_specular_term(as
     assert np.all((np.abs(colours - without) <= 1) | (np.abs(colours - with_) <= 1)), np.unique(colours)
     ref = reference.render(scene, width=32, height=32)
     assert ref.undecided_colour[drawn].all()
+
+
+def test_a_point_light_at_a_vertex_to_within_rounding_leaves_the_gouraud_face_s_colour_undecided(
+        assert_matches_reference):
+    # found by the fuzz campaign (seed 5024): a Gouraud face with a corner at (1.2e-38, 6.5e-88, 4.2e-103)
+    # under a point light at the origin. In eye space the two are 1.2e-38 apart: float64 names the direction
+    # between them (along x), float32 cannot (its square underflows): the engine's vertex has no diffuse, the
+    # reference's has, and the colour interpolated across the face differs by up to 109. The light's
+    # direction there is undecided; lit from anywhere else the face is compared as before.
+    corners = [[0.0, 1.25, 1.125], [1.1754943508222875e-38, 6.515806104449955e-88, 4.1819643676872054e-103],
+               [-1.0, 1.0, 2.0]]
+    camera = Camera.orthographic(-1.0, 1.0, -1.0, 1.0, 0.0, 4.0, eye=(0, 0, -3), target=(0, 0, 0), up=(0, 1, 0))
+    material = Material(ambient=(0, 0, 0), diffuse=(0, 0, 1), specular=(0, 0, 0), shininess=1.0, shading="gouraud")
+    for light_at, undecided in (((0.0, 0.0, 0.0), True), ((1e-3, 0.0, 0.0), False), ((0.0, 0.0, 1e-7), True)):
+        scene = Scene(camera=camera, background=(0, 0, 0),
+                      lights=[Light(position=(*light_at, 1.0), ambient=(0, 0, 0), diffuse=(0, 0, 1), specular=(0, 0, 0))])
+        scene.add(Mesh(corners, [[0, 1, 2]]), material)
+        frame = Renderer(8, 8).render(scene)
+        ref = reference.render(scene, 8, 8)
+        drawn = ref.object_id == 0
+        assert drawn.sum() >= 4
+        if light_at == (0.0, 0.0, 0.0):  # the case found: the reference lights it blue, the engine not
+            assert ref.color[drawn][:, 2].max() > 40 and frame.color[drawn][:, 2].max() < 5
+        assert ref.undecided_colour[drawn].all() if undecided else not ref.undecided_colour[drawn].any()
+        assert_matches_reference(frame, ref)
     assert_matches_reference(frame, ref)
 
 

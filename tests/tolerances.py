@@ -32,3 +32,7 @@ PLANELESS_SLACK = 1e-9
 # the specular term counts) is a rounding error's sign, which two float orders
 # round apart; the colour there is undecided.
 LIGHT_GATE_SLACK = 1e-6
+# A point light nearer a point it lights than this times the size of their eye-space coordinates (at
+# least 1): float32 cannot tell the direction between them (the difference is below its rounding, or its
+# square underflows), so the light's direction there, and the colour, are undecided.
+LIGHT_AT_POINT_SLACK = 1e-6
