@@ -54,8 +54,8 @@ KEEP = 8  # cache folders kept (about 1.5 MB each): one per raster version or so
 # bench.startup`, docs/startup-results.json, which tests/test_numba_cache.py holds these to): a frame without
 # textures, multisampling or shadows (scenes/shaded_sphere2.toml) compiles only its own code; one with all
 # three compiles theirs too
-COLD_COMPILE_SECONDS = 35
-COLD_COMPILE_FULL_SECONDS = 60
+COLD_COMPILE_SECONDS = 30
+COLD_COMPILE_FULL_SECONDS = 50
 _FOLDER_NAME = re.compile(r"^[0-9A-Za-z.+!_-]+-[0-9a-f]{16}$")
 
 
