@@ -592,6 +592,29 @@ def test_up_z_renders_a_z_up_input_as_the_same_model_turned_y_up_is_rendered(tmp
     assert np.allclose(turned[:3, 1] @ (0.0, 0.0, 1.0), np.cos(np.radians(10.0)))  # the camera's up leans on +z
 
 
+def test_a_gltf_input_is_written_srgb_as_raster_render_writes_it_unless_the_spec_says(tmp_path):
+    import assets
+    import reference
+
+    (tmp_path / "in").mkdir()
+    assets.write_three_meshes_glb(tmp_path / "in" / "three.glb")
+    write_box_obj(tmp_path / "in" / "box.obj")
+    images = {}
+    for space in ("auto", "linear", "srgb"):
+        spec = tmp_path / f"{space}.toml"
+        spec.write_text(f'[dataset]\ninputs = "in/*"\nwidth = 40\nheight = 32\ncolor_space = "{space}"\n'
+                        f'[views]\ncount = 1\n')
+        dataset.render(spec, tmp_path / space, client="single-process")
+        images[space] = {name: iio.imread(tmp_path / space / name / "0000.png").astype(float) for name in ("three", "box")}
+    assert np.array_equal(images["auto"]["three"], images["srgb"]["three"])  # glTF materials: sRGB
+    assert np.array_equal(images["auto"]["box"], images["linear"]["box"])  # the lecture's: linear
+    for name in ("three", "box"):  # the same frame, encoded: within the 8-bit linear value's half level
+        linear, srgb = images["linear"][name], images["srgb"][name]
+        low = 255 * reference.srgb_encode(np.clip(linear - 0.5, 0, 255) / 255) - 1
+        high = 255 * reference.srgb_encode(np.clip(linear + 0.5, 0, 255) / 255) + 1
+        assert np.all((low <= srgb) & (srgb <= high)) and (srgb > linear + 20).any(), name
+
+
 def test_inputs_with_the_same_file_name_get_folders_from_their_paths(tmp_path):
     for folder in ("chairs/a", "chairs/b", "other"):
         (tmp_path / folder).mkdir(parents=True)
@@ -653,6 +676,9 @@ def test_a_bad_spec_reports_every_error_with_its_key_before_anything_renders(tmp
      "views.elevation: must be [low, high]"),
     ("[dataset]\ninputs = 'meshes/*.obj'\nseed = -1\n", "dataset.seed: must be an integer >= 0"),
     ("[dataset]\ninputs = 'meshes/*.obj'\nup = 'w'\n", "dataset.up: must be one of 'y', 'z', 'x', '-y', '-z', '-x'"),
+    ("[dataset]\ninputs = 'meshes/*.obj'\ncolor_space = 'rgb'\n", "dataset.color_space: must be one of 'auto', "
+                                                                  "'linear', 'srgb'"),
+    ("[dataset]\ninputs = 'meshes/*.obj'\ncolor_space = ['srgb']\n", "dataset.color_space: must be one of"),
     ("[views]\ncount = 2\n", "needs a [dataset] table"),
     ("[dataset\n", "line 1, column 9: TOML syntax error"),
 ])

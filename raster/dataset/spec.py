@@ -5,6 +5,8 @@
                "object_id" or "id", "mask"; colour always), seed (0), background (the input's),
                normals ("auto"), crease_angle (30): how mesh files are read (raster.load_asset), up ("y"; "z"
                for STL and CAD files: the inputs' up axis, which orbit and random views turn about),
+               color_space ("auto": each input as `raster render` writes it, a scene file's own and a mesh
+               file with glTF materials sRGB, any other linear; or "linear", "srgb"),
                formats (any of formats.FORMATS: "nerfstudio", "colmap", "nerf_synthetic"; written from the
                index at the end of a run, the AOVs they read added), units_mm (1000: millimetres per world
                unit)
@@ -53,7 +55,10 @@ from .lock import LOCK_FILE
 
 TOP_KEYS = ("dataset", "views", "lighting", "materials")
 DATASET_KEYS = ("inputs", "width", "height", "aov", "seed", "background", "normals", "crease_angle", "up",
-                "formats", "units_mm")
+                "color_space", "formats", "units_mm")
+# [dataset] color_space: "auto" writes each input as `raster render` does (a scene file's own color_space; a
+# mesh file with glTF materials sRGB, any other linear)
+COLOR_SPACES = ("auto", "linear", "srgb")
 VIEW_KINDS = ("orbit", "random", "poses")
 VIEW_KEYS = {"orbit": ("kind", "count", "elevation", "distance", "fovy"),
              "random": ("kind", "count", "elevation", "distance", "fovy"),
@@ -118,6 +123,7 @@ class Recipe:
     materials: tuple  # ((name, (low, high)), ...) of those given, or None
     material_per: str
     up: str = "y"  # the inputs' up axis (framing.UP_AXES): orbit and random views turn about it
+    color_space: str = "auto"  # the images' (COLOR_SPACES)
 
 
 @dataclass(frozen=True)
@@ -404,7 +410,13 @@ class _SpecLoader(_Loader):
         if up not in UP_AXES:
             self.note("dataset.up", f"must be one of {', '.join(repr(a) for a in UP_AXES)} (the inputs' up axis: "
                                     f"\"z\" for STL and CAD files); got {_describe(up)}")
+        color_space = dataset.get("color_space", "auto")
+        if not isinstance(color_space, str) or color_space not in COLOR_SPACES:
+            self.note("dataset.color_space", f"must be one of {', '.join(repr(c) for c in COLOR_SPACES)} (\"auto\": "
+                                             f"each input as raster render writes it); got {_describe(color_space)}")
+            color_space = "auto"
         return dict(aovs=canonical(aovs, "dataset.aov", SpecError, among=FILE_AOVS), seed=seed,
+                    color_space=color_space,
                     background=tuple(float(v) for v in background) if background is not None else None,
                     normals=normals, crease_angle=float(crease_angle) if _is_number(crease_angle) else 30.0,
                     up=up if up in UP_AXES else "y")

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RasterError, SceneFileError
-from ..cli.jobs import error_message, mesh_scene
+from ..cli.jobs import error_message, mesh_color_space, mesh_scene
 from ..aovs import AOVS, FILE_COLUMNS
 from ..io.output import per_object_files, write_aovs, write_bytes, write_image
 from ..surface import neighbour_flows
@@ -97,11 +97,13 @@ def recipe_token(recipe, key, view):
     """A digest of everything that decides a view's files: a rerun skips a view only if its json holds it.
 
     The AOVs are digested by their files' stems ("normal", "id"), the names dataset specs had before the
-    AOVs were named after Frame's attributes, and the default up axis is left out, as specs had none: a view
-    rendered then is still current."""
+    AOVs were named after Frame's attributes, and the default up axis and colour space are left out, as
+    specs had none: a view rendered then is still current."""
     fields = dict(dataclasses.asdict(recipe), aovs=[AOVS[aov].stem for aov in recipe.aovs])
     if fields["up"] == "y":
         del fields["up"]
+    if fields["color_space"] == "auto":  # likewise
+        del fields["color_space"]
     text = json.dumps([fields, key, view], sort_keys=True)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -267,12 +269,14 @@ class _Loaded:
         from ..io.scenefile import load_scene
 
         if source.kind == "scene":
-            scene = load_scene(path).scene
+            loaded = load_scene(path)
+            scene, own_space = loaded.scene, loaded.color_space
             self.names = {i: o.name or f"object {i}" for i, o in enumerate(scene.objects)}
         else:
             parts = load_asset(path, normals=recipe.normals, crease_angle=recipe.crease_angle)
-            scene = mesh_scene(parts, recipe.width, recipe.height, recipe.up)
+            scene, own_space = mesh_scene(parts, recipe.width, recipe.height, recipe.up), mesh_color_space(parts)
             self.names = {i: part.name for i, part in enumerate(parts)}
+        self.color_space = own_space if recipe.color_space == "auto" else recipe.color_space
         if not scene.objects:
             raise SceneFileError("the scene file has no objects to render")
         if recipe.background is not None:
@@ -303,7 +307,8 @@ def _cached(name, key, make, size):
 def _load(unit, shipped):
     """The _Loaded input of `unit`, from the worker's cache when it is there."""
     source, recipe = unit.source, unit.recipe
-    options = (recipe.width, recipe.height, recipe.normals, recipe.crease_angle, recipe.background, recipe.up)
+    options = (recipe.width, recipe.height, recipe.normals, recipe.crease_angle, recipe.background, recipe.up,
+               recipe.color_space)
     if shipped is None:
         stat = os.stat(source.path)  # a file changed since it was cached is loaded again
         return _cached("inputs", (source.path, stat.st_mtime_ns, stat.st_size) + options,
@@ -328,10 +333,11 @@ def _load(unit, shipped):
     return _cached("inputs", (shipped.token,) + options, load_shipped, CACHED_INPUTS)
 
 
-def _renderer(width, height):
+def _renderer(width, height, color_space):
     from ..renderer import Renderer
 
-    return _cached("renderers", (width, height), lambda: Renderer(width, height), 2)
+    return _cached("renderers", (width, height, color_space), lambda: Renderer(width, height, color_space=color_space),
+                   2)
 
 
 def object_stats(scene, frame, K, world_from_camera, names, bounds):
@@ -412,7 +418,7 @@ def render_unit(unit, shipped=None, threads=None):
     try:
         _set_threads(threads)
         loaded = _load(unit, shipped)
-        renderer = _renderer(unit.recipe.width, unit.recipe.height)
+        renderer = _renderer(unit.recipe.width, unit.recipe.height, loaded.color_space)
         for view in unit.views:
             writing = view
             result.rows.append(_render_view(loaded, renderer, unit, view, root))
