@@ -97,6 +97,27 @@ ABANDONED = textwrap.dedent("""
 """)
 
 
+STARTING = textwrap.dedent("""
+    import os, signal, time
+    from raster.cli.jobs import Pool
+    pool = Pool(1, 1, [b"x" * (1 << 20)] * 2)
+    process = pool.workers[0][0]
+    for _ in range(50):  # Ctrl-C to the group while the worker is still starting: unpickling, importing
+        os.kill(process.pid, signal.SIGINT)
+        time.sleep(0.02)
+    print("alive" if process.is_alive() else f"died {process.exitcode}", flush=True)
+    pool.close(interrupted=True)
+""")
+
+
+def test_a_worker_ignores_ctrl_c_from_its_first_instruction():
+    # Ctrl-C reaches the whole process group; a worker it met before _initialize_worker set SIGINT aside (as
+    # Python started it: unpickling its jobs, importing Numba) printed "Process SpawnProcess-2:" and a
+    # KeyboardInterrupt traceback under raster render's one line (once in CI, test_cli's ctrl-c-jobs).
+    process = subprocess.run([sys.executable, "-c", STARTING], capture_output=True, text=True, timeout=60)
+    assert process.returncode == 0 and process.stdout == "alive\n" and process.stderr == "", process.stderr
+
+
 def test_a_worker_that_died_leaves_nothing_holding_the_parent_at_exit():
     # Interrupted while a worker was still reading its job (then sent whole through its task queue), raster
     # render printed that it had stopped and then never exited: the queue's feeder thread waited on a pipe no

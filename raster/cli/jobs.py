@@ -461,6 +461,25 @@ def _worker_main(worker, threads, jobs, tasks, events, parent):
             events.put(("done", worker, index, result))
 
 
+@contextlib.contextmanager
+def _sigint_ignored_by_children():
+    """Processes started in the block ignore SIGINT from their first instruction: Ctrl-C reaches the whole
+    process group, and a worker it met while Python was still starting it (unpickling its jobs, importing
+    Numba: before _initialize_worker runs) printed a KeyboardInterrupt traceback. An ignored signal stays
+    ignored across exec, and Python then installs no KeyboardInterrupt handler. The parent blocks SIGINT
+    meanwhile, so that a Ctrl-C in the block is delivered after it, not lost."""
+    if threading.current_thread() is not threading.main_thread():
+        yield  # (signal.signal works in the main thread alone; workers are spawned there)
+        return
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 class Pool:
     """`count` spawned worker processes of `threads` Numba threads each; jobs handed out one at a time.
 
@@ -488,7 +507,8 @@ class Pool:
         tasks = self.context.Queue()
         process = self.context.Process(target=_worker_main, daemon=True,
                                        args=(number, self.threads, self.jobs, tasks, self.events, os.getpid()))
-        process.start()
+        with _sigint_ignored_by_children():
+            process.start()
         self.workers[number] = [process, tasks, None]
 
     def run(self, on_image, on_result, on_notice):
