@@ -598,17 +598,20 @@ def _parts_of(material):
             Material(ambient=zero, diffuse=zero, specular=material.specular, **kwargs))
 
 
+def _face_at_pixels(scene, o, face, is_back, rows, cols, vertices):
+    """(object o's vertices, material, mesh, face's vertex indices, normal sign (-1 for a back face), pixel
+    centres x and y, the corners' clip coordinates): what the colour of one face's pixels starts from."""
+    obj, ov = scene.objects[o], vertices[o]
+    index = obj.mesh.faces[face]
+    return ov, obj.material, obj.mesh, index, -1.0 if is_back else 1.0, cols + 0.5, rows + 0.5, ov.clip[index]
+
+
 def surface_colour(scene, o, face, is_back, rows, cols, vertices, width, height, lights, decode=None):
     """Linear RGB (N, 3) of one face's pixels under the texture and vertex-colour contract above.
 
     Only for the lit and unlit kernels of an object with a texture or vertex colours.
     """
-    obj, ov = scene.objects[o], vertices[o]
-    material, mesh = obj.material, obj.mesh
-    index = mesh.faces[face]
-    sign = -1.0 if is_back else 1.0
-    px, py = cols + 0.5, rows + 0.5
-    clip = ov.clip[index]
+    ov, material, mesh, index, sign, px, py, clip = _face_at_pixels(scene, o, face, is_back, rows, cols, vertices)
     colours = mesh.colors[index, :3] if mesh.colors is not None else np.ones((3, 3))
     colour_at_pixel = interpolate(clip, colours, width, height, px, py)[0]
     texture = np.ones((len(rows), 3))
@@ -641,12 +644,7 @@ def pbr_colour(scene, o, face, is_back, rows, cols, vertices, width, height, lig
     the specification says (base colour and emission sRGB-decoded, metallic in B and roughness in G of a
     linear map, occlusion in R: 1 + strength (R - 1)), the base colour times the vertex colour, all
     perspective-correct at the pixel, lit by pbr_lighting at the interpolated point and normal."""
-    obj, ov = scene.objects[o], vertices[o]
-    material, mesh = obj.material, obj.mesh
-    index = mesh.faces[face]
-    sign = -1.0 if is_back else 1.0
-    px, py = cols + 0.5, rows + 0.5
-    clip = ov.clip[index]
+    ov, material, mesh, index, sign, px, py, clip = _face_at_pixels(scene, o, face, is_back, rows, cols, vertices)
 
     def sampled(texture, decode):
         if texture is None:

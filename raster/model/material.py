@@ -39,13 +39,16 @@ def _shininess(value):
     return shininess
 
 
-def _diffuse_texture(value):
-    if value is None or isinstance(value, Texture):
-        return value
-    try:
-        return Texture(value)
-    except RasterError as exc:
-        raise type(exc)(f"Material.diffuse_texture: {exc}") from None
+def _texture(name):
+    """A check of a texture slot named `name` in messages: a Texture, what Texture takes, or None."""
+    def check(value):
+        if value is None or isinstance(value, Texture):
+            return value
+        try:
+            return Texture(value)
+        except RasterError as exc:
+            raise type(exc)(f"{name}: {exc}") from None
+    return check
 
 
 def _double_sided(value):
@@ -125,7 +128,7 @@ class Material(Checked):
     shading = checked("shading", lambda v: choice("Material.shading", v, SHADINGS, MaterialError))
     model = checked("model", lambda v: choice("Material.model", v, MODELS, MaterialError))
     double_sided = checked("double_sided", _double_sided)
-    diffuse_texture = checked("diffuse_texture", _diffuse_texture)
+    diffuse_texture = checked("diffuse_texture", _texture("Material.diffuse_texture"))
 
     def __init__(self, ambient=(0.2, 0.2, 0.2), diffuse=(0.8, 0.8, 0.8), specular=(0.0, 0.0, 0.0),
                  shininess=32.0, shading="phong", model="blinn-phong", double_sided=False, diffuse_texture=None):
@@ -179,18 +182,6 @@ def _base_color(value):
         raise MaterialError(f"PBRMaterial.base_color must be four numbers in [0, 1] (RGBA, linear); got "
                             f"{array.tolist()} (base_color[{i}] = {float(array[i])!r})")
     return array
-
-
-def _map(slot):
-    """A check of a texture slot: a Texture, what Texture takes, or None."""
-    def check(value):
-        if value is None or isinstance(value, Texture):
-            return value
-        try:
-            return Texture(value)
-        except RasterError as exc:
-            raise type(exc)(f"PBRMaterial.{slot}: {exc}") from None
-    return check
 
 
 class PBRMaterial(Checked):
@@ -248,13 +239,14 @@ class PBRMaterial(Checked):
     metallic = checked("metallic", _unit_interval("PBRMaterial.metallic"))
     roughness = checked("roughness", _unit_interval("PBRMaterial.roughness"))
     emissive = checked("emissive", lambda v: rgb("PBRMaterial.emissive", v, MaterialError))
-    base_color_texture = checked("base_color_texture", _map("base_color_texture"))
-    metallic_roughness_texture = checked("metallic_roughness_texture", _map("metallic_roughness_texture"))
-    normal_texture = checked("normal_texture", _map("normal_texture"))
+    base_color_texture = checked("base_color_texture", _texture("PBRMaterial.base_color_texture"))
+    metallic_roughness_texture = checked("metallic_roughness_texture",
+                                         _texture("PBRMaterial.metallic_roughness_texture"))
+    normal_texture = checked("normal_texture", _texture("PBRMaterial.normal_texture"))
     normal_scale = checked("normal_scale", lambda v: real("PBRMaterial.normal_scale", v, MaterialError))
-    occlusion_texture = checked("occlusion_texture", _map("occlusion_texture"))
+    occlusion_texture = checked("occlusion_texture", _texture("PBRMaterial.occlusion_texture"))
     occlusion_strength = checked("occlusion_strength", _unit_interval("PBRMaterial.occlusion_strength"))
-    emissive_texture = checked("emissive_texture", _map("emissive_texture"))
+    emissive_texture = checked("emissive_texture", _texture("PBRMaterial.emissive_texture"))
     emissive_strength = checked("emissive_strength", _non_negative("PBRMaterial.emissive_strength"))
     alpha_mode = checked("alpha_mode", lambda v: choice("PBRMaterial.alpha_mode", v, ALPHA_MODES, MaterialError))
     alpha_cutoff = checked("alpha_cutoff", _non_negative("PBRMaterial.alpha_cutoff"))

@@ -160,6 +160,18 @@ def toward_light(point, kind, light, attenuation):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _light_scalars(lights, materials, o, i):
+    """Light i's (kind, eye-space position, attenuation, object o's k_d I_d) as float32 scalars, read once per
+    light before a batch's loop: a helper given arrays costs reference-count updates per point, and one
+    float64 value in the loop would halve its lanes."""
+    light = (F32(lights.position[i, 0]), F32(lights.position[i, 1]), F32(lights.position[i, 2]))
+    attenuation = (F32(lights.attenuation[i, 0]), F32(lights.attenuation[i, 1]), F32(lights.attenuation[i, 2]))
+    diffuse = (F32(materials.lit_diffuse[o, i, 0]), F32(materials.lit_diffuse[o, i, 1]),
+               F32(materials.lit_diffuse[o, i, 2]))
+    return lights.kind[i], light, attenuation, diffuse
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def light_terms(point, normal, view, kind, light, attenuation, model, shininess):
     """One light's (f max(l.n, 0), f s) at an eye-space point with a unit normal and view vector, in float32.
 
@@ -257,14 +269,7 @@ def light_batch(n, batch, o, materials, lights, split, only):
         shadowed = only == ALL_LIGHTS and shadow >= 0
         # the last row of visibility is ones; the loop below stays free of branches so that it vectorises
         seen = visibility[shadow if shadowed else visibility.shape[0] - 1]
-        # the light's values as float32 scalars: a helper given arrays costs reference-count updates per
-        # point, and one float64 value in the loop would halve its lanes
-        kind = lights.kind[i]
-        light = (F32(lights.position[i, 0]), F32(lights.position[i, 1]), F32(lights.position[i, 2]))
-        attenuation = (F32(lights.attenuation[i, 0]), F32(lights.attenuation[i, 1]), F32(lights.attenuation[i, 2]))
-        kd_r = F32(materials.lit_diffuse[o, i, 0])
-        kd_g = F32(materials.lit_diffuse[o, i, 1])
-        kd_b = F32(materials.lit_diffuse[o, i, 2])
+        kind, light, attenuation, (kd_r, kd_g, kd_b) = _light_scalars(lights, materials, o, i)
         # split: the k_s part goes to spec_*, else to out_* (a product by 0 adds exactly nothing)
         ks_r = materials.lit_specular[o, i, 0]
         ks_g = materials.lit_specular[o, i, 1]
@@ -346,12 +351,7 @@ def pbr_batch(n, batch, pbr, o, materials, lights):
     for i in range(lights.kind.shape[0]):
         shadow = lights.shadow[i]
         seen = visibility[shadow if shadow >= 0 else visibility.shape[0] - 1]
-        kind = lights.kind[i]
-        light = (F32(lights.position[i, 0]), F32(lights.position[i, 1]), F32(lights.position[i, 2]))
-        attenuation = (F32(lights.attenuation[i, 0]), F32(lights.attenuation[i, 1]), F32(lights.attenuation[i, 2]))
-        id_r = F32(materials.lit_diffuse[o, i, 0])
-        id_g = F32(materials.lit_diffuse[o, i, 1])
-        id_b = F32(materials.lit_diffuse[o, i, 2])
+        kind, light, attenuation, (id_r, id_g, id_b) = _light_scalars(lights, materials, o, i)
         for j in range(n):
             x, y, z = nx[j], ny[j], nz[j]
             vx, vy, vz = normalize32(-px[j], -py[j], -pz[j])

@@ -544,6 +544,17 @@ def _fill(n, values, value):
         values[j] = value
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _sample_or_ones(n, textures, texture, surface, decode, t_r, t_g, t_b):
+    """The batch's texels of `texture` (decoded by `decode`) into t_r, t_g, t_b, or ones for none (-1)."""
+    if texture >= 0:
+        sample_batch(n, textures, texture, surface, decode, t_r, t_g, t_b)
+    else:
+        _fill(n, t_r, 1.0)
+        _fill(n, t_g, 1.0)
+        _fill(n, t_b, 1.0)
+
+
 @njit(cache=True, error_model="numpy", _nrt=False, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _pbr_colour(n, batch, surface, o, frame):
     """A PBRMaterial's batch: its factors times its maps (and the base colour times the vertex colour)
@@ -551,13 +562,7 @@ def _pbr_colour(n, batch, surface, o, frame):
     materials, textures, pbr = frame.materials, frame.textures, surface.pbr
     t_r, t_g, t_b = surface.tr, surface.tg, surface.tb
     srgb, unorm = frame.pbr_decode[0], frame.pbr_decode[1]
-    texture = materials.texture[o]
-    if texture >= 0:
-        sample_batch(n, textures, texture, surface, srgb, t_r, t_g, t_b)
-    else:
-        _fill(n, t_r, 1.0)
-        _fill(n, t_g, 1.0)
-        _fill(n, t_b, 1.0)
+    _sample_or_ones(n, textures, materials.texture[o], surface, srgb, t_r, t_g, t_b)
     k_r, k_g, k_b = materials.base_color[o, 0], materials.base_color[o, 1], materials.base_color[o, 2]
     for j in range(n):
         pbr.base_r[j] = F32(k_r * surface.cr[j] * t_r[j])
@@ -582,13 +587,7 @@ def _pbr_colour(n, batch, surface, o, frame):
     else:
         _fill(n, pbr.occlusion, F32(1.0))
     e_r, e_g, e_b = materials.emissive[o, 0], materials.emissive[o, 1], materials.emissive[o, 2]
-    texture = materials.emissive_texture[o]
-    if texture >= 0:
-        sample_batch(n, textures, texture, surface, srgb, t_r, t_g, t_b)
-    else:
-        _fill(n, t_r, 1.0)
-        _fill(n, t_g, 1.0)
-        _fill(n, t_b, 1.0)
+    _sample_or_ones(n, textures, materials.emissive_texture[o], surface, srgb, t_r, t_g, t_b)
     for j in range(n):
         pbr.emit_r[j] = F32(e_r * t_r[j])
         pbr.emit_g[j] = F32(e_g * t_g[j])
